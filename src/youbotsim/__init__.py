@@ -1,0 +1,17 @@
+"""youbotsim: a MuJoCo simulation of the decentralized KUKA youBot assembly team of
+Schoen & Rus, "Decentralized Robotic Assembly with Physical Ordering and Timing Constraints".
+
+The package is layered:
+
+- ``youbotsim.blueprint``: YAML blueprints loaded into frozen dataclasses, and validation.
+- ``youbotsim.ordering``: G_p / G_r, placeability, the score of eq. (2), demanding mass,
+  equal-mass partitioning and the part-supply algorithms (Algorithms 2 and 3).
+- ``youbotsim.agents`` / ``youbotsim.abstract_sim``: per-robot agents and a discrete-event
+  simulator without physics (the paper's Section IV simulator).
+- ``youbotsim.scene`` and ``models/``: the MJCF youBot, the parts and the team scene.
+"""
+
+from youbotsim.errors import YoubotsimError
+
+__all__ = ["YoubotsimError", "__version__"]
+__version__ = "0.1.0"
