@@ -34,6 +34,8 @@ def robot_prefix(index: int) -> str:
 
 # --- parts (models/parts/) -----------------------------------------------------------------
 GRASP_SITE = "grasp_site"  #: on every part, at the centre of its grip area
+PART_BODY = "part"  #: the free body of every part model (models/parts/*.xml)
+PART_JOINT = "part_free"  #: its free joint
 
 
 def part_prefix(type_name: str, index: int) -> str:
