@@ -1,0 +1,152 @@
+"""Tests of youbotsim.localization: capture rate, latency, noise statistics, determinism."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from youbotsim.blueprint import Pose
+from youbotsim.errors import ConfigError
+from youbotsim.localization import (
+    Fix,
+    Localization,
+    LocalizationConfig,
+    MarkerTruth,
+    extrapolate_planar,
+    rotation_angle_between,
+)
+
+DT = 0.002  # physics step [s]
+
+
+def _truth(t: float) -> dict[str, MarkerTruth]:
+    """Two robots moving along x at 0.5 m/s and 0.2 m/s, yawing slowly."""
+    out = {}
+    for k, (name, speed) in enumerate((("r0", 0.5), ("r1", 0.2))):
+        yaw = 0.1 * t + k
+        q = (math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2))
+        out[name] = MarkerTruth(
+            Pose((speed * t, float(k), 0.1), q), Pose((speed * t + 0.4, float(k), 0.35), q)
+        )
+    return out
+
+
+def _run(cfg: LocalizationConfig, seed: int, t_end: float = 10.0) -> tuple[Localization, list]:
+    loc = Localization(["r0", "r1"], cfg, np.random.default_rng(seed))
+    seen = []
+    for n in range(int(round(t_end / DT))):
+        t = n * DT
+        if loc.due(t):
+            loc.sample(t, _truth(t))
+        seen.append((t, loc.latest("r0", t)))
+    return loc, seen
+
+
+def test_rate_and_latency() -> None:
+    cfg = LocalizationConfig(rate_hz=10.0, latency_s=0.05, latency_jitter_s=0.0)
+    loc, seen = _run(cfg, seed=1)
+    assert loc.n_captures == 100  # 10 s at 10 Hz
+    stamps = sorted({f.stamp for _, f in seen if f is not None})
+    np.testing.assert_allclose(np.diff(stamps), 0.1, atol=DT / 2)
+    for t, fix in seen:
+        if t < 0.05 - 1e-9:
+            assert fix is None  # the first fix is not delivered before its latency
+        else:
+            assert fix is not None
+            assert fix.arrival == pytest.approx(fix.stamp + 0.05)
+            assert fix.arrival <= t + 1e-12
+            assert 0.05 - 1e-9 <= fix.age(t) <= 0.15 + 1e-9
+    # A fix describes the past: at delivery it is 50 ms old, i.e. 25 mm behind at 0.5 m/s.
+    t, fix = seen[-1]
+    assert fix.base.position[0] < 0.5 * t - 0.02
+
+
+def test_jitter_is_nonnegative_and_latest_is_newest_capture() -> None:
+    cfg = LocalizationConfig(latency_s=0.02, latency_jitter_s=0.2, position_noise_m=0.0,
+                             orientation_noise_rad=0.0)
+    loc, seen = _run(cfg, seed=2)
+    last_stamp = -1.0
+    for t, fix in seen:
+        if fix is None:
+            continue
+        assert fix.arrival - fix.stamp >= 0.02 - 1e-12
+        assert fix.stamp >= last_stamp  # never goes back to an older capture
+        last_stamp = fix.stamp
+
+
+def test_noise_statistics() -> None:
+    cfg = LocalizationConfig(rate_hz=50.0, latency_s=0.0, latency_jitter_s=0.0,
+                             position_noise_m=0.001, orientation_noise_rad=0.002)
+    loc = Localization(["r0", "r1"], cfg, np.random.default_rng(3))
+    errs_p, errs_r = [], []
+    for n in range(2000):
+        t = n * 0.02
+        truth = _truth(t)
+        loc.sample(t, truth)
+        fix = loc.latest("r0", t)
+        assert fix is not None and fix.stamp == pytest.approx(t)
+        errs_p.append(np.subtract(fix.base.position, truth["r0"].base.position))
+        errs_r.append(rotation_angle_between(fix.arm.quaternion, truth["r0"].arm.quaternion))
+        assert abs(np.linalg.norm(fix.base.quaternion) - 1.0) < 1e-12
+    e = np.array(errs_p)
+    np.testing.assert_allclose(np.mean(e, axis=0), 0.0, atol=1e-4)
+    np.testing.assert_allclose(np.std(e, axis=0), 0.001, rtol=0.08)
+    # angle of a 3-D Gaussian rotation vector with sigma s: RMS = sqrt(3) s
+    assert math.sqrt(np.mean(np.square(errs_r))) == pytest.approx(math.sqrt(3) * 0.002, rel=0.08)
+
+
+def test_determinism_and_seed_dependence() -> None:
+    cfg = LocalizationConfig(dropout_probability=0.1)
+    _, a = _run(cfg, seed=7, t_end=3.0)
+    _, b = _run(cfg, seed=7, t_end=3.0)
+    _, c = _run(cfg, seed=8, t_end=3.0)
+    assert [f for _, f in a] == [f for _, f in b]
+    assert [f for _, f in a] != [f for _, f in c]
+
+
+def test_dropout_loses_fixes() -> None:
+    loc, seen = _run(LocalizationConfig(dropout_probability=0.5), seed=4)
+    delivered = {f.stamp for _, f in seen if f is not None}
+    assert 25 <= len(delivered) <= 75  # of 100 captures
+
+
+def test_missed_instants_are_skipped_not_burst() -> None:
+    loc = Localization(["r0"], LocalizationConfig(latency_s=0.0, latency_jitter_s=0.0),
+                       np.random.default_rng(0))
+    truth = {"r0": _truth(0.0)["r0"]}
+    assert loc.sample(0.0, truth)
+    assert not loc.sample(0.05, truth)
+    assert loc.sample(0.55, truth)  # 0.1 ... 0.5 were missed
+    assert not loc.sample(0.55, truth)
+    assert loc.next_capture_time() == pytest.approx(0.6)
+
+
+def test_bad_input() -> None:
+    with pytest.raises(ConfigError, match="rate_hz"):
+        LocalizationConfig(rate_hz=0.0)
+    with pytest.raises(ConfigError, match="dropout"):
+        LocalizationConfig(dropout_probability=1.0)
+    with pytest.raises(ConfigError, match="rng"):
+        Localization(["r0"], LocalizationConfig(), 42)  # type: ignore[arg-type]
+    loc = Localization(["r0"], LocalizationConfig(), np.random.default_rng(0))
+    with pytest.raises(ConfigError, match="r9"):
+        loc.latest("r9", 0.0)
+    with pytest.raises(ConfigError, match="r0"):
+        loc.sample(0.0, {})
+
+
+def test_extrapolate_planar() -> None:
+    cmds = [(0.0, (1.0, 0.0, 0.0)), (1.0, (0.0, 2.0, 0.5))]
+    p = extrapolate_planar((0.0, 0.0, 0.0), 0.5, 2.0, cmds)
+    np.testing.assert_allclose(p, [0.5, 2.0, 0.5])
+    np.testing.assert_allclose(extrapolate_planar((1.0, 1.0, 0.0), 2.0, 1.0, cmds), [1, 1, 0])
+
+
+def test_fix_helpers() -> None:
+    q = (math.cos(0.3), 0.0, 0.0, math.sin(0.3))
+    fix = Fix("r0", 1.0, 1.05, Pose((1.0, 2.0, 0.1), q), Pose((1.5, 2.5, 0.3), q))
+    np.testing.assert_allclose(fix.base_planar, [1.0, 2.0, 0.6])
+    np.testing.assert_allclose(fix.arm_xy, [1.5, 2.5])
+    assert fix.age(1.2) == pytest.approx(0.2)

@@ -1,0 +1,256 @@
+"""Tests of youbotsim.navigation: planner, cost zones, other robots, controllers.
+
+The closed-loop tests drive a kinematic stand-in of the base (a first-order velocity lag,
+integrated at 2 ms) through the real localization model, so the controllers see noisy,
+delayed 10 Hz fixes exactly as in the physics world.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from youbotsim.blueprint import Pose
+from youbotsim.errors import PlanningError
+from youbotsim.localization import Localization, LocalizationConfig, MarkerTruth
+from youbotsim.navigation import (
+    ControlStatus,
+    CostMap,
+    NavGoal,
+    Navigator,
+    NavObservation,
+    Obstacle,
+    PrecisionController,
+    PrecisionParams,
+    Zone,
+    body_to_world_velocity,
+    dynamic_costs,
+    plan_path,
+    saturate_velocity,
+    slew_limit,
+    world_to_body_velocity,
+)
+from youbotsim.trajectory import BaseLimits
+
+ARM_OFFSET = np.array([0.45, 0.0])  # arm marker in the base frame [m]
+DT = 0.002
+CONTROL_EVERY = 5  # 100 Hz control
+
+
+def _map() -> CostMap:
+    cm = CostMap((-3.0, 3.0), (-3.0, 3.0), resolution=0.05)
+    cm.add_zone(Zone("build_area", (0.0, 0.0), (0.8, 0.8), cost=50.0))
+    cm.add_zone(Zone("cache", (2.0, -2.0), (0.5, 0.5), cost=50.0))
+    cm.add_box_obstacle((0.0, 0.0), (0.25, 0.25))  # the structure itself
+    return cm
+
+
+def _polyline_points(waypoints, step: float = 0.01) -> np.ndarray:
+    pts = []
+    w = np.asarray(waypoints, dtype=float)
+    for a, b in zip(w[:-1], w[1:]):
+        n = max(1, int(np.linalg.norm(b - a) / step))
+        pts += [a + (b - a) * k / n for k in range(n + 1)]
+    return np.array(pts)
+
+
+def _in_zone(cm: CostMap, pts: np.ndarray, name: str) -> np.ndarray:
+    return np.array([name in cm.zone_at(p) for p in pts])
+
+
+def test_path_avoids_zone_and_obstacle_when_goal_outside() -> None:
+    cm = _map()
+    path = plan_path(cm, (-2.0, -2.0), (2.0, 2.0))
+    pts = _polyline_points(path.waypoints)
+    assert not np.any(_in_zone(cm, pts, "build_area"))
+    assert not np.any(_in_zone(cm, pts, "cache"))
+    assert 2 <= len(path.waypoints) <= 6
+    assert path.waypoints[0] == (-2.0, -2.0) and path.waypoints[-1] == (2.0, 2.0)
+    # the straight line would cross the build area; the detour is a bit longer
+    assert 4 * math.sqrt(2) < path.length < 4 * math.sqrt(2) + 1.5
+
+
+def test_goal_inside_zone_is_reached_entering_briefly() -> None:
+    cm = _map()
+    goal = (0.0, -0.7)  # a station at the build area, south side, outside the structure
+    path = plan_path(cm, (-2.5, 2.5), goal)
+    pts = _polyline_points(path.waypoints)
+    inside = _in_zone(cm, pts, "build_area")
+    assert inside[-1]
+    # only the final approach is in the zone: it enters once, and late
+    enter = int(np.argmax(inside))
+    assert np.all(inside[enter:])
+    travelled_inside = np.sum(np.linalg.norm(np.diff(pts[enter:], axis=0), axis=1))
+    assert travelled_inside < 0.2
+    # and the robot centre never comes within its radius of the structure
+    for p in pts:
+        assert max(abs(p[0]) - 0.25, abs(p[1]) - 0.25, 0.0) >= 0.0
+        assert not cm.lethal[cm.cell_of(p)]
+
+
+def test_other_robots_are_inflated_obstacles() -> None:
+    cm = CostMap((-2.0, 2.0), (-2.0, 2.0), resolution=0.05)
+    other = Obstacle((0.0, 0.0), 0.35, "youbot1")
+    free = plan_path(cm, (-1.5, 0.0), (1.5, 0.0))
+    assert len(free.waypoints) == 2  # straight line
+    path = plan_path(cm, (-1.5, 0.0), (1.5, 0.0), [other])
+    pts = _polyline_points(path.waypoints)
+    clearance = np.min(np.linalg.norm(pts - np.array(other.center), axis=1))
+    assert clearance >= 0.35 + cm.robot_radius + 0.05 - 1e-9
+    with pytest.raises(PlanningError, match="youbot1"):
+        plan_path(cm, (-1.5, 0.0), (0.2, 0.0), [other])
+    # a start inside another robot's disk escapes it instead of failing
+    escape = plan_path(cm, (0.3, 0.0), (1.5, 1.5), [other])
+    assert escape.waypoints[-1] == (1.5, 1.5)
+
+
+def test_two_robots_paths_keep_clear_of_each_other() -> None:
+    """Robot B plans around robot A's start and A's path is clear of B's goal."""
+    cm = _map()
+    a_start, a_goal = (-2.0, 1.5), (2.0, 1.5)
+    b_start, b_goal = (0.0, 2.5), (0.0, 1.2)
+    # B's goal sits on A's straight route: A treats B's goal pose as where B will be.
+    path_a = plan_path(cm, a_start, a_goal, [Obstacle(b_goal, 0.35, "B")])
+    path_b = plan_path(cm, b_start, b_goal, [Obstacle(a_start, 0.35, "A")])
+    pa = _polyline_points(path_a.waypoints)
+    assert np.min(np.linalg.norm(pa - np.array(b_goal), axis=1)) >= 0.75 - 1e-9
+    pb = _polyline_points(path_b.waypoints)
+    assert np.min(np.linalg.norm(pb - np.array(a_start), axis=1)) >= 0.75 - 1e-9
+
+
+def test_no_path_is_reported() -> None:
+    cm = CostMap((-2.0, 2.0), (-2.0, 2.0), resolution=0.05)
+    cm.add_box_obstacle((0.0, 0.0), (0.05, 2.0), inflate=0.1)  # a wall across the arena
+    with pytest.raises(PlanningError, match="no path"):
+        plan_path(cm, (-1.0, 0.0), (1.0, 0.0))
+    with pytest.raises(PlanningError, match="outside"):
+        plan_path(cm, (-1.0, 0.0), (5.0, 0.0))
+
+
+def test_dynamic_costs_do_not_change_static_map() -> None:
+    cm = _map()
+    before = cm.cost.copy(), cm.lethal.copy()
+    cost, lethal = dynamic_costs(cm, [Obstacle((1.0, 1.0))])
+    assert lethal.sum() > before[1].sum() and cost.sum() > before[0].sum()
+    np.testing.assert_array_equal(cm.cost, before[0])
+    np.testing.assert_array_equal(cm.lethal, before[1])
+
+
+def test_velocity_helpers() -> None:
+    lim = BaseLimits()
+    v = saturate_velocity([3.0, 4.0, 5.0], lim)
+    assert math.hypot(v[0], v[1]) == pytest.approx(0.8) and v[2] == pytest.approx(1.6)
+    assert v[1] / v[0] == pytest.approx(4.0 / 3.0)
+    s = slew_limit([1.0, 0.0, 1.0], [0.0, 0.0, 0.0], 0.1, lim)
+    np.testing.assert_allclose(s, [0.125, 0.0, 0.16])
+    vb = world_to_body_velocity([1.0, 0.0, 0.3], math.pi / 2)
+    np.testing.assert_allclose(vb, [0.0, -1.0, 0.3], atol=1e-12)
+    np.testing.assert_allclose(body_to_world_velocity(vb, math.pi / 2), [1.0, 0.0, 0.3],
+                               atol=1e-12)
+
+
+# --- closed loop --------------------------------------------------------------------------
+
+
+class _KinematicBase:
+    """Integrates world-frame velocity commands with a 50 ms first-order lag."""
+
+    def __init__(self, pose) -> None:
+        self.x = np.array(pose, dtype=float)
+        self.v = np.zeros(3)
+
+    def step(self, cmd: np.ndarray) -> None:
+        self.v += (cmd - self.v) * (DT / 0.05)
+        self.x += self.v * DT
+
+    def arm_xy(self) -> np.ndarray:
+        c, s = math.cos(self.x[2]), math.sin(self.x[2])
+        return self.x[:2] + np.array([c * ARM_OFFSET[0] - s * ARM_OFFSET[1],
+                                      s * ARM_OFFSET[0] + c * ARM_OFFSET[1]])
+
+    def truth(self) -> MarkerTruth:
+        h = 0.5 * self.x[2]
+        q = (math.cos(h), 0.0, 0.0, math.sin(h))
+        a = self.arm_xy()
+        return MarkerTruth(Pose((self.x[0], self.x[1], 0.1), q), Pose((a[0], a[1], 0.35), q))
+
+
+def _arm_target(base_pose) -> tuple[float, float]:
+    c, s = math.cos(base_pose[2]), math.sin(base_pose[2])
+    return (base_pose[0] + c * ARM_OFFSET[0] - s * ARM_OFFSET[1],
+            base_pose[1] + s * ARM_OFFSET[0] + c * ARM_OFFSET[1])
+
+
+def test_precision_controller_converges_with_noisy_delayed_fixes() -> None:
+    loc = Localization(["r0"], LocalizationConfig(latency_s=0.08), np.random.default_rng(5))
+    robot = _KinematicBase((0.05, -0.08, 0.1))
+    goal = (0.0, 0.0, 0.0)
+    ctl = PrecisionController(_arm_target(goal), goal[2], t_start=0.0)
+    for n in range(int(15.0 / DT)):
+        t = n * DT
+        if loc.due(t):
+            loc.sample(t, {"r0": robot.truth()})
+        if n % CONTROL_EVERY == 0:
+            cmd = ctl.step(t, loc.latest("r0", t))
+            assert math.hypot(cmd[0], cmd[1]) <= PrecisionParams().max_speed + 1e-9
+        robot.step(cmd)
+        if ctl.status == ControlStatus.ARRIVED and np.linalg.norm(robot.v) < 1e-4:
+            break
+    assert ctl.status == ControlStatus.ARRIVED
+    err = np.linalg.norm(robot.arm_xy() - np.array(_arm_target(goal)))
+    assert err < 0.004  # tolerance 3 mm on 1 mm-noise fixes
+    assert abs(robot.x[2]) < 0.015
+
+
+def _drive(navs, robots, loc, names, t_end: float, radius: float = 0.35):
+    min_gap = math.inf
+    cmds = {n: np.zeros(3) for n in names}
+    for k in range(int(t_end / DT)):
+        t = k * DT
+        if loc.due(t):
+            loc.sample(t, {n: robots[n].truth() for n in names})
+        if k % CONTROL_EVERY == 0:
+            fixes = loc.latest_all(t)
+            for n in names:
+                others = [Obstacle(tuple(f.base.position[:2]), radius, m)
+                          for m, f in fixes.items() if m != n]
+                cmds[n] = navs[n].step(NavObservation(t, fixes.get(n), others))
+        for n in names:
+            robots[n].step(cmds[n])
+        if len(names) == 2:
+            a, b = (robots[n].x[:2] for n in names)
+            min_gap = min(min_gap, float(np.linalg.norm(a - b)))
+        if all(navs[n].status in (ControlStatus.ARRIVED, ControlStatus.FAILED) for n in names):
+            break
+    return t, min_gap
+
+
+def test_navigator_reaches_station_at_build_area() -> None:
+    cm = _map()
+    loc = Localization(["r0"], LocalizationConfig(), np.random.default_rng(11))
+    robot = _KinematicBase((-2.0, -2.0, 0.3))
+    goal = (0.0, -0.9, math.pi / 2)  # facing the structure from the south
+    nav = Navigator(cm, NavGoal(goal, _arm_target(goal)))
+    t, _ = _drive({"r0": nav}, {"r0": robot}, loc, ["r0"], 40.0)
+    assert nav.status == ControlStatus.ARRIVED, nav.failure
+    assert np.linalg.norm(robot.arm_xy() - np.array(_arm_target(goal))) < 0.005
+    assert abs(robot.x[2] - goal[2]) < 0.015
+    assert nav.path is not None and len(nav.path.waypoints) <= 6
+    assert t < 15.0  # ~3.5 m of path at up to 0.8 m/s
+
+
+def test_two_navigators_crossing_do_not_collide() -> None:
+    cm = CostMap((-3.0, 3.0), (-3.0, 3.0), resolution=0.05)
+    names = ["r0", "r1"]
+    loc = Localization(names, LocalizationConfig(), np.random.default_rng(12))
+    robots = {"r0": _KinematicBase((-2.0, 0.0, 0.0)), "r1": _KinematicBase((0.0, -2.0, 1.57))}
+    goals = {"r0": (2.0, 0.0, 0.0), "r1": (0.0, 2.0, 1.57)}
+    navs = {n: Navigator(cm, NavGoal(goals[n]), name=n) for n in names}
+    _, min_gap = _drive(navs, robots, loc, names, 60.0)
+    assert all(navs[n].status == ControlStatus.ARRIVED for n in names), \
+        [navs[n].failure for n in names]
+    for n in names:
+        assert np.linalg.norm(robots[n].x[:2] - np.array(goals[n][:2])) < 0.005
+    assert min_gap > 2 * 0.337  # footprint circles never overlapped
