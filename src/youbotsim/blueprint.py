@@ -369,6 +369,7 @@ class _LineDict(dict):
 
     line: int = 0
     key_lines: dict[Any, int]
+    duplicate_lines: set[int]
 
 
 class _DuplicateKey(Exception):
@@ -376,7 +377,8 @@ class _DuplicateKey(Exception):
         self.key, self.line, self.first = key, line, first
 
 
-def _make_loader() -> type:
+def _make_loader(strict: bool = True) -> type:
+    """A safe YAML loader whose mappings are :class:`_LineDict`; ``strict`` refuses duplicate keys."""
     import yaml
 
     base = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
@@ -388,6 +390,7 @@ def _make_loader() -> type:
         data = _LineDict()
         data.line = node.start_mark.line + 1
         data.key_lines = {}
+        data.duplicate_lines = set()
         yield data
         loader.flatten_mapping(node)
         for key_node, value_node in node.value:
@@ -398,7 +401,9 @@ def _make_loader() -> type:
             except TypeError:
                 raise _DuplicateKey(None, line, 0) from None
             if key in data:
-                raise _DuplicateKey(key, line, data.key_lines[key])
+                if strict:
+                    raise _DuplicateKey(key, line, data.key_lines[key])
+                data.duplicate_lines.add(line)
             data[key] = loader.construct_object(value_node, deep=False)
             data.key_lines[key] = line
 
@@ -423,8 +428,8 @@ def _load_yaml(text: str, source: str) -> Any:
                 source, None, None, f"line {exc.line}: a mapping key must be a plain value"
             ) from None
         raise BlueprintError(
-            source, None, str(exc.key),
-            f"line {exc.line}: duplicate key {exc.key!r} (first given at line {exc.first})",
+            source, _owner_of_line(text, exc.line), str(exc.key),
+            f"duplicate key {exc.key!r} at line {exc.line} (first given at line {exc.first})",
         ) from None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
@@ -436,6 +441,40 @@ def _load_yaml(text: str, source: str) -> Any:
         raise BlueprintError(source, None, None, f"YAML error: {what}") from None
     except RecursionError:
         raise BlueprintError(source, None, None, "YAML nesting is too deep") from None
+
+
+def _owner_of_line(text: str, line: int) -> str | None:
+    """The part id (or part type name) whose YAML mapping has a duplicate key at ``line``."""
+    import yaml
+
+    try:
+        data = yaml.load(text, Loader=_make_loader(strict=False))  # noqa: S506 - safe loader
+    except Exception:  # noqa: BLE001 - best effort, only to name the part in a message
+        return None
+
+    def has_dup(obj: Any) -> bool:
+        if isinstance(obj, _LineDict):
+            if line in obj.duplicate_lines:
+                return True
+            return any(has_dup(v) for v in obj.values())
+        if isinstance(obj, list):
+            return any(has_dup(v) for v in obj)
+        return False
+
+    if not isinstance(data, dict):
+        return None
+    types = data.get("part_types")
+    if isinstance(types, dict):
+        for name, props in types.items():
+            if has_dup(props):
+                return str(name)
+    parts = data.get("parts")
+    if isinstance(parts, list):
+        for i, p in enumerate(parts):
+            if has_dup(p):
+                pid = p.get("id") if isinstance(p, dict) else None
+                return str(pid) if isinstance(pid, (str, int)) and not isinstance(pid, bool) else f"#{i}"
+    return None
 
 
 def _line(obj: Any, key: Any = None) -> str:
@@ -576,7 +615,7 @@ def _build_type(tname: str, props: Any, source: str, where: str) -> PartType:
         raise BlueprintError(source, tname, "description", f"must be a string, got {_describe(desc)}")
     pt = PartType(name=tname, model=model.strip(), size=size, tau=tau, supply=supply_raw,  # type: ignore[arg-type]
                   grip_width=grip, description=desc.strip())
-    _check_type_values(pt, source, where)
+    _check_type_values(pt, source, props)
     return pt
 
 
@@ -634,33 +673,37 @@ def _build_part(index: int, raw: Any, part_types: Mapping[str, PartType], source
 # ------------------------------------------------------------------------------------------
 
 
-def _check_type_values(pt: PartType, source: str, where: str = "") -> None:
+def _check_type_values(pt: PartType, source: str, props: Mapping[str, Any] | None = None) -> None:
     t = pt.name
+
+    def at(key: str) -> str:
+        return _line(props, key) if props is not None else ""
+
     if not pt.model.endswith(".xml") or pt.model.startswith("/") or ".." in pt.model.split("/"):
         raise BlueprintError(
             source, t, "model",
-            f"must be an MJCF file name relative to models/parts/ ending in .xml, got {pt.model!r}{where}",
+            f"must be an MJCF file name relative to models/parts/ ending in .xml, got {pt.model!r}{at('model')}",
         )
     if len(pt.size) != 3:
-        raise BlueprintError(source, t, "size", f"must have 3 extents, got {len(pt.size)}{where}")
+        raise BlueprintError(source, t, "size", f"must have 3 extents, got {len(pt.size)}{at('size')}")
     for s in pt.size:
         if not math.isfinite(s) or not MIN_SIZE <= s <= MAX_SIZE:
             raise BlueprintError(
                 source, t, "size",
-                f"extents must be between {MIN_SIZE} and {MAX_SIZE} m, got {list(pt.size)}{where}",
+                f"extents must be between {MIN_SIZE} and {MAX_SIZE} m, got {list(pt.size)}{at('size')}",
             )
     if not math.isfinite(pt.tau) or pt.tau <= 0.0:
-        raise BlueprintError(source, t, "tau", f"assembly duration must be > 0 s, got {pt.tau}{where}")
+        raise BlueprintError(source, t, "tau", f"assembly duration must be > 0 s, got {pt.tau}{at('tau')}")
     if pt.tau > MAX_TAU:
-        raise BlueprintError(source, t, "tau", f"assembly duration must be <= {MAX_TAU:g} s, got {pt.tau}{where}")
+        raise BlueprintError(source, t, "tau", f"assembly duration must be <= {MAX_TAU:g} s, got {pt.tau}{at('tau')}")
     if isinstance(pt.supply, bool) or not isinstance(pt.supply, int) or not 0 <= pt.supply <= MAX_SUPPLY:
         raise BlueprintError(
-            source, t, "supply", f"must be a whole number between 0 and {MAX_SUPPLY}, got {pt.supply!r}{where}"
+            source, t, "supply", f"must be a whole number between 0 and {MAX_SUPPLY}, got {pt.supply!r}{at('supply')}"
         )
     if not math.isfinite(pt.grip_width) or not 0.0 < pt.grip_width <= max(pt.size):
         raise BlueprintError(
             source, t, "grip_width",
-            f"must be > 0 and no larger than the part ({max(pt.size)} m), got {pt.grip_width}{where}",
+            f"must be > 0 and no larger than the part ({max(pt.size)} m), got {pt.grip_width}{at('grip_width')}",
         )
 
 
