@@ -45,6 +45,7 @@ import json
 import math
 import sys
 from pathlib import Path
+from typing import Sequence
 
 OUT = Path(__file__).resolve().with_name("airplane.yaml")
 
@@ -134,8 +135,8 @@ class Plane:
         self.comments[len(self.parts)] = text
 
     def add(self, pid: str, ptype: str, pos: tuple[float, float, float], *, yaw: float | None = None,
-            quaternion: tuple[float, ...] | None = None, depends_on: list[str] = (),
-            reach_first: list[str] = ()) -> str:
+            quaternion: tuple[float, ...] | None = None, depends_on: Sequence[str] = (),
+            reach_first: Sequence[str] = ()) -> str:
         self.parts.append(dict(id=pid, type=ptype, pos=pos, yaw=yaw, quaternion=quaternion,
                                depends_on=list(depends_on), reach_first=list(reach_first)))
         return pid
