@@ -1,0 +1,362 @@
+"""The world: the one place that steps the physics.
+
+Agents and skills never touch ``MjData``. Each control period the world hands every robot a
+:class:`RobotObservation` (what a real youBot could know: its own joint encoders and wheel
+odometry, the newest localization fix delivered to it, and the simulated time) and takes back a
+:class:`RobotCommand` (base velocity in the robot's own frame, arm joint targets, gripper
+opening). It applies the commands to the actuators, steps MuJoCo ``substeps`` times, feeds the
+localization system with ground truth and checks the physics for blow-ups.
+
+Ground truth (part poses, robot poses) is available from the world for metrics and tests
+only: see :meth:`World.truth_part_pose` and friends.
+
+The control period is a whole multiple of the physics timestep; both are set once, in
+:class:`WorldConfig` and the scene's :class:`~youbotsim.scene.PhysicsOptions`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from youbotsim import constants as C
+from youbotsim.blueprint import Pose
+from youbotsim.errors import ConfigError, PhysicsError
+from youbotsim.localization import Fix, Localization, LocalizationConfig, MarkerTruth
+from youbotsim.network import ConstantLatency, Network, NoLoss, BernoulliLoss, UniformLatency
+from youbotsim.scene import TeamScene
+
+FloatArray = NDArray[np.float64]
+
+#: warnings that end a trial: the simulation is no longer trustworthy
+_FATAL_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADCTRL,
+)
+
+
+@dataclass(frozen=True)
+class NetworkConfig:
+    """The WiFi stand-in.
+
+    Attributes:
+        latency_s: base one-way message latency [s].
+        jitter_s: extra uniform latency in [0, jitter_s] [s].
+        loss: probability that a message is lost [0, 1).
+    """
+
+    latency_s: float = 0.02
+    jitter_s: float = 0.02
+    loss: float = 0.0
+
+    def __post_init__(self) -> None:
+        for key in ("latency_s", "jitter_s"):
+            v = getattr(self, key)
+            if not (math.isfinite(v) and v >= 0.0):
+                raise ConfigError("NetworkConfig", key, f"must be >= 0, got {v!r}")
+        if not (0.0 <= self.loss < 1.0):
+            raise ConfigError("NetworkConfig", "loss", f"must be in [0, 1), got {self.loss!r}")
+
+    def make(self, rng: np.random.Generator) -> Network:
+        """A :class:`~youbotsim.network.Network` drawing from ``rng``."""
+        latency = (
+            UniformLatency(self.latency_s, self.latency_s + self.jitter_s)
+            if self.jitter_s > 0.0
+            else ConstantLatency(self.latency_s)
+        )
+        loss = BernoulliLoss(self.loss) if self.loss > 0.0 else NoLoss()
+        return Network(rng=rng, latency=latency, loss=loss)
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """Timing and sensing of the world.
+
+    Attributes:
+        control_period: period of the robots' control loop [s]; a whole multiple of the
+            physics timestep.
+        localization: the Vicon model.
+        network: the WiFi model.
+    """
+
+    control_period: float = 0.02
+    localization: LocalizationConfig = field(default_factory=LocalizationConfig)
+    network: NetworkConfig = field(default_factory=NetworkConfig)
+
+
+@dataclass(frozen=True)
+class RobotObservation:
+    """What one robot knows at one control step.
+
+    Attributes:
+        robot: robot name (its prefix without the slash, e.g. ``youbot0``).
+        t: simulated time [s].
+        q_arm: arm joint encoder readings [rad] (5).
+        qd_arm: arm joint velocities [rad/s] (5).
+        finger_opening: total finger opening beyond the mount gap, from the finger encoders [m].
+        odometry: base velocity from the wheel encoders, in the robot frame
+            (vx [m/s], vy [m/s], wz [rad/s]).
+        fix: newest localization fix delivered to the robot, or ``None`` before the first.
+    """
+
+    robot: str
+    t: float
+    q_arm: FloatArray
+    qd_arm: FloatArray
+    finger_opening: float
+    odometry: FloatArray
+    fix: Fix | None
+
+
+@dataclass(frozen=True)
+class RobotCommand:
+    """What one robot asks of its motors for one control period.
+
+    Attributes:
+        base_velocity: (vx [m/s], vy [m/s], wz [rad/s]) in the robot's own frame; the wheels
+            (here the world) turn it into motion.
+        arm_q: arm joint position targets [rad] (5), or ``None`` to hold the last targets.
+        gripper_opening: total finger opening target [m] (0 = closed on the mount gap,
+            0.023 = fully open), or ``None`` to hold. The actuator is force-limited, so
+            closing on a part squeezes it with the grip force.
+    """
+
+    base_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    arm_q: tuple[float, ...] | None = None
+    gripper_opening: float | None = None
+
+
+HOLD = RobotCommand()
+
+
+@dataclass(frozen=True)
+class _RobotIndex:
+    name: str
+    prefix: str
+    base_qadr: tuple[int, int, int]
+    base_dadr: tuple[int, int, int]
+    arm_qadr: tuple[int, ...]
+    arm_dadr: tuple[int, ...]
+    finger_qadr: tuple[int, int]
+    base_act: tuple[int, int, int]
+    arm_act: tuple[int, ...]
+    gripper_act: int
+    base_marker: int
+    arm_marker: int
+    pinch_site: int
+
+
+def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
+    i = mujoco.mj_name2id(model, kind, name)
+    if i < 0:
+        raise ConfigError("team scene", name, f"no {kind.name[6:].lower()} of that name")
+    return int(i)
+
+
+def _index_robot(model: mujoco.MjModel, prefix: str) -> _RobotIndex:
+    J, A, S = mujoco.mjtObj.mjOBJ_JOINT, mujoco.mjtObj.mjOBJ_ACTUATOR, mujoco.mjtObj.mjOBJ_SITE
+    bj = [_id(model, J, prefix + n) for n in C.BASE_JOINTS]
+    aj = [_id(model, J, prefix + n) for n in C.ARM_JOINTS]
+    fj = [_id(model, J, prefix + n) for n in C.FINGER_JOINTS]
+    return _RobotIndex(
+        name=prefix.rstrip("/"),
+        prefix=prefix,
+        base_qadr=tuple(int(model.jnt_qposadr[j]) for j in bj),  # type: ignore[arg-type]
+        base_dadr=tuple(int(model.jnt_dofadr[j]) for j in bj),  # type: ignore[arg-type]
+        arm_qadr=tuple(int(model.jnt_qposadr[j]) for j in aj),
+        arm_dadr=tuple(int(model.jnt_dofadr[j]) for j in aj),
+        finger_qadr=tuple(int(model.jnt_qposadr[j]) for j in fj),  # type: ignore[arg-type]
+        base_act=tuple(_id(model, A, prefix + n) for n in C.BASE_ACTUATORS),  # type: ignore[arg-type]
+        arm_act=tuple(_id(model, A, prefix + n) for n in C.ARM_ACTUATORS),
+        gripper_act=_id(model, A, prefix + C.GRIPPER_ACTUATOR),
+        base_marker=_id(model, S, prefix + C.BASE_MARKER_SITE),
+        arm_marker=_id(model, S, prefix + C.ARM_MARKER_SITE),
+        pinch_site=_id(model, S, prefix + C.PINCH_SITE),
+    )
+
+
+def _site_pose(data: mujoco.MjData, site: int) -> Pose:
+    q = np.empty(4)
+    mujoco.mju_mat2Quat(q, data.site_xmat[site])
+    if q[0] < 0.0:
+        q = -q
+    p = data.site_xpos[site]
+    return Pose((float(p[0]), float(p[1]), float(p[2])), (float(q[0]), float(q[1]), float(q[2]), float(q[3])))
+
+
+class World:
+    """Steps the team scene and mediates everything the robots sense and do.
+
+    Args:
+        scene: the built team scene.
+        config: timing and sensing.
+        seed: the trial's seed; localization noise and network latency/loss draw from
+            independent generators spawned from it.
+        data: an ``MjData`` to start from (default: the scene's ``home`` keyframe).
+
+    Raises:
+        ConfigError: the control period is not a whole multiple of the timestep.
+    """
+
+    def __init__(
+        self,
+        scene: TeamScene,
+        config: WorldConfig | None = None,
+        seed: int = 0,
+        data: mujoco.MjData | None = None,
+    ) -> None:
+        self.scene = scene
+        self.config = config or WorldConfig()
+        self.model = scene.model
+        self.data = data if data is not None else scene.make_data()
+        ts = float(self.model.opt.timestep)
+        n = self.config.control_period / ts
+        if n < 1.0 - 1e-9 or abs(n - round(n)) > 1e-6:
+            raise ConfigError(
+                "WorldConfig", "control_period",
+                f"{self.config.control_period!r} s is not a whole multiple of the timestep {ts!r} s",
+            )
+        self.substeps = int(round(n))
+        self.control_period = self.substeps * ts
+        ss = np.random.SeedSequence(int(seed))
+        loc_ss, net_ss, _ = ss.spawn(3)
+        self._robots = [_index_robot(self.model, p) for p in scene.robot_prefixes]
+        self.robot_names: tuple[str, ...] = tuple(r.name for r in self._robots)
+        self._by_name = {r.name: r for r in self._robots}
+        self.localization = Localization(
+            self.robot_names, self.config.localization, np.random.default_rng(loc_ss)
+        )
+        self.network = self.config.network.make(np.random.default_rng(net_ss))
+        self._dead: set[str] = set()
+        self._warnings0 = self.data.warning.number.copy()
+        self.localization.sample(self.data.time, self._truth_markers())
+
+    # -- time ------------------------------------------------------------------------------
+    @property
+    def t(self) -> float:
+        """Simulated time [s]."""
+        return float(self.data.time)
+
+    # -- robots ----------------------------------------------------------------------------
+    def kill(self, robot: str) -> None:
+        """Robot ``robot`` stops dead: its base stops, its arm and gripper freeze, it ignores
+        commands from now on (its agent should be stopped too)."""
+        r = self._by_name[robot]
+        self._dead.add(robot)
+        self.data.ctrl[list(r.base_act)] = 0.0
+        self.data.ctrl[list(r.arm_act)] = self.data.qpos[list(r.arm_qadr)]
+
+    def is_dead(self, robot: str) -> bool:
+        return robot in self._dead
+
+    def observe(self, robot: str) -> RobotObservation:
+        """The observation of ``robot`` at the current time."""
+        r = self._by_name[robot]
+        d = self.data
+        yaw = float(d.qpos[r.base_qadr[2]])
+        vw = d.qvel[list(r.base_dadr)]
+        c, s = math.cos(yaw), math.sin(yaw)
+        odom = np.array([c * vw[0] + s * vw[1], -s * vw[0] + c * vw[1], vw[2]])
+        return RobotObservation(
+            robot=robot,
+            t=self.t,
+            q_arm=d.qpos[list(r.arm_qadr)].copy(),
+            qd_arm=d.qvel[list(r.arm_dadr)].copy(),
+            finger_opening=float(d.qpos[r.finger_qadr[0]] + d.qpos[r.finger_qadr[1]]),
+            odometry=odom,
+            fix=self.localization.latest(robot, self.t),
+        )
+
+    def apply(self, robot: str, cmd: RobotCommand) -> None:
+        """Set the actuators of ``robot`` from ``cmd`` (ignored for a dead robot)."""
+        if robot in self._dead:
+            return
+        r = self._by_name[robot]
+        d = self.data
+        yaw = float(d.qpos[r.base_qadr[2]])
+        vx, vy, wz = cmd.base_velocity
+        c, s = math.cos(yaw), math.sin(yaw)
+        d.ctrl[r.base_act[0]] = c * vx - s * vy
+        d.ctrl[r.base_act[1]] = s * vx + c * vy
+        d.ctrl[r.base_act[2]] = wz
+        if cmd.arm_q is not None:
+            d.ctrl[list(r.arm_act)] = cmd.arm_q
+        if cmd.gripper_opening is not None:
+            d.ctrl[r.gripper_act] = cmd.gripper_opening
+
+    # -- stepping --------------------------------------------------------------------------
+    def step(self, commands: Mapping[str, RobotCommand] | None = None) -> None:
+        """Apply ``commands`` (robots not named keep their controls), advance one control
+        period, feed localization.
+
+        Raises:
+            PhysicsError: NaN/Inf in the state or a fatal MuJoCo warning.
+        """
+        if commands:
+            for name, cmd in commands.items():
+                self.apply(name, cmd)
+        m, d = self.model, self.data
+        for _ in range(self.substeps):
+            mujoco.mj_step(m, d)
+            if self.localization.due(d.time):
+                self.localization.sample(d.time, self._truth_markers())
+        self.check_physics()
+
+    def check_physics(self) -> None:
+        """Raise :class:`PhysicsError` if the simulation has blown up."""
+        d = self.data
+        w = d.warning.number
+        for kind in _FATAL_WARNINGS:
+            if w[kind] > self._warnings0[kind]:
+                raise PhysicsError(f"MuJoCo warning {kind.name}", self.t)
+        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            raise PhysicsError("non-finite state", self.t)
+
+    # -- ground truth: for the world, the metrics and the tests only ------------------------
+    def _truth_markers(self) -> dict[str, MarkerTruth]:
+        d = self.data
+        return {
+            r.name: MarkerTruth(base=_site_pose(d, r.base_marker), arm=_site_pose(d, r.arm_marker))
+            for r in self._robots
+        }
+
+    def truth_base_pose(self, robot: str) -> FloatArray:
+        """True planar base pose (x [m], y [m], yaw [rad]) of ``robot``."""
+        r = self._by_name[robot]
+        return self.data.qpos[list(r.base_qadr)].copy()
+
+    def truth_pinch(self, robot: str) -> Pose:
+        """True world pose of the ``pinch_site`` of ``robot``."""
+        return _site_pose(self.data, self._by_name[robot].pinch_site)
+
+    def truth_part_pose(self, part_name: str) -> Pose:
+        """True world pose of part ``part_name`` (e.g. ``beam_03/``)."""
+        sl = self.scene.part_qpos_slice(part_name)
+        q = self.data.qpos[sl]
+        return Pose(tuple(float(v) for v in q[:3]), tuple(float(v) for v in q[3:]))  # type: ignore[arg-type]
+
+    def parts_touching_fingers(self, robot: str) -> set[str]:
+        """Parts (by name) in contact with both finger pads of ``robot`` (ground truth)."""
+        m, d = self.model, self.data
+        prefix = self._by_name[robot].prefix
+        pads = {
+            _id(m, mujoco.mjtObj.mjOBJ_GEOM, prefix + g): side
+            for side, g in enumerate(C.FINGER_PAD_GEOMS)
+        }
+        touching: dict[str, set[int]] = {}
+        for i in range(d.ncon):
+            con = d.contact[i]
+            for a, b in ((con.geom1, con.geom2), (con.geom2, con.geom1)):
+                if a in pads:
+                    body = m.geom_bodyid[b]
+                    name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, body) or ""
+                    if name.endswith(C.PART_BODY) and name != C.PART_BODY:
+                        touching.setdefault(name[: -len(C.PART_BODY)], set()).add(pads[a])
+        return {n for n, sides in touching.items() if len(sides) == 2}
