@@ -19,16 +19,20 @@ class BlueprintError(YoubotsimError):
         part: id of the part (or part type) at fault, or ``None`` for file-level problems.
         field: the YAML key at fault, or ``None``.
         message: what is wrong.
+        kind: what ``part`` names: ``"part"`` or ``"part type"``.
     """
 
-    def __init__(self, file: str, part: str | None, field: str | None, message: str) -> None:
+    def __init__(
+        self, file: str, part: str | None, field: str | None, message: str, kind: str = "part"
+    ) -> None:
         self.file = str(file)
+        self.kind = kind
         self.part = part
         self.field = field
         self.message = message
         where = [self.file]
         if part is not None:
-            where.append(f"part {part!r}")
+            where.append(f"{kind} {part!r}")
         if field is not None:
             where.append(f"field {field!r}")
         super().__init__(": ".join(where) + ": " + message)
