@@ -46,15 +46,15 @@
       </default>
 
       <!-- Base: planar joints standing in for the mecanum wheels, world-frame velocity
-           actuators. forcerange = total robot mass 28.07 kg x 1.25 m/s^2; yaw torque =
+           actuators. forcerange = total robot mass 28.066 kg x 1.25 m/s^2; yaw torque =
            yaw inertia at home (1.17 kg m^2) x 1.6 rad/s^2. -->
       <default class="base_slide">
         <joint type="slide" damping="0" limited="false"/>
-        <velocity kv="600" ctrlrange="-0.8 0.8" forcerange="-35.1 35.1"/>
+        <velocity kv="1500" ctrlrange="-0.8 0.8" forcerange="-35.08 35.08"/>
       </default>
       <default class="base_yaw">
         <joint type="hinge" damping="0" limited="false"/>
-        <velocity kv="60" ctrlrange="-1.6 1.6" forcerange="-1.9 1.9"/>
+        <velocity kv="60" ctrlrange="-1.6 1.6" forcerange="-1.87 1.87"/>
       </default>
 
       <!-- Arm: candle-zero ranges (A, W, A-rc), effort limits (A) as joint actuatorfrcrange
