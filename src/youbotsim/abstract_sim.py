@@ -2,7 +2,8 @@
 
 It runs the unchanged agents of :mod:`youbotsim.agents`: activities are timers (travel from
 distance and speed, fetch and handoff from fixed durations, placement from the part's τ and
-the approach distance), messages go through a :class:`~youbotsim.network.Network`. It keeps
+the approach distance), messages go through a :class:`~youbotsim.network.Network`. The cache
+announces every change of n(λ) > 0 and repeats the whole status once per heartbeat period. It keeps
 the ground truth the agents never see: robot positions, the cache counts, the placed parts.
 It checks every placement against the blueprint's full G_p and G_r and records a violation
 instead of placing the part if any predecessor is missing.
@@ -33,6 +34,7 @@ from youbotsim.agents import (
     Send,
     Start,
     SupplyChange,
+    SupplyStatus,
     Team,
     Travel,
     make_agents,
@@ -127,6 +129,9 @@ class AbstractSim:
         loss: network loss model (default none).
         sample_dt: period of the demanding-mass log.
         t_max: the run stops unfinished at this time.
+        stall_timeout: the run also stops unfinished when nothing was placed for this long
+            and no supply event is pending (e.g. parts were lost with a dead robot and the
+            cache has none left).
     """
 
     def __init__(
@@ -145,6 +150,7 @@ class AbstractSim:
         loss: LossModel | None = None,
         sample_dt: float = 1.0,
         t_max: float = 1e5,
+        stall_timeout: float = 500.0,
     ) -> None:
         if n_assembly < 1 or n_delivery < 1:
             raise ConfigError("AbstractSim", "team", f"needs >= 1 robot of each role, got {n_assembly}+{n_delivery}")
@@ -181,6 +187,8 @@ class AbstractSim:
                 raise ConfigError("failures", r, f"is not a robot (robots: {', '.join(self.team.names)})")
         self.sample_dt = sample_dt
         self.t_max = t_max
+        self.stall_timeout = stall_timeout
+        self.status_period = (config or AgentConfig()).heartbeat_period
         # Random deployment: assembly robots anywhere on the site, delivery robots near the cache.
         self.pos: dict[str, tuple[float, float]] = {}
         for a in self.team.assembly:
@@ -278,10 +286,13 @@ class AbstractSim:
         for r, t in sorted(self.failures.items()):
             self._push(t, "fail", (r,))
         self._push(0.0, "sample", ())
+        self._push(0.0, "status", ())
         for name in self.team.names:
             self._apply(name, self.agents[name].start(0.0), 0.0)
         n = len(self.blueprint)
         now = 0.0
+        progress = 0.0
+        pending_supply = len(self.supply_events)
         while True:
             t_net = self.net.next_time()
             t_ev = self._events[0][0] if self._events else math.inf
@@ -298,11 +309,16 @@ class AbstractSim:
             now, _, kind, payload = heapq.heappop(self._events)
             if now > self.t_max:
                 break
+            if not pending_supply and now - progress > self.stall_timeout:
+                break
             if kind == "done":
+                before = len(self.placed)
                 self._on_done(now, *payload)
                 if len(self.placed) == n:
                     self.result.completed = True
                     break
+                if len(self.placed) != before:
+                    progress = now
             elif kind == "tick":
                 name, t = payload
                 if name not in self.dead and self._tick_at.get(name) == t:
@@ -310,6 +326,12 @@ class AbstractSim:
                     self._apply(name, self.agents[name].on_tick(now), now)
             elif kind == "supply":
                 self._set_cache(payload[0], int(payload[1]), now)
+                pending_supply -= 1
+                progress = now
+            elif kind == "status":
+                status = tuple((t, c > 0) for t, c in self.cache.items())
+                self.net.send(CACHE, None, SupplyStatus(CACHE, status), now)
+                self._push(now + self.status_period, "status", ())
             elif kind == "fail":
                 self._kill(payload[0], now)
             elif kind == "sample":

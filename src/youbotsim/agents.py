@@ -59,6 +59,15 @@ class Heartbeat:
     sender: str
     role: str
     placed: tuple[str, ...] = ()
+    slot: tuple[str, int] | None = None  #: a delivery robot's current (assembly robot, req)
+
+
+@dataclass(frozen=True)
+class SupplyStatus:
+    """The cache's periodic summary of n(λ) > 0 for every type (repairs lost SupplyChanges)."""
+
+    sender: str
+    available: tuple[tuple[str, bool], ...]
 
 
 @dataclass(frozen=True)
@@ -134,6 +143,7 @@ class HandoffEnd:
 
 
 Message = Union[
+    SupplyStatus,
     Heartbeat, Demand, PartPlaced, SupplyChange, SlotRequest, SlotReply, SlotCancel, Arrived, HandoffStart, HandoffEnd
 ]
 
@@ -352,8 +362,15 @@ class Agent:
         if isinstance(msg, PartPlaced):
             return self._merge_placed((msg.part,), now)
         if isinstance(msg, SupplyChange):
+            if self.state.available(msg.part_type) == msg.available:
+                return []
             self.state.set_available(msg.part_type, msg.available)
             return self._after_state_change(now)
+        if isinstance(msg, SupplyStatus):
+            changed = [(t, a) for t, a in msg.available if self.state.available(t) != a]
+            for t, a in changed:
+                self.state.set_available(t, a)
+            return self._after_state_change(now) if changed else []
         return self._handle(msg, now)
 
     def on_done(self, activity_id: int, outcome: Outcome, now: float) -> list[Command]:
@@ -407,6 +424,7 @@ class AssemblyAgent(Agent):
         self.placing: str | None = None
         self.placed_by_me: list[str] = []
         self._last_demand: tuple[tuple[str, float], ...] | None = None
+        self._finished: dict[str, tuple[int, bool]] = {}  # delivery -> last (req, ok) handed off
 
     # ------------------------------------------------------------ public views
     def task_location(self) -> tuple[float, float] | None:
@@ -483,6 +501,19 @@ class AssemblyAgent(Agent):
         self.queue = [k for k in self.queue if k[0] not in peers]
         return super()._on_peers_dead(peers, now)
 
+    def on_message(self, msg: Message, now: float) -> list[Command]:
+        if isinstance(msg, Heartbeat) and msg.role == "delivery":
+            # A delivery robot names its current slot: any other slot of it was cancelled
+            # (the SlotCancel may have been lost).
+            stale = [k for k in self.slots if k[0] == msg.sender and (self.name, k[1]) != msg.slot and k != self.partner]
+            for k in stale:
+                del self.slots[k]
+                if k in self.queue:
+                    self.queue.remove(k)
+            out = super().on_message(msg, now)
+            return out + (self._demand_msgs() if stale else [])
+        return super().on_message(msg, now)
+
     def _handle(self, msg: Message, now: float) -> list[Command]:
         if isinstance(msg, SlotRequest):
             key = (msg.sender, msg.req)
@@ -500,6 +531,11 @@ class AssemblyAgent(Agent):
             return self._demand_msgs()
         if isinstance(msg, Arrived):
             key = (msg.sender, msg.req)
+            if key == self.partner:  # our HandoffStart was lost: say it again
+                return [Send(msg.sender, HandoffStart(self.name, msg.req))]
+            done = self._finished.get(msg.sender)
+            if done is not None and done[0] == msg.req:  # our HandoffEnd was lost
+                return [Send(msg.sender, HandoffEnd(self.name, msg.req, done[1]))]
             if key not in self.slots:
                 return [Send(msg.sender, SlotReply(self.name, msg.req, False))]
             if key not in self.queue:
@@ -540,6 +576,7 @@ class AssemblyAgent(Agent):
             self.partner = None
             if key is not None:
                 part_type, _ = self.slots.pop(key, (act.part_type, False))
+                self._finished[key[0]] = (key[1], outcome.ok)
                 out.append(Send(key[0], HandoffEnd(self.name, key[1], outcome.ok)))
             if outcome.ok:
                 self.held_type = act.part_type
@@ -583,6 +620,10 @@ class DeliveryAgent(Agent):
     def next_wakeup(self) -> float:
         return min(self._next_beat, self._req_deadline)
 
+    def _heartbeat(self) -> Heartbeat:
+        slot = (self.target, self.req) if self.target is not None and self.phase != "idle" else None
+        return Heartbeat(self.name, self.role, (), slot)
+
     def start(self, now: float) -> list[Command]:
         out = super().start(now)
         out.extend(self._decide(now))
@@ -597,6 +638,10 @@ class DeliveryAgent(Agent):
             self.phase = "idle"
             self._req_deadline = math.inf
             out.extend(self._decide(now))
+        elif self.phase == "waiting" and now >= self._req_deadline and self.target is not None:
+            # No HandoffStart yet: repeat Arrived (harmless if it was not lost).
+            self._req_deadline = now + self.config.request_timeout
+            out.append(Send(self.target, Arrived(self.name, self.req)))
         return out
 
     def _after_state_change(self, now: float) -> list[Command]:
@@ -679,10 +724,21 @@ class DeliveryAgent(Agent):
                 self.denied.add((msg.sender, self.req_type or ""))
                 if self.phase == "waiting":
                     self.phase = "idle"
+                    self._req_deadline = math.inf
                     return self._decide(now)
+            return []
+        if isinstance(msg, HandoffEnd) and msg.sender == self.target and msg.req == self.req:
+            if self.phase == "waiting" and msg.ok:
+                # We never saw HandoffStart but the assembly robot has the part.
+                self._req_deadline = math.inf
+                self.holding = None
+                self.deliveries += 1
+                self.phase = "idle"
+                return self._decide(now)
             return []
         if isinstance(msg, HandoffStart) and msg.sender == self.target and msg.req == self.req:
             if self.phase == "waiting" and self.holding is not None:
+                self._req_deadline = math.inf
                 self.phase = "handoff"
                 return [self._start(Handoff(self._new_id(), msg.sender, self.holding, "give"))]
         return []
@@ -712,6 +768,7 @@ class DeliveryAgent(Agent):
                 self.phase = "idle"
                 return self._decide(now)
             self.phase = "waiting"
+            self._req_deadline = now + self.config.request_timeout
             return [Send(self.target, Arrived(self.name, self.req))]
         if isinstance(act, Handoff):
             holding = outcome.holding if outcome.holding is not None else not outcome.ok
@@ -758,6 +815,7 @@ __all__ = [
     "SlotRequest",
     "Start",
     "SupplyChange",
+    "SupplyStatus",
     "Team",
     "Travel",
     "make_agents",

@@ -1,0 +1,190 @@
+"""``youbotsim figure2``: the paper's Fig. 2 on the abstract simulator (no physics).
+
+Runs ``blueprints/airplane.yaml`` with 6 assembly and 6 delivery robots; the fuselage panels are
+extinguished at t = 20 and replenished at t = 80. ``--runs`` seeded runs use the original
+(supply-unaware) algorithm and as many the supply-aware one (Algorithms 2 and 3). Run k of both
+algorithms uses seed ``seed + k``. Writes:
+
+- ``DIR/figure2.json``: every run's completion time and utilization (the raw records, first);
+- ``DIR/figure2.csv``: average demanding mass over time per algorithm (from the records);
+- ``DIR/figure2.png``: the plot, like Fig. 2, with the two vertical lines.
+
+Time unit: the paper's abstract time step. Placement of a part takes its blueprint τ (1 step for
+frame members, 1.5 for seats and fins, 2 for skin panels); robots drive at 3 m per step; a
+fetch and a handoff take 0.5 step each. The cache is 1 m beyond the airplane's -y wing tip, so a
+delivery round trip is 2-4 steps, of the order of a placement, and the non-panel work cannot be
+finished during the outage (as in the paper's Fig. 1b).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+from youbotsim.errors import ConfigError
+
+BLUEPRINT = "blueprints/airplane.yaml"
+PANEL = "fuselage_panel"
+T_OUT, T_BACK = 20.0, 80.0
+N_ASSEMBLY = N_DELIVERY = 6
+SAMPLE_DT = 1.0
+ALGORITHMS = (("original", False), ("supply_aware", True))
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--runs", type=int, default=10, help="runs per algorithm (default: 10)")
+    p.add_argument("--out", default="out/figure2", help="output folder (default: out/figure2)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the first run (default: 0)")
+    p.add_argument("--priority", default="direct", help="f of eq. (2): direct or descendants (default: direct)")
+    p.add_argument("--blueprint", default=None, help=f"blueprint file (default: {BLUEPRINT})")
+
+
+def _blueprint_path(arg: str | None) -> Path:
+    if arg:
+        return Path(arg)
+    here = Path(BLUEPRINT)
+    if here.exists():
+        return here
+    # Installed editable from the repository: blueprints/ sits next to src/.
+    repo = Path(__file__).resolve().parents[3] / BLUEPRINT
+    return repo
+
+
+def simulate(bp: Any, supply_aware: bool, seed: int, priority: str = "direct") -> Any:
+    """One Fig. 2 run: returns the :class:`~youbotsim.abstract_sim.SimResult`."""
+    from youbotsim.abstract_sim import AbstractSim, SupplyEvent, Timing
+    from youbotsim.agents import AgentConfig
+
+    n_panels = sum(1 for p in bp.parts if p.type == PANEL)
+    events = [SupplyEvent(T_OUT, PANEL, 0), SupplyEvent(T_BACK, PANEL, n_panels)]
+    sim = AbstractSim(
+        bp,
+        N_ASSEMBLY,
+        N_DELIVERY,
+        seed,
+        config=AgentConfig(supply_aware=supply_aware, priority=priority),
+        timing=Timing(speed=3.0, fetch=0.5, handoff=0.5, tau_scale=1.0, jitter=0.1),
+        supply_events=events,
+        sample_dt=SAMPLE_DT,
+        t_max=2000.0,
+    )
+    return sim.run()
+
+
+def _resample(samples: list[list[float]], t_end: float) -> list[float]:
+    """Demanding mass at t = 0, 1, ..., t_end (zero after the run ended)."""
+    out = []
+    j = 0
+    for k in range(int(math.floor(t_end)) + 1):
+        t = k * SAMPLE_DT
+        while j + 1 < len(samples) and samples[j + 1][0] <= t:
+            j += 1
+        last_t = samples[-1][0]
+        out.append(samples[j][1] if t <= last_t else 0.0)
+    return out
+
+
+def run(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from tqdm import tqdm
+
+    from youbotsim.blueprint import load_blueprint
+    from youbotsim.ordering import PRIORITIES
+
+    runs = int(args.runs)
+    if runs < 1:
+        raise ConfigError("--runs", None, f"must be >= 1, got {runs}")
+    seed = int(getattr(args, "seed", 0) or 0)
+    priority = getattr(args, "priority", "direct") or "direct"
+    if priority not in PRIORITIES:
+        raise ConfigError("--priority", None, f"must be one of {', '.join(PRIORITIES)}, got {priority!r}")
+    bp = load_blueprint(_blueprint_path(getattr(args, "blueprint", None)))
+    if PANEL not in bp.part_types:
+        raise ConfigError(str(bp.source), PANEL, "the Fig. 2 blueprint needs a part type named fuselage_panel")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+
+    records: list[dict[str, Any]] = []
+    with tqdm(total=2 * runs, desc="figure2", unit="run", leave=False) as bar:
+        for name, aware in ALGORITHMS:
+            for k in range(runs):
+                r = simulate(bp, aware, seed + k, priority)
+                util = r.utilization()
+                asm = [u for n, u in util.items() if n.startswith("asm")]
+                dlv = [u for n, u in util.items() if n.startswith("del")]
+                records.append(
+                    {
+                        "algorithm": name,
+                        "seed": seed + k,
+                        "completed": r.completed,
+                        "completion_time": r.completion_time,
+                        "violations": len(r.violations),
+                        "assembly_utilization": sum(asm) / len(asm),
+                        "delivery_utilization": sum(dlv) / len(dlv),
+                        "demanding_mass": [[t, m] for t, m in r.samples],
+                    }
+                )
+                bar.update(1)
+
+    summary: dict[str, Any] = {}
+    for name, _ in ALGORITHMS:
+        ts = [rec["completion_time"] for rec in records if rec["algorithm"] == name]
+        mean = sum(ts) / len(ts)
+        sd = math.sqrt(sum((t - mean) ** 2 for t in ts) / (len(ts) - 1)) if len(ts) > 1 else 0.0
+        summary[name] = {"completion_time_mean": mean, "completion_time_sd": sd, "completion_times": ts}
+    doc = {
+        "blueprint": str(bp.source),
+        "robots": {"assembly": N_ASSEMBLY, "delivery": N_DELIVERY},
+        "outage": {"part_type": PANEL, "extinguished_at": T_OUT, "replenished_at": T_BACK},
+        "priority": priority,
+        "seed": seed,
+        "runs": [{k: v for k, v in rec.items() if k != "demanding_mass"} for rec in records],
+        "summary": summary,
+    }
+    (out / "figure2.json").write_text(json.dumps(doc, indent=1) + "\n")
+
+    # Derived: the average curve per algorithm on a 1-step grid.
+    t_end = max(rec["completion_time"] for rec in records)
+    curves = {}
+    for name, _ in ALGORITHMS:
+        rs = [_resample(rec["demanding_mass"], t_end) for rec in records if rec["algorithm"] == name]
+        curves[name] = [sum(c[i] for c in rs) / len(rs) for i in range(len(rs[0]))]
+    with open(out / "figure2.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["t", "original", "supply_aware"])
+        for i in range(len(curves["original"])):
+            w.writerow([f"{i * SAMPLE_DT:g}", f"{curves['original'][i]:.6g}", f"{curves['supply_aware'][i]:.6g}"])
+    (out / "figure2_raw.json").write_text(
+        json.dumps([{k: rec[k] for k in ("algorithm", "seed", "demanding_mass")} for rec in records]) + "\n"
+    )
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ts = [i * SAMPLE_DT for i in range(len(curves["original"]))]
+    ax.plot(ts, curves["original"], color="tab:blue", label=f"original (mean completion {summary['original']['completion_time_mean']:.1f})")
+    ax.plot(ts, curves["supply_aware"], color="tab:red", label=f"supply-aware (mean completion {summary['supply_aware']['completion_time_mean']:.1f})")
+    for x in (T_OUT, T_BACK):
+        ax.axvline(x, color="k", linewidth=0.8)
+    ax.set_xlabel("time [steps]")
+    ax.set_ylabel("average demanding mass")
+    ax.set_title(f"Airplane, {N_ASSEMBLY}+{N_DELIVERY} robots, {runs} runs each; panels out at t={T_OUT:g}, back at t={T_BACK:g}")
+    ax.title.set_fontsize(9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "figure2.png", dpi=120)
+    plt.close(fig)
+
+    o, s = summary["original"], summary["supply_aware"]
+    print(
+        f"figure2: {runs} runs per algorithm; completion original {o['completion_time_mean']:.1f} ± {o['completion_time_sd']:.1f}, "
+        f"supply-aware {s['completion_time_mean']:.1f} ± {s['completion_time_sd']:.1f} steps"
+    )
+    for f in ("figure2.csv", "figure2.png", "figure2.json"):
+        print(f"wrote {out / f}")
+    return 0

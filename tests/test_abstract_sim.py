@@ -1,0 +1,110 @@
+"""Tests of the discrete-event simulator, including Theorem 1 as a property test."""
+
+from __future__ import annotations
+
+import random
+
+from _blueprints import make_blueprint
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from youbotsim.abstract_sim import AbstractSim, SupplyEvent, Timing
+from youbotsim.agents import AgentConfig
+from youbotsim.blueprint import load_blueprint
+from youbotsim.network import BernoulliLoss
+
+
+def _random_bp(seed: int, n: int, n_types: int):
+    rng = random.Random(seed)
+    types = {f"t{i}": rng.choice([0.5, 1.0, 2.0, 3.0]) for i in range(n_types)}
+    parts, pos = [], {}
+    for i in range(n):
+        earlier = [f"p{j}" for j in range(i)]
+        dep = tuple(sorted(rng.sample(earlier, k=min(len(earlier), rng.randint(0, 3)))))
+        reach = tuple(sorted(set(rng.sample(earlier, k=min(len(earlier), rng.randint(0, 1)))) - set(dep)))
+        parts.append((f"p{i}", f"t{rng.randrange(n_types)}", dep, reach))
+        pos[f"p{i}"] = (rng.uniform(-2, 2), rng.uniform(-2, 2), 0.0)
+    return make_blueprint(parts, types, positions=pos)
+
+
+def _respects_order(bp, placements) -> bool:
+    t = {p: time for time, p, _ in placements}
+    return all(t[u] < t[p.id] for p in bp.parts for u in tuple(p.depends_on) + tuple(p.reach_first))
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    bp_seed=st.integers(0, 10**6),
+    n=st.integers(1, 30),
+    n_types=st.integers(1, 3),
+    n_asm=st.integers(1, 12),
+    n_del=st.integers(1, 12),
+    outages=st.lists(st.tuples(st.integers(0, 2), st.floats(0, 40), st.floats(0.5, 40)), max_size=3),
+    aware=st.booleans(),
+    priority=st.sampled_from(["direct", "descendants"]),
+    seed=st.integers(0, 1000),
+)
+def test_theorem_1_completes_once_supply_returns_and_respects_both_graphs(
+    bp_seed, n, n_types, n_asm, n_del, outages, aware, priority, seed
+):
+    bp = _random_bp(bp_seed, n, n_types)
+    events = []
+    for ti, start, length in outages:
+        t = f"t{ti % n_types}"
+        events += [SupplyEvent(start, t, 0), SupplyEvent(start + length, t, n)]
+    r = AbstractSim(
+        bp, n_asm, n_del, seed, config=AgentConfig(supply_aware=aware, priority=priority), supply_events=events, t_max=5000.0
+    ).run()
+    assert r.completed, f"stopped at t={r.completion_time} with {len(r.placements)}/{n} parts"
+    assert not r.violations
+    assert sorted(p for _, p, _ in r.placements) == sorted(bp.ids)
+    assert _respects_order(bp, r.placements)
+
+
+def test_same_seed_same_run_and_other_seed_differs():
+    bp = load_blueprint("blueprints/tower.yaml")
+
+    def go(seed):
+        r = AbstractSim(bp, 2, 2, seed).run()
+        return r.completion_time, r.placements, r.samples
+
+    assert go(7) == go(7)
+    assert go(7) != go(8)
+
+
+def test_airplane_with_outage_completes_and_logs():
+    bp = load_blueprint("blueprints/airplane.yaml")
+    ev = [SupplyEvent(20.0, "fuselage_panel", 0), SupplyEvent(80.0, "fuselage_panel", 32)]
+    r = AbstractSim(bp, 6, 6, 0, timing=Timing(speed=3.0), supply_events=ev).run()
+    assert r.completed and not r.violations and _respects_order(bp, r.placements)
+    panels = [t for t, p, _ in r.placements if bp.part(p).type == "fuselage_panel"]
+    assert not [t for t in panels if 20.5 < t < 80.0]  # none fetched during the outage can be placed
+    u = r.utilization()
+    assert all(0.0 < x <= 1.0 for x in u.values())
+    ts = [t for t, _ in r.samples]
+    assert ts == sorted(ts) and ts[-1] == r.completion_time
+
+
+def test_robot_failures_are_survived():
+    bp = load_blueprint("blueprints/airplane.yaml")
+    # A dead robot may take a part with it: the cache holds two spares of every type.
+    spares = [SupplyEvent(0.0, t, pt.supply + 2) for t, pt in bp.part_types.items()]
+    r = AbstractSim(bp, 4, 3, 1, timing=Timing(speed=3.0), supply_events=spares, failures={"asm1": 15.0, "del0": 30.0}).run()
+    assert r.completed and not r.violations and _respects_order(bp, r.placements)
+    assert all(t <= 15.0 for t, p, a in r.placements if a == "asm1")
+    # The dead robot's cell (of the failure-free partition) was finished by the others.
+    cell = set(AbstractSim(bp, 4, 3, 1).agents["asm0"].base_partition.cells["asm1"])
+    assert any(a != "asm1" for _, p, a in r.placements if p in cell)
+    assert all(t <= 30.0 for t0, t, *_ in r.activity_log["del0"])
+
+
+def test_a_lost_part_stops_the_run_unfinished_instead_of_hanging():
+    bp = load_blueprint("blueprints/tower.yaml")
+    r = AbstractSim(bp, 1, 1, 0, supply_events=[SupplyEvent(0.0, "beam", 11)], stall_timeout=200.0).run()
+    assert not r.completed and len(r.placements) == 11 and r.completion_time < 2000.0
+
+
+def test_lossy_network_still_completes():
+    bp = load_blueprint("blueprints/tower.yaml")
+    r = AbstractSim(bp, 2, 2, 3, loss=BernoulliLoss(0.2)).run()
+    assert r.completed and not r.violations and r.messages["lost"] > 0

@@ -1,0 +1,158 @@
+"""Tests of the agents, driven by hand with messages and activity outcomes (no simulator)."""
+
+from __future__ import annotations
+
+import pytest
+from _blueprints import make_blueprint
+
+from youbotsim.agents import (
+    AgentConfig,
+    Arrived,
+    AssemblyAgent,
+    Demand,
+    DeliveryAgent,
+    Fetch,
+    Handoff,
+    HandoffStart,
+    Heartbeat,
+    Outcome,
+    PartPlaced,
+    Place,
+    Send,
+    SlotReply,
+    SlotRequest,
+    Start,
+    SupplyChange,
+    Team,
+    Travel,
+)
+from youbotsim.errors import ConfigError
+
+
+def _bp():
+    parts = [("a", "x", (), ()), ("b", "x", ("a",), ()), ("c", "y", (), ()), ("d", "y", (), ())]
+    pos = {"a": (0.0, 0.0, 0.0), "b": (0.1, 0.0, 0.0), "c": (5.0, 0.0, 0.0), "d": (5.1, 0.0, 0.0)}
+    return make_blueprint(parts, {"x": 1.0, "y": 1.0}, positions=pos)
+
+
+TEAM = Team(("asm0", "asm1"), ("del0",), (2.5, -3.0))
+
+
+def _sends(cmds, kind):
+    return [c for c in cmds if isinstance(c, Send) and isinstance(c.msg, kind)]
+
+
+def _starts(cmds, kind):
+    return [c.activity for c in cmds if isinstance(c, Start) and isinstance(c.activity, kind)]
+
+
+def test_assembly_agent_full_cycle():
+    bp = _bp()
+    a = AssemblyAgent("asm0", bp, TEAM)
+    cell = set(a.partition.cells["asm0"])
+    assert cell in ({"a", "b"}, {"c", "d"})
+    part_type = bp.part(sorted(cell)[0]).type
+    out = a.start(0.0)
+    (travel,) = _starts(out, Travel)
+    assert _sends(out, Demand)[0].msg.masses  # demanding mass broadcast at deployment
+    a.on_done(travel.id, Outcome(True), 1.0)
+    # A slot request for a type it can use is granted, one for the other type is not.
+    other = "y" if part_type == "x" else "x"
+    (rep,) = _sends(a.on_message(SlotRequest("del0", 1, other, False), 1.0), SlotReply)
+    assert not rep.msg.granted
+    out = a.on_message(SlotRequest("del0", 2, part_type, False), 1.0)
+    assert _sends(out, SlotReply)[0].msg.granted
+    # Arrival -> handoff -> place the best part of that type -> PartPlaced broadcast.
+    out = a.on_message(Arrived("del0", 2), 2.0)
+    assert _sends(out, HandoffStart) and (h := _starts(out, Handoff)[0]).role == "take"
+    out = a.on_done(h.id, Outcome(True), 3.0)
+    (place,) = _starts(out, Place)
+    assert place.part in cell and a.state.is_placeable(place.part)
+    out = a.on_done(place.id, Outcome(True), 4.0)
+    assert [s.msg.part for s in _sends(out, PartPlaced)] == [place.part]
+    assert a.state.is_placed(place.part)
+
+
+def test_no_slot_for_an_extinguished_type_and_zero_demand():
+    bp = _bp()
+    a = AssemblyAgent("asm0", bp, TEAM)
+    a.start(0.0)
+    t = bp.part(a.partition.cells["asm0"][0]).type
+    a.on_message(SupplyChange("cache", t, False), 0.5)
+    assert a.advertised()[t] == 0.0 and a.demanding_mass() == 0.0
+    (rep,) = _sends(a.on_message(SlotRequest("del0", 1, t, False), 1.0), SlotReply)
+    assert not rep.msg.granted
+    # A part already in a gripper can still be taken if a target is physically ready.
+    (rep,) = _sends(a.on_message(SlotRequest("del0", 2, t, True), 1.0), SlotReply)
+    assert rep.msg.granted
+
+
+def test_delivery_agent_serves_the_highest_demanding_mass():
+    bp = _bp()
+    d2 = DeliveryAgent("del0", bp, TEAM)
+    assert not _sends(d2.start(0.0), SlotRequest)  # no demand heard yet: nothing to do
+    out = d2.on_message(Demand("asm1", (("x", 1.0), ("y", 5.0))), 0.1)
+    (req,) = _sends(out, SlotRequest)
+    assert req.to == "asm1" and req.msg.part_type == "y"
+    # While a request is out, further demand news do not start a second one.
+    assert not _sends(d2.on_message(Demand("asm0", (("x", 9.0),)), 0.2), SlotRequest)
+    out = d2.on_message(SlotReply("asm1", req.msg.req, True), 0.3)
+    (travel,) = _starts(out, Travel)
+    assert travel.goal == TEAM.cache_xy
+    (fetch,) = _starts(d2.on_done(travel.id, Outcome(True), 1.0), Fetch)
+    (travel2,) = _starts(d2.on_done(fetch.id, Outcome(True), 1.5), Travel)
+    assert travel2.goal == d2.partition.task_locations["asm1"]
+    (arr,) = _sends(d2.on_done(travel2.id, Outcome(True), 2.0), Arrived)
+    (give,) = _starts(d2.on_message(HandoffStart("asm1", req.msg.req), 2.1), Handoff)
+    assert give.role == "give"
+    d2.on_done(give.id, Outcome(True), 2.6)
+    assert d2.holding is None and d2.deliveries == 1
+
+
+def test_failed_fetch_from_an_empty_cache_cancels_the_slot():
+    bp = _bp()
+    d = DeliveryAgent("del0", bp, TEAM)
+    d.start(0.0)
+    (req,) = _sends(d.on_message(Demand("asm0", (("x", 2.0),)), 0.1), SlotRequest)
+    (travel,) = _starts(d.on_message(SlotReply("asm0", req.msg.req, True), 0.2), Travel)
+    (fetch,) = _starts(d.on_done(travel.id, Outcome(True), 1.0), Fetch)
+    out = d.on_done(fetch.id, Outcome(False), 1.1)
+    assert any(type(c.msg).__name__ == "SlotCancel" for c in _sends(out, object))
+    assert d.holding is None
+
+
+def test_dead_assembly_robot_cell_is_taken_over():
+    bp = _bp()
+    cfg = AgentConfig(heartbeat_period=1.0, failure_timeout=3.0)
+    a = AssemblyAgent("asm0", bp, TEAM, cfg)
+    a.start(0.0)
+    mine = set(a.partition.cells["asm0"])
+    for t in (1.0, 2.0, 3.0):
+        a.on_message(Heartbeat("del0", "delivery"), t)  # del0 alive, asm1 silent
+        a.on_tick(t)
+    assert "asm1" not in a.dead
+    a.on_message(Heartbeat("del0", "delivery"), 4.0)
+    a.on_tick(4.0)
+    assert a.dead == {"asm1"}
+    assert set(a.partition.cells["asm0"]) == set(bp.ids) > mine
+    assert a.state.cell("c") == "asm0"
+
+
+def test_heartbeats_repair_a_lost_part_placed_message():
+    bp = _bp()
+    a = AssemblyAgent("asm0", bp, TEAM)
+    a.start(0.0)
+    a.on_message(Heartbeat("asm1", "assembly", ("c",)), 1.0)
+    assert a.state.is_placed("c")
+    a.on_message(PartPlaced("asm1", "c"), 1.1)  # a duplicate is harmless
+    assert a.state.n_placed == 1
+
+
+def test_roles_are_checked():
+    bp = _bp()
+    with pytest.raises(ConfigError):
+        AssemblyAgent("del0", bp, TEAM)
+    with pytest.raises(ConfigError):
+        DeliveryAgent("nobody", bp, TEAM)
+    with pytest.raises(ConfigError):
+        Team(("a",), (), (0.0, 0.0))
