@@ -1,0 +1,158 @@
+"""Tests of youbotsim.ik on the real robot model (models/youbot/youbot.xml).
+
+Every reached pose is checked by an independent forward-kinematics pass of MuJoCo on a fresh
+MjData, never by the solver's own bookkeeping.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from youbotsim import constants as C
+from youbotsim.blueprint import Pose
+from youbotsim.errors import PlanningError
+from youbotsim.ik import HOME_ARM, ArmIK, base_pose_from_fix, tool_target, yaw_rotation
+from youbotsim.localization import Fix
+
+ROOT = Path(__file__).resolve().parents[1]
+DEG = math.pi / 180.0
+
+
+@pytest.fixture(scope="module")
+def ik() -> ArmIK:
+    return ArmIK()
+
+
+def _fk(q_arm: np.ndarray, base: np.ndarray, xml: str = "youbot.xml") -> tuple[np.ndarray, np.ndarray]:
+    """Pinch-site position and rotation by MuJoCo on a fresh model + data."""
+    model = mujoco.MjModel.from_xml_path(str(ROOT / "models" / "youbot" / xml))
+    data = mujoco.MjData(model)
+    for name, v in zip(C.BASE_JOINTS, base):
+        data.qpos[model.jnt_qposadr[model.joint(name).id]] = v
+    for name, v in zip(C.ARM_JOINTS, q_arm):
+        data.qpos[model.jnt_qposadr[model.joint(name).id]] = v
+    mujoco.mj_kinematics(model, data)
+    s = model.site(C.PINCH_SITE).id
+    return data.site_xpos[s].copy(), data.site_xmat[s].reshape(3, 3).copy()
+
+
+def _reachable_targets(ik: ArmIK, n: int, seed: int, base: np.ndarray):
+    """Random top-down grasp targets inside the reachable band (r from the J1 axis, z)."""
+    rng = np.random.default_rng(seed)
+    j1 = base[:2] + yaw_rotation(base[2])[:2, :2] @ ik.geometry.j1_xy
+    out = []
+    for _ in range(n):
+        r = rng.uniform(0.14, 0.29)
+        th = base[2] + rng.uniform(-1.5, 1.5)
+        z = rng.uniform(0.02, 0.18)
+        yaw = rng.uniform(-math.pi, math.pi)
+        out.append((np.array([j1[0] + r * math.cos(th), j1[1] + r * math.sin(th), z]), yaw))
+    return out
+
+
+def test_analytic_solution_matches_model_forward_kinematics(ik: ArmIK) -> None:
+    for p in ([0.45, 0.0, 0.15], [0.40, 0.12, 0.05], [0.30, -0.15, 0.10]):
+        q = ik.analytic(np.array(p), 0.0, 0.4)
+        pos, R = _fk(q, np.zeros(3))
+        np.testing.assert_allclose(pos, p, atol=1e-9)
+        np.testing.assert_allclose(R[:, 2], [0.0, 0.0, -1.0], atol=1e-9)
+        # fingers close across the part's y axis (yaw 0.4), up to the gripper's symmetry
+        assert abs(abs(R[:, 1] @ np.array([-math.sin(0.4), math.cos(0.4), 0.0])) - 1.0) < 1e-9
+
+
+def test_top_down_targets_reached_within_1mm_1deg(ik: ArmIK) -> None:
+    base = np.array([0.8, -0.4, 2.2])
+    for p, yaw in _reachable_targets(ik, 25, seed=1, base=base):
+        q = ik.arm_q_for(p, yaw, base)
+        pos, R = _fk(q, base)
+        assert np.linalg.norm(pos - p) < 1e-3
+        approach = math.acos(min(1.0, -R[2, 2]))
+        assert approach < 1.0 * DEG  # straight down
+        closing = abs(R[:, 1] @ np.array([-math.sin(yaw), math.cos(yaw), 0.0]))
+        assert math.acos(min(1.0, closing)) < 1.0 * DEG
+        assert ik.within_limits(q)
+
+
+def test_mink_converges_from_home_and_reports_stats(ik: ArmIK) -> None:
+    base = np.zeros(3)
+    ik.stats.clear()
+    solved = 0
+    targets = _reachable_targets(ik, 10, seed=2, base=base)
+    for p, yaw in targets:
+        T = tool_target(p, yaw, base)
+        res = ik.solve(T, base, q_seed=HOME_ARM)  # plain mink, no analytic seed
+        pos, R = _fk(res.q_arm, base)
+        # the reported residual is the true one
+        assert res.position_error == pytest.approx(np.linalg.norm(pos - T[:3, 3]), abs=1e-9)
+        assert ik.within_limits(res.q_arm)
+        solved += res.success
+    assert solved >= 7  # local minima from a far seed are possible, and then reported
+    stats = ik.solve_stats()
+    assert stats["calls"] == 10 and stats["mean_iterations"] >= 1
+    print(f"mink from home: {solved}/10 solved, {stats}")
+
+
+def test_pitched_approach_stays_in_joint1_plane(ik: ArmIK) -> None:
+    base = np.array([0.0, 0.0, 0.3])
+    for pitch in (0.25, -0.2):
+        p = np.array([0.40 * math.cos(0.5), 0.40 * math.sin(0.5), 0.12])
+        q = ik.arm_q_for(p, 0.2, base, pitch=pitch)
+        pos, R = _fk(q, base)
+        assert np.linalg.norm(pos - p) < 1e-3
+        # J1's plane: vertical, through the J1 axis, heading base_yaw - q1 (J1 turns about -z)
+        heading = base[2] - q[0]
+        normal = np.array([-math.sin(heading), math.cos(heading), 0.0])
+        assert abs(R[:, 2] @ normal) < 1e-6  # the approach axis lies in the plane
+        tilt = math.acos(min(1.0, -R[2, 2]))
+        assert tilt == pytest.approx(abs(pitch), abs=1.0 * DEG)
+
+
+def test_unreachable_targets_are_reported(ik: ArmIK) -> None:
+    base = np.zeros(3)
+    with pytest.raises(PlanningError, match="residual"):
+        ik.arm_q_for(np.array([0.9, 0.0, 0.1]), 0.0, base)  # 0.73 m from J1: too far
+    with pytest.raises(PlanningError):
+        ik.arm_q_for(np.array([0.35, 0.0, 0.45]), 0.0, base)  # top-down too high for J4
+    with pytest.raises(PlanningError, match="unreachable"):
+        ik.analytic(np.array([0.9, 0.0, 0.1]), 0.0, 0.0)
+    res = ik.solve(tool_target(np.array([0.9, 0.0, 0.1]), 0.0, base), base)
+    assert not res.success and res.position_error > 0.1
+    assert ik.within_limits(res.q_arm)
+    pos, _ = _fk(res.q_arm, base)
+    np.testing.assert_allclose(pos, res.T_world_tool[:3, 3], atol=1e-9)
+
+
+def test_base_placement_solve(ik: ArmIK) -> None:
+    target = np.array([1.0, 0.5, 0.10])
+    res = ik.base_and_arm_for(target, 0.3, np.array([0.55, 0.45, 0.1]))
+    assert res.success
+    pos, R = _fk(res.q_arm, res.base_pose)
+    assert np.linalg.norm(pos - target) < 1e-3 and -R[2, 2] > math.cos(1.0 * DEG)
+
+
+def test_locked_base_is_not_moved(ik: ArmIK) -> None:
+    base = np.array([0.2, 0.3, -0.4])
+    p, yaw = _reachable_targets(ik, 1, seed=3, base=base)[0]
+    res = ik.solve(tool_target(p, yaw, base), base, q_seed=HOME_ARM)
+    np.testing.assert_array_equal(res.base_pose, base)
+
+
+def test_giver_grasp_point_from_own_knowledge_matches_scene(ik: ArmIK) -> None:
+    """Handoff step 2: joint readings + localized base pose -> where the grasp point is."""
+    q = np.array([0.3, 0.9, 1.0, 1.1, -0.5])
+    base = np.array([0.7, -0.2, 1.0])
+    h = 0.5 * base[2]
+    quat = (math.cos(h), 0.0, 0.0, math.sin(h))
+    fix = Fix("youbot0", 1.0, 1.05, Pose((base[0], base[1], 0.1315), quat),
+              Pose((0.0, 0.0, 0.0), quat))
+    T = ik.grasp_point(q, base_pose_from_fix(fix))
+    pos, R = _fk(q, base, xml="scene.xml")  # the robot inside a scene
+    np.testing.assert_allclose(T[:3, 3], pos, atol=1e-12)
+    np.testing.assert_allclose(T[:3, :3], R, atol=1e-12)
+    marker = ik.arm_marker_position(q, base)
+    assert np.linalg.norm(marker - pos) == pytest.approx(0.0875 - 0.042, abs=1e-9)
