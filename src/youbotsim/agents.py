@@ -303,6 +303,7 @@ class Agent:
         )
         self.dead: set[str] = set()
         self._last_seen: dict[str, float] = {}
+        self._merged: dict[str, int] = {}  # per assembly peer: length of its placed list merged
         self._next_beat = 0.0
         self._next_id = 0
         self.activity: Activity | None = None
@@ -358,7 +359,12 @@ class Agent:
         if sender in self._last_seen and sender not in self.dead:
             self._last_seen[sender] = now
         if isinstance(msg, Heartbeat):
-            return self._merge_placed(msg.placed, now)
+            # ``placed`` only grows (append-only per robot): merge the new tail.
+            k = self._merged.get(msg.sender, 0)
+            if len(msg.placed) <= k:
+                return []
+            self._merged[msg.sender] = len(msg.placed)
+            return self._merge_placed(msg.placed[k:], now)
         if isinstance(msg, PartPlaced):
             return self._merge_placed((msg.part,), now)
         if isinstance(msg, SupplyChange):

@@ -24,7 +24,8 @@ from youbotsim.errors import ConfigError
 
 
 class LatencyModel(Protocol):
-    """Draws one message latency [s] (>= 0)."""
+    """Draws one message latency [s] (>= 0). A model may also offer ``sample_n(rng, n)``,
+    which the network uses for broadcasts (one generator call for all recipients)."""
 
     def sample(self, rng: np.random.Generator) -> float: ...
 
@@ -62,6 +63,10 @@ class UniformLatency:
 
     def sample(self, rng: np.random.Generator) -> float:
         return float(rng.uniform(self.low, self.high))
+
+    def sample_n(self, rng: np.random.Generator, n: int) -> list[float]:
+        """``n`` latencies at once (one generator call)."""
+        return rng.uniform(self.low, self.high, size=n).tolist()
 
 
 @dataclass(frozen=True)
@@ -178,12 +183,15 @@ class Network:
             recipients = [r for r in self._topics.get(topic, ()) if r != sender]
         else:
             recipients = [r for r in self._endpoints if r != sender]
-        for r in recipients:
+        many = getattr(self.latency, "sample_n", None)
+        lat = many(self.rng, len(recipients)) if many is not None and len(recipients) > 1 else None
+        for i, r in enumerate(recipients):
             self.stats.sent += 1
             if self.loss.lost(self.rng):
                 self.stats.lost += 1
                 continue
-            due = now + max(0.0, float(self.latency.sample(self.rng)))
+            d = lat[i] if lat is not None else self.latency.sample(self.rng)
+            due = now + max(0.0, float(d))
             self._seq += 1
             heapq.heappush(self._queue, (due, self._seq, Envelope(sender, r, msg, now, due, topic)))
 
