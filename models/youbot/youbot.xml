@@ -171,13 +171,14 @@
                     <geom class="visual_dark" size="0.027 0.048 0.015"/>
 
                     <!-- Gripper palm at the link-5 origin (A); its pads' centre (the tool
-                         point) 0.0875 out, so J4 -> tool = 0.2175 (KUKA d5). -->
+                         point) 0.0875 out, so J4 -> tool = 0.2175 (KUKA d5). The palm face is
+                         0.0285 m behind the tool point, so a 40 mm cube fits centred. -->
                     <body name="gripper_palm_link" gravcomp="1">
-                      <inertial pos="0 0 0.042" mass="0.1" diaginertia="9.79e-5 4.51e-5 9.45e-5"/>
+                      <inertial pos="0 0 0.032" mass="0.1" diaginertia="9.79e-5 4.51e-5 9.45e-5"/>
                       <geom name="gripper_palm_collision" class="collision"
-                            size="0.025 0.047 0.027" pos="0 0 0.042"/>
-                      <geom class="visual_dark" size="0.025 0.047 0.027" pos="0 0 0.042"/>
-                      <site name="arm_marker" pos="0 0 0.042"/>
+                            size="0.025 0.047 0.027" pos="0 0 0.032"/>
+                      <geom class="visual_dark" size="0.025 0.047 0.027" pos="0 0 0.032"/>
+                      <site name="arm_marker" pos="0 0 0.032"/>
                       <site name="pinch_site" pos="0 0 0.0875" size="0.004" rgba="0.2 1 0.2 1"/>
 
                       <!-- Finger frames sit on the pad faces: y = +-mount_gap/2 (set from

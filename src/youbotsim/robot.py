@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from youbotsim import constants as C
-from youbotsim.errors import ConfigError
+from youbotsim.errors import ConfigError, PlanningError
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -88,6 +88,9 @@ J1_AXIS_X = 0.167
 #: DH-style lengths [m] (youbot.md): mount -> J2 height, J2 ahead of J1, links 2 and 3,
 #: J4 -> tool point (pinch_site).
 D1, A1, A2, A3, D5 = 0.147, 0.033, 0.155, 0.135, 0.2175
+#: Arm joint ranges [rad], candle zero (youbot.md); the model file holds the same.
+ARM_RANGES = tuple((math.radians(lo), math.radians(hi)) for lo, hi in
+                   ((-169.0, 169.0), (-65.0, 90.0), (-151.0, 146.0), (-102.5, 102.5), (-167.5, 167.5)))
 
 
 def load_robot_spec(path: str | Path = YOUBOT_XML) -> mujoco.MjSpec:
@@ -333,6 +336,46 @@ def base_velocity_body_from_world(v_world: ArrayLike, yaw: float) -> FloatArray:
         raise ConfigError("base_velocity_body_from_world", "v_world", f"need 3 values, got {v.shape}")
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2]])
+
+
+#: Height of the J2 axis above the floor [m] (base_link + mount + d1).
+J2_HEIGHT = BASE_LINK_HEIGHT + P_BASE_MOUNT[2] + D1
+
+
+def arm_ik_planar(reach: float, height: float, pitch: float, q1: float = 0.0, q5: float = 0.0,
+                  elbow_up: bool = True) -> FloatArray:
+    """Closed-form arm IK in the vertical plane of joint 1 [rad] (candle zero).
+
+    Joints 2-4 form a planar 3-link chain, so a tool point and a tool pitch in that plane fix
+    them. For checks, tests and simple top-down moves; the skills use the mink IK.
+
+    Args:
+        reach: horizontal distance of the tool point (pinch_site) from the J1 axis, along the
+            arm plane [m].
+        height: tool point above the base's floor level (base_footprint frame) [m].
+        pitch: tool direction in the arm plane, from straight up towards the front [rad]
+            (0 = candle, pi / 2 = level forward, pi = pointing down).
+        q1: joint 1, which turns the arm plane; at 0 the plane faces the base's +x [rad].
+        q5: joint 5, turning the fingers about the tool axis [rad].
+        elbow_up: the elbow above the wrist (joint 3 positive).
+
+    Raises:
+        PlanningError: the point is out of reach or a joint would leave its range.
+    """
+    wx = reach - A1 - D5 * math.sin(pitch)
+    wz = height - J2_HEIGHT - D5 * math.cos(pitch)
+    c3 = (wx * wx + wz * wz - A2 * A2 - A3 * A3) / (2.0 * A2 * A3)
+    if abs(c3) > 1.0:
+        raise PlanningError(f"arm_ik_planar: wrist ({wx:.3f}, {wz:.3f}) m from J2 is out of reach")
+    q3 = math.acos(c3) * (1.0 if elbow_up else -1.0)
+    q2 = math.atan2(wx, wz) - math.atan2(A3 * math.sin(q3), A2 + A3 * math.cos(q3))
+    q = np.array([q1, q2, q3, pitch - q2 - q3, q5])
+    for i, (lo, hi) in enumerate(ARM_RANGES):
+        if not lo - 1e-9 <= q[i] <= hi + 1e-9:
+            raise PlanningError(f"arm_ik_planar: arm_joint_{i + 1} = {q[i]:.3f} rad is outside "
+                                f"[{lo:.3f}, {hi:.3f}] for reach {reach} m, height {height} m, "
+                                f"pitch {pitch:.3f} rad")
+    return q
 
 
 def home_qpos() -> FloatArray:
