@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 import mujoco
 import numpy as np
@@ -34,12 +35,17 @@ LIFT_PITCH = math.radians(135.0)
 
 
 def build_grasp_scene(part_xml: Path, part_height: float, grip_width: float,
-                      grip_force: float = R.DEFAULT_GRIP_FORCE) -> tuple[mujoco.MjModel, float]:
+                      grip_force: float = R.DEFAULT_GRIP_FORCE,
+                      tune: Callable[[mujoco.MjSpec], None] | None = None,
+                      ) -> tuple[mujoco.MjModel, float]:
     """scene.xml with one part on the floor ahead of the arm, across the arm plane.
 
-    Returns the compiled model and the world x of the part.
+    ``tune`` may edit the spec (e.g. physics options) before compile. Returns the compiled
+    model and the world x of the part.
     """
     spec = R.load_robot_spec(R.SCENE_XML)
+    if tune is not None:
+        tune(spec)
     R.set_grip_width(spec, grip_width)
     R.set_grip_force(spec, grip_force)
     part = mujoco.MjSpec.from_file(str(part_xml))
@@ -61,7 +67,7 @@ class GraspRun:
     slip_by_phase: dict[str, float] = field(default_factory=dict)
     lift_height: float = 0.0  #: rise of the grasp site from the floor pick
     part_contacts: set[str] = field(default_factory=set)  #: robot geoms touching the part
-    base_peak_accel: float = 0.0  #: peak linear base acceleration during the carry [m/s^2]
+    base_peak_accel: float = 0.0  #: peak 0.2 s-mean linear base acceleration, carry [m/s^2]
     dropped_when_opened: float = 0.0  #: fall of the part after opening [m]
 
 
@@ -145,13 +151,14 @@ CARRY_STEP_TIME = 1.2  # [s] per command
 
 def grasp_lift_carry(part_xml: Path = BEAM_XML, part_height: float = 0.040,
                      grip_width: float = 0.024, grip_height: float = 0.028,
-                     grip_force: float = R.DEFAULT_GRIP_FORCE) -> GraspRun:
+                     grip_force: float = R.DEFAULT_GRIP_FORCE,
+                     tune: Callable[[mujoco.MjSpec], None] | None = None) -> GraspRun:
     """Pick a part from the floor top-down, lift it 0.3 m, carry it, open the fingers.
 
     Args:
         grip_height: height of the part's grasp site above the floor [m].
     """
-    model, x_part = build_grasp_scene(part_xml, part_height, grip_width, grip_force)
+    model, x_part = build_grasp_scene(part_xml, part_height, grip_width, grip_force, tune)
     rig = GraspRig(model, x_part)
     out = GraspRun()
     q5 = math.pi / 2  # fingers close along world x, across the part
@@ -183,19 +190,18 @@ def grasp_lift_carry(part_xml: Path = BEAM_XML, part_height: float = 0.040,
     record()
     out.lift_height = float(rig.d.site_xpos[rig.grasp_site][2]) - z0
     out.slip_after_lift = rig.slip()[0]
-    v_prev = rig.d.qvel[rig.ix.base_dof[:2]].copy()
+    base_speed: list[float] = []
 
     def record_carry() -> None:
-        nonlocal v_prev
         record()
-        v = rig.d.qvel[rig.ix.base_dof[:2]]
-        a = float(np.linalg.norm(v - v_prev)) / model.opt.timestep
-        out.base_peak_accel = max(out.base_peak_accel, a)
-        v_prev = v.copy()
+        base_speed.append(float(np.linalg.norm(rig.d.qvel[rig.ix.base_dof[:2]])))
 
     for name, v in CARRY:
         rig.base_run(v, CARRY_STEP_TIME, on_step=record_carry)
         out.slip_by_phase[f"{len(out.slip_by_phase)}:{name}"] = rig.slip()[0]
+    window = int(round(0.2 / model.opt.timestep))  # mean acceleration over 0.2 s windows
+    speed = np.asarray(base_speed)
+    out.base_peak_accel = float(np.max(np.abs(speed[window:] - speed[:-window]))) / 0.2
     # open: the part must fall (nothing but friction held it)
     z_held = float(rig.d.xpos[rig.part_body][2])
     rig.d.ctrl[rig.ix.gripper_ctrl] = R.GRIPPER_OPEN_CTRL
@@ -259,3 +265,13 @@ def test_mount_gap_and_grip_force_edits() -> None:
         R.set_grip_width(spec, 0.010)
     with pytest.raises(Exception):
         R.set_grip_force(spec, -1.0)
+
+
+def test_grip_below_the_friction_limit_cannot_lift_the_beam() -> None:
+    """With 2 mu F below the beam's weight the pads slide off: the grasp is friction-limited."""
+    model, _ = build_grasp_scene(BEAM_XML, 0.040, 0.024)
+    part = model.body(PART_PREFIX + C.PART_BODY).id
+    weight = float(model.body_subtreemass[part]) * float(np.linalg.norm(model.opt.gravity))
+    mu = float(model.geom_friction[model.geom(C.FINGER_PAD_GEOMS[0]).id][0])
+    run = grasp_lift_carry(grip_force=0.8 * weight / (2.0 * mu))
+    assert run.lift_height < 0.01

@@ -229,6 +229,24 @@ def test_arm_tracks_jerk_limited_90_deg_per_s(scene_model: mujoco.MjModel, joint
     assert err < 1.0 * DEG, f"joint {joint + 1}: max tracking error {err / DEG:.3f} deg"
 
 
+@pytest.mark.parametrize("joint", range(5))
+def test_arm_servo_step_is_well_damped(scene_model: mujoco.MjModel, joint: int) -> None:
+    """A 0.3 rad setpoint jump (no trajectory) settles without ringing: overshoot < 3 deg."""
+    m = scene_model
+    data = _reset_home(m)
+    index = R.RobotIndex(m)
+    step = -0.3 if joint in (1, 3) else 0.3
+    target = float(data.ctrl[index.arm_ctrl[joint]] + step)
+    data.ctrl[index.arm_ctrl[joint]] = target
+    err = []
+    for _ in range(750):
+        _step(m, data)
+        err.append(float(data.qpos[index.arm_qpos[joint]]) - target)
+    overshoot = max(0.0, max(math.copysign(1.0, step) * e for e in err))  # past the target
+    assert overshoot < 3.0 * DEG
+    assert abs(err[-1]) < 0.05 * DEG
+
+
 @pytest.mark.parametrize("v_body,yaw", [((0.5, 0.0, 0.0), 0.0), ((0.3, -0.4, 0.0), 0.7),
                                         ((0.0, 0.0, 1.2), 0.0), ((-0.5, 0.2, -1.0), 2.0),
                                         ((0.8, 0.0, 0.0), -1.0), ((0.0, 0.0, -1.6), 0.0)])

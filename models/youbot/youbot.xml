@@ -88,7 +88,8 @@
         </default>
       </default>
 
-      <!-- Fingers: 0 (at the mount gap) ... 0.0115 m open each (A, D). -->
+      <!-- Fingers: 0 (at the mount gap) ... 0.0115 m open each (A, D). damping = grip force /
+           0.05 m/s: the fingers close at 5 cm/s against the force limit (robot.py). -->
       <default class="finger">
         <joint type="slide" range="0 0.0115" armature="0.05" damping="200"/>
       </default>

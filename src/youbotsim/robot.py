@@ -59,6 +59,10 @@ DEFAULT_GRIP_WIDTH = 0.024
 DEFAULT_GRIP_FORCE = 10.0
 #: Opening error [m] at which the gripper servo reaches the force limit; kp = force / this.
 GRIPPER_SATURATION_ERROR = 0.005
+#: Speed of each finger while the gripper pushes at its force limit [m/s] (D: 0.1 m/s at
+#: most). The finger joints' damping is ``grip_force / this``, so closing takes the same time
+#: (about 0.25 s for a 24 mm beam) whatever the grip force.
+GRIPPER_CLOSING_SPEED = 0.05
 
 # --- arm -------------------------------------------------------------------------------------
 #: Home arm pose [rad] (candle zero): bent, non-singular, gripper in front of the base
@@ -150,7 +154,9 @@ def set_grip_force(spec: mujoco.MjSpec, grip_force: float, prefix: str = "") -> 
     """Set the force each pad presses on a part with [N] (the ``gripper`` actuator's limit).
 
     The servo gain follows (``kp = grip_force / 0.005 m``), so a closed gripper is at its force
-    limit whenever it squeezes a part by more than 5 mm of its 14 mm undersize.
+    limit whenever it squeezes a part by more than 5 mm of its 14 mm undersize; so does the
+    finger joints' damping (``grip_force / GRIPPER_CLOSING_SPEED``), which keeps the closing
+    speed independent of the force, as a speed-controlled gripper motor would.
     """
     f = float(grip_force)
     if not (math.isfinite(f) and 0.0 < f <= 100.0):
@@ -164,6 +170,13 @@ def set_grip_force(spec: mujoco.MjSpec, grip_force: float, prefix: str = "") -> 
     bias[1] = -kp
     act.gainprm = gain
     act.biasprm = bias
+    for name in C.FINGER_JOINTS:
+        joint = spec.joint(prefix + name)
+        if joint is None:
+            raise ConfigError("robot spec", prefix + name, "no such joint (wrong prefix?)")
+        damping = np.array(joint.damping, dtype=float)
+        damping[0] = f / GRIPPER_CLOSING_SPEED
+        joint.damping = damping
 
 
 def set_base_limits(
