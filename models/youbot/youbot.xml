@@ -179,7 +179,7 @@
                       <geom name="gripper_palm_collision" class="collision"
                             size="0.025 0.047 0.027" pos="0 0 0.032"/>
                       <geom class="visual_dark" size="0.025 0.047 0.027" pos="0 0 0.032"/>
-                      <site name="arm_marker" pos="0 0 0.032"/>
+                      <site name="arm_marker" pos="0 0 0.042"/>
                       <site name="pinch_site" pos="0 0 0.0875" size="0.004" rgba="0.2 1 0.2 1"/>
 
                       <!-- Finger frames sit on the pad faces: y = +-mount_gap/2 (set from
