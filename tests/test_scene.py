@@ -59,6 +59,8 @@ def _id(m: mujoco.MjModel, obj: mujoco.mjtObj, name: str) -> int:
         dict(cache_center=(0.0,)),
         dict(cache_slots={"beam": -1}),
         dict(grip_width=0.01),
+        dict(grip_force=0.0),
+        dict(grip_force=float("inf")),
         dict(physics="fast"),
     ],
 )
@@ -188,6 +190,13 @@ def test_grip_width_sets_the_finger_mounts() -> None:
     assert build_team_scene(mixed, TeamConfig(n_robots=1, grip_width=0.03)).grip_width == 0.03
 
 
+def test_grip_force_reaches_the_gripper_actuators() -> None:
+    sc = build_team_scene(blueprint("square"), TeamConfig(n_robots=2, grip_force=2.5))
+    for prefix in sc.robot_prefixes:
+        a = _id(sc.model, mujoco.mjtObj.mjOBJ_ACTUATOR, prefix + C.GRIPPER_ACTUATOR)
+        np.testing.assert_allclose(sc.model.actuator_forcerange[a], [-2.5, 2.5])
+
+
 def test_missing_part_model_is_a_config_error() -> None:
     bp = Blueprint(
         "ghost",
@@ -254,6 +263,32 @@ def _arm_numbers(m: mujoco.MjModel, d: mujoco.MjData, prefix: str) -> dict[str, 
         a3=float(np.linalg.norm(a["arm_joint_4"] - a["arm_joint_3"])),
         tool=float(np.linalg.norm(pinch - a["arm_joint_4"])),
     )
+
+
+@pytest.mark.parametrize("name", ["tower", "stairs"])
+def test_top_down_pick_pose_at_each_station_is_clear(name: str) -> None:
+    """At every station, the arm IK puts the open gripper around the part, pointing down,
+    fingers closing across the part's y, without touching anything; 0.1 m higher too."""
+    from youbotsim import robot as youbot
+
+    sc = build_team_scene(blueprint(name), TeamConfig(n_robots=1, physics=PhysicsOptions(sleep=False)))
+    m, d = sc.model, sc.make_data()
+    prefix = C.robot_prefix(0)
+    qadr = lambda j: m.jnt_qposadr[_id(m, mujoco.mjtObj.mjOBJ_JOINT, prefix + j)]  # noqa: E731
+    pinch = _id(m, mujoco.mjtObj.mjOBJ_SITE, prefix + C.PINCH_SITE)
+    robot_bodies = {b for b in range(m.nbody) if (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or "").startswith(prefix)}
+    for slot in sc.cache.slots:
+        for lift in (0.0, 0.1):
+            q = youbot.arm_ik_planar(CACHE_PICK_REACH, slot.p_world_grasp[2] + lift, math.pi, q5=math.pi / 2)
+            for j, v in zip(C.BASE_JOINTS, slot.station):
+                d.qpos[qadr(j)] = v
+            for j, v in zip(C.ARM_JOINTS, q):
+                d.qpos[qadr(j)] = v
+            mujoco.mj_forward(m, d)
+            np.testing.assert_allclose(d.site_xpos[pinch], np.add(slot.p_world_grasp, (0, 0, lift)), atol=2e-3)
+            for c in d.contact[: d.ncon]:
+                b = {m.geom_bodyid[g] for g in c.geom}
+                assert not (b & robot_bodies), f"pick pose for {slot.part_name} touches something (lift {lift})"
 
 
 @pytest.mark.parametrize("name", ["tower", "stairs"])

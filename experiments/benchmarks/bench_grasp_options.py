@@ -10,7 +10,8 @@ displacement of the beam's grasp_site relative to the pinch_site, in the gripper
 after settling; pivot is the largest rotation of the beam relative to the palm.
 
 The cost per step is measured on the team scene with four robots and the tower's 12 beams
-stacked at their blueprint poses with sleeping off (the contact-heavy case), arms at home.
+stacked at their blueprint poses with sleeping off (the contact-heavy case), arms at home,
+pinned to one CPU and timed by the process's CPU time.
 
 Writes raw records to ``out/bench/grasp_options.json`` first, then prints a Markdown table.
 
@@ -22,6 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import time
 from dataclasses import asdict, replace
 from pathlib import Path
@@ -30,6 +32,7 @@ import mujoco
 import numpy as np
 
 from youbotsim import constants as C
+from youbotsim import robot as youbot
 from youbotsim.blueprint import load_blueprint
 from youbotsim.scene import PARTS_DIR, PhysicsOptions, TeamConfig, build_team_scene, default_robot
 
@@ -89,7 +92,7 @@ def build_rig(p: PhysicsOptions, grip_force: float, offset: float = 0.0) -> tupl
     spec = mujoco.MjSpec()
     _apply_options(spec, p)
     rs = robot.make_spec(0.024)
-    rs.actuator(C.GRIPPER_ACTUATOR).forcerange = [-grip_force, grip_force]
+    youbot.set_grip_force(rs, grip_force)
     spec.attach(rs, prefix="r/", frame=spec.worldbody.add_frame())
     beam = mujoco.MjSpec.from_file(str(PARTS_DIR / "beam.xml"))
     for g in beam.geoms:
@@ -174,11 +177,17 @@ def measure_cost(p: PhysicsOptions, seconds: float) -> dict:
     n = int(round(seconds / m.opt.timestep))
     for _ in range(50):
         mujoco.mj_step(m, d)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for _ in range(n):
         mujoco.mj_step(m, d)
     wall = time.perf_counter() - t0
-    return dict(us_per_step=1e6 * wall / n, us_per_sim_second=1e6 * wall / (n * m.opt.timestep), ncon=int(d.ncon))
+    cpu = time.process_time() - c0  # CPU time of this process: robust to other load
+    return dict(
+        us_per_step=1e6 * cpu / n,
+        us_per_sim_second=1e6 * cpu / (n * m.opt.timestep),
+        wall_us_per_step=1e6 * wall / n,
+        ncon=int(d.ncon),
+    )
 
 
 def main() -> None:
@@ -186,6 +195,8 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="shorter cost runs")
     ap.add_argument("--out", default="out/bench/grasp_options.json")
     args = ap.parse_args()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
     records = []
     for label, kw in SETTINGS:
         p = replace(PhysicsOptions(), **kw)

@@ -11,7 +11,8 @@ without MuJoCo 4's island sleeping (``mjENBL_SLEEP``). Three load cases per scen
 - ``tower``: idle robots and the 12 beams stacked at their blueprint poses (the finished
   structure, the contact-heavy end of a trial).
 
-The process is pinned to one CPU. Each case runs ``--seconds`` of simulated time after a 0.2 s
+The process is pinned to one CPU and timed by its own CPU time (``time.process_time``), which
+other load on a shared machine disturbs much less than wall time (both are recorded). Each case runs ``--seconds`` of simulated time after a 0.2 s
 warm-up, ``--repeats`` times; the median is reported. Raw records go to
 ``out/bench/mjstep.json`` first, then a Markdown table is printed.
 
@@ -78,7 +79,7 @@ def run_case(n_robots: int, sleep: bool, case: str, seconds: float) -> dict:
         if ctrl:
             ctrl(d.time, d.ctrl)
         mujoco.mj_step(m, d)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for i in range(n):
         if ctrl:
             ctrl(d.time, d.ctrl)
@@ -86,6 +87,7 @@ def run_case(n_robots: int, sleep: bool, case: str, seconds: float) -> dict:
         if i % 50 == 0:
             ncon.append(d.ncon)
     wall = time.perf_counter() - t0
+    cpu = time.process_time() - c0  # CPU time of this process: robust to other load
     if np.any(d.warning.number):
         raise RuntimeError(f"warnings in {case}: {d.warning.number}")
     asleep = int(np.sum(d.tree_asleep >= 0))
@@ -95,9 +97,11 @@ def run_case(n_robots: int, sleep: bool, case: str, seconds: float) -> dict:
         case=case,
         sim_seconds=seconds,
         wall_seconds=wall,
-        steps_per_second=n / wall,
-        us_per_step=1e6 * wall / n,
-        realtime_factor=seconds / wall,
+        cpu_seconds=cpu,
+        steps_per_second=n / cpu,
+        us_per_step=1e6 * cpu / n,
+        wall_us_per_step=1e6 * wall / n,
+        realtime_factor=seconds / cpu,
         mean_ncon=float(np.mean(ncon)),
         trees_asleep_at_end=asleep,
         ntree=int(m.ntree),

@@ -177,6 +177,8 @@ class TeamConfig:
             least ``max(supply, count)`` slots of each type of the blueprint).
         grip_width: finger-mount setting [m]; ``None`` takes the blueprint's part types'
             ``grip_width`` (which must then agree).
+        grip_force: force each finger pad presses with [N] (the gripper actuator's limit);
+            ``None`` keeps the robot model's default (``youbotsim.robot.DEFAULT_GRIP_FORCE``).
         physics: solver options.
     """
 
@@ -186,6 +188,7 @@ class TeamConfig:
     cache_center: tuple[float, float] = (0.0, -1.5)
     cache_slots: Mapping[str, int] = field(default_factory=dict)
     grip_width: float | None = None
+    grip_force: float | None = None
     physics: PhysicsOptions = field(default_factory=PhysicsOptions)
 
     def __post_init__(self) -> None:
@@ -221,6 +224,10 @@ class TeamConfig:
             gw = _finite(src, "grip_width", self.grip_width)
             if not 0.014 < gw <= 0.1:
                 raise ConfigError(src, "grip_width", f"must be in (0.014, 0.1] m, got {gw!r}")
+        if self.grip_force is not None:
+            gf = _finite(src, "grip_force", self.grip_force)
+            if not 0.0 < gf <= 100.0:
+                raise ConfigError(src, "grip_force", f"must be in (0, 100] N, got {gf!r}")
         if not isinstance(self.physics, PhysicsOptions):
             raise ConfigError(src, "physics", f"must be a PhysicsOptions, got {self.physics!r}")
 
@@ -246,7 +253,7 @@ class RobotAsset:
 
 YOUBOT_XML = MODELS_DIR / "youbot" / "youbot.xml"
 YOUBOT_SCENE_XML = MODELS_DIR / "youbot" / "scene.xml"
-#: pad-to-pad gap at finger joint 0 is grip_width - this [m] (models/parts/README.md)
+#: pad-to-pad gap at finger joint 0 is grip_width - this [m] (parts.md; youbotsim.robot)
 FINGER_SQUEEZE = 0.014
 
 
@@ -268,26 +275,13 @@ def default_robot() -> RobotAsset:
     }
 
     def make_spec(grip_width: float) -> mujoco.MjSpec:
-        spec = mujoco.MjSpec.from_file(str(YOUBOT_XML))
-        _set_finger_mount_gap(spec, grip_width - FINGER_SQUEEZE)
+        from youbotsim import robot
+
+        spec = robot.load_robot_spec(YOUBOT_XML)
+        robot.set_grip_width(spec, grip_width)
         return spec
 
     return RobotAsset(make_spec, qpos, ctrl)
-
-
-def _set_finger_mount_gap(spec: mujoco.MjSpec, gap: float) -> None:
-    """Set the pad-to-pad gap at finger joint 0 [m] (``youbotsim.robot`` when it offers it)."""
-    try:
-        from youbotsim import robot
-    except ImportError:
-        robot = None  # type: ignore[assignment]
-    if robot is not None and hasattr(robot, "set_finger_mount_gap"):
-        robot.set_finger_mount_gap(spec, gap)
-        return
-    # the finger frames sit on the pad faces at y = +-gap/2 (models/youbot/youbot.xml)
-    for name, sign in zip(C.FINGER_BODIES, (1.0, -1.0)):
-        body = spec.body(name)
-        body.pos = [body.pos[0], sign * 0.5 * gap, body.pos[2]]
 
 
 @dataclass(frozen=True)
@@ -876,7 +870,12 @@ def build_team_scene(
     prefixes = tuple(C.robot_prefix(i) for i in range(config.n_robots))
     for prefix, (x0, y0, _) in zip(prefixes, poses):
         frame = spec.worldbody.add_frame(pos=[x0, y0, 0.0])
-        spec.attach(robot.make_spec(grip_width), prefix=prefix, frame=frame)
+        child = robot.make_spec(grip_width)
+        if config.grip_force is not None:
+            from youbotsim import robot as youbot
+
+            youbot.set_grip_force(child, config.grip_force)
+        spec.attach(child, prefix=prefix, frame=frame)
         for name, ref in zip(C.BASE_JOINTS[:2], (x0, y0)):
             spec.joint(prefix + name).ref = ref
 
