@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import mujoco
 import numpy as np
@@ -28,7 +28,7 @@ from youbotsim import constants as C
 from youbotsim.blueprint import Pose
 from youbotsim.errors import ConfigError, PhysicsError
 from youbotsim.localization import Fix, Localization, LocalizationConfig, MarkerTruth
-from youbotsim.network import ConstantLatency, Network, NoLoss, BernoulliLoss, UniformLatency
+from youbotsim.network import BernoulliLoss, ConstantLatency, Envelope, Network, NoLoss, UniformLatency
 from youbotsim.scene import TeamScene
 
 FloatArray = NDArray[np.float64]
@@ -84,11 +84,14 @@ class WorldConfig:
             physics timestep.
         localization: the Vicon model.
         network: the WiFi model.
+        register_robots: register every robot (by name) as an endpoint of the network, so
+            robots can message each other by name and :meth:`World.tick` delivers their mail.
     """
 
     control_period: float = 0.02
     localization: LocalizationConfig = field(default_factory=LocalizationConfig)
     network: NetworkConfig = field(default_factory=NetworkConfig)
+    register_robots: bool = True
 
 
 @dataclass(frozen=True)
@@ -104,6 +107,8 @@ class RobotObservation:
         odometry: base velocity from the wheel encoders, in the robot frame
             (vx [m/s], vy [m/s], wz [rad/s]).
         fix: newest localization fix delivered to the robot, or ``None`` before the first.
+        others: newest delivered fixes of the other robots, by name (the paper's Vicon
+            broadcast every robot's pose to every robot, for collision avoidance).
     """
 
     robot: str
@@ -113,6 +118,7 @@ class RobotObservation:
     finger_opening: float
     odometry: FloatArray
     fix: Fix | None
+    others: Mapping[str, Fix] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -134,6 +140,9 @@ class RobotCommand:
 
 
 HOLD = RobotCommand()
+
+#: a robot's controller: (observation, newly delivered messages) -> command
+Controller = Callable[["RobotObservation", Sequence[Envelope]], RobotCommand]
 
 
 @dataclass(frozen=True)
@@ -234,6 +243,13 @@ class World:
             self.robot_names, self.config.localization, np.random.default_rng(loc_ss)
         )
         self.network = self.config.network.make(np.random.default_rng(net_ss))
+        if self.config.register_robots:
+            for name in self.robot_names:
+                self.network.register(name)
+        self._inbox: dict[str, list[Envelope]] = {name: [] for name in self.robot_names}
+        self._robot_of_geom = self._geom_owners()
+        #: robot-robot contacts seen at control steps: (time [s], robot a, robot b), ground truth
+        self.robot_collisions: list[tuple[float, str, str]] = []
         self._dead: set[str] = set()
         self._warnings0 = self.data.warning.number.copy()
         self.localization.sample(self.data.time, self._truth_markers())
@@ -272,6 +288,9 @@ class World:
             finger_opening=float(d.qpos[r.finger_qadr[0]] + d.qpos[r.finger_qadr[1]]),
             odometry=odom,
             fix=self.localization.latest(robot, self.t),
+            others={
+                n: f for n, f in self.localization.latest_all(self.t).items() if n != robot
+            },
         )
 
     def apply(self, robot: str, cmd: RobotCommand) -> None:
@@ -309,6 +328,45 @@ class World:
                 self.localization.sample(d.time, self._truth_markers())
         self.check_physics()
 
+    def inbox(self, robot: str) -> list[Envelope]:
+        """Take the messages delivered to ``robot`` so far (each message is returned once)."""
+        for env in self.network.deliver(self.t):
+            self._inbox.setdefault(env.to, []).append(env)
+        out = self._inbox.get(robot, [])
+        self._inbox[robot] = []
+        return out
+
+    def tick(self, controllers: Mapping[str, "Controller"]) -> dict[str, RobotCommand]:
+        """One control period of closed-loop control: every controller gets its robot's
+        observation and newly delivered messages and returns a command; then :meth:`step`.
+
+        ``controllers`` maps robot names to callables ``(obs, inbox) -> RobotCommand``, e.g. a
+        skill's ``step``. Robots without a controller (or dead ones) keep their controls.
+        Also records robot-robot contacts (:attr:`robot_collisions`).
+        """
+        commands = {}
+        for name, ctrl in controllers.items():
+            if name in self._dead:
+                continue
+            commands[name] = ctrl(self.observe(name), self.inbox(name))
+        self.step(commands)
+        self._record_collisions()
+        return commands
+
+    def set_grip_force(self, robot: str, grip_force: float) -> None:
+        """Set the force each pad of ``robot`` presses with [N] (its gripper actuator's force
+        limit and gain, as :func:`youbotsim.robot.set_grip_force` does on a spec)."""
+        from youbotsim.robot import GRIPPER_SATURATION_ERROR
+
+        f = float(grip_force)
+        if not (math.isfinite(f) and 0.0 < f <= 100.0):
+            raise ConfigError("World.set_grip_force", "grip_force", f"must be in (0, 100] N, got {grip_force!r}")
+        a = self._by_name[robot].gripper_act
+        kp = f / GRIPPER_SATURATION_ERROR
+        self.model.actuator_forcerange[a] = (-f, f)
+        self.model.actuator_gainprm[a, 0] = kp
+        self.model.actuator_biasprm[a, 1] = -kp
+
     def check_physics(self) -> None:
         """Raise :class:`PhysicsError` if the simulation has blown up."""
         d = self.data
@@ -341,6 +399,75 @@ class World:
         sl = self.scene.part_qpos_slice(part_name)
         q = self.data.qpos[sl]
         return Pose(tuple(float(v) for v in q[:3]), tuple(float(v) for v in q[3:]))  # type: ignore[arg-type]
+
+    def _geom_owners(self) -> NDArray[np.int64]:
+        """Per geom: index of the robot it belongs to, or -1."""
+        m = self.model
+        owner = np.full(m.ngeom, -1, dtype=np.int64)
+        roots = {}
+        for k, r in enumerate(self._robots):
+            roots[_id(m, mujoco.mjtObj.mjOBJ_BODY, r.prefix + C.ROBOT_ROOT_BODY)] = k
+        for g in range(m.ngeom):
+            b = int(m.geom_bodyid[g])
+            while b > 0 and b not in roots:
+                b = int(m.body_parentid[b])
+            if b in roots:
+                owner[g] = roots[b]
+        return owner
+
+    def _record_collisions(self) -> None:
+        d = self.data
+        if d.ncon == 0:
+            return
+        own = self._robot_of_geom
+        g1 = own[d.contact.geom1[: d.ncon]]
+        g2 = own[d.contact.geom2[: d.ncon]]
+        hit = (g1 >= 0) & (g2 >= 0) & (g1 != g2)
+        if np.any(hit):
+            seen = set()
+            for a, b in zip(g1[hit], g2[hit]):
+                pair = tuple(sorted((self._robots[a].name, self._robots[b].name)))
+                if pair not in seen:
+                    seen.add(pair)
+                    self.robot_collisions.append((self.t, pair[0], pair[1]))
+
+    def part_lifted_by(self, robot: str, part_name: str, min_height: float = 0.01) -> bool:
+        """Ground truth: ``part_name`` is pinched by both pads of ``robot`` and off the floor
+        (its lowest point at least ``min_height`` [m] up)."""
+        if part_name not in self.parts_touching_fingers(robot):
+            return False
+        body = self.scene.part_body(part_name)
+        m, d = self.model, self.data
+        lowest = math.inf
+        for g in range(m.ngeom):
+            if m.geom_bodyid[g] == body and (m.geom_contype[g] or m.geom_conaffinity[g]):
+                lowest = min(lowest, float(d.geom_xpos[g][2]) - float(m.geom_rbound[g]))
+        return lowest >= min_height - 0.05  # rbound is conservative; see the pinch check too
+
+    def placement_error(
+        self, part_name: str, T_world_target: Pose, symmetric: bool = True
+    ) -> tuple[float, float]:
+        """Ground truth: (position error [m], rotation error [rad]) of ``part_name`` against
+        a target pose; the rotation error is the angle of the relative rotation. With
+        ``symmetric`` the part counts as unchanged when turned by pi about its own z axis
+        (beams and cubes are), so the smaller of the two angles is returned."""
+        pose = self.truth_part_pose(part_name)
+        dp = math.dist(pose.position, T_world_target.position)
+        q1 = np.asarray(pose.quaternion, dtype=float)
+        q1 = q1 / np.linalg.norm(q1)
+        q2 = np.asarray(T_world_target.quaternion, dtype=float)
+        q2 = q2 / np.linalg.norm(q2)
+        candidates = [q2]
+        if symmetric:  # q2 * (0, 0, 0, 1): turned by pi about the part's z
+            w, x, y, z = q2
+            candidates.append(np.array([-z, y, -x, w]))
+        angle = min(2.0 * math.acos(min(1.0, abs(float(np.dot(q1, c))))) for c in candidates)
+        return dp, angle
+
+    def part_at_rest(self, part_name: str, speed: float = 0.005) -> bool:
+        """Ground truth: the part moves slower than ``speed`` [m/s] (and rad/s)."""
+        adr = int(self.model.jnt_dofadr[self.model.body_jntadr[self.scene.part_body(part_name)]])
+        return bool(np.all(np.abs(self.data.qvel[adr: adr + 6]) < speed))
 
     def parts_touching_fingers(self, robot: str) -> set[str]:
         """Parts (by name) in contact with both finger pads of ``robot`` (ground truth)."""

@@ -1,0 +1,451 @@
+"""The skill protocol and the primitives skills are built from.
+
+A **skill** is a non-blocking state machine. Every control period the world's loop calls
+``skill.step(obs, inbox)`` with the robot's :class:`~youbotsim.world.RobotObservation` (encoders,
+odometry, its own newest localization fix and the other robots' fixes) and the network messages
+delivered to it since the last call, and gets back a :class:`~youbotsim.world.RobotCommand`.
+A skill never touches ``MjData``. Its :attr:`Skill.status` is ``RUNNING`` until it ends in
+``SUCCEEDED`` or ``FAILED``; on failure :attr:`Skill.reason` says why.
+
+Primitives (each a skill of its own):
+
+- :class:`Navigate`: the :class:`~youbotsim.navigation.Navigator` (global planner, tracker,
+  precision controller on the arm fix), with the other robots as obstacles at their fixes; its
+  world-frame output is turned into the body-frame command with the robot's own fix yaw.
+- :class:`MoveArm`: a ruckig joint trajectory (:func:`~youbotsim.trajectory.plan_joint_trajectory`)
+  planned once from the encoders, sampled on the simulation clock with the servo velocity
+  feed-forward; done when the encoders are within tolerance of the goal.
+- :class:`Gripper`: open or close (force-limited) and wait for the finger encoders to settle.
+- :class:`Wait`, and :class:`Chain`, which runs steps one after another; each step is a factory
+  called with the observation at the moment it starts, so targets use the newest fix.
+
+:class:`RobotContext` holds what one robot's skills share: its name, its own reduced kinematic
+model and mink IK (:class:`~youbotsim.ik.ArmIK`), the parameters, the cost map and its radio.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Protocol, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from youbotsim.errors import PlanningError
+from youbotsim.ik import ArmIK
+from youbotsim.localization import Fix
+from youbotsim.navigation import (
+    ControlStatus,
+    CostMap,
+    NavGoal,
+    Navigator,
+    NavigatorParams,
+    NavObservation,
+    Obstacle,
+    PrecisionParams,
+    Zone,
+    obstacles_from_fixes,
+    world_to_body_velocity,
+)
+from youbotsim.network import Envelope, Network
+from youbotsim.robot import GRIPPER_OPEN_CTRL, RobotIndex
+from youbotsim.skills.params import SkillParams
+from youbotsim.trajectory import ArmLimits, BaseLimits, JointTrajectory, plan_joint_trajectory
+from youbotsim.world import RobotCommand, RobotObservation
+
+FloatArray = NDArray[np.float64]
+
+
+class SkillStatus(enum.Enum):
+    """Where a skill is."""
+
+    RUNNING = "running"
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+
+
+class Skill:
+    """Base class of every skill: a status, a failure reason and :meth:`step`.
+
+    Subclasses implement :meth:`step`; they set :attr:`status` through :meth:`succeed` and
+    :meth:`fail`.
+    """
+
+    name: str = "skill"
+
+    def __init__(self) -> None:
+        self.status = SkillStatus.RUNNING
+        self.reason: str | None = None
+        self.t_start: float | None = None
+        self.t_end: float | None = None
+
+    @property
+    def done(self) -> bool:
+        return self.status != SkillStatus.RUNNING
+
+    def succeed(self, t: float) -> None:
+        self.status = SkillStatus.SUCCEEDED
+        self.t_end = t
+
+    def fail(self, t: float, reason: str) -> None:
+        self.status = SkillStatus.FAILED
+        self.reason = reason
+        self.t_end = t
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        """The command for this control period."""
+        raise NotImplementedError
+
+
+class Radio:
+    """One robot's access to the network: send only (delivery comes through the inbox).
+
+    Args:
+        network: the world's message bus.
+        name: this robot's endpoint name.
+    """
+
+    def __init__(self, network: Network, name: str) -> None:
+        self._network = network
+        self.name = name
+
+    def send(self, to: str | None, msg: Any, now: float, topic: str | None = None) -> None:
+        """Send ``msg`` at simulated time ``now`` [s] (``to=None`` broadcasts)."""
+        self._network.send(self.name, to, msg, now, topic=topic)
+
+
+def arena_cost_map(scene: Any, resolution: float = 0.05, margin: float = 1.5) -> CostMap:
+    """The static cost map of a team scene: the arena with high-cost zones at the cache and
+    the build area (robots enter them only when their goal lies inside).
+
+    Args:
+        scene: a :class:`~youbotsim.scene.TeamScene`.
+        resolution: cell size [m].
+        margin: free floor around the start poses, the cache and the build area [m].
+    """
+    from youbotsim.scene import BUILD_AREA_HALF
+
+    xs = [-BUILD_AREA_HALF, BUILD_AREA_HALF]
+    ys = [-BUILD_AREA_HALF, BUILD_AREA_HALF]
+    c, h = scene.cache.center, scene.cache.half_extents
+    xs += [c[0] - h[0], c[0] + h[0]]
+    ys += [c[1] - h[1], c[1] + h[1]]
+    for x, y, _ in scene.start_poses:
+        xs.append(x)
+        ys.append(y)
+    cm = CostMap((min(xs) - margin, max(xs) + margin), (min(ys) - margin, max(ys) + margin),
+                 resolution=resolution, robot_radius=scene.robot_geometry.radius)
+    cm.add_zone(Zone("build_area", (0.0, 0.0), (BUILD_AREA_HALF + 0.3, BUILD_AREA_HALF + 0.3)))
+    cm.add_zone(Zone("cache", tuple(c), (h[0] + 0.3, h[1] + 0.3)))
+    return cm
+
+
+@dataclass
+class RobotContext:
+    """What one robot's skills share.
+
+    Attributes:
+        name: the robot (endpoint) name, e.g. ``youbot0``.
+        ik: the robot's own reduced model with FK, analytic IK and mink IK.
+        params: the skill parameters.
+        cost_map: the static navigation cost map.
+        radio: the robot's network sender.
+        base_limits: base limits for the navigator.
+        priority: right of way of this robot in traffic (higher goes first).
+    """
+
+    name: str
+    ik: ArmIK
+    params: SkillParams
+    cost_map: CostMap
+    radio: Radio
+    base_limits: BaseLimits = field(default_factory=BaseLimits)
+    priority: float = 0.0
+
+    def __post_init__(self) -> None:
+        #: the newest averaged base pose estimate (x, y, yaw) from :class:`Localize`
+        self.base_estimate: FloatArray | None = None
+        #: the part the robot believes it holds
+        self.held: "HeldPart | None" = None
+        index = RobotIndex(self.ik.model, "")
+        #: velocity feed-forward times of the arm servos [s] (the robot's own actuator model)
+        self.feedforward = np.asarray(index.arm_feedforward_time, dtype=float).copy()
+        self.j1_xy = np.asarray(self.ik.geometry.j1_xy, dtype=float).copy()
+
+    def arm_limits(self, scale: float) -> ArmLimits:
+        base = ArmLimits()
+        return ArmLimits(base.max_velocity * scale, base.max_acceleration * scale,
+                         base.max_jerk * scale)
+
+    def nav_limits(self) -> BaseLimits:
+        b = self.base_limits
+        return BaseLimits(
+            max_linear_velocity=min(b.max_linear_velocity, self.params.base_speed),
+            max_angular_velocity=b.max_angular_velocity,
+            max_linear_acceleration=b.max_linear_acceleration,
+            max_angular_acceleration=b.max_angular_acceleration,
+            max_linear_jerk=b.max_linear_jerk,
+            max_angular_jerk=b.max_angular_jerk,
+        )
+
+
+def others_as_obstacles(obs: RobotObservation, radius: float) -> list[Obstacle]:
+    """The other robots at their newest fixes, as navigation obstacles."""
+    return obstacles_from_fixes(list(obs.others.values()), radius=radius)
+
+
+# --------------------------------------------------------------------------------------------
+# primitives
+# --------------------------------------------------------------------------------------------
+class Navigate(Skill):
+    """Drive the base to a goal with the :class:`~youbotsim.navigation.Navigator`.
+
+    Args:
+        ctx: the robot's context.
+        goal: base pose and (optionally) where the arm marker must end up.
+        arm_hold: arm joint targets held while driving (``None``: hold the last ones).
+        avoid: treat the other robots as obstacles.
+    """
+
+    name = "navigate"
+
+    def __init__(self, ctx: RobotContext, goal: NavGoal, avoid: bool = True) -> None:
+        super().__init__()
+        p = ctx.params
+        params = NavigatorParams(
+            blocked_timeout=p.nav_blocked_timeout,
+            precision=PrecisionParams(position_tolerance=p.fine_position_tolerance,
+                                      timeout_s=p.fine_timeout),
+        )
+        self.ctx = ctx
+        self.avoid = avoid
+        self.navigator = Navigator(ctx.cost_map, goal, ctx.nav_limits(), params, name=ctx.name,
+                                   priority=ctx.priority)
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        others = others_as_obstacles(obs, self.ctx.cost_map.robot_radius) if self.avoid else []
+        v_world = self.navigator.step(NavObservation(obs.t, obs.fix, others))
+        st = self.navigator.status
+        if st == ControlStatus.ARRIVED and not self.done:
+            self.succeed(obs.t)
+        elif st == ControlStatus.FAILED and not self.done:
+            self.fail(obs.t, f"navigation: {self.navigator.failure}")
+        if obs.fix is None:
+            return RobotCommand()
+        v_body = world_to_body_velocity(v_world, float(obs.fix.base_planar[2]))
+        return RobotCommand(base_velocity=(float(v_body[0]), float(v_body[1]), float(v_body[2])))
+
+
+class MoveArm(Skill):
+    """Move the arm through joint waypoints on a jerk-limited ruckig trajectory.
+
+    The trajectory is planned at the first :meth:`step` from the encoder readings and sampled on
+    the simulation clock; the command is the servo reference with the velocity feed-forward.
+    Succeeds when the planned motion has ended and every joint is within
+    ``arm_settle_tolerance`` of the goal; fails ``arm_settle_timeout`` after the planned end.
+
+    Args:
+        ctx: the robot's context.
+        waypoints: joint targets [rad] (each (5,)), visited in order.
+        speed_scale: fraction of the arm limits.
+    """
+
+    name = "move_arm"
+
+    def __init__(self, ctx: RobotContext, waypoints: Sequence[Sequence[float]], speed_scale: float | None = None) -> None:
+        super().__init__()
+        self.ctx = ctx
+        self.waypoints = [np.asarray(w, dtype=float) for w in waypoints]
+        self.scale = ctx.params.arm_speed_scale if speed_scale is None else speed_scale
+        self.trajectory: JointTrajectory | None = None
+
+    @property
+    def q_goal(self) -> FloatArray:
+        return self.waypoints[-1].copy()
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        t = obs.t
+        if self.trajectory is None:
+            self.t_start = t
+            ik = self.ctx.ik
+            try:
+                self.trajectory = plan_joint_trajectory(
+                    obs.q_arm, self.waypoints, q_min=ik.q_min, q_max=ik.q_max,
+                    limits=self.ctx.arm_limits(self.scale), t_start=t,
+                )
+            except PlanningError as exc:
+                self.fail(t, f"arm trajectory: {exc}")
+                return RobotCommand()
+        q, qd, _ = self.trajectory.sample(t)
+        if not self.done and self.trajectory.done(t):
+            err = float(np.max(np.abs(obs.q_arm - self.q_goal)))
+            if err <= self.ctx.params.arm_settle_tolerance:
+                self.succeed(t)
+            elif t > self.trajectory.t_end + self.ctx.params.arm_settle_timeout:
+                self.fail(t, f"arm did not reach its target (error {err:.3f} rad)")
+        ctrl = q + self.ctx.feedforward * qd
+        return RobotCommand(arm_q=tuple(float(v) for v in ctrl))
+
+
+class Gripper(Skill):
+    """Open, or close force-limited, and wait until the finger encoders are still.
+
+    Args:
+        ctx: the robot's context.
+        close: close (``True``) or open (``False``).
+    """
+
+    name = "gripper"
+
+    def __init__(self, ctx: RobotContext, close: bool) -> None:
+        super().__init__()
+        self.ctx = ctx
+        self.close = close
+        self._hist: list[tuple[float, float]] = []
+        self.opening: float | None = None
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        t = obs.t
+        if self.t_start is None:
+            self.t_start = t
+        self._hist.append((t, obs.finger_opening))
+        settle = self.ctx.params.grasp_settle_time
+        if not self.done and t - self.t_start >= settle:
+            window = [o for (tk, o) in self._hist if tk >= t - 0.5 * settle]
+            if max(window) - min(window) < 2e-4:
+                self.opening = obs.finger_opening
+                self.succeed(t)
+            elif t - self.t_start > 4.0 * settle + 2.0:
+                self.opening = obs.finger_opening
+                self.fail(t, "fingers did not settle")
+        return RobotCommand(gripper_opening=0.0 if self.close else GRIPPER_OPEN_CTRL)
+
+
+class Wait(Skill):
+    """Hold still for ``duration`` [s]."""
+
+    name = "wait"
+
+    def __init__(self, duration: float) -> None:
+        super().__init__()
+        self.duration = float(duration)
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        if obs.t - self.t_start >= self.duration and not self.done:
+            self.succeed(obs.t)
+        return RobotCommand()
+
+
+#: a step of a :class:`Chain`: called with the observation when the step starts; returns the
+#: skill to run, or ``None`` to skip; it may raise PlanningError (the chain then fails).
+StepFactory = Callable[[RobotObservation], "Skill | None"]
+
+
+class Chain(Skill):
+    """Run named steps one after another; fail with the first failing step's reason.
+
+    Args:
+        steps: ``(label, factory)`` pairs.
+    """
+
+    name = "chain"
+
+    def __init__(self, steps: Sequence[tuple[str, StepFactory]]) -> None:
+        super().__init__()
+        self.steps = list(steps)
+        self.k = 0
+        self.current: Skill | None = None
+        self.log: list[tuple[str, float, float, str]] = []  #: (label, t_start, t_end, status)
+
+    @property
+    def phase(self) -> str:
+        return self.steps[self.k][0] if self.k < len(self.steps) else "done"
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        while not self.done:
+            if self.current is None:
+                if self.k >= len(self.steps):
+                    self.succeed(obs.t)
+                    break
+                label, factory = self.steps[self.k]
+                try:
+                    self.current = factory(obs)
+                except PlanningError as exc:
+                    self.fail(obs.t, f"{label}: {exc}")
+                    break
+                if self.current is None:
+                    self.k += 1
+                    continue
+                self._t_step = obs.t
+            cmd = self.current.step(obs, inbox)
+            if self.current.status == SkillStatus.RUNNING:
+                return cmd
+            label = self.steps[self.k][0]
+            self.log.append((label, self._t_step, obs.t, self.current.status.value))
+            if self.current.status == SkillStatus.FAILED:
+                self.fail(obs.t, f"{label}: {self.current.reason}")
+                return cmd
+            self.current = None
+            self.k += 1
+            if cmd.arm_q is not None or cmd.gripper_opening is not None:
+                # the finished step's last command goes out; the next step starts next period
+                return cmd
+        return RobotCommand()
+
+
+class Localize(Skill):
+    """Stand still and average ``n`` fresh localization fixes into a base pose estimate.
+
+    Sets :attr:`base_pose` (x [m], y [m], yaw [rad]) and stores it in ``ctx.base_estimate``.
+    A fix counts once its capture time is after this step started (so the base had stopped).
+    """
+
+    name = "localize"
+
+    def __init__(self, ctx: RobotContext, n: int = 5) -> None:
+        super().__init__()
+        self.ctx = ctx
+        self.n = int(n)
+        self._fixes: list[Fix] = []
+        self.base_pose: FloatArray | None = None
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        f = obs.fix
+        if f is not None and f.stamp > self.t_start + 0.05 and (
+                not self._fixes or f.stamp > self._fixes[-1].stamp):
+            self._fixes.append(f)
+        if not self.done:
+            if len(self._fixes) >= self.n:
+                poses = np.array([fx.base_planar for fx in self._fixes])
+                yaw = math.atan2(np.mean(np.sin(poses[:, 2])), np.mean(np.cos(poses[:, 2])))
+                self.base_pose = np.array([poses[:, 0].mean(), poses[:, 1].mean(), yaw])
+                self.ctx.base_estimate = self.base_pose.copy()
+                self.succeed(obs.t)
+            elif obs.t - self.t_start > 2.0 + self.n * 0.5:
+                self.fail(obs.t, "no localization fixes")
+        return RobotCommand()
+
+
+@dataclass
+class HeldPart:
+    """What a robot believes about the part in its gripper.
+
+    Attributes:
+        part_name: the part (e.g. ``beam_00/``).
+        type_name: its type.
+        T_tool_part: the part's pose in the tool (``pinch_site``) frame, from the grasp as planned.
+    """
+
+    part_name: str
+    type_name: str
+    T_tool_part: FloatArray

@@ -1,0 +1,162 @@
+"""Pick a part from its cache slot (paper §VI: known, consistent source location, no vision).
+
+Protocol: open the gripper and take the carry pose; navigate to the slot's station (the
+precision controller servoes the arm marker onto where it must be in the carry pose at that
+station); average a few fixes into a base estimate; move the tool above the grasp point
+(pre-grasp), descend top-down along a straight line, close force-limited, judge the grasp from
+the finger encoders (closed on nothing: "grasp missed"), lift, take the carry pose.
+
+The skill succeeds when the motions are done and the encoders say the fingers hold something;
+whether the part really is held is for the world's ground truth to tell.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from youbotsim.errors import PlanningError
+from youbotsim.navigation import NavGoal
+from youbotsim.network import Envelope
+from youbotsim.scene import CacheSlot
+from youbotsim.skills.arm import (
+    carry_pose,
+    grasp_tool_pose,
+    inv,
+    pose_matrix,
+    solve_tool,
+    translate,
+    vertical_path,
+)
+from youbotsim.skills.base import (
+    Chain,
+    Gripper,
+    HeldPart,
+    Localize,
+    MoveArm,
+    Navigate,
+    RobotContext,
+    Skill,
+)
+from youbotsim.world import RobotCommand, RobotObservation
+
+
+class PickFromCache(Skill):
+    """Pick the part of ``slot`` top-down at ``p_part_grasp`` (part frame).
+
+    Args:
+        ctx: the robot's context (``ctx.held`` is set on success).
+        slot: the cache slot (its known part pose, grasp point and station).
+        p_part_grasp: where to grasp, in the part frame [m] (default: the slot's grasp site).
+        flip: tool orientation (see :func:`~youbotsim.skills.arm.grasp_tool_pose`); ``None``
+            chooses the one with the smaller joint-5 angle.
+    """
+
+    name = "pick"
+
+    def __init__(
+        self,
+        ctx: RobotContext,
+        slot: CacheSlot,
+        p_part_grasp: Sequence[float] | None = None,
+        flip: bool | None = None,
+    ) -> None:
+        super().__init__()
+        self.ctx = ctx
+        self.slot = slot
+        T_part = pose_matrix(slot.T_world_part)
+        if p_part_grasp is None:
+            g = np.asarray(slot.p_world_grasp) - np.asarray(slot.T_world_part.position)
+            p_part_grasp = T_part[:3, :3].T @ g
+        self.p_part_grasp = np.asarray(p_part_grasp, dtype=float)
+        self.T_world_part = T_part
+        self.flip = flip
+        ik = ctx.ik
+        self.q_carry = carry_pose(ik)
+        station = slot.station
+        marker = ik.arm_marker_position(self.q_carry, station)
+        self.goal = NavGoal(base_pose=tuple(station), arm_target_xy=(float(marker[0]), float(marker[1])))
+        self._T_grasp: np.ndarray | None = None
+        p = ctx.params
+        self.chain = Chain([
+            ("open", lambda o: Gripper(ctx, close=False)),
+            ("carry_pose", lambda o: MoveArm(ctx, [self.q_carry])),
+            ("navigate", lambda o: Navigate(ctx, self.goal)),
+            ("localize", lambda o: Localize(ctx)),
+            ("pregrasp", self._pregrasp),
+            ("descend", self._descend),
+            ("close", lambda o: Gripper(ctx, close=True)),
+            ("check_grasp", self._check),
+            ("lift", self._lift),
+            ("carry", self._carry),
+        ])
+        del p
+
+    # -- steps ---------------------------------------------------------------------------
+    def _choose_tool(self, base: np.ndarray, q_now: np.ndarray) -> np.ndarray:
+        flips = [self.flip] if self.flip is not None else [False, True]
+        best = None
+        for f in flips:
+            T = grasp_tool_pose(self.T_world_part, self.p_part_grasp, bool(f))
+            try:
+                q = solve_tool(self.ctx.ik, T, base)
+            except PlanningError:
+                continue
+            if best is None or abs(q[4] - q_now[4]) < abs(best[1][4] - q_now[4]):
+                best = (T, q)
+        if best is None:
+            raise PlanningError(f"the grasp of {self.slot.part_name} is out of reach from the station")
+        return best[0]
+
+    def _pregrasp(self, obs: RobotObservation) -> Skill:
+        base = self.ctx.base_estimate
+        assert base is not None
+        self._T_grasp = self._choose_tool(base, obs.q_arm)
+        T_pre = translate(self._T_grasp, (0, 0, self.ctx.params.pregrasp_height))
+        return MoveArm(self.ctx, [solve_tool(self.ctx.ik, T_pre, base, obs.q_arm)])
+
+    def _descend(self, obs: RobotObservation) -> Skill:
+        base = self.ctx.base_estimate
+        assert base is not None and self._T_grasp is not None
+        T_pre = translate(self._T_grasp, (0, 0, self.ctx.params.pregrasp_height))
+        path = vertical_path(self.ctx.ik, T_pre, self._T_grasp, base)
+        return MoveArm(self.ctx, path, self.ctx.params.approach_speed_scale)
+
+    def _check(self, obs: RobotObservation) -> Skill | None:
+        if obs.finger_opening < self.ctx.params.grasp_min_opening:
+            raise PlanningError(
+                f"grasp missed: the fingers closed to {obs.finger_opening * 1e3:.1f} mm"
+            )
+        assert self._T_grasp is not None
+        self.ctx.held = HeldPart(self.slot.part_name, self.slot.type_name,
+                                 inv(self._T_grasp) @ self.T_world_part)
+        return None
+
+    def _lift(self, obs: RobotObservation) -> Skill:
+        base = self.ctx.base_estimate
+        assert base is not None and self._T_grasp is not None
+        T_up = translate(self._T_grasp, (0, 0, self.ctx.params.lift_height))
+        return MoveArm(self.ctx, vertical_path(self.ctx.ik, self._T_grasp, T_up, base, n=2),
+                       self.ctx.params.approach_speed_scale)
+
+    def _carry(self, obs: RobotObservation) -> Skill:
+        assert self.ctx.held is not None
+        return MoveArm(self.ctx, [carry_pose(self.ctx.ik, self.ctx.held.T_tool_part, q_ref=obs.q_arm)])
+
+    # -- skill ---------------------------------------------------------------------------
+    @property
+    def phase(self) -> str:
+        return self.chain.phase
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        cmd = self.chain.step(obs, inbox)
+        if not self.done and self.chain.done:
+            if self.chain.status.value == "succeeded":
+                self.succeed(obs.t)
+            else:
+                self.fail(obs.t, self.chain.reason or "failed")
+        return cmd
