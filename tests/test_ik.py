@@ -156,3 +156,25 @@ def test_giver_grasp_point_from_own_knowledge_matches_scene(ik: ArmIK) -> None:
     np.testing.assert_allclose(T[:3, :3], R, atol=1e-12)
     marker = ik.arm_marker_position(q, base)
     assert np.linalg.norm(marker - pos) == pytest.approx(0.0875 - 0.042, abs=1e-9)
+
+
+def test_linear_tool_move_goes_straight_down(ik: ArmIK) -> None:
+    from youbotsim.ik import LinearToolMove
+
+    base = np.array([0.0, 0.0, -math.pi / 2])
+    grasp = np.array([0.0, -0.382, 0.028])  # a cache pick: 0.215 m ahead of the J1 axis
+    q_pre = ik.arm_q_for(grasp + np.array([0.0, 0.0, 0.06]), 0.0, base)
+    move = LinearToolMove(ik, grasp + np.array([0.0, 0.0, 0.06]), grasp, 0.0, base, 2.0, q_pre)
+    assert move.t_end > 2.0 + 0.06 / 0.05  # 6 cm at <= 5 cm/s
+    worst = 0.0
+    for t in np.linspace(2.0, move.t_end, 25):
+        q = move.sample(t)
+        pos, R = _fk(q, base)
+        worst = max(worst, float(np.hypot(pos[0] - grasp[0], pos[1] - grasp[1])))
+        assert -R[2, 2] > math.cos(1.0 * DEG)
+        assert abs(q[4] - q_pre[4]) < 0.05  # the fingers keep their orientation
+    assert worst < 1e-3  # the tool stays on the vertical line
+    pos, _ = _fk(move.sample(move.t_end + 1.0), base)
+    np.testing.assert_allclose(pos, grasp, atol=1e-3)
+    with pytest.raises(PlanningError, match="leaves the reach"):
+        LinearToolMove(ik, grasp, grasp + np.array([0.0, -0.3, 0.0]), 0.0, base, 0.0, q_pre)

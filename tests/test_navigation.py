@@ -204,7 +204,7 @@ def test_precision_controller_converges_with_noisy_delayed_fixes() -> None:
     assert abs(robot.x[2]) < 0.015
 
 
-def _drive(navs, robots, loc, names, t_end: float, radius: float = 0.35):
+def _drive(navs, robots, loc, names, t_end: float, radius: float = 0.35, body: bool = False):
     min_gap = math.inf
     cmds = {n: np.zeros(3) for n in names}
     for k in range(int(t_end / DT)):
@@ -216,7 +216,11 @@ def _drive(navs, robots, loc, names, t_end: float, radius: float = 0.35):
             for n in names:
                 others = [Obstacle(tuple(f.base.position[:2]), radius, m)
                           for m, f in fixes.items() if m != n]
-                cmds[n] = navs[n].step(NavObservation(t, fixes.get(n), others))
+                obs = NavObservation(t, fixes.get(n), others)
+                if body:  # command in the robot frame; the "wheels" rotate it by the true yaw
+                    cmds[n] = body_to_world_velocity(navs[n].step_body(obs), robots[n].x[2])
+                else:
+                    cmds[n] = navs[n].step(obs)
         for n in names:
             robots[n].step(cmds[n])
         if len(names) == 2:
@@ -241,6 +245,18 @@ def test_navigator_reaches_station_at_build_area() -> None:
     assert t < 15.0  # ~3.5 m of path at up to 0.8 m/s
 
 
+def test_body_frame_commands_turning_on_the_way() -> None:
+    """step_body rotates with the robot's own yaw estimate while it turns by pi."""
+    cm = _map()
+    loc = Localization(["r0"], LocalizationConfig(), np.random.default_rng(13))
+    robot = _KinematicBase((-2.0, 2.0, -math.pi / 2))
+    goal = (-0.9, 0.0, 0.0)  # west station, facing the structure
+    nav = Navigator(cm, NavGoal(goal, _arm_target(goal)))
+    _drive({"r0": nav}, {"r0": robot}, loc, ["r0"], 40.0, body=True)
+    assert nav.status == ControlStatus.ARRIVED, nav.failure
+    assert np.linalg.norm(robot.arm_xy() - np.array(_arm_target(goal))) < 0.005
+
+
 def test_two_navigators_crossing_do_not_collide() -> None:
     cm = CostMap((-3.0, 3.0), (-3.0, 3.0), resolution=0.05)
     names = ["r0", "r1"]
@@ -254,3 +270,21 @@ def test_two_navigators_crossing_do_not_collide() -> None:
     for n in names:
         assert np.linalg.norm(robots[n].x[:2] - np.array(goals[n][:2])) < 0.005
     assert min_gap > 2 * 0.337  # footprint circles never overlapped
+
+
+def test_team_cost_map_zones_and_keep_out() -> None:
+    from youbotsim.navigation import team_cost_map
+
+    cm = team_cost_map((-4.0, 4.0), (-4.0, 4.0), (0.0, 0.0), (0.26, 0.26), (0.0, -1.5),
+                       (1.14, 0.1))
+    assert cm.zone_at((0.0, -1.05)) == ["cache"]  # a cache station lies in the cache zone
+    assert cm.zone_at((0.0, 0.7)) == ["build_area"]
+    assert not cm.lethal[cm.cell_of((0.0, -1.05))]
+    assert cm.lethal[cm.cell_of((0.0, -1.5))] and cm.lethal[cm.cell_of((0.0, 0.0))]
+    # from a start pose north of the build area to a cache station: around, not through
+    path = plan_path(cm, (-0.47, 0.91), (-0.95, -1.053))
+    pts = _polyline_points(path.waypoints)
+    half = 0.26 + 0.5
+    depth = np.minimum(half - np.abs(pts[:, 0]), half - np.abs(pts[:, 1]))
+    assert np.max(depth) < cm.resolution  # at most a corner grazed by a diagonal step
+    assert len(path.waypoints) <= 6

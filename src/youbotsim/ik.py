@@ -321,16 +321,13 @@ class ArmKinematics:
                 # Finger yaw: top-down, the tool y (closing) axis has yaw pi/2 - q1 + q5 in the
                 # base frame (joint 5 turns about world up); it must be the part's y axis,
                 # part_yaw + pi/2, modulo pi (the gripper is symmetric).
-                for k in (0, 1):
+                # k = 0 gives the tool y axis = the part's +y exactly (both branches: the
+                # pitch joints do not turn the y axis), k = 1 the flipped fingers.
+                for k in ((0, 1) if symmetric else (0,)):
                     q5 = part_yaw_base + q1 + k * math.pi
                     q5 = (q5 + math.pi) % (2 * math.pi) - math.pi
                     candidates.append(np.array([q1, q2, q3, q4, q5]))
         ok = [q for q in candidates if self.within_limits(q)]
-        if not symmetric:
-            c, s_ = math.cos(part_yaw_base), math.sin(part_yaw_base)
-            y_want = np.array([-s_, c])
-            ok = [q for q in ok
-                  if float(self.tool_pose(q, np.zeros(3))[:2, 1] @ y_want) > 0.0]
         if not ok:
             why = "; ".join(reasons) if reasons else "every solution violates a joint range"
             raise PlanningError(
@@ -420,21 +417,24 @@ class ArmIK(ArmKinematics):
         base_pose: ArrayLike,
         q_seed: ArrayLike | None = None,
         lock_base: bool = True,
+        prefer: ArrayLike | None = None,
     ) -> IKResult:
         """Solve for a tool pose; the result reports its residual, it never hides a miss.
 
         Args:
             T_world_tool: target pose of ``pinch_site`` (4x4).
             base_pose: the base pose (locked) or the initial guess (``lock_base=False``).
-            q_seed: initial arm configuration (default: the analytic solution when one
-                exists, else :data:`HOME_ARM`).
+            q_seed: initial arm configuration for mink (default: the analytic solution when
+                one exists, else :data:`HOME_ARM`).
             lock_base: keep the base at ``base_pose``.
+            prefer: among the analytic solutions (elbow, over the top), take the one nearest
+                this configuration (default :data:`HOME_ARM`); e.g. the current joints.
         """
         t0 = time.perf_counter()
         p = self.params
         T = np.asarray(T_world_tool, dtype=float)
         base = np.asarray(base_pose, dtype=float).copy()
-        seed = self._seed(T, base, q_seed)
+        seed = self._seed(T, base, q_seed, prefer)
         q = self.full_q(seed, base)
         self.configuration.update(q)
         target = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(T[:3, :3]), T[:3, 3])
@@ -487,15 +487,18 @@ class ArmIK(ArmKinematics):
         ori = rotation_error(d.site_xmat[sid].reshape(3, 3), T[:3, :3])
         return pos, ori
 
-    def _seed(self, T: FloatArray, base: FloatArray, q_seed: ArrayLike | None) -> FloatArray:
+    def _seed(self, T: FloatArray, base: FloatArray, q_seed: ArrayLike | None,
+              prefer: ArrayLike | None = None) -> FloatArray:
         if q_seed is not None:
             return np.clip(np.asarray(q_seed, dtype=float), self.q_min, self.q_max)
         try:
-            return self._analytic_for(T, base)
+            return self._analytic_for(T, base, prefer)
         except PlanningError:
-            return HOME_ARM.copy()
+            return HOME_ARM.copy() if prefer is None else np.clip(
+                np.asarray(prefer, dtype=float), self.q_min, self.q_max)
 
-    def _analytic_for(self, T: FloatArray, base: FloatArray) -> FloatArray:
+    def _analytic_for(self, T: FloatArray, base: FloatArray,
+                      prefer: ArrayLike | None = None) -> FloatArray:
         """The analytic solution for a full target pose (raises PlanningError if none)."""
         R_wb = yaw_rotation(base[2])
         p_b = R_wb.T @ (T[:3, 3] - np.array([base[0], base[1], 0.0]))
@@ -508,7 +511,7 @@ class ArmIK(ArmKinematics):
         if horiz > 1e-9 and float(np.dot(z_b[:2], radial)) < 0.0:
             pitch = -pitch
         part_yaw = math.atan2(y_b[1], y_b[0]) - math.pi / 2
-        return self.analytic(p_b, pitch, part_yaw, symmetric=False)
+        return self.analytic(p_b, pitch, part_yaw, q_seed=prefer, symmetric=False)
 
     def arm_q_for(
         self,
@@ -541,7 +544,7 @@ class ArmIK(ArmKinematics):
         feasible = []
         for T in targets:
             try:
-                self._analytic_for(T, base)
+                self._analytic_for(T, base, q_seed)
                 feasible.append(T)
             except PlanningError:
                 pass
@@ -549,7 +552,7 @@ class ArmIK(ArmKinematics):
         best_score = math.inf
         pref = HOME_ARM if q_seed is None else np.asarray(q_seed, dtype=float)
         for T in feasible or targets:
-            res = self.solve(T, base, q_seed=None if feasible else q_seed)
+            res = self.solve(T, base, q_seed=None if feasible else q_seed, prefer=q_seed)
             score = res.position_error / self.params.position_tolerance + \
                 res.orientation_error / self.params.orientation_tolerance + \
                 1e-3 * float(np.sum(np.square(res.q_arm - pref)))
@@ -588,3 +591,100 @@ class ArmIK(ArmKinematics):
         return {"calls": float(len(ts)), "mean_time": float(ts.mean()),
                 "max_time": float(ts.max()), "mean_iterations": float(it.mean()),
                 "max_iterations": float(it.max())}
+
+
+class LinearToolMove:
+    """A straight-line tool motion at fixed grasp orientation, jerk-limited along the line,
+    with IK at every sample: for approaches and retreats (e.g. the last centimetres down onto
+    a part), where a joint-space interpolation would sweep the open fingers sideways into it.
+
+    The profile is a 1-DOF ruckig trajectory on the distance along the line (offline, once);
+    :meth:`sample` solves the IK of the point at time ``t`` seeded with the previous sample's
+    solution (analytic seed, so usually no mink iteration at all).
+
+    Args:
+        ik: the robot's IK solver.
+        p_start, p_goal: tool point at the start and the end [m], world frame.
+        yaw: world yaw of the grasped part (the fingers close across its y axis) [rad].
+        base_pose: the robot's base pose (x, y, yaw) during the move (it holds still) [m, rad].
+        t_start: simulated start time [s].
+        q_start: arm joints at the start [rad]; fixes which of the two finger orientations
+            (yaw, yaw + pi) and which arm branch the move keeps.
+        max_speed: tool speed limit [m/s]; max_acceleration [m/s^2]; max_jerk [m/s^3].
+        pitch: approach tilt from straight down [rad].
+
+    Raises:
+        PlanningError: the goal (or, checked on a few points, the line) is out of reach.
+    """
+
+    def __init__(
+        self,
+        ik: ArmIK,
+        p_start: ArrayLike,
+        p_goal: ArrayLike,
+        yaw: float,
+        base_pose: ArrayLike,
+        t_start: float,
+        q_start: ArrayLike,
+        max_speed: float = 0.05,
+        max_acceleration: float = 0.25,
+        max_jerk: float = 2.5,
+        pitch: float = 0.0,
+    ) -> None:
+        from youbotsim.trajectory import plan_segment
+
+        self.ik = ik
+        self.p_start = np.asarray(p_start, dtype=float).copy()
+        self.p_goal = np.asarray(p_goal, dtype=float).copy()
+        self.base_pose = np.asarray(base_pose, dtype=float).copy()
+        self.pitch = float(pitch)
+        d = self.p_goal - self.p_start
+        self.length = float(np.linalg.norm(d))
+        self._unit = d / self.length if self.length > 0.0 else np.zeros(3)
+        q0 = np.asarray(q_start, dtype=float)
+        # keep the finger orientation the arm already has
+        R0 = ik.tool_pose(q0, self.base_pose)[:3, :3]
+        y_part = np.array([-math.sin(yaw), math.cos(yaw), 0.0])
+        self.yaw = float(yaw) if float(R0[:, 1] @ y_part) >= 0.0 else float(yaw) + math.pi
+        self._q = q0.copy()
+        self.q_goal = self._solve(self.p_goal, q0)
+        for f in (0.25, 0.5, 0.75):
+            self._solve(self.p_start + f * d, q0)
+        if self.length > 1e-9:
+            self._segment = plan_segment([0.0], [self.length], [max_speed], [max_acceleration],
+                                         [max_jerk], t_start=t_start)
+            self.t_end = self._segment.t_end
+        else:
+            self._segment = None
+            self.t_end = float(t_start)
+        self.t_start = float(t_start)
+
+    def _solve(self, p: FloatArray, prefer: FloatArray) -> FloatArray:
+        T = tool_target(p, self.yaw, self.base_pose, self.pitch, self.ik.geometry.j1_xy)
+        res = self.ik.solve(T, self.base_pose, prefer=prefer)
+        if not res.success:
+            raise PlanningError(
+                f"tool line ({', '.join(f'{v:.3f}' for v in self.p_start)}) -> "
+                f"({', '.join(f'{v:.3f}' for v in self.p_goal)}) m leaves the reach at "
+                f"({', '.join(f'{v:.3f}' for v in p)}) m: residual "
+                f"{res.position_error * 1000:.1f} mm"
+            )
+        return res.q_arm
+
+    def done(self, t: float) -> bool:
+        """Whether the move has ended at simulated time ``t`` [s]."""
+        return float(t) >= self.t_end
+
+    def point(self, t: float) -> FloatArray:
+        """The tool point target at time ``t`` [s]."""
+        if self._segment is None:
+            return self.p_goal.copy()
+        s = float(self._segment.sample(t)[0][0])
+        return self.p_start + self._unit * s
+
+    def sample(self, t: float) -> FloatArray:
+        """Arm joint targets [rad] at simulated time ``t`` [s]."""
+        if t >= self.t_end:
+            return self.q_goal.copy()
+        self._q = self._solve(self.point(t), self._q)
+        return self._q.copy()

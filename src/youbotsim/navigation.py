@@ -21,9 +21,11 @@ Pieces, from the bottom up:
 - :class:`Navigator`: a non-blocking state machine that plans, tracks, replans when another
   robot blocks the remaining path, and hands over to the precision controller near the goal.
 
-**Velocity commands are in the world frame**: ``(vx [m/s], vy [m/s], wz [rad/s])``, which is
-what the base actuators ``base_x``, ``base_y``, ``base_yaw`` take (they act on world-frame slide
-joints). :func:`world_to_body_velocity` converts for a body-frame consumer.
+**Velocity commands**: ``step`` methods return the **world frame** ``(vx [m/s], vy [m/s],
+wz [rad/s])``; ``step_body`` methods return the same command in the **robot's own frame**,
+which is what ``world.RobotCommand.base_velocity`` takes. The rotation uses the robot's own
+yaw estimate (latest fix dead-reckoned with its commanded yaw rate, :func:`body_command`),
+never the true yaw, so a heading error turns into a small path error as on the real robot.
 
 Nothing here reads ``MjData``: controllers see fixes (:class:`~youbotsim.localization.Fix`),
 the time, and other robots' poses as the agent knows them.
@@ -265,6 +267,46 @@ class CostMap:
         return out
 
 
+def team_cost_map(
+    x_range: tuple[float, float],
+    y_range: tuple[float, float],
+    build_center: Sequence[float],
+    build_half_extents: Sequence[float],
+    cache_center: Sequence[float],
+    cache_half_extents: Sequence[float],
+    *,
+    resolution: float = 0.05,
+    robot_radius: float = ROBOT_RADIUS,
+    zone_margin: float = 0.5,
+    zone_cost: float = 50.0,
+    keep_out: float = 0.2,
+) -> CostMap:
+    """The static map of the team scene (paper §VI-A): high cost at the cache and the build
+    area, so robots approach them only when they need to.
+
+    Args:
+        x_range, y_range: arena extent [m].
+        build_center, build_half_extents: the build area (structure footprint) [m].
+        cache_center, cache_half_extents: the cache island's footprint [m].
+        resolution: cell size [m].
+        robot_radius: radius of the robot's covering circle [m] (arena border inflation).
+        zone_margin: the high-cost zones extend this far beyond each footprint [m], so the
+            stations at which robots work there lie inside them.
+        zone_cost: extra cost per metre inside a zone.
+        keep_out: the footprints themselves, grown by this [m], are lethal for the robot
+            centre. Less than ``robot_radius``: a station faces its slot with the base front
+            (0.285 m ahead of the centre) a few cm from the parts, which the covering circle
+            would forbid; the zone cost keeps paths from skirting the footprints otherwise.
+    """
+    cm = CostMap(x_range, y_range, resolution, robot_radius)
+    for name, c, h in (("build_area", build_center, build_half_extents),
+                       ("cache", cache_center, cache_half_extents)):
+        cm.add_zone(Zone(name, (float(c[0]), float(c[1])),
+                         (float(h[0]) + zone_margin, float(h[1]) + zone_margin), cost=zone_cost))
+        cm.add_box_obstacle(c, h, inflate=keep_out)
+    return cm
+
+
 # --- planner ------------------------------------------------------------------------------
 
 
@@ -279,6 +321,10 @@ class PlannerParams:
         escape_cost: cost per metre of lethal cells when the start lies inside an obstacle, so
             the robot can leave it by the shortest way.
         max_expansions: cap on A* expansions (a planning error beyond it).
+        heuristic_weight: weight of the A* heuristic; above 1 trades optimality (the path
+            costs at most that factor more) for far fewer expansions.
+        window_margin: A* first searches the bounding box of start and goal grown by this
+            [m], and the whole map only if that finds no path.
     """
 
     robot_margin: float = 0.05
@@ -286,6 +332,8 @@ class PlannerParams:
     clearance_cost: float = 5.0
     escape_cost: float = 200.0
     max_expansions: int = 400_000
+    window_margin: float = 1.5
+    heuristic_weight: float = 1.5
 
 
 @dataclass(frozen=True)
@@ -330,13 +378,12 @@ def _segment_samples(cost_map: CostMap, a: FloatArray, b: FloatArray) -> tuple[
         NDArray[np.intp], NDArray[np.intp]]:
     """Cell indices (i, j) of points sampled every quarter cell along the segment a-b."""
     n = max(1, int(math.ceil(float(np.linalg.norm(b - a)) / (0.25 * cost_map.resolution))))
-    s = np.linspace(0.0, 1.0, n + 1)
-    px = a[0] + (b[0] - a[0]) * s
-    py = a[1] + (b[1] - a[1]) * s
-    i = np.clip(np.floor((px - cost_map.x_min) / cost_map.resolution).astype(np.intp),
-                0, cost_map.nx - 1)
-    j = np.clip(np.floor((py - cost_map.y_min) / cost_map.resolution).astype(np.intp),
-                0, cost_map.ny - 1)
+    s = np.arange(n + 1) * (1.0 / n)
+    r = cost_map.resolution
+    i = ((a[0] - cost_map.x_min) / r + ((b[0] - a[0]) / r) * s).astype(np.intp)
+    j = ((a[1] - cost_map.y_min) / r + ((b[1] - a[1]) / r) * s).astype(np.intp)
+    np.minimum(np.maximum(i, 0, out=i), cost_map.nx - 1, out=i)
+    np.minimum(np.maximum(j, 0, out=j), cost_map.ny - 1, out=j)
     return i, j
 
 
@@ -363,12 +410,29 @@ def simplify_path(
     of path it replaces (so a path that kept out of a zone is not shortcut through it, and one
     whose goal is in a zone still enters it late).
     """
-    pts = [np.asarray(p, dtype=float)[:2] for p in points]
-    if len(pts) <= 2:
-        return pts
-    cells = [cost_map.cell_of(p) for p in pts]
-    cum = np.concatenate([[0.0], np.cumsum(
-        [_segment_cost(cost_map, pts[k], pts[k + 1], cost) for k in range(len(pts) - 1)])])
+    dense = np.array([np.asarray(p, dtype=float)[:2] for p in points])
+    if len(dense) <= 2:
+        return list(dense)
+    # Path cost so far at every dense point (the A* edge model: length x mean cell cost).
+    ci = np.clip(np.floor((dense[:, 0] - cost_map.x_min) / cost_map.resolution).astype(int),
+                 0, cost_map.nx - 1)
+    cj = np.clip(np.floor((dense[:, 1] - cost_map.y_min) / cost_map.resolution).astype(int),
+                 0, cost_map.ny - 1)
+    c = cost[ci, cj]
+    steps = np.linalg.norm(np.diff(dense, axis=0), axis=1) * 0.5 * (c[:-1] + c[1:])
+    cum_dense = np.concatenate([[0.0], np.cumsum(steps)])
+    # Only direction changes can be waypoints.
+    d = np.diff(dense, axis=0)
+    keep = [0]
+    for k in range(1, len(dense) - 1):
+        cross = d[k - 1, 0] * d[k, 1] - d[k - 1, 1] * d[k, 0]
+        if abs(cross) > 1e-12 or float(d[k - 1] @ d[k]) <= 0.0:
+            keep.append(k)
+    keep.append(len(dense) - 1)
+    pts = [dense[k] for k in keep]
+    cells = [(int(ci[k]), int(cj[k])) for k in keep]
+    cum = cum_dense[keep]
+    slack = 0.25 * cost_map.resolution
     out = [pts[0]]
     i = 0
     while i < len(pts) - 1:
@@ -381,13 +445,121 @@ def simplify_path(
                     (si == cells[j][0]) & (sj == cells[j][1]))
                 if np.any(bad & ~ends):
                     continue
-            if _segment_cost(cost_map, pts[i], pts[j], cost) > (cum[j] - cum[i]) * (1 + 1e-6) + 1e-9:
+            if _segment_cost(cost_map, pts[i], pts[j], cost) > \
+                    (cum[j] - cum[i]) * (1 + 1e-6) + slack:
                 continue
             best = j
             break
         out.append(pts[best])
         i = best
     return out
+
+
+def _heuristic(
+    cost_map: CostMap,
+    goal: tuple[int, int],
+    goal_xy: Sequence[float],
+    step_cost: FloatArray,
+    passable: NDArray[np.bool_],
+    window: tuple[slice, slice],
+) -> FloatArray:
+    """Admissible A* heuristic for every cell: octile distance at the cheapest cell cost, plus
+    the part of each goal zone's extra cost that any path must pay.
+
+    A path ending at a goal inside zone z runs inside z for at least
+    ``min(|n - goal|, d_z)``, with ``d_z`` the goal's distance to the zone's border, paying
+    ``cost_z`` extra per metre there. Without this term the high cost of a goal zone makes
+    plain A* flood most of the map.
+    """
+    res = cost_map.resolution
+    wi, wj = window
+    sub_ok = passable[wi, wj]
+    min_cost = float(np.min(step_cost[wi, wj][sub_ok])) if np.any(sub_ok) else 1.0
+    ii, jj = np.meshgrid(np.arange(wi.start, wi.stop), np.arange(wj.start, wj.stop),
+                         indexing="ij")
+    dx = np.abs(ii - goal[0])
+    dy = np.abs(jj - goal[1])
+    h = res * min_cost * (np.maximum(dx, dy) + (_SQRT2 - 1.0) * np.minimum(dx, dy))
+    euclid = np.hypot(cost_map.cx[wi, wj] - goal_xy[0], cost_map.cy[wi, wj] - goal_xy[1])
+    for zone in cost_map.zones:
+        c, s = math.cos(zone.yaw), math.sin(zone.yaw)
+        ddx, ddy = goal_xy[0] - zone.center[0], goal_xy[1] - zone.center[1]
+        u, v = c * ddx + s * ddy, -s * ddx + c * ddy
+        d_border = min(zone.half_extents[0] - abs(u), zone.half_extents[1] - abs(v))
+        if d_border <= 0.0:
+            continue
+        # one cell of slack for the discretisation of the border
+        h += zone.cost * np.maximum(np.minimum(euclid, d_border) - res, 0.0)
+    return h
+
+
+def _astar(
+    cost_map: CostMap,
+    step_cost: FloatArray,
+    passable: NDArray[np.bool_],
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    goal_xy: Sequence[float],
+    window: tuple[slice, slice],
+    max_expansions: int,
+    weight: float = 1.0,
+) -> tuple[list[tuple[int, int]] | None, float, int]:
+    """8-connected A* inside ``window``; returns (cells start..goal or None, cost, expansions).
+
+    Raises:
+        PlanningError: more than ``max_expansions`` expansions.
+    """
+    wi, wj = window
+    i0, j0 = wi.start, wj.start
+    nx, ny = wi.stop - wi.start, wj.stop - wj.start
+    res = cost_map.resolution
+    sc = step_cost[wi, wj].ravel().tolist()
+    ok = passable[wi, wj].ravel().tolist()
+    hl = (weight * _heuristic(cost_map, goal, goal_xy, step_cost, passable, window)).ravel().tolist()
+    s_idx = (start[0] - i0) * ny + (start[1] - j0)
+    g_idx = (goal[0] - i0) * ny + (goal[1] - j0)
+    moves = [(-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0),
+             (-1, -1, _SQRT2), (-1, 1, _SQRT2), (1, -1, _SQRT2), (1, 1, _SQRT2)]
+    g_cost = {s_idx: 0.0}
+    parent = {s_idx: -1}
+    closed = set()
+    heap = [(hl[s_idx], 0.0, s_idx)]
+    expansions = 0
+    while heap:
+        _, g, idx = heapq.heappop(heap)
+        if idx in closed:
+            continue
+        closed.add(idx)
+        if idx == g_idx:
+            break
+        expansions += 1
+        if expansions > max_expansions:
+            raise PlanningError(f"path planning gave up after {expansions} expansions")
+        i, j = divmod(idx, ny)
+        for di, dj, step in moves:
+            ni, nj = i + di, j + dj
+            if ni < 0 or nj < 0 or ni >= nx or nj >= ny:
+                continue
+            nidx = ni * ny + nj
+            if not ok[nidx] or nidx in closed:
+                continue
+            if di and dj and not (ok[i * ny + nj] and ok[ni * ny + j]):
+                continue  # no corner cutting
+            ng = g + step * res * 0.5 * (sc[idx] + sc[nidx])
+            if ng < g_cost.get(nidx, math.inf):
+                g_cost[nidx] = ng
+                parent[nidx] = idx
+                heapq.heappush(heap, (ng + hl[nidx], ng, nidx))
+    if g_idx not in closed:
+        return None, math.inf, expansions
+    chain = []
+    idx = g_idx
+    while idx != -1:
+        a, b = divmod(idx, ny)
+        chain.append((a + i0, b + j0))
+        idx = parent[idx]
+    chain.reverse()
+    return chain, g_cost[g_idx], expansions
 
 
 def plan_path(
@@ -425,62 +597,30 @@ def plan_path(
     else:
         step_cost = cost
         passable = ~lethal
+    # Search a window around start and goal first (paths rarely stray far), then the map.
+    margin = int(math.ceil(params.window_margin / cost_map.resolution))
     nx, ny = cost_map.shape
-    res = cost_map.resolution
-    sc = step_cost.ravel().tolist()
-    ok = passable.ravel().tolist()
-    s_idx = start[0] * ny + start[1]
-    g_idx = goal[0] * ny + goal[1]
-    gi, gj = goal
-    moves = [(-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0),
-             (-1, -1, _SQRT2), (-1, 1, _SQRT2), (1, -1, _SQRT2), (1, 1, _SQRT2)]
-    min_cost = float(np.min(step_cost[passable])) if np.any(passable) else 1.0
-
-    def h(i: int, j: int) -> float:
-        dx, dy = abs(i - gi), abs(j - gj)
-        return res * min_cost * (max(dx, dy) + (_SQRT2 - 1.0) * min(dx, dy))
-
-    g_cost = {s_idx: 0.0}
-    parent = {s_idx: -1}
-    closed = set()
-    heap = [(h(*start), 0.0, s_idx)]
+    windows = [(slice(max(min(start[0], goal[0]) - margin, 0),
+                      min(max(start[0], goal[0]) + margin + 1, nx)),
+                slice(max(min(start[1], goal[1]) - margin, 0),
+                      min(max(start[1], goal[1]) + margin + 1, ny)))]
+    if windows[0] != (slice(0, nx), slice(0, ny)):
+        windows.append((slice(0, nx), slice(0, ny)))
+    found = None
     expansions = 0
-    while heap:
-        _, g, idx = heapq.heappop(heap)
-        if idx in closed:
-            continue
-        closed.add(idx)
-        if idx == g_idx:
+    for window in windows:
+        found, g_goal, n_exp = _astar(cost_map, step_cost, passable, start, goal, goal_xy,
+                                      window, params.max_expansions - expansions,
+                                      params.heuristic_weight)
+        expansions += n_exp
+        if found is not None:
             break
-        expansions += 1
-        if expansions > params.max_expansions:
-            raise PlanningError(f"path planning gave up after {expansions} expansions")
-        i, j = divmod(idx, ny)
-        for di, dj, step in moves:
-            ni, nj = i + di, j + dj
-            if ni < 0 or nj < 0 or ni >= nx or nj >= ny:
-                continue
-            nidx = ni * ny + nj
-            if not ok[nidx] or nidx in closed:
-                continue
-            if di and dj and not (ok[i * ny + nj] and ok[ni * ny + j]):
-                continue  # no corner cutting
-            ng = g + step * res * 0.5 * (sc[idx] + sc[nidx])
-            if ng < g_cost.get(nidx, math.inf):
-                g_cost[nidx] = ng
-                parent[nidx] = idx
-                heapq.heappush(heap, (ng + h(ni, nj), ng, nidx))
-    if g_idx not in closed:
+    if found is None:
         raise PlanningError(
             f"no path from ({start_xy[0]:.3f}, {start_xy[1]:.3f}) to "
             f"({goal_xy[0]:.3f}, {goal_xy[1]:.3f}) m"
         )
-    chain = []
-    idx = g_idx
-    while idx != -1:
-        chain.append(divmod(idx, ny))
-        idx = parent[idx]
-    chain.reverse()
+    chain = found
     pts = [np.asarray(start_xy, dtype=float)[:2]]
     pts += [cost_map.center_of(c) for c in chain[1:-1]]
     pts.append(np.asarray(goal_xy, dtype=float)[:2])
@@ -489,7 +629,7 @@ def plan_path(
     return Path(
         waypoints=tuple((float(p[0]), float(p[1])) for p in simple),
         cells=tuple((int(a), int(b)) for a, b in chain),
-        cost=float(g_cost[g_idx]),
+        cost=float(g_goal),
         expansions=expansions,
     )
 
@@ -626,20 +766,41 @@ class ControlStatus(enum.Enum):
 
 
 @dataclass
-class _CommandLog:
+class CommandLog:
+    """The world-frame velocity commands a controller issued, for dead reckoning.
+
+    ``items`` are ``(t_k, v_k)``: from ``t_k`` on, ``v_k`` was commanded. Entries older than
+    the last fix used are dropped as the log is queried.
+    """
+
     items: list[tuple[float, FloatArray]] = field(default_factory=list)
 
-    def add(self, t: float, v: FloatArray) -> None:
+    def add(self, t: float, v: ArrayLike) -> None:
+        """Record that ``v`` (vx, vy, wz) is commanded from time ``t`` [s] on."""
         self.items.append((float(t), np.asarray(v, dtype=float).copy()))
 
     def since(self, stamp: float) -> list[tuple[float, FloatArray]]:
-        # Keep the command in force at ``stamp`` and everything after it.
+        """Commands in force from ``stamp`` [s] on (the one active at ``stamp`` first)."""
         k = 0
         for n, (tk, _) in enumerate(self.items):
             if tk <= stamp:
                 k = n
         self.items = self.items[k:]
         return self.items
+
+    def pose_estimate(self, fix: Fix, t: float) -> FloatArray:
+        """The base pose (x, y, yaw) at ``t`` [s]: ``fix`` dead-reckoned with the commands."""
+        return extrapolate_planar(fix.base_planar, fix.stamp, t, self.since(fix.stamp))
+
+
+def body_command(v_world: ArrayLike, fix: Fix | None, t: float, log: CommandLog) -> FloatArray:
+    """A world-frame command rotated into the robot's own frame (what
+    ``world.RobotCommand.base_velocity`` takes), with the robot's yaw estimate at ``t`` [s]:
+    its latest fix's yaw dead-reckoned with its own commanded yaw rate since the capture."""
+    if fix is None:
+        return np.zeros(3)  # no heading known yet: do not move
+    yaw = float(log.pose_estimate(fix, t)[2])
+    return world_to_body_velocity(v_world, yaw)
 
 
 class PrecisionController:
@@ -677,11 +838,20 @@ class PrecisionController:
         self.status = ControlStatus.FINE
         self._v = np.zeros(3) if v_initial is None else np.asarray(v_initial, dtype=float).copy()
         self._t_last: float | None = None
-        self._log = _CommandLog()
+        self._log = CommandLog()
         self._good = 0
         self._last_stamp: float | None = None
+        self._creep = BaseLimits(
+            max_linear_velocity=min(params.max_speed, limits.max_linear_velocity),
+            max_angular_velocity=limits.max_angular_velocity,
+        )
         self.error_xy = math.inf  #: last estimated arm-marker position error [m]
         self.error_yaw = math.inf  #: last estimated yaw error [rad]
+
+    def step_body(self, t: float, fix: Fix | None) -> FloatArray:
+        """:meth:`step`, with the command rotated into the robot's own frame
+        (:func:`body_command`)."""
+        return body_command(self.step(t, fix), fix, t, self._log)
 
     def step(self, t: float, fix: Fix | None) -> FloatArray:
         """World-frame velocity command at time ``t`` [s] given the latest delivered fix."""
@@ -689,10 +859,12 @@ class PrecisionController:
         self._t_last = float(t)
         if self.status in (ControlStatus.ARRIVED, ControlStatus.FAILED):
             self._v = slew_limit(np.zeros(3), self._v, dt, self.limits)
+            self._log.add(t, self._v)
             return self._v.copy()
         if t - self.t_start > self.params.timeout_s:
             self.status = ControlStatus.FAILED
             self._v = slew_limit(np.zeros(3), self._v, dt, self.limits)
+            self._log.add(t, self._v)
             return self._v.copy()
         if fix is None:
             v_des = np.zeros(3)
@@ -720,11 +892,7 @@ class PrecisionController:
                     return self._v.copy()
             v_des = np.array([self.params.position_gain * e[0], self.params.position_gain * e[1],
                               self.params.yaw_gain * e[2]])
-            creep = BaseLimits(
-                max_linear_velocity=min(self.params.max_speed, self.limits.max_linear_velocity),
-                max_angular_velocity=self.limits.max_angular_velocity,
-            )
-            v_des = saturate_velocity(v_des, creep)
+            v_des = saturate_velocity(v_des, self._creep)
         self._v = slew_limit(v_des, self._v, dt, self.limits)
         self._log.add(t, self._v)
         return self._v.copy()
@@ -846,6 +1014,8 @@ class Navigator:
         self._blocker: Obstacle | None = None
         self._blocked_path: list[FloatArray] = []
         self._seen: dict[str, list[tuple[float, FloatArray]]] = {}
+        self._log = CommandLog()
+        self._last_check_key: tuple[float | None, ...] = ()
 
     @property
     def fine_controller(self) -> PrecisionController | None:
@@ -898,8 +1068,18 @@ class Navigator:
         self._blocker = blocker
         self._blocked_path = path
 
+    def step_body(self, obs: NavObservation) -> FloatArray:
+        """:meth:`step`, with the command rotated into the robot's own frame, as
+        ``world.RobotCommand.base_velocity`` takes it (:func:`body_command`)."""
+        return body_command(self.step(obs), obs.fix, obs.t, self._log)
+
     def step(self, obs: NavObservation) -> FloatArray:
         """World-frame velocity command (vx [m/s], vy [m/s], wz [rad/s]) for time ``obs.t``."""
+        v = self._step(obs)
+        self._log.add(obs.t, v)
+        return v
+
+    def _step(self, obs: NavObservation) -> FloatArray:
         t = float(obs.t)
         dt = 0.0 if self._t_last is None else t - self._t_last
         self._t_last = t
@@ -939,7 +1119,7 @@ class Navigator:
             assert self._fine is not None
             self._v = self._fine.step(t, fix)
             return self._v.copy()
-        if obs.others:
+        if obs.others and self._others_changed(t, obs.others, fix.stamp):
             self._observe_others(t, obs.others)
             blocker = self._conflict(t, pose, obs.others)
             if blocker is not None:
@@ -976,6 +1156,15 @@ class Navigator:
         self._blocker = None
         return True
 
+    def _others_changed(self, t: float, others: Sequence[Obstacle], own_stamp: float) -> bool:
+        """Whether new information arrived since the last conflict check (a new fix of this
+        robot or of another one); without stamps, always."""
+        key = (own_stamp,) + tuple(o.stamp for o in others)
+        if any(k is None for k in key) or key != self._last_check_key:
+            self._last_check_key = key
+            return True
+        return False
+
     def _observe_others(self, t: float, others: Sequence[Obstacle]) -> None:
         """Record other robots' positions for velocity estimates."""
         for o in others:
@@ -1003,7 +1192,7 @@ class Navigator:
         a robot one is already too close to is never a conflict.
         """
         assert self.trajectory is not None
-        n = 21
+        n = 11
         taus = np.linspace(0.0, self.params.horizon, n)
         ref_now = self.trajectory.sample(t)[0][:2]
         offset = pose[:2] - ref_now
