@@ -54,7 +54,7 @@
       </default>
       <default class="base_yaw">
         <joint type="hinge" damping="0" limited="false"/>
-        <velocity kv="60" ctrlrange="-1.6 1.6" forcerange="-1.87 1.87"/>
+        <velocity kv="60" ctrlrange="-1.6 1.6" forcerange="-1.866 1.866"/>
       </default>
 
       <!-- Arm: candle-zero ranges (A, W, A-rc), effort limits (A) as joint actuatorfrcrange
