@@ -381,3 +381,49 @@ def test_cache_holds_its_parts_at_rest(name: str) -> None:
     assert all(d.tree_asleep[t] >= 0 for t in trees)
     drift, _ = _drift(sc, list(sc.part_names), 1.0, placed=False)
     assert drift < 1e-3
+
+
+@pytest.mark.parametrize("name, part", [("tower", "beam_00/"), ("tower", "beam_03/"), ("stairs", "red_cube_01/")])
+def test_a_part_can_be_picked_from_its_slot_by_friction(name: str, part: str) -> None:
+    """Robot at the slot's station, open gripper above the part, down, close, lift 0.1 m: the
+    part comes up in the fingers (friction only) and its neighbours stay in their slots."""
+    from youbotsim import robot as youbot
+
+    sc = scene(name, 1, sleep=True)
+    m, d = sc.model, sc.make_data()
+    ix = youbot.RobotIndex(m, C.robot_prefix(0))
+    slot = sc.cache.slot_of(part)
+    z = slot.p_world_grasp[2]
+    q_above, q_grasp, q_lift = (
+        youbot.arm_ik_planar(CACHE_PICK_REACH, z + dz, math.pi, q5=math.pi / 2) for dz in (0.06, 0.0, 0.1)
+    )
+    d.qpos[ix.base_qpos] = slot.station  # initial condition: the robot at its station
+    d.qpos[ix.arm_qpos] = q_above
+    d.ctrl[ix.arm_ctrl] = q_above
+    mujoco.mj_forward(m, d)
+    others = [sc.part_body(n) for n in sc.part_names if n != part]
+    start_others = d.xpos[others].copy()
+    body = sc.part_body(part)
+    z0 = d.xpos[body][2]
+    dt = m.opt.timestep
+
+    def move(q_from: np.ndarray, q_to: np.ndarray, seconds: float, gripper: float) -> None:
+        """Smoothstep in joint space, servo velocity feed-forward, then hold (20 %)."""
+        n, T = int(round(seconds / dt)), 0.8 * seconds
+        for i in range(n):
+            t = min((i + 1) * dt, T) / T
+            s, ds = t * t * (3 - 2 * t), (6 * t - 6 * t * t) / T if (i + 1) * dt < T else 0.0
+            q = q_from + s * (q_to - q_from)
+            d.ctrl[ix.arm_ctrl] = youbot.arm_ctrl_from_reference(ix, q, ds * (q_to - q_from))
+            d.ctrl[ix.gripper_ctrl] = gripper
+            mujoco.mj_step(m, d)
+
+    move(q_above, q_above, 0.3, youbot.GRIPPER_OPEN_CTRL)
+    move(q_above, q_grasp, 1.0, youbot.GRIPPER_OPEN_CTRL)
+    move(q_grasp, q_grasp, 0.6, youbot.GRIPPER_CLOSED_CTRL)
+    move(q_grasp, q_lift, 1.2, youbot.GRIPPER_CLOSED_CTRL)
+    assert not np.any(d.warning.number)
+    assert d.xpos[body][2] - z0 == pytest.approx(0.1, abs=0.005), "the part did not come up"
+    grasp = d.site_xpos[_id(m, mujoco.mjtObj.mjOBJ_SITE, part + C.GRASP_SITE)]
+    assert np.linalg.norm(d.site_xpos[ix.pinch_site] - grasp) < 4e-3
+    assert np.max(np.linalg.norm(d.xpos[others] - start_others, axis=1)) < 1e-3

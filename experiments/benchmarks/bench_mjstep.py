@@ -12,8 +12,9 @@ without MuJoCo 4's island sleeping (``mjENBL_SLEEP``). Three load cases per scen
   structure, the contact-heavy end of a trial).
 
 The process is pinned to one CPU and timed by its own CPU time (``time.process_time``), which
-other load on a shared machine disturbs much less than wall time (both are recorded). Each case runs ``--seconds`` of simulated time after a 0.2 s
-warm-up, ``--repeats`` times; the median is reported. Raw records go to
+other load on a shared machine disturbs much less than wall time (both are recorded). Each
+case runs ``--seconds`` of simulated time after a 0.2 s warm-up, ``--repeats`` times; the
+median is reported. Raw records go to
 ``out/bench/mjstep.json`` first, then a Markdown table is printed.
 
     .venv/bin/python experiments/benchmarks/bench_mjstep.py [--seconds 4] [--repeats 3]
@@ -25,7 +26,6 @@ import argparse
 import json
 import os
 import platform
-import statistics
 import time
 from pathlib import Path
 

@@ -142,8 +142,9 @@ class PhysicsOptions:
             raise ConfigError(src, "impratio", "an impratio above 1 needs cone='elliptic'")
         for key in ("noslip_iterations", "iterations", "ls_iterations"):
             v = getattr(self, key)
-            if not isinstance(v, int) or isinstance(v, bool) or v < (0 if key == "noslip_iterations" else 1):
-                raise ConfigError(src, key, f"must be a {'non-negative' if key == 'noslip_iterations' else 'positive'} integer, got {v!r}")
+            least = 0 if key == "noslip_iterations" else 1
+            if not isinstance(v, int) or isinstance(v, bool) or v < least:
+                raise ConfigError(src, key, f"must be an integer >= {least}, got {v!r}")
         if self.integrator not in _INTEGRATORS:
             raise ConfigError(
                 src, "integrator", f"must be one of {sorted(_INTEGRATORS)}, got {self.integrator!r}"
@@ -257,6 +258,9 @@ YOUBOT_SCENE_XML = MODELS_DIR / "youbot" / "scene.xml"
 FINGER_SQUEEZE = 0.014
 
 
+_SCALAR_JOINTS = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+
+
 def default_robot() -> RobotAsset:
     """The youBot of ``models/youbot/``: ``youbot.xml`` with its finger mounts set for the
     part's grip width, and the ``home`` keyframe of ``scene.xml``."""
@@ -267,7 +271,7 @@ def default_robot() -> RobotAsset:
     qpos = {}
     for j in range(key_model.njnt):
         name = mujoco.mj_id2name(key_model, mujoco.mjtObj.mjOBJ_JOINT, j)
-        if int(key_model.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
+        if int(key_model.jnt_type[j]) in _SCALAR_JOINTS:
             qpos[name] = float(key_model.key_qpos[kid, key_model.jnt_qposadr[j]])
     ctrl = {
         mujoco.mj_id2name(key_model, mujoco.mjtObj.mjOBJ_ACTUATOR, a): float(key_model.key_ctrl[kid, a])
@@ -650,9 +654,7 @@ def layout_cache(
     return PartCache((cx, cy), half, tuple(slots))
 
 
-def _check_start_poses(
-    poses: Sequence[BasePose], geometry: RobotGeometry, cache: PartCache, blueprint: Blueprint
-) -> None:
+def _check_start_poses(poses: Sequence[BasePose], geometry: RobotGeometry, cache: PartCache) -> None:
     r = geometry.radius + 0.5 * START_CLEARANCE
     for i, (x, y, _) in enumerate(poses):
         for j in range(i):
@@ -661,14 +663,14 @@ def _check_start_poses(
                 raise ConfigError(
                     "TeamConfig",
                     "start_poses",
-                    f"robots {j} and {i} overlap (centres {math.hypot(x - xj, y - yj):.2f} m apart, need {2 * r:.2f} m)",
+                    f"robots {j} and {i} overlap (centres {math.hypot(x - xj, y - yj):.2f} m "
+                    f"apart, need {2 * r:.2f} m)",
                 )
         # build area: a square of half side BUILD_AREA_HALF at the origin
         if _circle_hits_rect(x, y, r, (0.0, 0.0), (BUILD_AREA_HALF, BUILD_AREA_HALF)):
             raise ConfigError("TeamConfig", "start_poses", f"robot {i} starts on the build area")
         if _circle_hits_rect(x, y, r, cache.center, cache.half_extents):
             raise ConfigError("TeamConfig", "start_poses", f"robot {i} starts on the part cache")
-    del blueprint
 
 
 def _circle_hits_rect(
@@ -735,7 +737,14 @@ def _arena_spec(physics: PhysicsOptions, floor_half: float) -> mujoco.MjSpec:
     return spec
 
 
-def _decal(spec: mujoco.MjSpec, name: str, center: Sequence[float], half: Sequence[float], material: str, height: float) -> None:
+def _decal(
+    spec: mujoco.MjSpec,
+    name: str,
+    center: Sequence[float],
+    half: Sequence[float],
+    material: str,
+    height: float,
+) -> None:
     """A visual-only floor marking (group 1, no contacts) of half extents ``half`` [m]."""
     spec.worldbody.add_geom(
         name=name,
@@ -778,7 +787,8 @@ def _add_cache_decals(spec: mujoco.MjSpec, cache: PartCache, blueprint: Blueprin
     for s in cache.slots:
         size = blueprint.part_types[s.type_name].size
         name = f"cache_slot_{s.part_name.rstrip('/')}"
-        _decal(spec, name, s.T_world_part.position, (0.5 * size[0] + 0.008, 0.5 * size[1] + 0.008), "cache_slot", 0.0012)
+        half = (0.5 * size[0] + 0.008, 0.5 * size[1] + 0.008)
+        _decal(spec, name, s.T_world_part.position, half, "cache_slot", 0.0012)
     spec.worldbody.add_site(
         name=C.CACHE_SITE,
         pos=[cache.center[0], cache.center[1], 0.001],
@@ -849,7 +859,7 @@ def build_team_scene(
     first_row_y = BUILD_AREA_HALF + geometry.radius + 0.25
     spacing = config.robot_spacing or 2.0 * geometry.radius + 0.15
     poses = config.start_poses or default_start_poses(config.n_robots, spacing, first_row_y)
-    _check_start_poses(poses, geometry, cache, blueprint)
+    _check_start_poses(poses, geometry, cache)
 
     # extent of everything, for the floor and the camera
     pts = [np.array([-BUILD_AREA_HALF, -BUILD_AREA_HALF]), np.array([BUILD_AREA_HALF, BUILD_AREA_HALF])]
@@ -895,7 +905,9 @@ def build_team_scene(
             raise ConfigError(str(_part_path(t)), C.PART_BODY, "the part model has no such body")
         if config.physics.sleep:
             body.sleep = mujoco.mjtSleepPolicy.mjSLEEP_INIT
-        frame = spec.worldbody.add_frame(pos=list(s.T_world_part.position), quat=list(s.T_world_part.quaternion))
+        frame = spec.worldbody.add_frame(
+            pos=list(s.T_world_part.position), quat=list(s.T_world_part.quaternion)
+        )
         spec.attach(child, prefix=s.part_name, frame=frame)
 
     model = spec.compile()
