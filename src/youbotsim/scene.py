@@ -804,8 +804,8 @@ def _add_overview_camera(
     *,
     fovy_deg: float = 40.0,
     aspect: float = 16 / 9,
-    azimuth_deg: float = -65.0,
-    elevation_deg: float = 52.0,
+    azimuth_deg: float = -75.0,
+    elevation_deg: float = 42.0,
 ) -> None:
     """A fixed camera that frames the box [lo, hi] [m] in a ``aspect`` (width / height) image.
 
