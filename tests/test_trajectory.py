@@ -136,3 +136,10 @@ def test_base_rotation_only_and_zero_move() -> None:
     assert traj.duration >= (math.pi / 2) / 1.6
     still = plan_base_trajectory((1.0, 2.0, 0.5), [(1.0, 2.0, 0.5 + 2 * math.pi)])
     assert still.n_legs == 0 and still.duration == 0.0
+
+
+def test_base_positions_match_sample() -> None:
+    traj = plan_base_trajectory((0.0, 0.0, 0.0), [(1.0, 0.5), (1.5, -0.5, 1.0)], t_start=2.0)
+    ts = np.linspace(0.0, traj.t_end + 1.0, 57)
+    expected = np.array([traj.sample(t)[0][:2] for t in ts])
+    np.testing.assert_allclose(traj.positions(ts), expected, atol=1e-12)

@@ -17,7 +17,9 @@ Two parts:
    seed, joint / base trajectory planning and sampling, navigator and precision-controller
    steps, A* planning), repeated ``--repeats`` times.
 
-Raw records go to ``out/bench/control.json`` first, then a Markdown table is printed.
+All times are CPU time of the benchmark thread (``time.thread_time``), pinned to one core,
+so other load on the machine inflates them less than wall time would. Raw records go to
+``out/bench/control.json`` first, then a Markdown table is printed.
 
     .venv/bin/python experiments/benchmarks/bench_control.py [--robots 2] [--repeats 200]
 """
@@ -55,13 +57,16 @@ from youbotsim.world import RobotCommand, World, WorldConfig
 
 ROOT = Path(__file__).resolve().parents[2]
 
+#: CPU time of this thread [s]: other processes on the shared cores do not inflate it
+_clock = time.thread_time
+
 
 def _median_us(fn, repeats: int) -> float:
     ts = []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0 = _clock()
         fn()
-        ts.append(time.perf_counter() - t0)
+        ts.append(_clock() - t0)
     return 1e6 * statistics.median(ts)
 
 
@@ -95,7 +100,7 @@ def drive(n_robots: int, t_max: float, seed: int) -> dict:
     substeps = world.substeps
     while world.t < t_max:
         obs = world.observe(me)
-        t0 = time.perf_counter()
+        t0 = _clock()
         fixes = world.localization.latest_all(world.t)
         others = obstacles_from_fixes([f for n, f in fixes.items() if n != me])
         v_body = nav.step_body(NavObservation(obs.t, obs.fix, others))
@@ -113,14 +118,14 @@ def drive(n_robots: int, t_max: float, seed: int) -> dict:
         else:
             assert lower_traj is not None
             q_cmd = lower_traj.sample(obs.t)
-        t_ctrl.append(time.perf_counter() - t0)
+        t_ctrl.append(_clock() - t0)
         tags.append("plan" if len(tags) == 0 else "lower" if phase == "lower" else
                     nav.status.value)
         cmd = RobotCommand(base_velocity=tuple(float(v) for v in v_body),
                            arm_q=tuple(float(q) for q in q_cmd))
-        t1 = time.perf_counter()
+        t1 = _clock()
         world.step({me: cmd})
-        t_phys.append((time.perf_counter() - t1) / substeps)
+        t_phys.append((_clock() - t1) / substeps)
         if phase == "lower" and lower_traj is not None and world.t > lower_traj.t_end + 0.5:
             break
     pinch = np.array(world.truth_pinch(me).position)
@@ -145,6 +150,7 @@ def drive(n_robots: int, t_max: float, seed: int) -> dict:
         control_us_median=1e6 * statistics.median(t_ctrl),
         control_us_mean=1e6 * statistics.fmean(t_ctrl),
         control_us_max=1e6 * max(t_ctrl),
+        control_over_physics_mean=statistics.fmean(t_ctrl) / (substeps * statistics.fmean(t_phys)),
         physics_step_us_median=1e6 * statistics.median(t_phys),
         substeps=substeps,
         control_steps=len(t_ctrl),
@@ -164,33 +170,28 @@ def micro(repeats: int) -> dict:
     jt = plan_joint_trajectory(HOME_ARM, [q_exact], q_min=ik.q_min, q_max=ik.q_max)
     bt = plan_base_trajectory((0.0, 0.0, 0.0), [(1.0, 1.0), (2.0, 0.5, 1.0)])
     cm = team_cost_map((-6, 6), (-6, 6), (0, 0), (0.26, 0.26), (0.0, -1.5), (1.14, 0.1))
-    fix_pose = np.array([0.0, 0.0, 0.0])
+    from youbotsim.blueprint import Pose
+    from youbotsim.localization import Fix
 
-    class _Fix:  # a minimal stand-in with the attributes the controllers read
-        from youbotsim.blueprint import Pose as _P
-        robot = "r0"
-        stamp = 0.0
-        arrival = 0.05
-        base = _P((0.0, 0.0, 0.1), (1.0, 0.0, 0.0, 0.0))
-        arm = _P((0.45, 0.0, 0.3), (1.0, 0.0, 0.0, 0.0))
+    def fix_at(t: float) -> Fix:
+        """A fix as the 10 Hz tracker delivers it: captured at the last 0.1 s tick, 50 ms old."""
+        stamp = math.floor((t - 0.05) / 0.1) * 0.1
+        return Fix("r0", stamp, stamp + 0.05, Pose((0.0, 0.0, 0.1)), Pose((0.45, 0.0, 0.3)))
 
-        @property
-        def base_planar(self):
-            return fix_pose
-
-    fx = _Fix()
     pc = PrecisionController((0.46, 0.01), 0.0, 0.0)
     nav = Navigator(cm, NavGoal((2.0, 2.0, 0.0)))
-    nav.step(NavObservation(0.0, fx))  # plans
-    k = [0]
+    nav.step(NavObservation(0.2, fix_at(0.2)))  # plans
+    k = [10]
 
     def nav_step():
         k[0] += 1
-        nav.step(NavObservation(0.02 * k[0], fx))
+        t = 0.02 * k[0]
+        nav.step(NavObservation(t, fix_at(t)))
 
     def pc_step():
         k[0] += 1
-        pc.step(0.02 * k[0], fx)
+        t = 0.02 * k[0]
+        pc.step(t, fix_at(t))
 
     rec = {
         "ik_solve_analytic_seed_us": _median_us(lambda: ik.solve(T, base), repeats),
@@ -243,6 +244,11 @@ def main() -> None:
         print(f"| {r['robots']} | {r['control_us_median']:.0f}, {r['control_us_max']:.0f} | "
               f"{r['physics_step_us_median']:.0f} | {ratio:.2f} | {ratio / r['substeps']:.3f} | "
               f"{r['t_arrive']:.2f} | {r['grasp_error_xy_mm']:.1f} / {r['grasp_error_z_mm']:.1f} |")
+    print()
+    for r in runs:
+        print(f"{r['robots']} robots: whole run, mean control CPU per control period / physics "
+              f"CPU per control period = {r['control_over_physics_mean']:.3f} (one robot "
+              f"controlled, {r['substeps']} physics steps per control period)")
     print()
     print("| robots | phase | control steps | median [us] | mean [us] | max [us] | "
           "mean / mj_step |")

@@ -410,6 +410,7 @@ class ArmIK(ArmKinematics):
         self.limits = [mink.ConfigurationLimit(m)]
         #: per-call records: (iterations, solve time [s])
         self.stats: list[tuple[int, float]] = []
+        self._last_iterations = 0
 
     def solve(
         self,
@@ -435,13 +436,39 @@ class ArmIK(ArmKinematics):
         T = np.asarray(T_world_tool, dtype=float)
         base = np.asarray(base_pose, dtype=float).copy()
         seed = self._seed(T, base, q_seed, prefer)
-        q = self.full_q(seed, base)
-        self.configuration.update(q)
+        iterations = 0
+        T_seed = self.tool_pose(seed, base)
+        exact = float(np.linalg.norm(T_seed[:3, 3] - T[:3, 3])) <= 0.1 * p.position_tolerance \
+            and rotation_error(T_seed[:3, :3], T[:3, :3]) <= 0.1 * p.orientation_tolerance
+        if exact and lock_base:
+            # the (analytic) seed already solves it: no QP needed
+            q_full = self.full_q(seed, base)
+        else:
+            q_full = self._iterate(T, base, seed, lock_base)
+            iterations = self._last_iterations
+        q_arm = np.clip(self.arm_of(q_full), self.q_min, self.q_max)
+        base_out = self.base_of(q_full) if not lock_base else base
+        T_reached = self.tool_pose(q_arm, base_out)
+        pos_err = float(np.linalg.norm(T_reached[:3, 3] - T[:3, 3]))
+        ori_err = rotation_error(T_reached[:3, :3], T[:3, :3])
+        approach = math.acos(min(1.0, max(-1.0, float(T_reached[:3, 2] @ T[:3, 2]))))
+        dt_solve = time.perf_counter() - t0
+        self.stats.append((iterations, dt_solve))
+        return IKResult(
+            q_arm=q_arm, base_pose=base_out, T_world_tool=T_reached, position_error=pos_err,
+            orientation_error=ori_err, approach_error=approach, iterations=iterations,
+            solve_time=dt_solve,
+            success=pos_err <= p.position_tolerance and ori_err <= p.orientation_tolerance,
+        )
+
+    def _iterate(self, T: FloatArray, base: FloatArray, seed: FloatArray,
+                 lock_base: bool) -> FloatArray:
+        """mink iterations from ``seed``; returns the final reduced-model qpos."""
+        p = self.params
+        self.configuration.update(self.full_q(seed, base))
         target = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(T[:3, :3]), T[:3, 3])
         self.frame_task.set_target(target)
         post = self.full_q(HOME_ARM, base if lock_base else np.zeros(3))
-        if not lock_base:
-            post[self._base_q] = 0.0
         self.posture_task.set_target(post)
         tasks = [self.frame_task, self.posture_task,
                  self.lock_task if lock_base else self.free_task]
@@ -463,21 +490,8 @@ class ArmIK(ArmKinematics):
             pos_err, ori_err = new_pos, new_ori
             if stalled:
                 break
-        q_full = self.configuration.q.copy()
-        q_arm = np.clip(self.arm_of(q_full), self.q_min, self.q_max)
-        base_out = self.base_of(q_full) if not lock_base else base
-        T_reached = self.tool_pose(q_arm, base_out)
-        pos_err = float(np.linalg.norm(T_reached[:3, 3] - T[:3, 3]))
-        ori_err = rotation_error(T_reached[:3, :3], T[:3, :3])
-        approach = math.acos(min(1.0, max(-1.0, float(T_reached[:3, 2] @ T[:3, 2]))))
-        dt_solve = time.perf_counter() - t0
-        self.stats.append((iterations, dt_solve))
-        return IKResult(
-            q_arm=q_arm, base_pose=base_out, T_world_tool=T_reached, position_error=pos_err,
-            orientation_error=ori_err, approach_error=approach, iterations=iterations,
-            solve_time=dt_solve,
-            success=pos_err <= p.position_tolerance and ori_err <= p.orientation_tolerance,
-        )
+        self._last_iterations = iterations
+        return self.configuration.q.copy()
 
     def _errors(self, T: FloatArray) -> tuple[float, float]:
         sid = self._tool_site
@@ -598,9 +612,11 @@ class LinearToolMove:
     with IK at every sample: for approaches and retreats (e.g. the last centimetres down onto
     a part), where a joint-space interpolation would sweep the open fingers sideways into it.
 
-    The profile is a 1-DOF ruckig trajectory on the distance along the line (offline, once);
-    :meth:`sample` solves the IK of the point at time ``t`` seeded with the previous sample's
-    solution (analytic seed, so usually no mink iteration at all).
+    The profile is a 1-DOF ruckig trajectory on the distance along the line (offline, once).
+    The IK is solved once at planning, at points every ``ik_spacing`` along the line (each
+    seeded with the previous one, so the arm branch and finger orientation never switch);
+    :meth:`sample` interpolates the joints between them at the profile's distance, which keeps
+    the tool within microns of the line at a few microseconds per call.
 
     Args:
         ik: the robot's IK solver.
@@ -612,6 +628,7 @@ class LinearToolMove:
             (yaw, yaw + pi) and which arm branch the move keeps.
         max_speed: tool speed limit [m/s]; max_acceleration [m/s^2]; max_jerk [m/s^3].
         pitch: approach tilt from straight down [rad].
+        ik_spacing: distance between the IK solutions along the line [m].
 
     Raises:
         PlanningError: the goal (or, checked on a few points, the line) is out of reach.
@@ -630,6 +647,7 @@ class LinearToolMove:
         max_acceleration: float = 0.25,
         max_jerk: float = 2.5,
         pitch: float = 0.0,
+        ik_spacing: float = 0.005,
     ) -> None:
         from youbotsim.trajectory import plan_segment
 
@@ -646,10 +664,15 @@ class LinearToolMove:
         R0 = ik.tool_pose(q0, self.base_pose)[:3, :3]
         y_part = np.array([-math.sin(yaw), math.cos(yaw), 0.0])
         self.yaw = float(yaw) if float(R0[:, 1] @ y_part) >= 0.0 else float(yaw) + math.pi
-        self._q = q0.copy()
-        self.q_goal = self._solve(self.p_goal, q0)
-        for f in (0.25, 0.5, 0.75):
-            self._solve(self.p_start + f * d, q0)
+        n = max(1, int(math.ceil(self.length / ik_spacing)))
+        self._s = np.linspace(0.0, self.length, n + 1)
+        qs = []
+        q = q0
+        for s_k in self._s:
+            q = self._solve(self.p_start + self._unit * s_k, q)
+            qs.append(q)
+        self._qs = np.array(qs)
+        self.q_goal = self._qs[-1].copy()
         if self.length > 1e-9:
             self._segment = plan_segment([0.0], [self.length], [max_speed], [max_acceleration],
                                          [max_jerk], t_start=t_start)
@@ -684,7 +707,7 @@ class LinearToolMove:
 
     def sample(self, t: float) -> FloatArray:
         """Arm joint targets [rad] at simulated time ``t`` [s]."""
-        if t >= self.t_end:
+        if t >= self.t_end or self._segment is None:
             return self.q_goal.copy()
-        self._q = self._solve(self.point(t), self._q)
-        return self._q.copy()
+        s = float(self._segment.sample(t)[0][0])
+        return np.array([np.interp(s, self._s, self._qs[:, k]) for k in range(5)])

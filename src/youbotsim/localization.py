@@ -171,17 +171,20 @@ def extrapolate_planar(
     Returns:
         The extrapolated planar pose. Only what the robot itself knows is used.
     """
-    p = np.asarray(pose, dtype=float).copy()
+    x, y, yaw = (float(v) for v in np.asarray(pose, dtype=float)[:3])
     items = list(commands)
     if t <= stamp or not items:
-        return p
+        return np.array([x, y, yaw])
     for k, (tk, vk) in enumerate(items):
         t_next = items[k + 1][0] if k + 1 < len(items) else t
         lo = max(tk, stamp)
         hi = min(t_next, t)
         if hi > lo:
-            p += np.asarray(vk, dtype=float) * (hi - lo)
-    return p
+            dt = hi - lo
+            x += float(vk[0]) * dt
+            y += float(vk[1]) * dt
+            yaw += float(vk[2]) * dt
+    return np.array([x, y, yaw])
 
 
 @dataclass
@@ -283,6 +286,9 @@ class Localization:
 
     def latest(self, robot: str, t: float) -> Fix | None:
         """The newest fix of ``robot`` delivered by simulated time ``t`` [s], or ``None``.
+
+        Query with non-decreasing ``t`` (delivered fixes are consumed; an earlier ``t`` after a
+        later one still returns the newer fix).
 
         Raises:
             ConfigError: ``robot`` is not tracked.

@@ -1015,7 +1015,7 @@ class Navigator:
         self._blocked_path: list[FloatArray] = []
         self._seen: dict[str, list[tuple[float, FloatArray]]] = {}
         self._log = CommandLog()
-        self._last_check_key: tuple[float | None, ...] = ()
+        self._last_check_key: tuple[object, ...] = ()
 
     @property
     def fine_controller(self) -> PrecisionController | None:
@@ -1157,10 +1157,12 @@ class Navigator:
         return True
 
     def _others_changed(self, t: float, others: Sequence[Obstacle], own_stamp: float) -> bool:
-        """Whether new information arrived since the last conflict check (a new fix of this
-        robot or of another one); without stamps, always."""
-        key = (own_stamp,) + tuple(o.stamp for o in others)
-        if any(k is None for k in key) or key != self._last_check_key:
+        """Whether to run the conflict check: at each new fix of this robot (10 Hz), when the
+        set of other robots changes, or always when the others carry no stamps."""
+        if any(o.stamp is None for o in others):
+            return True
+        key = (own_stamp,) + tuple(o.name for o in others)
+        if key != self._last_check_key:
             self._last_check_key = key
             return True
         return False
@@ -1194,9 +1196,8 @@ class Navigator:
         assert self.trajectory is not None
         n = 11
         taus = np.linspace(0.0, self.params.horizon, n)
-        ref_now = self.trajectory.sample(t)[0][:2]
-        offset = pose[:2] - ref_now
-        own = np.array([self.trajectory.sample(t + tau)[0][:2] for tau in taus]) + offset
+        own = self.trajectory.positions(t + taus)
+        own += (pose[:2] - own[0])[None, :]
         res = self.cost_map.resolution
         for o in others:
             c = np.asarray(o.center, dtype=float)

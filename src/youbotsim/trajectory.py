@@ -418,6 +418,28 @@ class BaseTrajectory:
         """Whether the motion has ended at simulated time ``t`` [s]."""
         return float(t) >= self.t_end
 
+    def positions(self, ts: ArrayLike) -> FloatArray:
+        """Reference (x, y) [m] at the times ``ts`` [s] (sorted), shape (n, 2); cheaper than
+        calling :meth:`sample` for each."""
+        times = np.asarray(ts, dtype=float).ravel()
+        out = np.empty((times.size, 2))
+        k = 0
+        for n, t in enumerate(times):
+            while k < len(self._legs) and t > self._legs[k].segment.t_end:
+                k += 1
+            if k >= len(self._legs):
+                out[n] = self._pose_end[:2]
+                continue
+            leg = self._legs[k]
+            seg = leg.segment
+            tau = min(max(float(t) - seg.t_start, 0.0), seg.duration)
+            s_len = seg._trajectory.at_time(tau)[0][0]
+            out[n, 0] = leg.xy0[0] + leg.unit[0] * s_len
+            out[n, 1] = leg.xy0[1] + leg.unit[1] * s_len
+        if not self._legs:
+            out[:] = self._pose_start[:2]
+        return out
+
     def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Reference pose, world-frame velocity and acceleration at simulated time ``t`` [s]."""
         if not self._legs:
