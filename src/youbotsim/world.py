@@ -129,6 +129,10 @@ class RobotCommand:
         base_velocity: (vx [m/s], vy [m/s], wz [rad/s]) in the robot's own frame; the wheels
             (here the world) turn it into motion.
         arm_q: arm joint position targets [rad] (5), or ``None`` to hold the last targets.
+        arm_qd: arm joint velocity references [rad/s] (5) of a moving reference (e.g. the
+            ruckig sample's velocity), or ``None``; the servos get it as feed-forward
+            (:func:`youbotsim.robot.arm_ctrl_from_reference`), which cuts the tracking lag at
+            90 deg/s from about 5 deg to 0.3 deg.
         gripper_opening: total finger opening target [m] (0 = closed on the mount gap,
             0.023 = fully open), or ``None`` to hold. The actuator is force-limited, so
             closing on a part squeezes it with the grip force.
@@ -136,6 +140,7 @@ class RobotCommand:
 
     base_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     arm_q: tuple[float, ...] | None = None
+    arm_qd: tuple[float, ...] | None = None
     gripper_opening: float | None = None
 
 
@@ -156,6 +161,7 @@ class _RobotIndex:
     finger_qadr: tuple[int, int]
     base_act: tuple[int, int, int]
     arm_act: tuple[int, ...]
+    arm_ff_time: tuple[float, ...]
     gripper_act: int
     base_marker: int
     arm_marker: int
@@ -167,6 +173,13 @@ def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
     if i < 0:
         raise ConfigError("team scene", name, f"no {kind.name[6:].lower()} of that name")
     return int(i)
+
+
+def _arm_ff_time(model: mujoco.MjModel, prefix: str) -> tuple[float, ...]:
+    """(kv + joint damping) / kp of each arm servo [s]: velocity feed-forward gain."""
+    from youbotsim.robot import RobotIndex
+
+    return tuple(float(v) for v in RobotIndex(model, prefix).arm_feedforward_time)
 
 
 def _index_robot(model: mujoco.MjModel, prefix: str) -> _RobotIndex:
@@ -184,6 +197,7 @@ def _index_robot(model: mujoco.MjModel, prefix: str) -> _RobotIndex:
         finger_qadr=tuple(int(model.jnt_qposadr[j]) for j in fj),  # type: ignore[arg-type]
         base_act=tuple(_id(model, A, prefix + n) for n in C.BASE_ACTUATORS),  # type: ignore[arg-type]
         arm_act=tuple(_id(model, A, prefix + n) for n in C.ARM_ACTUATORS),
+        arm_ff_time=_arm_ff_time(model, prefix),
         gripper_act=_id(model, A, prefix + C.GRIPPER_ACTUATOR),
         base_marker=_id(model, S, prefix + C.BASE_MARKER_SITE),
         arm_marker=_id(model, S, prefix + C.ARM_MARKER_SITE),
@@ -248,6 +262,7 @@ class World:
                 self.network.register(name)
         self._inbox: dict[str, list[Envelope]] = {name: [] for name in self.robot_names}
         self._robot_of_geom = self._geom_owners()
+        self._floor_geom = _id(self.model, mujoco.mjtObj.mjOBJ_GEOM, C.FLOOR_GEOM)
         #: robot-robot contacts seen at control steps: (time [s], robot a, robot b), ground truth
         self.robot_collisions: list[tuple[float, str, str]] = []
         self._dead: set[str] = set()
@@ -306,7 +321,10 @@ class World:
         d.ctrl[r.base_act[1]] = s * vx + c * vy
         d.ctrl[r.base_act[2]] = wz
         if cmd.arm_q is not None:
-            d.ctrl[list(r.arm_act)] = cmd.arm_q
+            q = np.asarray(cmd.arm_q, dtype=float)
+            if cmd.arm_qd is not None:
+                q = q + np.asarray(r.arm_ff_time) * np.asarray(cmd.arm_qd, dtype=float)
+            d.ctrl[list(r.arm_act)] = q
         if cmd.gripper_opening is not None:
             d.ctrl[r.gripper_act] = cmd.gripper_opening
 
@@ -431,18 +449,17 @@ class World:
                     seen.add(pair)
                     self.robot_collisions.append((self.t, pair[0], pair[1]))
 
-    def part_lifted_by(self, robot: str, part_name: str, min_height: float = 0.01) -> bool:
-        """Ground truth: ``part_name`` is pinched by both pads of ``robot`` and off the floor
-        (its lowest point at least ``min_height`` [m] up)."""
-        if part_name not in self.parts_touching_fingers(robot):
-            return False
-        body = self.scene.part_body(part_name)
+    def part_touches_floor(self, part_name: str) -> bool:
+        """Ground truth: ``part_name`` is in contact with the floor."""
         m, d = self.model, self.data
-        lowest = math.inf
-        for g in range(m.ngeom):
-            if m.geom_bodyid[g] == body and (m.geom_contype[g] or m.geom_conaffinity[g]):
-                lowest = min(lowest, float(d.geom_xpos[g][2]) - float(m.geom_rbound[g]))
-        return lowest >= min_height - 0.05  # rbound is conservative; see the pinch check too
+        body = self.scene.part_body(part_name)
+        floor = self._floor_geom
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if (c.geom1 == floor and m.geom_bodyid[c.geom2] == body) or (
+                    c.geom2 == floor and m.geom_bodyid[c.geom1] == body):
+                return True
+        return False
 
     def placement_error(
         self, part_name: str, T_world_target: Pose, symmetric: bool = True
