@@ -427,3 +427,17 @@ def test_a_part_can_be_picked_from_its_slot_by_friction(name: str, part: str) ->
     grasp = d.site_xpos[_id(m, mujoco.mjtObj.mjOBJ_SITE, part + C.GRASP_SITE)]
     assert np.linalg.norm(d.site_xpos[ix.pinch_site] - grasp) < 4e-3
     assert np.max(np.linalg.norm(d.xpos[others] - start_others, axis=1)) < 1e-3
+
+
+def test_same_controls_give_bit_identical_states() -> None:
+    sc = scene("stairs", 2)
+    finals = []
+    for _ in range(2):
+        m, d = sc.model, sc.make_data()
+        rng = np.random.default_rng(7)
+        for i in range(300):
+            if i % 50 == 0:
+                d.ctrl[:] = rng.uniform(m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1])
+            mujoco.mj_step(m, d)
+        finals.append(d.qpos.copy())
+    assert np.array_equal(finals[0], finals[1])
