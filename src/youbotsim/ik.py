@@ -33,7 +33,6 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
 
 import mink
 import mujoco

@@ -7,10 +7,14 @@ Pieces, from the bottom up:
   traversal cost (1 = free floor); zones such as the part cache and the build area add a high
   cost so that robots cross them only when their goal lies inside; obstacles (inflated by the
   robot's radius) and the arena border are lethal.
+- :func:`team_cost_map`: that map for the team scene (cache and build area as zones, their
+  footprints lethal).
 - :func:`plan_path`: 8-connected A* from start to goal on the cost map with other robots as
   inflated lethal disks (with a soft clearance ring), followed by cost-aware line-of-sight
-  simplification into a few waypoints (:func:`simplify_path`). A start inside an obstacle may
-  escape it; a goal inside one is an error.
+  simplification into a few waypoints (:func:`simplify_path`). The heuristic adds the
+  unavoidable cost of the goal's zone and is weighted (1.5 by default: paths cost at most
+  1.5x the optimum, in practice the same) so a plan takes a few ms. A start inside an
+  obstacle may escape it; a goal inside one is an error.
 - :class:`TrajectoryTracker`: follows a :class:`~youbotsim.trajectory.BaseTrajectory` with
   velocity feed-forward plus proportional feedback on the base fix. Because a fix is old when
   it arrives, the error is taken against the reference *at the fix's capture time*.
@@ -18,8 +22,12 @@ Pieces, from the bottom up:
   control on the base velocity given the position of the arm": it drives the arm marker's
   horizontal position to a target and the base yaw to a target, saturated to the base limits,
   and declares arrival once several consecutive fixes are within tolerance.
-- :class:`Navigator`: a non-blocking state machine that plans, tracks, replans when another
-  robot blocks the remaining path, and hands over to the precision controller near the goal.
+- :class:`Navigator`: a non-blocking state machine that plans, tracks, brakes and waits when
+  its trajectory would come too close to another robot within a time horizon (others
+  predicted at their estimated velocity), replans under a right-of-way rule, and hands over
+  to the precision controller near the goal. Known limit: two robots whose goals each lie
+  where the other waits (a head-on swap) wait until ``blocked_timeout`` and fail; no robot
+  steps aside.
 
 **Velocity commands**: ``step`` methods return the **world frame** ``(vx [m/s], vy [m/s],
 wz [rad/s])``; ``step_body`` methods return the same command in the **robot's own frame**,
