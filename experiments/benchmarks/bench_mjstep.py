@@ -14,7 +14,7 @@ without MuJoCo 4's island sleeping (``mjENBL_SLEEP``). Three load cases per scen
 The process is pinned to one CPU and timed by its own CPU time (``time.process_time``), which
 other load on a shared machine disturbs much less than wall time (both are recorded). Each
 case runs ``--seconds`` of simulated time after a 0.2 s warm-up, ``--repeats`` times; the
-median is reported. Raw records go to
+median (and the minimum, the least disturbed run) is reported. Raw records go to
 ``out/bench/mjstep.json`` first, then a Markdown table is printed.
 
     .venv/bin/python experiments/benchmarks/bench_mjstep.py [--seconds 4] [--repeats 3]
@@ -122,23 +122,24 @@ def main() -> None:
         for case in ("idle", "busy", "tower"):
             for sleep in (False, True):
                 runs = [run_case(n, sleep, case, args.seconds) for _ in range(args.repeats)]
-                best = sorted(runs, key=lambda r: r["us_per_step"])[len(runs) // 2]
-                best["us_per_step_all"] = [r["us_per_step"] for r in runs]
-                records.append(best)
+                median = sorted(runs, key=lambda r: r["us_per_step"])[len(runs) // 2]
+                median["us_per_step_all"] = [r["us_per_step"] for r in runs]
+                median["us_per_step_min"] = min(median["us_per_step_all"])
+                records.append(median)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     meta = dict(mujoco=mujoco.__version__, machine=platform.machine(), python=platform.python_version(),
                 cpu=platform.processor() or "unknown", timestep=PhysicsOptions().timestep)
     out.write_text(json.dumps(dict(meta=meta, records=records), indent=1))
     lines = [
-        "| robots | case | sleep | us / step | steps / s | x real time | contacts | trees asleep |",
+        "| robots | case | sleep | us / step (median, min) | steps / s | x real time | contacts | trees asleep |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in records:
         lines.append(
-            f"| {r['robots']} | {r['case']} | {'on' if r['sleep'] else 'off'} | {r['us_per_step']:.0f} | "
-            f"{r['steps_per_second']:.0f} | {r['realtime_factor']:.1f} | {r['mean_ncon']:.0f} | "
-            f"{r['trees_asleep_at_end']}/{r['ntree']} |"
+            f"| {r['robots']} | {r['case']} | {'on' if r['sleep'] else 'off'} | {r['us_per_step']:.0f}, "
+            f"{r['us_per_step_min']:.0f} | {r['steps_per_second']:.0f} | {r['realtime_factor']:.1f} | "
+            f"{r['mean_ncon']:.0f} | {r['trees_asleep_at_end']}/{r['ntree']} |"
         )
     print("\n".join(lines))  # the table is the script's result
 
