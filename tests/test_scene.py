@@ -441,3 +441,9 @@ def test_same_controls_give_bit_identical_states() -> None:
             mujoco.mj_step(m, d)
         finals.append(d.qpos.copy())
     assert np.array_equal(finals[0], finals[1])
+
+
+def test_cache_too_close_to_the_structure_is_a_config_error() -> None:
+    with pytest.raises(ConfigError, match="move the cache"):
+        build_team_scene(blueprint("tower"), TeamConfig(n_robots=1, cache_center=(0.0, -0.6)))
+    assert build_team_scene(blueprint("tower"), TeamConfig(n_robots=1, cache_center=(0.0, -1.2))).cache

@@ -654,7 +654,35 @@ def layout_cache(
     return PartCache((cx, cy), half, tuple(slots))
 
 
-def _check_start_poses(poses: Sequence[BasePose], geometry: RobotGeometry, cache: PartCache) -> None:
+def blueprint_half_extents(blueprint: Blueprint) -> tuple[float, float]:
+    """Half extents (x, y) of a box about the origin holding every part's footprint [m]
+    (each part's box taken at its worst yaw: its centre +- half its xy diagonal)."""
+    hx = hy = 0.0
+    for p in blueprint:
+        sx, sy, _ = blueprint.part_types[p.type].size
+        r = 0.5 * math.hypot(sx, sy)
+        hx = max(hx, abs(p.pose.position[0]) + r)
+        hy = max(hy, abs(p.pose.position[1]) + r)
+    return hx, hy
+
+
+def _check_layout(
+    poses: Sequence[BasePose], geometry: RobotGeometry, cache: PartCache, blueprint: Blueprint
+) -> None:
+    """Robots apart, off the build area and the cache; the structure clear of the cache."""
+    bx, by = blueprint_half_extents(blueprint)
+    area = (max(BUILD_AREA_HALF, bx), max(BUILD_AREA_HALF, by))
+    gap = (
+        abs(cache.center[0]) - cache.half_extents[0] - area[0],
+        abs(cache.center[1]) - cache.half_extents[1] - area[1],
+    )
+    if max(gap) < 0.5:  # room for a robot between the structure and the cache
+        raise ConfigError(
+            "TeamConfig",
+            "cache_center",
+            f"the part cache at {cache.center} is within 0.5 m of blueprint {blueprint.name!r} "
+            f"(footprint +-{area[0]:.2f} x +-{area[1]:.2f} m); move the cache",
+        )
     r = geometry.radius + 0.5 * START_CLEARANCE
     for i, (x, y, _) in enumerate(poses):
         for j in range(i):
@@ -666,8 +694,8 @@ def _check_start_poses(poses: Sequence[BasePose], geometry: RobotGeometry, cache
                     f"robots {j} and {i} overlap (centres {math.hypot(x - xj, y - yj):.2f} m "
                     f"apart, need {2 * r:.2f} m)",
                 )
-        # build area: a square of half side BUILD_AREA_HALF at the origin
-        if _circle_hits_rect(x, y, r, (0.0, 0.0), (BUILD_AREA_HALF, BUILD_AREA_HALF)):
+        # build area: the marker square, or the structure's footprint if larger
+        if _circle_hits_rect(x, y, r, (0.0, 0.0), area):
             raise ConfigError("TeamConfig", "start_poses", f"robot {i} starts on the build area")
         if _circle_hits_rect(x, y, r, cache.center, cache.half_extents):
             raise ConfigError("TeamConfig", "start_poses", f"robot {i} starts on the part cache")
@@ -859,7 +887,7 @@ def build_team_scene(
     first_row_y = BUILD_AREA_HALF + geometry.radius + 0.25
     spacing = config.robot_spacing or 2.0 * geometry.radius + 0.15
     poses = config.start_poses or default_start_poses(config.n_robots, spacing, first_row_y)
-    _check_start_poses(poses, geometry, cache)
+    _check_layout(poses, geometry, cache, blueprint)
 
     # extent of everything, for the floor and the camera
     pts = [np.array([-BUILD_AREA_HALF, -BUILD_AREA_HALF]), np.array([BUILD_AREA_HALF, BUILD_AREA_HALF])]
