@@ -32,8 +32,9 @@ slots (or more through :attr:`TeamConfig.cache_slots`), every slot holding one p
 world decides when they become available; physically they are there from the start).
 
 Contacts. Robots and parts collide with each other (contype/conaffinity bit 1). The floor has
-only bit 2 and parts carry bits 1 and 2, so parts rest on the floor while the robot bases, which
-the three planar joints carry, never touch it (no wheel/floor contacts to pay for).
+only bit 2; parts, the arms and the grippers carry bits 1 and 2, so they rest on or bump into
+the floor, while the base boxes carry bit 1 only: the bases ride on their three planar joints
+and never touch the floor (no wheel/floor contacts to pay for).
 
 Sleeping. With :attr:`PhysicsOptions.sleep` MuJoCo 4's island sleeping is on
 (``mjENBL_SLEEP``); parts in the cache start asleep (body sleep policy ``init``) and wake when
