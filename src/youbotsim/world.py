@@ -263,8 +263,10 @@ class World:
         self._inbox: dict[str, list[Envelope]] = {name: [] for name in self.robot_names}
         self._robot_of_geom = self._geom_owners()
         self._floor_geom = _id(self.model, mujoco.mjtObj.mjOBJ_GEOM, C.FLOOR_GEOM)
-        #: robot-robot contacts seen at control steps: (time [s], robot a, robot b), ground truth
+        #: robot-robot contacts seen at control steps, one entry per contact episode (when it
+        #: began): (time [s], robot a, robot b); ground truth
         self.robot_collisions: list[tuple[float, str, str]] = []
+        self._touching: set[tuple[str, str]] = set()
         self._dead: set[str] = set()
         self._warnings0 = self.data.warning.number.copy()
         self.localization.sample(self.data.time, self._truth_markers())
@@ -435,19 +437,18 @@ class World:
 
     def _record_collisions(self) -> None:
         d = self.data
-        if d.ncon == 0:
-            return
-        own = self._robot_of_geom
-        g1 = own[d.contact.geom1[: d.ncon]]
-        g2 = own[d.contact.geom2[: d.ncon]]
-        hit = (g1 >= 0) & (g2 >= 0) & (g1 != g2)
-        if np.any(hit):
-            seen = set()
+        now: set[tuple[str, str]] = set()
+        if d.ncon:
+            own = self._robot_of_geom
+            g1 = own[d.contact.geom1[: d.ncon]]
+            g2 = own[d.contact.geom2[: d.ncon]]
+            hit = (g1 >= 0) & (g2 >= 0) & (g1 != g2)
             for a, b in zip(g1[hit], g2[hit]):
-                pair = tuple(sorted((self._robots[a].name, self._robots[b].name)))
-                if pair not in seen:
-                    seen.add(pair)
-                    self.robot_collisions.append((self.t, pair[0], pair[1]))
+                na, nb = sorted((self._robots[a].name, self._robots[b].name))
+                now.add((na, nb))
+        for pair in sorted(now - self._touching):
+            self.robot_collisions.append((self.t, pair[0], pair[1]))
+        self._touching = now
 
     def part_touches_floor(self, part_name: str) -> bool:
         """Ground truth: ``part_name`` is in contact with the floor."""

@@ -32,7 +32,10 @@ class SkillParams:
             giver's location to count as steady [m].
         handoff_orientation_tolerance: the same for the part's yaw [rad].
         handoff_height: height of the part's grasp point above the floor while it is handed
-            over [m].
+            over [m]; the top-down reach of the arm limits it (about 0.22 m minus
+            ``handoff_pregrasp_height`` at a 0.24 m reach).
+        handoff_pregrasp_height: height above the offered grasp point from which the receiver
+            descends [m].
         handoff_grasp_offset: distance along the beam from its grasp site to each robot's
             grasp point during a handoff: the giver holds at ``-offset``, the receiver at
             ``+offset`` (the beam's grip area is 0.14 m long, two grippers fit side by side) [m].
@@ -76,7 +79,8 @@ class SkillParams:
 
     handoff_position_tolerance: float = 0.004
     handoff_orientation_tolerance: float = 0.05
-    handoff_height: float = 0.20
+    handoff_height: float = 0.175
+    handoff_pregrasp_height: float = 0.04
     handoff_grasp_offset: float = 0.035
     handoff_reach: float = 0.24
     handoff_offer_period: float = 0.1
@@ -120,7 +124,8 @@ class SkillParams:
 _RANGES: dict[str, tuple[float, float, bool]] = {
     "handoff_position_tolerance": (0.0, 0.05, True),
     "handoff_orientation_tolerance": (0.0, 0.5, True),
-    "handoff_height": (0.15, 0.40, False),
+    "handoff_height": (0.15, 0.30, False),
+    "handoff_pregrasp_height": (0.01, 0.1, False),
     "handoff_grasp_offset": (0.02, 0.05, False),
     "handoff_reach": (0.15, 0.33, False),
     "handoff_offer_period": (0.01, 5.0, False),

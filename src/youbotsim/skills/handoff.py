@@ -1,0 +1,677 @@
+"""Direct robot-to-robot handoff (paper §VI-C), giver and receiver.
+
+Geometry. A handoff happens at a *cell*: the beam's centre ``H`` (at ``handoff_height`` minus
+the grasp site's height) and a horizontal axis ``u`` from the giver to the receiver. The beam is
+held along ``u``; the giver holds it at ``handoff_grasp_offset`` on its own side of the centre
+(``H - offset u``), the receiver takes the other half (``H + offset u``): two grippers side by
+side on the 0.14 m grip area. Each robot stands facing the other, its joint-1 axis
+``handoff_reach`` behind its grasp point (:func:`handoff_cell`).
+
+Protocol (messages go over the simulated network, :class:`~youbotsim.network.Network`):
+
+1. The giver (delivery robot) drives to its station in the cell, holding the part in the carry
+   pose, fine-positions on its arm fix and presents the part (arm to the handoff pose).
+2. From its own localized pose (newest base fix) and kinematic model (joint encoders + forward
+   kinematics of its reduced model) it computes where the part is and where the receiver must
+   grasp it, and broadcasts that (:class:`HandoffOffer`) every ``handoff_offer_period``.
+3. The receiver (assembly robot) waits for an offer, drives to the matching station (the giver
+   is an obstacle for its planner), fine-positions, localizes, brings its open gripper above the
+   offered grasp point, re-targets if the newest offer has moved by more than
+   ``handoff_position_tolerance`` / ``handoff_orientation_tolerance``, descends top-down,
+   closes and judges the grasp from its finger encoders (a miss: re-open, rise, retry on the
+   newest offer, up to ``handoff_retries`` times). Then it reports :class:`HandoffGrasped`.
+4. The giver opens on that report, lifts its empty gripper clear of the part, reports
+   :class:`HandoffReleased`, backs away and takes its carry pose. The receiver backs away with
+   the part once the release report arrives, or, if none arrives within ``release_timeout``,
+   after it (a real robot cannot see the other gripper: pulling against a closed gripper is a
+   physical tug that the friction decides). Then it lifts the part and takes the carry pose.
+
+Nothing here decides an outcome: the skills only report what they believe. Whether the part
+ended in the receiver's fingers is ground truth (:func:`handoff_outcome`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from youbotsim.errors import PlanningError
+from youbotsim.ik import HOME_ARM, transform, yaw_rotation
+from youbotsim.navigation import NavGoal
+from youbotsim.network import Envelope
+from youbotsim.scene import CacheSlot
+from youbotsim.skills.arm import (
+    carry_pose,
+    grasp_tool_pose,
+    inv,
+    planar_yaw,
+    pose_matrix,
+    solve_tool,
+    translate,
+    vertical_path,
+)
+from youbotsim.skills.base import (
+    Chain,
+    Gripper,
+    HeldPart,
+    Localize,
+    MoveArm,
+    Navigate,
+    RobotContext,
+    Skill,
+    SkillStatus,
+    Wait,
+)
+from youbotsim.skills.pick import PickFromCache
+from youbotsim.world import RobotCommand, RobotObservation
+
+FloatArray = NDArray[np.float64]
+
+#: height of the beam's grasp site above its part frame origin [m] (models/parts/beam.xml)
+GRASP_SITE_Z = 0.008
+
+
+# --------------------------------------------------------------------------------------------
+# messages
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class HandoffOffer:
+    """Giver -> receiver: where the part is and where to grasp it, as the giver computes it.
+
+    Attributes:
+        giver: sender.
+        seq: increasing number of the offer.
+        stamp: capture time of the base fix the computation used [s].
+        T_world_part: the part's pose (4x4) from the giver's fix, encoders and FK.
+        p_part_grasp: where the receiver should grasp, in the part frame [m].
+    """
+
+    giver: str
+    seq: int
+    stamp: float
+    T_world_part: FloatArray
+    p_part_grasp: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class HandoffGrasped:
+    """Receiver -> giver: my fingers are closed on the part (from my encoders)."""
+
+    receiver: str
+    offer_seq: int
+
+
+@dataclass(frozen=True)
+class HandoffReleased:
+    """Giver -> receiver: my gripper is open."""
+
+    giver: str
+
+
+# --------------------------------------------------------------------------------------------
+# geometry
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class HandoffCell:
+    """Where a handoff happens.
+
+    Attributes:
+        center: the beam's centre H (x, y) [m].
+        axis_yaw: yaw of the axis u from the giver to the receiver [rad].
+        giver_station: giver base pose (x, y, yaw).
+        receiver_station: receiver base pose (x, y, yaw).
+        T_world_part: the beam's pose while it is handed over (x along u).
+    """
+
+    center: tuple[float, float]
+    axis_yaw: float
+    giver_station: tuple[float, float, float]
+    receiver_station: tuple[float, float, float]
+    T_world_part: FloatArray
+
+
+def handoff_cell(center: Sequence[float], axis_yaw: float, ctx: RobotContext) -> HandoffCell:
+    """The handoff cell at beam centre ``center`` (x, y) [m] with axis ``axis_yaw`` [rad]."""
+    p = ctx.params
+    u = np.array([math.cos(axis_yaw), math.sin(axis_yaw)])
+    c = np.asarray(center, dtype=float)[:2]
+    d = p.handoff_grasp_offset + p.handoff_reach + float(ctx.j1_xy[0])
+    g = c - d * u
+    r = c + d * u
+    T = transform(yaw_rotation(axis_yaw), (c[0], c[1], p.handoff_height - GRASP_SITE_Z))
+    return HandoffCell(
+        center=(float(c[0]), float(c[1])),
+        axis_yaw=float(axis_yaw),
+        giver_station=(float(g[0]), float(g[1]), float(axis_yaw)),
+        receiver_station=(float(r[0]), float(r[1]), float(axis_yaw + math.pi)),
+        T_world_part=T,
+    )
+
+
+def cell_facing(receiver_pose: Sequence[float], heading: float, ctx: RobotContext) -> HandoffCell:
+    """The cell in front of a receiver standing at ``receiver_pose`` (x, y) after it turns to
+    ``heading`` [rad]: the receiver's station is where it stands."""
+    p = ctx.params
+    d = p.handoff_grasp_offset + p.handoff_reach + float(ctx.j1_xy[0])
+    c = (receiver_pose[0] + d * math.cos(heading), receiver_pose[1] + d * math.sin(heading))
+    return handoff_cell(c, heading + math.pi, ctx)
+
+
+def _present_part_pose(cell: HandoffCell, g: float) -> FloatArray:
+    """Beam pose at the cell for a giver grasp at part x = ``g``: the giver's grasp point must be
+    on its own side (H - |g| u), so the beam is turned by pi when ``g > 0``."""
+    T = cell.T_world_part.copy()
+    if g > 0:
+        T = T @ transform(yaw_rotation(math.pi), (0, 0, 0))
+    return T
+
+
+def giver_grasp_plan(ctx: RobotContext, slot: CacheSlot, cell: HandoffCell) -> tuple[tuple[float, float, float], bool]:
+    """Where on the beam the giver should grasp it in the cache (part frame) and with which
+    tool orientation, so that it can also present it at ``cell`` (joint 5 has a 25 degree gap
+    in its range, so not every grasp can be turned to every presentation).
+
+    Returns:
+        ``(p_part_grasp, flip)`` for :class:`~youbotsim.skills.pick.PickFromCache`.
+
+    Raises:
+        PlanningError: no grasp works for both.
+    """
+    ik = ctx.ik
+    T_slot = pose_matrix(slot.T_world_part)
+    off = ctx.params.handoff_grasp_offset
+    q_carry = carry_pose(ik)
+    best = None
+    for g in (-off, off):
+        p_grasp = (g, 0.0, GRASP_SITE_Z)
+        for flip in (False, True):
+            T_pick = grasp_tool_pose(T_slot, p_grasp, flip)
+            try:
+                q_pick = solve_tool(ik, T_pick, slot.station)
+            except PlanningError:
+                continue
+            T_tool_part = inv(T_pick) @ T_slot
+            T_present = _present_part_pose(cell, g) @ inv(T_tool_part)
+            try:
+                q_present = solve_tool(ik, T_present, cell.giver_station)
+            except PlanningError:
+                continue
+            score = abs(q_pick[4] - q_carry[4]) + abs(q_present[4])
+            if best is None or score < best[0]:
+                best = (score, p_grasp, flip)
+    if best is None:
+        raise PlanningError(f"no grasp of {slot.part_name} can be presented at the handoff cell")
+    return best[1], best[2]
+
+
+# --------------------------------------------------------------------------------------------
+# giver
+# --------------------------------------------------------------------------------------------
+class HandoffGiver(Skill):
+    """The delivery robot's side of the handoff. ``ctx.held`` must be the part.
+
+    Args:
+        ctx: the giver's context.
+        receiver: the receiver's endpoint name.
+        cell: the handoff cell.
+    """
+
+    name = "handoff_giver"
+
+    def __init__(self, ctx: RobotContext, receiver: str, cell: HandoffCell) -> None:
+        super().__init__()
+        if ctx.held is None:
+            raise PlanningError(f"{ctx.name} holds no part to hand over")
+        self.ctx = ctx
+        self.receiver = receiver
+        self.cell = cell
+        self.held: HeldPart = ctx.held
+        g = float((inv(self.held.T_tool_part) @ np.array([0, 0, 0, 1.0]))[0])
+        self.T_world_part_present = _present_part_pose(cell, g)
+        self.T_tool_present = self.T_world_part_present @ inv(self.held.T_tool_part)
+        # the receiver's grasp: the other half of the grip area
+        self.p_part_grasp_receiver = (-g, 0.0, GRASP_SITE_Z)
+        ik = ctx.ik
+        self.q_present_nominal = solve_tool(ik, self.T_tool_present, cell.giver_station)
+        self.seq = 0
+        self.t_last_offer = -math.inf
+        self.t_offer_start: float | None = None
+        self.grasped_by: str | None = None
+        self.released_at: float | None = None
+        self.offers_sent = 0
+        self._offering = False
+        p = ctx.params
+        steps = [
+            ("carry_pose", lambda o: MoveArm(ctx, [carry_pose(ik, self.held.T_tool_part, q_ref=o.q_arm)])),
+            ("navigate", self._navigate),
+            ("localize", lambda o: Localize(ctx)),
+            ("present", self._present),
+            ("offer", self._offer),
+            ("open", self._open),
+            ("withdraw", self._withdraw),
+            ("report_released", lambda o: _SendReleased(self)),
+            ("retreat", self._retreat),
+            ("carry_empty", lambda o: MoveArm(ctx, [carry_pose(ik, q_ref=o.q_arm)])),
+        ]
+        self.chain = Chain(steps)
+        del p
+
+    def _navigate(self, obs: RobotObservation) -> Skill:
+        q_carry = carry_pose(self.ctx.ik, self.held.T_tool_part, q_ref=obs.q_arm)
+        marker = self.ctx.ik.arm_marker_position(q_carry, self.cell.giver_station)
+        return Navigate(self.ctx, NavGoal(self.cell.giver_station, (float(marker[0]), float(marker[1]))))
+
+    def _present(self, obs: RobotObservation) -> Skill:
+        base = self.ctx.base_estimate
+        assert base is not None
+        ik = self.ctx.ik
+        q = solve_tool(ik, self.T_tool_present, base, obs.q_arm)
+        return MoveArm(self.ctx, [q])
+
+    def _offer(self, obs: RobotObservation) -> Skill:
+        return _GiverOffer(self)
+
+    def _open(self, obs: RobotObservation) -> Skill:
+        self.ctx.held = None
+        return Gripper(self.ctx, close=False)
+
+    def _withdraw(self, obs: RobotObservation) -> Skill:
+        base = self.ctx.base_estimate
+        assert base is not None
+        T_from = self.T_tool_present
+        T_to = translate(T_from, (0, 0, self.ctx.params.handoff_pregrasp_height))
+        return MoveArm(self.ctx, vertical_path(self.ctx.ik, T_from, T_to, base, n=2),
+                       self.ctx.params.approach_speed_scale)
+
+    def _retreat(self, obs: RobotObservation) -> Skill:
+        x, y, yaw = self.cell.giver_station
+        d = self.ctx.params.retreat_distance
+        return Navigate(self.ctx, NavGoal((x - d * math.cos(yaw), y - d * math.sin(yaw), yaw)), avoid=False)
+
+    def compute_offer(self, obs: RobotObservation) -> HandoffOffer | None:
+        """The part's pose from the newest base fix, the encoders and FK (paper §VI-C)."""
+        fix = obs.fix
+        if fix is None or self.held is None:
+            return None
+        T_world_tool = self.ctx.ik.tool_pose(obs.q_arm, fix.base_planar)
+        T_world_part = T_world_tool @ self.held.T_tool_part
+        self.seq += 1
+        return HandoffOffer(self.ctx.name, self.seq, fix.stamp, T_world_part, self.p_part_grasp_receiver)
+
+    @property
+    def phase(self) -> str:
+        return self.chain.phase
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        for env in inbox:
+            m = env.msg
+            if isinstance(m, HandoffGrasped) and self.grasped_by is None:
+                self.grasped_by = m.receiver
+        cmd = self.chain.step(obs, inbox)
+        if not self.done and self.chain.done:
+            if self.chain.status == SkillStatus.SUCCEEDED:
+                self.succeed(obs.t)
+            else:
+                self.fail(obs.t, self.chain.reason or "failed")
+        return cmd
+
+
+class _GiverOffer(Skill):
+    """Broadcast offers every period until the receiver reports its grasp."""
+
+    name = "offer"
+
+    def __init__(self, giver: HandoffGiver) -> None:
+        super().__init__()
+        self.giver = giver
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        g = self.giver
+        p = g.ctx.params
+        if self.t_start is None:
+            self.t_start = obs.t
+        if g.grasped_by is not None:
+            self.succeed(obs.t)
+            return RobotCommand()
+        if obs.t - self.t_start > p.handoff_timeout:
+            self.fail(obs.t, f"no grasp report from {g.receiver} within {p.handoff_timeout:g} s")
+            return RobotCommand()
+        if obs.t - g.t_last_offer >= p.handoff_offer_period - 1e-9:
+            offer = g.compute_offer(obs)
+            if offer is not None:
+                g.ctx.radio.send(g.receiver, offer, obs.t)
+                g.offers_sent += 1
+                g.t_last_offer = obs.t
+        return RobotCommand()
+
+
+class _SendReleased(Skill):
+    def __init__(self, giver: HandoffGiver) -> None:
+        super().__init__()
+        self.giver = giver
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        self.giver.ctx.radio.send(self.giver.receiver, HandoffReleased(self.giver.ctx.name), obs.t)
+        self.giver.released_at = obs.t
+        self.succeed(obs.t)
+        return RobotCommand()
+
+
+# --------------------------------------------------------------------------------------------
+# receiver
+# --------------------------------------------------------------------------------------------
+class HandoffReceiver(Skill):
+    """The assembly robot's side of the handoff. Its gripper must be empty.
+
+    Args:
+        ctx: the receiver's context (``ctx.held`` is set once it has the part).
+        giver: the giver's endpoint name.
+        part_name, type_name: the part expected (for the robot's belief after the handoff).
+        cell: the agreed handoff cell, if known in advance: the receiver then drives to its
+            nominal station there (facing the cell) before the first offer comes.
+    """
+
+    name = "handoff_receiver"
+
+    def __init__(
+        self, ctx: RobotContext, giver: str, part_name: str, type_name: str,
+        cell: HandoffCell | None = None,
+    ) -> None:
+        super().__init__()
+        self.ctx = ctx
+        self.cell = cell
+        #: arm pose while waiting and driving: the bent home pose, high above the handoff height
+        self.q_wait = HOME_ARM.copy()
+        self.giver = giver
+        self.part_name = part_name
+        self.type_name = type_name
+        self.offer: HandoffOffer | None = None  #: the newest offer received
+        self.target: HandoffOffer | None = None  #: the offer the current approach uses
+        self.released = False
+        self.attempts = 0
+        self.retargets = 0
+        self.t_grasped: float | None = None
+        self.lift_without_release = False
+        self._T_tool: FloatArray | None = None
+        self.chain = Chain(self._steps(first=True))
+
+    def _steps(self, first: bool) -> list:
+        ctx = self.ctx
+        ik = ctx.ik
+        steps = []
+        if first:
+            steps += [
+                ("open", lambda o: Gripper(ctx, close=False)),
+                ("to_cell", self._to_cell),
+                ("wait_offer", lambda o: _WaitOffer(self)),
+                ("navigate", self._navigate),
+                ("localize", lambda o: Localize(ctx)),
+            ]
+        steps += [
+            ("pregrasp", self._pregrasp),
+            ("retarget", self._retarget),
+            ("descend", self._descend),
+            ("close", lambda o: Gripper(ctx, close=True)),
+            ("check_grasp", self._check),
+        ]
+        return steps
+
+    def _after_grasp_steps(self) -> list:
+        ctx = self.ctx
+        ik = ctx.ik
+        return [
+            ("report_grasped", self._report),
+            ("wait_release", lambda o: _WaitRelease(self)),
+            ("retreat", self._retreat),
+            ("lift", self._lift),
+            ("carry", lambda o: MoveArm(ctx, [carry_pose(ik, ctx.held.T_tool_part, q_ref=o.q_arm)])),
+        ]
+
+    # -- steps -----------------------------------------------------------------------------
+    def _grasp_tool(self, offer: HandoffOffer, q_now: FloatArray, base: FloatArray) -> FloatArray:
+        best = None
+        for flip in (False, True):
+            T = grasp_tool_pose(offer.T_world_part, offer.p_part_grasp, flip)
+            try:
+                q = solve_tool(self.ctx.ik, T, base)
+            except PlanningError:
+                continue
+            if best is None or abs(q[4] - q_now[4]) < abs(best[1][4] - q_now[4]):
+                best = (T, q)
+        if best is None:
+            p = offer.T_world_part[:3, 3]
+            raise PlanningError(f"the offered grasp near ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m is out of reach")
+        return best[0]
+
+    def station_for(self, offer: HandoffOffer) -> tuple[float, float, float]:
+        """Receiver base pose for an offer: facing the part's grasp point along the part's
+        axis from the side of the receiver's half, ``handoff_reach`` from joint 1."""
+        T = offer.T_world_part
+        p_grasp = T[:3, :3] @ np.asarray(offer.p_part_grasp) + T[:3, 3]
+        x_axis = T[:2, 0] / np.linalg.norm(T[:2, 0])
+        side = 1.0 if offer.p_part_grasp[0] >= 0 else -1.0
+        out = side * x_axis  # from the part's centre towards the receiver
+        d = self.ctx.params.handoff_reach + float(self.ctx.j1_xy[0])
+        b = p_grasp[:2] + d * out
+        return (float(b[0]), float(b[1]), float(math.atan2(-out[1], -out[0])))
+
+    def _to_cell(self, obs: RobotObservation) -> Skill | None:
+        if self.cell is None:
+            return None
+        return _Parallel(MoveArm(self.ctx, [self.q_wait]), Navigate(self.ctx, NavGoal(self.cell.receiver_station)))
+
+    def _navigate(self, obs: RobotObservation) -> Skill:
+        assert self.offer is not None
+        station = self.station_for(self.offer)
+        # the arm waits high (home pose), clear of the presented part; the fine controller
+        # servoes its marker
+        marker = self.ctx.ik.arm_marker_position(self.q_wait, station)
+        return _Parallel(MoveArm(self.ctx, [self.q_wait]),
+                         Navigate(self.ctx, NavGoal(station, (float(marker[0]), float(marker[1])))))
+
+    def _pregrasp(self, obs: RobotObservation) -> Skill:
+        base = self.ctx.base_estimate
+        assert base is not None and self.offer is not None
+        self.attempts += 1
+        self.target = self.offer
+        self._T_tool = self._grasp_tool(self.target, obs.q_arm, base)
+        T_pre = translate(self._T_tool, (0, 0, self.ctx.params.handoff_pregrasp_height))
+        return MoveArm(self.ctx, [solve_tool(self.ctx.ik, T_pre, base, obs.q_arm)])
+
+    def _retarget(self, obs: RobotObservation) -> Skill | None:
+        """If the newest offer moved beyond the tolerances, aim again (bounded)."""
+        assert self.offer is not None and self.target is not None
+        p = self.ctx.params
+        dp, dyaw = offer_difference(self.offer, self.target)
+        if (dp > p.handoff_position_tolerance or dyaw > p.handoff_orientation_tolerance) \
+                and self.retargets < 20:
+            self.retargets += 1
+            self.attempts -= 1
+            k = self.chain.k
+            # run pregrasp and this check again on the newest offer
+            self.chain.steps[k + 1:k + 1] = [("pregrasp", self._pregrasp), ("retarget", self._retarget)]
+        return None
+
+    def _descend(self, obs: RobotObservation) -> Skill:
+        base = self.ctx.base_estimate
+        assert base is not None and self._T_tool is not None
+        T_pre = translate(self._T_tool, (0, 0, self.ctx.params.handoff_pregrasp_height))
+        return MoveArm(self.ctx, vertical_path(self.ctx.ik, T_pre, self._T_tool, base),
+                       self.ctx.params.approach_speed_scale)
+
+    def _check(self, obs: RobotObservation) -> Skill | None:
+        p = self.ctx.params
+        if obs.finger_opening < p.grasp_min_opening:
+            if self.attempts > p.handoff_retries:
+                raise PlanningError(
+                    f"grasp missed {self.attempts} time(s): the fingers closed to "
+                    f"{obs.finger_opening * 1e3:.1f} mm"
+                )
+            # re-open, rise, and try again on the newest offer
+            k = self.chain.k
+            self.chain.steps[k + 1:k + 1] = [
+                ("reopen", lambda o: Gripper(self.ctx, close=False)),
+                ("rise", self._rise),
+            ] + self._steps(first=False)
+            return None
+        assert self._T_tool is not None and self.target is not None
+        self.ctx.held = HeldPart(self.part_name, self.type_name,
+                                 inv(self._T_tool) @ self.target.T_world_part)
+        self.t_grasped = obs.t
+        k = self.chain.k
+        self.chain.steps[k + 1:k + 1] = self._after_grasp_steps()
+        return None
+
+    def _rise(self, obs: RobotObservation) -> Skill:
+        base = self.ctx.base_estimate
+        assert base is not None and self._T_tool is not None
+        T_up = translate(self._T_tool, (0, 0, self.ctx.params.handoff_pregrasp_height))
+        return MoveArm(self.ctx, vertical_path(self.ctx.ik, self._T_tool, T_up, base, n=2),
+                       self.ctx.params.approach_speed_scale)
+
+    def _report(self, obs: RobotObservation) -> Skill | None:
+        assert self.target is not None
+        self.ctx.radio.send(self.giver, HandoffGrasped(self.ctx.name, self.target.seq), obs.t)
+        return None
+
+    def _lift(self, obs: RobotObservation) -> Skill:
+        # straight up from where the tool is now (the base has backed away): in the base frame
+        ik = self.ctx.ik
+        zero = (0.0, 0.0, 0.0)
+        T_now = ik.tool_pose(obs.q_arm, zero)
+        T_up = translate(T_now, (0, 0, self.ctx.params.handoff_pregrasp_height))
+        return MoveArm(self.ctx, vertical_path(ik, T_now, T_up, zero, n=2),
+                       self.ctx.params.approach_speed_scale)
+
+    def _retreat(self, obs: RobotObservation) -> Skill:
+        base = self.ctx.base_estimate
+        assert base is not None
+        x, y, yaw = base
+        d = self.ctx.params.retreat_distance
+        return Navigate(self.ctx, NavGoal((x - d * math.cos(yaw), y - d * math.sin(yaw), yaw)), avoid=False)
+
+    @property
+    def phase(self) -> str:
+        return self.chain.phase
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        for env in inbox:
+            m = env.msg
+            if isinstance(m, HandoffOffer) and m.giver == self.giver:
+                if self.offer is None or m.seq > self.offer.seq:
+                    self.offer = m
+            elif isinstance(m, HandoffReleased) and m.giver == self.giver:
+                self.released = True
+        cmd = self.chain.step(obs, inbox)
+        if not self.done and self.chain.done:
+            if self.chain.status == SkillStatus.SUCCEEDED:
+                self.succeed(obs.t)
+            else:
+                self.fail(obs.t, self.chain.reason or "failed")
+        return cmd
+
+
+def offer_difference(a: HandoffOffer, b: HandoffOffer) -> tuple[float, float]:
+    """(distance between the two offered grasp points [m], yaw difference of the part [rad])."""
+    pa = a.T_world_part[:3, :3] @ np.asarray(a.p_part_grasp) + a.T_world_part[:3, 3]
+    pb = b.T_world_part[:3, :3] @ np.asarray(b.p_part_grasp) + b.T_world_part[:3, 3]
+    dyaw = abs((planar_yaw(a.T_world_part) - planar_yaw(b.T_world_part) + math.pi) % (2 * math.pi) - math.pi)
+    return float(np.linalg.norm(pa - pb)), float(dyaw)
+
+
+class _WaitOffer(Skill):
+    def __init__(self, receiver: HandoffReceiver) -> None:
+        super().__init__()
+        self.receiver = receiver
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        if self.receiver.offer is not None:
+            self.succeed(obs.t)
+        elif obs.t - self.t_start > self.receiver.ctx.params.handoff_timeout:
+            self.fail(obs.t, f"no location from {self.receiver.giver} within "
+                             f"{self.receiver.ctx.params.handoff_timeout:g} s")
+        return RobotCommand()
+
+
+class _WaitRelease(Skill):
+    def __init__(self, receiver: HandoffReceiver) -> None:
+        super().__init__()
+        self.receiver = receiver
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        r = self.receiver
+        if r.released:
+            self.succeed(obs.t)
+        elif obs.t - self.t_start > r.ctx.params.release_timeout:
+            r.lift_without_release = True
+            self.succeed(obs.t)
+        return RobotCommand()
+
+
+class _Parallel(Skill):
+    """Run an arm skill and a base skill at once; done when both are (fails if either does)."""
+
+    def __init__(self, arm: Skill, base: Skill) -> None:
+        super().__init__()
+        self.arm = arm
+        self.base = base
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        a = self.arm.step(obs, inbox) if not self.arm.done else RobotCommand()
+        b = self.base.step(obs, inbox)
+        for s in (self.arm, self.base):
+            if s.status == SkillStatus.FAILED and not self.done:
+                self.fail(obs.t, s.reason or "failed")
+        if not self.done and self.arm.done and self.base.done:
+            self.succeed(obs.t)
+        return RobotCommand(base_velocity=b.base_velocity, arm_q=a.arm_q, gripper_opening=a.gripper_opening)
+
+
+# --------------------------------------------------------------------------------------------
+# outcome (ground truth, for metrics and tests)
+# --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class HandoffOutcome:
+    """How a handoff ended, from the physics.
+
+    Attributes:
+        success: the part is held by the receiver's fingers (both pads in contact), off the
+            floor, and not in the giver's fingers.
+        reason: why not, or ``None``.
+        held_by: robots whose both pads touch the part.
+        on_floor: the part touches the floor.
+    """
+
+    success: bool
+    reason: str | None
+    held_by: tuple[str, ...]
+    on_floor: bool
+
+
+def handoff_outcome(world: "object", part_name: str, giver: str, receiver: str) -> HandoffOutcome:
+    """Judge a handoff from the world's ground truth (never called by the skills)."""
+    held = tuple(r for r in (giver, receiver) if part_name in world.parts_touching_fingers(r))  # type: ignore[attr-defined]
+    on_floor = world.part_touches_floor(part_name)  # type: ignore[attr-defined]
+    if receiver in held and giver not in held and not on_floor:
+        return HandoffOutcome(True, None, held, on_floor)
+    if on_floor:
+        why = "the part fell" if not held else "the part rests on the floor"
+    elif giver in held and receiver in held:
+        why = "both robots still hold the part"
+    elif giver in held:
+        why = "the part stayed with the giver"
+    else:
+        why = "the part is in neither gripper"
+    return HandoffOutcome(False, why, held, on_floor)

@@ -1,0 +1,203 @@
+"""Complete skill scenarios on the physics: one handoff trial, one pick-and-place.
+
+Used by ``youbotsim handoff``, the tests and the benchmark. A trial builds the 2-robot team
+scene of the square blueprint, runs the skills in closed loop through :meth:`World.tick` and
+judges the outcome from ground truth only.
+
+The handoff trial: ``youbot1`` (the delivery robot, giver) picks beam 0 from the cache, grasping
+it off-centre, and brings it to ``youbot0`` (the assembly robot, receiver), which turns in place
+to face north; the cell is in front of it (:func:`~youbotsim.skills.handoff.cell_facing`).
+Once the receiver holds the part and has backed away, the trial waits ``settle_time`` and judges.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from youbotsim.blueprint import Blueprint, load_blueprint
+from youbotsim.errors import PhysicsError, PlanningError
+from youbotsim.ik import ArmIK
+from youbotsim.skills.base import Radio, RobotContext, SkillStatus, arena_cost_map
+from youbotsim.skills.handoff import (
+    HandoffGiver,
+    HandoffReceiver,
+    cell_facing,
+    giver_grasp_plan,
+    handoff_outcome,
+)
+from youbotsim.skills.params import SkillParams
+from youbotsim.skills.pick import PickFromCache
+from youbotsim.world import World, WorldConfig
+
+BLUEPRINTS = Path(__file__).resolve().parents[3] / "blueprints"
+
+
+@dataclass
+class HandoffResult:
+    """Outcome of one handoff trial.
+
+    Attributes:
+        success: ground truth: the receiver's fingers hold the part, off the floor.
+        reason: why it failed (ground truth, or the skill's reason when a skill failed first).
+        duration: from the giver's first offer to the receiver's grasp report... see
+            ``handoff_duration``; here: simulated time of the whole trial [s].
+        handoff_duration: from the giver's arrival at the cell (start of its offers) to the
+            receiver's lift [s] (NaN if it never got that far).
+        pose_error: distance of the part's grasp site from where the receiver believes it is
+            (its tool pose times its belief), i.e. how far the part sits off its nominal grasp [m].
+        yaw_error: the same for the part's yaw [rad].
+        giver_reason, receiver_reason: the skills' own reports.
+        collisions: robot-robot contacts seen (time, a, b).
+        wall_time: wall-clock time of the trial [s].
+        sim_time: simulated time [s].
+        offers: offers the giver broadcast; attempts, retargets: the receiver's.
+    """
+
+    success: bool
+    reason: str | None
+    sim_time: float
+    handoff_duration: float
+    pose_error: float
+    yaw_error: float
+    giver_reason: str | None
+    receiver_reason: str | None
+    collisions: list = field(default_factory=list)
+    wall_time: float = 0.0
+    offers: int = 0
+    attempts: int = 0
+    retargets: int = 0
+    lifted_without_release: bool = False
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.sim_time / self.wall_time if self.wall_time > 0 else math.nan
+
+
+def make_context(world: World, name: str, params: SkillParams, cost_map=None, priority: float = 0.0) -> RobotContext:
+    """A robot context with its own reduced-model IK and radio."""
+    return RobotContext(name, ArmIK(), params, cost_map or arena_cost_map(world.scene),
+                        Radio(world.network, name), priority=priority)
+
+
+def square_blueprint() -> Blueprint:
+    return load_blueprint(BLUEPRINTS / "square.yaml")
+
+
+def run_handoff(
+    seed: int,
+    params: SkillParams | None = None,
+    world_config: WorldConfig | None = None,
+    *,
+    max_time: float = 150.0,
+    settle_time: float = 1.0,
+    on_tick: Callable[[World], None] | None = None,
+) -> HandoffResult:
+    """One handoff trial (see the module doc). Deterministic for a seed.
+
+    Args:
+        seed: the trial's seed (localization noise, network latency).
+        params: skill parameters (``grip_force`` is applied to both robots).
+        world_config: timing, localization and network.
+        max_time: simulated time limit [s]; a trial still running then fails.
+        settle_time: time after the receiver is done before judging [s].
+        on_tick: called after every control period (e.g. to record video frames).
+    """
+    from youbotsim.scene import TeamConfig, build_team_scene
+
+    params = params or SkillParams()
+    scene = build_team_scene(square_blueprint(), TeamConfig(n_robots=2))
+    world = World(scene, world_config or WorldConfig(), seed=seed)
+    for r in world.robot_names:
+        world.set_grip_force(r, params.grip_force)
+    cm = arena_cost_map(scene)
+    receiver_name, giver_name = world.robot_names[0], world.robot_names[1]
+    rctx = make_context(world, receiver_name, params, cm, priority=1.0)
+    gctx = make_context(world, giver_name, params, cm, priority=0.0)
+    slot = scene.cache.slots[0]
+    x0, y0, _ = scene.start_poses[0]
+    cell = cell_facing((x0, y0), math.pi / 2, rctx)
+    t_wall = time.perf_counter()
+    p_grasp, flip = giver_grasp_plan(gctx, slot, cell)
+    pick = PickFromCache(gctx, slot, p_part_grasp=p_grasp, flip=flip)
+    giver: HandoffGiver | None = None
+    receiver = HandoffReceiver(rctx, giver_name, slot.part_name, slot.type_name, cell)
+    t_offer: float | None = None
+    t_lift: float | None = None
+    reason: str | None = None
+    t_done: float | None = None
+    try:
+        while world.t < max_time:
+            g_skill = giver if giver is not None else pick
+            world.tick({giver_name: g_skill.step, receiver_name: receiver.step})
+            if on_tick is not None:
+                on_tick(world)
+            if giver is None and pick.done:
+                if pick.status == SkillStatus.FAILED:
+                    reason = f"giver's pick: {pick.reason}"
+                    break
+                giver = HandoffGiver(gctx, receiver_name, cell)
+            if giver is not None and t_offer is None and giver.offers_sent > 0:
+                t_offer = world.t
+            if t_lift is None and receiver.phase in ("lift", "carry", "retreat", "done") and receiver.t_grasped is not None:
+                t_lift = world.t
+            if receiver.done and (giver is None or giver.done):
+                t_done = world.t if t_done is None else t_done
+                if world.t - t_done >= settle_time:
+                    break
+            elif receiver.status == SkillStatus.FAILED and t_done is None:
+                t_done = world.t
+        else:
+            reason = f"timed out after {max_time:g} s (receiver: {receiver.phase}, giver: {(giver or pick).phase})"
+    except PhysicsError as exc:
+        reason = str(exc)
+    except PlanningError as exc:
+        reason = f"planning: {exc}"
+    wall = time.perf_counter() - t_wall
+    out = handoff_outcome(world, slot.part_name, giver_name, receiver_name)
+    success = out.success and reason is None
+    if not success and reason is None:
+        reason = out.reason
+        skill_reason = receiver.reason or (giver.reason if giver else pick.reason)
+        if skill_reason:
+            reason = f"{reason} ({skill_reason})"
+    pose_err, yaw_err = _grasp_error(world, rctx, slot.part_name)
+    return HandoffResult(
+        success=success,
+        reason=None if success else reason,
+        sim_time=world.t,
+        handoff_duration=(t_lift - t_offer) if (t_lift is not None and t_offer is not None) else math.nan,
+        pose_error=pose_err,
+        yaw_error=yaw_err,
+        giver_reason=(giver.reason if giver else pick.reason),
+        receiver_reason=receiver.reason,
+        collisions=list(world.robot_collisions),
+        wall_time=wall,
+        offers=giver.offers_sent if giver else 0,
+        attempts=receiver.attempts,
+        retargets=receiver.retargets,
+        lifted_without_release=receiver.lift_without_release,
+    )
+
+
+def _grasp_error(world: World, ctx: RobotContext, part_name: str) -> tuple[float, float]:
+    """How far the part is from where the receiver believes it holds it (ground truth vs belief)."""
+    from youbotsim.skills.arm import pose_matrix
+
+    T_true = pose_matrix(world.truth_part_pose(part_name))
+    held = ctx.held
+    if held is None:
+        return math.nan, math.nan
+    # the receiver's belief: its true tool pose times its belief of the part in the tool
+    pinch = world.truth_pinch(ctx.name)
+    T_tool = pose_matrix(pinch)
+    T_belief = T_tool @ held.T_tool_part
+    dp = float(np.linalg.norm(T_true[:3, 3] - T_belief[:3, 3]))
+    R = T_belief[:3, :3].T @ T_true[:3, :3]
+    ang = math.acos(min(1.0, max(-1.0, 0.5 * (np.trace(R) - 1.0))))
+    return dp, ang
