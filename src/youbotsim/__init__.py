@@ -11,7 +11,13 @@ The package is layered:
 - ``youbotsim.scene`` and ``models/``: the MJCF youBot, the parts and the team scene.
 """
 
-from youbotsim.errors import YoubotsimError
+import os as _os
+
+# Headless rendering goes through EGL (Mesa). MuJoCo picks its GL backend when it is first
+# imported, so this must happen before any module of ours imports mujoco.
+_os.environ.setdefault("MUJOCO_GL", "egl")
+
+from youbotsim.errors import YoubotsimError  # noqa: E402
 
 __all__ = ["YoubotsimError", "__version__"]
 __version__ = "0.1.0"
