@@ -25,7 +25,8 @@ test: $(STAMP)
 
 # the long physics checks (marked @pytest.mark.slow), deselected from `make test`
 test-slow: $(STAMP)
-	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q -m slow $(PYTEST_ARGS)
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q -m slow $(PYTEST_ARGS); \
+	rc=$$?; if [ $$rc -eq 5 ]; then echo "no slow tests"; exit 0; fi; exit $$rc
 
 clean:
 	rm -rf $(VENV) $(OUT) build src/*.egg-info
