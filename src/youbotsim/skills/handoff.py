@@ -20,11 +20,12 @@ Protocol (messages go over the simulated network, :class:`~youbotsim.network.Net
    ``handoff_position_tolerance`` / ``handoff_orientation_tolerance``, descends top-down,
    closes and judges the grasp from its finger encoders (a miss: re-open, rise, retry on the
    newest offer, up to ``handoff_retries`` times). Then it reports :class:`HandoffGrasped`.
-4. The giver opens on that report, lifts its empty gripper clear of the part, reports
+4. The giver opens on that report, lifts its empty gripper clear of the part (the beam's end
+   supports are wider than the open fingers, so it cannot slide out along its axis), reports
    :class:`HandoffReleased`, backs away and takes its carry pose. The receiver backs away with
-   the part once the release report arrives, or, if none arrives within ``release_timeout``,
-   after it (a real robot cannot see the other gripper: pulling against a closed gripper is a
-   physical tug that the friction decides). Then it lifts the part and takes the carry pose.
+   the part along the beam's axis once the release report arrives, or, if none arrives within ``release_timeout``, after it (a real robot
+   cannot see the other gripper: pulling against a closed gripper is a physical tug that the
+   friction decides). Then it lifts the part and takes the carry pose.
 
 Nothing here decides an outcome: the skills only report what they believe. Whether the part
 ended in the receiver's fingers is ground truth (:func:`handoff_outcome`).
@@ -284,8 +285,7 @@ class HandoffGiver(Skill):
         assert base is not None
         T_from = self.T_tool_present
         T_to = translate(T_from, (0, 0, self.ctx.params.handoff_pregrasp_height))
-        return MoveArm(self.ctx, vertical_path(self.ctx.ik, T_from, T_to, base, n=2),
-                       self.ctx.params.approach_speed_scale)
+        return MoveArm(self.ctx, vertical_path(self.ctx.ik, T_from, T_to, base, n=2))
 
     def _retreat(self, obs: RobotObservation) -> Skill:
         x, y, yaw = self.cell.giver_station
@@ -597,9 +597,9 @@ class _WaitOffer(Skill):
             self.t_start = obs.t
         if self.receiver.offer is not None:
             self.succeed(obs.t)
-        elif obs.t - self.t_start > self.receiver.ctx.params.handoff_timeout:
+        elif obs.t - self.t_start > self.receiver.ctx.params.offer_wait_timeout:
             self.fail(obs.t, f"no location from {self.receiver.giver} within "
-                             f"{self.receiver.ctx.params.handoff_timeout:g} s")
+                             f"{self.receiver.ctx.params.offer_wait_timeout:g} s")
         return RobotCommand()
 
 

@@ -43,8 +43,10 @@ class SkillParams:
             handoff [m].
         handoff_offer_period: period at which the giver broadcasts its computed grasp location
             while it presents the part [s].
-        handoff_timeout: how long the giver waits for the receiver's "grasped" report, and the
-            receiver for the first location, before the attempt fails [s].
+        handoff_timeout: how long the giver waits for the receiver's "grasped" report after its
+            first offer before it gives up (keeps the part and backs away) [s].
+        offer_wait_timeout: how long the receiver waits for the first location before it
+            gives up [s].
         release_timeout: how long the receiver waits for the giver's "released" report once it
             has grasped [s]; after it, the receiver opens and the attempt fails.
         handoff_retries: attempts the receiver may make after a missed grasp (it re-opens,
@@ -84,8 +86,9 @@ class SkillParams:
     handoff_grasp_offset: float = 0.035
     handoff_reach: float = 0.24
     handoff_offer_period: float = 0.1
-    handoff_timeout: float = 60.0
-    release_timeout: float = 10.0
+    handoff_timeout: float = 30.0
+    offer_wait_timeout: float = 300.0
+    release_timeout: float = 3.0
     handoff_retries: int = 1
     grip_force: float = 10.0
     grasp_min_opening: float = 0.006
@@ -131,6 +134,7 @@ _RANGES: dict[str, tuple[float, float, bool]] = {
     "handoff_offer_period": (0.01, 5.0, False),
     "handoff_timeout": (0.0, 3600.0, True),
     "release_timeout": (0.0, 3600.0, True),
+    "offer_wait_timeout": (0.0, 3600.0, True),
     "handoff_retries": (0, 10, False),
     "grip_force": (0.0, 100.0, True),
     "grasp_min_opening": (0.0, 0.02, True),
