@@ -1,0 +1,85 @@
+"""``youbotsim handoff --seed S [--video out.mp4] [--set name=value ...]``: one handoff on the physics.
+
+A 2-robot scene with the square blueprint: ``youbot1`` (delivery) picks beam 0 from the cache,
+off-centre, and hands it to ``youbot0`` (assembly), which waits facing its cell
+(:mod:`youbotsim.skills.scenario`). Prints the outcome (success, or the failure's reason), the
+part's final pose error in the receiver's grip (ground truth against the receiver's belief) and
+the handoff's duration. Exit code 0 on success, 1 on failure, 2 on bad input.
+
+``--set`` takes any :class:`~youbotsim.skills.params.SkillParams` field (``grip_force=0.5``) and
+the world's ``localization.*`` and ``network.*`` fields (``network.latency_s=2``);
+``--list-params`` prints them all with their defaults.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--seed", type=int, required=True, help="the trial's seed")
+    p.add_argument("--video", default=None, help="write an MP4 of the trial to this file")
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a skill, localization.* or network.* parameter (repeatable)")
+    p.add_argument("--fps", type=float, default=20.0, help="video frames per simulated second")
+    p.add_argument("--list-params", action="store_true", help="print the parameters and exit")
+
+
+def run(args: argparse.Namespace) -> int:
+    from youbotsim.skills.params import apply_overrides, describe, parse_set_pairs
+
+    if args.list_params:
+        for name, default, doc in describe():
+            print(f"{name} = {default!r}: {doc}")
+        from dataclasses import fields
+
+        from youbotsim.world import WorldConfig
+
+        wc = WorldConfig()
+        for prefix, obj in (("localization.", wc.localization), ("network.", wc.network)):
+            for f in fields(obj):
+                print(f"{prefix}{f.name} = {getattr(obj, f.name)!r}")
+        return 0
+    params, world_config = apply_overrides(parse_set_pairs(args.sets))
+    recorder = None
+    on_tick = None
+    if args.video:
+        from youbotsim.video import VideoRecorder  # validates the name before the run
+
+        holder: dict = {}
+
+        def on_tick(world):  # type: ignore[no-untyped-def]
+            if "rec" not in holder:
+                holder["rec"] = VideoRecorder(world.model, args.video, fps=args.fps)
+            holder["rec"](world)
+
+    from youbotsim.skills.scenario import run_handoff
+
+    if args.video and not str(args.video).lower().endswith(".mp4"):
+        from youbotsim.errors import ConfigError
+
+        raise ConfigError("--video", None, f"must name a .mp4 file, got {args.video!r}")
+    try:
+        res = run_handoff(args.seed, params, world_config, on_tick=on_tick)
+    finally:
+        if args.video and "rec" in holder:
+            recorder = holder["rec"]
+            recorder.close()
+    print(f"handoff seed {args.seed}: {'success' if res.success else 'FAILED: ' + str(res.reason)}")
+    if math.isfinite(res.pose_error):
+        print(f"  part pose error in the receiver's grip: {res.pose_error * 1e3:.1f} mm, "
+              f"{math.degrees(res.yaw_error):.2f} deg")
+    else:
+        print("  part pose error in the receiver's grip: n/a (the receiver holds nothing)")
+    if math.isfinite(res.handoff_duration):
+        print(f"  handoff duration (first offer to the receiver backing away): {res.handoff_duration:.1f} s")
+    else:
+        print("  handoff duration: n/a (the handoff never completed)")
+    print(f"  trial: {res.sim_time:.1f} s simulated in {res.wall_time:.1f} s "
+          f"({res.real_time_factor:.0f}x real time); offers {res.offers}, grasp attempts "
+          f"{res.attempts}, re-targets {res.retargets}, robot contacts {len(res.collisions)}")
+    if recorder is not None:
+        print(f"  video: {recorder.path} ({recorder.frames} frames, "
+              f"{recorder.seconds_per_frame * 1e3:.0f} ms per frame)")
+    return 0 if res.success else 1
