@@ -1,0 +1,699 @@
+"""The decentralized team on the physics: the agents of :mod:`youbotsim.agents` driving skills.
+
+The agents (Algorithm 1, the slot and handoff protocols, failure detection, Algorithms 2 and 3)
+are the very ones the abstract simulator runs; here an activity is not a timer but a skill state
+machine (:mod:`youbotsim.skills`) on that robot's body, stepped every control period by the
+:class:`~youbotsim.world.World`:
+
+==================================  ===========================================================
+agent activity                      skill on the robot
+==================================  ===========================================================
+``Travel`` to the task location     :class:`~youbotsim.skills.base.Navigate` to the robot's
+                                    *home*: the receiver station of its handoff cell
+``Travel`` to the cache             :class:`Navigate` to the station of the cache slot this
+                                    robot will pick from (the cache assigns free slots)
+``Fetch``                           :class:`~youbotsim.skills.pick.PickFromCache` of that slot,
+                                    with a grasp that can be presented at the target's cell
+``Travel`` to an assembly robot     :class:`Navigate` to this delivery robot's waiting pose at
+                                    that robot's cell
+``Handoff`` give / take             :class:`~youbotsim.skills.handoff.HandoffGiver` /
+                                    :class:`~youbotsim.skills.handoff.HandoffReceiver`
+``Place``                           :class:`~youbotsim.skills.place.PlaceAtPose` at the
+                                    blueprint pose of the part the agent chose
+==================================  ===========================================================
+
+Every message, the agents' and the skills', goes through ``world.network``; the agents share no
+mutable state (each has its own scheduler state, each robot its own
+:class:`~youbotsim.skills.base.RobotContext`). An agent learns the outcome of an activity from
+its own skill (what the robot believes: encoders, its fixes), never from ground truth; the
+executor records ground truth beside it for the metrics (handoff outcomes, placement errors).
+
+Layout (:func:`plan_layout`): assembly robots are split between the west and east sides of the
+build area by the x of their cells' centroids; each has a *home* :data:`HOME_RADIUS` from the
+origin, facing outward, and a handoff cell in front of it (:func:`~youbotsim.skills.handoff.cell_facing`),
+so the delivery robots hand parts over outside the build area, on the side away from the
+structure, and never drive through it. Several assembly robots on one side stand
+:data:`SIDE_SPACING` apart. Each delivery robot has its own waiting pose behind each cell's
+giver station, offset sideways, so a second delivery robot can queue while the first hands over.
+
+The cache. The paper's cache is a consistent, known source location restocked by hand; the
+executor plays it: it knows which slots still hold a part, hands each delivery robot a free
+slot (away from slots other robots are heading to), counts the parts it may give out per type
+(the supply n(λ)) and announces changes (:class:`~youbotsim.agents.SupplyChange`) and a periodic
+:class:`~youbotsim.agents.SupplyStatus` from the network endpoint :data:`CACHE`.
+
+Utilization. A robot is busy while an activity runs, except while a receiver waits for the
+giver's first offer (the giver is still on its way): that is waiting, as the paper counts it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from youbotsim import agents as A
+from youbotsim.blueprint import Blueprint
+from youbotsim.errors import PlanningError
+from youbotsim.ik import ArmIK
+from youbotsim.navigation import CostMap, NavGoal
+from youbotsim.network import Envelope
+from youbotsim.scene import BUILD_AREA_HALF, CacheSlot, TeamScene
+from youbotsim.skills.base import Chain, Navigate, Radio, RobotContext, Skill, SkillStatus, arena_cost_map
+from youbotsim.skills.handoff import (
+    HandoffCell,
+    HandoffGiver,
+    HandoffReceiver,
+    cell_facing,
+    giver_grasp_plan,
+    handoff_outcome,
+)
+from youbotsim.skills.params import SkillParams
+from youbotsim.skills.pick import PickFromCache
+from youbotsim.skills.place import PlaceAtPose
+from youbotsim.world import RobotCommand, RobotObservation, World
+
+CACHE = "cache"  #: network endpoint of the part cache
+
+#: distance of an assembly robot's home (its base) from the build-area origin [m]. The
+#: receiver faces outward there and backs ``retreat_distance`` towards the structure after a
+#: handoff; from there it must still be able to turn (a 0.4 m circle) clear of the structure.
+HOME_RADIUS = 1.0
+#: a placement starts this far behind the placement station, facing the structure [m]: the
+#: robot turns out there and drives straight in (turning near the structure knocks parts off)
+PLACE_APPROACH = 0.5
+#: lateral spacing of several assembly robots' homes on one side of the build area [m]
+SIDE_SPACING = 1.0
+#: delivery robots' waiting poses: this far behind the giver station [m] ...
+WAIT_BACK = 0.6
+#: ... and this far apart sideways [m]
+WAIT_LATERAL = 1.1
+
+BasePose = tuple[float, float, float]
+
+#: agent message types (everything else on the network is for the skills)
+AGENT_MESSAGES = (
+    A.Heartbeat, A.SupplyStatus, A.Demand, A.PartPlaced, A.SupplyChange, A.SlotRequest,
+    A.SlotReply, A.SlotCancel, A.Arrived, A.HandoffStart, A.HandoffEnd,
+)
+
+
+# ============================================================================ layout
+@dataclass(frozen=True)
+class TeamLayout:
+    """Where the team works (fixed at deployment; every robot is told the same layout).
+
+    Attributes:
+        homes: assembly robot -> home base pose (x [m], y [m], yaw [rad]) = the receiver
+            station of its cell.
+        cells: assembly robot -> its handoff cell.
+        waits: (delivery robot, assembly robot) -> the delivery robot's waiting pose there.
+    """
+
+    homes: Mapping[str, BasePose]
+    cells: Mapping[str, HandoffCell]
+    waits: Mapping[tuple[str, str], BasePose]
+
+
+def plan_layout(team: A.Team, blueprint: Blueprint, ctx: RobotContext, robot_radius: float) -> TeamLayout:
+    """The team layout (see the module doc); deterministic in the team and the blueprint.
+
+    Args:
+        team: the roster.
+        blueprint: the structure (its equal-mass partition places the robots).
+        ctx: any robot's context (for the handoff geometry parameters and joint 1).
+        robot_radius: plan-view radius of a robot [m].
+    """
+    from youbotsim.partition import partition
+
+    part = partition(blueprint, team.assembly)
+    locs = {a: part.task_locations.get(a) or (0.0, 0.0) for a in team.assembly}
+    order = sorted(team.assembly, key=lambda a: (locs[a][0], locs[a][1], a))
+    n_west = (len(order) + 1) // 2
+    sides = {"west": order[:n_west], "east": order[n_west:]}
+    r_home = max(HOME_RADIUS, BUILD_AREA_HALF + robot_radius + 0.1)
+    homes: dict[str, BasePose] = {}
+    cells: dict[str, HandoffCell] = {}
+    lateral: dict[str, float] = {}
+    for side, robots in sides.items():
+        robots = sorted(robots, key=lambda a: (locs[a][1], locs[a][0], a))
+        heading = math.pi if side == "west" else 0.0
+        x = -r_home if side == "west" else r_home
+        m = len(robots)
+        for k, a in enumerate(robots):
+            y = (k - 0.5 * (m - 1)) * SIDE_SPACING
+            cell = cell_facing((x, y), heading, ctx)
+            cells[a] = cell
+            homes[a] = cell.receiver_station
+            lateral[a] = y
+    waits: dict[tuple[str, str], BasePose] = {}
+    n_del = len(team.delivery)
+    for a, cell in cells.items():
+        gx, gy, gyaw = cell.giver_station
+        u = np.array([math.cos(gyaw), math.sin(gyaw)])  # giver -> receiver
+        v = np.array([-u[1], u[0]])
+        y = lateral[a]
+        for j, d in enumerate(team.delivery):
+            if n_del == 1 and abs(y) < 1e-9:
+                back, off = 0.0, 0.0
+            elif abs(y) < 1e-9:
+                back, off = WAIT_BACK, (j - 0.5 * (n_del - 1)) * WAIT_LATERAL
+            else:  # a cell off the side's centre line: queue outward, away from the other cells
+                sgn = 1.0 if y > 0 else -1.0
+                lat_sign = sgn * float(np.sign(v[1]) or 1.0)
+                back, off = WAIT_BACK, lat_sign * (0.5 + j) * WAIT_LATERAL
+            p = np.array([gx, gy]) - back * u + off * v
+            waits[(d, a)] = (float(p[0]), float(p[1]), float(gyaw))
+    return TeamLayout(homes=homes, cells=cells, waits=waits)
+
+
+# ============================================================================ cache
+class CacheKeeper:
+    """The part cache's bookkeeping (the executor plays the cache, see the module doc).
+
+    Args:
+        scene: the team scene (its slots).
+        available: part type -> number of parts the cache may give out at the start.
+    """
+
+    def __init__(self, scene: TeamScene, available: Mapping[str, int]) -> None:
+        self.slots: dict[str, list[CacheSlot]] = {}
+        for s in scene.cache.slots:
+            self.slots.setdefault(s.type_name, []).append(s)
+        self.full: dict[str, bool] = {s.part_name: True for s in scene.cache.slots}
+        self.available: dict[str, int] = {t: int(available.get(t, 0)) for t in self.slots}
+        self.reserved: dict[str, CacheSlot] = {}  # robot -> slot it is heading to
+
+    def remaining(self, part_type: str) -> int:
+        """Parts of ``part_type`` still physically in the cache."""
+        return sum(1 for s in self.slots.get(part_type, ()) if self.full[s.part_name])
+
+    def reserve(self, robot: str, part_type: str, near: Sequence[float] | None) -> CacheSlot | None:
+        """Choose (and hold for ``robot``) a full slot of ``part_type``: away from slots other
+        robots are heading to, the nearest to ``near`` (x, y) [m] among those."""
+        mine = self.reserved.get(robot)
+        if mine is not None and mine.type_name == part_type and self.full[mine.part_name]:
+            return mine
+        taken = {s.part_name for r, s in self.reserved.items() if r != robot}
+        free = [s for s in self.slots.get(part_type, ()) if self.full[s.part_name] and s.part_name not in taken]
+        if not free:
+            self.reserved.pop(robot, None)
+            return None
+        others = [s.station for r, s in self.reserved.items() if r != robot]
+
+        def crowded(s: CacheSlot) -> bool:
+            return any(math.hypot(s.station[0] - o[0], s.station[1] - o[1]) < 0.9 for o in others)
+
+        pool = [s for s in free if not crowded(s)] or free
+        ref = near if near is not None else pool[0].station
+        best = min(pool, key=lambda s: (math.hypot(s.station[0] - ref[0], s.station[1] - ref[1]), s.index))
+        self.reserved[robot] = best
+        return best
+
+    def release(self, robot: str) -> None:
+        self.reserved.pop(robot, None)
+
+    def take(self, robot: str, part_type: str) -> CacheSlot | None:
+        """Give out one part (n(λ) - 1): ``robot``'s reserved slot or another; ``None`` if the
+        type is out of stock."""
+        if self.available.get(part_type, 0) <= 0:
+            return None
+        slot = self.reserve(robot, part_type, None)
+        if slot is None:
+            return None
+        self.available[part_type] -= 1
+        return slot
+
+    def picked(self, slot: CacheSlot) -> None:
+        """The part of ``slot`` left the cache (the pick got it out)."""
+        self.full[slot.part_name] = False
+
+
+# ============================================================================ executor
+@dataclass
+class ActivityRecord:
+    """One activity interval of one robot (for the activity log)."""
+
+    robot: str
+    t0: float
+    t1: float | None
+    kind: str
+    detail: str
+    ok: bool | None = None
+    reason: str | None = None
+    wait: float = 0.0  #: seconds of the interval spent waiting for another robot
+    phases: list[tuple[str, float, float, str]] = field(default_factory=list)
+
+
+@dataclass
+class HandoffRecord:
+    """One handoff attempt: both sides' beliefs and the ground truth."""
+
+    giver: str
+    receiver: str
+    part: str
+    t0: float
+    t1: float | None = None
+    giver_ok: bool | None = None
+    giver_reason: str | None = None
+    receiver_ok: bool | None = None
+    receiver_reason: str | None = None
+    success: bool | None = None  #: ground truth at the receiver's end
+    truth_reason: str | None = None
+    attempts: int = 0
+    retargets: int = 0
+
+
+@dataclass
+class Placement:
+    """A part the team believes it placed."""
+
+    part: str
+    robot: str
+    body: str
+    t: float
+    error_at_place: tuple[float, float]
+
+
+@dataclass
+class _Running:
+    activity: A.Activity
+    skill: Skill | None
+    record: ActivityRecord
+    result: A.Outcome | None = None  #: set when the outcome is known before any skill runs
+
+
+class TeamExecutor:
+    """Runs the agents' activities as skills on the world's robots (see the module doc).
+
+    Args:
+        world: the world (its network carries every message; a :data:`CACHE` endpoint is
+            registered on it).
+        blueprint: the structure.
+        team: the roster (robot names = the world's robot names).
+        agent_config: the agents' scheduler options.
+        params: skill parameters (``grip_force`` is set on every robot).
+        available: per part type, how many parts the cache may give out at the start
+            (default: the blueprint's supply, capped by the slots).
+    """
+
+    def __init__(
+        self,
+        world: World,
+        blueprint: Blueprint,
+        team: A.Team,
+        agent_config: A.AgentConfig | None = None,
+        params: SkillParams | None = None,
+        available: Mapping[str, int] | None = None,
+    ) -> None:
+        self.world = world
+        self.blueprint = blueprint
+        self.team = team
+        self.params = params or SkillParams()
+        self.agent_config = agent_config or A.AgentConfig()
+        scene = world.scene
+        for name in team.names:
+            if name not in world.robot_names:
+                raise PlanningError(f"team robot {name!r} is not in the world ({world.robot_names})")
+        self.agents: dict[str, A.Agent] = A.make_agents(blueprint, team, self.agent_config)
+        self.cost_map: CostMap = arena_cost_map(scene, margin=2.6)
+        self.contexts: dict[str, RobotContext] = {}
+        for k, name in enumerate(team.names):
+            prio = 10.0 + k if name in team.assembly else float(k)
+            self.contexts[name] = RobotContext(
+                name, ArmIK(), self.params, self.cost_map, Radio(world.network, name), priority=prio,
+            )
+            world.set_grip_force(name, self.params.grip_force)
+        any_ctx = self.contexts[team.names[0]]
+        self.layout = plan_layout(team, blueprint, any_ctx, scene.robot_geometry.radius)
+        if available is None:
+            available = {t: min(pt.supply, scene.cache.capacity(t)) for t, pt in blueprint.part_types.items()}
+        self.cache = CacheKeeper(scene, available)
+        world.network.register(CACHE)
+        self.dead: set[str] = set()
+        self.running: dict[str, _Running] = {}
+        self.activity_log: dict[str, list[ActivityRecord]] = {n: [] for n in team.names}
+        self.handoffs: list[HandoffRecord] = []
+        self._open_handoff: dict[tuple[str, str], HandoffRecord] = {}  # (receiver, giver)
+        self.placements: dict[str, Placement] = {}
+        self.placement_attempts: list[dict[str, Any]] = []
+        self._fetching: dict[str, CacheSlot] = {}
+        self._placing: dict[str, tuple[str, str]] = {}  # robot -> (part id, body label)
+        self._started = False
+        self._next_status = 0.0
+        #: called with (robot, activity record) whenever an activity ends
+        self.on_activity_end: Callable[[str, ActivityRecord], None] | None = None
+
+    # ------------------------------------------------------------ public
+    @property
+    def t(self) -> float:
+        return self.world.t
+
+    def alive(self) -> list[str]:
+        return [n for n in self.team.names if n not in self.dead]
+
+    def placed_parts(self) -> set[str]:
+        return set(self.placements)
+
+    def complete(self) -> bool:
+        """Every blueprint part was placed (as the team believes)."""
+        return len(self.placements) == len(self.blueprint)
+
+    def start(self) -> None:
+        """Deploy: every agent starts (assembly robots head for their homes)."""
+        now = self.t
+        for name in self.team.names:
+            self._apply(name, self.agents[name].start(now), now)
+        self._started = True
+
+    def kill(self, robot: str) -> None:
+        """``robot`` stops dead: its body freezes, its radio goes silent, its agent stops."""
+        if robot in self.dead:
+            return
+        now = self.t
+        self.world.kill(robot)
+        self.world.network.set_down(robot)
+        self.dead.add(robot)
+        run = self.running.pop(robot, None)
+        if run is not None:
+            run.record.t1 = now
+            run.record.ok = False
+            run.record.reason = "robot failed"
+            run.record.kind = "dead-during:" + run.record.kind
+        self.cache.release(robot)
+
+    def set_available(self, part_type: str, count: int) -> None:
+        """The cache may now give out ``count`` parts of ``part_type`` (capped by what is
+        physically left); announces a change of n(λ) > 0."""
+        before = self.cache.available.get(part_type, 0) > 0
+        count = max(0, min(int(count), self.cache.remaining(part_type)))
+        self.cache.available[part_type] = count
+        if before != (count > 0):
+            self.world.network.send(CACHE, None, A.SupplyChange(CACHE, part_type, count > 0), self.t)
+
+    def step(self) -> None:
+        """One control period: messages, agent ticks, skills, physics.
+
+        Raises:
+            PhysicsError: from the world.
+        """
+        if not self._started:
+            self.start()
+        now = self.t
+        if now >= self._next_status:
+            status = tuple((t, self.cache.available.get(t, 0) > 0) for t in self.blueprint.part_types)
+            self.world.network.send(CACHE, None, A.SupplyStatus(CACHE, status), now)
+            self._next_status = now + self.agent_config.heartbeat_period
+        controllers = {n: self._controller(n) for n in self.alive()}
+        self.world.tick(controllers)
+        self.world.inbox(CACHE)  # nobody writes to the cache; keep its inbox empty
+
+    # ------------------------------------------------------------ per robot, per period
+    def _controller(self, name: str) -> Callable[[RobotObservation, Sequence[Envelope]], RobotCommand]:
+        def ctrl(obs: RobotObservation, inbox: Sequence[Envelope]) -> RobotCommand:
+            return self._robot_step(name, obs, inbox)
+
+        return ctrl
+
+    def _robot_step(self, name: str, obs: RobotObservation, inbox: Sequence[Envelope]) -> RobotCommand:
+        agent = self.agents[name]
+        now = obs.t
+        skill_mail: list[Envelope] = []
+        for env in inbox:
+            if isinstance(env.msg, AGENT_MESSAGES):
+                self._apply(name, agent.on_message(env.msg, now), now)
+            else:
+                skill_mail.append(env)
+        if now >= agent.next_wakeup():
+            self._apply(name, agent.on_tick(now), now)
+        run = self.running.get(name)
+        if run is None:
+            return RobotCommand()
+        if run.result is not None:  # decided at start (e.g. out of stock, unreachable target)
+            self._finish(name, run, run.result, now)
+            return RobotCommand()
+        assert run.skill is not None
+        try:
+            cmd = run.skill.step(obs, skill_mail)
+        except PlanningError as exc:  # a skill step that plans outside a Chain
+            run.skill.fail(now, f"planning: {exc}")
+            cmd = RobotCommand()
+        if run.skill.done:
+            self._finish(name, run, self._outcome(name, run), now)
+        return cmd
+
+    def _apply(self, name: str, cmds: Sequence[A.Command], now: float) -> None:
+        for c in cmds:
+            if isinstance(c, A.Send):
+                self.world.network.send(name, c.to, c.msg, now)
+            elif isinstance(c, A.Start):
+                self._begin(name, c.activity, now)
+
+    # ------------------------------------------------------------ activities
+    def _fix_xy(self, name: str) -> tuple[float, float] | None:
+        f = self.world.localization.latest(name, self.t)
+        if f is None:
+            return None
+        return float(f.base_planar[0]), float(f.base_planar[1])
+
+    def _begin(self, name: str, act: A.Activity, now: float) -> None:
+        ctx = self.contexts[name]
+        skill: Skill | None = None
+        result: A.Outcome | None = None
+        detail = ""
+        try:
+            if isinstance(act, A.Travel):
+                kind = f"travel:{act.purpose}"
+                skill, detail = self._travel_skill(name, act)
+            elif isinstance(act, A.Fetch):
+                kind, detail = "fetch", act.part_type
+                slot = self.cache.take(name, act.part_type)
+                if slot is None:
+                    result = A.Outcome(False, False, "out of stock")
+                else:
+                    detail = f"{act.part_type} from {slot.part_name}"
+                    skill = self._pick_skill(name, slot)
+                    self._fetching[name] = slot
+            elif isinstance(act, A.Handoff):
+                kind, detail = f"handoff:{act.role}", act.partner
+                skill = self._handoff_skill(name, act, now)
+            elif isinstance(act, A.Place):
+                kind, detail = "place", act.part
+                if ctx.held is None:
+                    result = A.Outcome(False, False, "holds no part")
+                else:
+                    pose = self.blueprint.part(act.part).pose
+                    body = ctx.held.part_name
+                    skill = _approach_then_place(ctx, PlaceAtPose(ctx, pose), self.layout.homes.get(name))
+                    self._placing[name] = (act.part, body)
+            else:  # pragma: no cover
+                raise PlanningError(f"unknown activity {type(act).__name__}")
+        except PlanningError as exc:
+            kind = locals().get("kind", type(act).__name__.lower())
+            result = A.Outcome(False, ctx.held is not None, f"planning: {exc}")
+        rec = ActivityRecord(name, now, None, kind, detail)
+        self.activity_log[name].append(rec)
+        self.running[name] = _Running(act, skill, rec, result)
+
+    def _travel_skill(self, name: str, act: A.Travel) -> tuple[Skill, str]:
+        ctx = self.contexts[name]
+        agent = self.agents[name]
+        if act.purpose == "task_location" and name in self.layout.homes:
+            return Navigate(ctx, NavGoal(self.layout.homes[name])), "home"
+        if act.purpose == "cache" and isinstance(agent, A.DeliveryAgent) and agent.req_type is not None:
+            slot = self.cache.reserve(name, agent.req_type, self._fix_xy(name))
+            if slot is not None:
+                return Navigate(ctx, NavGoal(tuple(slot.station))), f"to {slot.part_name}"
+        if act.purpose == "assembly" and isinstance(agent, A.DeliveryAgent):
+            target = agent.target if agent.target in self.layout.cells else self._nearest_home(act.goal)
+            return Navigate(ctx, NavGoal(self.layout.waits[(name, target)])), target
+        # anything else: the goal as given, heading kept
+        f = self.world.localization.latest(name, self.t)
+        yaw = float(f.base_planar[2]) if f is not None else 0.0
+        return Navigate(ctx, NavGoal((float(act.goal[0]), float(act.goal[1]), yaw))), act.purpose
+
+    def _nearest_home(self, xy: Sequence[float]) -> str:
+        locs = self.agents[self.team.assembly[0]].partition.task_locations
+        best = min(
+            self.layout.cells,
+            key=lambda a: (math.hypot((locs.get(a) or (1e9, 1e9))[0] - xy[0], (locs.get(a) or (1e9, 1e9))[1] - xy[1]), a),
+        )
+        return best
+
+    def _pick_skill(self, name: str, slot: CacheSlot) -> Skill:
+        ctx = self.contexts[name]
+        agent = self.agents[name]
+        target = getattr(agent, "target", None)
+        cell = self.layout.cells.get(target) if target is not None else None
+        if cell is None:
+            cell = self.layout.cells[sorted(self.layout.cells)[0]]
+        p_grasp, flip = giver_grasp_plan(ctx, slot, cell)
+        return PickFromCache(ctx, slot, p_part_grasp=p_grasp, flip=flip)
+
+    def _handoff_skill(self, name: str, act: A.Handoff, now: float) -> Skill:
+        ctx = self.contexts[name]
+        if act.role == "give":
+            cell = self.layout.cells[act.partner]
+            skill = HandoffGiver(ctx, act.partner, cell)
+            rec = self._open_handoff.get((act.partner, name))
+            if rec is None:  # the receiver's record is missing (its start was not seen here)
+                rec = HandoffRecord(name, act.partner, ctx.held.part_name if ctx.held else "", now)
+                self.handoffs.append(rec)
+                self._open_handoff[(act.partner, name)] = rec
+            return skill
+        giver_ctx = self.contexts.get(act.partner)
+        # the part's label only (for the receiver's belief and the record); the receiver learns
+        # where the part is from the giver's offers over the network
+        label = giver_ctx.held.part_name if giver_ctx is not None and giver_ctx.held is not None else "unknown/"
+        rec = HandoffRecord(act.partner, name, label, now)
+        self.handoffs.append(rec)
+        self._open_handoff[(name, act.partner)] = rec
+        return HandoffReceiver(ctx, act.partner, label, act.part_type)
+
+    def _outcome(self, name: str, run: _Running) -> A.Outcome:
+        skill = run.skill
+        assert skill is not None
+        ctx = self.contexts[name]
+        ok = skill.status == SkillStatus.SUCCEEDED
+        act = run.activity
+        if isinstance(act, A.Fetch):
+            slot = self._fetching.pop(name, None)
+            if slot is not None:
+                chain = getattr(skill, "chain", None)
+                reached = {lab for (lab, *_r) in getattr(chain, "log", ())} | {getattr(chain, "phase", "")}
+                if ok or reached & TOUCH_PHASES:
+                    self.cache.picked(slot)  # out, or disturbed by a failed grasp: not given out again
+                else:  # failed before the gripper came near the part: it is still in its slot
+                    self.cache.available[slot.type_name] += 1
+                self.cache.release(name)
+            if not ok:
+                ctx.held = None  # the next pick opens the gripper first
+        return A.Outcome(ok, ctx.held is not None, skill.reason or "")
+
+    def _finish(self, name: str, run: _Running, outcome: A.Outcome, now: float) -> None:
+        self.running.pop(name, None)
+        rec = run.record
+        rec.t1 = now
+        rec.ok = outcome.ok
+        rec.reason = None if outcome.ok else (outcome.detail or "failed")
+        skill = run.skill
+        chain = getattr(skill, "chain", None)
+        if chain is not None:
+            rec.phases = list(chain.log)
+            rec.wait = _waiting(chain.log)
+        act = run.activity
+        if isinstance(act, A.Handoff):
+            self._end_handoff(name, act, skill, outcome, now)
+        elif isinstance(act, A.Place):
+            part, body = self._placing.pop(name, (act.part, ""))
+            err = self.world.placement_error(body, self.blueprint.part(part).pose) if body else (math.nan, math.nan)
+            self.placement_attempts.append(
+                {"part": part, "robot": name, "body": body, "t": now, "ok": outcome.ok,
+                 "position_error": err[0], "angle_error": err[1]}
+            )
+            if outcome.ok and part not in self.placements:
+                self.placements[part] = Placement(part, name, body, now, err)
+        if self.on_activity_end is not None:
+            self.on_activity_end(name, rec)
+        self._apply(name, self.agents[name].on_done(act.id, outcome, now), now)
+
+    def _end_handoff(self, name: str, act: A.Handoff, skill: Skill | None, outcome: A.Outcome, now: float) -> None:
+        key = (name, act.partner) if act.role == "take" else (act.partner, name)
+        rec = self._open_handoff.get(key)
+        if rec is None:
+            return
+        if act.role == "give":
+            rec.giver_ok, rec.giver_reason = outcome.ok, (None if outcome.ok else outcome.detail)
+        else:
+            rec.receiver_ok, rec.receiver_reason = outcome.ok, (None if outcome.ok else outcome.detail)
+            rec.t1 = now
+            if isinstance(skill, HandoffReceiver):
+                rec.attempts, rec.retargets = skill.attempts, skill.retargets
+            truth = handoff_outcome(self.world, rec.part, rec.giver, rec.receiver) if rec.part.endswith("/") \
+                and rec.part != "unknown/" else None
+            rec.success = bool(truth.success) if truth is not None else False
+            rec.truth_reason = truth.reason if truth is not None else "no part was offered"
+        if rec.giver_ok is not None and rec.receiver_ok is not None:
+            self._open_handoff.pop(key, None)
+
+    # ------------------------------------------------------------ metrics
+    def busy_time(self, name: str, t_end: float) -> float:
+        """Seconds ``name`` spent busy with a task up to ``t_end``: activity time minus the
+        time spent inside an activity waiting for another robot. Call :meth:`close_open` first."""
+        total = 0.0
+        for r in self.activity_log[name]:
+            t1 = r.t1 if r.t1 is not None else t_end
+            total += max(0.0, min(t1, t_end) - r.t0) - r.wait
+        return max(0.0, total)
+
+    def close_open(self, t_end: float) -> None:
+        """End the running activities' log intervals at ``t_end`` (the trial ended)."""
+        for run in self.running.values():
+            rec = run.record
+            if rec.t1 is not None:
+                continue
+            rec.t1 = t_end
+            rec.reason = "trial ended"
+            chain = getattr(run.skill, "chain", None)
+            if chain is not None:
+                rec.phases = list(chain.log)
+                rec.wait = _waiting(chain.log)
+                if chain.phase == "wait_offer":  # still waiting: since the last step ended
+                    t_wait = chain.log[-1][2] if chain.log else rec.t0
+                    rec.wait += max(0.0, t_end - t_wait)
+
+
+def _approach_then_place(ctx: RobotContext, place: PlaceAtPose, home: BasePose | None) -> Skill:
+    """Drive to :data:`PLACE_APPROACH` behind the placement station, facing the structure,
+    run ``place`` (which drives straight in and backs out), then return to ``home`` (an idle
+    robot parked at the structure would block the others' paths and the cache)."""
+    x, y, yaw = place.station
+    approach = (x - PLACE_APPROACH * math.cos(yaw), y - PLACE_APPROACH * math.sin(yaw), yaw)
+    steps: list[tuple[str, Callable[[RobotObservation], Skill | None]]] = [
+        ("approach", lambda o: Navigate(ctx, NavGoal(approach))),
+        ("place", lambda o: place),
+    ]
+    if home is not None:
+        steps.append(("home", lambda o: Navigate(ctx, NavGoal(home))))
+    chain = Chain(steps)
+    return _Wrapped(chain, place)
+
+
+class _Wrapped(Skill):
+    """A chain presented as one skill; ``phase`` shows the inner skill's phase."""
+
+    def __init__(self, chain: Chain, inner: Skill) -> None:
+        super().__init__()
+        self.chain = chain
+        self.inner = inner
+
+    @property
+    def phase(self) -> str:
+        p = self.chain.phase
+        return getattr(self.inner, "phase", p) if p == "place" else p
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        cmd = self.chain.step(obs, inbox)
+        if not self.done and self.chain.done:
+            if self.chain.status == SkillStatus.SUCCEEDED:
+                self.succeed(obs.t)
+            else:
+                self.fail(obs.t, self.chain.reason or "failed")
+        return cmd
+
+
+#: pick steps from which on the gripper may have touched the part in its slot
+TOUCH_PHASES = frozenset({"descend", "close", "check_grasp", "lift", "carry"})
+
+
+def _waiting(log: Sequence[tuple[str, float, float, str]]) -> float:
+    """Seconds of a skill chain's log spent waiting for another robot [s]."""
+    return sum(t1 - t0 for (label, t0, t1, _) in log if label in WAIT_PHASES)
+
+
+#: skill-chain steps that are waiting for another robot, not work
+WAIT_PHASES = ("wait_offer",)
