@@ -450,8 +450,26 @@ class World:
             self.robot_collisions.append((self.t, pair[0], pair[1]))
         self._touching = now
 
-    def part_touches_floor(self, part_name: str) -> bool:
-        """Ground truth: ``part_name`` is in contact with the floor."""
+    def part_lowest_point(self, part_name: str) -> float:
+        """Ground truth: height of the lowest corner of the part's collision boxes [m]."""
+        m, d = self.model, self.data
+        body = self.scene.part_body(part_name)
+        lowest = math.inf
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+        for g in range(m.ngeom):
+            if m.geom_bodyid[g] != body or not (m.geom_contype[g] or m.geom_conaffinity[g]):
+                continue
+            R = d.geom_xmat[g].reshape(3, 3)
+            if int(m.geom_type[g]) == int(mujoco.mjtGeom.mjGEOM_BOX):
+                corners = d.geom_xpos[g] + (signs * m.geom_size[g]) @ R.T
+                lowest = min(lowest, float(corners[:, 2].min()))
+            else:
+                lowest = min(lowest, float(d.geom_xpos[g][2] - m.geom_rbound[g]))
+        return lowest
+
+    def part_touches_floor(self, part_name: str, tolerance: float = 0.001) -> bool:
+        """Ground truth: ``part_name`` is in contact with the floor (a contact, or, for a part
+        asleep and so without contacts, its lowest corner within ``tolerance`` [m] of it)."""
         m, d = self.model, self.data
         body = self.scene.part_body(part_name)
         floor = self._floor_geom
@@ -460,7 +478,7 @@ class World:
             if (c.geom1 == floor and m.geom_bodyid[c.geom2] == body) or (
                     c.geom2 == floor and m.geom_bodyid[c.geom1] == body):
                 return True
-        return False
+        return self.part_lowest_point(part_name) < tolerance
 
     def placement_error(
         self, part_name: str, T_world_target: Pose, symmetric: bool = True

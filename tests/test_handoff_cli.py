@@ -1,0 +1,43 @@
+"""``youbotsim handoff``: exit codes and output (one physics trial per successful call)."""
+
+from __future__ import annotations
+
+import pytest
+
+from youbotsim.cli import main
+
+
+def test_success_exits_0_and_prints_the_outcome(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["handoff", "--seed", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "success" in out and "pose error" in out and "duration" in out
+
+
+def test_failure_exits_1_with_the_reason(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["handoff", "--seed", "0", "--set", "grip_force=0.1"]) == 1
+    out = capsys.readouterr().out
+    assert "FAILED" in out
+
+
+@pytest.mark.parametrize(
+    "pair, key",
+    [("no_such_key=1", "no_such_key"), ("grip_force=strong", "grip_force"),
+     ("release_timeout=-3", "release_timeout"), ("network.loss=1.5", "network.loss")],
+)
+def test_bad_set_exits_2_with_one_line_naming_the_key(
+    pair: str, key: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["handoff", "--seed", "0", "--set", pair]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and repr(key) in err
+
+
+def test_bad_video_name_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["handoff", "--seed", "0", "--video", "out.avi"]) == 2
+    assert "--video" in capsys.readouterr().err
+
+
+def test_list_params(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["handoff", "--seed", "0", "--list-params"]) == 0
+    out = capsys.readouterr().out
+    assert "grip_force = 10.0" in out and "network.latency_s" in out

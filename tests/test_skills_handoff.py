@@ -1,0 +1,107 @@
+"""Robot-to-robot handoff (youbotsim.skills.handoff) on the physics, outcomes from ground truth.
+
+Each trial (:func:`youbotsim.skills.scenario.run_handoff`) is a full seeded run with localization
+noise and latency and network latency on: the giver picks a beam from the cache and hands it
+over; success means the receiver's fingers hold the beam off the floor. About 1.5 s of wall
+time per trial. The default run does 3 nominal trials and 3 of each degraded setting; the
+``slow`` tests do the issue's 20.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+import pytest
+
+from youbotsim.skills.handoff import HandoffOffer, offer_difference
+from youbotsim.skills.params import SkillParams, apply_overrides
+from youbotsim.skills.scenario import HandoffResult, run_handoff
+
+#: the degraded settings of issue #4 §6
+WEAK_GRIP = {"grip_force": "0.1"}  #: [N] per pad, down from 10
+LONG_LATENCY = {"network.latency_s": "2.0", "network.jitter_s": "0.5"}  #: [s], up from 0.02 + 0.02
+
+
+@lru_cache(maxsize=None)
+def _trial(seed: int, overrides: tuple[tuple[str, str], ...] = ()) -> HandoffResult:
+    params, world = apply_overrides(dict(overrides))
+    return run_handoff(seed, params, world)
+
+
+def _rate(seeds: range, overrides: dict[str, str] | None = None) -> tuple[float, list[HandoffResult]]:
+    key = tuple(sorted((overrides or {}).items()))
+    results = [_trial(s, key) for s in seeds]
+    return sum(r.success for r in results) / len(results), results
+
+
+def _report(label: str, rate: float, results: list[HandoffResult]) -> None:
+    sim = sum(r.sim_time for r in results)
+    wall = sum(r.wall_time for r in results)
+    reasons = sorted({r.reason for r in results if r.reason})
+    print(f"\n{label}: {rate * 100:.0f} % of {len(results)} succeed; {sim / wall:.0f}x real time"
+          + (f"; failures: {reasons}" if reasons else ""))
+
+
+def test_nominal_handoffs_succeed() -> None:
+    rate, results = _rate(range(3))
+    _report("nominal (3)", rate, results)
+    assert rate == 1.0, [r.reason for r in results]
+    for r in results:
+        assert r.collisions == []
+        assert r.pose_error < 0.005 and r.yaw_error < math.radians(3.0)
+        assert 3.0 < r.handoff_duration < 30.0
+        assert r.offers > 0 and r.attempts >= 1
+
+
+def test_weak_grip_fails_more_often() -> None:
+    nominal, _ = _rate(range(3))
+    weak, results = _rate(range(3), WEAK_GRIP)
+    _report(f"grip force {WEAK_GRIP['grip_force']} N (3)", weak, results)
+    assert weak < nominal
+
+
+def test_long_network_latency_fails_more_often() -> None:
+    nominal, _ = _rate(range(3))
+    slow, results = _rate(range(3), LONG_LATENCY)
+    _report(f"network latency {LONG_LATENCY['network.latency_s']} s (3)", slow, results)
+    assert slow < nominal
+    # the receiver pulled away before the release report came: a physical tug decided it
+    assert any(r.lifted_without_release for r in results)
+
+
+def test_same_seed_same_handoff() -> None:
+    a = _trial(1)
+    b = run_handoff(1)
+    assert (a.success, a.sim_time, a.pose_error, a.offers) == (b.success, b.sim_time, b.pose_error, b.offers)
+
+
+def test_offer_difference() -> None:
+    T = np.eye(4)
+    a = HandoffOffer("g", 1, 0.0, T, (0.035, 0.0, 0.008))
+    T2 = T.copy()
+    T2[:3, 3] = (0.003, 0.004, 0.0)
+    b = HandoffOffer("g", 2, 0.1, T2, (0.035, 0.0, 0.008))
+    dp, dyaw = offer_difference(a, b)
+    assert dp == pytest.approx(0.005) and dyaw == pytest.approx(0.0)
+
+
+@pytest.mark.slow
+def test_at_least_19_of_20_nominal_handoffs_succeed() -> None:
+    rate, results = _rate(range(20))
+    _report("nominal (20)", rate, results)
+    errs = [r.pose_error for r in results if r.success]
+    durs = [r.handoff_duration for r in results if r.success]
+    print(f"  grip pose error {np.mean(errs) * 1e3:.1f} mm mean, {np.max(errs) * 1e3:.1f} mm max; "
+          f"duration {np.mean(durs):.1f} s mean")
+    assert rate >= 19 / 20
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("label, overrides", [("weak grip", WEAK_GRIP), ("long latency", LONG_LATENCY)])
+def test_degraded_settings_fail_more_over_20(label: str, overrides: dict[str, str]) -> None:
+    nominal, _ = _rate(range(20))
+    degraded, results = _rate(range(20), overrides)
+    _report(f"{label} (20)", degraded, results)
+    assert degraded < nominal

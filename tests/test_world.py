@@ -1,0 +1,128 @@
+"""The world (youbotsim.world): the one place that steps physics.
+
+Checks the control-period contract, observations (own fix, the others' fixes, no ground truth),
+message delivery through :meth:`World.tick`, the grip-force setting, blow-up detection, the
+robot-robot contact record and the ground-truth metrics, and that a seed gives a bit-identical
+run.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+import pytest
+
+from youbotsim.blueprint import Pose
+from youbotsim.errors import ConfigError, PhysicsError
+from youbotsim.scene import TeamConfig, TeamScene, build_team_scene
+from youbotsim.world import RobotCommand, World, WorldConfig
+from youbotsim.skills.scenario import square_blueprint
+
+
+@lru_cache(maxsize=None)
+def _scene(n: int = 2) -> TeamScene:
+    return build_team_scene(square_blueprint(), TeamConfig(n_robots=n))
+
+
+def test_control_period_must_be_a_whole_multiple_of_the_timestep() -> None:
+    with pytest.raises(ConfigError, match="control_period"):
+        World(_scene(), WorldConfig(control_period=0.005), seed=0)
+    w = World(_scene(), WorldConfig(control_period=0.02), seed=0)
+    assert w.substeps == 10 and w.control_period == pytest.approx(0.02)
+
+
+def test_observation_holds_own_and_other_fixes_only_after_the_latency() -> None:
+    w = World(_scene(), seed=1)
+    o = w.observe("youbot0")
+    assert o.fix is None and not o.others  # the first capture is not delivered yet
+    for _ in range(10):
+        w.step()
+    o = w.observe("youbot0")
+    assert o.fix is not None and o.fix.robot == "youbot0"
+    assert set(o.others) == {"youbot1"}
+    assert o.fix.arrival <= o.t
+    truth = w.truth_base_pose("youbot0")
+    assert np.allclose(o.fix.base_planar[:2], truth[:2], atol=0.01)  # mm noise, not exact
+    assert o.q_arm.shape == (5,) and 0.0 <= o.finger_opening <= 0.0231
+
+
+def test_tick_delivers_messages_to_the_named_robot_after_the_latency() -> None:
+    w = World(_scene(), WorldConfig(), seed=2)
+    got: dict[str, list] = {"youbot0": [], "youbot1": []}
+
+    def ctrl(name: str):
+        def f(obs, inbox):
+            got[name].extend(e.msg for e in inbox)
+            if name == "youbot0" and obs.t == 0.0:
+                w.network.send("youbot0", "youbot1", "hello", obs.t)
+            return RobotCommand()
+        return f
+
+    w.tick({"youbot0": ctrl("youbot0"), "youbot1": ctrl("youbot1")})
+    assert got["youbot1"] == []  # latency >= 0.02 s: not yet
+    for _ in range(5):
+        w.tick({"youbot0": ctrl("youbot0"), "youbot1": ctrl("youbot1")})
+    assert got["youbot1"] == ["hello"] and got["youbot0"] == []
+
+
+def test_body_frame_velocity_command_moves_the_base_forward() -> None:
+    w = World(_scene(), seed=0)
+    x0 = w.truth_base_pose("youbot0")  # faces -y
+    for _ in range(50):
+        w.step({"youbot0": RobotCommand(base_velocity=(0.3, 0.0, 0.0))})
+    x1 = w.truth_base_pose("youbot0")
+    assert x1[1] - x0[1] < -0.2 and abs(x1[0] - x0[0]) < 0.01
+
+
+def test_set_grip_force_sets_the_actuator_limit_and_rejects_bad_values() -> None:
+    w = World(_scene(), seed=0)
+    w.set_grip_force("youbot1", 2.5)
+    a = w._by_name["youbot1"].gripper_act  # noqa: SLF001 - the test inspects what was set
+    assert tuple(w.model.actuator_forcerange[a]) == (-2.5, 2.5)
+    assert w.model.actuator_gainprm[a, 0] == pytest.approx(500.0)
+    with pytest.raises(ConfigError, match="grip_force"):
+        w.set_grip_force("youbot1", 0.0)
+
+
+def test_nan_state_raises_physics_error() -> None:
+    w = World(_scene(), seed=0)
+    w.data.qvel[0] = math.nan
+    with pytest.raises(PhysicsError):
+        w.step()
+
+
+def test_robot_contacts_are_recorded_once_per_episode() -> None:
+    poses = ((-0.45, 1.2, 0.0), (0.45, 1.2, math.pi))  # 0.9 m apart, facing each other
+    sc = build_team_scene(square_blueprint(), TeamConfig(n_robots=2, start_poses=poses))
+    w = World(sc, seed=0)
+    for _ in range(120):
+        w.tick({"youbot0": lambda o, i: RobotCommand(base_velocity=(0.2, 0, 0)),
+                "youbot1": lambda o, i: RobotCommand(base_velocity=(0.2, 0, 0))})
+    assert w.robot_collisions, "driving into each other must be seen"
+    assert len(w.robot_collisions) <= 3 and w.robot_collisions[0][1:] == ("youbot0", "youbot1")
+
+
+def test_placement_error_is_symmetric_under_a_half_turn() -> None:
+    w = World(_scene(), seed=0)
+    name = w.scene.cache.slots[0].part_name
+    p = w.truth_part_pose(name)
+    assert w.placement_error(name, p) == pytest.approx((0.0, 0.0), abs=1e-6)
+    turned = Pose.from_yaw(p.position, math.pi)
+    assert w.placement_error(name, turned)[1] < 1e-6
+    assert w.placement_error(name, turned, symmetric=False)[1] == pytest.approx(math.pi, abs=1e-6)
+    assert w.part_touches_floor(name) or w.part_at_rest(name)
+
+
+def test_same_seed_gives_a_bit_identical_run() -> None:
+    def run(seed: int) -> np.ndarray:
+        w = World(_scene(), seed=seed)
+        for k in range(30):
+            fix = w.observe("youbot0").fix
+            v = 0.0 if fix is None else 0.1 * fix.base.position[0]
+            w.step({"youbot0": RobotCommand(base_velocity=(v, 0.1, 0.0))})
+        return w.data.qpos.copy()
+
+    assert np.array_equal(run(4), run(4))
+    assert not np.array_equal(run(4), run(5))
