@@ -658,16 +658,57 @@ def _approach_then_place(ctx: RobotContext, place: PlaceAtPose, home: BasePose |
     if home is not None:
         steps.append(("home", lambda o: Navigate(ctx, NavGoal(home))))
     chain = Chain(steps)
-    return _Wrapped(chain, place)
+    return _Wrapped(chain, place, lambda: _after_release_recovery(ctx, place, home))
+
+
+def _after_release_recovery(ctx: RobotContext, place: PlaceAtPose, home: BasePose | None) -> Chain:
+    """When a placement fails after the gripper opened at the target (the part is down; e.g.
+    the straight withdrawal is out of reach), raise the open gripper as far straight up as
+    the arm reaches, take the carry pose, back away and go home."""
+    from youbotsim.skills.arm import carry_pose, translate, vertical_path
+    from youbotsim.skills.base import MoveArm
+
+    def rise(o: RobotObservation) -> Skill | None:
+        base = ctx.base_estimate
+        if base is None:
+            return None
+        T_from = translate(place.T_tool_target, (0, 0, -ctx.params.place_press))
+        for h in (ctx.params.lift_height, 0.06, 0.04, 0.03, 0.02):
+            try:
+                path = vertical_path(ctx.ik, T_from, translate(place.T_tool_target, (0, 0, h)), base, n=2)
+            except PlanningError:
+                continue
+            return MoveArm(ctx, path, ctx.params.approach_speed_scale)
+        return None
+
+    def retreat(o: RobotObservation) -> Skill:
+        x, y, yaw = place.station
+        d = ctx.params.retreat_distance
+        return Navigate(ctx, NavGoal((x - d * math.cos(yaw), y - d * math.sin(yaw), yaw)))
+
+    steps: list[tuple[str, Callable[[RobotObservation], Skill | None]]] = [
+        ("recover_rise", rise),
+        ("recover_carry", lambda o: MoveArm(ctx, [carry_pose(ctx.ik, q_ref=o.q_arm)])),
+        ("recover_retreat", retreat),
+    ]
+    if home is not None:
+        steps.append(("home", lambda o: Navigate(ctx, NavGoal(home))))
+    return Chain(steps)
 
 
 class _Wrapped(Skill):
-    """A chain presented as one skill; ``phase`` shows the inner skill's phase."""
+    """A chain presented as one skill; ``phase`` shows the inner skill's phase. If the inner
+    placement fails after its gripper opened at the target, ``recovery`` takes over and the
+    skill reports the placement done (what the robot itself knows: it let go of the part at
+    the target pose)."""
 
-    def __init__(self, chain: Chain, inner: Skill) -> None:
+    def __init__(self, chain: Chain, inner: Skill, recovery: Callable[[], Chain] | None = None) -> None:
         super().__init__()
         self.chain = chain
         self.inner = inner
+        self.recovery_factory = recovery
+        self.recovering: Chain | None = None
+        self.recovered_from: str | None = None
 
     @property
     def phase(self) -> str:
@@ -677,13 +718,32 @@ class _Wrapped(Skill):
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         if self.t_start is None:
             self.t_start = obs.t
+        if self.recovering is not None:
+            cmd = self.recovering.step(obs, inbox)
+            if not self.done and self.recovering.done:
+                self.chain.log.extend(self.recovering.log)
+                if self.recovering.status == SkillStatus.SUCCEEDED:
+                    self.succeed(obs.t)
+                else:
+                    self.fail(obs.t, f"{self.recovered_from}; recovery: {self.recovering.reason}")
+            return cmd
         cmd = self.chain.step(obs, inbox)
         if not self.done and self.chain.done:
             if self.chain.status == SkillStatus.SUCCEEDED:
                 self.succeed(obs.t)
+            elif self.recovery_factory is not None and _released(self.inner):
+                self.recovered_from = self.chain.reason
+                self.chain.log.extend(getattr(self.inner, "chain", self.chain).log)
+                self.recovering = self.recovery_factory()
             else:
                 self.fail(obs.t, self.chain.reason or "failed")
         return cmd
+
+
+def _released(place: Skill) -> bool:
+    """The placement's gripper opened (its ``open`` step succeeded)."""
+    chain = getattr(place, "chain", None)
+    return any(lab == "open" and st == "succeeded" for (lab, _t0, _t1, st) in getattr(chain, "log", ()))
 
 
 #: pick steps from which on the gripper may have touched the part in its slot

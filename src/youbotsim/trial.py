@@ -412,7 +412,7 @@ def run_trial(
                 n_placed = len(ex.placements)
                 last_progress = now
             if ex.complete():
-                t_complete = now
+                t_complete = max(p.t for p in ex.placements.values())
                 break
             if not [a for a in team.assembly if a not in ex.dead]:
                 failure = "every assembly robot failed"
@@ -429,7 +429,7 @@ def run_trial(
                 failure = f"time limit of {config.max_time:g} s reached ({n_placed} of {len(blueprint)} placed; {_doing(ex)})"
                 break
         if t_complete is not None:
-            t_end = t_complete + config.settle_time
+            t_end = world.t + config.settle_time
             while world.t < t_end - 1e-9:
                 ex.step()
                 if recorder is not None:

@@ -1,0 +1,50 @@
+"""Tests of the trial record: JSON conversion, atomic write, comparison."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from youbotsim.errors import ConfigError
+from youbotsim.record import REQUIRED_KEYS, SCHEMA, comparable, load_record, to_jsonable, write_record
+
+
+def _record(**extra):
+    rec = {k: None for k in REQUIRED_KEYS}
+    rec.update(schema=SCHEMA, seed=1, runtime_s=1.5, success=True, wall={"wall_time_s": 3.0})
+    rec.update(extra)
+    return rec
+
+
+def test_to_jsonable_handles_numpy_and_non_finite():
+    out = to_jsonable({"a": np.float64(1.5), "b": (1, np.int64(2)), "c": math.nan, "d": np.array([1.0, math.inf])})
+    assert out == {"a": 1.5, "b": [1, 2], "c": None, "d": [1.0, None]}
+    with pytest.raises(ConfigError):
+        to_jsonable({"x": object()})
+
+
+def test_write_is_atomic_and_round_trips(tmp_path):
+    path = tmp_path / "sub" / "record.json"
+    write_record(path, _record(parts=[{"id": "p", "err": 0.1 + 0.2}]))
+    assert [p.name for p in path.parent.iterdir()] == ["record.json"]  # no temporary left
+    rec = load_record(path)
+    assert rec["parts"][0]["err"] == 0.1 + 0.2  # full float precision
+    json.loads(path.read_text())
+
+
+def test_bad_records_are_refused(tmp_path):
+    with pytest.raises(ConfigError, match="missing keys"):
+        write_record(tmp_path / "r.json", {"schema": SCHEMA})
+    (tmp_path / "bad.json").write_text("{")
+    with pytest.raises(ConfigError):
+        load_record(tmp_path / "bad.json")
+
+
+def test_comparable_drops_wall_clock():
+    a = _record(wall={"wall_time_s": 1.0})
+    b = _record(wall={"wall_time_s": 2.0})
+    assert comparable(a) == comparable(b)
+    assert comparable(a) != comparable(_record(seed=2))

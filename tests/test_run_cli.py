@@ -1,0 +1,57 @@
+"""Tests of ``youbotsim run``: bad input exits 2 with one line; a short run writes its record
+(and its video)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from youbotsim.cli import main
+
+SQUARE = str(Path(__file__).resolve().parents[1] / "blueprints" / "square.yaml")
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["run", "no/such/blueprint.yaml", "--out", "X"],
+        ["run", SQUARE],  # --out missing
+        ["run", SQUARE, "--out", "X", "--assembly", "0"],
+        ["run", SQUARE, "--out", "X", "--delivery", "two"],
+        ["run", SQUARE, "--out", "X", "--seed", "-1"],
+        ["run", SQUARE, "--out", "X", "--fail", "youbot5@10"],
+        ["run", SQUARE, "--out", "X", "--fail", "youbot1"],
+        ["run", SQUARE, "--out", "X", "--supply", "red_cube:out@3"],
+        ["run", SQUARE, "--out", "X", "--supply", "beam:whenever"],
+        ["run", SQUARE, "--out", "X", "--set", "grip_force"],
+        ["run", SQUARE, "--out", "X", "--set", "no_such_param=1"],
+        ["run", SQUARE, "--out", "X", "--max-time", "0"],
+    ],
+)
+def test_bad_input_is_one_line_and_exit_2(argv, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse errors
+        code = exc.code
+    assert code == 2
+    err = capsys.readouterr().err.strip()
+    assert err and len(err.splitlines()) == 1, err
+    assert not (tmp_path / "X").exists()
+
+
+def test_short_run_writes_record_and_video(tmp_path, capsys):
+    out = tmp_path / "trial"
+    code = main(["run", SQUARE, "--assembly", "1", "--delivery", "1", "--seed", "1", "--out", str(out),
+                 "--max-time", "12", "--video", "--set", "trial.video_fps=2"])
+    assert code == 1  # 12 s is too short to build the square: a recorded failure
+    rec = json.loads((out / "record.json").read_text())
+    assert rec["failure"].startswith("time limit") and rec["seed"] == 1
+    assert rec["parameters"]["trial"]["video_fps"] == 2.0
+    video = out / "trial.mp4"
+    assert video.exists() and video.stat().st_size > 1000
+    assert rec["wall"]["video_frames"] == 25  # 0 ... 12 s at 2 frames per simulated second
+    line = capsys.readouterr().out.strip()
+    assert "failure: time limit" in line and len(line.splitlines()) == 1

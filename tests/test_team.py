@@ -1,0 +1,129 @@
+"""Tests of the physics executor: layout, cache bookkeeping, and a short closed-loop start."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from pathlib import Path
+
+import pytest
+
+from youbotsim import agents as A
+from youbotsim.blueprint import load_blueprint
+from youbotsim.ik import ArmIK
+from youbotsim.scene import BUILD_AREA_HALF, TeamConfig, build_team_scene
+from youbotsim.skills.base import Radio, RobotContext, arena_cost_map
+from youbotsim.skills.params import SkillParams
+from youbotsim.team import AGENT_MESSAGES, CACHE, CacheKeeper, TeamExecutor, plan_layout
+from youbotsim.world import World
+
+BLUEPRINTS = Path(__file__).resolve().parents[1] / "blueprints"
+
+
+def _team(n_asm: int, n_del: int) -> A.Team:
+    names = [f"youbot{i}" for i in range(n_asm + n_del)]
+    return A.Team(tuple(names[:n_asm]), tuple(names[n_asm:]), (0.0, -1.5))
+
+
+@pytest.fixture(scope="module")
+def tower():
+    return load_blueprint(BLUEPRINTS / "tower.yaml")
+
+
+@pytest.fixture(scope="module")
+def tower_scene(tower):
+    return build_team_scene(tower, TeamConfig(n_robots=4))
+
+
+def _ctx(scene) -> RobotContext:
+    from youbotsim.network import Network
+    import numpy as np
+
+    return RobotContext("youbot0", ArmIK(), SkillParams(), arena_cost_map(scene),
+                        Radio(Network(np.random.default_rng(0)), "youbot0"))
+
+
+@pytest.mark.parametrize("n_asm,n_del", [(1, 1), (2, 2), (3, 2), (4, 3)])
+def test_layout_keeps_robots_apart_and_outside_the_build_area(tower, tower_scene, n_asm, n_del):
+    team = _team(n_asm, n_del)
+    radius = tower_scene.robot_geometry.radius
+    lay = plan_layout(team, tower, _ctx(tower_scene), radius)
+    assert set(lay.homes) == set(team.assembly) == set(lay.cells)
+    assert set(lay.waits) == {(d, a) for d in team.delivery for a in team.assembly}
+    for a, (x, y, _) in lay.homes.items():
+        # a robot at home, and after backing 0.25 m towards the structure, can turn clear of it
+        assert abs(x) - 0.25 - radius > 0.16 + 0.05, (a, x)
+        g = lay.cells[a].giver_station
+        assert math.hypot(g[0], g[1]) > math.hypot(x, y)  # the giver stands further out
+    # homes and giver stations of different cells, and one robot's waiting poses, do not overlap
+    spots = [lay.homes[a][:2] for a in team.assembly] + [lay.cells[a].giver_station[:2] for a in team.assembly]
+    for p, q in itertools.combinations(spots, 2):
+        assert math.dist(p, q) >= 2 * radius - 1e-9, (p, q)
+    for a in team.assembly:
+        waits = [lay.waits[(d, a)][:2] for d in team.delivery]
+        for p, q in itertools.combinations(waits, 2):
+            assert math.dist(p, q) >= 2 * radius, (a, p, q)
+        for w in waits:  # clear of the homes of every assembly robot
+            for h in lay.homes.values():
+                assert math.dist(w, h[:2]) >= 2 * radius
+
+
+def test_layout_is_deterministic(tower, tower_scene):
+    team = _team(2, 2)
+    ctx = _ctx(tower_scene)
+    r = tower_scene.robot_geometry.radius
+    lay = plan_layout(team, tower, ctx, r)
+    again = plan_layout(team, tower, ctx, r)
+    assert lay.homes == again.homes and lay.waits == again.waits
+    # two assembly robots: one west, one east of the build area
+    xs = sorted(h[0] for h in lay.homes.values())
+    assert xs[0] < -BUILD_AREA_HALF and xs[1] > BUILD_AREA_HALF
+
+
+def test_cache_keeper_gives_out_parts_and_spreads_robots(tower_scene):
+    keeper = CacheKeeper(tower_scene, {"beam": 3})
+    a = keeper.reserve("d0", "beam", None)
+    b = keeper.reserve("d1", "beam", a.station[:2])
+    assert a is not None and b is not None and a.part_name != b.part_name
+    assert math.dist(a.station[:2], b.station[:2]) >= 0.9  # not side by side
+    assert keeper.reserve("d0", "beam", None) is a  # a reservation holds
+    assert keeper.take("d0", "beam") is a and keeper.available["beam"] == 2
+    keeper.picked(a)
+    keeper.release("d0")
+    assert keeper.remaining("beam") == 11
+    keeper.take("d1", "beam")
+    keeper.take("d0", "beam")
+    assert keeper.available["beam"] == 0
+    assert keeper.take("d0", "beam") is None  # out of stock
+
+
+def test_agent_messages_are_told_apart_from_skill_messages():
+    from youbotsim.skills.handoff import HandoffGrasped, HandoffOffer, HandoffReleased
+
+    for cls in (HandoffOffer, HandoffGrasped, HandoffReleased):
+        assert not issubclass(cls, AGENT_MESSAGES)
+    assert isinstance(A.Heartbeat("x", "assembly"), AGENT_MESSAGES)
+
+
+def test_executor_deploys_over_the_network_only():
+    """Ten simulated seconds of the square 1+1: the assembly robot drives home, the delivery
+    robot heads for the cache, and everything the agents said went over the world's network."""
+    bp = load_blueprint(BLUEPRINTS / "square.yaml")
+    scene = build_team_scene(bp, TeamConfig(n_robots=2))
+    world = World(scene, seed=3)
+    team = A.Team(("youbot0",), ("youbot1",), tuple(scene.cache.center))
+    ex = TeamExecutor(world, bp, team)
+    assert CACHE in world.network.endpoints
+    # the agents share no mutable state
+    s0, s1 = ex.agents["youbot0"].state, ex.agents["youbot1"].state
+    assert s0 is not s1 and ex.contexts["youbot0"] is not ex.contexts["youbot1"]
+    while world.t < 10.0:
+        ex.step()
+    log0 = ex.activity_log["youbot0"]
+    assert log0[0].kind == "travel:task_location" and log0[0].ok is True
+    home = ex.layout.homes["youbot0"]
+    assert math.dist(world.truth_base_pose("youbot0")[:2], home[:2]) < 0.02
+    kinds = [r.kind for r in ex.activity_log["youbot1"]]
+    assert kinds[0] == "travel:cache"
+    assert world.network.stats.sent > 20  # heartbeats, demands, slot protocol, cache status
+    assert ex.busy_time("youbot0", world.t) <= world.t

@@ -1,0 +1,166 @@
+"""Tests of one trial: parsing, configuration, and end-to-end physics trials.
+
+The end-to-end trials are long physics runs. Measured on this machine (one core): the square
+1+1 about 10 s wall (about 340 s simulated); the tower 2+2 and the variants several minutes
+each: those are marked slow.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from youbotsim.errors import ConfigError
+from youbotsim.record import comparable
+from youbotsim.trial import (
+    SupplyRule,
+    TrialConfig,
+    draw_text,
+    parse_failure,
+    parse_supply,
+    resolve_parameters,
+    run_trial,
+)
+
+BLUEPRINTS = Path(__file__).resolve().parents[1] / "blueprints"
+SQUARE = str(BLUEPRINTS / "square.yaml")
+TOWER = str(BLUEPRINTS / "tower.yaml")
+STAIRS = str(BLUEPRINTS / "stairs.yaml")
+
+
+# ------------------------------------------------------------------ parsing and config
+def test_parse_supply_events():
+    rules = parse_supply("red_cube:out_after_first_placed,return+180")
+    assert rules == [SupplyRule("red_cube", "first_placed", 0.0, 0), SupplyRule("red_cube", "after_out", 180.0, None)]
+    assert parse_supply("beam:out@10,2@30.5,return@60") == [
+        SupplyRule("beam", "time", 10.0, 0), SupplyRule("beam", "time", 30.5, 2), SupplyRule("beam", "time", 60.0, None),
+    ]
+    assert [r.describe() for r in rules] == ["red_cube:out_after_first_placed", "red_cube:return+180"]
+
+
+@pytest.mark.parametrize("text", ["red_cube", "red_cube:", ":out@1", "beam:out@-1", "beam:soon", "beam:out@x"])
+def test_parse_supply_rejects_bad_syntax(text):
+    with pytest.raises(ConfigError):
+        parse_supply(text)
+
+
+def test_parse_supply_checks_the_type_against_the_blueprint():
+    from youbotsim.blueprint import load_blueprint
+
+    with pytest.raises(ConfigError, match="not a part type"):
+        parse_supply("red_cube:out@1", load_blueprint(SQUARE))
+
+
+def test_parse_failure():
+    assert parse_failure("youbot3@120") == ("youbot3", 120.0)
+    assert parse_failure("2@1.5", ("youbot0", "youbot1", "youbot2")) == ("youbot2", 1.5)
+    for bad in ("youbot3", "youbot3@", "@4", "youbot1@-2", "youbot1@nan"):
+        with pytest.raises(ConfigError):
+            parse_failure(bad)
+    with pytest.raises(ConfigError, match="not a robot"):
+        parse_failure("youbot9@1", ("youbot0", "youbot1"))
+
+
+def test_config_validation_and_overrides():
+    with pytest.raises(ConfigError):
+        TrialConfig(SQUARE, n_assembly=0)
+    with pytest.raises(ConfigError):
+        TrialConfig(SQUARE, max_time=-1.0)
+    cfg = TrialConfig(SQUARE, overrides=(("grip_force", "3"), ("network.latency_s", "0.1"),
+                                         ("agent.failure_timeout", "8"), ("trial.stall_timeout", "50")))
+    skills, world, agent, trial = resolve_parameters(cfg)
+    assert skills.grip_force == 3.0 and world.network.latency_s == 0.1
+    assert agent.failure_timeout == 8.0 and trial.stall_timeout == 50.0
+    for bad in (("nope", "1"), ("agent.nope", "1"), ("trial.seed", "3"), ("grip_force", "x")):
+        with pytest.raises(ConfigError):
+            resolve_parameters(TrialConfig(SQUARE, overrides=(bad,)))
+
+
+def test_draw_text_marks_pixels():
+    img = np.full((40, 200, 3), 90, dtype=np.uint8)
+    draw_text(img, "t= 12.5s", 4, 4, 2)
+    assert (img == 255).any() and (img < 90).any()
+
+
+# ------------------------------------------------------------------ end to end (physics)
+def _check_complete(rec, n_parts):
+    assert rec["success"], rec["failure"]
+    assert rec["failure"] is None and rec["structure_standing"]
+    assert len(rec["parts"]) == n_parts
+    for p in rec["parts"]:
+        assert p["placed_at"] is not None and p["standing"]
+        assert p["position_error_m"] < 0.01 and p["angle_error_rad"] < 0.0873
+    assert rec["runtime_s"] == max(p["placed_at"] for p in rec["parts"])
+    for r in rec["robots"]:
+        assert 0.0 < r["utilization"] <= 1.0
+    h = rec["handoffs"]
+    assert h["successes"] >= n_parts and h["attempts"] >= h["successes"]
+
+
+def test_square_one_plus_one_completes(tmp_path):
+    rec = run_trial(TrialConfig(SQUARE, 1, 1, seed=0), tmp_path)
+    _check_complete(rec, 4)
+    assert (tmp_path / "record.json").exists()
+    roles = {r["name"]: r["role"] for r in rec["robots"]}
+    assert roles == {"youbot0": "assembly", "youbot1": "delivery"}
+    # every placement by the assembly robot, every part a different cache part
+    assert {p["placed_by"] for p in rec["parts"]} == {"youbot0"}
+    assert len({p["body"] for p in rec["parts"]}) == 4
+    kinds = {a["kind"] for a in rec["activity_log"]["youbot1"]}
+    assert {"travel:cache", "fetch", "travel:assembly", "handoff:give"} <= kinds
+
+
+def test_same_seed_same_record():
+    cfg = TrialConfig(SQUARE, 1, 1, seed=5, max_time=90.0)
+    a, b = run_trial(cfg), run_trial(cfg)
+    assert comparable(a) == comparable(b)
+    assert a["failure"].startswith("time limit")  # a short run: a recorded failure, not a hang
+
+
+def test_stall_watchdog_ends_a_trial_without_supply():
+    # no beams in stock at all: nothing can be placed; the watchdog ends it as a failure
+    rec = run_trial(TrialConfig(SQUARE, 1, 1, seed=0, supply=(SupplyRule("beam", "time", 0.0, 0),),
+                                stall_timeout=20.0))
+    assert not rec["success"] and rec["failure"].startswith("stalled")
+    assert rec["runtime_s"] < 25.0
+
+
+@pytest.mark.slow
+def test_tower_two_plus_two_completes():
+    _check_complete(run_trial(TrialConfig(TOWER, 2, 2, seed=0)), 12)
+
+
+@pytest.mark.slow
+def test_tower_completes_when_a_delivery_robot_fails():
+    rec = run_trial(TrialConfig(TOWER, 2, 2, seed=1, failures=(("youbot3", 150.0),)))
+    _check_complete(rec, 12)
+    dead = next(r for r in rec["robots"] if r["name"] == "youbot3")
+    assert dead["failed_at"] == pytest.approx(150.0, abs=0.05)
+    assert all(a["t0"] <= 150.0 + 0.05 for a in rec["activity_log"]["youbot3"])
+
+
+@pytest.mark.slow
+def test_stairs_red_outage_places_blues_first_and_completes_after_resupply():
+    rules = tuple(parse_supply("red_cube:out_after_first_placed,return+150"))
+    rec = run_trial(TrialConfig(STAIRS, 1, 1, seed=0, supply=rules))
+    _check_complete(rec, 6)
+    placed = {p["id"]: p["placed_at"] for p in rec["parts"]}
+    types = {p["id"]: p["type"] for p in rec["parts"]}
+    reds = sorted(t for p, t in placed.items() if types[p] == "red_cube")
+    blues = [t for p, t in placed.items() if types[p] == "blue_cube"]
+    assert max(blues) < reds[1]  # every blue before the remaining reds
+    t_return = next(e["t"] for e in rec["supply_log"] if e["rule"].endswith("return+150"))
+    assert reds[1] > t_return
+
+
+@pytest.mark.slow
+def test_tower_three_plus_two_completes():
+    _check_complete(run_trial(TrialConfig(TOWER, 3, 2, seed=0)), 12)
+
+
+@pytest.mark.slow
+def test_tower_record_is_deterministic():
+    cfg = TrialConfig(TOWER, 2, 2, seed=2, max_time=300.0)
+    assert comparable(run_trial(cfg)) == comparable(run_trial(cfg))
