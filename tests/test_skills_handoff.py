@@ -71,6 +71,16 @@ def test_long_network_latency_fails_more_often() -> None:
     assert any(r.lifted_without_release for r in results)
 
 
+def test_giver_that_gives_up_leaves_a_stale_location() -> None:
+    # the giver waits only 4 s for the grasp report, then backs away with the part: the
+    # receiver descends on a location that is no longer true and closes on nothing
+    r = _trial(0, (("handoff_timeout", "4"),))
+    print(f"\ngiver patience 4 s: {r.reason}")
+    assert not r.success
+    assert "grasp missed" in (r.receiver_reason or "")
+    assert "no grasp report" in (r.giver_reason or "")
+
+
 def test_same_seed_same_handoff() -> None:
     a = _trial(1)
     b = run_handoff(1)

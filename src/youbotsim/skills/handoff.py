@@ -244,7 +244,8 @@ class HandoffGiver(Skill):
         self.grasped_by: str | None = None
         self.released_at: float | None = None
         self.offers_sent = 0
-        self._offering = False
+        self._fallback: Chain | None = None
+        self._gave_up: str | None = None
         p = ctx.params
         steps = [
             ("carry_pose", lambda o: MoveArm(ctx, [carry_pose(ik, self.held.T_tool_part, q_ref=o.q_arm)])),
@@ -313,10 +314,19 @@ class HandoffGiver(Skill):
             m = env.msg
             if isinstance(m, HandoffGrasped) and self.grasped_by is None:
                 self.grasped_by = m.receiver
+        if self._fallback is not None:
+            cmd = self._fallback.step(obs, inbox)
+            if self._fallback.done and not self.done:
+                self.fail(obs.t, self._gave_up or "gave up")
+            return cmd
         cmd = self.chain.step(obs, inbox)
         if not self.done and self.chain.done:
             if self.chain.status == SkillStatus.SUCCEEDED:
                 self.succeed(obs.t)
+            elif self.chain.phase == "offer":
+                # no grasp report in time: keep the part, back away, then report the failure
+                self._gave_up = self.chain.reason
+                self._fallback = Chain([("retreat", self._retreat)])
             else:
                 self.fail(obs.t, self.chain.reason or "failed")
         return cmd
@@ -416,6 +426,7 @@ class HandoffReceiver(Skill):
         steps += [
             ("pregrasp", self._pregrasp),
             ("retarget", self._retarget),
+            ("relocalize", lambda o: Localize(ctx, n=3)),
             ("descend", self._descend),
             ("close", lambda o: Gripper(ctx, close=True)),
             ("check_grasp", self._check),
@@ -500,8 +511,12 @@ class HandoffReceiver(Skill):
 
     def _descend(self, obs: RobotObservation) -> Skill:
         base = self.ctx.base_estimate
-        assert base is not None and self._T_tool is not None
-        T_pre = translate(self._T_tool, (0, 0, self.ctx.params.handoff_pregrasp_height))
+        assert base is not None and self._T_tool is not None and self.offer is not None
+        # aim at the newest offer (the retarget check kept it within tolerance of the target)
+        self.target = self.offer
+        self._T_tool = self._grasp_tool(self.target, obs.q_arm, base)
+        # from where the tool is now (by FK from the encoders and the fresh base estimate)
+        T_pre = self.ctx.ik.tool_pose(obs.q_arm, base)
         return MoveArm(self.ctx, vertical_path(self.ctx.ik, T_pre, self._T_tool, base),
                        self.ctx.params.approach_speed_scale)
 

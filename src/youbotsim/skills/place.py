@@ -2,8 +2,9 @@
 
 Protocol: carry pose; navigate to a placement station outside the structure, facing it, so the
 approach lies in joint 1's vertical plane and the tool comes straight down; average fixes into a
-base estimate; bring the part above its target pose, lower it along a straight vertical line to
-the target (``place_press`` below, so it is set down, not dropped), open, lift the empty
+base estimate; bring the part above its target pose (turning it at carry height, clear of the
+base), re-localize (arm motions can turn a parked base by ~10 mrad: its yaw servo is
+force-limited), lower it along a straight vertical line to the target (``place_press`` below, so it is set down, not dropped), open, lift the empty
 gripper straight up, take the carry pose, back away by ``retreat_distance``.
 
 The skill succeeds when the motions are done. Whether the placement succeeded is ground truth
@@ -83,6 +84,7 @@ class PlaceAtPose(Skill):
             ("navigate", self._navigate),
             ("localize", lambda o: Localize(ctx)),
             ("above", self._above),
+            ("relocalize", lambda o: Localize(ctx, n=3)),
             ("lower", self._lower),
             ("open", self._open),
             ("withdraw", self._withdraw),
@@ -143,7 +145,9 @@ class PlaceAtPose(Skill):
         base = self.ctx.base_estimate
         assert base is not None
         p = self.ctx.params
-        T_from = translate(self.T_tool_target, (0, 0, p.place_clearance))
+        # from where the tool is now (FK of the encoders on the fresh base estimate: arm motions
+        # can turn a parked base a little)
+        T_from = self.ctx.ik.tool_pose(obs.q_arm, base)
         T_to = translate(self.T_tool_target, (0, 0, -p.place_press))
         return MoveArm(self.ctx, vertical_path(self.ctx.ik, T_from, T_to, base), p.approach_speed_scale)
 
