@@ -28,7 +28,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Protocol, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -205,8 +205,9 @@ class Navigate(Skill):
     Args:
         ctx: the robot's context.
         goal: base pose and (optionally) where the arm marker must end up.
-        arm_hold: arm joint targets held while driving (``None``: hold the last ones).
-        avoid: treat the other robots as obstacles.
+        avoid: treat the other robots (at their newest fixes) as obstacles.
+
+    The arm is not commanded: it holds its last targets while the base drives.
     """
 
     name = "navigate"

@@ -65,9 +65,7 @@ from youbotsim.skills.base import (
     RobotContext,
     Skill,
     SkillStatus,
-    Wait,
 )
-from youbotsim.skills.pick import PickFromCache
 from youbotsim.world import RobotCommand, RobotObservation
 
 FloatArray = NDArray[np.float64]
@@ -246,7 +244,6 @@ class HandoffGiver(Skill):
         self.offers_sent = 0
         self._fallback: Chain | None = None
         self._gave_up: str | None = None
-        p = ctx.params
         steps = [
             ("carry_pose", lambda o: MoveArm(ctx, [carry_pose(ik, self.held.T_tool_part, q_ref=o.q_arm)])),
             ("navigate", self._navigate),
@@ -260,7 +257,6 @@ class HandoffGiver(Skill):
             ("carry_empty", lambda o: MoveArm(ctx, [carry_pose(ik, q_ref=o.q_arm)])),
         ]
         self.chain = Chain(steps)
-        del p
 
     def _navigate(self, obs: RobotObservation) -> Skill:
         q_carry = carry_pose(self.ctx.ik, self.held.T_tool_part, q_ref=obs.q_arm)

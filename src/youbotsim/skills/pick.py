@@ -12,7 +12,6 @@ whether the part really is held is for the world's ground truth to tell.
 
 from __future__ import annotations
 
-import math
 from typing import Sequence
 
 import numpy as np
@@ -79,7 +78,6 @@ class PickFromCache(Skill):
         marker = ik.arm_marker_position(self.q_carry, station)
         self.goal = NavGoal(base_pose=tuple(station), arm_target_xy=(float(marker[0]), float(marker[1])))
         self._T_grasp: np.ndarray | None = None
-        p = ctx.params
         self.chain = Chain([
             ("open", lambda o: Gripper(ctx, close=False)),
             ("carry_pose", lambda o: MoveArm(ctx, [self.q_carry])),
@@ -92,7 +90,6 @@ class PickFromCache(Skill):
             ("lift", self._lift),
             ("carry", self._carry),
         ])
-        del p
 
     # -- steps ---------------------------------------------------------------------------
     def _choose_tool(self, base: np.ndarray, q_now: np.ndarray) -> np.ndarray:

@@ -44,19 +44,21 @@ class HandoffResult:
 
     Attributes:
         success: ground truth: the receiver's fingers hold the part, off the floor.
-        reason: why it failed (ground truth, or the skill's reason when a skill failed first).
-        duration: from the giver's first offer to the receiver's grasp report... see
-            ``handoff_duration``; here: simulated time of the whole trial [s].
-        handoff_duration: from the giver's arrival at the cell (start of its offers) to the
-            receiver's lift [s] (NaN if it never got that far).
+        reason: why it failed: the ground-truth finding, with the first failing skill's own
+            report in brackets.
+        sim_time: simulated time of the whole trial (pick included) [s].
+        handoff_duration: from the giver's first offer to the receiver starting to back away
+            with the part [s] (NaN if it never got that far).
         pose_error: distance of the part's grasp site from where the receiver believes it is
             (its tool pose times its belief), i.e. how far the part sits off its nominal grasp [m].
         yaw_error: the same for the part's yaw [rad].
         giver_reason, receiver_reason: the skills' own reports.
         collisions: robot-robot contacts seen (time, a, b).
         wall_time: wall-clock time of the trial [s].
-        sim_time: simulated time [s].
-        offers: offers the giver broadcast; attempts, retargets: the receiver's.
+        offers: offers the giver broadcast; attempts, retargets: the receiver's grasp attempts
+            and re-aims at a newer offer.
+        lifted_without_release: the receiver backed away after ``release_timeout`` without
+            the giver's release report.
     """
 
     success: bool
