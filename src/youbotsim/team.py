@@ -93,6 +93,10 @@ WAIT_LATERAL = 1.1
 
 BasePose = tuple[float, float, float]
 
+#: a cache slot is not handed out while another robot stands or heads within this of its
+#: station [m] (two robot disks plus a margin)
+CROWDED = 1.0
+
 #: agent message types (everything else on the network is for the skills)
 AGENT_MESSAGES = (
     A.Heartbeat, A.SupplyStatus, A.Demand, A.PartPlaced, A.SupplyChange, A.SlotRequest,
@@ -190,9 +194,16 @@ class CacheKeeper:
         """Parts of ``part_type`` still physically in the cache."""
         return sum(1 for s in self.slots.get(part_type, ()) if self.full[s.part_name])
 
-    def reserve(self, robot: str, part_type: str, near: Sequence[float] | None) -> CacheSlot | None:
+    def reserve(
+        self,
+        robot: str,
+        part_type: str,
+        near: Sequence[float] | None,
+        others: Sequence[Sequence[float]] = (),
+    ) -> CacheSlot | None:
         """Choose (and hold for ``robot``) a full slot of ``part_type``: away from slots other
-        robots are heading to, the nearest to ``near`` (x, y) [m] among those."""
+        robots are heading to and from where the other robots stand (``others``: their (x, y)
+        from their localization fixes [m]), the nearest to ``near`` (x, y) [m] among those."""
         mine = self.reserved.get(robot)
         if mine is not None and mine.type_name == part_type and self.full[mine.part_name]:
             return mine
@@ -201,10 +212,10 @@ class CacheKeeper:
         if not free:
             self.reserved.pop(robot, None)
             return None
-        others = [s.station for r, s in self.reserved.items() if r != robot]
+        busy = [s.station for r, s in self.reserved.items() if r != robot] + [tuple(o) for o in others]
 
         def crowded(s: CacheSlot) -> bool:
-            return any(math.hypot(s.station[0] - o[0], s.station[1] - o[1]) < 0.9 for o in others)
+            return any(math.hypot(s.station[0] - o[0], s.station[1] - o[1]) < CROWDED for o in busy)
 
         pool = [s for s in free if not crowded(s)] or free
         ref = near if near is not None else pool[0].station
@@ -215,12 +226,18 @@ class CacheKeeper:
     def release(self, robot: str) -> None:
         self.reserved.pop(robot, None)
 
-    def take(self, robot: str, part_type: str) -> CacheSlot | None:
-        """Give out one part (n(λ) - 1): ``robot``'s reserved slot or another; ``None`` if the
-        type is out of stock."""
+    def take(
+        self,
+        robot: str,
+        part_type: str,
+        near: Sequence[float] | None = None,
+        others: Sequence[Sequence[float]] = (),
+    ) -> CacheSlot | None:
+        """Give out one part (n(λ) - 1): ``robot``'s reserved slot or another (chosen as by
+        :meth:`reserve`); ``None`` if the type is out of stock."""
         if self.available.get(part_type, 0) <= 0:
             return None
-        slot = self.reserve(robot, part_type, None)
+        slot = self.reserve(robot, part_type, near, others)
         if slot is None:
             return None
         self.available[part_type] -= 1
@@ -469,7 +486,8 @@ class TeamExecutor:
                 skill, detail = self._travel_skill(name, act)
             elif isinstance(act, A.Fetch):
                 kind, detail = "fetch", act.part_type
-                slot = self.cache.take(name, act.part_type)
+                others = [xy for r in self.team.names if r != name and (xy := self._fix_xy(r)) is not None]
+                slot = self.cache.take(name, act.part_type, self._fix_xy(name), others)
                 if slot is None:
                     result = A.Outcome(False, False, "out of stock")
                 else:
@@ -502,10 +520,14 @@ class TeamExecutor:
         agent = self.agents[name]
         if act.purpose == "task_location" and name in self.layout.homes:
             return Navigate(ctx, NavGoal(self.layout.homes[name])), "home"
-        if act.purpose == "cache" and isinstance(agent, A.DeliveryAgent) and agent.req_type is not None:
-            slot = self.cache.reserve(name, agent.req_type, self._fix_xy(name))
+        if act.purpose == "cache" and isinstance(agent, A.DeliveryAgent):
+            others = [xy for r in self.team.names if r != name and (xy := self._fix_xy(r)) is not None]
+            slot = None
+            if agent.req_type is not None:
+                slot = self.cache.reserve(name, agent.req_type, self._fix_xy(name), others)
             if slot is not None:
                 return Navigate(ctx, NavGoal(tuple(slot.station))), f"to {slot.part_name}"
+            return _Done(), "no part in the cache"  # the fetch will find it out of stock
         if act.purpose == "assembly" and isinstance(agent, A.DeliveryAgent):
             target = agent.target if agent.target in self.layout.cells else self._nearest_home(act.goal)
             return Navigate(ctx, NavGoal(self.layout.waits[(name, target)])), target
@@ -529,6 +551,10 @@ class TeamExecutor:
         cell = self.layout.cells.get(target) if target is not None else None
         if cell is None:
             cell = self.layout.cells[sorted(self.layout.cells)[0]]
+        size = self.blueprint.part_types[slot.type_name].size
+        if size[0] < 4.0 * self.params.handoff_grasp_offset:
+            # too short for two grippers side by side (cubes): grasp at the grasp site
+            return PickFromCache(ctx, slot)
         p_grasp, flip = giver_grasp_plan(ctx, slot, cell)
         return PickFromCache(ctx, slot, p_part_grasp=p_grasp, flip=flip)
 
@@ -536,7 +562,7 @@ class TeamExecutor:
         ctx = self.contexts[name]
         if act.role == "give":
             cell = self.layout.cells[act.partner]
-            skill = HandoffGiver(ctx, act.partner, cell)
+            skill = _then_park(ctx, HandoffGiver(ctx, act.partner, cell), self.layout.waits[(name, act.partner)])
             rec = self._open_handoff.get((act.partner, name))
             if rec is None:  # the receiver's record is missing (its start was not seen here)
                 rec = HandoffRecord(name, act.partner, ctx.held.part_name if ctx.held else "", now)
@@ -550,7 +576,9 @@ class TeamExecutor:
         rec = HandoffRecord(act.partner, name, label, now)
         self.handoffs.append(rec)
         self._open_handoff[(name, act.partner)] = rec
-        return HandoffReceiver(ctx, act.partner, label, act.part_type)
+        receiver = HandoffReceiver(ctx, act.partner, label, act.part_type)
+        return _Wrapped(Chain([("take", lambda o: receiver)]), receiver,
+                        lambda: _after_grasp_recovery(ctx), released=_holds_after_release)
 
     def _outcome(self, name: str, run: _Running) -> A.Outcome:
         skill = run.skill
@@ -609,8 +637,9 @@ class TeamExecutor:
         else:
             rec.receiver_ok, rec.receiver_reason = outcome.ok, (None if outcome.ok else outcome.detail)
             rec.t1 = now
-            if isinstance(skill, HandoffReceiver):
-                rec.attempts, rec.retargets = skill.attempts, skill.retargets
+            inner = getattr(skill, "inner", skill)
+            if isinstance(inner, HandoffReceiver):
+                rec.attempts, rec.retargets = inner.attempts, inner.retargets
             truth = handoff_outcome(self.world, rec.part, rec.giver, rec.receiver) if rec.part.endswith("/") \
                 and rec.part != "unknown/" else None
             rec.success = bool(truth.success) if truth is not None else False
@@ -643,6 +672,16 @@ class TeamExecutor:
                 if chain.phase == "wait_offer":  # still waiting: since the last step ended
                     t_wait = chain.log[-1][2] if chain.log else rec.t0
                     rec.wait += max(0.0, t_end - t_wait)
+
+
+class _Done(Skill):
+    """Succeeds at once (nothing to do)."""
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if not self.done:
+            self.t_start = obs.t
+            self.succeed(obs.t)
+        return RobotCommand()
 
 
 def _approach_then_place(ctx: RobotContext, place: PlaceAtPose, home: BasePose | None) -> Skill:
@@ -702,11 +741,18 @@ class _Wrapped(Skill):
     skill reports the placement done (what the robot itself knows: it let go of the part at
     the target pose)."""
 
-    def __init__(self, chain: Chain, inner: Skill, recovery: Callable[[], Chain] | None = None) -> None:
+    def __init__(
+        self,
+        chain: Chain,
+        inner: Skill,
+        recovery: Callable[[], Chain] | None = None,
+        released: Callable[[Skill], bool] | None = None,
+    ) -> None:
         super().__init__()
         self.chain = chain
         self.inner = inner
         self.recovery_factory = recovery
+        self.recoverable = released or _released
         self.recovering: Chain | None = None
         self.recovered_from: str | None = None
 
@@ -731,13 +777,87 @@ class _Wrapped(Skill):
         if not self.done and self.chain.done:
             if self.chain.status == SkillStatus.SUCCEEDED:
                 self.succeed(obs.t)
-            elif self.recovery_factory is not None and _released(self.inner):
+            elif self.recovery_factory is not None and self.recoverable(self.inner):
                 self.recovered_from = self.chain.reason
                 self.chain.log.extend(getattr(self.inner, "chain", self.chain).log)
                 self.recovering = self.recovery_factory()
             else:
                 self.fail(obs.t, self.chain.reason or "failed")
         return cmd
+
+
+def _then_park(ctx: RobotContext, skill: Skill, park: BasePose) -> Skill:
+    """Run ``skill``, then (whatever its outcome) drive to ``park``: an idle delivery robot
+    left at a giver station would block the next one."""
+    return _Parked(ctx, skill, park)
+
+
+class _Parked(Skill):
+    """Runs ``inner``, then drives to ``park``; reports ``inner``'s outcome. ``chain`` is the
+    inner skill's chain, with a ``park`` step appended to its log."""
+
+    def __init__(self, ctx: RobotContext, inner: Skill, park: BasePose) -> None:
+        super().__init__()
+        self.ctx = ctx
+        self.inner = inner
+        self.park_pose = park
+        self.chain = getattr(inner, "chain", None)
+        self._park: Navigate | None = None
+        self._t_park = 0.0
+
+    @property
+    def phase(self) -> str:
+        return "park" if self._park is not None else getattr(self.inner, "phase", "")
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        if self._park is None:
+            cmd = self.inner.step(obs, inbox)
+            if not self.inner.done:
+                return cmd
+            self._park = Navigate(self.ctx, NavGoal(self.park_pose))
+            self._t_park = obs.t
+            return cmd
+        cmd = self._park.step(obs, inbox)
+        if self._park.done and not self.done:
+            if self.chain is not None:
+                self.chain.log.append(("park", self._t_park, obs.t, self._park.status.value))
+            if self.inner.status == SkillStatus.SUCCEEDED:
+                self.succeed(obs.t)
+            else:
+                self.fail(obs.t, self.inner.reason or "failed")
+        return cmd
+
+
+def _holds_after_release(receiver: Skill) -> bool:
+    """The receiver grasped and the giver let go (its steps past ``wait_release`` began)."""
+    chain = getattr(receiver, "chain", None)
+    return any(lab == "wait_release" and st == "succeeded" for (lab, _t0, _t1, st) in getattr(chain, "log", ()))
+
+
+def _after_grasp_recovery(ctx: RobotContext) -> Chain:
+    """The receiver holds the part but a motion after the grasp failed (e.g. a trajectory to
+    the carry pose at a joint limit): take the carry pose kept inside the joint ranges and
+    back away."""
+    from youbotsim.skills.arm import carry_pose
+    from youbotsim.skills.base import MoveArm
+
+    def carry(o: RobotObservation) -> Skill:
+        held = ctx.held
+        q = carry_pose(ctx.ik, held.T_tool_part if held is not None else None, q_ref=o.q_arm)
+        q = np.clip(q, ctx.ik.q_min + 0.02, ctx.ik.q_max - 0.02)
+        return MoveArm(ctx, [q])
+
+    def retreat(o: RobotObservation) -> Skill | None:
+        base = ctx.base_estimate
+        if base is None:
+            return None
+        x, y, yaw = (float(v) for v in base)
+        d = ctx.params.retreat_distance
+        return Navigate(ctx, NavGoal((x - d * math.cos(yaw), y - d * math.sin(yaw), yaw)), avoid=False)
+
+    return Chain([("recover_carry", carry), ("recover_retreat", retreat)])
 
 
 def _released(place: Skill) -> bool:

@@ -420,7 +420,10 @@ def run_trial(
             if not [d for d in team.delivery if d not in ex.dead]:
                 failure = "every delivery robot failed"
                 break
-            restock_pending = any(r.count != 0 for r in pending)
+            restock_pending = any(
+                r.count != 0 and (r.trigger == "time" or (r.trigger == "after_out" and r.part_type in out_since))
+                for r in pending
+            )
             if not restock_pending and now - last_progress > config.stall_timeout:
                 failure = (f"stalled: no part placed for {config.stall_timeout:g} s "
                            f"({n_placed} of {len(blueprint)} placed; {_doing(ex)})")
