@@ -14,15 +14,16 @@ def test_success_exits_0_and_prints_the_outcome(capsys: pytest.CaptureFixture[st
 
 
 def test_failure_exits_1_with_the_reason(capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["handoff", "--seed", "0", "--set", "grip_force=0.1"]) == 1
+    assert main(["handoff", "--seed", "0", "--set", "receiver.grip_force=0.05"]) == 1
     out = capsys.readouterr().out
-    assert "FAILED" in out
+    assert "FAILED" in out and "fell" in out
 
 
 @pytest.mark.parametrize(
     "pair, key",
     [("no_such_key=1", "no_such_key"), ("grip_force=strong", "grip_force"),
-     ("release_timeout=-3", "release_timeout"), ("network.loss=1.5", "network.loss")],
+     ("release_timeout=-3", "release_timeout"), ("network.loss=1.5", "network.loss"),
+     ("receiver.grip_force=0", "receiver.grip_force"), ("receiver.bogus=1", "receiver.bogus")],
 )
 def test_bad_set_exits_2_with_one_line_naming_the_key(
     pair: str, key: str, capsys: pytest.CaptureFixture[str]

@@ -19,15 +19,19 @@ from youbotsim.skills.handoff import HandoffOffer, offer_difference
 from youbotsim.skills.params import SkillParams, apply_overrides
 from youbotsim.skills.scenario import HandoffResult, run_handoff
 
-#: the degraded settings of issue #4 §6
-WEAK_GRIP = {"grip_force": "0.1"}  #: [N] per pad, down from 10
+#: the degraded settings of issue #4 §6. The weak grip is the receiver's (the paper's second
+#: failure: the assembly robot's loose grip); it holds at 0.1 N and drops the beam below 0.08 N.
+WEAK_GRIP = {"receiver.grip_force": "0.05"}  #: [N] per pad, down from 10
 LONG_LATENCY = {"network.latency_s": "2.0", "network.jitter_s": "0.5"}  #: [s], up from 0.02 + 0.02
 
 
 @lru_cache(maxsize=None)
 def _trial(seed: int, overrides: tuple[tuple[str, str], ...] = ()) -> HandoffResult:
-    params, world = apply_overrides(dict(overrides))
-    return run_handoff(seed, params, world)
+    both = {k: v for k, v in overrides if not k.startswith("receiver.")}
+    own = {k[len("receiver."):]: v for k, v in overrides if k.startswith("receiver.")}
+    params, world = apply_overrides(both)
+    receiver, _ = apply_overrides(own, skills=params)
+    return run_handoff(seed, params, world, receiver_params=receiver)
 
 
 def _rate(seeds: range, overrides: dict[str, str] | None = None) -> tuple[float, list[HandoffResult]]:
@@ -58,8 +62,9 @@ def test_nominal_handoffs_succeed() -> None:
 def test_weak_grip_fails_more_often() -> None:
     nominal, _ = _rate(range(3))
     weak, results = _rate(range(3), WEAK_GRIP)
-    _report(f"grip force {WEAK_GRIP['grip_force']} N (3)", weak, results)
+    _report(f"receiver grip force {WEAK_GRIP['receiver.grip_force']} N (3)", weak, results)
     assert weak < nominal
+    assert all(r.reason and "fell" in r.reason for r in results if not r.success)
 
 
 def test_long_network_latency_fails_more_often() -> None:

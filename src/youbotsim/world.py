@@ -159,6 +159,7 @@ class _RobotIndex:
     arm_qadr: tuple[int, ...]
     arm_dadr: tuple[int, ...]
     finger_qadr: tuple[int, int]
+    finger_dadr: tuple[int, int]
     base_act: tuple[int, int, int]
     arm_act: tuple[int, ...]
     arm_ff_time: tuple[float, ...]
@@ -195,6 +196,7 @@ def _index_robot(model: mujoco.MjModel, prefix: str) -> _RobotIndex:
         arm_qadr=tuple(int(model.jnt_qposadr[j]) for j in aj),
         arm_dadr=tuple(int(model.jnt_dofadr[j]) for j in aj),
         finger_qadr=tuple(int(model.jnt_qposadr[j]) for j in fj),  # type: ignore[arg-type]
+        finger_dadr=tuple(int(model.jnt_dofadr[j]) for j in fj),  # type: ignore[arg-type]
         base_act=tuple(_id(model, A, prefix + n) for n in C.BASE_ACTUATORS),  # type: ignore[arg-type]
         arm_act=tuple(_id(model, A, prefix + n) for n in C.ARM_ACTUATORS),
         arm_ff_time=_arm_ff_time(model, prefix),
@@ -267,6 +269,12 @@ class World:
         #: began): (time [s], robot a, robot b); ground truth
         self.robot_collisions: list[tuple[float, str, str]] = []
         self._touching: set[tuple[str, str]] = set()
+        #: per robot: the model's own grip force [N] and finger damping [N s/m]
+        self._grip0 = {
+            r.name: (float(self.model.actuator_forcerange[r.gripper_act][1]),
+                     tuple(float(self.model.dof_damping[d]) for d in r.finger_dadr))
+            for r in self._robots
+        }
         self._dead: set[str] = set()
         self._warnings0 = self.data.warning.number.copy()
         self.localization.sample(self.data.time, self._truth_markers())
@@ -374,18 +382,29 @@ class World:
         return commands
 
     def set_grip_force(self, robot: str, grip_force: float) -> None:
-        """Set the force each pad of ``robot`` presses with [N] (its gripper actuator's force
-        limit and gain, as :func:`youbotsim.robot.set_grip_force` does on a spec)."""
+        """Set the force each pad of ``robot`` presses with [N]: its gripper actuator's force
+        limit and gain (as :func:`youbotsim.robot.set_grip_force` does on a spec).
+
+        The finger joints' damping is scaled with the force, so the free closing and opening
+        speed stays what the model has at its own force limit: the real gripper's motor
+        controller moves the fingers at its speed and the force limit only caps the squeeze.
+        (Without this, the model's overdamped fingers would close at ``force / damping``:
+        a weak grip would also be a very slow one.)
+        """
         from youbotsim.robot import GRIPPER_SATURATION_ERROR
 
         f = float(grip_force)
         if not (math.isfinite(f) and 0.0 < f <= 100.0):
             raise ConfigError("World.set_grip_force", "grip_force", f"must be in (0, 100] N, got {grip_force!r}")
-        a = self._by_name[robot].gripper_act
+        r = self._by_name[robot]
+        a = r.gripper_act
+        f0, damping0 = self._grip0[robot]
         kp = f / GRIPPER_SATURATION_ERROR
         self.model.actuator_forcerange[a] = (-f, f)
         self.model.actuator_gainprm[a, 0] = kp
         self.model.actuator_biasprm[a, 1] = -kp
+        for dof, d0 in zip(r.finger_dadr, damping0):
+            self.model.dof_damping[dof] = d0 * f / f0
 
     def check_physics(self) -> None:
         """Raise :class:`PhysicsError` if the simulation has blown up."""

@@ -6,9 +6,10 @@ off-centre, and hands it to ``youbot0`` (assembly), which waits facing its cell
 part's final pose error in the receiver's grip (ground truth against the receiver's belief) and
 the handoff's duration. Exit code 0 on success, 1 on failure, 2 on bad input.
 
-``--set`` takes any :class:`~youbotsim.skills.params.SkillParams` field (``grip_force=0.5``) and
-the world's ``localization.*`` and ``network.*`` fields (``network.latency_s=2``);
-``--list-params`` prints them all with their defaults.
+``--set`` takes any :class:`~youbotsim.skills.params.SkillParams` field for both robots
+(``grip_force=0.5``), ``receiver.FIELD`` for the receiver alone (``receiver.grip_force=0.05``:
+the paper's loose grip of the assembly robot), and the world's ``localization.*`` and
+``network.*`` fields (``network.latency_s=2``); ``--list-params`` prints them with their defaults.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from youbotsim.errors import ConfigError
     from youbotsim.skills.params import apply_overrides, describe, parse_set_pairs
 
     if args.list_params:
@@ -41,7 +43,14 @@ def run(args: argparse.Namespace) -> int:
             for f in fields(obj):
                 print(f"{prefix}{f.name} = {getattr(obj, f.name)!r}")
         return 0
-    params, world_config = apply_overrides(parse_set_pairs(args.sets))
+    pairs = parse_set_pairs(args.sets)
+    both = {k: v for k, v in pairs.items() if not k.startswith("receiver.")}
+    own = {k[len("receiver."):]: v for k, v in pairs.items() if k.startswith("receiver.")}
+    params, world_config = apply_overrides(both)
+    try:
+        receiver_params, _ = apply_overrides(own, skills=params)
+    except ConfigError as exc:
+        raise ConfigError("--set", f"receiver.{exc.key}", exc.message) from None
     recorder = None
     on_tick = None
     if args.video:
@@ -57,11 +66,10 @@ def run(args: argparse.Namespace) -> int:
     from youbotsim.skills.scenario import run_handoff
 
     if args.video and not str(args.video).lower().endswith(".mp4"):
-        from youbotsim.errors import ConfigError
-
         raise ConfigError("--video", None, f"must name a .mp4 file, got {args.video!r}")
     try:
-        res = run_handoff(args.seed, params, world_config, on_tick=on_tick)
+        res = run_handoff(args.seed, params, world_config, on_tick=on_tick,
+                          receiver_params=receiver_params)
     finally:
         if args.video and "rec" in holder:
             recorder = holder["rec"]

@@ -99,12 +99,15 @@ def run_handoff(
     max_time: float = 150.0,
     settle_time: float = 1.0,
     on_tick: Callable[[World], None] | None = None,
+    receiver_params: SkillParams | None = None,
 ) -> HandoffResult:
     """One handoff trial (see the module doc). Deterministic for a seed.
 
     Args:
         seed: the trial's seed (localization noise, network latency).
-        params: skill parameters (``grip_force`` is applied to both robots).
+        params: skill parameters of both robots (``grip_force`` is set on their grippers).
+        receiver_params: the receiver's own parameters instead (e.g. only its grip weakened,
+            the paper's second handoff failure).
         world_config: timing, localization and network.
         max_time: simulated time limit [s]; a trial still running then fails.
         settle_time: time after the receiver is done before judging [s].
@@ -113,13 +116,14 @@ def run_handoff(
     from youbotsim.scene import TeamConfig, build_team_scene
 
     params = params or SkillParams()
+    rparams = receiver_params or params
     scene = build_team_scene(square_blueprint(), TeamConfig(n_robots=2))
     world = World(scene, world_config or WorldConfig(), seed=seed)
-    for r in world.robot_names:
-        world.set_grip_force(r, params.grip_force)
-    cm = arena_cost_map(scene)
     receiver_name, giver_name = world.robot_names[0], world.robot_names[1]
-    rctx = make_context(world, receiver_name, params, cm, priority=1.0)
+    world.set_grip_force(receiver_name, rparams.grip_force)
+    world.set_grip_force(giver_name, params.grip_force)
+    cm = arena_cost_map(scene)
+    rctx = make_context(world, receiver_name, rparams, cm, priority=1.0)
     gctx = make_context(world, giver_name, params, cm, priority=0.0)
     slot = scene.cache.slots[0]
     x0, y0, _ = scene.start_poses[0]
