@@ -263,6 +263,12 @@ class World:
             for name in self.robot_names:
                 self.network.register(name)
         self._inbox: dict[str, list[Envelope]] = {name: [] for name in self.robot_names}
+        self._arm_index = {
+            r.name: (np.array(r.arm_qadr, dtype=np.intp), np.array(r.arm_dadr, dtype=np.intp))
+            for r in self._robots
+        }
+        self._fixes: dict[str, Fix] = {}
+        self._fixes_t = math.nan
         self._robot_of_geom = self._geom_owners()
         self._floor_geom = _id(self.model, mujoco.mjtObj.mjOBJ_GEOM, C.FLOOR_GEOM)
         #: robot-robot contacts seen at control steps, one entry per contact episode (when it
@@ -301,21 +307,24 @@ class World:
         """The observation of ``robot`` at the current time."""
         r = self._by_name[robot]
         d = self.data
+        t = self.t
         yaw = float(d.qpos[r.base_qadr[2]])
-        vw = d.qvel[list(r.base_dadr)]
+        vx, vy, wz = (float(d.qvel[i]) for i in r.base_dadr)
         c, s = math.cos(yaw), math.sin(yaw)
-        odom = np.array([c * vw[0] + s * vw[1], -s * vw[0] + c * vw[1], vw[2]])
+        odom = np.array([c * vx + s * vy, -s * vx + c * vy, wz])
+        if self._fixes_t != t:  # every robot's newest fix, once per instant
+            self._fixes = self.localization.latest_all(t)
+            self._fixes_t = t
+        idx = self._arm_index[robot]
         return RobotObservation(
             robot=robot,
-            t=self.t,
-            q_arm=d.qpos[list(r.arm_qadr)].copy(),
-            qd_arm=d.qvel[list(r.arm_dadr)].copy(),
+            t=t,
+            q_arm=d.qpos[idx[0]],
+            qd_arm=d.qvel[idx[1]],
             finger_opening=float(d.qpos[r.finger_qadr[0]] + d.qpos[r.finger_qadr[1]]),
             odometry=odom,
-            fix=self.localization.latest(robot, self.t),
-            others={
-                n: f for n, f in self.localization.latest_all(self.t).items() if n != robot
-            },
+            fix=self._fixes.get(robot),
+            others={n: f for n, f in self._fixes.items() if n != robot},
         )
 
     def apply(self, robot: str, cmd: RobotCommand) -> None:
