@@ -192,7 +192,9 @@ def wilson_interval(successes: int, trials: int, z: float = Z95) -> Rate:
     denom = 1.0 + z2 / trials
     centre = (p + z2 / (2 * trials)) / denom
     half = z * math.sqrt(p * (1.0 - p) / trials + z2 / (4 * trials * trials)) / denom
-    return Rate(successes, trials, p, max(0.0, centre - half), min(1.0, centre + half))
+    lo = 0.0 if successes == 0 else max(0.0, centre - half)
+    hi = 1.0 if successes == trials else min(1.0, centre + half)
+    return Rate(successes, trials, p, lo, hi)
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,229 @@
+"""Tests of youbotsim.experiments: configs, specs, the runner (pool, resume, atomic records,
+crashes) with fake trial functions instead of the physics."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import time
+from pathlib import Path
+
+import pytest
+
+from youbotsim import experiments as E
+from youbotsim.errors import ConfigError
+
+
+# ---------------------------------------------------------------- fake trial functions (module level: picklable)
+def fake_trial(spec: E.TrialSpec) -> dict:
+    """A record-shaped result that depends only on the spec."""
+    return {"schema": "fake/1", "success": spec.seed % 5 != 0, "failure": None, "runtime_s": 300.0 + spec.seed,
+            "robots": [], "handoffs": {"attempts": 4, "successes": 4, "list": []}, "pid": os.getpid()}
+
+
+def crashing_trial(spec: E.TrialSpec) -> dict:
+    if spec.index == 1:
+        raise RuntimeError("boom in the controller")
+    if spec.index == 2:
+        os.kill(os.getpid(), signal.SIGKILL)  # a hard crash: the worker process dies
+    return fake_trial(spec)
+
+
+def rendezvous_trial(spec: E.TrialSpec) -> dict:
+    """Waits (up to 20 s) until the other trial has started too: only passes if two run at once."""
+    folder = Path(dict(spec.overrides)["folder"])
+    (folder / f"{spec.trial}.started").touch()
+    other = folder / ("trial-01.started" if spec.trial == "trial-00" else "trial-00.started")
+    t_end = time.monotonic() + 20.0
+    while not other.exists() and time.monotonic() < t_end:
+        time.sleep(0.02)
+    rec = fake_trial(spec)
+    rec["saw_other"] = other.exists()
+    return rec
+
+
+def _specs(n: int, experiment: str = "exp", **kw) -> list[E.TrialSpec]:
+    return [E.TrialSpec(experiment=experiment, trial=f"trial-{i:02d}", seed=10 + i, index=i, group="trial", **kw)
+            for i in range(n)]
+
+
+# ---------------------------------------------------------------- configs
+@pytest.mark.parametrize("name", ["table1", "table2", "table3", "handoffs", "fig6"])
+def test_shipped_configs_load(name: str) -> None:
+    exp = E.load_experiment(E.experiment_path(name))
+    assert exp.name == name
+    if exp.kind == "trials":
+        assert exp.total_trials() >= 6 and exp.blueprint.startswith("blueprints/")
+        assert E.load_paper_results()[exp.paper]
+
+
+def test_paper_results_copy_matches_the_shared_reference() -> None:
+    shared = Path("/work/shared/reference/paper_results.yaml")
+    if not shared.is_file():
+        pytest.skip("shared reference not mounted")
+    assert (E.EXPERIMENTS_DIR / "paper_results.yaml").read_text() == shared.read_text()
+
+
+def test_table_sizes_are_the_papers() -> None:
+    assert E.load_experiment(E.experiment_path("table1")).total_trials() == 10
+    t2 = E.load_experiment(E.experiment_path("table2"))
+    assert (t2.total_trials(), t2.n_assembly, t2.n_delivery) == (8, 2, 2)
+    t3 = E.load_experiment(E.experiment_path("table3"))
+    assert [(g.name, g.trials) for g in t3.groups] == [("control", 3), ("outage", 3)]
+    assert t3.groups[1].supply and not t3.groups[0].supply
+
+
+def _write(tmp_path: Path, text: str, name: str = "exp") -> Path:
+    p = tmp_path / f"{name}.yaml"
+    p.write_text(text)
+    return p
+
+
+GOOD = "name: exp\nblueprint: {bp}\nteam: {{assembly: 1, delivery: 1}}\ngroups:\n  - {{name: a, trials: 2}}\n"
+
+
+@pytest.mark.parametrize("body, field", [
+    ("name: exp\nblueprint: nowhere.yaml\n", "blueprint"),
+    ("name: other\nblueprint: {bp}\n", "name"),
+    ("name: exp\nblueprint: {bp}\nbogus: 1\n", "bogus"),
+    ("name: exp\nblueprint: {bp}\nteam: {{assembly: 0}}\n", "team.assembly"),
+    ("name: exp\nblueprint: {bp}\ngroups:\n  - {{name: a, trials: 0}}\n", "groups[0].trials"),
+    ("name: exp\nblueprint: {bp}\ngroups:\n  - {{name: a}}\n  - {{name: a}}\n", "groups[1].name"),
+    ("name: exp\nblueprint: {bp}\nset: {{no_such_param: 1}}\n", "no_such_param"),
+    ("name: exp\nblueprint: {bp}\ngroups:\n  - {{name: a, supply: ['plutonium:out@3']}}\n", "plutonium"),
+    ("name: exp\nkind: aggregate\n", "of"),
+    ("name: exp\nkind: sideways\n", "kind"),
+    ("- just\n- a list\n", None),
+])
+def test_bad_configs_name_file_and_field(tmp_path: Path, body: str, field: str | None) -> None:
+    bp = E.REPO / "blueprints" / "square.yaml"
+    p = _write(tmp_path, body.format(bp=bp))
+    with pytest.raises(ConfigError) as exc:
+        E.load_experiment(p)
+    assert str(p) in str(exc.value)
+    if field is not None:
+        assert field in str(exc.value)
+
+
+def test_calibration_is_applied_first(tmp_path: Path) -> None:
+    (tmp_path / "cal.yaml").write_text("set: {base_speed: 0.4, grip_force: 8}\n")
+    bp = E.REPO / "blueprints" / "square.yaml"
+    p = _write(tmp_path, GOOD.format(bp=bp) + "calibration: cal.yaml\nset: {grip_force: 9}\n")
+    exp = E.load_experiment(p)
+    assert exp.overrides == (("base_speed", "0.4"), ("grip_force", "8"), ("grip_force", "9"))
+    (tmp_path / "cal.yaml").write_text("set: {base_speed: 7}\n")  # out of range
+    with pytest.raises(ConfigError, match="base_speed"):
+        E.load_experiment(p)
+
+
+def test_unknown_experiment() -> None:
+    with pytest.raises(ConfigError, match="table1"):
+        E.experiment_path("table9")
+
+
+# ---------------------------------------------------------------- specs
+def test_specs_have_distinct_stable_seeds() -> None:
+    t3 = E.load_experiment(E.experiment_path("table3"))
+    full = E.trial_specs(t3)
+    seeds = [s.seed for s in full]
+    assert len(set(seeds)) == len(seeds) == 6
+    two = E.trial_specs(t3, trials=2)
+    assert [s.trial for s in two] == ["control-00", "control-01", "outage-00", "outage-01"]
+    by_id = {s.trial: s for s in full}
+    assert all(by_id[s.trial] == s for s in two)  # --trials 2 reuses the full run's first trials
+    assert all(s.supply for s in full if s.group == "outage")
+    cfg = full[-1].trial_config()
+    assert cfg.seed == full[-1].seed and cfg.supply
+
+
+def test_spec_roundtrip_and_specs_for() -> None:
+    s = E.TrialSpec(experiment="x", trial="t", supply=("a:out@1",), fail=("youbot1@3",),
+                    overrides=(("grip_force", "3"),), tags=(("value", 0.5),))
+    assert E.TrialSpec.from_dict(json.loads(json.dumps(s.to_dict()))) == s
+    names = {(sp.experiment, sp.trial) for sp in E.specs_for(["handoffs", "fig6"], trials=1)}
+    assert ("table1", "trial-00") in names and ("table3", "outage-00") in names
+    assert ("table1", "trial-03") in names  # fig6 charts trial 4 of Table I
+
+
+# ---------------------------------------------------------------- runner
+def test_runner_writes_records_and_resumes(tmp_path: Path) -> None:
+    specs = _specs(4)
+    s1 = E.run_trials(specs[:2], tmp_path, jobs=2, trial_fn=fake_trial, progress=False)
+    assert sorted(s1.ran) == ["exp/trial-00", "exp/trial-01"] and not s1.skipped
+    assert s1.failed == ["exp/trial-00"]  # seed 10: the fake fails it
+    rec = json.loads((tmp_path / "exp" / "trial-01.json").read_text())
+    assert rec["spec"]["seed"] == 11 and rec["runtime_s"] == 311.0
+    assert rec["pid"] != os.getpid()  # ran in a worker process
+    # "interrupted" after two trials: the rerun does only the missing ones
+    s2 = E.run_trials(specs, tmp_path, jobs=2, trial_fn=fake_trial, progress=False)
+    assert sorted(s2.ran) == ["exp/trial-02", "exp/trial-03"] and len(s2.skipped) == 2
+    assert not list(tmp_path.rglob("*.tmp"))
+    # a changed spec (other parameters) is not taken for done
+    changed = [E.TrialSpec(**{**s.__dict__, "overrides": (("grip_force", "3"),)}) for s in specs[:1]]
+    assert E.run_trials(changed, tmp_path, trial_fn=fake_trial, progress=False).ran == ["exp/trial-00"]
+    # an unreadable (half-written by something else) record is redone
+    (tmp_path / "exp" / "trial-03.json").write_text("{not json")
+    assert E.run_trials(specs, tmp_path, trial_fn=fake_trial, progress=False).ran == ["exp/trial-00", "exp/trial-03"]
+    assert len(E.load_records(tmp_path, "exp", specs)) == 4
+    assert [r["spec"]["trial"] for r in E.load_records(tmp_path, "exp")] == [s.trial for s in specs]
+
+
+def test_crashes_are_recorded_and_the_rest_runs(tmp_path: Path) -> None:
+    specs = _specs(4)
+    s = E.run_trials(specs, tmp_path, jobs=2, trial_fn=crashing_trial, progress=False)
+    assert sorted(s.ran) == [f"exp/trial-{i:02d}" for i in range(4)]
+    assert sorted(s.crashed) == ["exp/trial-01", "exp/trial-02"]
+    raised = json.loads((tmp_path / "exp" / "trial-01.json").read_text())
+    assert raised["crashed"] and raised["success"] is False
+    assert "RuntimeError: boom in the controller" in raised["failure"] and "Traceback" in raised["traceback"]
+    died = json.loads((tmp_path / "exp" / "trial-02.json").read_text())
+    assert died["crashed"] and "signal 9" in died["failure"]
+    assert json.loads((tmp_path / "exp" / "trial-03.json").read_text())["success"] is True
+    # crash records count as done: a rerun does nothing (deterministic trials crash again)
+    again = E.run_trials(specs, tmp_path, jobs=2, trial_fn=crashing_trial, progress=False)
+    assert not again.ran and len(again.skipped) == 4
+    forced = E.run_trials(specs[:1], tmp_path, trial_fn=fake_trial, progress=False, force=True)
+    assert forced.ran == ["exp/trial-00"]
+
+
+def test_pool_runs_trials_at_once(tmp_path: Path) -> None:
+    specs = _specs(2, overrides=(("folder", str(tmp_path)),))
+    E.run_trials(specs, tmp_path / "rec", jobs=2, trial_fn=rendezvous_trial, progress=False)
+    recs = E.load_records(tmp_path / "rec", "exp", specs)
+    assert [r["saw_other"] for r in recs] == [True, True]
+
+
+def test_runner_argument_checks(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match="jobs"):
+        E.run_trials(_specs(1), tmp_path, jobs=0, trial_fn=fake_trial)
+    with pytest.raises(ConfigError, match="executor"):
+        E.run_trials(_specs(1), tmp_path, executor="slurm", trial_fn=fake_trial)
+    with pytest.raises(ConfigError, match="twice"):
+        E.run_trials(_specs(1) + _specs(1), tmp_path, trial_fn=fake_trial)
+
+
+def test_atomic_write_leaves_old_file_on_failure(tmp_path: Path) -> None:
+    p = tmp_path / "r.json"
+    E.write_json_atomic(p, {"a": 1})
+    with pytest.raises(Exception):
+        E.write_json_atomic(p, {"a": object()})
+    assert json.loads(p.read_text()) == {"a": 1}
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_ray_executor(tmp_path: Path) -> None:
+    ray = pytest.importorskip("ray", reason="ray is not installed (optional: pip install 'ray[default]')")
+    import sys
+
+    from ray import cloudpickle
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])  # Ray workers cannot import the test module
+    specs = _specs(3)
+    try:
+        s = E.run_trials(specs, tmp_path, executor="ray", trial_fn=crashing_trial, progress=False)
+    finally:
+        ray.shutdown()
+    assert len(s.ran) == 3
+    assert json.loads((tmp_path / "exp" / "trial-00.json").read_text())["runtime_s"] == 310.0
+    assert "boom" in json.loads((tmp_path / "exp" / "trial-01.json").read_text())["failure"]
