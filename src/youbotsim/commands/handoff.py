@@ -84,8 +84,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"  handoff duration (first offer to the receiver backing away): {res.handoff_duration:.1f} s")
     else:
         print("  handoff duration: n/a (the handoff never completed)")
+    rtf = res.real_time_factor
     print(f"  trial: {res.sim_time:.1f} s simulated in {res.wall_time:.1f} s "
-          f"({res.real_time_factor:.0f}x real time); offers {res.offers}, grasp attempts "
+          f"({rtf:.2g}x real time); offers {res.offers}, grasp attempts "
           f"{res.attempts}, re-targets {res.retargets}, robot contacts {len(res.collisions)}")
     if recorder is not None:
         print(f"  video: {recorder.path} ({recorder.frames} frames, "
