@@ -1,0 +1,105 @@
+"""Tests of youbotsim.reports: tables derived from (fake) records, checked by hand."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import pytest
+
+from _fake_trials import fake_record
+from youbotsim import experiments as E
+from youbotsim import reports as R
+
+
+def _records(tmp_path: Path, name: str, trials: int | None = None) -> tuple[E.Experiment, list[dict]]:
+    exp = E.load_experiment(E.experiment_path(name))
+    specs = E.trial_specs(exp, trials)
+    E.run_trials(specs, tmp_path / "records", trial_fn=fake_record, progress=False, jobs=2)
+    return exp, E.load_records(tmp_path / "records", name, specs)
+
+
+def test_table1_from_records(tmp_path: Path) -> None:
+    exp, recs = _records(tmp_path, "table1", trials=4)
+    paper = E.load_paper_results()["table1_square"]
+    rep = R.derive_team_table(exp, recs, paper, "cmd")
+    rows = {r["metric"]: r for r in rep.rows}
+    # completed trials are 0..3 (all parts placed): runtimes 360, 370, 380, 390
+    assert rows["runtime_s"]["ours_mean"] == pytest.approx(375.0)
+    assert rows["runtime_s"]["ours_n"] == 4
+    assert rows["runtime_s"]["paper_mean"] == pytest.approx(371.0)
+    assert rows["runtime_s"]["met"] == "yes"
+    assert rows["assembly_util_pct"]["ours_mean"] == pytest.approx(86.5)
+    assert rows["assembly_util_pct"]["met"] == "yes"
+    assert rows["delivery_util_pct"]["ours_mean"] == pytest.approx(66.5)
+    assert rows["success_rate_pct"]["ours_mean"] == pytest.approx(75.0)  # trial index 2 failed
+    assert rows["success_rate_pct"]["met"] == "no"
+    assert rows["success_rate_pct"]["paper_mean"] == pytest.approx(90.0)
+    assert "6:11" in rep.markdown and "6:15" in rep.markdown and "**no**" in rep.markdown
+    md, cs = R.write_report(rep, tmp_path)
+    with open(cs) as f:
+        got = list(csv.DictReader(f))
+    assert [g["metric"] for g in got] == [r["metric"] for r in rep.rows]
+    assert float(got[0]["ours_mean"]) == pytest.approx(375.0)
+
+
+def test_table2_per_robot_columns(tmp_path: Path) -> None:
+    exp, recs = _records(tmp_path, "table2", trials=2)
+    rep = R.derive_team_table(exp, recs, E.load_paper_results()["table2_tower"], "cmd")
+    metrics = [r["metric"] for r in rep.rows]
+    assert "assembly_1_util_pct" in metrics and "delivery_2_util_pct" in metrics
+    row = next(r for r in rep.rows if r["metric"] == "assembly_1_util_pct")
+    assert row["paper_mean"] == pytest.approx((84.8 + 88.9 + 89.9 + 83.3 + 87.8 + 87.2 + 89.7 + 93.0) / 8)
+
+
+def test_table3_welch_and_order(tmp_path: Path) -> None:
+    exp, recs = _records(tmp_path, "table3")
+    rep = R.derive_table3(exp, recs, E.load_paper_results()["table3_stairs"], "cmd")
+    welch = {(r["metric"], r["group"]): r for r in rep.rows if r["metric"].startswith("welch")}
+    # paper's own data: no significant difference
+    assert welch[("welch_p_runtime_s", "paper")]["met"] == "yes"
+    # ours: completed trials 0 and 1 per group; the outage adds exactly 30 s with equal spread
+    ours = welch[("welch_p_runtime_s", "ours")]
+    assert ours["ours_ci_low"] < 30.0 < ours["ours_ci_high"]
+    assert "Welch" in rep.markdown and "BBBRRR" in rep.markdown
+
+
+def test_handoffs_aggregate(tmp_path: Path) -> None:
+    by = {}
+    for name in ("table1", "table2", "table3"):
+        _, by[name] = _records(tmp_path, name, trials=2)
+    exp = E.load_experiment(E.experiment_path("handoffs"))
+    rep = R.derive_handoffs(exp, by, E.load_paper_results()["handoffs"], "cmd")
+    row = rep.rows[0]
+    # per table: 2 trials x parts handoffs, one failed in trial index 1; table3 has two groups
+    attempts = 2 * 4 + 2 * 12 + 4 * 6
+    assert row["ours_n"] == attempts
+    assert row["ours_mean"] == pytest.approx(100.0 * (attempts - 4) / attempts)
+    assert row["paper_mean"] == pytest.approx(100.0 * 112 / 114)
+    assert row["met"] == "no"  # fewer than 100 attempts
+    assert rep.rows[1]["ours_mean"] == pytest.approx(100.0 * ((attempts - 4) / attempts) ** 12)
+    assert "part dropped: 4" in rep.markdown
+
+
+def test_busy_intervals_leave_out_waiting() -> None:
+    rec = {"runtime_s": 100.0, "activity_log": {"a": [
+        {"t0": 0.0, "t1": 40.0, "kind": "handoff:take", "phases": [["wait_offer", 5.0, 15.0, "succeeded"]]},
+        {"t0": 50.0, "t1": None, "kind": "place", "phases": []}]}}
+    assert R.busy_intervals(rec, "a") == [(0.0, 5.0, "handoff"), (15.0, 40.0, "handoff"), (50.0, 100.0, "place")]
+
+
+def test_activity_chart_png(tmp_path: Path) -> None:
+    exp, recs = _records(tmp_path, "table1", trials=1)
+    png = R.activity_chart(recs[0], tmp_path / "chart.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    fig = E.load_experiment(E.experiment_path("fig6"))
+    rep = R.derive_fig6(fig, recs[0], E.load_paper_results()["table1_square"], tmp_path, "cmd")
+    assert (tmp_path / "fig6.png").is_file() and "6:22" in rep.markdown  # the paper's trial 4
+
+
+def test_placement_order_and_formatting() -> None:
+    rec = {"parts": [{"type": "red_cube", "placed_at": 3.0}, {"type": "blue_cube", "placed_at": 1.0},
+                     {"type": "beam", "placed_at": None}]}
+    assert R.placement_order(rec) == "BR"
+    assert R._f(math.nan) == "-" and R._pct(0.5) == "50.0"

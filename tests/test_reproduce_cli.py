@@ -1,0 +1,90 @@
+"""Tests of ``youbotsim reproduce``: the whole pipeline with a fake trial function (fast), and
+one tiny real physics run (slow)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from _fake_trials import fake_record
+from youbotsim import experiments as E
+from youbotsim.cli import main
+
+
+@pytest.fixture
+def fake_physics(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(E, "run_spec", fake_record)
+
+
+def test_reproduce_all_writes_every_table(tmp_path: Path, fake_physics: None, capsys: pytest.CaptureFixture) -> None:
+    out = tmp_path / "repro"
+    assert main(["reproduce", "all", "--out", str(out), "--trials", "2", "--jobs", "2", "--quiet"]) == 0
+    for name in E.REPRODUCTIONS:
+        assert (out / f"{name}.md").is_file() and (out / f"{name}.csv").is_file(), name
+    assert (out / "fig6.png").read_bytes()[:4] == b"\x89PNG"
+    first = capsys.readouterr().out
+    # table1 x2 + trial-03 for fig6, table2 x2, table3 2 x 2
+    assert "9 trials run, 0 reused" in first
+    t1 = (out / "table1.md").read_text()
+    assert "6:11" in t1 and "youbotsim reproduce" in t1
+    rec = json.loads((out / "records" / "table3" / "outage-01.json").read_text())
+    assert rec["spec"]["supply"] == ["red_cube:out_after_first_placed,return+180"]
+    # started again: nothing to run; the tables are rebuilt from the records
+    (out / "table2.md").unlink()
+    assert main(["reproduce", "all", "--out", str(out), "--trials", "2", "--quiet"]) == 0
+    assert "0 trials run, 9 reused" in capsys.readouterr().out
+    assert (out / "table2.md").is_file()
+
+
+def test_report_only_and_more_trials_reuse(tmp_path: Path, fake_physics: None, capsys: pytest.CaptureFixture) -> None:
+    out = tmp_path / "r"
+    assert main(["reproduce", "table1", "--out", str(out), "--trials", "1", "--quiet"]) == 0
+    assert main(["reproduce", "table1", "--out", str(out), "--trials", "3", "--quiet"]) == 0
+    assert "2 trials run, 1 reused" in capsys.readouterr().out
+    (out / "table1.md").unlink()
+    assert main(["reproduce", "table1", "--out", str(out), "--trials", "3", "--report-only"]) == 0
+    assert "from 3 trial records" in (out / "table1.md").read_text()
+
+
+def test_fig6_without_records_is_a_clear_error(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    assert main(["reproduce", "fig6", "--out", str(tmp_path), "--report-only"]) == 2
+    err = capsys.readouterr().err
+    assert "fig6" in err and "no usable record" in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("argv", [
+    ["reproduce", "table9", "--out", "x"],
+    ["reproduce", "table1", "--out", "x", "--trials", "0"],
+    ["reproduce", "table1", "--out", "x", "--jobs", "two"],
+    ["reproduce", "table1", "--out", "x", "--executor", "slurm"],
+    ["reproduce", "table1"],
+])
+def test_bad_flags_exit_2(argv: list[str], capsys: pytest.CaptureFixture) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+def test_ray_without_ray_is_one_line(tmp_path: Path, fake_physics: None, capsys: pytest.CaptureFixture) -> None:
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        assert main(["reproduce", "table1", "--out", str(tmp_path), "--trials", "1", "--executor", "ray"]) == 2
+        assert "Ray is not installed" in capsys.readouterr().err
+    else:
+        pytest.skip("ray is installed: covered by test_experiments.test_ray_executor")
+
+
+@pytest.mark.slow
+def test_real_physics_square_trial(tmp_path: Path) -> None:
+    """One real trial of Table I end to end (about 20 s of CPU)."""
+    assert main(["reproduce", "table1", "--out", str(tmp_path), "--trials", "1", "--jobs", "1", "--quiet"]) == 0
+    rec = json.loads((tmp_path / "records" / "table1" / "trial-00.json").read_text())
+    assert rec["schema"] == "youbotsim.trial/1" and not rec.get("crashed")
+    assert rec["spec"]["seed"] == 100 and rec["runtime_s"] > 0
+    assert {r["role"] for r in rec["robots"]} == {"assembly", "delivery"}
+    md = (tmp_path / "table1.md").read_text()
+    assert "trial-00" in md and "6:11" in md

@@ -1,0 +1,79 @@
+"""Tests of ``youbotsim sweep`` with a fake trial function (no physics)."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import pytest
+
+from _fake_trials import fake_record
+from youbotsim import experiments as E
+from youbotsim.cli import main
+from youbotsim.commands import sweep as S
+from youbotsim.errors import ConfigError
+
+
+@pytest.fixture
+def fake_physics(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(E, "run_spec", fake_record)
+
+
+def _csv(path: Path) -> list[dict[str, str]]:
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def test_handoff_tolerance_sweep(tmp_path: Path, fake_physics: None) -> None:
+    assert main(["sweep", "handoff-tolerance", "--values", "0.001", "0.004", "--trials", "4", "--out", str(tmp_path),
+                 "--quiet"]) == 0
+    rows = _csv(tmp_path / "sweep-handoff-tolerance.csv")
+    assert [float(r["value"]) for r in rows] == [0.001, 0.004]
+    assert [int(r["successes"]) for r in rows] == [2, 4]  # the fake misses odd trials below 2 mm
+    assert float(rows[1]["handoff_time_s"]) == pytest.approx(10 + 4 + 1.5)
+    assert (tmp_path / "sweep-handoff-tolerance.png").read_bytes()[:4] == b"\x89PNG"
+    assert "handoff_position_tolerance" in (tmp_path / "sweep-handoff-tolerance.md").read_text()
+
+
+def test_team_sweep(tmp_path: Path, fake_physics: None) -> None:
+    assert main(["sweep", "team", "--assembly", "1..2", "--delivery", "1,3", "--blueprint", "square",
+                 "--trials", "2", "--out", str(tmp_path), "--quiet"]) == 0
+    rows = _csv(tmp_path / "sweep-team.csv")
+    assert [(r["assembly"], r["delivery"]) for r in rows] == [("1", "1"), ("1", "3"), ("2", "1"), ("2", "3")]
+    assert float(rows[0]["runtime_s"]) == pytest.approx(365.0)
+    assert float(rows[3]["runtime_s"]) == pytest.approx(365.0 - 15.0)
+    assert (tmp_path / "sweep-team.png").is_file()
+
+
+def test_failure_sweep_is_seeded(tmp_path: Path, fake_physics: None) -> None:
+    args = ["sweep", "failures", "--blueprint", "square", "--assembly", "1", "--delivery", "2", "--trials", "3",
+            "--baseline", "2", "--roles", "delivery", "--window", "10,50", "--out", str(tmp_path), "--quiet"]
+    assert main(args) == 0
+    rows = _csv(tmp_path / "sweep-failures.csv")
+    assert len(rows) == 3 and all(r["role"] == "delivery" and r["robot"] in ("youbot1", "youbot2") for r in rows)
+    assert all(10 <= float(r["t_kill_s"]) <= 50 for r in rows)
+    # the fake adds 20 s to a trial with a failure; the baseline's mean is 365 s
+    assert float(rows[0]["cost_s"]) == pytest.approx(20.0 + 0.0 - 5.0)
+    again = S.failure_specs("blueprints/square.yaml", 1, 2, 3, 2, [10, 50], ["delivery"], 7000, ())
+    assert [s.fail for s in again] == [s.fail for s in S.failure_specs("blueprints/square.yaml", 1, 2, 3, 2,
+                                                                        [10, 50], ["delivery"], 7000, ())]
+
+
+def test_parse_range() -> None:
+    assert S.parse_range("1..4", "--assembly") == [1, 2, 3, 4]
+    assert S.parse_range("2,3", "--assembly") == [2, 3]
+    for bad in ("0..2", "a..b", ""):
+        with pytest.raises(ConfigError):
+            S.parse_range(bad, "--assembly")
+
+
+@pytest.mark.parametrize("argv", [
+    ["sweep", "team", "--assembly", "0..2", "--out", "x"],
+    ["sweep", "handoff-tolerance", "--values", "abc", "--out", "x"],
+    ["sweep", "handoff-tolerance", "--parameter", "nope", "--out", "x"],
+    ["sweep", "failures", "--roles", "janitor", "--out", "x"],
+    ["sweep", "team", "--blueprint", "castle", "--out", "x"],
+])
+def test_bad_sweep_flags_exit_2(argv: list[str], capsys: pytest.CaptureFixture) -> None:
+    assert main(argv) == 2
+    assert len(capsys.readouterr().err.strip().splitlines()) == 1
