@@ -61,6 +61,31 @@ def test_theorem_1_completes_once_supply_returns_and_respects_both_graphs(
     assert _respects_order(bp, r.placements)
 
 
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    bp_seed=st.integers(0, 10**6),
+    n=st.integers(1, 30),
+    n_asm=st.integers(2, 6),
+    n_del=st.integers(2, 6),
+    fail_asm=st.lists(st.floats(0, 60), max_size=2),
+    fail_del=st.lists(st.floats(0, 60), max_size=2),
+    aware=st.booleans(),
+    seed=st.integers(0, 1000),
+)
+def test_failed_robots_do_not_stop_the_build(bp_seed, n, n_asm, n_del, fail_asm, fail_del, aware, seed):
+    bp = _random_bp(bp_seed, n, 2)
+    failures = {f"asm{i}": t for i, t in enumerate(fail_asm[: n_asm - 1])}
+    failures.update({f"del{i}": t for i, t in enumerate(fail_del[: n_del - 1])})
+    # A robot that dies holding a part takes it along: the cache has spares.
+    spares = [SupplyEvent(0.0, t, pt.supply + 4) for t, pt in bp.part_types.items()]
+    r = AbstractSim(
+        bp, n_asm, n_del, seed, config=AgentConfig(supply_aware=aware), supply_events=spares, failures=failures, t_max=5000.0
+    ).run()
+    assert r.completed, f"stopped at t={r.completion_time} with {len(r.placements)}/{n} parts"
+    assert not r.violations and _respects_order(bp, r.placements)
+    assert all(t <= failures.get(a, float("inf")) for t, _, a in r.placements)
+
+
 def test_same_seed_same_run_and_other_seed_differs():
     bp = load_blueprint("blueprints/tower.yaml")
 

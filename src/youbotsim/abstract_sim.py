@@ -31,6 +31,7 @@ from youbotsim.agents import (
     Handoff,
     Outcome,
     Place,
+    Return,
     Send,
     Start,
     SupplyChange,
@@ -90,8 +91,11 @@ class SimResult:
         completed: every part was placed.
         completion_time: time of the last placement (or the time the run stopped).
         placements: (time, part id, robot) in placement order.
-        violations: placements refused because a G_p/G_r predecessor was missing.
+        violations: placements refused because a G_p/G_r predecessor was missing. (A Place of
+            a part another robot already placed is refused as ``occupied``, not a violation:
+            the robot only drives there and back.)
         samples: (time, total demanding mass of the alive assembly robots).
+        work_samples: (time, total available work Σ τ of their placeable parts).
         busy: per robot, total time spent in activities.
         activity_log: per robot, (start, end, kind, detail) intervals.
         messages: network counters.
@@ -105,6 +109,7 @@ class SimResult:
     busy: dict[str, float]
     activity_log: dict[str, list[tuple[float, float, str, str]]]
     messages: dict[str, int] = field(default_factory=dict)
+    work_samples: list[tuple[float, float]] = field(default_factory=list)
 
     def utilization(self) -> dict[str, float]:
         """Share of the run each robot was busy with a task rather than waiting [0..1]."""
@@ -241,6 +246,7 @@ class AbstractSim:
         tm = self.timing
         ok = True
         holding: bool | None = None
+        detail = ""
         if isinstance(act, Travel):
             p = self.pos[name]
             dur = self._jit(math.hypot(act.goal[0] - p[0], act.goal[1] - p[1]) / tm.speed)
@@ -255,21 +261,28 @@ class AbstractSim:
         elif isinstance(act, Handoff):
             kind = f"handoff:{act.role}"
             dur = tm.handoff
+        elif isinstance(act, Return):
+            kind = "return"
+            self._set_cache(act.part_type, self.cache[act.part_type] + 1, now)
+            dur = self._jit(tm.fetch)
         elif isinstance(act, Place):
             kind = "place"
             part = self.blueprint.part(act.part)
             missing = [u for u in tuple(part.depends_on) + tuple(part.reach_first) if u not in self.placed]
-            if missing or act.part in self.placed:
+            p = self.pos[name]
+            d = math.hypot(part.pose.position[0] - p[0], part.pose.position[1] - p[1])
+            if act.part in self.placed:
+                # Another robot placed it: the robot drives there, sees it and comes back.
+                ok, holding, dur, detail = False, True, 2.0 * d / tm.speed + 0.01, "occupied"
+            elif missing:
                 self.result.violations.append((now, act.part, name))
-                ok, holding, dur = False, True, 0.0
+                ok, holding, dur, detail = False, True, 2.0 * d / tm.speed + 0.01, "unsupported"
             else:
-                p = self.pos[name]
-                d = math.hypot(part.pose.position[0] - p[0], part.pose.position[1] - p[1])
                 dur = self._jit(tm.tau_scale * self.blueprint.type_of(act.part).tau + 2.0 * d / tm.speed)
         else:  # pragma: no cover - new activity types must be handled here
             raise ConfigError("AbstractSim", type(act).__name__, "unknown activity")
         self._running[name] = (now, act)
-        self._push(now + dur, "done", (name, act.id, ok, holding, kind))
+        self._push(now + dur, "done", (name, act.id, ok, holding, kind, detail))
 
     def _set_cache(self, part_type: str, count: int, now: float) -> None:
         before = self.cache[part_type] > 0
@@ -344,13 +357,15 @@ class AbstractSim:
         return self.result
 
     def _sample(self, now: float) -> None:
-        total = math.fsum(
-            a.demanding_mass() for a in self.agents.values() if isinstance(a, AssemblyAgent) and a.name not in self.dead
-        )
+        alive = [a for a in self.agents.values() if isinstance(a, AssemblyAgent) and a.name not in self.dead]
+        total = math.fsum(a.demanding_mass() for a in alive)
+        work = math.fsum(a.available_work() for a in alive)
         if self.result.samples and self.result.samples[-1][0] == now:
             self.result.samples[-1] = (now, total)
+            self.result.work_samples[-1] = (now, work)
         else:
             self.result.samples.append((now, total))
+            self.result.work_samples.append((now, work))
 
     def _kill(self, name: str, now: float) -> None:
         self.dead.add(name)
@@ -363,11 +378,13 @@ class AbstractSim:
         self.result.busy[name] += t1 - t0
         self.result.activity_log[name].append((t0, t1, kind, detail))
 
-    def _on_done(self, now: float, name: str, act_id: int, ok: bool, holding: bool | None, kind: str) -> None:
+    def _on_done(
+        self, now: float, name: str, act_id: int, ok: bool, holding: bool | None, kind: str, what: str
+    ) -> None:
         if name in self.dead:
             return
         t0, act = self._running.pop(name)
-        detail = ""
+        detail = what
         if isinstance(act, Travel):
             self.pos[name] = act.goal
         elif isinstance(act, Handoff):
@@ -376,14 +393,14 @@ class AbstractSim:
                 holding = act.role == "give"
             detail = act.partner
         elif isinstance(act, Place):
-            detail = act.part
+            detail = act.part + (f" ({what})" if what else "")
             if ok:
                 self.placed.add(act.part)
                 self.result.placements.append((now, act.part, name))
         elif isinstance(act, Fetch):
             detail = act.part_type
         self._log(name, t0, now, kind if ok else kind + ":failed", detail)
-        self._apply(name, self.agents[name].on_done(act_id, Outcome(ok, holding), now), now)
+        self._apply(name, self.agents[name].on_done(act_id, Outcome(ok, holding, what), now), now)
 
 
 def run_sim(

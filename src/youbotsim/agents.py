@@ -185,7 +185,15 @@ class Place:
     part: str
 
 
-Activity = Union[Travel, Fetch, Handoff, Place]
+@dataclass(frozen=True)
+class Return:
+    """Put the part in the gripper back into the cache (the robot is at the cache)."""
+
+    id: int
+    part_type: str
+
+
+Activity = Union[Travel, Fetch, Handoff, Place, Return]
 
 
 @dataclass(frozen=True)
@@ -261,16 +269,19 @@ class AgentConfig:
         heartbeat_period: time between heartbeats [world time unit].
         failure_timeout: silence after which a peer is considered dead [world time unit].
         request_timeout: a slot request without reply is given up after this long.
+        hold_timeout: an assembly robot holding a part for which its cell has no target any
+            more (another robot placed it) returns the part to the cache after this long.
     """
 
     supply_aware: bool = True
     priority: str = "direct"
     heartbeat_period: float = 1.0
-    failure_timeout: float = 5.0
+    failure_timeout: float = 10.0
     request_timeout: float = 2.0
+    hold_timeout: float = 10.0
 
     def __post_init__(self) -> None:
-        for k in ("heartbeat_period", "failure_timeout", "request_timeout"):
+        for k in ("heartbeat_period", "failure_timeout", "request_timeout", "hold_timeout"):
             v = getattr(self, k)
             if not (math.isfinite(v) and v > 0):
                 raise ConfigError("AgentConfig", k, f"must be a positive finite number, got {v}")
@@ -356,8 +367,16 @@ class Agent:
 
     def on_message(self, msg: Message, now: float) -> list[Command]:
         sender = getattr(msg, "sender", None)
-        if sender in self._last_seen and sender not in self.dead:
+        revived: list[Command] = []
+        if sender in self._last_seen:
             self._last_seen[sender] = now
+            if sender in self.dead:
+                revived = self._on_peer_back(sender, now)
+        if revived:
+            return revived + self._dispatch(msg, now)
+        return self._dispatch(msg, now)
+
+    def _dispatch(self, msg: Message, now: float) -> list[Command]:
         if isinstance(msg, Heartbeat):
             # ``placed`` only grows (append-only per robot): merge the new tail.
             k = self._merged.get(msg.sender, 0)
@@ -406,11 +425,21 @@ class Agent:
 
     def _on_peers_dead(self, peers: list[str], now: float) -> list[Command]:
         self.dead.update(peers)
-        dead_asm = [p for p in self.dead if p in self.team.assembly]
-        if any(p in self.team.assembly for p in peers) and self.name not in dead_asm:
-            self.partition = self.base_partition.without(dead_asm)
-            self.state.set_cells(self.partition.cell_of())
+        if any(p in self.team.assembly for p in peers):
+            self._repartition()
         return self._after_state_change(now)
+
+    def _on_peer_back(self, peer: str, now: float) -> list[Command]:
+        """A peer thought dead is heard again (its heartbeats were only lost): take it back."""
+        self.dead.discard(peer)
+        if peer in self.team.assembly:
+            self._repartition()
+        return self._after_state_change(now)
+
+    def _repartition(self) -> None:
+        dead_asm = sorted(p for p in self.dead if p in self.team.assembly)
+        self.partition = self.base_partition.without(dead_asm) if dead_asm else self.base_partition
+        self.state.set_cells(self.partition.cell_of())
 
 
 class AssemblyAgent(Agent):
@@ -431,6 +460,7 @@ class AssemblyAgent(Agent):
         self.placed_by_me: list[str] = []
         self._last_demand: tuple[tuple[str, float], ...] | None = None
         self._finished: dict[str, tuple[int, bool]] = {}  # delivery -> last (req, ok) handed off
+        self._hold_since: float | None = None  # holding a part without a target since
 
     # ------------------------------------------------------------ public views
     def task_location(self) -> tuple[float, float] | None:
@@ -439,6 +469,10 @@ class AssemblyAgent(Agent):
     def demanding_mass(self) -> float:
         """Raw demanding mass of this robot's cell, all types (eq. (2), for logging)."""
         return self.state.cell_demanding_mass(self.name)
+
+    def available_work(self) -> float:
+        """Σ τ of the placeable parts of this robot's cell (for logging)."""
+        return self.state.available_work(self.name)
 
     def advertised(self) -> dict[str, float]:
         """Demanding mass per type, net of the parts already promised to granted slots."""
@@ -491,12 +525,21 @@ class AssemblyAgent(Agent):
         out = super().on_tick(now)
         if beat:
             out.extend(self._demand_msgs(force=True))
+        if (
+            self._hold_since is not None
+            and self.activity is None
+            and now - self._hold_since >= self.config.hold_timeout
+        ):
+            # Nothing in the cell needs the part any more: take it back to the cache.
+            self._hold_since = None
+            self.at_location = False
+            out.append(self._start(Travel(self._new_id(), self.team.cache_xy, "return")))
         return out
 
     def _after_state_change(self, now: float) -> list[Command]:
         out: list[Command] = []
         if self.held_type is not None and self.placing is None and self.activity is None:
-            out.extend(self._place_next())
+            out.extend(self._place_next(now))
         out.extend(self._demand_msgs())
         out.extend(self._serve())
         return out
@@ -561,7 +604,7 @@ class AssemblyAgent(Agent):
             self._start(Handoff(self._new_id(), key[0], part_type, "take")),
         ]
 
-    def _place_next(self) -> list[Command]:
+    def _place_next(self, now: float) -> list[Command]:
         t = self.held_type
         assert t is not None
         target = self.state.best_in(self.name, t)
@@ -569,12 +612,24 @@ class AssemblyAgent(Agent):
             ready = self.state.ready_in(self.name, t)
             target = ready[0] if ready else None
         if target is None:
-            return []  # hold the part until a target becomes ready (e.g. after a reassignment)
+            # Hold the part until a target becomes ready (e.g. after a reassignment); give it
+            # back to the cache after hold_timeout (see on_tick).
+            if self._hold_since is None:
+                self._hold_since = now
+            return []
+        self._hold_since = None
         self.placing = target
         return [self._start(Place(self._new_id(), target))]
 
     def _done(self, act: Activity, outcome: Outcome, now: float) -> list[Command]:
         out: list[Command] = []
+        if isinstance(act, Travel) and act.purpose == "return":
+            assert self.held_type is not None
+            return [self._start(Return(self._new_id(), self.held_type))]
+        if isinstance(act, Return):
+            self.held_type = None
+            loc = self.task_location() or self.team.cache_xy
+            return [self._start(Travel(self._new_id(), loc, "task_location"))] + self._demand_msgs()
         if isinstance(act, Travel):
             self.at_location = True
         elif isinstance(act, Handoff):
@@ -586,7 +641,7 @@ class AssemblyAgent(Agent):
                 out.append(Send(key[0], HandoffEnd(self.name, key[1], outcome.ok)))
             if outcome.ok:
                 self.held_type = act.part_type
-                out.extend(self._place_next())
+                out.extend(self._place_next(now))
         elif isinstance(act, Place):
             part = act.part
             self.placing = None
@@ -599,7 +654,10 @@ class AssemblyAgent(Agent):
             elif not holding:
                 self.held_type = None  # the part was lost
             else:
-                out.extend(self._place_next())
+                if outcome.detail == "occupied":
+                    # The robot saw the part already in place (another robot placed it).
+                    self.state.place(part)
+                out.extend(self._place_next(now))
         out.extend(self._after_state_change(now))
         return out
 
@@ -815,6 +873,7 @@ __all__ = [
     "Outcome",
     "PartPlaced",
     "Place",
+    "Return",
     "Send",
     "SlotCancel",
     "SlotReply",

@@ -340,6 +340,12 @@ class OrderingState:
         """Total demanding mass of ``cell`` over all types."""
         return math.fsum(self.demanding_masses(cell).values())
 
+    def available_work(self, cell: str) -> float:
+        """Σ τ [s] of the placeable parts of ``cell``: the work it could do now (for logging)."""
+        return math.fsum(
+            self._tau[v] for (c, _), vs in self._placeable.items() if c == cell for v in vs
+        )
+
     def ready_in(self, cell: str, part_type: str) -> list[str]:
         """Ready parts (see :meth:`is_ready`) of ``part_type`` in ``cell``, best score first."""
         vs = [

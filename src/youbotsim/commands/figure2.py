@@ -5,9 +5,14 @@ extinguished at t = 20 and replenished at t = 80. ``--runs`` seeded runs use the
 (supply-unaware) algorithm and as many the supply-aware one (Algorithms 2 and 3). Run k of both
 algorithms uses seed ``seed + k``. Writes:
 
-- ``DIR/figure2.json``: every run's completion time and utilization (the raw records, first);
-- ``DIR/figure2.csv``: average demanding mass over time per algorithm (from the records);
-- ``DIR/figure2.png``: the plot, like Fig. 2, with the two vertical lines.
+- ``DIR/figure2.json``: every run's completion time and utilization, and the paper's three
+  claims checked against our numbers (``claims``);
+- ``DIR/figure2_raw.json``: every run's demanding-mass and available-work samples (the raw
+  records the CSV and the plot are derived from);
+- ``DIR/figure2.csv``: average demanding mass (eq. (2), what the assembly robots broadcast)
+  and average available work (Σ τ of the placeable parts) over time per algorithm;
+- ``DIR/figure2.png``: the plot like Fig. 2 (demanding mass, top) with the two vertical lines,
+  and the available work below it.
 
 Time unit: the paper's abstract time step. Placement of a part takes its blueprint τ (1 step for
 frame members, 1.5 for seats and fins, 2 for skin panels); robots drive at 3 m per step; a
@@ -88,6 +93,51 @@ def _resample(samples: list[list[float]], t_end: float) -> list[float]:
     return out
 
 
+def _mean(xs: list[float]) -> float:
+    return sum(xs) / len(xs) if xs else 0.0
+
+
+def check_claims(curves: dict[str, list[float]], summary: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """The paper's three Fig. 2 claims, measured on the averaged curves.
+
+    - similar until t = 80: mean |original - supply-aware| over 0 <= t < 80, relative to the
+      mean of both curves there (holds below 25 %);
+    - larger spike at t = 80 for the original: the jump from t = 79 to the maximum over
+      80 <= t <= 85, of the demanding mass and, separately, of the available work;
+    - supply-aware finishes sooner: mean completion times.
+    """
+    i80 = int(T_BACK / SAMPLE_DT)
+    out: dict[str, dict[str, Any]] = {}
+    o, a = curves["original:demanding_mass"], curves["supply_aware:demanding_mass"]
+    diff = _mean([abs(x - y) for x, y in zip(o[:i80], a[:i80])])
+    level = _mean([0.5 * (x + y) for x, y in zip(o[:i80], a[:i80])])
+    rel = diff / level if level > 0 else 0.0
+    out["similar_until_80"] = {
+        "claim": "both algorithms perform roughly the same until t = 80",
+        "ours": f"mean |difference| of the demanding-mass curves before t = 80 is {100 * rel:.0f} % of their mean",
+        "relative_difference": rel,
+        "holds": rel < 0.25,
+    }
+    for metric in ("demanding_mass", "available_work"):
+        jumps = {}
+        for name, _ in ALGORITHMS:
+            c = curves[f"{name}:{metric}"]
+            jumps[name] = max(c[i80 : i80 + 6]) - c[i80 - 1]
+        out[f"spike_at_80_{metric}"] = {
+            "claim": f"the original has the larger spike at t = 80 ({metric.replace('_', ' ')})",
+            "ours": f"jump at t = 80: original {jumps['original']:+.1f}, supply-aware {jumps['supply_aware']:+.1f}",
+            "jump": jumps,
+            "holds": jumps["original"] > jumps["supply_aware"],
+        }
+    mo, ma = summary["original"]["completion_time_mean"], summary["supply_aware"]["completion_time_mean"]
+    out["supply_aware_finishes_sooner"] = {
+        "claim": "the supply-aware algorithm finishes sooner (paper: at t = 102)",
+        "ours": f"mean completion original {mo:.1f}, supply-aware {ma:.1f} steps",
+        "holds": ma < mo,
+    }
+    return out
+
+
 def run(args: argparse.Namespace) -> int:
     import matplotlib
 
@@ -129,6 +179,7 @@ def run(args: argparse.Namespace) -> int:
                         "assembly_utilization": sum(asm) / len(asm),
                         "delivery_utilization": sum(dlv) / len(dlv),
                         "demanding_mass": [[t, m] for t, m in r.samples],
+                        "available_work": [[t, m] for t, m in r.work_samples],
                     }
                 )
                 bar.update(1)
@@ -139,6 +190,13 @@ def run(args: argparse.Namespace) -> int:
         mean = sum(ts) / len(ts)
         sd = math.sqrt(sum((t - mean) ** 2 for t in ts) / (len(ts) - 1)) if len(ts) > 1 else 0.0
         summary[name] = {"completion_time_mean": mean, "completion_time_sd": sd, "completion_times": ts}
+    t_end = max(rec["completion_time"] for rec in records)
+    curves: dict[str, list[float]] = {}
+    for name, _ in ALGORITHMS:
+        for metric in ("demanding_mass", "available_work"):
+            rs = [_resample(rec[metric], t_end) for rec in records if rec["algorithm"] == name]
+            curves[f"{name}:{metric}"] = [sum(c[i] for c in rs) / len(rs) for i in range(len(rs[0]))]
+    claims = check_claims(curves, summary)
     doc = {
         "blueprint": str(bp.source),
         "robots": {"assembly": N_ASSEMBLY, "delivery": N_DELIVERY},
@@ -147,35 +205,40 @@ def run(args: argparse.Namespace) -> int:
         "seed": seed,
         "runs": [{k: v for k, v in rec.items() if k != "demanding_mass"} for rec in records],
         "summary": summary,
+        "claims": claims,
     }
+    (out / "figure2_raw.json").write_text(
+        json.dumps([{k: rec[k] for k in ("algorithm", "seed", "demanding_mass", "available_work")} for rec in records])
+        + "\n"
+    )
     (out / "figure2.json").write_text(json.dumps(doc, indent=1) + "\n")
 
-    # Derived: the average curve per algorithm on a 1-step grid.
-    t_end = max(rec["completion_time"] for rec in records)
-    curves = {}
-    for name, _ in ALGORITHMS:
-        rs = [_resample(rec["demanding_mass"], t_end) for rec in records if rec["algorithm"] == name]
-        curves[name] = [sum(c[i] for c in rs) / len(rs) for i in range(len(rs[0]))]
+    cols = ["original", "supply_aware", "original_work", "supply_aware_work"]
+    keys = ["original:demanding_mass", "supply_aware:demanding_mass", "original:available_work", "supply_aware:available_work"]
     with open(out / "figure2.csv", "w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow(["t", "original", "supply_aware"])
-        for i in range(len(curves["original"])):
-            w.writerow([f"{i * SAMPLE_DT:g}", f"{curves['original'][i]:.6g}", f"{curves['supply_aware'][i]:.6g}"])
-    (out / "figure2_raw.json").write_text(
-        json.dumps([{k: rec[k] for k in ("algorithm", "seed", "demanding_mass")} for rec in records]) + "\n"
-    )
+        w.writerow(["t"] + cols)
+        for i in range(len(curves[keys[0]])):
+            w.writerow([f"{i * SAMPLE_DT:g}"] + [f"{curves[k][i]:.6g}" for k in keys])
 
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ts = [i * SAMPLE_DT for i in range(len(curves["original"]))]
-    ax.plot(ts, curves["original"], color="tab:blue", label=f"original (mean completion {summary['original']['completion_time_mean']:.1f})")
-    ax.plot(ts, curves["supply_aware"], color="tab:red", label=f"supply-aware (mean completion {summary['supply_aware']['completion_time_mean']:.1f})")
-    for x in (T_OUT, T_BACK):
-        ax.axvline(x, color="k", linewidth=0.8)
-    ax.set_xlabel("time [steps]")
-    ax.set_ylabel("average demanding mass")
-    ax.set_title(f"Airplane, {N_ASSEMBLY}+{N_DELIVERY} robots, {runs} runs each; panels out at t={T_OUT:g}, back at t={T_BACK:g}")
-    ax.title.set_fontsize(9)
-    ax.legend(fontsize=8)
+    fig, axes = plt.subplots(2, 1, figsize=(7, 6), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    ts = [i * SAMPLE_DT for i in range(len(curves[keys[0]]))]
+    for ax, metric, label in (
+        (axes[0], "demanding_mass", "average demanding mass"),
+        (axes[1], "available_work", "available work Σ τ"),
+    ):
+        for name, color, title in (("original", "tab:blue", "original"), ("supply_aware", "tab:red", "supply-aware")):
+            m = summary[name]["completion_time_mean"]
+            ax.plot(ts, curves[f"{name}:{metric}"], color=color, label=f"{title} (mean completion {m:.1f})")
+        for x in (T_OUT, T_BACK):
+            ax.axvline(x, color="k", linewidth=0.8)
+        ax.set_ylabel(label)
+    axes[1].set_xlabel("time [steps]")
+    axes[0].set_title(
+        f"Airplane, {N_ASSEMBLY}+{N_DELIVERY} robots, {runs} runs each; panels out at t={T_OUT:g}, back at t={T_BACK:g}",
+        fontsize=9,
+    )
+    axes[0].legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(out / "figure2.png", dpi=120)
     plt.close(fig)
@@ -185,6 +248,8 @@ def run(args: argparse.Namespace) -> int:
         f"figure2: {runs} runs per algorithm; completion original {o['completion_time_mean']:.1f} ± {o['completion_time_sd']:.1f}, "
         f"supply-aware {s['completion_time_mean']:.1f} ± {s['completion_time_sd']:.1f} steps"
     )
+    for c in claims.values():
+        print(f"  {'yes' if c['holds'] else 'NO '}  {c['claim']}: {c['ours']}")
     for f in ("figure2.csv", "figure2.png", "figure2.json"):
         print(f"wrote {out / f}")
     return 0
