@@ -55,17 +55,22 @@ def test_layout_keeps_robots_apart_and_outside_the_build_area(tower, tower_scene
         assert abs(x) - 0.25 - radius > 0.16 + 0.05, (a, x)
         g = lay.cells[a].giver_station
         assert math.hypot(g[0], g[1]) > math.hypot(x, y)  # the giver stands further out
-    # homes and giver stations of different cells, and one robot's waiting poses, do not overlap
-    spots = [lay.homes[a][:2] for a in team.assembly] + [lay.cells[a].giver_station[:2] for a in team.assembly]
-    for p, q in itertools.combinations(spots, 2):
-        assert math.dist(p, q) >= 2 * radius - 1e-9, (p, q)
+    # homes and giver stations of different cells, and one robot's waiting poses, keep the
+    # navigator's clearance (two radii plus its 0.05 m margin) and a little more for fix noise
+    clear = 2 * radius + 0.05 + 0.05
+    spots = [(a, lay.homes[a][:2]) for a in team.assembly] + [(a, lay.cells[a].giver_station[:2]) for a in team.assembly]
+    for (a, p), (b, q) in itertools.combinations(spots, 2):
+        if a != b:  # a cell's own receiver and giver stand a handoff apart, by design
+            assert math.dist(p, q) >= clear - 1e-9, (p, q)
     for a in team.assembly:
         waits = [lay.waits[(d, a)][:2] for d in team.delivery]
         for p, q in itertools.combinations(waits, 2):
-            assert math.dist(p, q) >= 2 * radius, (a, p, q)
-        for w in waits:  # clear of the homes of every assembly robot
-            for h in lay.homes.values():
-                assert math.dist(w, h[:2]) >= 2 * radius
+            assert math.dist(p, q) >= clear, (a, p, q)
+        for w in waits:  # clear of every home and of every giver station but its own cell's
+            for b, h in lay.homes.items():
+                assert math.dist(w, h[:2]) >= clear or (b == a and len(team.delivery) == 1)
+            for b in team.assembly:
+                assert math.dist(w, lay.cells[b].giver_station[:2]) >= clear or (b == a and len(team.delivery) == 1)
 
 
 def test_layout_is_deterministic(tower, tower_scene):

@@ -94,6 +94,7 @@ def write_record(path: str | os.PathLike[str], record: Mapping[str, Any]) -> Pat
             f.write("\n")
             f.flush()
             os.fsync(f.fileno())
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; a record is for everyone to read
         os.replace(tmp, out)
     except BaseException:
         try:

@@ -87,9 +87,11 @@ PLACE_APPROACH = 0.5
 #: lateral spacing of several assembly robots' homes on one side of the build area [m]
 SIDE_SPACING = 1.0
 #: delivery robots' waiting poses: this far behind the giver station [m] ...
-WAIT_BACK = 0.6
-#: ... and this far apart sideways [m]
-WAIT_LATERAL = 1.1
+WAIT_BACK = 0.75
+#: ... and this far apart sideways [m]. The navigator keeps two robot radii plus its 0.05 m
+#: margin (0.85 m) between robot centres, so waiting poses are about 0.95 m or more from the
+#: giver station and from each other.
+WAIT_LATERAL = 1.2
 
 BasePose = tuple[float, float, float]
 
@@ -607,10 +609,8 @@ class TeamExecutor:
         rec.ok = outcome.ok
         rec.reason = None if outcome.ok else (outcome.detail or "failed")
         skill = run.skill
-        chain = getattr(skill, "chain", None)
-        if chain is not None:
-            rec.phases = list(chain.log)
-            rec.wait = _waiting(chain.log)
+        rec.phases = _phase_log(skill)
+        rec.wait = _waiting(rec.phases)
         act = run.activity
         if isinstance(act, A.Handoff):
             self._end_handoff(name, act, skill, outcome, now)
@@ -665,13 +665,11 @@ class TeamExecutor:
                 continue
             rec.t1 = t_end
             rec.reason = "trial ended"
-            chain = getattr(run.skill, "chain", None)
-            if chain is not None:
-                rec.phases = list(chain.log)
-                rec.wait = _waiting(chain.log)
-                if chain.phase == "wait_offer":  # still waiting: since the last step ended
-                    t_wait = chain.log[-1][2] if chain.log else rec.t0
-                    rec.wait += max(0.0, t_end - t_wait)
+            rec.phases = _phase_log(run.skill)
+            rec.wait = _waiting(rec.phases)
+            if getattr(run.skill, "phase", "") in WAIT_PHASES:  # still waiting: since the last step ended
+                t_wait = max((e[2] for e in rec.phases), default=rec.t0)
+                rec.wait += max(0.0, t_end - t_wait)
 
 
 class _Done(Skill):
@@ -755,11 +753,23 @@ class _Wrapped(Skill):
         self.recoverable = released or _released
         self.recovering: Chain | None = None
         self.recovered_from: str | None = None
+        self.inner_label = next((lab for lab, _f in chain.steps if lab in ("place", "take")), "")
 
     @property
     def phase(self) -> str:
+        if self.recovering is not None:
+            return self.recovering.phase
         p = self.chain.phase
-        return getattr(self.inner, "phase", p) if p == "place" else p
+        return getattr(self.inner, "phase", p) if p == self.inner_label else p
+
+    def phase_log(self) -> list[tuple[str, float, float, str]]:
+        """The steps run so far: this chain's (but the inner skill's own entry), the inner
+        skill's and the recovery's, in start order."""
+        out = [e for e in self.chain.log if e[0] != self.inner_label]
+        out += _phase_log(self.inner)
+        if self.recovering is not None:
+            out += list(self.recovering.log)
+        return sorted(out, key=lambda e: e[1])
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         if self.t_start is None:
@@ -767,7 +777,6 @@ class _Wrapped(Skill):
         if self.recovering is not None:
             cmd = self.recovering.step(obs, inbox)
             if not self.done and self.recovering.done:
-                self.chain.log.extend(self.recovering.log)
                 if self.recovering.status == SkillStatus.SUCCEEDED:
                     self.succeed(obs.t)
                 else:
@@ -779,7 +788,6 @@ class _Wrapped(Skill):
                 self.succeed(obs.t)
             elif self.recovery_factory is not None and self.recoverable(self.inner):
                 self.recovered_from = self.chain.reason
-                self.chain.log.extend(getattr(self.inner, "chain", self.chain).log)
                 self.recovering = self.recovery_factory()
             else:
                 self.fail(obs.t, self.chain.reason or "failed")
@@ -868,6 +876,17 @@ def _released(place: Skill) -> bool:
 
 #: pick steps from which on the gripper may have touched the part in its slot
 TOUCH_PHASES = frozenset({"descend", "close", "check_grasp", "lift", "carry"})
+
+
+def _phase_log(skill: Skill | None) -> list[tuple[str, float, float, str]]:
+    """The (label, t0, t1, status) steps a skill ran so far."""
+    if skill is None:
+        return []
+    merged = getattr(skill, "phase_log", None)
+    if merged is not None:
+        return list(merged())
+    chain = getattr(skill, "chain", None)
+    return list(chain.log) if chain is not None else []
 
 
 def _waiting(log: Sequence[tuple[str, float, float, str]]) -> float:

@@ -136,6 +136,11 @@ def parse_failure(text: str, robot_names: Sequence[str] | None = None) -> tuple[
     return name, t
 
 
+#: where the trial puts the part cache (x, y) [m]: far enough south of the build area that a
+#: robot approaching a south-side placement (``PLACE_APPROACH`` out) clears the cache's
+#: north-row pick stations by the navigator's two robot radii plus margin
+CACHE_CENTER = (0.0, -2.4)
+
 # ============================================================================ config
 @dataclass(frozen=True)
 class TrialConfig:
@@ -286,15 +291,46 @@ def draw_text(image: np.ndarray, text: str, x: int = 12, y: int = 12, scale: int
 
 
 class VideoRecorder:
-    """Frames of the ``overview`` camera at a fixed simulated frame rate, sim time on screen,
-    written with imageio-ffmpeg (shadows off, no anti-aliasing: the CPU renderer's cheap
-    settings, see :mod:`youbotsim.render`)."""
+    """Frames of the whole scene at a fixed simulated frame rate, sim time on screen, written
+    with imageio-ffmpeg (shadows and reflections off, no anti-aliasing: the CPU renderer's
+    cheap settings, see :mod:`youbotsim.render`).
 
-    def __init__(self, model: Any, path: Path, fps_sim: float, speed: float, size: tuple[int, int]) -> None:
-        from youbotsim.render import SceneRenderer
+    The camera is a free camera looking north and down at the box ``extent`` ((x_min, y_min),
+    (x_max, y_max)) [m]: the scene's ``overview`` camera frames the start poses, the cache and
+    the build area, but not the handoff cells and waiting poses of the team layout.
+    """
+
+    def __init__(
+        self,
+        model: Any,
+        path: Path,
+        fps_sim: float,
+        speed: float,
+        size: tuple[int, int],
+        extent: tuple[tuple[float, float], tuple[float, float]],
+    ) -> None:
+        import youbotsim.render as render  # sets MUJOCO_GL=egl if unset
         import imageio.v2 as imageio
+        import mujoco
 
-        self.renderer = SceneRenderer(model, size[0], size[1], shadows=False, multisamples=0)
+        w, h = size
+        model.vis.quality.offsamples = 0
+        self.renderer = mujoco.Renderer(model, height=h, width=w)
+        self.option = mujoco.MjvOption()
+        for g in range(len(self.option.geomgroup)):
+            self.option.geomgroup[g] = 1 if g in render.VISIBLE_GEOM_GROUPS else 0
+        self.option.sitegroup[:] = 0
+        (x0, y0), (x1, y1) = extent
+        cam = mujoco.MjvCamera()
+        cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+        cam.azimuth, cam.elevation = 90.0, -58.0
+        half_w, half_d = 0.5 * (x1 - x0), 0.5 * (y1 - y0)
+        fovy = math.radians(float(model.vis.global_.fovy))
+        tan_v = math.tan(0.5 * fovy)
+        need = max(half_w / (tan_v * w / h), half_d * math.sin(math.radians(58.0)) / tan_v + half_d * 0.3)
+        cam.distance = 0.95 * need + 0.2
+        cam.lookat[:] = (0.5 * (x0 + x1), 0.5 * (y0 + y1) - 0.1 * half_d, 0.0)
+        self.camera = cam
         self.dt = 1.0 / fps_sim
         self.next_t = 0.0
         self.frames = 0
@@ -308,7 +344,13 @@ class VideoRecorder:
         t = float(data.time)
         if t + 1e-9 < self.next_t:
             return
-        img = self.renderer.render(data)
+        import mujoco
+
+        r = self.renderer
+        r.update_scene(data, camera=self.camera, scene_option=self.option)
+        r.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
+        r.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
+        img = r.render().copy()
         draw_text(img, f"t={t:6.1f}s")
         self.writer.append_data(img)
         self.frames += 1
@@ -358,13 +400,14 @@ def run_trial(
     if video and out_dir is None:
         raise ConfigError("run", "video", "needs an output folder")
 
-    scene = build_team_scene(blueprint, TeamConfig(n_robots=config.n_robots, grip_force=skills.grip_force))
+    scene = build_team_scene(blueprint, TeamConfig(n_robots=config.n_robots, grip_force=skills.grip_force,
+                                                   cache_center=CACHE_CENTER))
     world = World(scene, world_cfg, seed=config.seed)
     team = A.Team(names[: config.n_assembly], names[config.n_assembly:], tuple(scene.cache.center))
     ex = TeamExecutor(world, blueprint, team, agent_cfg, skills)
 
     recorder = VideoRecorder(scene.model, Path(out_dir) / "trial.mp4", config.video_fps, config.video_speed,
-                             config.video_size) if video else None
+                             config.video_size, _extent(scene, ex)) if video else None
     pending = list(config.supply)
     fired: list[dict[str, Any]] = []
     out_since: dict[str, float] = {}
@@ -459,6 +502,18 @@ def run_trial(
     log.info("trial %s seed %d: %s in %.1f s simulated (%.1f s wall)", blueprint.name, config.seed,
              "success" if success else f"failure ({failure})", runtime, wall)
     return record
+
+
+def _extent(scene: Any, ex: Any) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Plan-view box [m] around everything the team uses (robots' disks included)."""
+    pts = [(x, y) for x, y, _ in scene.start_poses]
+    pts += [p[:2] for p in ex.layout.homes.values()] + [p[:2] for p in ex.layout.waits.values()]
+    pts += [c.giver_station[:2] for c in ex.layout.cells.values()]
+    c, h = scene.cache.center, scene.cache.half_extents
+    pts += [(c[0] - h[0], c[1] - h[1] - 0.45), (c[0] + h[0], c[1] + h[1])]  # south stations too
+    r = scene.robot_geometry.radius
+    xs, ys = [p[0] for p in pts], [p[1] for p in pts]
+    return (min(xs) - r, min(ys) - r), (max(xs) + r, max(ys) + r)
 
 
 def _doing(ex: Any) -> str:
