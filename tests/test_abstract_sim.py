@@ -83,6 +83,7 @@ def test_failed_robots_do_not_stop_the_build(bp_seed, n, n_asm, n_del, fail_asm,
     ).run()
     assert r.completed, f"stopped at t={r.completion_time} with {len(r.placements)}/{n} parts"
     assert not r.violations and _respects_order(bp, r.placements)
+    assert sorted(p for _, p, _ in r.placements) == sorted(bp.ids)  # each part placed once
     assert all(t <= failures.get(a, float("inf")) for t, _, a in r.placements)
 
 

@@ -96,6 +96,8 @@ class SimResult:
             the robot only drives there and back.)
         samples: (time, total demanding mass of the alive assembly robots).
         work_samples: (time, total available work Σ τ of their placeable parts).
+        conflicts: (time, part, robot) of placements that found the part already placed by
+            another robot (transiently inconsistent cells after a failure).
         busy: per robot, total time spent in activities.
         activity_log: per robot, (start, end, kind, detail) intervals.
         messages: network counters.
@@ -110,6 +112,7 @@ class SimResult:
     activity_log: dict[str, list[tuple[float, float, str, str]]]
     messages: dict[str, int] = field(default_factory=dict)
     work_samples: list[tuple[float, float]] = field(default_factory=list)
+    conflicts: list[tuple[float, str, str]] = field(default_factory=list)
 
     def utilization(self) -> dict[str, float]:
         """Share of the run each robot was busy with a task rather than waiting [0..1]."""
@@ -393,6 +396,11 @@ class AbstractSim:
                 holding = act.role == "give"
             detail = act.partner
         elif isinstance(act, Place):
+            if ok and act.part in self.placed:
+                # Two robots with different views of the cells went for the same part; the
+                # second one finds it in place and keeps its own part.
+                ok, holding, what = False, True, "occupied"
+                self.result.conflicts.append((now, act.part, name))
             detail = act.part + (f" ({what})" if what else "")
             if ok:
                 self.placed.add(act.part)

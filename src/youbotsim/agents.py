@@ -33,9 +33,10 @@ Protocol (times in the world's unit, seconds in the physics world):
 Failures: a robot that stops dead stops sending heartbeats. After ``failure_timeout`` of silence
 the others treat it as dead: the cell of a dead assembly robot is split among the survivors
 (:meth:`Partition.without`); the slots of a dead delivery robot are released; a delivery robot
-holding a part for a dead assembly robot takes it to another one. Assembly heartbeats carry the
-set of parts the robot has placed, so a lost :class:`PartPlaced` is repaired by the next
-heartbeat.
+holding a part for a dead assembly robot takes it to another one. Heartbeats carry every part
+the sender knows placed (in the order it learnt them, so a receiver merges only the new tail),
+so a lost :class:`PartPlaced` is repaired by gossip even if its sender has died since. A peer
+heard again after being declared dead is taken back (its cell returns to it).
 """
 
 from __future__ import annotations
@@ -54,7 +55,8 @@ from youbotsim.partition import Partition, partition
 
 @dataclass(frozen=True)
 class Heartbeat:
-    """Periodic liveness beacon; an assembly robot lists every part it has placed."""
+    """Periodic liveness beacon, listing every part the sender knows placed (gossip: a
+    PartPlaced lost on its way, even from a robot that has died since, still spreads)."""
 
     sender: str
     role: str
@@ -314,7 +316,8 @@ class Agent:
         )
         self.dead: set[str] = set()
         self._last_seen: dict[str, float] = {}
-        self._merged: dict[str, int] = {}  # per assembly peer: length of its placed list merged
+        self._merged: dict[str, int] = {}  # per peer: length of its ``known`` list merged
+        self.known: list[str] = []  # every part this robot knows placed, in the order it learnt it
         self._next_beat = 0.0
         self._next_id = 0
         self.activity: Activity | None = None
@@ -342,7 +345,7 @@ class Agent:
         return self._next_beat
 
     def _heartbeat(self) -> Heartbeat:
-        return Heartbeat(self.name, self.role)
+        return Heartbeat(self.name, self.role, tuple(self.known))
 
     # ------------------------------------------------------------ entry points
     def start(self, now: float) -> list[Command]:
@@ -420,6 +423,7 @@ class Agent:
         for p in parts:
             if not self.state.is_placed(p):
                 self.state.place(p)
+                self.known.append(p)
                 changed = True
         return self._after_state_change(now) if changed else []
 
@@ -487,8 +491,6 @@ class AssemblyAgent(Agent):
         return out
 
     # ------------------------------------------------------------ internals
-    def _heartbeat(self) -> Heartbeat:
-        return Heartbeat(self.name, self.role, tuple(self.placed_by_me))
 
     def _reserved(self, part_type: str) -> int:
         k = sum(1 for t, _ in self.slots.values() if t == part_type)
@@ -649,14 +651,17 @@ class AssemblyAgent(Agent):
             if outcome.ok:
                 self.held_type = None
                 self.placed_by_me.append(part)
-                self.state.place(part)
+                if not self.state.is_placed(part):
+                    self.state.place(part)
+                    self.known.append(part)
                 out.append(Send(None, PartPlaced(self.name, part)))
             elif not holding:
                 self.held_type = None  # the part was lost
             else:
-                if outcome.detail == "occupied":
+                if outcome.detail == "occupied" and not self.state.is_placed(part):
                     # The robot saw the part already in place (another robot placed it).
                     self.state.place(part)
+                    self.known.append(part)
                 out.extend(self._place_next(now))
         out.extend(self._after_state_change(now))
         return out
@@ -686,7 +691,7 @@ class DeliveryAgent(Agent):
 
     def _heartbeat(self) -> Heartbeat:
         slot = (self.target, self.req) if self.target is not None and self.phase != "idle" else None
-        return Heartbeat(self.name, self.role, (), slot)
+        return Heartbeat(self.name, self.role, tuple(self.known), slot)
 
     def start(self, now: float) -> list[Command]:
         out = super().start(now)
