@@ -77,7 +77,7 @@ def test_errors_are_one_line_naming_file_part_and_field(
     code, out, err = run_cli(capsys, str(path))
     assert code == 2 and out == ""
     line = _one_error_line(err)
-    assert str(path) in line and f"part {part_id!r}" in line and f"field {field!r}" in line
+    assert str(path) in line and (f"part {part_id!r}" in line or f"part type {part_id!r}" in line) and f"field {field!r}" in line
 
 
 @pytest.mark.parametrize(

@@ -589,7 +589,21 @@ def _build(data: Any, source: str) -> Blueprint:
                      parts=tuple(parts), description=description.strip())
 
 
+def _as_type_error(exc: BlueprintError, tname: str) -> BlueprintError:
+    """``exc`` re-labelled so that it names the part *type* ``tname``, not a part."""
+    if exc.part == tname and exc.kind == "part":
+        return BlueprintError(exc.file, exc.part, exc.field, exc.message, kind="part type")
+    return exc
+
+
 def _build_type(tname: str, props: Any, source: str, where: str) -> PartType:
+    try:
+        return _build_type_unlabelled(tname, props, source, where)
+    except BlueprintError as exc:
+        raise _as_type_error(exc, tname) from None
+
+
+def _build_type_unlabelled(tname: str, props: Any, source: str, where: str) -> PartType:
     if not isinstance(props, dict):
         raise BlueprintError(
             source, tname, None,
@@ -674,6 +688,15 @@ def _build_part(index: int, raw: Any, part_types: Mapping[str, PartType], source
 
 
 def _check_type_values(pt: PartType, source: str, props: Mapping[str, Any] | None = None) -> None:
+    try:
+        _check_type_values_unlabelled(pt, source, props)
+    except BlueprintError as exc:
+        raise _as_type_error(exc, pt.name) from None
+
+
+def _check_type_values_unlabelled(
+    pt: PartType, source: str, props: Mapping[str, Any] | None = None
+) -> None:
     t = pt.name
 
     def at(key: str) -> str:
