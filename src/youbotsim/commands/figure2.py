@@ -176,6 +176,7 @@ def run(args: argparse.Namespace) -> int:
                         "completed": r.completed,
                         "completion_time": r.completion_time,
                         "violations": len(r.violations),
+                        "conflicts": len(r.conflicts),
                         "assembly_utilization": sum(asm) / len(asm),
                         "delivery_utilization": sum(dlv) / len(dlv),
                         "demanding_mass": [[t, m] for t, m in r.samples],
