@@ -6,7 +6,8 @@
 2. Scheduler update after one placement on a generated 10,000-part blueprint: the time of
    ``OrderingState.place`` plus the follow-up queries an assembly agent makes (its best part
    of the type and its demanding mass). Target: < 10 ms, growing with the parts the placement
-   affects, not the blueprint size (shown by also timing 1,000 and 100,000... parts).
+   affects, not the blueprint size (shown by also timing 1,000 and 100,000 parts). Also the
+   cost of one supply event (Algorithm 2 or 3 on a quarter of the parts), for information.
 
 Run: ``.venv/bin/python experiments/benchmarks/bench_ordering.py [--quick]``.
 """
@@ -71,7 +72,11 @@ def bench_update(n: int, priority: str, samples: int = 300) -> tuple[float, floa
         s.demanding_mass(c, t)
         times.append(time.perf_counter() - t1)
     times.sort()
-    return build, statistics.median(times) * 1e3, times[int(0.99 * len(times)) - 1] * 1e3
+    t1 = time.perf_counter()
+    s.set_available("t0", False)  # Algorithm 2 on about a quarter of the parts
+    s.set_available("t0", True)  # Algorithm 3
+    supply = (time.perf_counter() - t1) / 2
+    return build, statistics.median(times) * 1e3, times[int(0.99 * len(times)) - 1] * 1e3, supply * 1e3
 
 
 def main() -> int:
@@ -96,8 +101,11 @@ def main() -> int:
         for n in sizes:
             if priority == "descendants" and n > 10_000:
                 continue  # the bitset build is O(n^2 / 64); not a per-placement cost
-            build, med, p99 = bench_update(n, priority)
-            print(f"update [{priority:11s}] n={n:>7,}: build {build:6.2f} s, per placement median {med:.3f} ms, p99 {p99:.3f} ms (target < 10 ms)")
+            build, med, p99, sup = bench_update(n, priority)
+            print(
+                f"update [{priority:11s}] n={n:>7,}: build {build:6.2f} s, per placement median {med:.3f} ms, "
+                f"p99 {p99:.3f} ms (target < 10 ms); one supply event {sup:.1f} ms"
+            )
     return 0
 
 
