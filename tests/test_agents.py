@@ -156,3 +156,31 @@ def test_roles_are_checked():
         DeliveryAgent("nobody", bp, TEAM)
     with pytest.raises(ConfigError):
         Team(("a",), (), (0.0, 0.0))
+
+
+def test_a_part_nobody_needs_any_more_goes_back_to_the_cache():
+    from youbotsim.agents import Return
+
+    bp = _bp()
+    cfg = AgentConfig(hold_timeout=3.0)
+    a = AssemblyAgent("asm0", bp, TEAM, cfg)
+    (travel,) = _starts(a.start(0.0), Travel)
+    a.on_done(travel.id, Outcome(True), 1.0)
+    cell = sorted(a.partition.cells["asm0"])
+    t = bp.part(cell[0]).type
+    root = [p for p in cell if a.state.is_placeable(p)][0]
+    a.on_message(SlotRequest("del0", 1, t, False), 1.0)
+    (h,) = _starts(a.on_message(Arrived("del0", 1), 1.0), Handoff)
+    # Before the handoff ends, other robots (inconsistent views after a failure) place every
+    # part of that type in the cell.
+    for p in cell:
+        if bp.part(p).type == t:
+            a.on_message(PartPlaced("asm1", p), 1.5)
+    assert not _starts(a.on_done(h.id, Outcome(True), 2.0), Place)
+    assert a.held_type == t and a.state.is_placed(root)
+    assert not _starts(a.on_tick(4.0), Travel)  # not yet: hold_timeout is 3
+    (back,) = _starts(a.on_tick(5.0), Travel)
+    assert back.goal == TEAM.cache_xy
+    (ret,) = _starts(a.on_done(back.id, Outcome(True), 6.0), Return)
+    (home,) = _starts(a.on_done(ret.id, Outcome(True), 6.5), Travel)
+    assert a.held_type is None and home.goal == a.task_location()

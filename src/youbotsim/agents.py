@@ -629,7 +629,10 @@ class AssemblyAgent(Agent):
             assert self.held_type is not None
             return [self._start(Return(self._new_id(), self.held_type))]
         if isinstance(act, Return):
-            self.held_type = None
+            if outcome.ok or outcome.holding is False:
+                self.held_type = None
+            else:
+                self._hold_since = now  # still holding it: try again after hold_timeout
             loc = self.task_location() or self.team.cache_xy
             return [self._start(Travel(self._new_id(), loc, "task_location"))] + self._demand_msgs()
         if isinstance(act, Travel):
