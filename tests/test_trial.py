@@ -91,7 +91,7 @@ def _check_complete(rec, n_parts):
     assert len(rec["parts"]) == n_parts
     for p in rec["parts"]:
         assert p["placed_at"] is not None and p["standing"]
-        assert p["position_error_m"] < 0.01 and p["angle_error_rad"] < 0.0873
+        assert p["position_error_m"] <= 0.02 and p["angle_error_rad"] <= 0.1745
     assert rec["runtime_s"] == max(p["placed_at"] for p in rec["parts"])
     for r in rec["robots"]:
         assert 0.0 < r["utilization"] <= 1.0

@@ -701,7 +701,7 @@ def _approach_then_place(ctx: RobotContext, place: PlaceAtPose, home: BasePose |
 def _after_release_recovery(ctx: RobotContext, place: PlaceAtPose, home: BasePose | None) -> Chain:
     """When a placement fails after the gripper opened at the target (the part is down; e.g.
     the straight withdrawal is out of reach), raise the open gripper as far straight up as
-    the arm reaches, take the carry pose, back away and go home."""
+    the arm reaches, back away, take the carry pose and go home."""
     from youbotsim.skills.arm import carry_pose, translate, vertical_path
     from youbotsim.skills.base import MoveArm
 
@@ -723,10 +723,12 @@ def _after_release_recovery(ctx: RobotContext, place: PlaceAtPose, home: BasePos
         d = ctx.params.retreat_distance
         return Navigate(ctx, NavGoal((x - d * math.cos(yaw), y - d * math.sin(yaw), yaw)))
 
+    # back away before folding the arm: a joint move to the carry pose at the station sweeps
+    # the open fingers back through the part just placed
     steps: list[tuple[str, Callable[[RobotObservation], Skill | None]]] = [
         ("recover_rise", rise),
-        ("recover_carry", lambda o: MoveArm(ctx, [carry_pose(ctx.ik, q_ref=o.q_arm)])),
         ("recover_retreat", retreat),
+        ("recover_carry", lambda o: MoveArm(ctx, [carry_pose(ctx.ik, q_ref=o.q_arm)])),
     ]
     if home is not None:
         steps.append(("home", lambda o: Navigate(ctx, NavGoal(home))))

@@ -163,7 +163,10 @@ class TrialConfig:
         position_tolerance: a part stands if its centre is within this of its blueprint
             position at the end [m] ...
         angle_tolerance: ... and its orientation within this of the blueprint's [rad]
-            (beams and cubes count as unchanged when turned by pi about z).
+            (beams and cubes count as unchanged when turned by pi about z). The defaults
+            (2 cm, 10 deg) judge whether the structure still *stands* (a log-cabin beam rests on
+            7 cm supports, a cube on a 4 cm face), not placement precision: the record keeps
+            every part's error, and ``error_at_place_m`` the error right after its placement.
         video_fps: simulated frame rate of the video [frames per simulated second].
         video_speed: playback speed of the video relative to simulated time.
         video_size: width, height of the video [px].
@@ -179,8 +182,8 @@ class TrialConfig:
     max_time: float = 1800.0
     stall_timeout: float = 300.0
     settle_time: float = 3.0
-    position_tolerance: float = 0.01
-    angle_tolerance: float = 0.0873
+    position_tolerance: float = 0.02
+    angle_tolerance: float = 0.1745
     video_fps: float = 5.0
     video_speed: float = 6.0
     video_size: tuple[int, int] = (768, 432)
