@@ -710,7 +710,8 @@ def _run_local(todo: Sequence[TrialSpec], fn: TrialFn, done: Callable[[TrialSpec
     from multiprocessing.connection import wait
 
     ctx = mp.get_context("fork")
-    pending = deque(todo)
+    # the largest teams first (longest trials): a shorter tail when the pool drains
+    pending = deque(sorted(todo, key=lambda s: -(s.n_assembly + s.n_delivery)))
     running: dict[Any, tuple[Any, TrialSpec, float]] = {}
     try:
         while pending or running:

@@ -414,7 +414,7 @@ def activity_chart(record: Mapping[str, Any], path: str | os.PathLike[str], titl
     from matplotlib.patches import Patch
 
     robots = list(record.get("robots", []))
-    fig, ax = plt.subplots(figsize=(9.0, 0.7 + 0.6 * max(1, len(robots))), dpi=120)
+    fig, ax = plt.subplots(figsize=(10.0, 1.3 + 0.6 * max(1, len(robots))), dpi=120)
     used = set()
     for i, r in enumerate(robots):
         for t0, t1, kind in busy_intervals(record, r["name"]):
@@ -427,7 +427,7 @@ def activity_chart(record: Mapping[str, Any], path: str | os.PathLike[str], titl
     ax.set_xlim(0, max(1.0, float(record.get("runtime_s") or 0.0)))
     ax.set_title(title or "robot activity over time (bars: busy with a task; gaps: waiting)")
     ax.legend(handles=[Patch(color=KIND_COLOURS.get(k, "#777777"), label=k) for k in sorted(used)],
-              loc="upper center", bbox_to_anchor=(0.5, -0.35 if len(robots) <= 2 else -0.2), ncol=6, fontsize=8)
+              loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     fig.tight_layout()
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
