@@ -33,6 +33,17 @@ def test_handoff_tolerance_sweep(tmp_path: Path, fake_physics: None) -> None:
     assert float(rows[1]["handoff_time_s"]) == pytest.approx(10 + 4 + 1.5)
     assert (tmp_path / "sweep-handoff-tolerance.png").read_bytes()[:4] == b"\x89PNG"
     assert "handoff_position_tolerance" in (tmp_path / "sweep-handoff-tolerance.md").read_text()
+    rec = E.load_records(tmp_path / "records", "sweep-handoff-tolerance")[0]
+    assert ["handoff_position_tolerance", "0.001"] in rec["spec"]["overrides"]
+
+
+def test_sweep_fixed_set_pairs(tmp_path: Path, fake_physics: None) -> None:
+    assert main(["sweep", "handoff-tolerance", "--values", "0.004", "--trials", "1", "--out", str(tmp_path),
+                 "--set", "localization.position_noise_m=0.005", "--quiet"]) == 0
+    rec = E.load_records(tmp_path / "records", "sweep-handoff-tolerance")[0]
+    assert ["localization.position_noise_m", "0.005"] in rec["spec"]["overrides"]
+    assert main(["sweep", "handoff-tolerance", "--values", "0.004", "--out", str(tmp_path),
+                 "--set", "localization.bogus=1"]) == 2
 
 
 def test_team_sweep(tmp_path: Path, fake_physics: None) -> None:

@@ -389,13 +389,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--baseline", type=int, default=None, metavar="N", help="failures: trials without a failure")
     p.add_argument("--window", default=None, metavar="T0,T1", help="failures: kill times drawn in [T0, T1] s")
     p.add_argument("--roles", default=None, metavar="ROLES", help="failures: roles to kill, e.g. delivery,assembly")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", dest="overrides",
+                   help="fixed parameter for every trial, after the calibration (e.g. "
+                        "localization.position_noise_m=0.005); repeatable")
     p.add_argument("--report-only", action="store_true", help="only derive the table from existing records")
     add_executor_arguments(p)
 
 
 def build_specs(args: argparse.Namespace) -> list[Any]:
     """The sweep's specs from the flags and ``experiments/sweeps.yaml``."""
+    from youbotsim.skills.params import parse_set_pairs
+
     defaults, cal = sweep_defaults()
+    cal = tuple(cal) + tuple(parse_set_pairs(getattr(args, "overrides", []) or []).items())
     d = defaults.get(args.name, {}) or {}
     trials = args.trials or int(d.get("trials", 1))
     seed = args.seed if args.seed is not None else int(d.get("seed", 0))
