@@ -55,7 +55,8 @@ def main() -> int:
     from youbotsim.trial import TrialConfig, run_trial
 
     cfg = TrialConfig(str(ROOT / "blueprints" / f"{args.blueprint}.yaml"), args.assembly, args.delivery, args.seed)
-    prof = cProfile.Profile() if args.profile else None
+    # CPU-time profile (the machine is shared: wall time would count other processes)
+    prof = cProfile.Profile(time.process_time) if args.profile else None
     c0, w0 = time.process_time(), time.perf_counter()
     if prof is not None:
         prof.enable()
@@ -82,9 +83,11 @@ def main() -> int:
     out.write(f"  handoffs: {h['successes']}/{h['attempts']}\n")
     if prof is not None:
         st = pstats.Stats(prof)
-        step_time = sum(v[2] for k, v in st.stats.items() if k[2] in ("mj_step",))  # type: ignore[attr-defined]
-        out.write(f"  time inside mj_step during the trial: {step_time:.1f} s "
-                  f"({100 * step_time / cpu:.0f} % of the trial's CPU; profiler overhead included)\n")
+        step_time = sum(v[2] for k, v in st.stats.items() if "mj_step" in k[2])  # type: ignore[attr-defined]
+        out.write(f"  time inside mj_step during the trial: {step_time:.1f} s CPU "
+                  f"({100 * step_time / cpu:.0f} % of the trial's CPU under the profiler); the rest "
+                  f"(scheduling, skills, sensing, world bookkeeping) adds {100 * (cpu - step_time) / step_time:.0f} % "
+                  f"to the physics; physics alone runs at {sim_total / step_time:.1f}x real time in this trial\n")
         buf = io.StringIO()
         pstats.Stats(prof, stream=buf).sort_stats("tottime").print_stats(args.top)
         out.write(buf.getvalue())

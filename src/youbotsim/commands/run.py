@@ -54,7 +54,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--delivery", type=_positive_int, default=1, metavar="M", help="delivery robots (default 1)")
     p.add_argument("--seed", type=_seed, default=0, metavar="S", help="the trial's seed (default 0)")
     p.add_argument("--out", required=True, metavar="DIR", help="output folder for record.json (and trial.mp4)")
-    p.add_argument("--video", action="store_true", help="also write DIR/trial.mp4 (overview camera, sim time shown)")
+    p.add_argument("--video", action="store_true", help="also write DIR/trial.mp4 (the whole scene from above, sim time shown)")
     p.add_argument(
         "--supply", action="append", default=[], metavar="TYPE:EVENTS",
         help="supply change, e.g. red_cube:out_after_first_placed,return+180 "
