@@ -292,16 +292,21 @@ def derive_team(records: Sequence[Mapping[str, Any]], out: Path, command: str) -
         a1.set_xlabel("delivery robots")
         a1.set_ylabel("assembly robots")
         a1.set_title("mean runtime [s] (completed trials)")
+        lo, hi = np.nanmin(grid), np.nanmax(grid)
         for i in range(len(A)):
             for j in range(len(D)):
                 if math.isfinite(grid[i, j]):
-                    a1.text(j, i, f"{grid[i, j]:.0f}", ha="center", va="center", color="w", fontsize=8)
+                    light = hi > lo and (grid[i, j] - lo) / (hi - lo) < 0.5  # viridis_r: low = yellow
+                    a1.text(j, i, f"{grid[i, j]:.0f}", ha="center", va="center", color="k" if light else "w", fontsize=8)
+                else:
+                    a1.text(j, i, "not\ncompleted", ha="center", va="center", color="0.4", fontsize=7)
         fig.colorbar(im, ax=a1)
         for a in A:
             sel = [r for r in rows if r["assembly"] == a]
             a2.plot([r["delivery"] for r in sel], [r["assembly_util_pct"] for r in sel], "o-", label=f"{a} assm.: assembly util.")
             a2.plot([r["delivery"] for r in sel], [r["delivery_util_pct"] for r in sel], "s--", label=f"{a} assm.: delivery util.")
         a2.set_xlabel("delivery robots")
+        a2.set_xticks(D)
         a2.set_ylabel("utilization [%]")
         a2.legend(fontsize=6, ncol=2)
         fig.tight_layout()
