@@ -464,6 +464,7 @@ def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:
             f.write(text)
             f.flush()
             os.fsync(f.fileno())
+        os.chmod(tmp, 0o644)  # mkstemp makes it 0600; records and tables are for everyone to read
         os.replace(tmp, out)
     except BaseException:
         try:
