@@ -224,14 +224,15 @@ def derive_team_table(exp: Experiment, records: Sequence[Mapping[str, Any]], pap
     header, rows = _trial_rows(records, n_a, n_d)
     lines += ["## Our trials", "", _md_table(header, rows), ""]
     cmp_rows = [runtime_row("", [stats.parse_mss(t["runtime"]) for t in p_trials], records)]
+    done = [r for r in records if completed(r)]  # a stalled trial's utilization means nothing
     for role, key, n in (("assembly", "assembly_util", n_a), ("delivery", "delivery_util", n_d)):
         if n > 1:
             for i in range(n):
                 cmp_rows.append(util_row(f"{role}_{i + 1}_util_pct", "",
                                          [x for t in p_trials for x in _paper_list(t[key], i)],
-                                         _util_values(records, role, i)))
+                                         _util_values(done, role, i)))
         cmp_rows.append(util_row(f"{role}_util_pct", "", [x for t in p_trials for x in _paper_list(t[key], None)],
-                                 _util_values(records, role, None)))
+                                 _util_values(done, role, None)))
     cmp_rows.append(success_row("", [bool(t.get("success", True)) for t in p_trials], records))
     lines += ["## The paper beside ours", "", _comparison_md(cmp_rows), ""]
     lines += _notes(records)
@@ -244,9 +245,10 @@ def _notes(records: Sequence[Mapping[str, Any]]) -> list[str]:
     k = sum(r.get("handoffs", {}).get("successes", 0) for r in records)
     wall = [r.get("wall", {}).get("wall_time_s") for r in records]
     ws = stats.summarize(wall)
-    out = [f"Runtime: simulated seconds from deployment to the last placement, over the {n_done} trials that "
-           f"placed every part (the paper's mean is over all its trials). Utilization: share of the runtime a "
-           f"robot was busy with a task rather than waiting, as the paper defines it. "
+    out = [f"Runtime and utilizations over the {n_done} trials that placed every part (the paper's means are over "
+           f"all its trials; a stalled trial has neither a runtime nor a meaningful utilization). Runtime: simulated "
+           f"seconds from deployment to the last placement. Utilization: share of the runtime a robot was busy with "
+           f"a task rather than waiting, as the paper defines it. "
            f"Handoffs: {k}/{a} succeeded (ground truth).", ""]
     if ws.n:
         out += [f"Wall time per trial: mean {ws.mean:.1f} s (n = {ws.n}).", ""]
@@ -274,8 +276,9 @@ def derive_table3(exp: Experiment, records: Sequence[Mapping[str, Any]], paper: 
         pt = paper_groups.get(g, [])
         recs = by_group[g]
         cmp_rows.append(runtime_row(g, [stats.parse_mss(t["runtime"]) for t in pt], recs))
-        cmp_rows.append(util_row("assembly_util_pct", g, [t["assembly_util"] for t in pt], _util_values(recs, "assembly", None)))
-        cmp_rows.append(util_row("delivery_util_pct", g, [t["delivery_util"] for t in pt], _util_values(recs, "delivery", None)))
+        done = [r for r in recs if completed(r)]
+        cmp_rows.append(util_row("assembly_util_pct", g, [t["assembly_util"] for t in pt], _util_values(done, "assembly", None)))
+        cmp_rows.append(util_row("delivery_util_pct", g, [t["delivery_util"] for t in pt], _util_values(done, "delivery", None)))
         cmp_rows.append(success_row(g, [True] * len(pt), recs))
     lines += ["## The paper beside ours", "", _comparison_md(cmp_rows, with_group=True), ""]
 

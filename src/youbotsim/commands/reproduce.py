@@ -75,6 +75,12 @@ def run(args: argparse.Namespace) -> int:
                          f"{len(summary.failed)} failed ({len(summary.crashed)} crashed) in {summary.wall_time:.1f} s\n")
     for name in names:
         report = build_report(name, out, trials=args.trials, command=command)
+        met = [r["metric"] + (f" ({r['group']})" if r.get("group") else "") for r in report.rows
+               if r.get("met") == "yes" and r.get("group") != "paper"]
+        missed = [r["metric"] + (f" ({r['group']})" if r.get("group") else "") for r in report.rows if r.get("met") == "no"]
+        unmeasured = [r for r in report.rows if r.get("target") and r.get("met") == "" and not r.get("ours_n")]
+        targets = (f"; targets met {len(met)}, missed {len(missed)}" + (f" ({', '.join(missed)})" if missed else "")
+                   + (f", not measured {len(unmeasured)} (no completed trial)" if unmeasured else ""))
         sys.stdout.write(f"{name}: {out / (name + '.md')}, {out / (name + '.csv')}"
-                         + "".join(f", {f}" for f in report.files) + "\n")
+                         + "".join(f", {f}" for f in report.files) + (targets if met or missed or unmeasured else "") + "\n")
     return 0
