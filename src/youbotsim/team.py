@@ -442,6 +442,7 @@ class TeamExecutor:
         skill_mail: list[Envelope] = []
         for env in inbox:
             if isinstance(env.msg, AGENT_MESSAGES):
+                self._abandoned_take(name, env.msg, now)
                 self._apply(name, agent.on_message(env.msg, now), now)
             else:
                 skill_mail.append(env)
@@ -462,6 +463,24 @@ class TeamExecutor:
         if run.skill.done:
             self._finish(name, run, self._outcome(name, run), now)
         return cmd
+
+    def _abandoned_take(self, name: str, msg: A.Message, now: float) -> None:
+        """An assembly robot still waiting for the giver's first offer hears that giver
+        report a *new* arrival: the giver gave the handoff up (its side failed before it
+        offered), so the receiver stops waiting (the agents have no abort message; without
+        this the receiver would wait out ``offer_wait_timeout``)."""
+        if not isinstance(msg, A.Arrived):
+            return
+        run = self.running.get(name)
+        agent = self.agents[name]
+        if run is None or not isinstance(run.activity, A.Handoff) or run.activity.role != "take":
+            return
+        partner = getattr(agent, "partner", None)
+        if partner is None or partner[0] != msg.sender or partner[1] == msg.req:
+            return
+        inner = getattr(run.skill, "inner", run.skill)
+        if run.skill is not None and not run.skill.done and getattr(inner, "offer", 1) is None:
+            run.skill.fail(now, f"{msg.sender} gave the handoff up (it arrived again with request {msg.req})")
 
     def _apply(self, name: str, cmds: Sequence[A.Command], now: float) -> None:
         for c in cmds:
