@@ -30,6 +30,14 @@ def crashing_trial(spec: E.TrialSpec) -> dict:
     return fake_trial(spec)
 
 
+def interrupted_trial(spec: E.TrialSpec) -> dict:
+    if spec.index == 0:
+        raise KeyboardInterrupt  # what Ctrl-C does inside a worker
+    if spec.index == 1:
+        os.kill(os.getpid(), signal.SIGTERM)
+    return fake_trial(spec)
+
+
 def rendezvous_trial(spec: E.TrialSpec) -> dict:
     """Waits (up to 20 s) until the other trial has started too: only passes if two run at once."""
     folder = Path(dict(spec.overrides)["folder"])
@@ -164,7 +172,7 @@ def test_runner_writes_records_and_resumes(tmp_path: Path) -> None:
     assert E.run_trials(changed, tmp_path, trial_fn=fake_trial, progress=False).ran == ["exp/trial-00"]
     # an unreadable (half-written by something else) record is redone
     (tmp_path / "exp" / "trial-03.json").write_text("{not json")
-    assert E.run_trials(specs, tmp_path, trial_fn=fake_trial, progress=False).ran == ["exp/trial-00", "exp/trial-03"]
+    assert sorted(E.run_trials(specs, tmp_path, trial_fn=fake_trial, progress=False).ran) == ["exp/trial-00", "exp/trial-03"]
     assert len(E.load_records(tmp_path, "exp", specs)) == 4
     assert [r["spec"]["trial"] for r in E.load_records(tmp_path, "exp")] == [s.trial for s in specs]
 
@@ -185,6 +193,13 @@ def test_crashes_are_recorded_and_the_rest_runs(tmp_path: Path) -> None:
     assert not again.ran and len(again.skipped) == 4
     forced = E.run_trials(specs[:1], tmp_path, trial_fn=fake_trial, progress=False, force=True)
     assert forced.ran == ["exp/trial-00"]
+
+
+def test_interrupted_trials_are_not_recorded(tmp_path: Path) -> None:
+    specs = _specs(3)
+    s = E.run_trials(specs, tmp_path, jobs=2, trial_fn=interrupted_trial, progress=False)
+    assert s.ran == ["exp/trial-02"]
+    assert sorted(E.run_trials(specs, tmp_path, trial_fn=fake_trial, progress=False).ran) == ["exp/trial-00", "exp/trial-01"]
 
 
 def test_pool_runs_trials_at_once(tmp_path: Path) -> None:

@@ -46,6 +46,7 @@ import logging
 import math
 import multiprocessing as mp
 import os
+import signal
 import tempfile
 import time
 import traceback
@@ -733,6 +734,10 @@ def _run_local(todo: Sequence[TrialSpec], fn: TrialFn, done: Callable[[TrialSpec
                 proc.join()
                 if rec is None:
                     code = proc.exitcode
+                    if code in (0, -signal.SIGINT, -signal.SIGTERM):
+                        # interrupted (Ctrl-C reaches the workers too): no record, so a rerun does it
+                        log.warning("trial %s/%s was interrupted; not recorded", spec.experiment, spec.trial)
+                        continue
                     how = f"signal {-code}" if code is not None and code < 0 else f"exit code {code}"
                     rec = crash_record(spec, f"the worker process died ({how})", None, time.perf_counter() - t_start)
                     rec["spec"] = json_roundtrip(spec.to_dict())
