@@ -624,6 +624,23 @@ class RunSummary:
     wall_time: float = 0.0
 
 
+def code_version() -> dict[str, Any]:
+    """The git commit of :data:`REPO` and whether the working tree differs from it (records
+    carry it as ``provenance``: they are keyed by spec, not by code)."""
+    import subprocess
+
+    def git(*args: str) -> str | None:
+        try:
+            r = subprocess.run(["git", "-C", str(REPO), *args], capture_output=True, text=True, timeout=10)
+        except (OSError, subprocess.SubprocessError):
+            return None
+        return r.stdout.strip() if r.returncode == 0 else None
+
+    commit = git("rev-parse", "--short", "HEAD")
+    status = git("status", "--porcelain", "--untracked-files=no", "--", "src", "models", "blueprints")
+    return {"commit": commit, "modified": None if status is None else bool(status)}
+
+
 def default_jobs() -> int:
     """All cores this process may use."""
     try:
@@ -684,7 +701,10 @@ def run_trials(
         tqdm.monitor_interval = 0  # no monitor thread: the workers are forked
         bar = tqdm(total=len(todo), desc=desc, unit="trial", disable=not progress, dynamic_ncols=True)
         try:
+            provenance = code_version()
+
             def done(spec: TrialSpec, rec: dict[str, Any]) -> None:
+                rec.setdefault("provenance", provenance)
                 write_json_atomic(record_path(records_dir, spec), rec)
                 tid = f"{spec.experiment}/{spec.trial}"
                 summary.ran.append(tid)

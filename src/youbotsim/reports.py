@@ -207,6 +207,11 @@ def _header(exp: Experiment, records: Sequence[Mapping[str, Any]], command: str)
     if exp.calibration:
         sets = ", ".join(f"`{k}={v}`" for k, v in exp.overrides) or "none"
         lines.append(f"Calibration `{exp.calibration}` (fitted on Table I only): {sets}.")
+    versions = sorted({f"{(r.get('provenance') or {}).get('commit')}"
+                       + (" + uncommitted changes" if (r.get("provenance") or {}).get("modified") else "")
+                       for r in records if r.get("provenance")})
+    if versions:
+        lines.append(f"Code: {', '.join(versions)}.")
     crashed = [r["spec"]["trial"] for r in records if r.get("crashed")]
     if crashed:
         lines.append(f"Crashed trials (counted as failures): {', '.join(crashed)}.")
