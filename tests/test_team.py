@@ -52,7 +52,7 @@ def test_layout_keeps_robots_apart_and_outside_the_build_area(tower, tower_scene
     assert set(lay.waits) == {(d, a) for d in team.delivery for a in team.assembly}
     for a, (x, y, _) in lay.homes.items():
         # a robot at home, and after backing 0.25 m towards the structure, can turn clear of it
-        assert abs(x) - 0.25 - radius > 0.16 + 0.05, (a, x)
+        assert max(abs(x), abs(y)) - 0.25 - radius > 0.16 + 0.05, (a, x, y)
         g = lay.cells[a].giver_station
         assert math.hypot(g[0], g[1]) > math.hypot(x, y)  # the giver stands further out
     # homes and giver stations of different cells, and one robot's waiting poses, keep the
@@ -83,6 +83,10 @@ def test_layout_is_deterministic(tower, tower_scene):
     # two assembly robots: one west, one east of the build area
     xs = sorted(h[0] for h in lay.homes.values())
     assert xs[0] < -BUILD_AREA_HALF and xs[1] > BUILD_AREA_HALF
+    # three: west, east and north (the cache is south)
+    lay3 = plan_layout(_team(3, 2), tower, ctx, r)
+    sides = sorted((round(h[0], 3), round(h[1], 3)) for h in lay3.homes.values())
+    assert sides == [(-1.55, 0.0), (0.0, 1.55), (1.55, 0.0)]
 
 
 def test_cache_keeper_gives_out_parts_and_spreads_robots(tower_scene):

@@ -28,12 +28,13 @@ mutable state (each has its own scheduler state, each robot its own
 its own skill (what the robot believes: encoders, its fixes), never from ground truth; the
 executor records ground truth beside it for the metrics (handoff outcomes, placement errors).
 
-Layout (:func:`plan_layout`): assembly robots are split between the west and east sides of the
-build area by the x of their cells' centroids; each has a *home* :data:`HOME_RADIUS` from the
-origin, facing outward, and a handoff cell in front of it (:func:`~youbotsim.skills.handoff.cell_facing`),
-so the delivery robots hand parts over outside the build area, on the side away from the
-structure, and never drive through it. Several assembly robots on one side stand
-:data:`SIDE_SPACING` apart. Each delivery robot has its own waiting pose behind each cell's
+Layout (:func:`plan_layout`): up to three assembly robots work from the west, east and north
+sides of the build area (:data:`SIDES`; the cache is south), matched to the directions of their
+cells' centroids; each has a *home* :data:`HOME_RADIUS` from the origin, facing outward, and a
+handoff cell in front of it (:func:`~youbotsim.skills.handoff.cell_facing`), so the delivery
+robots hand parts over outside the build area, on the side away from the structure, and never
+drive through it. With four or more, they share the west and east sides, :data:`SIDE_SPACING`
+apart (their homes may then get in the way of each other's placement approaches). Each delivery robot has its own waiting pose behind each cell's
 giver station, offset sideways, so a second delivery robot can queue while the first hands over.
 
 The cache. The paper's cache is a consistent, known source location restocked by hand; the
@@ -48,6 +49,7 @@ giver's first offer (the giver is still on its way): that is waiting, as the pap
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
@@ -77,13 +79,21 @@ from youbotsim.world import RobotCommand, RobotObservation, World
 
 CACHE = "cache"  #: network endpoint of the part cache
 
-#: distance of an assembly robot's home (its base) from the build-area origin [m]. The
-#: receiver faces outward there and backs ``retreat_distance`` towards the structure after a
-#: handoff; from there it must still be able to turn (a 0.4 m circle) clear of the structure.
-HOME_RADIUS = 1.0
 #: a placement starts this far behind the placement station, facing the structure [m]: the
-#: robot turns out there and drives straight in (turning near the structure knocks parts off)
-PLACE_APPROACH = 0.5
+#: robot turns out there (a 0.4 m circle clear of the structure) and drives straight in;
+#: turning at the station knocks parts off
+PLACE_APPROACH = 0.2
+#: distance of an assembly robot's home (its base) from the build-area origin [m]: far enough
+#: that a robot waiting at home does not block another's placement approach (about 0.7 m
+#: out, up to 0.3 m sideways) by the navigator's two radii plus margin (0.85 m)
+HOME_RADIUS = 1.55
+#: free floor the navigation cost map adds around the scene's extents [m]: the handoff cells
+#: and waiting poses lie up to about 3.2 m from the origin
+COST_MAP_MARGIN = 3.4
+
+#: headings of the sides of the build area an assembly robot works from, one robot per side
+#: while they last: west, east, north (south is the cache's side)
+SIDES = (math.pi, 0.0, 0.5 * math.pi)
 #: lateral spacing of several assembly robots' homes on one side of the build area [m]
 SIDE_SPACING = 1.0
 #: delivery robots' waiting poses: this far behind the giver station [m] ...
@@ -136,40 +146,64 @@ def plan_layout(team: A.Team, blueprint: Blueprint, ctx: RobotContext, robot_rad
 
     part = partition(blueprint, team.assembly)
     locs = {a: part.task_locations.get(a) or (0.0, 0.0) for a in team.assembly}
-    order = sorted(team.assembly, key=lambda a: (locs[a][0], locs[a][1], a))
-    n_west = (len(order) + 1) // 2
-    sides = {"west": order[:n_west], "east": order[n_west:]}
     r_home = max(HOME_RADIUS, BUILD_AREA_HALF + robot_radius + 0.1)
+    # (side heading [rad], lateral offset [m]) per assembly robot
+    placement: dict[str, tuple[float, float]] = {}
+    n = len(team.assembly)
+    if n <= len(SIDES):
+        # one robot per side (west, east, north: the cache is south), matched to the
+        # directions of the cells' centroids
+        sides = SIDES[:n]
+
+        def mismatch(a: str, heading: float) -> float:
+            x, y = locs[a]
+            if math.hypot(x, y) < 1e-6:
+                return 0.0
+            d = math.atan2(y, x) - heading
+            return abs((d + math.pi) % (2 * math.pi) - math.pi)
+
+        best = min(
+            itertools.permutations(sides),
+            key=lambda perm: (round(sum(mismatch(a, h) for a, h in zip(team.assembly, perm)), 9), perm),
+        )
+        placement = {a: (h, 0.0) for a, h in zip(team.assembly, best)}
+    else:
+        # several robots per side: west and east only, SIDE_SPACING apart along the side
+        order = sorted(team.assembly, key=lambda a: (locs[a][0], locs[a][1], a))
+        n_west = (n + 1) // 2
+        for heading, robots in ((math.pi, order[:n_west]), (0.0, order[n_west:])):
+            robots = sorted(robots, key=lambda a: (locs[a][1], locs[a][0], a))
+            m = len(robots)
+            for k, a in enumerate(robots):
+                y = (k - 0.5 * (m - 1)) * SIDE_SPACING
+                placement[a] = (heading, y if heading == 0.0 else -y)
     homes: dict[str, BasePose] = {}
     cells: dict[str, HandoffCell] = {}
     lateral: dict[str, float] = {}
-    for side, robots in sides.items():
-        robots = sorted(robots, key=lambda a: (locs[a][1], locs[a][0], a))
-        heading = math.pi if side == "west" else 0.0
-        x = -r_home if side == "west" else r_home
-        m = len(robots)
-        for k, a in enumerate(robots):
-            y = (k - 0.5 * (m - 1)) * SIDE_SPACING
-            cell = cell_facing((x, y), heading, ctx)
-            cells[a] = cell
-            homes[a] = cell.receiver_station
-            lateral[a] = y
+    for a in team.assembly:
+        heading, lat = placement[a]
+        c, sn = math.cos(heading), math.sin(heading)
+        xy = (r_home * c - lat * sn, r_home * sn + lat * c)
+        cell = cell_facing(xy, heading, ctx)
+        cells[a] = cell
+        homes[a] = cell.receiver_station
+        lateral[a] = lat
     waits: dict[tuple[str, str], BasePose] = {}
     n_del = len(team.delivery)
     for a, cell in cells.items():
         gx, gy, gyaw = cell.giver_station
         u = np.array([math.cos(gyaw), math.sin(gyaw)])  # giver -> receiver
         v = np.array([-u[1], u[0]])
-        y = lateral[a]
+        heading, lat = placement[a]
+        w = np.array([-math.sin(heading), math.cos(heading)])  # along the side
         for j, d in enumerate(team.delivery):
-            if n_del == 1 and abs(y) < 1e-9:
+            if n_del == 1 and abs(lat) < 1e-9:
                 back, off = 0.0, 0.0
-            elif abs(y) < 1e-9:
+            elif abs(lat) < 1e-9:
                 back, off = WAIT_BACK, (j - 0.5 * (n_del - 1)) * WAIT_LATERAL
             else:  # a cell off the side's centre line: queue outward, away from the other cells
-                sgn = 1.0 if y > 0 else -1.0
-                lat_sign = sgn * float(np.sign(v[1]) or 1.0)
-                back, off = WAIT_BACK, lat_sign * (0.5 + j) * WAIT_LATERAL
+                back = WAIT_BACK
+                off = math.copysign(1.0, lat) * (0.5 + j) * WAIT_LATERAL * float(np.dot(v, w))
             p = np.array([gx, gy]) - back * u + off * v
             waits[(d, a)] = (float(p[0]), float(p[1]), float(gyaw))
     return TeamLayout(homes=homes, cells=cells, waits=waits)
@@ -337,7 +371,7 @@ class TeamExecutor:
             if name not in world.robot_names:
                 raise PlanningError(f"team robot {name!r} is not in the world ({world.robot_names})")
         self.agents: dict[str, A.Agent] = A.make_agents(blueprint, team, self.agent_config)
-        self.cost_map: CostMap = arena_cost_map(scene, margin=2.6)
+        self.cost_map: CostMap = arena_cost_map(scene, margin=COST_MAP_MARGIN)
         self.contexts: dict[str, RobotContext] = {}
         for k, name in enumerate(team.names):
             prio = 10.0 + k if name in team.assembly else float(k)
@@ -872,6 +906,11 @@ def _after_grasp_recovery(ctx: RobotContext) -> Chain:
     from youbotsim.skills.arm import carry_pose
     from youbotsim.skills.base import MoveArm
 
+    def inside(o: RobotObservation) -> Skill:
+        # a joint at (or a hair beyond) its limit makes every planned trajectory "leave the
+        # range": servo straight back inside first
+        return _ServoTo(np.clip(o.q_arm, ctx.ik.q_min + 0.02, ctx.ik.q_max - 0.02), 1.0)
+
     def carry(o: RobotObservation) -> Skill:
         held = ctx.held
         q = carry_pose(ctx.ik, held.T_tool_part if held is not None else None, q_ref=o.q_arm)
@@ -886,7 +925,23 @@ def _after_grasp_recovery(ctx: RobotContext) -> Chain:
         d = ctx.params.retreat_distance
         return Navigate(ctx, NavGoal((x - d * math.cos(yaw), y - d * math.sin(yaw), yaw)), avoid=False)
 
-    return Chain([("recover_carry", carry), ("recover_retreat", retreat)])
+    return Chain([("recover_inside", inside), ("recover_carry", carry), ("recover_retreat", retreat)])
+
+
+class _ServoTo(Skill):
+    """Hold the arm servo targets at ``q`` [rad] for ``duration`` [s] (no trajectory)."""
+
+    def __init__(self, q: np.ndarray, duration: float) -> None:
+        super().__init__()
+        self.q = tuple(float(v) for v in q)
+        self.duration = float(duration)
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        if not self.done and obs.t - self.t_start >= self.duration:
+            self.succeed(obs.t)
+        return RobotCommand(arm_q=self.q)
 
 
 def _released(place: Skill) -> bool:
