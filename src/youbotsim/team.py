@@ -87,6 +87,11 @@ PLACE_APPROACH = 0.2
 #: that a robot waiting at home does not block another's placement approach (about 0.7 m
 #: out, up to 0.3 m sideways) by the navigator's two radii plus margin (0.85 m)
 HOME_RADIUS = 1.55
+#: the robot centre keeps this far from the cache island and the structure's parts [m]: more
+#: than the base's front half length (0.285 m), less than a pick or placement station's
+#: distance to the part's edge (0.347 m for a beam)
+PART_CLEARANCE = 0.30
+
 #: free floor the navigation cost map adds around the scene's extents [m]: the handoff cells
 #: and waiting poses lie up to about 3.2 m from the origin
 COST_MAP_MARGIN = 3.4
@@ -372,6 +377,14 @@ class TeamExecutor:
                 raise PlanningError(f"team robot {name!r} is not in the world ({world.robot_names})")
         self.agents: dict[str, A.Agent] = A.make_agents(blueprint, team, self.agent_config)
         self.cost_map: CostMap = arena_cost_map(scene, margin=COST_MAP_MARGIN)
+        # the parts are obstacles the planner knows: the cache island and the structure's
+        # footprint (the zones only make them expensive; a path through them pushes parts)
+        self.cost_map.add_box_obstacle(scene.cache.center, scene.cache.half_extents, inflate=PART_CLEARANCE)
+        for part in blueprint:
+            size = blueprint.type_of(part.id).size
+            yaw = 2.0 * math.atan2(part.pose.quaternion[3], part.pose.quaternion[0])
+            self.cost_map.add_box_obstacle(part.pose.position[:2], (0.5 * size[0], 0.5 * size[1]), yaw,
+                                           inflate=PART_CLEARANCE)
         self.contexts: dict[str, RobotContext] = {}
         for k, name in enumerate(team.names):
             prio = 10.0 + k if name in team.assembly else float(k)
