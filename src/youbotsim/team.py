@@ -87,6 +87,9 @@ PLACE_APPROACH = 0.2
 #: that a robot waiting at home does not block another's placement approach (about 0.7 m
 #: out, up to 0.3 m sideways) by the navigator's two radii plus margin (0.85 m)
 HOME_RADIUS = 1.55
+#: after a pick the robot backs straight out of its station this far before it turns [m]
+PICK_BACK_OFF = 0.3
+
 #: the robot centre keeps this far from the cache island and the structure's parts [m]: more
 #: than the base's front half length (0.285 m), less than a pick or placement station's
 #: distance to the part's edge (0.347 m for a beam)
@@ -622,9 +625,15 @@ class TeamExecutor:
         size = self.blueprint.part_types[slot.type_name].size
         if size[0] < 4.0 * self.params.handoff_grasp_offset:
             # too short for two grippers side by side (cubes): grasp at the grasp site
-            return PickFromCache(ctx, slot)
-        p_grasp, flip = giver_grasp_plan(ctx, slot, cell)
-        return PickFromCache(ctx, slot, p_part_grasp=p_grasp, flip=flip)
+            pick = PickFromCache(ctx, slot)
+        else:
+            p_grasp, flip = giver_grasp_plan(ctx, slot, cell)
+            pick = PickFromCache(ctx, slot, p_part_grasp=p_grasp, flip=flip)
+        # back straight out of the station before anything turns the base: at the station the
+        # base's corners are about 1 cm from the row, so turning there sweeps the parts
+        x, y, yaw = slot.station
+        back = (x - PICK_BACK_OFF * math.cos(yaw), y - PICK_BACK_OFF * math.sin(yaw), yaw)
+        return _then_park(ctx, pick, back, label="back_off")
 
     def _handoff_skill(self, name: str, act: A.Handoff, now: float) -> Skill:
         ctx = self.contexts[name]
@@ -862,28 +871,30 @@ class _Wrapped(Skill):
         return cmd
 
 
-def _then_park(ctx: RobotContext, skill: Skill, park: BasePose) -> Skill:
+def _then_park(ctx: RobotContext, skill: Skill, park: BasePose, label: str = "park") -> Skill:
     """Run ``skill``, then (whatever its outcome) drive to ``park``: an idle delivery robot
-    left at a giver station would block the next one."""
-    return _Parked(ctx, skill, park)
+    left at a giver station would block the next one; one leaving a pick station must back
+    out before it turns."""
+    return _Parked(ctx, skill, park, label)
 
 
 class _Parked(Skill):
     """Runs ``inner``, then drives to ``park``; reports ``inner``'s outcome. ``chain`` is the
     inner skill's chain, with a ``park`` step appended to its log."""
 
-    def __init__(self, ctx: RobotContext, inner: Skill, park: BasePose) -> None:
+    def __init__(self, ctx: RobotContext, inner: Skill, park: BasePose, label: str = "park") -> None:
         super().__init__()
         self.ctx = ctx
         self.inner = inner
         self.park_pose = park
+        self.label = label
         self.chain = getattr(inner, "chain", None)
         self._park: Navigate | None = None
         self._t_park = 0.0
 
     @property
     def phase(self) -> str:
-        return "park" if self._park is not None else getattr(self.inner, "phase", "")
+        return self.label if self._park is not None else getattr(self.inner, "phase", "")
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         if self.t_start is None:
@@ -898,7 +909,7 @@ class _Parked(Skill):
         cmd = self._park.step(obs, inbox)
         if self._park.done and not self.done:
             if self.chain is not None:
-                self.chain.log.append(("park", self._t_park, obs.t, self._park.status.value))
+                self.chain.log.append((self.label, self._t_park, obs.t, self._park.status.value))
             if self.inner.status == SkillStatus.SUCCEEDED:
                 self.succeed(obs.t)
             else:
