@@ -5,7 +5,7 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT ?= out
 
-.PHONY: demo test test-slow install clean
+.PHONY: demo test test-slow reproduce install clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +22,10 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	MUJOCO_GL=$${MUJOCO_GL:-egl} $(PY) -m pytest -q $(PYTEST_ARGS)
+
+# the paper's Tables I-III, Section X and Fig. 6 (slow: physics trials on all cores)
+reproduce: $(STAMP)
+	MUJOCO_GL=$${MUJOCO_GL:-egl} $(VENV)/bin/youbotsim reproduce all --out $(OUT)/repro
 
 # the long physics checks (marked @pytest.mark.slow), deselected from `make test`
 test-slow: $(STAMP)
