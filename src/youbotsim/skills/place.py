@@ -7,6 +7,17 @@ base), re-localize (arm motions can turn a parked base by ~10 mrad: its yaw serv
 force-limited), lower it along a straight vertical line to the target (``place_press`` below, so it is set down, not dropped), open, lift the empty
 gripper straight up, take the carry pose, back away by ``retreat_distance``.
 
+**High targets.** The top-down reach shrinks with height (joint 4's range): at the tower's
+top layer (grasp 0.228 m) neither the usual pre-place height (+``place_clearance``) nor the
+straight lift (+``lift_height``) is reachable, and the open fingertips (0.012 m below the tool
+point) cannot rise above the grip area's top (0.013 m above it) at all. There the skill keeps
+the tool vertical (the part level) and: stands closer (:data:`HIGH_REACH`), carries the part
+at the pre-place height so it passes over the layer below, lowers it from just
+:data:`HIGH_CLEARANCE` above its target, and after the release slides the open fingers along
+the part's x axis off the raised grip area (into the gap before the end support), lifts them
+as far as reachable (above the flat section), draws them back towards the base, and backs
+away before taking the carry pose.
+
 The skill succeeds when the motions are done. Whether the placement succeeded is ground truth
 (:meth:`~youbotsim.world.World.placement_error`) for the world and the metrics, not for the agent.
 """
@@ -36,6 +47,36 @@ from youbotsim.skills.arm import (
 )
 from youbotsim.skills.base import Chain, Gripper, Localize, MoveArm, Navigate, RobotContext, Skill
 from youbotsim.world import RobotCommand, RobotObservation
+
+#: joint 1 to grasp point at a high placement's station [m]: the base's front edge is then
+#: 0.027 m from a log-cabin structure's outer edge (reach - 0.118 - 0.035)
+HIGH_REACH = 0.18
+#: a high placement is lowered from this far above its target [m] (the part's bottom 10 mm
+#: above the layer below)
+HIGH_CLEARANCE = 0.010
+#: half-length of the raised grip area along the part's x axis, per part type [m]
+#: (/work/brief/parts.md: the beam's 0.140 m); the high-target withdraw slides off its end
+GRIP_HALF_LENGTH = {"beam": 0.070}
+#: half-width of a finger along the part's x axis (0.0095 m, youbot.xml) plus a margin [m].
+#: For the beam the slid fingers (0.071 ... 0.090 m from the centre) then fit the 20 mm gap
+#: between the grip area's end (0.070 m) and the end support's inner corner (0.090 m) with
+#: 0.5 mm either side: the draw-back passes that corner
+FINGER_HALF_WIDTH = 0.010
+#: after the slide, the open fingers are drawn back this far towards the base [m]: the far
+#: finger (0.0325 m out) passes the flat section (0.010 m half-width) with a margin
+HIGH_DRAW_BACK = 0.05
+#: shorter straight lifts after a release tried when ``lift_height`` is out of reach [m]; the
+#: least lifts the fingertips (0.012 m below the tool point) 3 mm above the top of a 40 mm
+#: part grasped at its centre
+USUAL_LIFTS = (0.06, 0.045, 0.035)
+#: the empty carry pose comes after the retreat when the placed part's top may be this close
+#: below the carry height's fingertips or higher: the target tool height plus this [m] (the
+#: part's top above the tool point, the fingertips below it, 11 mm margin) above
+#: :data:`~youbotsim.skills.arm.CARRY_HEIGHT`
+CARRY_CLEARANCE = 0.035
+#: lifts tried after the slide, first reachable wins [m] (fingertips above the flat section
+#: top, 0.011 m below the tool point at the release, need 0.006 m or more)
+HIGH_LIFTS = (0.012, 0.010, 0.008, 0.006)
 
 
 class PlaceAtPose(Skill):
@@ -75,12 +116,14 @@ class PlaceAtPose(Skill):
         self.approach_yaw = approach_yaw
         self.structure_center = tuple(structure_center)
         # reachability, checked now so a bad target fails at once
+        self.high = False  # a high target: see the module docstring
         self._options = self._plan_options()
-        self.T_world_part, self.T_tool_target, self.station = self._options[0][1:]
+        self.T_world_part, self.T_tool_target, self.station = self._options[0][1:4]
+        self._withdraw_plan: list[np.ndarray] = self._options[0][4]
         self.goal: NavGoal | None = None
         p = ctx.params
         steps = [
-            ("carry_pose", lambda o: MoveArm(ctx, [carry_pose(ik, self.held.T_tool_part, q_ref=o.q_arm)])),
+            ("carry_pose", lambda o: MoveArm(ctx, [self._carry(o.q_arm)])),
             ("navigate", self._navigate),
             ("localize", lambda o: Localize(ctx)),
             ("above", self._above),
@@ -88,42 +131,134 @@ class PlaceAtPose(Skill):
             ("lower", self._lower),
             ("open", self._open),
             ("withdraw", self._withdraw),
-            ("carry_empty", lambda o: MoveArm(ctx, [carry_pose(ik, q_ref=o.q_arm)])),
         ]
-        if retreat and p.retreat_distance > 0.0:
-            steps.append(("retreat", self._retreat))
+        carry_empty = ("carry_empty", lambda o: MoveArm(ctx, [carry_pose(ik, q_ref=o.q_arm)]))
+        backs = retreat and p.retreat_distance > 0.0
+        if (self.high or float(self.T_tool_target[2, 3]) + CARRY_CLEARANCE > CARRY_HEIGHT) and backs:
+            # the carry pose is over the structure from a high station: back away first
+            steps += [("retreat", self._retreat), carry_empty]
+        else:
+            steps.append(carry_empty)
+            if backs:
+                steps.append(("retreat", self._retreat))
         self.chain = Chain(steps)
 
-    def _plan_options(self) -> list[tuple[float, "np.ndarray", "np.ndarray", tuple[float, float, float]]]:
+    @property
+    def carry_height(self) -> float:
+        """Tool height of the carry pose on the way in [m]."""
+        if not self.high:
+            return CARRY_HEIGHT
+        return max(CARRY_HEIGHT, float(self.T_tool_target[2, 3]) + HIGH_CLEARANCE)
+
+    def _carry(self, q_arm: np.ndarray) -> np.ndarray:
+        return carry_pose(self.ctx.ik, self.held.T_tool_part, q_ref=q_arm, height=self.carry_height)
+
+    def _plan_options(self) -> list[tuple[float, "np.ndarray", "np.ndarray", tuple[float, float, float], list["np.ndarray"]]]:
         """Every reachable way to put the part at its target: (joint 5 at the target [rad],
-        T_world_part, T_world_tool, station)."""
+        T_world_part, T_world_tool, station, withdraw tool waypoints after the release).
+
+        The usual way (station at ``place_reach``, lowered from ``place_clearance``, lifted
+        straight up by ``lift_height``) when any is reachable; else the high-target way
+        (module docstring), which sets :attr:`high`."""
         ctx = self.ctx
+        p = ctx.params
         T_nominal = pose_matrix(self.target)
-        options = []
-        errors = []
-        for flip in ((0.0, math.pi) if self.symmetric else (0.0,)):
-            T_part = T_nominal @ transform(yaw_rotation(flip), (0.0, 0.0, 0.0))
-            T_tool = T_part @ inv(self.held.T_tool_part)
-            p_grasp = T_tool[:3, 3]
-            yaw = (outward_yaw(p_grasp, self.structure_center) if self.approach_yaw is None
-                   else float(self.approach_yaw))
-            station = station_facing(p_grasp, yaw, ctx.params.place_reach, float(ctx.j1_xy[0]))
+        errors: list[str] = []
+        for high in (False, True):
+            options = []
+            for flip in ((0.0, math.pi) if self.symmetric else (0.0,)):
+                T_part = T_nominal @ transform(yaw_rotation(flip), (0.0, 0.0, 0.0))
+                T_tool = T_part @ inv(self.held.T_tool_part)
+                p_grasp = T_tool[:3, 3]
+                yaw = (outward_yaw(p_grasp, self.structure_center) if self.approach_yaw is None
+                       else float(self.approach_yaw))
+                reach = min(p.place_reach, HIGH_REACH) if high else p.place_reach
+                station = station_facing(p_grasp, yaw, reach, float(ctx.j1_xy[0]))
+                try:
+                    q = solve_tool(ctx.ik, T_tool, station)
+                    if high:
+                        solve_tool(ctx.ik, translate(T_tool, (0, 0, HIGH_CLEARANCE)), station)
+                        withdraw = self._high_withdraw(T_tool, T_part, station)
+                    else:
+                        solve_tool(ctx.ik, translate(T_tool, (0, 0, p.place_clearance)), station)
+                        withdraw = [self._usual_withdraw(T_tool, station)]
+                except PlanningError as exc:
+                    errors.append(f"{'high' if high else 'usual'} way: {exc}")
+                    continue
+                options.append((float(q[4]), T_part, T_tool, station, withdraw))
+            if options:
+                self.high = high
+                if high:
+                    # the high carry pose must be reachable too
+                    carry_pose(ctx.ik, self.held.T_tool_part,
+                               height=max(CARRY_HEIGHT, float(options[0][2][2, 3]) + HIGH_CLEARANCE))
+                return options
+        raise PlanningError(f"placement of {self.held.part_name} unreachable: {'; '.join(errors)}")
+
+    def _usual_withdraw(self, T_tool: "np.ndarray", station: tuple[float, float, float]) -> "np.ndarray":
+        """End of the straight lift after the release: ``lift_height`` above the target, or
+        the highest of :data:`USUAL_LIFTS` the arm reaches from ``station`` (top-down reach
+        shrinks with height).
+
+        Raises:
+            PlanningError: none is reachable.
+        """
+        p = self.ctx.params
+        T_release = translate(T_tool, (0, 0, -p.place_press))
+        last: PlanningError | None = None
+        for lift in (p.lift_height,) + tuple(h for h in USUAL_LIFTS if h < p.lift_height):
+            T_up = translate(T_tool, (0, 0, lift))
             try:
-                q = solve_tool(ctx.ik, T_tool, station)
+                vertical_path(self.ctx.ik, T_release, T_up, station, n=2)
             except PlanningError as exc:
-                errors.append(str(exc))
+                last = exc
                 continue
-            options.append((float(q[4]), T_part, T_tool, station))
-        if not options:
-            raise PlanningError(f"placement of {self.held.part_name} unreachable: {'; '.join(errors)}")
-        return options
+            return T_up
+        raise PlanningError(f"no straight lift after the release: {last}")
+
+    def _high_withdraw(self, T_tool: "np.ndarray", T_part: "np.ndarray",
+                       station: tuple[float, float, float]) -> list["np.ndarray"]:
+        """Tool waypoints of the high-target withdraw (module docstring), checked reachable
+        from ``station``: slide along the part's x axis, lift, draw back towards the base.
+
+        Raises:
+            PlanningError: the part type has no known grip area, or no such path is reachable.
+        """
+        ik = self.ctx.ik
+        half = GRIP_HALF_LENGTH.get(self.held.type_name)
+        if half is None:
+            raise PlanningError(f"no high-target withdraw for part type {self.held.type_name}")
+        T_release = translate(T_tool, (0, 0, -self.ctx.params.place_press))
+        x_part = T_part[:3, 0].copy()
+        x_part[2] = 0.0
+        x_part /= float(np.linalg.norm(x_part))
+        back = -np.array([math.cos(station[2]), math.sin(station[2]), 0.0])
+        reasons = []
+        for side in (1.0, -1.0):
+            T_slid = translate(T_release, side * (half + FINGER_HALF_WIDTH) * x_part)
+            try:
+                vertical_path(ik, T_release, T_slid, station)
+            except PlanningError as exc:
+                reasons.append(str(exc))
+                continue
+            for lift in HIGH_LIFTS:
+                T_up = translate(T_slid, (0, 0, lift))
+                T_back = translate(T_up, HIGH_DRAW_BACK * back)
+                try:
+                    solve_tool(ik, T_up, station)
+                    vertical_path(ik, T_up, T_back, station, n=2)
+                except PlanningError as exc:
+                    reasons.append(str(exc))
+                    continue
+                return [T_slid, T_up, T_back]
+        raise PlanningError(f"no high-target withdraw: {'; '.join(reasons[:2])}")
 
     def _navigate(self, obs: RobotObservation) -> Skill:
         # the way that needs the least wrist rotation from the carry pose
         q5 = float(obs.q_arm[4])
         best = min(self._options, key=lambda o: abs(o[0] - q5))
-        _, self.T_world_part, self.T_tool_target, self.station = best
-        q_carry = carry_pose(self.ctx.ik, self.held.T_tool_part, q_ref=obs.q_arm)
+        _, self.T_world_part, self.T_tool_target, self.station, self._withdraw_plan = best
+        q_carry = self._carry(obs.q_arm)
         marker = self.ctx.ik.arm_marker_position(q_carry, self.station)
         self.goal = NavGoal(base_pose=self.station, arm_target_xy=(float(marker[0]), float(marker[1])))
         return Navigate(self.ctx, self.goal)
@@ -134,8 +269,9 @@ class PlaceAtPose(Skill):
         base = self.ctx.base_estimate
         assert base is not None
         ik = self.ctx.ik
-        z_carry = CARRY_HEIGHT
-        T = translate(self.T_tool_target, (0, 0, self.ctx.params.place_clearance))
+        z_carry = self.carry_height
+        clearance = HIGH_CLEARANCE if self.high else self.ctx.params.place_clearance
+        T = translate(self.T_tool_target, (0, 0, clearance))
         T_high = T.copy()
         T_high[2, 3] = max(T[2, 3], z_carry)
         q_high = solve_tool(ik, T_high, base, obs.q_arm)
@@ -160,8 +296,14 @@ class PlaceAtPose(Skill):
         assert base is not None
         p = self.ctx.params
         T_from = translate(self.T_tool_target, (0, 0, -p.place_press))
-        T_to = translate(self.T_tool_target, (0, 0, p.lift_height))
-        return MoveArm(self.ctx, vertical_path(self.ctx.ik, T_from, T_to, base, n=2), p.approach_speed_scale)
+        if not self.high:
+            return MoveArm(self.ctx, vertical_path(self.ctx.ik, T_from, self._withdraw_plan[0], base, n=2),
+                           p.approach_speed_scale)
+        T_slid, T_up, T_back = self._withdraw_plan
+        path = vertical_path(self.ctx.ik, T_from, T_slid, base)
+        path.append(solve_tool(self.ctx.ik, T_up, base, path[-1]))
+        path += vertical_path(self.ctx.ik, T_up, T_back, base, n=2)
+        return MoveArm(self.ctx, path, p.approach_speed_scale)
 
     def _retreat(self, obs: RobotObservation) -> Skill:
         x, y, yaw = self.station
