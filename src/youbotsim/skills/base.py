@@ -274,8 +274,11 @@ class MoveArm(Skill):
             self.t_start = t
             ik = self.ctx.ik
             try:
+                # from the encoders clipped to the ranges: a joint pressed on its limit (e.g.
+                # joint 4 on a high placement) reads a hair beyond it, which ruckig rejects
+                q0 = np.clip(obs.q_arm, ik.q_min, ik.q_max)
                 self.trajectory = plan_joint_trajectory(
-                    obs.q_arm, self.waypoints, q_min=ik.q_min, q_max=ik.q_max,
+                    q0, self.waypoints, q_min=ik.q_min, q_max=ik.q_max,
                     limits=self.ctx.arm_limits(self.scale), t_start=t,
                 )
             except PlanningError as exc:

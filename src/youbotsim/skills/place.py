@@ -11,9 +11,9 @@ gripper straight up, take the carry pose, back away by ``retreat_distance``.
 top layer (grasp 0.228 m) neither the usual pre-place height (+``place_clearance``) nor the
 straight lift (+``lift_height``) is reachable, and the open fingertips (0.012 m below the tool
 point) cannot rise above the grip area's top (0.013 m above it) at all. There the skill keeps
-the tool vertical (the part level) and: stands closer (:data:`HIGH_REACH`), carries the part
-at the pre-place height so it passes over the layer below, lowers it from just
-:data:`HIGH_CLEARANCE` above its target, and after the release slides the open fingers along
+the tool vertical (the part level) and: stands closer (:data:`HIGH_REACHES`), square to the
+part, carries the part at the pre-place height so it passes over the layer below, lowers it
+from just :data:`HIGH_CLEARANCES` above its target, and after the release slides the open fingers along
 the part's x axis off the raised grip area (into the gap before the end support), lifts them
 as far as reachable (above the flat section), draws them back towards the base, and backs
 away before taking the carry pose.
@@ -48,12 +48,14 @@ from youbotsim.skills.arm import (
 from youbotsim.skills.base import Chain, Gripper, Localize, MoveArm, Navigate, RobotContext, Skill
 from youbotsim.world import RobotCommand, RobotObservation
 
-#: joint 1 to grasp point at a high placement's station [m]: the base's front edge is then
-#: 0.027 m from a log-cabin structure's outer edge (reach - 0.118 - 0.035)
-HIGH_REACH = 0.18
-#: a high placement is lowered from this far above its target [m] (the part's bottom 10 mm
-#: above the layer below)
-HIGH_CLEARANCE = 0.010
+#: joint 1 to grasp point at a high placement's station, tried farthest first [m]: the base's
+#: front edge is then reach - 0.118 m from the grasp point (0.027 m from a log-cabin
+#: structure's outer edge at 0.18 m), and the navigator keeps the base centre 0.30 m from the
+#: parts (team.PART_CLEARANCE on a 0.05 m grid), so the farthest reachable is best
+HIGH_REACHES = (0.205, 0.2, 0.195, 0.19, 0.185, 0.18)
+#: a high placement is lowered from this far above its target, highest reachable first [m]
+#: (the part's bottom that far above the layer below); the carry pose on the way in is as high
+HIGH_CLEARANCES = (0.010, 0.008, 0.006)
 #: half-length of the raised grip area along the part's x axis, per part type [m]
 #: (/work/brief/parts.md: the beam's 0.140 m); the high-target withdraw slides off its end
 GRIP_HALF_LENGTH = {"beam": 0.070}
@@ -120,6 +122,7 @@ class PlaceAtPose(Skill):
         self._options = self._plan_options()
         self.T_world_part, self.T_tool_target, self.station = self._options[0][1:4]
         self._withdraw_plan: list[np.ndarray] = self._options[0][4]
+        self.clearance = self._options[0][5]
         self.goal: NavGoal | None = None
         p = ctx.params
         steps = [
@@ -148,50 +151,77 @@ class PlaceAtPose(Skill):
         """Tool height of the carry pose on the way in [m]."""
         if not self.high:
             return CARRY_HEIGHT
-        return max(CARRY_HEIGHT, float(self.T_tool_target[2, 3]) + HIGH_CLEARANCE)
+        return max(CARRY_HEIGHT, float(self.T_tool_target[2, 3]) + self.clearance)
 
     def _carry(self, q_arm: np.ndarray) -> np.ndarray:
         return carry_pose(self.ctx.ik, self.held.T_tool_part, q_ref=q_arm, height=self.carry_height)
 
-    def _plan_options(self) -> list[tuple[float, "np.ndarray", "np.ndarray", tuple[float, float, float], list["np.ndarray"]]]:
+    def _plan_options(self) -> list[tuple[float, "np.ndarray", "np.ndarray", tuple[float, float, float], list["np.ndarray"], float]]:
         """Every reachable way to put the part at its target: (joint 5 at the target [rad],
-        T_world_part, T_world_tool, station, withdraw tool waypoints after the release).
+        T_world_part, T_world_tool, station, withdraw tool waypoints after the release,
+        pre-place clearance [m]).
 
         The usual way (station at ``place_reach``, lowered from ``place_clearance``, lifted
-        straight up by ``lift_height``) when any is reachable; else the high-target way
-        (module docstring), which sets :attr:`high`."""
+        straight up by ``lift_height`` or less) when any is reachable; else the high-target
+        way (module docstring), which sets :attr:`high`: the farthest station of
+        :data:`HIGH_REACHES` (the most room for the base) with the highest clearance of
+        :data:`HIGH_CLEARANCES` that reaches everything."""
         ctx = self.ctx
         p = ctx.params
         T_nominal = pose_matrix(self.target)
         errors: list[str] = []
+        j1_x = float(ctx.j1_xy[0])
         for high in (False, True):
             options = []
             for flip in ((0.0, math.pi) if self.symmetric else (0.0,)):
                 T_part = T_nominal @ transform(yaw_rotation(flip), (0.0, 0.0, 0.0))
                 T_tool = T_part @ inv(self.held.T_tool_part)
                 p_grasp = T_tool[:3, 3]
-                yaw = (outward_yaw(p_grasp, self.structure_center) if self.approach_yaw is None
-                       else float(self.approach_yaw))
-                reach = min(p.place_reach, HIGH_REACH) if high else p.place_reach
-                station = station_facing(p_grasp, yaw, reach, float(ctx.j1_xy[0]))
-                try:
-                    q = solve_tool(ctx.ik, T_tool, station)
-                    if high:
-                        solve_tool(ctx.ik, translate(T_tool, (0, 0, HIGH_CLEARANCE)), station)
-                        withdraw = self._high_withdraw(T_tool, T_part, station)
-                    else:
+                if not high:
+                    yaw = (outward_yaw(p_grasp, self.structure_center) if self.approach_yaw is None
+                           else float(self.approach_yaw))
+                    station = station_facing(p_grasp, yaw, p.place_reach, j1_x)
+                    try:
+                        q = solve_tool(ctx.ik, T_tool, station)
                         solve_tool(ctx.ik, translate(T_tool, (0, 0, p.place_clearance)), station)
                         withdraw = [self._usual_withdraw(T_tool, station)]
-                except PlanningError as exc:
-                    errors.append(f"{'high' if high else 'usual'} way: {exc}")
+                    except PlanningError as exc:
+                        errors.append(f"usual way: {exc}")
+                        continue
+                    options.append((float(q[4]), T_part, T_tool, station, withdraw, p.place_clearance))
                     continue
-                options.append((float(q[4]), T_part, T_tool, station, withdraw))
+                # high: face the structure square to the part (an off-centre grasp only shifts
+                # the station sideways), so the fingers' draw-back runs along the heading
+                yaw = (outward_yaw(T_part[:3, 3], self.structure_center) if self.approach_yaw is None
+                       else float(self.approach_yaw))
+                found = None
+                last = ""
+                for reach in (r for r in HIGH_REACHES if r <= p.place_reach):
+                    station = station_facing(p_grasp, yaw, reach, j1_x)
+                    try:
+                        q = solve_tool(ctx.ik, T_tool, station)
+                        withdraw = self._high_withdraw(T_tool, T_part, station)
+                    except PlanningError as exc:
+                        last = str(exc)
+                        continue
+                    for clearance in HIGH_CLEARANCES:
+                        z = float(T_tool[2, 3]) + clearance
+                        try:
+                            solve_tool(ctx.ik, translate(T_tool, (0, 0, clearance)), station)
+                            carry_pose(ctx.ik, self.held.T_tool_part, height=max(CARRY_HEIGHT, z))
+                        except PlanningError as exc:
+                            last = str(exc)
+                            continue
+                        found = (float(q[4]), T_part, T_tool, station, withdraw, clearance)
+                        break
+                    if found is not None:
+                        break
+                if found is None:
+                    errors.append(f"high way: {last}")
+                    continue
+                options.append(found)
             if options:
                 self.high = high
-                if high:
-                    # the high carry pose must be reachable too
-                    carry_pose(ctx.ik, self.held.T_tool_part,
-                               height=max(CARRY_HEIGHT, float(options[0][2][2, 3]) + HIGH_CLEARANCE))
                 return options
         raise PlanningError(f"placement of {self.held.part_name} unreachable: {'; '.join(errors)}")
 
@@ -219,7 +249,9 @@ class PlaceAtPose(Skill):
     def _high_withdraw(self, T_tool: "np.ndarray", T_part: "np.ndarray",
                        station: tuple[float, float, float]) -> list["np.ndarray"]:
         """Tool waypoints of the high-target withdraw (module docstring), checked reachable
-        from ``station``: slide along the part's x axis, lift, draw back towards the base.
+        from ``station``: slide along the part's x axis until the fingers clear the grip
+        area's end (the nearer end from where the part is held), lift, draw back along the
+        part's y axis towards the station.
 
         Raises:
             PlanningError: the part type has no known grip area, or no such path is reachable.
@@ -229,15 +261,19 @@ class PlaceAtPose(Skill):
         if half is None:
             raise PlanningError(f"no high-target withdraw for part type {self.held.type_name}")
         T_release = translate(T_tool, (0, 0, -self.ctx.params.place_press))
+        x_grasp = float(inv(self.held.T_tool_part)[0, 3])  # tool point along the part's x [m]
         x_part = T_part[:3, 0].copy()
         x_part[2] = 0.0
         x_part /= float(np.linalg.norm(x_part))
-        back = -np.array([math.cos(station[2]), math.sin(station[2]), 0.0])
+        y_part = np.array([-x_part[1], x_part[0], 0.0])
+        to_station = np.array([station[0], station[1], 0.0]) - T_release[:3, 3]
+        back = y_part if float(y_part @ to_station) > 0.0 else -y_part
         reasons = []
-        for side in (1.0, -1.0):
-            T_slid = translate(T_release, side * (half + FINGER_HALF_WIDTH) * x_part)
+        ends = sorted((half + FINGER_HALF_WIDTH, -(half + FINGER_HALF_WIDTH)), key=lambda e: abs(e - x_grasp))
+        for end in ends:
+            T_slid = translate(T_release, (end - x_grasp) * x_part)
             try:
-                vertical_path(ik, T_release, T_slid, station)
+                path = vertical_path(ik, T_release, T_slid, station)
             except PlanningError as exc:
                 reasons.append(str(exc))
                 continue
@@ -245,7 +281,7 @@ class PlaceAtPose(Skill):
                 T_up = translate(T_slid, (0, 0, lift))
                 T_back = translate(T_up, HIGH_DRAW_BACK * back)
                 try:
-                    solve_tool(ik, T_up, station)
+                    solve_tool(ik, T_up, station, path[-1])
                     vertical_path(ik, T_up, T_back, station, n=2)
                 except PlanningError as exc:
                     reasons.append(str(exc))
@@ -257,7 +293,7 @@ class PlaceAtPose(Skill):
         # the way that needs the least wrist rotation from the carry pose
         q5 = float(obs.q_arm[4])
         best = min(self._options, key=lambda o: abs(o[0] - q5))
-        _, self.T_world_part, self.T_tool_target, self.station, self._withdraw_plan = best
+        _, self.T_world_part, self.T_tool_target, self.station, self._withdraw_plan, self.clearance = best
         q_carry = self._carry(obs.q_arm)
         marker = self.ctx.ik.arm_marker_position(q_carry, self.station)
         self.goal = NavGoal(base_pose=self.station, arm_target_xy=(float(marker[0]), float(marker[1])))
@@ -270,8 +306,7 @@ class PlaceAtPose(Skill):
         assert base is not None
         ik = self.ctx.ik
         z_carry = self.carry_height
-        clearance = HIGH_CLEARANCE if self.high else self.ctx.params.place_clearance
-        T = translate(self.T_tool_target, (0, 0, clearance))
+        T = translate(self.T_tool_target, (0, 0, self.clearance))
         T_high = T.copy()
         T_high[2, 3] = max(T[2, 3], z_carry)
         q_high = solve_tool(ik, T_high, base, obs.q_arm)
