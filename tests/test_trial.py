@@ -191,6 +191,48 @@ def test_tower_three_plus_two_completes():
     _check_complete(run_trial(TrialConfig(TOWER, 3, 2, seed=0)), 12)
 
 
+# The tower without its top layer (10 beams): layer 5 is out of the arm's reach for now (see
+# _TOWER_TOP); everything else about the team is the same.
+@pytest.fixture(scope="module")
+def tower5(tmp_path_factory) -> str:
+    import yaml
+
+    d = yaml.safe_load(Path(TOWER).read_text())
+    d["name"] = "tower5"
+    d["parts"] = [p for p in d["parts"] if not p["id"].startswith("l5_")]
+    d["part_types"]["beam"]["supply"] = len(d["parts"])
+    for p in d["parts"]:
+        p["type"] = "beam"
+    path = tmp_path_factory.mktemp("bp") / "tower5.yaml"
+    path.write_text(yaml.safe_dump(d, sort_keys=False))
+    return str(path)
+
+
+@pytest.mark.slow
+def test_five_layer_tower_two_plus_two_completes(tower5):
+    _check_complete(run_trial(TrialConfig(tower5, 2, 2, seed=0)), 10)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    reason="seed 1: the failed robot freezes at the west giver station; the handoff moves to the "
+           "cell turned by 90 deg, where the receiver's pregrasp is out of reach (skills, issue #4): "
+           "9 of 10 placed",
+    strict=False,
+)
+def test_five_layer_tower_completes_when_a_delivery_robot_fails(tower5):
+    rec = run_trial(TrialConfig(tower5, 2, 2, seed=1, failures=(("youbot3", 150.0),)))
+    _check_complete(rec, 10)
+    dead = next(r for r in rec["robots"] if r["name"] == "youbot3")
+    assert dead["failed_at"] == pytest.approx(150.0, abs=0.05)
+    assert all(a["t0"] <= 150.0 + 0.05 for a in rec["activity_log"]["youbot3"])
+
+
+@pytest.mark.slow
+def test_five_layer_tower_three_plus_two_completes(tower5):
+    _check_complete(run_trial(TrialConfig(tower5, 3, 2, seed=0)), 10)
+
+
 @pytest.mark.slow
 def test_tower_record_is_deterministic():
     cfg = TrialConfig(TOWER, 2, 2, seed=2, max_time=300.0)

@@ -498,6 +498,7 @@ class TeamExecutor:
                 skill_mail.append(env)
         if now >= agent.next_wakeup():
             self._apply(name, agent.on_tick(now), now)
+        self._partner_dead(name, now)
         run = self.running.get(name)
         if run is None:
             return RobotCommand()
@@ -513,6 +514,19 @@ class TeamExecutor:
         if run.skill.done:
             self._finish(name, run, self._outcome(name, run), now)
         return cmd
+
+    def _partner_dead(self, name: str, now: float) -> None:
+        """Stop a handoff whose partner this robot's agent now believes dead (no heartbeats),
+        unless the part already changed hands: a receiver that holds nothing stops waiting
+        for offers, a giver that still holds its part keeps it (its agent takes it elsewhere)."""
+        run = self.running.get(name)
+        if run is None or run.skill is None or run.skill.done or not isinstance(run.activity, A.Handoff):
+            return
+        if run.activity.partner not in self.agents[name].dead:
+            return
+        held = self.contexts[name].held is not None
+        if (run.activity.role == "take" and not held) or (run.activity.role == "give" and held):
+            run.skill.fail(now, f"{run.activity.partner} failed (no heartbeats)")
 
     def _abandoned_take(self, name: str, msg: A.Message, now: float) -> None:
         """An assembly robot still waiting for the giver's first offer hears that giver
@@ -638,8 +652,8 @@ class TeamExecutor:
     def _handoff_skill(self, name: str, act: A.Handoff, now: float) -> Skill:
         ctx = self.contexts[name]
         if act.role == "give":
-            cell = self.layout.cells[act.partner]
-            skill = _then_park(ctx, HandoffGiver(ctx, act.partner, cell), self.layout.waits[(name, act.partner)])
+            giver = self._giver_at_free_cell(name, act.partner)
+            skill = _then_park(ctx, giver, self.layout.waits[(name, act.partner)])
             rec = self._open_handoff.get((act.partner, name))
             if rec is None:  # the receiver's record is missing (its start was not seen here)
                 rec = HandoffRecord(name, act.partner, ctx.held.part_name if ctx.held else "", now)
@@ -656,6 +670,33 @@ class TeamExecutor:
         receiver = HandoffReceiver(ctx, act.partner, label, act.part_type)
         return _Wrapped(Chain([("take", lambda o: receiver)]), receiver,
                         lambda: _after_grasp_recovery(ctx), released=_holds_after_release)
+
+    def _giver_at_free_cell(self, name: str, receiver: str) -> HandoffGiver:
+        """The giver skill at the receiver's cell, or, if a robot this robot believes dead
+        stands at that cell's giver station (at its last fix), at the same cell turned by
+        +-90 deg about the receiver's home. The receiver follows the offers wherever they are.
+
+        Raises:
+            PlanningError: no free cell where the held part can be presented.
+        """
+        ctx = self.contexts[name]
+        cell = self.layout.cells[receiver]
+        home = self.layout.homes[receiver]
+        heading = _wrap(cell.axis_yaw + math.pi)  # the receiver's heading at its home
+        candidates = [cell] + [cell_facing(home[:2], heading + d, ctx) for d in (0.5 * math.pi, -0.5 * math.pi)]
+        dead = [xy for r in sorted(self.agents[name].dead) if (xy := self._fix_xy(r)) is not None]
+        clear = 2.0 * self.world.scene.robot_geometry.radius + 0.1
+        errors = []
+        for c in candidates:
+            g = c.giver_station
+            if any(math.hypot(g[0] - x, g[1] - y) < clear for x, y in dead):
+                errors.append("giver station blocked by a failed robot")
+                continue
+            try:
+                return HandoffGiver(ctx, receiver, c)
+            except PlanningError as exc:
+                errors.append(str(exc))
+        raise PlanningError(f"no handoff cell for {receiver}: {'; '.join(errors)}")
 
     def _outcome(self, name: str, run: _Running) -> A.Outcome:
         skill = run.skill
@@ -976,6 +1017,11 @@ def _released(place: Skill) -> bool:
 
 #: pick steps from which on the gripper may have touched the part in its slot
 TOUCH_PHASES = frozenset({"descend", "close", "check_grasp", "lift", "carry"})
+
+
+def _wrap(a: float) -> float:
+    """``a`` [rad] wrapped to [-pi, pi)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _phase_log(skill: Skill | None) -> list[tuple[str, float, float, str]]:
