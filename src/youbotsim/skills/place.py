@@ -10,13 +10,14 @@ gripper straight up, take the carry pose, back away by ``retreat_distance``.
 **High targets.** The top-down reach shrinks with height (joint 4's range): at the tower's
 top layer (grasp 0.228 m) neither the usual pre-place height (+``place_clearance``) nor the
 straight lift (+``lift_height``) is reachable, and the open fingertips (0.012 m below the tool
-point) cannot rise above the grip area's top (0.013 m above it) at all. There the skill keeps
-the tool vertical (the part level) and: stands closer (:data:`HIGH_REACHES`), square to the
-part, carries the part at the pre-place height so it passes over the layer below, lowers it
-from just :data:`HIGH_CLEARANCES` above its target, and after the release slides the open fingers along
-the part's x axis off the raised grip area (into the gap before the end support), lifts them
-as far as reachable (above the flat section), draws them back towards the base, and backs
-away before taking the carry pose.
+point) cannot rise above the grip area's top (0.013 m above it) top-down at all. There the
+skill stands closer (:data:`HIGH_REACHES`), square to the part, and pitches the approach
+outwards (it turns the held part about its own long axis, a few mm at its edges): the part is
+carried in and brought over its target high enough that a part hanging in the fingers after a
+handoff clears the layer below (:data:`HIGH_APPROACHES`), lowered and turned level along a
+vertical line down to :data:`HIGH_CLEARANCES` above the target, set down with a short vertical
+stroke, released; the open fingers rise along a vertical line while the approach pitches up
+again (:data:`HIGH_WITHDRAWS`), and the robot backs away before taking the carry pose.
 
 The skill succeeds when the motions are done. Whether the placement succeeded is ground truth
 (:meth:`~youbotsim.world.World.placement_error`) for the world and the metrics, not for the agent.
@@ -25,7 +26,7 @@ The skill succeeds when the motions are done. Whether the placement succeeded is
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -33,9 +34,10 @@ from youbotsim.blueprint import Pose
 from youbotsim.errors import PlanningError
 from youbotsim.navigation import NavGoal
 from youbotsim.network import Envelope
-from youbotsim.ik import transform, yaw_rotation
+from youbotsim.ik import tool_target, transform, yaw_rotation
 from youbotsim.skills.arm import (
     CARRY_HEIGHT,
+    CARRY_REACH,
     carry_pose,
     inv,
     outward_yaw,
@@ -49,24 +51,27 @@ from youbotsim.skills.base import Chain, Gripper, Localize, MoveArm, Navigate, R
 from youbotsim.world import RobotCommand, RobotObservation
 
 #: joint 1 to grasp point at a high placement's station, tried farthest first [m]: the base's
-#: front edge is then reach - 0.118 m from the grasp point (0.027 m from a log-cabin
-#: structure's outer edge at 0.18 m), and the navigator keeps the base centre 0.30 m from the
-#: parts (team.PART_CLEARANCE on a 0.05 m grid), so the farthest reachable is best
+#: front edge is then reach - 0.118 m from the grasp point, and the navigator keeps the base
+#: centre 0.30 m from the parts (team.PART_CLEARANCE, on a 0.05 m grid), so the farthest
+#: reachable is best
 HIGH_REACHES = (0.205, 0.2, 0.195, 0.19, 0.185, 0.18)
-#: a high placement is lowered from this far above its target, highest reachable first [m]
-#: (the part's bottom that far above the layer below); the carry pose on the way in is as high
+#: a high placement's last, top-down stroke starts this far above its target, highest
+#: reachable first [m]
 HIGH_CLEARANCES = (0.010, 0.008, 0.006)
-#: half-length of the raised grip area along the part's x axis, per part type [m]
-#: (/work/brief/parts.md: the beam's 0.140 m); the high-target withdraw slides off its end
-GRIP_HALF_LENGTH = {"beam": 0.070}
-#: half-width of a finger along the part's x axis (0.0095 m, youbot.xml) plus a margin [m].
-#: For the beam the slid fingers (0.071 ... 0.090 m from the centre) then fit the 20 mm gap
-#: between the grip area's end (0.070 m) and the end support's inner corner (0.090 m) with
-#: 0.5 mm either side: the draw-back passes that corner
-FINGER_HALF_WIDTH = 0.010
-#: after the slide, the open fingers are drawn back this far towards the base [m]: the far
-#: finger (0.0325 m out) passes the flat section (0.010 m half-width) with a margin
-HIGH_DRAW_BACK = 0.05
+#: a high placement carries the part in and over its target this far above the target
+#: (tool height) with the approach pitched this much [m, rad], first reachable wins. A beam
+#: held 0.035 m off-centre (after a handoff) hangs about 8 deg in the fingers (measured), its
+#: far end 0.027 m low; pitched 20 deg its lowest point is then about 0.015 m above the
+#: target's bottom. Over the target it is lowered and turned level along a vertical line.
+HIGH_APPROACHES = ((0.052, math.radians(20.0)), (0.046, math.radians(15.0)))
+#: after a high release the open fingers rise along a vertical line to this height above the
+#: target while the approach pitches up to this much [m, rad] (first reachable wins): the
+#: ramp keeps the tilted pads off the grip area (4.5 mm clearance per side) while they
+#: straddle it; at the end the lowest fingertip corner is about 8 mm above the beam's top
+HIGH_WITHDRAWS = ((0.040, math.radians(15.0)), (0.040, math.radians(20.0)), (0.036, math.radians(15.0)))
+#: waypoints of a pitch ramp along a vertical line
+RAMP_POINTS = 5
+
 #: shorter straight lifts after a release tried when ``lift_height`` is out of reach [m]; the
 #: least lifts the fingertips (0.012 m below the tool point) 3 mm above the top of a 40 mm
 #: part grasped at its centre
@@ -76,11 +81,6 @@ USUAL_LIFTS = (0.06, 0.045, 0.035)
 #: part's top above the tool point, the fingertips below it, 11 mm margin) above
 #: :data:`~youbotsim.skills.arm.CARRY_HEIGHT`
 CARRY_CLEARANCE = 0.035
-#: lifts tried after the slide, first reachable wins [m] (fingertips above the flat section
-#: top, 0.011 m below the tool point at the release, need 0.006 m or more)
-HIGH_LIFTS = (0.012, 0.010, 0.008, 0.006)
-
-
 class PlaceAtPose(Skill):
     """Place the held part (``ctx.held``) at ``T_world_part``.
 
@@ -122,7 +122,8 @@ class PlaceAtPose(Skill):
         self._options = self._plan_options()
         self.T_world_part, self.T_tool_target, self.station = self._options[0][1:4]
         self._withdraw_plan: list[np.ndarray] = self._options[0][4]
-        self.clearance = self._options[0][5]
+        self.clearance: float = self._options[0][5]
+        self._approach_plan: list[np.ndarray] = self._options[0][6]
         self.goal: NavGoal | None = None
         p = ctx.params
         steps = [
@@ -146,33 +147,30 @@ class PlaceAtPose(Skill):
                 steps.append(("retreat", self._retreat))
         self.chain = Chain(steps)
 
-    @property
-    def carry_height(self) -> float:
-        """Tool height of the carry pose on the way in [m]."""
-        if not self.high:
-            return CARRY_HEIGHT
-        return max(CARRY_HEIGHT, float(self.T_tool_target[2, 3]) + self.clearance)
-
     def _carry(self, q_arm: np.ndarray) -> np.ndarray:
-        return carry_pose(self.ctx.ik, self.held.T_tool_part, q_ref=q_arm, height=self.carry_height)
+        if not self.high:
+            return carry_pose(self.ctx.ik, self.held.T_tool_part, q_ref=q_arm)
+        # the pitched carry pose of the plan, in the station's frame (the base has the station's
+        # heading wherever it is)
+        return solve_tool(self.ctx.ik, self._approach_plan[0], self.station, q_arm)
 
-    def _plan_options(self) -> list[tuple[float, "np.ndarray", "np.ndarray", tuple[float, float, float], list["np.ndarray"], float]]:
+    def _plan_options(self) -> list[tuple[Any, ...]]:
         """Every reachable way to put the part at its target: (joint 5 at the target [rad],
         T_world_part, T_world_tool, station, withdraw tool waypoints after the release,
-        pre-place clearance [m]).
+        last stroke's clearance [m], high approach tool waypoints (carry, over the target,
+        the ramp down; empty for the usual way)).
 
         The usual way (station at ``place_reach``, lowered from ``place_clearance``, lifted
         straight up by ``lift_height`` or less) when any is reachable; else the high-target
         way (module docstring), which sets :attr:`high`: the farthest station of
-        :data:`HIGH_REACHES` (the most room for the base) with the highest clearance of
-        :data:`HIGH_CLEARANCES` that reaches everything."""
+        :data:`HIGH_REACHES` from which everything is reachable."""
         ctx = self.ctx
         p = ctx.params
         T_nominal = pose_matrix(self.target)
         errors: list[str] = []
         j1_x = float(ctx.j1_xy[0])
         for high in (False, True):
-            options = []
+            options: list[tuple[Any, ...]] = []
             for flip in ((0.0, math.pi) if self.symmetric else (0.0,)):
                 T_part = T_nominal @ transform(yaw_rotation(flip), (0.0, 0.0, 0.0))
                 T_tool = T_part @ inv(self.held.T_tool_part)
@@ -188,10 +186,10 @@ class PlaceAtPose(Skill):
                     except PlanningError as exc:
                         errors.append(f"usual way: {exc}")
                         continue
-                    options.append((float(q[4]), T_part, T_tool, station, withdraw, p.place_clearance))
+                    options.append((float(q[4]), T_part, T_tool, station, withdraw, p.place_clearance, []))
                     continue
                 # high: face the structure square to the part (an off-centre grasp only shifts
-                # the station sideways), so the fingers' draw-back runs along the heading
+                # the station sideways), so the pitch turns the part about its own x axis
                 yaw = (outward_yaw(T_part[:3, 3], self.structure_center) if self.approach_yaw is None
                        else float(self.approach_yaw))
                 found = None
@@ -200,22 +198,13 @@ class PlaceAtPose(Skill):
                     station = station_facing(p_grasp, yaw, reach, j1_x)
                     try:
                         q = solve_tool(ctx.ik, T_tool, station)
-                        withdraw = self._high_withdraw(T_tool, T_part, station)
+                        approach, clearance = self._high_approach(T_tool, station, reach)
+                        withdraw = self._high_withdraw(T_tool, station)
                     except PlanningError as exc:
                         last = str(exc)
                         continue
-                    for clearance in HIGH_CLEARANCES:
-                        z = float(T_tool[2, 3]) + clearance
-                        try:
-                            solve_tool(ctx.ik, translate(T_tool, (0, 0, clearance)), station)
-                            carry_pose(ctx.ik, self.held.T_tool_part, height=max(CARRY_HEIGHT, z))
-                        except PlanningError as exc:
-                            last = str(exc)
-                            continue
-                        found = (float(q[4]), T_part, T_tool, station, withdraw, clearance)
-                        break
-                    if found is not None:
-                        break
+                    found = (float(q[4]), T_part, T_tool, station, withdraw, clearance, approach)
+                    break
                 if found is None:
                     errors.append(f"high way: {last}")
                     continue
@@ -224,6 +213,70 @@ class PlaceAtPose(Skill):
                 self.high = high
                 return options
         raise PlanningError(f"placement of {self.held.part_name} unreachable: {'; '.join(errors)}")
+
+    def _pitched(self, T_tool: "np.ndarray", station: Sequence[float], dz: float, pitch: float) -> "np.ndarray":
+        """``T_tool`` raised by ``dz`` [m] with its approach pitched outwards by ``pitch`` [rad]
+        in joint 1's plane from ``station`` (the fingers still close across the same axis)."""
+        y = T_tool[:3, 1]
+        return tool_target(T_tool[:3, 3] + np.array([0.0, 0.0, dz]), math.atan2(-y[0], y[1]), station, pitch,
+                           self.ctx.j1_xy)
+
+    def _ramp(self, T_tool: "np.ndarray", station: Sequence[float], dz0: float, p0: float, dz1: float,
+              p1: float) -> list["np.ndarray"]:
+        """Tool poses along the vertical line above ``T_tool`` from (``dz0``, ``p0``) to
+        (``dz1``, ``p1``) (height above it [m], pitch [rad]), pitch linear in height,
+        :data:`RAMP_POINTS` after the start, each checked reachable from ``station``.
+
+        Raises:
+            PlanningError: one is out of reach.
+        """
+        out = []
+        seed = None
+        for k in range(1, RAMP_POINTS + 1):
+            f = k / RAMP_POINTS
+            T = self._pitched(T_tool, station, dz0 + (dz1 - dz0) * f, p0 + (p1 - p0) * f)
+            seed = solve_tool(self.ctx.ik, T, station, seed)
+            out.append(T)
+        return out
+
+    def _high_approach(self, T_tool: "np.ndarray", station: Sequence[float], reach: float) -> tuple[list["np.ndarray"], float]:
+        """(tool waypoints of a high approach: the pitched carry pose, over the target, the
+        ramp down to the last stroke's start; that clearance [m]), checked reachable.
+
+        Raises:
+            PlanningError: none of :data:`HIGH_APPROACHES` x :data:`HIGH_CLEARANCES` reaches.
+        """
+        ik = self.ctx.ik
+        heading = np.array([math.cos(station[2]), math.sin(station[2]), 0.0])
+        last: PlanningError | None = None
+        for dz, pitch in HIGH_APPROACHES:
+            for clearance in HIGH_CLEARANCES:
+                try:
+                    T_over = self._pitched(T_tool, station, dz, pitch)
+                    solve_tool(ik, T_over, station)
+                    T_carry = self._pitched(translate(T_tool, -(reach - CARRY_REACH) * heading), station, dz, pitch)
+                    solve_tool(ik, T_carry, station)
+                    ramp = self._ramp(T_tool, station, dz, pitch, clearance, 0.0)
+                except PlanningError as exc:
+                    last = exc
+                    continue
+                return [T_carry, T_over] + ramp, clearance
+        raise PlanningError(f"no high approach: {last}")
+
+    def _high_withdraw(self, T_tool: "np.ndarray", station: Sequence[float]) -> list["np.ndarray"]:
+        """Tool waypoints of a high withdraw (the pitch ramp up of :data:`HIGH_WITHDRAWS`),
+        checked reachable.
+
+        Raises:
+            PlanningError: none reaches.
+        """
+        last: PlanningError | None = None
+        for dz, pitch in HIGH_WITHDRAWS:
+            try:
+                return self._ramp(T_tool, station, -self.ctx.params.place_press, 0.0, dz, pitch)
+            except PlanningError as exc:
+                last = exc
+        raise PlanningError(f"no high withdraw: {last}")
 
     def _usual_withdraw(self, T_tool: "np.ndarray", station: tuple[float, float, float]) -> "np.ndarray":
         """End of the straight lift after the release: ``lift_height`` above the target, or
@@ -246,69 +299,33 @@ class PlaceAtPose(Skill):
             return T_up
         raise PlanningError(f"no straight lift after the release: {last}")
 
-    def _high_withdraw(self, T_tool: "np.ndarray", T_part: "np.ndarray",
-                       station: tuple[float, float, float]) -> list["np.ndarray"]:
-        """Tool waypoints of the high-target withdraw (module docstring), checked reachable
-        from ``station``: slide along the part's x axis until the fingers clear the grip
-        area's end (the nearer end from where the part is held), lift, draw back along the
-        part's y axis towards the station.
-
-        Raises:
-            PlanningError: the part type has no known grip area, or no such path is reachable.
-        """
-        ik = self.ctx.ik
-        half = GRIP_HALF_LENGTH.get(self.held.type_name)
-        if half is None:
-            raise PlanningError(f"no high-target withdraw for part type {self.held.type_name}")
-        T_release = translate(T_tool, (0, 0, -self.ctx.params.place_press))
-        x_grasp = float(inv(self.held.T_tool_part)[0, 3])  # tool point along the part's x [m]
-        x_part = T_part[:3, 0].copy()
-        x_part[2] = 0.0
-        x_part /= float(np.linalg.norm(x_part))
-        y_part = np.array([-x_part[1], x_part[0], 0.0])
-        to_station = np.array([station[0], station[1], 0.0]) - T_release[:3, 3]
-        back = y_part if float(y_part @ to_station) > 0.0 else -y_part
-        reasons = []
-        ends = sorted((half + FINGER_HALF_WIDTH, -(half + FINGER_HALF_WIDTH)), key=lambda e: abs(e - x_grasp))
-        for end in ends:
-            T_slid = translate(T_release, (end - x_grasp) * x_part)
-            try:
-                path = vertical_path(ik, T_release, T_slid, station)
-            except PlanningError as exc:
-                reasons.append(str(exc))
-                continue
-            for lift in HIGH_LIFTS:
-                T_up = translate(T_slid, (0, 0, lift))
-                T_back = translate(T_up, HIGH_DRAW_BACK * back)
-                try:
-                    solve_tool(ik, T_up, station, path[-1])
-                    vertical_path(ik, T_up, T_back, station, n=2)
-                except PlanningError as exc:
-                    reasons.append(str(exc))
-                    continue
-                return [T_slid, T_up, T_back]
-        raise PlanningError(f"no high-target withdraw: {'; '.join(reasons[:2])}")
-
     def _navigate(self, obs: RobotObservation) -> Skill:
         # the way that needs the least wrist rotation from the carry pose
         q5 = float(obs.q_arm[4])
         best = min(self._options, key=lambda o: abs(o[0] - q5))
-        _, self.T_world_part, self.T_tool_target, self.station, self._withdraw_plan, self.clearance = best
+        (_, self.T_world_part, self.T_tool_target, self.station, self._withdraw_plan, self.clearance,
+         self._approach_plan) = best
         q_carry = self._carry(obs.q_arm)
         marker = self.ctx.ik.arm_marker_position(q_carry, self.station)
         self.goal = NavGoal(base_pose=self.station, arm_target_xy=(float(marker[0]), float(marker[1])))
         return Navigate(self.ctx, self.goal)
 
     def _above(self, obs: RobotObservation) -> Skill:
-        # turn the part high up (at carry height, clear of the base), then go down to the
-        # clearance height above the target
         base = self.ctx.base_estimate
         assert base is not None
         ik = self.ctx.ik
-        z_carry = self.carry_height
+        if self.high:
+            # over the target, pitched and high, then lowered and turned level (the plan's world
+            # poses, solved from the fresh base estimate)
+            path: list[np.ndarray] = []
+            for T in self._approach_plan[1:]:
+                path.append(solve_tool(ik, T, base, path[-1] if path else obs.q_arm))
+            return MoveArm(self.ctx, path)
+        # turn the part high up (at carry height, clear of the base), then go down to the
+        # clearance height above the target
         T = translate(self.T_tool_target, (0, 0, self.clearance))
         T_high = T.copy()
-        T_high[2, 3] = max(T[2, 3], z_carry)
+        T_high[2, 3] = max(T[2, 3], CARRY_HEIGHT)
         q_high = solve_tool(ik, T_high, base, obs.q_arm)
         return MoveArm(self.ctx, [q_high, solve_tool(ik, T, base, q_high)])
 
@@ -330,14 +347,14 @@ class PlaceAtPose(Skill):
         base = self.ctx.base_estimate
         assert base is not None
         p = self.ctx.params
+        ik = self.ctx.ik
         T_from = translate(self.T_tool_target, (0, 0, -p.place_press))
         if not self.high:
-            return MoveArm(self.ctx, vertical_path(self.ctx.ik, T_from, self._withdraw_plan[0], base, n=2),
+            return MoveArm(self.ctx, vertical_path(ik, T_from, self._withdraw_plan[0], base, n=2),
                            p.approach_speed_scale)
-        T_slid, T_up, T_back = self._withdraw_plan
-        path = vertical_path(self.ctx.ik, T_from, T_slid, base)
-        path.append(solve_tool(self.ctx.ik, T_up, base, path[-1]))
-        path += vertical_path(self.ctx.ik, T_up, T_back, base, n=2)
+        path: list[np.ndarray] = []
+        for T in self._withdraw_plan:
+            path.append(solve_tool(ik, T, base, path[-1] if path else obs.q_arm))
         return MoveArm(self.ctx, path, p.approach_speed_scale)
 
     def _retreat(self, obs: RobotObservation) -> Skill:
