@@ -150,9 +150,21 @@ class PlaceAtPose(Skill):
     def _carry(self, q_arm: np.ndarray) -> np.ndarray:
         if not self.high:
             return carry_pose(self.ctx.ik, self.held.T_tool_part, q_ref=q_arm)
-        # the pitched carry pose of the plan, in the station's frame (the base has the station's
-        # heading wherever it is)
-        return solve_tool(self.ctx.ik, self._approach_plan[0], self.station, q_arm)
+        # the pitched carry pose of a plan, in the station's frame (the base has the station's
+        # heading wherever it is): the way whose carry pose needs the least wrist rotation
+        # (turning a held beam by pi here swings it into the robot)
+        best = None
+        for option in self._options:
+            q = solve_tool(self.ctx.ik, option[6][0], option[3], q_arm)
+            if best is None or abs(q[4] - q_arm[4]) < abs(best[0][4] - q_arm[4]):
+                best = (q, option)
+        assert best is not None
+        self._select(best[1])
+        return best[0]
+
+    def _select(self, option: tuple[Any, ...]) -> None:
+        (_, self.T_world_part, self.T_tool_target, self.station, self._withdraw_plan, self.clearance,
+         self._approach_plan) = option
 
     def _plan_options(self) -> list[tuple[Any, ...]]:
         """Every reachable way to put the part at its target: (joint 5 at the target [rad],
@@ -301,10 +313,9 @@ class PlaceAtPose(Skill):
 
     def _navigate(self, obs: RobotObservation) -> Skill:
         # the way that needs the least wrist rotation from the carry pose
-        q5 = float(obs.q_arm[4])
-        best = min(self._options, key=lambda o: abs(o[0] - q5))
-        (_, self.T_world_part, self.T_tool_target, self.station, self._withdraw_plan, self.clearance,
-         self._approach_plan) = best
+        if not self.high:  # (a high placement chose its way with its carry pose)
+            q5 = float(obs.q_arm[4])
+            self._select(min(self._options, key=lambda o: abs(o[0] - q5)))
         q_carry = self._carry(obs.q_arm)
         marker = self.ctx.ik.arm_marker_position(q_carry, self.station)
         self.goal = NavGoal(base_pose=self.station, arm_target_xy=(float(marker[0]), float(marker[1])))
