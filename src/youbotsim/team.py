@@ -258,10 +258,12 @@ class CacheKeeper:
             return None
         busy = [s.station for r, s in self.reserved.items() if r != robot] + [tuple(o) for o in others]
 
-        def crowded(s: CacheSlot) -> bool:
-            return any(math.hypot(s.station[0] - o[0], s.station[1] - o[1]) < CROWDED for o in busy)
+        def crowded(s: CacheSlot, r: float = CROWDED) -> bool:
+            return any(math.hypot(s.station[0] - o[0], s.station[1] - o[1]) < r for o in busy)
 
-        pool = [s for s in free if not crowded(s)] or free
+        # away from the others if possible; else at least not where one stands (a robot that
+        # failed there would block the station for good)
+        pool = [s for s in free if not crowded(s)] or [s for s in free if not crowded(s, 0.9)] or free
         ref = near if near is not None else pool[0].station
         best = min(pool, key=lambda s: (math.hypot(s.station[0] - ref[0], s.station[1] - ref[1]), s.index))
         self.reserved[robot] = best
