@@ -142,3 +142,39 @@ def test_unreachable_placement_fails_at_construction() -> None:
     ctx = make_context(w, "youbot0", SkillParams())
     with pytest.raises(PlanningError):
         PlaceAtPose(ctx, Pose((0.0, 0.0, 0.02)))  # holds nothing
+
+
+def test_tower_top_layer_plans_a_reachable_high_placement() -> None:
+    """Layer 5 of the tower (grasp 0.228 m) is above the top-down ceiling for the usual
+    pre-place and lift: the skill plans the high way (pitched approach and withdraw), from a
+    station the navigator accepts, for a centred and an off-centre (handoff) grasp; layer 4
+    keeps the usual way with a shorter lift. Geometry only (the physics: the tower trial)."""
+    from youbotsim.skills.arm import inv
+    from youbotsim.skills.base import HeldPart
+
+    bp = load_blueprint(BLUEPRINTS / "tower.yaml")
+    w = World(build_team_scene(bp, TeamConfig(n_robots=1)), WorldConfig(), seed=0)
+    ctx = make_context(w, "youbot0", SkillParams())
+    for offset in (0.0, 0.035):
+        ctx.held = HeldPart("beam_00/", "beam", inv(grasp_tool_pose(np.eye(4), (offset, 0.0, 0.008), False)))
+        top = PlaceAtPose(ctx, bp.part("l5_east").pose)
+        assert top.high
+        z_target = top.T_tool_target[2, 3]
+        assert z_target == pytest.approx(0.228, abs=1e-6)
+        # the base centre stays more than the team's 0.30 m (+ a 0.05 m grid cell's half) from
+        # the structure's outer edge (x = 0.16 m); it faces the structure square to the part
+        assert top.station[0] - 0.16 > 0.325
+        assert abs(abs(top.station[2]) - math.pi) < 1e-9
+        # carried in and over the target high and pitched, then down to a short level stroke
+        T_over = top._approach_plan[1]
+        assert T_over[2, 3] - z_target >= 0.045 and np.allclose(T_over[:2, 3], top.T_tool_target[:2, 3])
+        T_last = top._approach_plan[-1]
+        assert T_last[2, 2] == pytest.approx(-1.0, abs=1e-9) and 0.005 <= T_last[2, 3] - z_target <= 0.0101
+        # withdraw ends with the lowest fingertip corner (0.012 m below the tool point, 0.0325 m
+        # out along the closing axis) above the beam's top (0.012 m above the grasp point)
+        T_end = top._withdraw_plan[-1]
+        pitch = math.acos(-T_end[2, 2])
+        assert T_end[2, 3] - 0.012 * math.cos(pitch) - 0.0325 * math.sin(pitch) > z_target + 0.012 + 0.003
+        ctx.held = HeldPart("beam_00/", "beam", inv(grasp_tool_pose(np.eye(4), (offset, 0.0, 0.008), False)))
+        l4 = PlaceAtPose(ctx, bp.part("l4_north").pose)
+        assert not l4.high and l4._withdraw_plan[0][2, 3] - l4.T_tool_target[2, 3] >= 0.035
