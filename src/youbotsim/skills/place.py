@@ -4,8 +4,11 @@ Protocol: carry pose; navigate to a placement station outside the structure, fac
 approach lies in joint 1's vertical plane and the tool comes straight down; average fixes into a
 base estimate; bring the part above its target pose (turning it at carry height, clear of the
 base), re-localize (arm motions can turn a parked base by ~10 mrad: its yaw servo is
-force-limited), lower it along a straight vertical line to the target (``place_press`` below, so it is set down, not dropped), open, lift the empty
-gripper straight up, take the carry pose, back away by ``retreat_distance``.
+force-limited), lower it along a straight vertical line to the target (``place_press`` below,
+so it is set down, not dropped), open, lift the empty gripper straight up (``lift_height``, or
+the highest of :data:`USUAL_LIFTS` in reach), take the carry pose, back away by
+``retreat_distance`` (back away first when the carry pose would sweep the fingers through the
+placed part: :data:`CARRY_CLEARANCE`).
 
 **High targets.** The top-down reach shrinks with height (joint 4's range): at the tower's
 top layer (grasp 0.228 m) neither the usual pre-place height (+``place_clearance``) nor the
@@ -81,6 +84,8 @@ USUAL_LIFTS = (0.06, 0.045, 0.035)
 #: part's top above the tool point, the fingertips below it, 11 mm margin) above
 #: :data:`~youbotsim.skills.arm.CARRY_HEIGHT`
 CARRY_CLEARANCE = 0.035
+
+
 class PlaceAtPose(Skill):
     """Place the held part (``ctx.held``) at ``T_world_part``.
 
