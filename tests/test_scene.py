@@ -121,7 +121,7 @@ def test_scene_structure(n: int) -> None:
     d = sc.make_data()
     np.testing.assert_allclose(d.site_xpos[site][:2], 0.0)  # build area = blueprint origin
     # one part per cache slot, each with a grasp site
-    assert len(sc.part_names) == 12
+    assert len(sc.part_names) == max(sc.blueprint.part_types["beam"].supply, 12)
     for name in sc.part_names:
         _id(m, mujoco.mjtObj.mjOBJ_SITE, name + C.GRASP_SITE)
 

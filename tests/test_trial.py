@@ -143,21 +143,14 @@ def test_stall_watchdog_ends_a_trial_without_supply():
     assert rec["runtime_s"] < 25.0
 
 
-_TOWER_TOP = pytest.mark.xfail(
-    reason="tower layer 5 (grasp z 0.228 m) is at the arm's top-down ceiling (0.24 m): PlaceAtPose's "
-           "'above' and 'withdraw' targets are out of reach (skills, issue #4); the team reaches 10 of 12",
-    strict=False,
-)
 
 
 @pytest.mark.slow
-@_TOWER_TOP
 def test_tower_two_plus_two_completes():
     _check_complete(run_trial(TrialConfig(TOWER, 2, 2, seed=0)), 12)
 
 
 @pytest.mark.slow
-@_TOWER_TOP
 def test_tower_completes_when_a_delivery_robot_fails():
     rec = run_trial(TrialConfig(TOWER, 2, 2, seed=1, failures=(("youbot3", 150.0),)))
     _check_complete(rec, 12)
@@ -186,13 +179,17 @@ def test_stairs_red_outage_places_blues_first_and_completes_after_resupply():
 
 
 @pytest.mark.slow
-@_TOWER_TOP
+@pytest.mark.xfail(
+    reason="3+2, seed 0: 11 of 12; after placing l5_east, youbot2's retreat goal lies inside the "
+           "navigator's keep-out around youbot1 parked at its home (team layout, issue #5)",
+    strict=False,
+)
 def test_tower_three_plus_two_completes():
     _check_complete(run_trial(TrialConfig(TOWER, 3, 2, seed=0)), 12)
 
 
-# The tower without its top layer (10 beams): layer 5 is out of the arm's reach for now (see
-# _TOWER_TOP); everything else about the team is the same.
+# The tower without its top layer (10 beams): a quicker team check than the full tower (layer 5
+# needs the place skill's high-layer approach); everything else about the team is the same.
 @pytest.fixture(scope="module")
 def tower5(tmp_path_factory) -> str:
     import yaml
