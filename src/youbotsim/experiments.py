@@ -47,7 +47,6 @@ import math
 import multiprocessing as mp
 import os
 import signal
-import tempfile
 import time
 import traceback
 from collections import deque
@@ -456,24 +455,10 @@ def record_path(records_dir: str | os.PathLike[str], spec: TrialSpec) -> Path:
 
 
 def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:
-    """Write ``text`` to ``path`` atomically (temporary file in the same folder, fsync, rename)."""
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=out.name + ".", suffix=".tmp", dir=out.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp makes it 0600; records and tables are for everyone to read
-        os.replace(tmp, out)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
-    return out
+    """Write ``text`` to ``path`` atomically (:func:`youbotsim.record.write_text_atomic`)."""
+    from youbotsim.record import write_text_atomic as _write
+
+    return _write(path, text)
 
 
 def write_json_atomic(path: str | os.PathLike[str], data: Mapping[str, Any]) -> Path:

@@ -80,21 +80,19 @@ def check_record(record: Mapping[str, Any]) -> None:
         raise ConfigError("record", "schema", f"expected {SCHEMA!r}, got {record['schema']!r}")
 
 
-def write_record(path: str | os.PathLike[str], record: Mapping[str, Any]) -> Path:
-    """Write ``record`` as JSON to ``path`` atomically (a temporary file in the same folder,
-    then :func:`os.replace`), creating the folder. Returns the path."""
-    check_record(record)
+def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:
+    """Write ``text`` to ``path`` atomically: a temporary file in the same folder, fsync, then
+    :func:`os.replace`, so a reader never sees a half-written file. Creates the folder; the
+    file is readable by all (0644). Returns the path."""
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    text = json.dumps(to_jsonable(record), indent=1, sort_keys=False, allow_nan=False)
     fd, tmp = tempfile.mkstemp(prefix=out.name + ".", suffix=".tmp", dir=out.parent)
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             f.write(text)
-            f.write("\n")
             f.flush()
             os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp makes it private; a record is for everyone to read
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; records and tables are for everyone
         os.replace(tmp, out)
     except BaseException:
         try:
@@ -103,6 +101,14 @@ def write_record(path: str | os.PathLike[str], record: Mapping[str, Any]) -> Pat
             pass
         raise
     return out
+
+
+def write_record(path: str | os.PathLike[str], record: Mapping[str, Any]) -> Path:
+    """Write ``record`` as JSON to ``path`` atomically (:func:`write_text_atomic`), creating
+    the folder. Returns the path."""
+    check_record(record)
+    text = json.dumps(to_jsonable(record), indent=1, sort_keys=False, allow_nan=False)
+    return write_text_atomic(path, text + "\n")
 
 
 def load_record(path: str | os.PathLike[str]) -> dict[str, Any]:
