@@ -99,7 +99,7 @@ def test_cache_keeper_gives_out_parts_and_spreads_robots(tower_scene):
     assert keeper.take("d0", "beam") is a and keeper.available["beam"] == 2
     keeper.picked(a)
     keeper.release("d0")
-    assert keeper.remaining("beam") == 11
+    assert keeper.remaining("beam") == tower_scene.cache.capacity("beam") - 1
     keeper.take("d1", "beam")
     keeper.take("d0", "beam")
     assert keeper.available["beam"] == 0
