@@ -98,6 +98,17 @@ class Skill:
         """The command for this control period."""
         raise NotImplementedError
 
+    def follow(self, child: "Skill", obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        """Step ``child`` and, once it has ended, end this skill the same way (a failure keeps
+        the child's reason). Returns the child's command."""
+        cmd = child.step(obs, inbox)
+        if not self.done and child.done:
+            if child.status == SkillStatus.SUCCEEDED:
+                self.succeed(obs.t)
+            else:
+                self.fail(obs.t, child.reason or "failed")
+        return cmd
+
 
 class Radio:
     """One robot's access to the network: send only (delivery comes through the inbox).

@@ -581,13 +581,7 @@ class HandoffReceiver(Skill):
                     self.offer = m
             elif isinstance(m, HandoffReleased) and m.giver == self.giver:
                 self.released = True
-        cmd = self.chain.step(obs, inbox)
-        if not self.done and self.chain.done:
-            if self.chain.status == SkillStatus.SUCCEEDED:
-                self.succeed(obs.t)
-            else:
-                self.fail(obs.t, self.chain.reason or "failed")
-        return cmd
+        return self.follow(self.chain, obs, inbox)
 
 
 def offer_difference(a: HandoffOffer, b: HandoffOffer) -> tuple[float, float]:

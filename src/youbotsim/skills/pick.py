@@ -150,10 +150,4 @@ class PickFromCache(Skill):
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         if self.t_start is None:
             self.t_start = obs.t
-        cmd = self.chain.step(obs, inbox)
-        if not self.done and self.chain.done:
-            if self.chain.status.value == "succeeded":
-                self.succeed(obs.t)
-            else:
-                self.fail(obs.t, self.chain.reason or "failed")
-        return cmd
+        return self.follow(self.chain, obs, inbox)
