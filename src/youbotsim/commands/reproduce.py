@@ -19,17 +19,11 @@ from __future__ import annotations
 
 import argparse
 
+from youbotsim.commands import int_at_least
+
+_positive_int = int_at_least(1)
+
 NAMES = ("table1", "table2", "table3", "handoffs", "fig6", "all")
-
-
-def _positive_int(text: str) -> int:
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}") from None
-    if v < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return v
 
 
 def add_executor_arguments(p: argparse.ArgumentParser) -> None:
