@@ -11,7 +11,7 @@ part_types:
     model: beam.xml              # models/parts/beam.xml
     size: [0.32, 0.07, 0.04]     # [m] bounding box: x along the beam
     tau: 30.0                    # [s] assembly duration
-    supply: 12                   # parts in the cache at the start
+    supply: 14                   # parts in the cache at the start: 12 plus 2 spares (a robot that dies holding a beam, or a failed pick that knocks a beam out of its slot, takes it out of play; the paper's cache was restocked by hand)
     grip_width: 0.024            # [m] raised gripping area, fingers close across y
 
 parts:

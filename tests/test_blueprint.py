@@ -106,7 +106,7 @@ def test_log_cabins_follow_the_agreed_geometry(name: str) -> None:
     assert len(bp) == 2 * layers
     beam = bp.part_types["beam"]
     assert beam.size == (0.32, 0.07, 0.04) and beam.grip_width == 0.024 and beam.tau == 30.0
-    assert beam.supply == len(bp)
+    assert beam.supply >= len(bp)  # the tower keeps two spare beams in the cache
     assert bp.gr_edges() == []
     for k in range(layers):
         layer = [p for p in bp if math.isclose(p.pose.position[2], 0.020 + 0.040 * k)]

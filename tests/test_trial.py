@@ -22,6 +22,7 @@ from youbotsim.trial import (
     parse_failure,
     parse_supply,
     resolve_parameters,
+    role_params,
     run_trial,
 )
 
@@ -77,6 +78,33 @@ def test_config_validation_and_overrides():
     for bad in (("nope", "1"), ("agent.nope", "1"), ("trial.seed", "3"), ("grip_force", "x")):
         with pytest.raises(ConfigError):
             resolve_parameters(TrialConfig(SQUARE, overrides=(bad,)))
+
+
+def test_role_overrides_reach_only_that_roles_robots():
+    from youbotsim.scene import TeamConfig, build_team_scene
+    from youbotsim.team import TeamExecutor
+    from youbotsim.world import World
+    from youbotsim import agents as A
+    from youbotsim.blueprint import load_blueprint
+
+    cfg = TrialConfig(SQUARE, 1, 2, overrides=(("arm_speed_scale", "0.6"), ("assembly.arm_speed_scale", "0.3"),
+                                               ("delivery.grip_force", "4")))
+    skills, *_ = resolve_parameters(cfg)
+    roles = role_params(cfg, skills)
+    assert skills.arm_speed_scale == 0.6
+    assert roles["assembly"].arm_speed_scale == 0.3 and roles["assembly"].grip_force == skills.grip_force
+    assert roles["delivery"].arm_speed_scale == 0.6 and roles["delivery"].grip_force == 4.0
+    bp = load_blueprint(SQUARE)
+    world = World(build_team_scene(bp, TeamConfig(n_robots=3)), seed=0)
+    ex = TeamExecutor(world, bp, A.Team(("youbot0",), ("youbot1", "youbot2"), (0.0, -1.5)), params=skills,
+                      role_params=roles)
+    assert ex.contexts["youbot0"].params.arm_speed_scale == 0.3
+    assert [ex.contexts[n].params.grip_force for n in ("youbot1", "youbot2")] == [4.0, 4.0]
+    for bad, key in ((("assembly.nope", "1"), "assembly.nope"), (("delivery.grip_force", "x"), "delivery.grip_force"),
+                     (("assembly.network.latency_s", "1"), "assembly.network.latency_s")):
+        with pytest.raises(ConfigError) as err:
+            resolve_parameters(TrialConfig(SQUARE, overrides=(bad,)))
+        assert err.value.key == key
 
 
 def test_draw_text_marks_pixels():
@@ -151,14 +179,8 @@ def test_tower_two_plus_two_completes():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    reason="seed 1, youbot3 dies at 150 s holding a beam and the cache holds exactly the 12 beams, "
-           "so the 12th is never delivered (11 of 12). With two spare beams it completes (904 s), "
-           "but then seed 0 without a failure stalls at 8 of 12 with every robot idle: a team "
-           "scheduling bug to find (issue #5)",
-    strict=False,
-)
 def test_tower_completes_when_a_delivery_robot_fails():
+    # seed 1: youbot3 dies at 150 s holding a beam; the cache's two spare beams make up for it
     rec = run_trial(TrialConfig(TOWER, 2, 2, seed=1, failures=(("youbot3", 150.0),)))
     _check_complete(rec, 12)
     dead = next(r for r in rec["robots"] if r["name"] == "youbot3")

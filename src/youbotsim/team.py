@@ -358,6 +358,8 @@ class TeamExecutor:
         team: the roster (robot names = the world's robot names).
         agent_config: the agents' scheduler options.
         params: skill parameters (``grip_force`` is set on every robot).
+        role_params: per role (``"assembly"``, ``"delivery"``), skill parameters that replace
+            ``params`` for that role's robots (e.g. a slower assembly arm).
         available: per part type, how many parts the cache may give out at the start
             (default: the blueprint's supply, capped by the slots).
     """
@@ -370,6 +372,7 @@ class TeamExecutor:
         agent_config: A.AgentConfig | None = None,
         params: SkillParams | None = None,
         available: Mapping[str, int] | None = None,
+        role_params: Mapping[str, SkillParams] | None = None,
     ) -> None:
         self.world = world
         self.blueprint = blueprint
@@ -393,10 +396,12 @@ class TeamExecutor:
         self.contexts: dict[str, RobotContext] = {}
         for k, name in enumerate(team.names):
             prio = 10.0 + k if name in team.assembly else float(k)
+            role = "assembly" if name in team.assembly else "delivery"
+            own = (role_params or {}).get(role, self.params)
             self.contexts[name] = RobotContext(
-                name, ArmIK(), self.params, self.cost_map, Radio(world.network, name), priority=prio,
+                name, ArmIK(), own, self.cost_map, Radio(world.network, name), priority=prio,
             )
-            world.set_grip_force(name, self.params.grip_force)
+            world.set_grip_force(name, own.grip_force)
         any_ctx = self.contexts[team.names[0]]
         self.layout = plan_layout(team, blueprint, any_ctx, scene.robot_geometry.radius)
         if available is None:
@@ -639,7 +644,7 @@ class TeamExecutor:
         if cell is None:
             cell = self.layout.cells[sorted(self.layout.cells)[0]]
         size = self.blueprint.part_types[slot.type_name].size
-        if size[0] < 4.0 * self.params.handoff_grasp_offset:
+        if size[0] < 4.0 * ctx.params.handoff_grasp_offset:
             # too short for two grippers side by side (cubes): grasp at the grasp site
             pick = PickFromCache(ctx, slot)
         else:
@@ -649,7 +654,7 @@ class TeamExecutor:
         # base's corners are about 1 cm from the row, so turning there sweeps the parts
         x, y, yaw = slot.station
         back = (x - PICK_BACK_OFF * math.cos(yaw), y - PICK_BACK_OFF * math.sin(yaw), yaw)
-        return _then_park(ctx, pick, back, label="back_off")
+        return _then_park(ctx, _RecoverFailedPick(ctx, pick), back, label="back_off")
 
     def _handoff_skill(self, name: str, act: A.Handoff, now: float) -> Skill:
         ctx = self.contexts[name]
@@ -713,6 +718,10 @@ class TeamExecutor:
                 reached = {lab for (lab, *_r) in getattr(chain, "log", ())} | {getattr(chain, "phase", "")}
                 if ok or reached & TOUCH_PHASES:
                     self.cache.picked(slot)  # out, or disturbed by a failed grasp: not given out again
+                    # the cache cannot give out more than it physically holds: when a
+                    # disturbed slot empties it, say so (n(λ) = 0) rather than let the
+                    # delivery robots ask again and again
+                    self.set_available(slot.type_name, self.cache.available[slot.type_name])
                 else:  # failed before the gripper came near the part: it is still in its slot
                     self.cache.available[slot.type_name] += 1
                 self.cache.release(name)
@@ -957,6 +966,77 @@ class _Parked(Skill):
                 self.succeed(obs.t)
             else:
                 self.fail(obs.t, self.inner.reason or "failed")
+        return cmd
+
+
+class _RecoverFailedPick(Skill):
+    """Runs a pick; if it fails once the gripper may be down among the parts (from its
+    ``descend`` step on, :data:`TOUCH_PHASES`), it opens the gripper, raises the tool straight
+    up by ``pregrasp_height`` (from the encoders' tool pose), takes the carry pose, and only
+    then reports the pick's failure. Without this the base backs out and drives on with the
+    fingers down beside a part and drags it along the floor through the other slots (seen:
+    one failed descent swept five beams out of their slots).
+
+    ``chain`` is the pick's chain (its log gets the recovery steps appended)."""
+
+    def __init__(self, ctx: RobotContext, pick: PickFromCache) -> None:
+        super().__init__()
+        self.ctx = ctx
+        self.pick = pick
+        self.chain = pick.chain
+        self._recovery: Chain | None = None
+
+    @property
+    def phase(self) -> str:
+        return self._recovery.phase if self._recovery is not None else self.pick.phase
+
+    def _rise(self, o: RobotObservation) -> Skill | None:
+        from youbotsim.skills.arm import translate, vertical_path
+        from youbotsim.skills.base import MoveArm
+
+        base = self.ctx.base_estimate
+        if base is None:
+            return None
+        T_now = self.ctx.ik.tool_pose(o.q_arm, base)
+        for h in (self.ctx.params.pregrasp_height, 0.06, 0.04, 0.02):
+            try:
+                path = vertical_path(self.ctx.ik, T_now, translate(T_now, (0, 0, h)), base, n=2)
+            except PlanningError:
+                continue
+            return MoveArm(self.ctx, path, self.ctx.params.approach_speed_scale)
+        return None
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        from youbotsim.skills.arm import carry_pose
+        from youbotsim.skills.base import Gripper, MoveArm
+
+        if self.t_start is None:
+            self.t_start = obs.t
+        if self._recovery is None:
+            cmd = self.pick.step(obs, inbox)
+            if not self.pick.done or self.done:
+                return cmd
+            reached = {lab for (lab, *_r) in self.pick.chain.log} | {self.pick.chain.phase}
+            if self.pick.status == SkillStatus.SUCCEEDED:
+                self.succeed(obs.t)
+                return cmd
+            if not reached & TOUCH_PHASES:
+                self.fail(obs.t, self.pick.reason or "failed")
+                return cmd
+            self.ctx.held = None
+            self._recovery = Chain([
+                ("recover_open", lambda o: Gripper(self.ctx, close=False)),
+                ("recover_rise", self._rise),
+                ("recover_carry", lambda o: MoveArm(self.ctx, [carry_pose(self.ctx.ik, q_ref=o.q_arm)])),
+            ])
+            return cmd
+        cmd = self._recovery.step(obs, inbox)
+        if self._recovery.done and not self.done:
+            self.chain.log.extend(self._recovery.log)
+            reason = self.pick.reason or "failed"
+            if self._recovery.status != SkillStatus.SUCCEEDED:
+                reason += f"; recovery: {self._recovery.reason}"
+            self.fail(obs.t, reason)
         return cmd
 
 

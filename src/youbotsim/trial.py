@@ -153,7 +153,8 @@ class TrialConfig:
         seed: the trial's seed.
         supply: supply rules (:func:`parse_supply`).
         failures: (robot, time [s]) of robots that stop dead.
-        overrides: ``--set`` pairs: skill parameters, ``localization.X``, ``network.X``,
+        overrides: ``--set`` pairs: skill parameters (for every robot, or for one role
+            with ``assembly.X`` / ``delivery.X``), ``localization.X``, ``network.X``,
             ``agent.X`` (:class:`~youbotsim.agents.AgentConfig`) and ``trial.X`` (the
             numeric fields of this class below).
         max_time: simulated time limit [s].
@@ -232,12 +233,42 @@ def resolve_parameters(config: TrialConfig) -> tuple[Any, Any, A.AgentConfig, Tr
             agent[k[len("agent."):]] = v
         elif k.startswith("trial."):
             trial[k[len("trial."):]] = v
-        else:
+        elif not k.startswith(ROLE_PREFIXES):
             rest[k] = v
     skills, world = apply_overrides(rest)
+    role_params(config, skills)  # validates the role overrides (one line, exit 2)
     agent_cfg = _replace_numbers(A.AgentConfig(), agent, "agent.", tuple(f.name for f in dataclasses.fields(A.AgentConfig)))
     config = _replace_numbers(config, trial, "trial.", TRIAL_SET_KEYS)
     return skills, world, agent_cfg, config
+
+
+#: ``--set`` prefixes for one role's skill parameters (``assembly.arm_speed_scale=0.3``)
+ROLE_PREFIXES = ("assembly.", "delivery.")
+
+
+def role_params(config: TrialConfig, skills: Any) -> dict[str, Any]:
+    """Role -> skill parameters: ``skills`` (the trial-wide ones) with that role's
+    ``assembly.X`` / ``delivery.X`` overrides applied. Only roles with overrides appear.
+
+    Raises:
+        ConfigError: an unknown skill parameter or a bad value (the message names the key).
+    """
+    from youbotsim.skills.params import apply_overrides
+
+    out: dict[str, Any] = {}
+    for prefix in ROLE_PREFIXES:
+        own = {k[len(prefix):]: v for k, v in config.overrides if k.startswith(prefix)}
+        if not own:
+            continue
+        bad = [k for k in own if "." in k]
+        if bad:
+            raise ConfigError("--set", prefix + bad[0], "a role prefix takes skill parameters only "
+                              "(localization.X, network.X, agent.X and trial.X are trial-wide)")
+        try:
+            out[prefix[:-1]], _ = apply_overrides(own, skills)
+        except ConfigError as exc:
+            raise ConfigError("--set", prefix + (exc.key or ""), exc.message) from None
+    return out
 
 
 def _replace_numbers(obj: Any, changes: dict[str, str], prefix: str, allowed: Sequence[str]) -> Any:
@@ -407,7 +438,7 @@ def run_trial(
                                                    cache_center=CACHE_CENTER))
     world = World(scene, world_cfg, seed=config.seed)
     team = A.Team(names[: config.n_assembly], names[config.n_assembly:], tuple(scene.cache.center))
-    ex = TeamExecutor(world, blueprint, team, agent_cfg, skills)
+    ex = TeamExecutor(world, blueprint, team, agent_cfg, skills, role_params=role_params(config, skills))
 
     recorder = VideoRecorder(scene.model, Path(out_dir) / "trial.mp4", config.video_fps, config.video_speed,
                              config.video_size, _extent(scene, ex)) if video else None

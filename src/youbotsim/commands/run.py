@@ -10,6 +10,7 @@ Examples::
     youbotsim run blueprints/tower.yaml --assembly 2 --delivery 2 --fail youbot3@120 --out out/t
     youbotsim run blueprints/stairs.yaml --supply red_cube:out_after_first_placed,return+180 --out out/st
     youbotsim run blueprints/square.yaml --set grip_force=2 --set network.latency_s=0.5 --out out/x
+    youbotsim run blueprints/square.yaml --set assembly.arm_speed_scale=0.3 --out out/slow_assembler
 """
 
 from __future__ import annotations
@@ -48,7 +49,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fail", action="append", default=[], metavar="ROBOT@SECONDS",
                    help="robot (name like youbot3, or index) stops dead at that simulated time; repeatable")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", dest="overrides",
-                   help="skill parameter, localization.X, network.X, agent.X or trial.X; repeatable")
+                   help="skill parameter (for every robot, or assembly.X / delivery.X for one role), "
+                        "localization.X, network.X, agent.X or trial.X; repeatable")
     p.add_argument("--max-time", type=_positive_float, default=None, metavar="S",
                    help="simulated time limit [s] (default 1800)")
 
