@@ -138,6 +138,19 @@ def quat_multiply(q1: ArrayLike, q2: ArrayLike) -> FloatArray:
     ])
 
 
+def _quat_multiply_floats(q1: FloatArray, q2: Sequence[float]) -> FloatArray:
+    """:func:`quat_multiply` for an array ``q1`` and a tuple ``q2`` (the same operations in
+    the same order, so the same bits, without the array conversions)."""
+    w1, x1, y1, z1 = q1.tolist()
+    w2, x2, y2, z2 = q2
+    return np.array([
+        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+    ])
+
+
 def quat_from_rotvec(rotvec: ArrayLike) -> FloatArray:
     """Unit quaternion (w, x, y, z) of a rotation vector [rad]."""
     r = np.asarray(rotvec, dtype=float)
@@ -262,8 +275,11 @@ class Localization:
             truth = true_poses.get(name)
             if truth is None:
                 raise ConfigError("Localization.sample", name, "no true pose given for robot")
-            base = self._noisy(truth.base)
-            arm = self._noisy(truth.arm)
+            # one call for the robot's 12 normal draws: the same stream, in the same order, as
+            # four calls of 3 (base position, base rotation, arm position, arm rotation)
+            z = self._rng.normal(0.0, 1.0, 12)
+            base = self._noisy(truth.base, z[0:6])
+            arm = self._noisy(truth.arm, z[6:12])
             delay = cfg.latency_s
             if cfg.latency_jitter_s > 0.0:
                 delay += float(self._rng.exponential(cfg.latency_jitter_s))
@@ -272,17 +288,18 @@ class Localization:
                 self._channels[name].pending.append(Fix(name, float(t), float(t) + delay, base, arm))
         return True
 
-    def _noisy(self, pose: Pose) -> Pose:
+    def _noisy(self, pose: Pose, z: FloatArray) -> Pose:
+        """``pose`` with noise from six standard normal draws ``z`` (position, then rotation
+        vector)."""
         cfg = self.config
         p = np.asarray(pose.position, dtype=float)
-        q = np.asarray(pose.quaternion, dtype=float)
-        dp = self._rng.normal(0.0, 1.0, 3) * cfg.position_noise_m
-        dr = self._rng.normal(0.0, 1.0, 3) * cfg.orientation_noise_rad
-        qn = quat_multiply(quat_from_rotvec(dr), q)
+        dp = z[0:3] * cfg.position_noise_m
+        dr = z[3:6] * cfg.orientation_noise_rad
+        qn = _quat_multiply_floats(quat_from_rotvec(dr), pose.quaternion)
         qn /= np.linalg.norm(qn)
         if qn[0] < 0.0:
             qn = -qn
-        return Pose(tuple(float(c) for c in p + dp), tuple(float(c) for c in qn))  # type: ignore[arg-type]
+        return Pose(tuple((p + dp).tolist()), tuple(qn.tolist()))  # type: ignore[arg-type]
 
     def latest(self, robot: str, t: float) -> Fix | None:
         """The newest fix of ``robot`` delivered by simulated time ``t`` [s], or ``None``.

@@ -283,6 +283,16 @@ class World:
         }
         self._dead: set[str] = set()
         self._warnings0 = self.data.warning.number.copy()
+        # per-step bookkeeping without per-step allocations: index arrays per robot, and
+        # views of the MjData arrays (fixed buffers for the life of ``self.data``)
+        self._arm_act = {r.name: np.array(r.arm_act, dtype=np.intp) for r in self._robots}
+        self._arm_ff = {r.name: np.array(r.arm_ff_time, dtype=float) for r in self._robots}
+        self._qpos: FloatArray = self.data.qpos
+        self._qvel: FloatArray = self.data.qvel
+        self._ctrl: FloatArray = self.data.ctrl
+        self._warning_number = self.data.warning.number
+        self._fatal = np.array([int(k) for k in _FATAL_WARNINGS], dtype=np.intp)
+        self._fatal0 = self._warnings0[self._fatal].copy()
         self.localization.sample(self.data.time, self._truth_markers())
 
     # -- time ------------------------------------------------------------------------------
@@ -306,25 +316,28 @@ class World:
     def observe(self, robot: str) -> RobotObservation:
         """The observation of ``robot`` at the current time."""
         r = self._by_name[robot]
-        d = self.data
-        t = self.t
-        yaw = float(d.qpos[r.base_qadr[2]])
-        vx, vy, wz = (float(d.qvel[i]) for i in r.base_dadr)
+        qpos, qvel = self._qpos, self._qvel
+        t = float(self.data.time)
+        yaw = float(qpos[r.base_qadr[2]])
+        dx, dy, dz = r.base_dadr
+        vx, vy, wz = float(qvel[dx]), float(qvel[dy]), float(qvel[dz])
         c, s = math.cos(yaw), math.sin(yaw)
         odom = np.array([c * vx + s * vy, -s * vx + c * vy, wz])
         if self._fixes_t != t:  # every robot's newest fix, once per instant
             self._fixes = self.localization.latest_all(t)
             self._fixes_t = t
+        fixes = self._fixes
         idx = self._arm_index[robot]
+        fa, fb = r.finger_qadr
         return RobotObservation(
             robot=robot,
             t=t,
-            q_arm=d.qpos[idx[0]],
-            qd_arm=d.qvel[idx[1]],
-            finger_opening=float(d.qpos[r.finger_qadr[0]] + d.qpos[r.finger_qadr[1]]),
+            q_arm=qpos[idx[0]],
+            qd_arm=qvel[idx[1]],
+            finger_opening=float(qpos[fa] + qpos[fb]),
             odometry=odom,
-            fix=self._fixes.get(robot),
-            others={n: f for n, f in self._fixes.items() if n != robot},
+            fix=fixes.get(robot),
+            others={n: f for n, f in fixes.items() if n != robot},
         )
 
     def apply(self, robot: str, cmd: RobotCommand) -> None:
@@ -332,20 +345,21 @@ class World:
         if robot in self._dead:
             return
         r = self._by_name[robot]
-        d = self.data
-        yaw = float(d.qpos[r.base_qadr[2]])
+        ctrl = self._ctrl
+        yaw = float(self._qpos[r.base_qadr[2]])
         vx, vy, wz = cmd.base_velocity
         c, s = math.cos(yaw), math.sin(yaw)
-        d.ctrl[r.base_act[0]] = c * vx - s * vy
-        d.ctrl[r.base_act[1]] = s * vx + c * vy
-        d.ctrl[r.base_act[2]] = wz
+        ax, ay, az = r.base_act
+        ctrl[ax] = c * vx - s * vy
+        ctrl[ay] = s * vx + c * vy
+        ctrl[az] = wz
         if cmd.arm_q is not None:
             q = np.asarray(cmd.arm_q, dtype=float)
             if cmd.arm_qd is not None:
-                q = q + np.asarray(r.arm_ff_time) * np.asarray(cmd.arm_qd, dtype=float)
-            d.ctrl[list(r.arm_act)] = q
+                q = q + self._arm_ff[robot] * np.asarray(cmd.arm_qd, dtype=float)
+            ctrl[self._arm_act[robot]] = q
         if cmd.gripper_opening is not None:
-            d.ctrl[r.gripper_act] = cmd.gripper_opening
+            ctrl[r.gripper_act] = cmd.gripper_opening
 
     # -- stepping --------------------------------------------------------------------------
     def step(self, commands: Mapping[str, RobotCommand] | None = None) -> None:
@@ -359,16 +373,23 @@ class World:
             for name, cmd in commands.items():
                 self.apply(name, cmd)
         m, d = self.model, self.data
+        loc = self.localization
+        # the same test as ``loc.due(d.time)``, with the capture time looked up once per capture
+        t_due = loc.next_capture_time() - 1e-9
+        step = mujoco.mj_step
         for _ in range(self.substeps):
-            mujoco.mj_step(m, d)
-            if self.localization.due(d.time):
-                self.localization.sample(d.time, self._truth_markers())
+            step(m, d)
+            if d.time >= t_due:
+                loc.sample(d.time, self._truth_markers())
+                t_due = loc.next_capture_time() - 1e-9
         self.check_physics()
 
     def inbox(self, robot: str) -> list[Envelope]:
         """Take the messages delivered to ``robot`` so far (each message is returned once)."""
-        for env in self.network.deliver(self.t):
-            self._inbox.setdefault(env.to, []).append(env)
+        t_next = self.network.next_time()
+        if t_next is not None and t_next <= self.data.time:
+            for env in self.network.deliver(self.t):
+                self._inbox.setdefault(env.to, []).append(env)
         out = self._inbox.get(robot, [])
         self._inbox[robot] = []
         return out
@@ -417,12 +438,17 @@ class World:
 
     def check_physics(self) -> None:
         """Raise :class:`PhysicsError` if the simulation has blown up."""
-        d = self.data
-        w = d.warning.number
-        for kind in _FATAL_WARNINGS:
-            if w[kind] > self._warnings0[kind]:
-                raise PhysicsError(f"MuJoCo warning {kind.name}", self.t)
-        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+        # The warning counters are the real check: MuJoCo counts mjWARN_BADQPOS/BADQVEL for
+        # a NaN or huge (> mjMAXVAL) state and mjWARN_BADQACC for a bad acceleration (and then
+        # resets the state, so the state alone may look fine afterwards).
+        if (self._warning_number[self._fatal] > self._fatal0).any():
+            w = self._warning_number
+            for kind in _FATAL_WARNINGS:
+                if w[kind] > self._warnings0[kind]:
+                    raise PhysicsError(f"MuJoCo warning {kind.name}", self.t)
+        # One sum each is NaN/Inf exactly when an entry is (entries stay below mjMAXVAL = 1e10,
+        # or MuJoCo warns): cheaper than an elementwise isfinite on every control period.
+        if not math.isfinite(float(self._qpos.sum()) + float(self._qvel.sum())):
             raise PhysicsError("non-finite state", self.t)
 
     # -- ground truth: for the world, the metrics and the tests only ------------------------
@@ -466,14 +492,17 @@ class World:
     def _record_collisions(self) -> None:
         d = self.data
         now: set[tuple[str, str]] = set()
-        if d.ncon:
-            own = self._robot_of_geom
-            g1 = own[d.contact.geom1[: d.ncon]]
-            g2 = own[d.contact.geom2[: d.ncon]]
+        n = d.ncon
+        if n:
+            own = self._robot_of_geom[d.contact.geom[:n]]  # (n, 2): owning robot or -1
+            g1, g2 = own[:, 0], own[:, 1]
             hit = (g1 >= 0) & (g2 >= 0) & (g1 != g2)
-            for a, b in zip(g1[hit], g2[hit]):
-                na, nb = sorted((self._robots[a].name, self._robots[b].name))
-                now.add((na, nb))
+            if hit.any():
+                for a, b in zip(g1[hit], g2[hit]):
+                    na, nb = sorted((self._robots[a].name, self._robots[b].name))
+                    now.add((na, nb))
+        if not now and not self._touching:
+            return
         for pair in sorted(now - self._touching):
             self.robot_collisions.append((self.t, pair[0], pair[1]))
         self._touching = now
