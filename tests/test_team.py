@@ -14,7 +14,7 @@ from youbotsim.ik import ArmIK
 from youbotsim.scene import BUILD_AREA_HALF, TeamConfig, build_team_scene
 from youbotsim.skills.base import Radio, RobotContext, arena_cost_map
 from youbotsim.skills.params import SkillParams
-from youbotsim.team import AGENT_MESSAGES, CACHE, CacheKeeper, TeamExecutor, plan_layout
+from youbotsim.team import AGENT_MESSAGES, CACHE, HOME_RADIUS, CacheKeeper, TeamExecutor, plan_layout
 from youbotsim.world import World
 
 BLUEPRINTS = Path(__file__).resolve().parents[1] / "blueprints"
@@ -86,7 +86,8 @@ def test_layout_is_deterministic(tower, tower_scene):
     # three: west, east and north (the cache is south)
     lay3 = plan_layout(_team(3, 2), tower, ctx, r)
     sides = sorted((round(h[0], 3), round(h[1], 3)) for h in lay3.homes.values())
-    assert sides == [(-1.55, 0.0), (0.0, 1.55), (1.55, 0.0)]
+    R = HOME_RADIUS
+    assert sides == [(-R, 0.0), (0.0, R), (R, 0.0)]
 
 
 def test_cache_keeper_gives_out_parts_and_spreads_robots(tower_scene):

@@ -208,11 +208,6 @@ def test_stairs_red_outage_places_blues_first_and_completes_after_resupply():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    reason="3+2, seed 0: 11 of 12; after placing l5_east, youbot2's retreat goal lies inside the "
-           "navigator's keep-out around youbot1 parked at its home (team layout, issue #5)",
-    strict=False,
-)
 def test_tower_three_plus_two_completes():
     _check_complete(run_trial(TrialConfig(TOWER, 3, 2, seed=0)), 12)
 

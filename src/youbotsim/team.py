@@ -84,9 +84,12 @@ CACHE = "cache"  #: network endpoint of the part cache
 #: turning at the station knocks parts off
 PLACE_APPROACH = 0.2
 #: distance of an assembly robot's home (its base) from the build-area origin [m]: far enough
-#: that a robot waiting at home does not block another's placement approach (about 0.7 m
-#: out, up to 0.3 m sideways) by the navigator's two radii plus margin (0.85 m)
-HOME_RADIUS = 1.55
+#: that a robot waiting at home does not block another's placement approach or its retreat
+#: after the release (up to about 0.76 m out, e.g. the top layer's diagonal station plus
+#: ``retreat_distance``) by the navigator's two radii plus margin (0.85 m), with 0.09 m to
+#: spare. (1.55 m left 0.79 m: in the tower with 3 + 2 robots the north robot's retreat from
+#: ``l5_east`` was blocked by the east robot at home, for good.)
+HOME_RADIUS = 1.7
 #: after a pick the robot backs straight out of its station this far before it turns [m]
 PICK_BACK_OFF = 0.3
 
@@ -96,8 +99,8 @@ PICK_BACK_OFF = 0.3
 PART_CLEARANCE = 0.30
 
 #: free floor the navigation cost map adds around the scene's extents [m]: the handoff cells
-#: and waiting poses lie up to about 3.2 m from the origin
-COST_MAP_MARGIN = 3.4
+#: and waiting poses lie up to about 3.35 m from the origin
+COST_MAP_MARGIN = 3.6
 
 #: headings of the sides of the build area an assembly robot works from, one robot per side
 #: while they last: west, east, north (south is the cache's side)
@@ -580,7 +583,11 @@ class TeamExecutor:
                 kind, detail = "fetch", act.part_type
                 others = [xy for r in self.team.names if r != name and (xy := self._fix_xy(r)) is not None]
                 slot = self.cache.take(name, act.part_type, self._fix_xy(name), others)
-                if slot is None:
+                if slot is None and self.cache.available.get(act.part_type, 0) > 0:
+                    # in stock, but every part left is promised to another robot: wait a
+                    # little before the agent asks again (not a retry every control period)
+                    skill = _Wait(CACHE_BUSY_WAIT, "cache busy: every part left is reserved by another robot")
+                elif slot is None:
                     result = A.Outcome(False, False, "out of stock")
                 else:
                     detail = f"{act.part_type} from {slot.part_name}"
@@ -797,6 +804,26 @@ class TeamExecutor:
             if getattr(run.skill, "phase", "") in WAIT_PHASES:  # still waiting: since the last step ended
                 t_wait = max((e[2] for e in rec.phases), default=rec.t0)
                 rec.wait += max(0.0, t_end - t_wait)
+
+
+#: a fetch that finds every part left reserved by other robots waits this long, then fails [s]
+CACHE_BUSY_WAIT = 3.0
+
+
+class _Wait(Skill):
+    """Stands still for ``duration`` [s], then fails with ``reason``."""
+
+    def __init__(self, duration: float, reason: str) -> None:
+        super().__init__()
+        self.duration = float(duration)
+        self.why = reason
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        if not self.done and obs.t - self.t_start >= self.duration:
+            self.fail(obs.t, self.why)
+        return RobotCommand()
 
 
 class _Done(Skill):
