@@ -38,7 +38,7 @@ from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from youbotsim.errors import PlanningError
 from youbotsim.ik import HOME_ARM, transform, yaw_rotation
@@ -46,6 +46,8 @@ from youbotsim.navigation import NavGoal
 from youbotsim.network import Envelope
 from youbotsim.scene import CacheSlot
 from youbotsim.skills.arm import (
+    CARRY_HEIGHT,
+    CARRY_REACH,
     carry_pose,
     grasp_tool_pose,
     inv,
@@ -66,12 +68,17 @@ from youbotsim.skills.base import (
     Skill,
     SkillStatus,
 )
+from youbotsim.skills.params import SkillParams
+from youbotsim.skills.pick import PickedPart
 from youbotsim.world import RobotCommand, RobotObservation
 
 FloatArray = NDArray[np.float64]
 
 #: height of the beam's grasp site above its part frame origin [m] (models/parts/beam.xml)
 GRASP_SITE_Z = 0.008
+#: length of the youBot's gripper palm along a part grasped top-down (the tool's x axis) [m]
+#: (``gripper_palm_collision`` in models/youbot/youbot.xml, 2 x 0.025; reference/youbot.md)
+PALM_LENGTH = 0.050
 
 
 # --------------------------------------------------------------------------------------------
@@ -87,6 +94,8 @@ class HandoffOffer:
         stamp: capture time of the base fix the computation used [s].
         T_world_part: the part's pose (4x4) from the giver's fix, encoders and FK.
         p_part_grasp: where the receiver should grasp, in the part frame [m].
+        on_floor: the part rests on the floor (a floor handoff: ``stamp`` is then the time
+            of the release, and the pose is the one computed then).
     """
 
     giver: str
@@ -94,6 +103,7 @@ class HandoffOffer:
     stamp: float
     T_world_part: FloatArray
     p_part_grasp: tuple[float, float, float]
+    on_floor: bool = False
 
 
 @dataclass(frozen=True)
@@ -208,20 +218,67 @@ def giver_grasp_plan(ctx: RobotContext, slot: CacheSlot, cell: HandoffCell) -> t
 
 
 # --------------------------------------------------------------------------------------------
+# the mode: in the air or on the floor
+# --------------------------------------------------------------------------------------------
+def handoff_on_floor(T_tool_part: ArrayLike, params: SkillParams) -> bool:
+    """Whether a part held with ``T_tool_part`` must be handed over on the floor.
+
+    The rule: in the air the receiver grasps the mirror image of the giver's grasp point
+    about the grip area's centre (part x = 0), so the two tool points are ``2 |g|`` apart
+    along the part, ``g`` being the giver's tool point's x in the part frame. Two palms
+    (:data:`PALM_LENGTH` along the part) fit side by side only if ``2 |g| >= PALM_LENGTH +
+    handoff_palm_margin``. That is a grip area at least two palms (plus the margin) long:
+    the log-cabin beam (0.14 m, held at g = ±0.035 m); a 40 mm cube is held at its centre
+    (g = 0, the only grasp its grip area takes), so it goes on the floor.
+
+    Args:
+        T_tool_part: the held part's pose in the tool frame (``HeldPart.T_tool_part``).
+        params: the skill parameters (``handoff_palm_margin``).
+    """
+    g = float((inv(T_tool_part) @ np.array([0.0, 0.0, 0.0, 1.0]))[0])
+    return 2.0 * abs(g) < PALM_LENGTH + params.handoff_palm_margin
+
+
+def _rest_height(held: HeldPart) -> float:
+    """Height of the held part's frame above the floor at rest [m] (from its pick).
+
+    Raises:
+        PlanningError: the robot does not know it (the part did not come from a pick).
+    """
+    h = getattr(held, "rest_height", math.nan) if isinstance(held, PickedPart) else math.nan
+    if not math.isfinite(h):
+        raise PlanningError(f"cannot set {held.part_name} down on the floor: its resting height is unknown")
+    return float(h)
+
+
+# --------------------------------------------------------------------------------------------
 # giver
 # --------------------------------------------------------------------------------------------
 class HandoffGiver(Skill):
     """The delivery robot's side of the handoff. ``ctx.held`` must be the part.
 
+    In the air (module doc) or, for a part whose grip area takes one gripper only
+    (:func:`handoff_on_floor`), on the floor: the giver stands at the same station, sets the
+    part down top-down at the cell centre (like a placement: above it, re-localize, lower
+    it ``place_press`` into the floor, open), lifts its open gripper straight up and takes
+    its carry pose, then broadcasts the part's pose on the floor (computed at the release
+    from its averaged fixes, encoders and FK; :attr:`HandoffOffer.on_floor`) until the
+    receiver reports its grasp, answers :class:`HandoffReleased` and backs away.
+
     Args:
         ctx: the giver's context.
         receiver: the receiver's endpoint name.
         cell: the handoff cell.
+        on_floor: force the mode (``None``: :func:`handoff_on_floor` decides).
+
+    Raises:
+        PlanningError: the part cannot be presented (or set down) at the cell from the giver's
+            station.
     """
 
     name = "handoff_giver"
 
-    def __init__(self, ctx: RobotContext, receiver: str, cell: HandoffCell) -> None:
+    def __init__(self, ctx: RobotContext, receiver: str, cell: HandoffCell, on_floor: bool | None = None) -> None:
         super().__init__()
         if ctx.held is None:
             raise PlanningError(f"{ctx.name} holds no part to hand over")
@@ -229,13 +286,11 @@ class HandoffGiver(Skill):
         self.receiver = receiver
         self.cell = cell
         self.held: HeldPart = ctx.held
-        g = float((inv(self.held.T_tool_part) @ np.array([0, 0, 0, 1.0]))[0])
-        self.T_world_part_present = _present_part_pose(cell, g)
-        self.T_tool_present = self.T_world_part_present @ inv(self.held.T_tool_part)
-        # the receiver's grasp: the other half of the grip area
-        self.p_part_grasp_receiver = (-g, 0.0, GRASP_SITE_Z)
+        self.on_floor = handoff_on_floor(self.held.T_tool_part, ctx.params) if on_floor is None else bool(on_floor)
+        #: the giver's tool point in the part frame [m]
+        p_part_tool = (inv(self.held.T_tool_part) @ np.array([0, 0, 0, 1.0]))[:3]
+        g = float(p_part_tool[0])
         ik = ctx.ik
-        self.q_present_nominal = solve_tool(ik, self.T_tool_present, cell.giver_station)
         self.seq = 0
         self.t_last_offer = -math.inf
         self.t_offer_start: float | None = None
@@ -244,20 +299,49 @@ class HandoffGiver(Skill):
         self.offers_sent = 0
         self._fallback: Chain | None = None
         self._gave_up: str | None = None
-        steps = [
-            ("carry_pose", lambda o: MoveArm(ctx, [carry_pose(ik, self.held.T_tool_part, q_ref=o.q_arm)])),
-            ("navigate", self._navigate),
-            ("localize", lambda o: Localize(ctx)),
-            ("present", self._present),
-            ("offer", self._offer),
-            ("open", self._open),
-            ("withdraw", self._withdraw),
+        #: on the floor: the part's pose where it was released, from the giver's own knowledge
+        self.T_world_part_floor: FloatArray | None = None
+        self._floor_stamp = math.nan
+        carry = ("carry_pose", lambda o: MoveArm(ctx, [carry_pose(ik, self.held.T_tool_part, q_ref=o.q_arm)]))
+        tail = [
             ("report_released", lambda o: _SendReleased(self)),
             ("retreat", self._retreat),
-            ("carry_empty", lambda o: MoveArm(ctx, [carry_pose(ik, q_ref=o.q_arm)])),
         ]
+        if not self.on_floor:
+            self.T_world_part_present = _present_part_pose(cell, g)
+            self.T_tool_present = self.T_world_part_present @ inv(self.held.T_tool_part)
+            # the receiver's grasp: the other half of the grip area
+            self.p_part_grasp_receiver = (-g, float(p_part_tool[1]), float(p_part_tool[2]))
+            self.q_present_nominal = solve_tool(ik, self.T_tool_present, cell.giver_station)
+            steps = [
+                carry,
+                ("navigate", self._navigate),
+                ("localize", lambda o: Localize(ctx)),
+                ("present", self._present),
+                ("offer", self._offer),
+                ("open", self._open),
+                ("withdraw", self._withdraw),
+            ] + tail + [("carry_empty", lambda o: MoveArm(ctx, [carry_pose(ik, q_ref=o.q_arm)]))]
+        else:
+            # the receiver grasps where the giver held it (the part's only grasp)
+            self.p_part_grasp_receiver = tuple(float(v) for v in p_part_tool)
+            self._floor_options = self._plan_floor()
+            self.T_tool_floor = self._floor_options[0][1]
+            steps = [
+                carry,
+                ("navigate", self._navigate),
+                ("localize", lambda o: Localize(ctx)),
+                ("above", self._floor_above),
+                ("relocalize", lambda o: Localize(ctx, n=3)),
+                ("set_down", self._floor_lower),
+                ("open", self._floor_open),
+                ("withdraw", self._floor_withdraw),
+                ("carry_empty", lambda o: MoveArm(ctx, [carry_pose(ik, q_ref=o.q_arm)])),
+                ("offer", self._offer),
+            ] + tail
         self.chain = Chain(steps)
 
+    # -- in the air --------------------------------------------------------------------------
     def _navigate(self, obs: RobotObservation) -> Skill:
         q_carry = carry_pose(self.ctx.ik, self.held.T_tool_part, q_ref=obs.q_arm)
         marker = self.ctx.ik.arm_marker_position(q_carry, self.cell.giver_station)
@@ -289,8 +373,96 @@ class HandoffGiver(Skill):
         d = self.ctx.params.retreat_distance
         return Navigate(self.ctx, NavGoal((x - d * math.cos(yaw), y - d * math.sin(yaw), yaw)), avoid=False)
 
+    # -- on the floor ------------------------------------------------------------------------
+    def _plan_floor(self) -> list[tuple[float, FloatArray]]:
+        """The reachable ways to set the part down at the cell centre: (joint 5 at the
+        set-down [rad], tool pose), the part turned by 0 or pi about its vertical axis (both
+        look the same to the receiver, which grasps it where the giver held it). Checked from
+        the nominal giver station: the set-down, the pre-place height above it and the lift
+        after the release.
+
+        Raises:
+            PlanningError: none is reachable.
+        """
+        ctx = self.ctx
+        p = ctx.params
+        z = _rest_height(self.held)
+        c = self.cell.center
+        station = self.cell.giver_station
+        out = []
+        last = ""
+        for flip in (0.0, math.pi):
+            T_part = transform(yaw_rotation(self.cell.axis_yaw + flip), (c[0], c[1], z))
+            T_tool = T_part @ inv(self.held.T_tool_part)
+            try:
+                q = solve_tool(ctx.ik, T_tool, station)
+                solve_tool(ctx.ik, translate(T_tool, (0, 0, p.place_clearance)), station)
+                solve_tool(ctx.ik, translate(T_tool, (0, 0, p.lift_height)), station)
+            except PlanningError as exc:
+                last = str(exc)
+                continue
+            out.append((float(q[4]), T_tool))
+        if not out:
+            raise PlanningError(f"{self.held.part_name} cannot be set down at the handoff cell: {last}")
+        return out
+
+    def _floor_above(self, obs: RobotObservation) -> Skill:
+        base = self.ctx.base_estimate
+        assert base is not None
+        ik = self.ctx.ik
+        # the way that needs the least wrist rotation from the carry pose
+        q5 = float(obs.q_arm[4])
+        self.T_tool_floor = min(self._floor_options, key=lambda o: abs(o[0] - q5))[1]
+        # turn the part where the carry pose holds it (clear of the base), then bring it
+        # above the target (the cell centre is beyond the top-down reach at carry height)
+        T = translate(self.T_tool_floor, (0, 0, self.ctx.params.place_clearance))
+        heading = np.array([math.cos(base[2]), math.sin(base[2]), 0.0])
+        T_turn = T.copy()
+        T_turn[:3, 3] = (np.array([base[0], base[1], 0.0])
+                         + (float(self.ctx.j1_xy[0]) + CARRY_REACH) * heading)
+        T_turn[2, 3] = CARRY_HEIGHT
+        q_turn = solve_tool(ik, T_turn, base, obs.q_arm)
+        return MoveArm(self.ctx, [q_turn, solve_tool(ik, T, base, q_turn)])
+
+    def _floor_lower(self, obs: RobotObservation) -> Skill:
+        base = self.ctx.base_estimate
+        assert base is not None
+        p = self.ctx.params
+        # from where the tool is now, on the fresh base estimate (as a placement does)
+        T_from = self.ctx.ik.tool_pose(obs.q_arm, base)
+        T_to = translate(self.T_tool_floor, (0, 0, -p.place_press))
+        return MoveArm(self.ctx, vertical_path(self.ctx.ik, T_from, T_to, base), p.approach_speed_scale)
+
+    def _floor_open(self, obs: RobotObservation) -> Skill:
+        """Work out where the part is (averaged fixes, encoders, FK), then let go. The part
+        rests on the floor: its height is its resting height and it stands level, whatever
+        the arm's press into the floor reads."""
+        base = self.ctx.base_estimate
+        assert base is not None
+        T = self.ctx.ik.tool_pose(obs.q_arm, base) @ self.held.T_tool_part
+        yaw = planar_yaw(T)
+        self.T_world_part_floor = transform(yaw_rotation(yaw), (T[0, 3], T[1, 3], _rest_height(self.held)))
+        self._floor_stamp = obs.t
+        return self._open(obs)
+
+    def _floor_withdraw(self, obs: RobotObservation) -> Skill:
+        base = self.ctx.base_estimate
+        assert base is not None
+        p = self.ctx.params
+        T_from = translate(self.T_tool_floor, (0, 0, -p.place_press))
+        T_to = translate(self.T_tool_floor, (0, 0, p.lift_height))
+        return MoveArm(self.ctx, vertical_path(self.ctx.ik, T_from, T_to, base, n=2), p.approach_speed_scale)
+
+    # -- offers --------------------------------------------------------------------------------
     def compute_offer(self, obs: RobotObservation) -> HandoffOffer | None:
-        """The part's pose from the newest base fix, the encoders and FK (paper §VI-C)."""
+        """The part's pose from the newest base fix, the encoders and FK (paper §VI-C); on the
+        floor, the pose computed at the release (the part no longer moves with the arm)."""
+        if self.on_floor:
+            if self.T_world_part_floor is None:
+                return None
+            self.seq += 1
+            return HandoffOffer(self.ctx.name, self.seq, self._floor_stamp, self.T_world_part_floor.copy(),
+                                self.p_part_grasp_receiver, on_floor=True)
         fix = obs.fix
         if fix is None or self.held is None:
             return None
@@ -320,7 +492,8 @@ class HandoffGiver(Skill):
             if self.chain.status == SkillStatus.SUCCEEDED:
                 self.succeed(obs.t)
             elif self.chain.phase == "offer":
-                # no grasp report in time: keep the part, back away, then report the failure
+                # no grasp report in time: back away (in the air keeping the part; a part set
+                # down stays on the floor), then report the failure
                 self._gave_up = self.chain.reason
                 self._fallback = Chain([("retreat", self._retreat)])
             else:
@@ -432,13 +605,22 @@ class HandoffReceiver(Skill):
     def _after_grasp_steps(self) -> list:
         ctx = self.ctx
         ik = ctx.ik
-        return [
+        carry = ("carry", lambda o: MoveArm(ctx, [carry_pose(ik, ctx.held.T_tool_part, q_ref=o.q_arm)]))
+        head = [
             ("report_grasped", self._report),
             ("wait_release", lambda o: _WaitRelease(self)),
-            ("retreat", self._retreat),
-            ("lift", self._lift),
-            ("carry", lambda o: MoveArm(ctx, [carry_pose(ik, ctx.held.T_tool_part, q_ref=o.q_arm)])),
         ]
+        if self.target is not None and self.target.on_floor:
+            # off the floor first (as a pick lifts), then back away
+            return head + [("lift", self._lift_from_floor), ("retreat", self._retreat), carry]
+        # in the air: back away along the part's axis, out of the giver's open fingers
+        return head + [("retreat", self._retreat), ("lift", self._lift), carry]
+
+    def _pregrasp_height(self, offer: HandoffOffer) -> float:
+        """Height above the grasp point the descent starts from [m]: a pick's
+        ``pregrasp_height`` for a part on the floor, ``handoff_pregrasp_height`` in the air."""
+        p = self.ctx.params
+        return p.pregrasp_height if offer.on_floor else p.handoff_pregrasp_height
 
     # -- steps -----------------------------------------------------------------------------
     def _grasp_tool(self, offer: HandoffOffer, q_now: FloatArray, base: FloatArray) -> FloatArray:
@@ -456,26 +638,49 @@ class HandoffReceiver(Skill):
             raise PlanningError(f"the offered grasp near ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m is out of reach")
         return best[0]
 
-    def station_for(self, offer: HandoffOffer) -> tuple[float, float, float]:
+    def station_for(self, offer: HandoffOffer, near: Sequence[float] | None = None) -> tuple[float, float, float]:
         """Receiver base pose for an offer: facing the part's grasp point along the part's
-        axis from the side of the receiver's half, ``handoff_reach`` from joint 1."""
+        axis from the side of the receiver's half, ``handoff_reach`` from joint 1.
+
+        On the floor the grasp point is the part's only one, and the giver set the part down
+        with its axis along the cell's axis (either way round): the station faces it along
+        that axis from the side the receiver is on (``near``: its position (x, y) [m]; the
+        giver stands on the other side), ``handoff_reach + handoff_grasp_offset`` from joint
+        1, so at a cell that is the cell's receiver station."""
         T = offer.T_world_part
         p_grasp = T[:3, :3] @ np.asarray(offer.p_part_grasp) + T[:3, 3]
         x_axis = T[:2, 0] / np.linalg.norm(T[:2, 0])
-        side = 1.0 if offer.p_part_grasp[0] >= 0 else -1.0
+        p = self.ctx.params
+        reach = p.handoff_reach
+        if offer.on_floor:
+            reach += p.handoff_grasp_offset
+            if near is None:
+                near = self.cell.receiver_station[:2] if self.cell is not None else p_grasp[:2] + x_axis
+            side = 1.0 if float(np.dot(np.asarray(near[:2], dtype=float) - p_grasp[:2], x_axis)) >= 0.0 else -1.0
+        else:
+            side = 1.0 if offer.p_part_grasp[0] >= 0 else -1.0
         out = side * x_axis  # from the part's centre towards the receiver
-        d = self.ctx.params.handoff_reach + float(self.ctx.j1_xy[0])
+        d = reach + float(self.ctx.j1_xy[0])
         b = p_grasp[:2] + d * out
         return (float(b[0]), float(b[1]), float(math.atan2(-out[1], -out[0])))
 
-    def _to_cell(self, obs: RobotObservation) -> Skill | None:
+    def _to_cell(self, obs: RobotObservation) -> Skill:
+        """Raise the arm to the wait pose at once (and drive to the cell's receiver station
+        if the cell is known). The arm must be up before the giver comes: a receiver that
+        placed a part waits in its carry pose (fingertips 0.188 m high, 0.16 m ahead of
+        joint 1), right where the giver presents the part's far end; raising it later
+        lifts the presented beam, which then turns in the giver's fingers and turns the
+        giver's base (measured: 2 to 3 cm and 50 mrad in team trials), so the offers move
+        out of the receiver's top-down reach."""
+        arm = MoveArm(self.ctx, [self.q_wait])
         if self.cell is None:
-            return None
-        return _Parallel(MoveArm(self.ctx, [self.q_wait]), Navigate(self.ctx, NavGoal(self.cell.receiver_station)))
+            return arm
+        return _Parallel(arm, Navigate(self.ctx, NavGoal(self.cell.receiver_station)))
 
     def _navigate(self, obs: RobotObservation) -> Skill:
         assert self.offer is not None
-        station = self.station_for(self.offer)
+        near = obs.fix.base_planar[:2] if obs.fix is not None else None
+        station = self.station_for(self.offer, near)
         # the arm waits high (home pose), clear of the presented part; the fine controller
         # servoes its marker
         marker = self.ctx.ik.arm_marker_position(self.q_wait, station)
@@ -488,7 +693,7 @@ class HandoffReceiver(Skill):
         self.attempts += 1
         self.target = self.offer
         self._T_tool = self._grasp_tool(self.target, obs.q_arm, base)
-        T_pre = translate(self._T_tool, (0, 0, self.ctx.params.handoff_pregrasp_height))
+        T_pre = translate(self._T_tool, (0, 0, self._pregrasp_height(self.target)))
         return MoveArm(self.ctx, [solve_tool(self.ctx.ik, T_pre, base, obs.q_arm)])
 
     def _retarget(self, obs: RobotObservation) -> Skill | None:
@@ -532,8 +737,12 @@ class HandoffReceiver(Skill):
             ] + self._steps(first=False)
             return None
         assert self._T_tool is not None and self.target is not None
-        self.ctx.held = HeldPart(self.part_name, self.type_name,
-                                 inv(self._T_tool) @ self.target.T_world_part)
+        T_tool_part = inv(self._T_tool) @ self.target.T_world_part
+        if self.target.on_floor:  # it rested on the floor: the robot knows how high
+            self.ctx.held = PickedPart(self.part_name, self.type_name, T_tool_part,
+                                       rest_height=float(self.target.T_world_part[2, 3]))
+        else:
+            self.ctx.held = HeldPart(self.part_name, self.type_name, T_tool_part)
         self.t_grasped = obs.t
         k = self.chain.k
         self.chain.steps[k + 1:k + 1] = self._after_grasp_steps()
@@ -541,8 +750,8 @@ class HandoffReceiver(Skill):
 
     def _rise(self, obs: RobotObservation) -> Skill:
         base = self.ctx.base_estimate
-        assert base is not None and self._T_tool is not None
-        T_up = translate(self._T_tool, (0, 0, self.ctx.params.handoff_pregrasp_height))
+        assert base is not None and self._T_tool is not None and self.target is not None
+        T_up = translate(self._T_tool, (0, 0, self._pregrasp_height(self.target)))
         return MoveArm(self.ctx, vertical_path(self.ctx.ik, self._T_tool, T_up, base, n=2),
                        self.ctx.params.approach_speed_scale)
 
@@ -559,6 +768,15 @@ class HandoffReceiver(Skill):
         T_up = translate(T_now, (0, 0, self.ctx.params.handoff_pregrasp_height))
         return MoveArm(self.ctx, vertical_path(ik, T_now, T_up, zero, n=2),
                        self.ctx.params.approach_speed_scale)
+
+    def _lift_from_floor(self, obs: RobotObservation) -> Skill:
+        """Straight up by ``lift_height`` from the grasp (the base has not moved)."""
+        base = self.ctx.base_estimate
+        assert base is not None and self._T_tool is not None
+        p = self.ctx.params
+        T_up = translate(self._T_tool, (0, 0, p.lift_height))
+        return MoveArm(self.ctx, vertical_path(self.ctx.ik, self._T_tool, T_up, base, n=2),
+                       p.approach_speed_scale)
 
     def _retreat(self, obs: RobotObservation) -> Skill:
         base = self.ctx.base_estimate

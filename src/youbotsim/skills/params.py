@@ -40,7 +40,12 @@ class SkillParams:
             grasp point during a handoff: the giver holds at ``-offset``, the receiver at
             ``+offset`` (the beam's grip area is 0.14 m long, two grippers fit side by side) [m].
         handoff_reach: horizontal distance from a robot's joint-1 axis to its grasp point at a
-            handoff [m].
+            handoff [m]. A floor handoff uses the same stations, so there the part's grasp
+            point (the cell centre) is ``handoff_reach + handoff_grasp_offset`` from each joint 1.
+        handoff_palm_margin: least clear gap between the two palms (0.050 m long along the
+            part) at a handoff in the air [m]: a part whose giver and receiver grasp points
+            would be closer than a palm length plus this (a 40 mm cube, held at its centre)
+            is handed over on the floor instead (:func:`~youbotsim.skills.handoff.handoff_on_floor`).
         handoff_offer_period: period at which the giver broadcasts its computed grasp location
             while it presents the part [s].
         handoff_timeout: how long the giver waits for the receiver's "grasped" report after its
@@ -85,6 +90,7 @@ class SkillParams:
     handoff_pregrasp_height: float = 0.04
     handoff_grasp_offset: float = 0.035
     handoff_reach: float = 0.24
+    handoff_palm_margin: float = 0.01
     handoff_offer_period: float = 0.1
     handoff_timeout: float = 30.0
     offer_wait_timeout: float = 300.0
@@ -131,6 +137,7 @@ _RANGES: dict[str, tuple[float, float, bool]] = {
     "handoff_pregrasp_height": (0.01, 0.1, False),
     "handoff_grasp_offset": (0.02, 0.05, False),
     "handoff_reach": (0.15, 0.33, False),
+    "handoff_palm_margin": (0.0, 0.05, False),
     "handoff_offer_period": (0.01, 5.0, False),
     "handoff_timeout": (0.0, 3600.0, True),
     "release_timeout": (0.0, 3600.0, True),

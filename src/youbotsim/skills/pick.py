@@ -12,6 +12,7 @@ whether the part really is held is for the world's ground truth to tell.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
@@ -42,11 +43,26 @@ from youbotsim.skills.base import (
 from youbotsim.world import RobotCommand, RobotObservation
 
 
+@dataclass
+class PickedPart(HeldPart):
+    """A held part that the robot picked where it rested on the floor: what it believes about
+    the part in its gripper (:class:`~youbotsim.skills.base.HeldPart`) and how high the part
+    frame was above the floor at rest, so the part can be set down on the floor again the
+    same way up (the floor handoff of :mod:`youbotsim.skills.handoff`).
+
+    Attributes:
+        rest_height: height of the part frame above the floor when the part rests upright [m]
+            (the cache slot's pose: its parts lie on the floor).
+    """
+
+    rest_height: float = float("nan")
+
+
 class PickFromCache(Skill):
     """Pick the part of ``slot`` top-down at ``p_part_grasp`` (part frame).
 
     Args:
-        ctx: the robot's context (``ctx.held`` is set on success).
+        ctx: the robot's context (``ctx.held`` is set on success, a :class:`PickedPart`).
         slot: the cache slot (its known part pose, grasp point and station).
         p_part_grasp: where to grasp, in the part frame [m] (default: the slot's grasp site).
         flip: tool orientation (see :func:`~youbotsim.skills.arm.grasp_tool_pose`); ``None``
@@ -127,8 +143,9 @@ class PickFromCache(Skill):
                 f"grasp missed: the fingers closed to {obs.finger_opening * 1e3:.1f} mm"
             )
         assert self._T_grasp is not None
-        self.ctx.held = HeldPart(self.slot.part_name, self.slot.type_name,
-                                 inv(self._T_grasp) @ self.T_world_part)
+        self.ctx.held = PickedPart(self.slot.part_name, self.slot.type_name,
+                                   inv(self._T_grasp) @ self.T_world_part,
+                                   rest_height=float(self.T_world_part[2, 3]))
         return None
 
     def _lift(self, obs: RobotObservation) -> Skill:

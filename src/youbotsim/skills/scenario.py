@@ -4,9 +4,12 @@ Used by ``youbotsim handoff``, the tests and the benchmark. A trial builds the 2
 scene of the square blueprint, runs the skills in closed loop through :meth:`World.tick` and
 judges the outcome from ground truth only.
 
-The handoff trial: ``youbot1`` (the delivery robot, giver) picks beam 0 from the cache, grasping
-it off-centre, and brings it to ``youbot0`` (the assembly robot, receiver), which turns in place
-to face north; the cell is in front of it (:func:`~youbotsim.skills.handoff.cell_facing`).
+The handoff trial: ``youbot1`` (the delivery robot, giver) picks part 0 of a type from the cache
+(by default beam 0 of the square blueprint, grasping it off-centre) and brings it to ``youbot0``
+(the assembly robot, receiver), which turns in place to face north; the cell is in front of it
+(:func:`~youbotsim.skills.handoff.cell_facing`). A part too short for two grippers side by side
+(a cube of the stairs blueprint: ``part_type="blue_cube"``) is picked at its grasp site and handed
+over on the floor (:func:`~youbotsim.skills.handoff.handoff_on_floor`), the same rule as the team's.
 Once the receiver holds the part and has backed away, the trial waits ``settle_time`` and judges.
 """
 
@@ -16,15 +19,17 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from youbotsim.blueprint import Blueprint, load_blueprint
-from youbotsim.errors import PhysicsError, PlanningError
+from youbotsim.errors import ConfigError, PhysicsError, PlanningError
 from youbotsim.ik import ArmIK
 from youbotsim.skills.base import Radio, RobotContext, SkillStatus, arena_cost_map
+from youbotsim.navigation import CostMap
 from youbotsim.skills.handoff import (
+    HandoffCell,
     HandoffGiver,
     HandoffReceiver,
     cell_facing,
@@ -35,7 +40,15 @@ from youbotsim.skills.params import SkillParams
 from youbotsim.skills.pick import PickFromCache
 from youbotsim.world import World, WorldConfig
 
+if TYPE_CHECKING:
+    from youbotsim.scene import TeamScene
+
 BLUEPRINTS = Path(__file__).resolve().parents[3] / "blueprints"
+
+#: free floor the scenario's cost map adds around the start poses, the cache and the build
+#: area [m] (the arena's default), grown by :func:`_scenario_cost_map` when the giver's
+#: retreat would leave the map (the stairs' start poses leave less room than the square's)
+SCENARIO_MAP_MARGIN = 1.5
 
 
 @dataclass
@@ -59,6 +72,7 @@ class HandoffResult:
             and re-aims at a newer offer.
         lifted_without_release: the receiver backed away after ``release_timeout`` without
             the giver's release report.
+        part_name: the part handed over; on_floor: it was a floor handoff.
     """
 
     success: bool
@@ -75,6 +89,8 @@ class HandoffResult:
     attempts: int = 0
     retargets: int = 0
     lifted_without_release: bool = False
+    part_name: str = ""
+    on_floor: bool = False
 
     @property
     def real_time_factor(self) -> float:
@@ -91,6 +107,21 @@ def square_blueprint() -> Blueprint:
     return load_blueprint(BLUEPRINTS / "square.yaml")
 
 
+def scenario_blueprint(name: str) -> Blueprint:
+    """A blueprint by file path, or by name among the repository's ``blueprints/``
+    (``square``, ``stairs``, ...).
+
+    Raises:
+        ConfigError: no such file.
+    """
+    path = Path(name)
+    if not path.suffix:
+        path = BLUEPRINTS / f"{name}.yaml"
+    if not path.is_file():
+        raise ConfigError("handoff scenario", "blueprint", f"no blueprint file {str(path)!r}")
+    return load_blueprint(path)
+
+
 def run_handoff(
     seed: int,
     params: SkillParams | None = None,
@@ -100,6 +131,8 @@ def run_handoff(
     settle_time: float = 1.0,
     on_tick: Callable[[World], None] | None = None,
     receiver_params: SkillParams | None = None,
+    blueprint: str = "square",
+    part_type: str | None = None,
 ) -> HandoffResult:
     """One handoff trial (see the module doc). Deterministic for a seed.
 
@@ -112,25 +145,41 @@ def run_handoff(
         max_time: simulated time limit [s]; a trial still running then fails.
         settle_time: time after the receiver is done before judging [s].
         on_tick: called after every control period (e.g. to record video frames).
+        blueprint: the scene's blueprint (see :func:`scenario_blueprint`).
+        part_type: the type of the part handed over (default: the blueprint's first type).
+
+    Raises:
+        ConfigError: an unknown blueprint or part type.
     """
     from youbotsim.scene import TeamConfig, build_team_scene
 
     params = params or SkillParams()
     rparams = receiver_params or params
-    scene = build_team_scene(square_blueprint(), TeamConfig(n_robots=2))
+    bp = scenario_blueprint(blueprint)
+    if part_type is None:
+        part_type = next(iter(bp.part_types))
+    if part_type not in bp.part_types:
+        raise ConfigError("handoff scenario", "part_type",
+                          f"{part_type!r} is not a part type of {bp.name} ({', '.join(bp.part_types)})")
+    scene = build_team_scene(bp, TeamConfig(n_robots=2))
     world = World(scene, world_config or WorldConfig(), seed=seed)
     receiver_name, giver_name = world.robot_names[0], world.robot_names[1]
     world.set_grip_force(receiver_name, rparams.grip_force)
     world.set_grip_force(giver_name, params.grip_force)
-    cm = arena_cost_map(scene)
+    cm = arena_cost_map(scene, margin=SCENARIO_MAP_MARGIN)
     rctx = make_context(world, receiver_name, rparams, cm, priority=1.0)
     gctx = make_context(world, giver_name, params, cm, priority=0.0)
-    slot = scene.cache.slots[0]
+    slot = next(s for s in scene.cache.slots if s.type_name == part_type)
     x0, y0, _ = scene.start_poses[0]
     cell = cell_facing((x0, y0), math.pi / 2, rctx)
+    rctx.cost_map = gctx.cost_map = _scenario_cost_map(scene, params, cell)
     t_wall = time.perf_counter()
-    p_grasp, flip = giver_grasp_plan(gctx, slot, cell)
-    pick = PickFromCache(gctx, slot, p_part_grasp=p_grasp, flip=flip)
+    if bp.part_types[part_type].size[0] < 4.0 * params.handoff_grasp_offset:
+        # too short for two grippers side by side (the team's rule): grasp at the grasp site
+        pick = PickFromCache(gctx, slot)
+    else:
+        p_grasp, flip = giver_grasp_plan(gctx, slot, cell)
+        pick = PickFromCache(gctx, slot, p_part_grasp=p_grasp, flip=flip)
     giver: HandoffGiver | None = None
     receiver = HandoffReceiver(rctx, giver_name, slot.part_name, slot.type_name, cell)
     t_offer: float | None = None
@@ -148,6 +197,9 @@ def run_handoff(
                     reason = f"giver's pick: {pick.reason}"
                     break
                 giver = HandoffGiver(gctx, receiver_name, cell)
+            if giver is not None and giver.status == SkillStatus.FAILED and giver.offers_sent == 0:
+                reason = f"giver: {giver.reason}"
+                break
             if giver is not None and t_offer is None and giver.offers_sent > 0:
                 t_offer = world.t
             if t_lift is None and receiver.phase in ("lift", "carry", "retreat", "done") and receiver.t_grasped is not None:
@@ -188,7 +240,29 @@ def run_handoff(
         attempts=receiver.attempts,
         retargets=receiver.retargets,
         lifted_without_release=receiver.lift_without_release,
+        part_name=slot.part_name,
+        on_floor=bool(giver.on_floor) if giver is not None else False,
     )
+
+
+def _scenario_cost_map(scene: "TeamScene", params: SkillParams, cell: HandoffCell) -> CostMap:
+    """The arena's cost map (:data:`SCENARIO_MAP_MARGIN`), its margin grown until the giver's
+    retreat goal behind its station is inside with room for the robot (the default margin
+    where that suffices, so the square's scenario keeps its map)."""
+    x, y, yaw = cell.giver_station
+    d = params.retreat_distance
+    gx, gy = x - d * math.cos(yaw), y - d * math.sin(yaw)
+    need = scene.robot_geometry.radius + 0.01  # the map edge is lethal within a radius
+    margin = SCENARIO_MAP_MARGIN
+    for _ in range(10):
+        cm = arena_cost_map(scene, margin=margin)
+        x_max = cm.x_min + cm.nx * cm.resolution
+        y_max = cm.y_min + cm.ny * cm.resolution
+        short = max(cm.x_min + need - gx, gx + need - x_max, cm.y_min + need - gy, gy + need - y_max, 0.0)
+        if short <= 0.0:
+            return cm
+        margin += short + cm.resolution
+    return cm
 
 
 def _grasp_error(world: World, ctx: RobotContext, part_name: str) -> tuple[float, float]:
