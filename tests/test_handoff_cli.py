@@ -11,6 +11,25 @@ def test_success_exits_0_and_prints_the_outcome(capsys: pytest.CaptureFixture[st
     assert main(["handoff", "--seed", "2"]) == 0
     out = capsys.readouterr().out
     assert "success" in out and "pose error" in out and "duration" in out
+    assert "beam_00/ handed over in the air" in out
+
+
+def test_cube_is_handed_over_on_the_floor(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["handoff", "--seed", "0", "--blueprint", "stairs", "--part-type", "red_cube"]) == 0
+    out = capsys.readouterr().out
+    assert "success" in out and "red_cube_00/ handed over on the floor" in out
+
+
+@pytest.mark.parametrize(
+    "args, flag",
+    [(["--blueprint", "stairs", "--part-type", "beam"], "--part-type"),
+     (["--blueprint", "no_such_blueprint"], "--blueprint")],
+)
+def test_bad_scenario_exits_2_naming_the_flag(args: list[str], flag: str,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["handoff", "--seed", "0", *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and flag in err
 
 
 def test_failure_exits_1_with_the_reason(capsys: pytest.CaptureFixture[str]) -> None:

@@ -5,6 +5,9 @@ noise and latency and network latency on: the giver picks a beam from the cache 
 over; success means the receiver's fingers hold the beam off the floor. About 1.5 s of wall
 time per trial. The default run does 3 nominal trials and 3 of each degraded setting; the
 ``slow`` tests do the issue's 20.
+
+Cube trials (stairs blueprint) hand a 40 mm cube over on the floor: the giver sets it down at
+the cell centre, the receiver picks it up (about 1.3 s of wall time each).
 """
 
 from __future__ import annotations
@@ -15,8 +18,19 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from youbotsim.skills.handoff import HandoffOffer, offer_difference
+from youbotsim.errors import PlanningError
+from youbotsim.skills.arm import grasp_tool_pose, inv
+from youbotsim.skills.base import HeldPart
+from youbotsim.skills.handoff import (
+    PALM_LENGTH,
+    HandoffGiver,
+    HandoffOffer,
+    cell_facing,
+    handoff_on_floor,
+    offer_difference,
+)
 from youbotsim.skills.params import SkillParams, apply_overrides
+from youbotsim.skills.pick import PickedPart
 from youbotsim.skills.scenario import HandoffResult, run_handoff
 
 #: the degraded settings of issue #4 §6. The weak grip is the receiver's (the paper's second
@@ -25,18 +39,24 @@ WEAK_GRIP = {"receiver.grip_force": "0.05"}  #: [N] per pad, down from 10
 LONG_LATENCY = {"network.latency_s": "2.0", "network.jitter_s": "0.5"}  #: [s], up from 0.02 + 0.02
 
 
+#: the cube of the stairs blueprint
+CUBE = ("stairs", "blue_cube")
+
+
 @lru_cache(maxsize=None)
-def _trial(seed: int, overrides: tuple[tuple[str, str], ...] = ()) -> HandoffResult:
+def _trial(seed: int, overrides: tuple[tuple[str, str], ...] = (),
+           part: tuple[str, str] = ("square", "beam")) -> HandoffResult:
     both = {k: v for k, v in overrides if not k.startswith("receiver.")}
     own = {k[len("receiver."):]: v for k, v in overrides if k.startswith("receiver.")}
     params, world = apply_overrides(both)
     receiver, _ = apply_overrides(own, skills=params)
-    return run_handoff(seed, params, world, receiver_params=receiver)
+    return run_handoff(seed, params, world, receiver_params=receiver, blueprint=part[0], part_type=part[1])
 
 
-def _rate(seeds: range, overrides: dict[str, str] | None = None) -> tuple[float, list[HandoffResult]]:
+def _rate(seeds: range, overrides: dict[str, str] | None = None,
+          part: tuple[str, str] = ("square", "beam")) -> tuple[float, list[HandoffResult]]:
     key = tuple(sorted((overrides or {}).items()))
-    results = [_trial(s, key) for s in seeds]
+    results = [_trial(s, key, part) for s in seeds]
     return sum(r.success for r in results) / len(results), results
 
 
@@ -57,6 +77,71 @@ def test_nominal_handoffs_succeed() -> None:
         assert r.pose_error < 0.005 and r.yaw_error < math.radians(3.0)
         assert 3.0 < r.handoff_duration < 30.0
         assert r.offers > 0 and r.attempts >= 1
+        assert not r.on_floor
+
+
+def test_cube_is_handed_over_on_the_floor() -> None:
+    rate, results = _rate(range(3), part=CUBE)
+    _report("cube on the floor (3)", rate, results)
+    assert rate == 1.0, [r.reason for r in results]
+    for r in results:
+        assert r.on_floor and r.part_name.startswith("blue_cube_")
+        assert r.collisions == []
+        assert r.pose_error < 0.005 and r.yaw_error < math.radians(3.0)
+        assert 3.0 < r.handoff_duration < 30.0
+        assert r.offers > 0 and r.attempts >= 1
+
+
+def test_cube_on_the_floor_survives_a_long_network_latency() -> None:
+    # the giver has long let go: pulling up without its release report is no tug
+    r = _trial(0, tuple(sorted(LONG_LATENCY.items())), CUBE)
+    assert r.success, r.reason
+    assert r.lifted_without_release
+
+
+def test_a_cube_giver_that_gives_up_leaves_the_cube_on_the_floor() -> None:
+    # the giver's patience ends before the receiver's grasp report: it backs away, but the
+    # cube is on the floor where it said, so the receiver still gets it
+    r = _trial(0, (("handoff_timeout", "0.5"),), CUBE)
+    assert "no grasp report" in (r.giver_reason or "")
+    assert r.success, r.reason
+
+
+def _ctx():
+    from youbotsim.ik import ArmIK
+    from youbotsim.network import Network
+    from youbotsim.skills.base import Radio, RobotContext
+    from youbotsim.navigation import CostMap
+
+    return RobotContext("youbot1", ArmIK(), SkillParams(), CostMap((-3, 3), (-3, 3)),
+                        Radio(Network(np.random.default_rng(0)), "youbot1"))
+
+
+def test_floor_rule_from_the_held_grasp() -> None:
+    p = SkillParams()
+    beam = inv(grasp_tool_pose(np.eye(4), (-p.handoff_grasp_offset, 0.0, 0.008), False))
+    cube = inv(grasp_tool_pose(np.eye(4), (0.0, 0.0, 0.0), True))
+    assert not handoff_on_floor(beam, p)
+    assert handoff_on_floor(cube, p)
+    # two palms side by side need 2 |g| >= palm + margin
+    g = 0.5 * (PALM_LENGTH + p.handoff_palm_margin)
+    assert not handoff_on_floor(inv(grasp_tool_pose(np.eye(4), (g + 1e-6, 0.0, 0.008), False)), p)
+    assert handoff_on_floor(inv(grasp_tool_pose(np.eye(4), (g - 1e-4, 0.0, 0.008), False)), p)
+
+
+def test_floor_giver_needs_the_parts_resting_height() -> None:
+    ctx = _ctx()
+    cell = cell_facing((0.0, 0.0), math.pi / 2, ctx)
+    T_tool_part = inv(grasp_tool_pose(np.eye(4), (0.0, 0.0, 0.0), False))
+    ctx.held = HeldPart("blue_cube_00/", "blue_cube", T_tool_part)  # not from a pick
+    with pytest.raises(PlanningError, match="resting height"):
+        HandoffGiver(ctx, "youbot0", cell)
+    ctx.held = PickedPart("blue_cube_00/", "blue_cube", T_tool_part, rest_height=0.02)
+    giver = HandoffGiver(ctx, "youbot0", cell)
+    assert giver.on_floor
+    assert giver.p_part_grasp_receiver == pytest.approx((0.0, 0.0, 0.0), abs=1e-12)
+    # no offer before the part is down
+    assert giver.phase == "carry_pose"
 
 
 def test_weak_grip_fails_more_often() -> None:
@@ -110,6 +195,16 @@ def test_at_least_19_of_20_nominal_handoffs_succeed() -> None:
     durs = [r.handoff_duration for r in results if r.success]
     print(f"  grip pose error {np.mean(errs) * 1e3:.1f} mm mean, {np.max(errs) * 1e3:.1f} mm max; "
           f"duration {np.mean(durs):.1f} s mean")
+    assert rate >= 19 / 20
+
+
+@pytest.mark.slow
+def test_at_least_19_of_20_cube_floor_handoffs_succeed() -> None:
+    rate, results = _rate(range(20), part=CUBE)
+    _report("cube on the floor (20)", rate, results)
+    errs = [r.pose_error for r in results if r.success]
+    print(f"  grip pose error {np.mean(errs) * 1e3:.1f} mm mean, {np.max(errs) * 1e3:.1f} mm max")
+    assert all(r.on_floor for r in results)
     assert rate >= 19 / 20
 
 

@@ -35,6 +35,7 @@ def test_overrides_reach_skills_localization_and_network() -> None:
         ("grip_force=-2", "grip_force"),
         ("grip_force=nan", "grip_force"),
         ("handoff_retries=1.5", "handoff_retries"),
+        ("handoff_palm_margin=-0.01", "handoff_palm_margin"),
         ("network.latency_s=-1", "network.latency_s"),
         ("localization.bogus=1", "localization.bogus"),
     ],

@@ -27,6 +27,23 @@ Protocol (messages go over the simulated network, :class:`~youbotsim.network.Net
    cannot see the other gripper: pulling against a closed gripper is a physical tug that the
    friction decides). Then it lifts the part and takes the carry pose.
 
+The receiver raises its arm to the wait pose (high above the handoff height) as soon as its
+side starts, before the giver arrives: a receiver that just placed a part stands at home in its
+carry pose, fingertips where the giver presents the beam's far end.
+
+**On the floor.** A part whose grip area takes one gripper only (a 40 mm cube: the palm is
+50 mm long; rule in :func:`handoff_on_floor`) cannot be handed over in the air. As in the
+authors' prior work, the giver puts it on the floor for the other robot: same cell, same
+stations, same messages. The giver sets the part down top-down at the cell centre (like a
+placement, its axis along the cell's axis), opens, lifts its open gripper straight up and takes
+its carry pose; then it broadcasts the part's pose as computed at the release (averaged fixes,
+encoders, FK; level, at the part's resting height), with :attr:`HandoffOffer.on_floor` set,
+and waits for the grasp report as in the air. The receiver localizes, comes down top-down on
+the offered grasp point from ``pregrasp_height`` (a pick's), closes, judges from its encoders
+(retries as in the air), reports, and after the release report lifts the part straight up by
+``lift_height`` before it backs away. At the cell the part's grasp point is
+``handoff_reach + handoff_grasp_offset`` from each robot's joint 1 (the stations do not move).
+
 Nothing here decides an outcome: the skills only report what they believe. Whether the part
 ended in the receiver's fingers is ground truth (:func:`handoff_outcome`).
 """

@@ -60,8 +60,9 @@ class HandoffResult:
         reason: why it failed: the ground-truth finding, with the first failing skill's own
             report in brackets.
         sim_time: simulated time of the whole trial (pick included) [s].
-        handoff_duration: from the giver's first offer to the receiver starting to back away
-            with the part [s] (NaN if it never got that far).
+        handoff_duration: from the giver's first offer to the receiver starting to leave with
+            the part (its lift or its retreat, whichever comes first) [s] (NaN if it never got
+            that far).
         pose_error: distance of the part's grasp site from where the receiver believes it is
             (its tool pose times its belief), i.e. how far the part sits off its nominal grasp [m].
         yaw_error: the same for the part's yaw [rad].
@@ -122,6 +123,22 @@ def scenario_blueprint(name: str) -> Blueprint:
     return load_blueprint(path)
 
 
+def check_scenario(blueprint: str, part_type: str | None) -> tuple[Blueprint, str]:
+    """The scenario's blueprint and part type (default: its first), checked.
+
+    Raises:
+        ConfigError: no such blueprint, or the part type is not one of its types (key
+            ``blueprint`` or ``part_type``).
+    """
+    bp = scenario_blueprint(blueprint)
+    if part_type is None:
+        part_type = next(iter(bp.part_types))
+    if part_type not in bp.part_types:
+        raise ConfigError("handoff scenario", "part_type",
+                          f"{part_type!r} is not a part type of {bp.name} (types: {', '.join(bp.part_types)})")
+    return bp, part_type
+
+
 def run_handoff(
     seed: int,
     params: SkillParams | None = None,
@@ -155,12 +172,7 @@ def run_handoff(
 
     params = params or SkillParams()
     rparams = receiver_params or params
-    bp = scenario_blueprint(blueprint)
-    if part_type is None:
-        part_type = next(iter(bp.part_types))
-    if part_type not in bp.part_types:
-        raise ConfigError("handoff scenario", "part_type",
-                          f"{part_type!r} is not a part type of {bp.name} ({', '.join(bp.part_types)})")
+    bp, part_type = check_scenario(blueprint, part_type)
     scene = build_team_scene(bp, TeamConfig(n_robots=2))
     world = World(scene, world_config or WorldConfig(), seed=seed)
     receiver_name, giver_name = world.robot_names[0], world.robot_names[1]
