@@ -106,6 +106,25 @@ def test_determinism_and_seed_dependence() -> None:
     assert [f for _, f in a] != [f for _, f in c]
 
 
+def test_noise_is_drawn_in_the_documented_order() -> None:
+    """Per robot and capture: base position, base rotation, arm position, arm rotation
+    (3 standard normals each), then the latency jitter; robots in construction order."""
+    cfg = LocalizationConfig(latency_s=0.0, latency_jitter_s=0.01, position_noise_m=0.001)
+    loc = Localization(["r0", "r1"], cfg, np.random.default_rng(11))
+    truth = _truth(0.0)
+    loc.sample(0.0, truth)
+    ref = np.random.default_rng(11)
+    for name in ("r0", "r1"):
+        z = ref.normal(0.0, 1.0, 12)
+        jitter = ref.exponential(0.01)
+        fix = loc._channels[name].pending[0]  # noqa: SLF001 - before delivery
+        np.testing.assert_allclose(
+            np.subtract(fix.base.position, truth[name].base.position), z[0:3] * 0.001, atol=1e-15)
+        np.testing.assert_allclose(
+            np.subtract(fix.arm.position, truth[name].arm.position), z[6:9] * 0.001, atol=1e-15)
+        assert fix.arrival == pytest.approx(jitter)
+
+
 def test_dropout_loses_fixes() -> None:
     loc, seen = _run(LocalizationConfig(dropout_probability=0.5), seed=4)
     delivered = {f.stamp for _, f in seen if f is not None}

@@ -16,6 +16,7 @@ import pytest
 
 from youbotsim.blueprint import Pose
 from youbotsim.errors import ConfigError, PhysicsError
+from youbotsim.localization import LocalizationConfig
 from youbotsim.scene import TeamConfig, TeamScene, build_team_scene
 from youbotsim.world import RobotCommand, World, WorldConfig
 from youbotsim.skills.scenario import square_blueprint
@@ -91,6 +92,49 @@ def test_nan_state_raises_physics_error() -> None:
     w.data.qvel[0] = math.nan
     with pytest.raises(PhysicsError):
         w.step()
+
+
+def test_fatal_warning_or_non_finite_state_raises_physics_error() -> None:
+    import mujoco
+
+    w = World(_scene(), seed=0)
+    w.step()
+    w.check_physics()
+    w.data.warning[mujoco.mjtWarning.mjWARN_BADQACC].number += 1
+    with pytest.raises(PhysicsError, match="BADQACC"):
+        w.check_physics()
+    w = World(_scene(), seed=0)
+    w.data.qpos[3] = math.inf  # not stepped: MuJoCo has not seen it
+    with pytest.raises(PhysicsError, match="non-finite"):
+        w.check_physics()
+
+
+def test_captures_fall_on_the_substeps_a_per_substep_check_takes() -> None:
+    """The world steps the physics in runs between captures; with a capture period that is
+    no multiple of the control period (7 Hz) the captures still land on the substep where
+    :meth:`Localization.due` first holds, and the clock is MuJoCo's."""
+    cfg = WorldConfig(localization=LocalizationConfig(rate_hz=7.0))
+    w = World(_scene(), cfg, seed=0)
+    taken: list[float] = []
+    sample = w.localization.sample
+
+    def spy(t, truth):  # type: ignore[no-untyped-def]
+        taken.append(float(t))
+        return sample(t, truth)
+
+    w.localization.sample = spy  # type: ignore[method-assign]
+    for _ in range(60):
+        w.step()
+    # reference: MuJoCo's clock (time += timestep), the due test after every substep
+    ts = float(w.model.opt.timestep)
+    t, k, expected = 0.0, 1, []
+    for _ in range(60 * w.substeps):
+        t += ts
+        if t >= k / 7.0 - 1e-9:
+            expected.append(t)
+            k += 1
+    assert taken == expected and len(expected) == 8
+    assert w.t == t
 
 
 def test_robot_contacts_are_recorded_once_per_episode() -> None:

@@ -212,8 +212,7 @@ def _site_pose(data: mujoco.MjData, site: int) -> Pose:
     mujoco.mju_mat2Quat(q, data.site_xmat[site])
     if q[0] < 0.0:
         q = -q
-    p = data.site_xpos[site]
-    return Pose((float(p[0]), float(p[1]), float(p[2])), (float(q[0]), float(q[1]), float(q[2]), float(q[3])))
+    return Pose(tuple(data.site_xpos[site].tolist()), tuple(q.tolist()))  # type: ignore[arg-type]
 
 
 class World:
@@ -249,6 +248,7 @@ class World:
                 f"{self.config.control_period!r} s is not a whole multiple of the timestep {ts!r} s",
             )
         self.substeps = int(round(n))
+        self._timestep = ts
         self.control_period = self.substeps * ts
         ss = np.random.SeedSequence(int(seed))
         loc_ss, net_ss, _ = ss.spawn(3)
@@ -374,11 +374,24 @@ class World:
                 self.apply(name, cmd)
         m, d = self.model, self.data
         loc = self.localization
-        # the same test as ``loc.due(d.time)``, with the capture time looked up once per capture
+        # The physics advances in runs of substeps, each up to the next localization capture.
+        # ``t >= t_due`` is the test of ``loc.due``; the run's length comes from replaying
+        # MuJoCo's clock (``time += timestep`` per step), so captures happen at exactly the
+        # substep at which a per-substep check would take them.
         t_due = loc.next_capture_time() - 1e-9
+        ts = self._timestep
         step = mujoco.mj_step
-        for _ in range(self.substeps):
-            step(m, d)
+        left = self.substeps
+        while left:
+            t = float(d.time)
+            k = 0
+            while k < left:
+                t += ts
+                k += 1
+                if t >= t_due:
+                    break
+            step(m, d, k)
+            left -= k
             if d.time >= t_due:
                 loc.sample(d.time, self._truth_markers())
                 t_due = loc.next_capture_time() - 1e-9

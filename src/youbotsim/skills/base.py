@@ -235,11 +235,22 @@ class Navigate(Skill):
         self.avoid = avoid
         self.navigator = Navigator(ctx.cost_map, goal, ctx.nav_limits(), params, name=ctx.name,
                                    priority=ctx.priority)
+        # the other robots as obstacles, rebuilt only when a new fix of one arrives (10 Hz)
+        self._others_fixes: tuple[Fix, ...] = ()
+        self._others: list[Obstacle] = []
+
+    def _obstacles(self, obs: RobotObservation) -> list[Obstacle]:
+        fixes = tuple(obs.others.values())
+        if len(fixes) != len(self._others_fixes) or any(
+                a is not b for a, b in zip(fixes, self._others_fixes)):
+            self._others_fixes = fixes
+            self._others = obstacles_from_fixes(list(fixes), radius=self.ctx.cost_map.robot_radius)
+        return self._others
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         if self.t_start is None:
             self.t_start = obs.t
-        others = others_as_obstacles(obs, self.ctx.cost_map.robot_radius) if self.avoid else []
+        others = self._obstacles(obs) if self.avoid else []
         v_world = self.navigator.step(NavObservation(obs.t, obs.fix, others))
         st = self.navigator.status
         if st == ControlStatus.ARRIVED and not self.done:
