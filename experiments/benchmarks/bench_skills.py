@@ -1,7 +1,8 @@
 """Cost of one control step of the skills per robot, as a ratio to one physics step.
 
 Runs seeded handoff trials (:func:`youbotsim.skills.scenario.run_handoff`: the 2-robot square
-scene, the giver picks a beam and hands it over) and times, on the simulation's own calls:
+scene, the giver picks a beam and hands it over; ``--blueprint stairs`` a cube, handed over on
+the floor) and times, on the simulation's own calls:
 
 - ``mj_step``: one physics step of the scene (timed inside the world's step);
 - per robot and control period: the skill's ``step`` (IK solves, ruckig planning and sampling,
@@ -10,7 +11,7 @@ scene, the giver picks a beam and hands it over) and times, on the simulation's 
 
 Writes the raw figures to ``out/bench/skills.json`` first, then prints a table.
 
-    .venv/bin/python experiments/benchmarks/bench_skills.py [--trials N]
+    .venv/bin/python experiments/benchmarks/bench_skills.py [--trials N] [--blueprint stairs [--part-type red_cube]]
 """
 
 from __future__ import annotations
@@ -36,16 +37,27 @@ ROOT = Path(__file__).resolve().parents[2]
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=3)
-    ap.add_argument("--out", default=str(ROOT / "out" / "bench" / "skills.json"))
+    ap.add_argument("--blueprint", default="square", help="scenario blueprint (square: a beam in the air; stairs: a cube on the floor)")
+    ap.add_argument("--part-type", default=None, help="part type handed over (default: the blueprint's first)")
+    ap.add_argument("--out", default=None, help="raw record (default out/bench/skills[-BLUEPRINT].json)")
     args = ap.parse_args()
+    if args.out is None:
+        suffix = "" if args.blueprint == "square" else f"-{Path(args.blueprint).stem}"
+        args.out = str(ROOT / "out" / "bench" / f"skills{suffix}.json")
 
     times: dict[str, list[float]] = defaultdict(list)
     step_real = mujoco.mj_step
 
-    def timed_mj_step(m, d):  # type: ignore[no-untyped-def]
+    physics_total = [0.0]
+
+    def timed_mj_step(m, d, *nstep):  # type: ignore[no-untyped-def]
+        # the world may step several physics steps per call (mujoco's nstep argument)
         t0 = time.perf_counter()
-        step_real(m, d)
-        times["mj_step"].append(time.perf_counter() - t0)
+        step_real(m, d, *nstep)
+        dt = time.perf_counter() - t0
+        physics_total[0] += dt
+        n = int(nstep[0]) if nstep else 1
+        times["mj_step"].extend([dt / n] * n)  # one entry per physics step
 
     orig_tick = world_mod.World.tick
     orig_observe = world_mod.World.observe
@@ -93,9 +105,9 @@ def main() -> None:
     t_wall = time.perf_counter()
     try:
         for seed in range(args.trials):
-            r = run_handoff(seed)
+            r = run_handoff(seed, blueprint=args.blueprint, part_type=args.part_type)
             results.append({"seed": seed, "success": r.success, "sim_time": r.sim_time,
-                            "wall_time": r.wall_time})
+                            "wall_time": r.wall_time, "part": r.part_name, "on_floor": r.on_floor})
     finally:
         world_mod.mujoco.mj_step = step_real
         world_mod.World.tick = orig_tick
@@ -120,10 +132,11 @@ def main() -> None:
     mj = stats["mj_step"]["mean_s"]
     per_robot = stats["skill_step"]["mean_s"] + stats["observe"]["mean_s"]
     record = {
+        "blueprint": args.blueprint,
         "trials": results,
         "stats": stats,
         "real_time_factor": sim / wall,
-        "physics_share": stats["mj_step"]["total_s"] / wall,
+        "physics_share": physics_total[0] / wall,
         "control_step_per_robot_over_mj_step": per_robot / mj,
         "control_step_per_robot_over_control_period_physics": per_robot / (10 * mj),
     }
@@ -131,7 +144,9 @@ def main() -> None:
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(record, indent=2))
 
-    print(f"{args.trials} handoff trials, {sim:.0f} s simulated in {wall:.1f} s: "
+    mode = "on the floor" if results and results[0]["on_floor"] else "in the air"
+    print(f"{args.trials} handoff trials ({args.blueprint}, {mode}; "
+          f"{sum(r['success'] for r in results)} succeeded), {sim:.0f} s simulated in {wall:.1f} s: "
           f"{sim / wall:.0f}x real time; physics (mj_step) {record['physics_share'] * 100:.0f} % of the wall time")
     print("| item | calls | mean [ms] | p99 [ms] | max [ms] |")
     print("|---|---|---|---|---|")
