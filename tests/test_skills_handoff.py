@@ -117,6 +117,15 @@ def _ctx():
                         Radio(Network(np.random.default_rng(0)), "youbot1"))
 
 
+def test_receiver_reports_the_mode_of_the_offers() -> None:
+    from youbotsim.skills.handoff import HandoffReceiver
+
+    r = HandoffReceiver(_ctx(), "youbot1", "blue_cube_00/", "blue_cube")
+    assert r.on_floor is None
+    r.offer = HandoffOffer("youbot1", 1, 0.0, np.eye(4), (0.0, 0.0, 0.0), on_floor=True)
+    assert r.on_floor is True
+
+
 def test_floor_rule_from_the_held_grasp() -> None:
     p = SkillParams()
     beam = inv(grasp_tool_pose(np.eye(4), (-p.handoff_grasp_offset, 0.0, 0.008), False))

@@ -803,6 +803,11 @@ class HandoffReceiver(Skill):
         return Navigate(self.ctx, NavGoal((x - d * math.cos(yaw), y - d * math.sin(yaw), yaw)), avoid=False)
 
     @property
+    def on_floor(self) -> bool | None:
+        """Whether the offers came for a part on the floor (``None`` before the first)."""
+        return None if self.offer is None else bool(self.offer.on_floor)
+
+    @property
     def phase(self) -> str:
         return self.chain.phase
 
