@@ -221,7 +221,7 @@ def tower5(tmp_path_factory) -> str:
     d = yaml.safe_load(Path(TOWER).read_text())
     d["name"] = "tower5"
     d["parts"] = [p for p in d["parts"] if not p["id"].startswith("l5_")]
-    d["part_types"]["beam"]["supply"] = len(d["parts"])
+    d["part_types"]["beam"]["supply"] = len(d["parts"]) + 2  # two spares, as the tower's cache
     for p in d["parts"]:
         p["type"] = "beam"
     path = tmp_path_factory.mktemp("bp") / "tower5.yaml"
@@ -235,13 +235,9 @@ def test_five_layer_tower_two_plus_two_completes(tower5):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    reason="seed 1: the failed robot freezes at the west giver station; the handoff moves to the "
-           "cell turned by 90 deg, where the receiver's pregrasp is out of reach (skills, issue #4): "
-           "9 of 10 placed",
-    strict=False,
-)
 def test_five_layer_tower_completes_when_a_delivery_robot_fails(tower5):
+    # seed 1: youbot3 freezes at the east giver station: the handoffs move to the cell turned
+    # by 90 deg and the other delivery robot waits behind that cell's giver station
     rec = run_trial(TrialConfig(tower5, 2, 2, seed=1, failures=(("youbot3", 150.0),)))
     _check_complete(rec, 10)
     dead = next(r for r in rec["robots"] if r["name"] == "youbot3")

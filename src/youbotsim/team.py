@@ -629,11 +629,31 @@ class TeamExecutor:
             return _Done(), "no part in the cache"  # the fetch will find it out of stock
         if act.purpose == "assembly" and isinstance(agent, A.DeliveryAgent):
             target = agent.target if agent.target in self.layout.cells else self._nearest_home(act.goal)
-            return Navigate(ctx, NavGoal(self.layout.waits[(name, target)])), target
+            return Navigate(ctx, NavGoal(self._wait_pose(name, target))), target
         # anything else: the goal as given, heading kept
         f = self.world.localization.latest(name, self.t)
         yaw = float(f.base_planar[2]) if f is not None else 0.0
         return Navigate(ctx, NavGoal((float(act.goal[0]), float(act.goal[1]), yaw))), act.purpose
+
+    def _wait_pose(self, name: str, target: str) -> BasePose:
+        """``name``'s waiting pose at ``target``'s cell or, if a robot ``name`` believes dead
+        stands there (at its last fix), another delivery robot's waiting pose at that cell,
+        or one behind the giver station of a turned cell (:meth:`_free_cells`), free of dead
+        robots: a failed robot freezes where it was, often at a waiting pose or the giver
+        station, and a goal inside it is blocked for good."""
+        own = self.layout.waits[(name, target)]
+        dead = self._dead_xy(name)
+        if not dead:
+            return own
+        clear = 2.0 * self.world.scene.robot_geometry.radius + 0.1
+        candidates = [own] + [self.layout.waits[(d, target)] for d in self.team.delivery if d != name]
+        for c in self._free_cells(name, target):
+            gx, gy, gyaw = c.giver_station
+            candidates.append((gx - WAIT_BACK * math.cos(gyaw), gy - WAIT_BACK * math.sin(gyaw), gyaw))
+        for pose in candidates:
+            if all(math.hypot(pose[0] - x, pose[1] - y) >= clear for x, y in dead):
+                return pose
+        return own
 
     def _nearest_home(self, xy: Sequence[float]) -> str:
         locs = self.agents[self.team.assembly[0]].partition.task_locations
@@ -647,9 +667,12 @@ class TeamExecutor:
         ctx = self.contexts[name]
         agent = self.agents[name]
         target = getattr(agent, "target", None)
-        cell = self.layout.cells.get(target) if target is not None else None
-        if cell is None:
-            cell = self.layout.cells[sorted(self.layout.cells)[0]]
+        if target not in self.layout.cells:
+            target = sorted(self.layout.cells)[0]
+        # the grasp must suit the cell where the part will be presented: a turned one if a
+        # failed robot blocks the target's giver station
+        free = self._free_cells(name, target)
+        cell = free[0] if free else self.layout.cells[target]
         size = self.blueprint.part_types[slot.type_name].size
         if size[0] < 4.0 * ctx.params.handoff_grasp_offset:
             # too short for two grippers side by side (cubes): grasp at the grasp site
@@ -667,7 +690,7 @@ class TeamExecutor:
         ctx = self.contexts[name]
         if act.role == "give":
             giver = self._giver_at_free_cell(name, act.partner)
-            skill = _then_park(ctx, giver, self.layout.waits[(name, act.partner)])
+            skill = _then_park(ctx, giver, self._wait_pose(name, act.partner))
             rec = self._open_handoff.get((act.partner, name))
             if rec is None:  # the receiver's record is missing (its start was not seen here)
                 rec = HandoffRecord(name, act.partner, ctx.held.part_name if ctx.held else "", now)
@@ -685,27 +708,35 @@ class TeamExecutor:
         return _Wrapped(Chain([("take", lambda o: receiver)]), receiver,
                         lambda: _after_grasp_recovery(ctx), released=_holds_after_release)
 
-    def _giver_at_free_cell(self, name: str, receiver: str) -> HandoffGiver:
-        """The giver skill at the receiver's cell, or, if a robot this robot believes dead
-        stands at that cell's giver station (at its last fix), at the same cell turned by
-        +-90 deg about the receiver's home. The receiver follows the offers wherever they are.
-
-        Raises:
-            PlanningError: no free cell where the held part can be presented.
-        """
+    def _free_cells(self, name: str, receiver: str) -> list[HandoffCell]:
+        """The receiver's cell and the same cell turned by +90 and -90 deg about the
+        receiver's home, in that order, without those whose giver station a robot ``name``
+        believes dead stands at (at its last fix)."""
         ctx = self.contexts[name]
         cell = self.layout.cells[receiver]
         home = self.layout.homes[receiver]
         heading = _wrap(cell.axis_yaw + math.pi)  # the receiver's heading at its home
         candidates = [cell] + [cell_facing(home[:2], heading + d, ctx) for d in (0.5 * math.pi, -0.5 * math.pi)]
-        dead = [xy for r in sorted(self.agents[name].dead) if (xy := self._fix_xy(r)) is not None]
+        dead = self._dead_xy(name)
         clear = 2.0 * self.world.scene.robot_geometry.radius + 0.1
-        errors = []
-        for c in candidates:
-            g = c.giver_station
-            if any(math.hypot(g[0] - x, g[1] - y) < clear for x, y in dead):
-                errors.append("giver station blocked by a failed robot")
-                continue
+        return [c for c in candidates
+                if all(math.hypot(c.giver_station[0] - x, c.giver_station[1] - y) >= clear for x, y in dead)]
+
+    def _dead_xy(self, name: str) -> list[tuple[float, float]]:
+        """Last fixes (x, y) [m] of the robots ``name`` believes dead."""
+        return [xy for r in sorted(self.agents[name].dead) if (xy := self._fix_xy(r)) is not None]
+
+    def _giver_at_free_cell(self, name: str, receiver: str) -> HandoffGiver:
+        """The giver skill at the first of :meth:`_free_cells` where the held part can be
+        presented. The receiver follows the offers wherever they are.
+
+        Raises:
+            PlanningError: no free cell where the held part can be presented.
+        """
+        ctx = self.contexts[name]
+        cells = self._free_cells(name, receiver)
+        errors = [] if cells else ["every giver station blocked by a failed robot"]
+        for c in cells:
             try:
                 return HandoffGiver(ctx, receiver, c)
             except PlanningError as exc:
