@@ -154,7 +154,8 @@ def _quat_multiply_floats(q1: FloatArray, q2: Sequence[float]) -> FloatArray:
 def quat_from_rotvec(rotvec: ArrayLike) -> FloatArray:
     """Unit quaternion (w, x, y, z) of a rotation vector [rad]."""
     r = np.asarray(rotvec, dtype=float)
-    angle = float(np.linalg.norm(r))
+    flat = r.ravel(order="K")
+    angle = math.sqrt(flat.dot(flat))  # np.linalg.norm(r), without its overhead
     if angle < 1e-12:
         return np.array([1.0, 0.5 * r[0], 0.5 * r[1], 0.5 * r[2]]) / math.sqrt(
             1.0 + 0.25 * angle * angle)
@@ -296,7 +297,7 @@ class Localization:
         dp = z[0:3] * cfg.position_noise_m
         dr = z[3:6] * cfg.orientation_noise_rad
         qn = _quat_multiply_floats(quat_from_rotvec(dr), pose.quaternion)
-        qn /= np.linalg.norm(qn)
+        qn /= math.sqrt(qn.dot(qn))  # np.linalg.norm(qn): the same sqrt of the same dot
         if qn[0] < 0.0:
             qn = -qn
         return Pose(tuple((p + dp).tolist()), tuple(qn.tolist()))  # type: ignore[arg-type]

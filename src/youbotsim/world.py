@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Callable, Mapping, Sequence
 
 import mujoco
@@ -208,11 +209,15 @@ def _index_robot(model: mujoco.MjModel, prefix: str) -> _RobotIndex:
 
 
 def _site_pose(data: mujoco.MjData, site: int) -> Pose:
+    return _site_pose_of(data.site_xpos, data.site_xmat, site)
+
+
+def _site_pose_of(site_xpos: FloatArray, site_xmat: FloatArray, site: int) -> Pose:
     q = np.empty(4)
-    mujoco.mju_mat2Quat(q, data.site_xmat[site])
+    mujoco.mju_mat2Quat(q, site_xmat[site])
     if q[0] < 0.0:
         q = -q
-    return Pose(tuple(data.site_xpos[site].tolist()), tuple(q.tolist()))  # type: ignore[arg-type]
+    return Pose(tuple(site_xpos[site].tolist()), tuple(q.tolist()))  # type: ignore[arg-type]
 
 
 class World:
@@ -269,6 +274,8 @@ class World:
         }
         self._fixes: dict[str, Fix] = {}
         self._fixes_t = math.nan
+        #: per robot: the other robots' newest fixes (read-only; rebuilt when a fix arrives)
+        self._others_of: dict[str, Mapping[str, Fix]] = {}
         self._robot_of_geom = self._geom_owners()
         self._floor_geom = _id(self.model, mujoco.mjtObj.mjOBJ_GEOM, C.FLOOR_GEOM)
         #: robot-robot contacts seen at control steps, one entry per contact episode (when it
@@ -286,13 +293,12 @@ class World:
         # per-step bookkeeping without per-step allocations: index arrays per robot, and
         # views of the MjData arrays (fixed buffers for the life of ``self.data``)
         self._arm_act = {r.name: np.array(r.arm_act, dtype=np.intp) for r in self._robots}
-        self._arm_ff = {r.name: np.array(r.arm_ff_time, dtype=float) for r in self._robots}
+        self._arm_servo = {r.name: tuple(zip(r.arm_act, r.arm_ff_time)) for r in self._robots}
         self._qpos: FloatArray = self.data.qpos
         self._qvel: FloatArray = self.data.qvel
         self._ctrl: FloatArray = self.data.ctrl
         self._warning_number = self.data.warning.number
-        self._fatal = np.array([int(k) for k in _FATAL_WARNINGS], dtype=np.intp)
-        self._fatal0 = self._warnings0[self._fatal].copy()
+        self._fatal_counts = tuple((int(k), int(self._warnings0[k])) for k in _FATAL_WARNINGS)
         self.localization.sample(self.data.time, self._truth_markers())
 
     # -- time ------------------------------------------------------------------------------
@@ -324,9 +330,17 @@ class World:
         c, s = math.cos(yaw), math.sin(yaw)
         odom = np.array([c * vx + s * vy, -s * vx + c * vy, wz])
         if self._fixes_t != t:  # every robot's newest fix, once per instant
-            self._fixes = self.localization.latest_all(t)
+            fixes = self.localization.latest_all(t)
+            old = self._fixes
+            if len(fixes) != len(old) or any(fixes.get(n) is not f for n, f in old.items()):
+                self._fixes = fixes  # a new fix arrived (10 Hz): the others' views change
+                self._others_of = {}
             self._fixes_t = t
         fixes = self._fixes
+        others = self._others_of.get(robot)
+        if others is None:
+            others = MappingProxyType({n: f for n, f in fixes.items() if n != robot})
+            self._others_of[robot] = others
         idx = self._arm_index[robot]
         fa, fb = r.finger_qadr
         return RobotObservation(
@@ -337,7 +351,7 @@ class World:
             finger_opening=float(qpos[fa] + qpos[fb]),
             odometry=odom,
             fix=fixes.get(robot),
-            others={n: f for n, f in fixes.items() if n != robot},
+            others=others,
         )
 
     def apply(self, robot: str, cmd: RobotCommand) -> None:
@@ -354,10 +368,11 @@ class World:
         ctrl[ay] = s * vx + c * vy
         ctrl[az] = wz
         if cmd.arm_q is not None:
-            q = np.asarray(cmd.arm_q, dtype=float)
-            if cmd.arm_qd is not None:
-                q = q + self._arm_ff[robot] * np.asarray(cmd.arm_qd, dtype=float)
-            ctrl[self._arm_act[robot]] = q
+            if cmd.arm_qd is not None:  # q + feed-forward time x qd, per joint
+                for (a, ff), q, qd in zip(self._arm_servo[robot], cmd.arm_q, cmd.arm_qd, strict=True):
+                    ctrl[a] = float(q) + ff * float(qd)
+            else:
+                ctrl[self._arm_act[robot]] = np.asarray(cmd.arm_q, dtype=float)
         if cmd.gripper_opening is not None:
             ctrl[r.gripper_act] = cmd.gripper_opening
 
@@ -454,8 +469,8 @@ class World:
         # The warning counters are the real check: MuJoCo counts mjWARN_BADQPOS/BADQVEL for
         # a NaN or huge (> mjMAXVAL) state and mjWARN_BADQACC for a bad acceleration (and then
         # resets the state, so the state alone may look fine afterwards).
-        if (self._warning_number[self._fatal] > self._fatal0).any():
-            w = self._warning_number
+        w = self._warning_number
+        if any(int(w[k]) > n0 for k, n0 in self._fatal_counts):
             for kind in _FATAL_WARNINGS:
                 if w[kind] > self._warnings0[kind]:
                     raise PhysicsError(f"MuJoCo warning {kind.name}", self.t)
@@ -466,9 +481,10 @@ class World:
 
     # -- ground truth: for the world, the metrics and the tests only ------------------------
     def _truth_markers(self) -> dict[str, MarkerTruth]:
-        d = self.data
+        xpos, xmat = self.data.site_xpos, self.data.site_xmat
         return {
-            r.name: MarkerTruth(base=_site_pose(d, r.base_marker), arm=_site_pose(d, r.arm_marker))
+            r.name: MarkerTruth(base=_site_pose_of(xpos, xmat, r.base_marker),
+                                arm=_site_pose_of(xpos, xmat, r.arm_marker))
             for r in self._robots
         }
 
