@@ -721,6 +721,10 @@ class TrajectoryTracker:
         self.trajectory = trajectory
         self.limits = limits
         self.params = params
+        # the reference at the newest fix's capture time: the same for every control period
+        # until the next fix (10 Hz fixes, 50 Hz control)
+        self._ref_stamp: float | None = None
+        self._ref_at_stamp: FloatArray | None = None
 
     def command(self, t: float, base_pose: ArrayLike | None, stamp: float | None) -> FloatArray:
         """Velocity command at time ``t`` [s] given the base fix ``base_pose`` (x, y, yaw) of
@@ -728,7 +732,10 @@ class TrajectoryTracker:
         _, v_ref, _ = self.trajectory.sample(t)
         v = v_ref.copy()
         if base_pose is not None and stamp is not None:
-            p_ref, _, _ = self.trajectory.sample(stamp)
+            if stamp != self._ref_stamp or self._ref_at_stamp is None:
+                self._ref_at_stamp = self.trajectory.sample(stamp)[0]
+                self._ref_stamp = stamp
+            p_ref = self._ref_at_stamp
             pose = np.asarray(base_pose, dtype=float)
             v[0] += self.params.position_gain * (p_ref[0] - pose[0])
             v[1] += self.params.position_gain * (p_ref[1] - pose[1])

@@ -259,7 +259,7 @@ class Navigate(Skill):
             self.fail(obs.t, f"navigation: {self.navigator.failure}")
         if obs.fix is None:
             return RobotCommand()
-        v_body = world_to_body_velocity(v_world, float(obs.fix.base_planar[2]))
+        v_body = world_to_body_velocity(v_world, obs.fix.base.yaw)  # = base_planar[2]
         return RobotCommand(base_velocity=(float(v_body[0]), float(v_body[1]), float(v_body[2])))
 
 
