@@ -208,6 +208,14 @@ def _index_robot(model: mujoco.MjModel, prefix: str) -> _RobotIndex:
     )
 
 
+def _as_slice(addresses: Sequence[int]) -> slice | NDArray[np.intp]:
+    """Consecutive addresses as a slice (cheaper to index with), else an index array."""
+    a = list(addresses)
+    if a and a == list(range(a[0], a[0] + len(a))):
+        return slice(a[0], a[0] + len(a))
+    return np.array(a, dtype=np.intp)
+
+
 def _site_pose(data: mujoco.MjData, site: int) -> Pose:
     return _site_pose_of(data.site_xpos, data.site_xmat, site)
 
@@ -269,8 +277,7 @@ class World:
                 self.network.register(name)
         self._inbox: dict[str, list[Envelope]] = {name: [] for name in self.robot_names}
         self._arm_index = {
-            r.name: (np.array(r.arm_qadr, dtype=np.intp), np.array(r.arm_dadr, dtype=np.intp))
-            for r in self._robots
+            r.name: (_as_slice(r.arm_qadr), _as_slice(r.arm_dadr)) for r in self._robots
         }
         self._fixes: dict[str, Fix] = {}
         self._fixes_t = math.nan
@@ -346,8 +353,8 @@ class World:
         return RobotObservation(
             robot=robot,
             t=t,
-            q_arm=qpos[idx[0]],
-            qd_arm=qvel[idx[1]],
+            q_arm=qpos[idx[0]].copy(),  # copies: the observation must not change with the state
+            qd_arm=qvel[idx[1]].copy(),
             finger_opening=float(qpos[fa] + qpos[fb]),
             odometry=odom,
             fix=fixes.get(robot),
@@ -470,10 +477,9 @@ class World:
         # a NaN or huge (> mjMAXVAL) state and mjWARN_BADQACC for a bad acceleration (and then
         # resets the state, so the state alone may look fine afterwards).
         w = self._warning_number
-        if any(int(w[k]) > n0 for k, n0 in self._fatal_counts):
-            for kind in _FATAL_WARNINGS:
-                if w[kind] > self._warnings0[kind]:
-                    raise PhysicsError(f"MuJoCo warning {kind.name}", self.t)
+        for kind, n0 in self._fatal_counts:
+            if w[kind] > n0:
+                raise PhysicsError(f"MuJoCo warning {mujoco.mjtWarning(kind).name}", self.t)
         # One sum each is NaN/Inf exactly when an entry is (entries stay below mjMAXVAL = 1e10,
         # or MuJoCo warns): cheaper than an elementwise isfinite on every control period.
         if not math.isfinite(float(self._qpos.sum()) + float(self._qvel.sum())):
