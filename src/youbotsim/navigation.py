@@ -1031,6 +1031,8 @@ class Navigator:
         self._seen: dict[str, list[tuple[float, FloatArray]]] = {}
         self._log = CommandLog()
         self._last_check_key: tuple[object, ...] = ()
+        #: look-ahead instants of the conflict check [s from now] (11 over the horizon)
+        self._taus = np.linspace(0.0, self.params.horizon, 11)
 
     @property
     def fine_controller(self) -> PrecisionController | None:
@@ -1209,8 +1211,7 @@ class Navigator:
         a robot one is already too close to is never a conflict.
         """
         assert self.trajectory is not None
-        n = 11
-        taus = np.linspace(0.0, self.params.horizon, n)
+        taus = self._taus
         own = self.trajectory.positions(t + taus)
         own += (pose[:2] - own[0])[None, :]
         res = self.cost_map.resolution
@@ -1220,7 +1221,7 @@ class Navigator:
             pred = c[None, :] + taus[:, None] * v[None, :]
             d = np.linalg.norm(own - pred, axis=1)
             r = o.radius + self.cost_map.robot_radius + self.params.planner.robot_margin - res
-            if np.any(d < min(r, d[0] - res)):
+            if (d < min(r, d[0] - res)).any():
                 return o
         return None
 
