@@ -58,7 +58,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from youbotsim.errors import PlanningError
-from youbotsim.ik import HOME_ARM, transform, yaw_rotation
+from youbotsim.ik import transform, yaw_rotation
 from youbotsim.navigation import NavGoal
 from youbotsim.network import Envelope
 from youbotsim.scene import CacheSlot
@@ -93,6 +93,15 @@ FloatArray = NDArray[np.float64]
 
 #: height of the beam's grasp site above its part frame origin [m] (models/parts/beam.xml)
 GRASP_SITE_Z = 0.008
+#: the receiver's arm while it waits for the part and drives to its station [rad]: leaning
+#: back from the bent home pose (joint 2 at -0.8 instead of -0.2), the tool 0.174 m ahead of
+#: joint 1 and 0.39 m high, no part of the gripper beyond 0.194 m or below 0.369 m. That is
+#: 0.08 m short of a floor handoff's part (0.275 m), clear of the giver's wrist and lower arm
+#: above it while the giver sets the part down and lifts away (the home pose's fingers, 0.235 m
+#: ahead and 0.269 m high, touched the giver's link 3 then: measured), and far above a beam
+#: presented in the air (its top 0.187 m high).
+WAIT_ARM = np.array([0.0, -0.8, 1.3, 1.6, 0.0])
+
 #: length of the youBot's gripper palm along a part grasped top-down (the tool's x axis) [m]
 #: (``gripper_palm_collision`` in models/youbot/youbot.xml, 2 x 0.025; reference/youbot.md)
 PALM_LENGTH = 0.050
@@ -582,8 +591,8 @@ class HandoffReceiver(Skill):
         super().__init__()
         self.ctx = ctx
         self.cell = cell
-        #: arm pose while waiting and driving: the bent home pose, high above the handoff height
-        self.q_wait = HOME_ARM.copy()
+        #: arm pose while waiting and driving (:data:`WAIT_ARM`)
+        self.q_wait = WAIT_ARM.copy()
         self.giver = giver
         self.part_name = part_name
         self.type_name = type_name
