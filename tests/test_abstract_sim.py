@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import random
+from pathlib import Path
 
 from _blueprints import make_blueprint
 from hypothesis import HealthCheck, given, settings
@@ -12,6 +13,8 @@ from youbotsim.abstract_sim import AbstractSim, SupplyEvent, Timing
 from youbotsim.agents import AgentConfig
 from youbotsim.blueprint import load_blueprint
 from youbotsim.network import BernoulliLoss
+
+SQUARE = Path(__file__).resolve().parents[1] / "blueprints" / "square.yaml"
 
 
 def _random_bp(seed: int, n: int, n_types: int):
@@ -42,10 +45,11 @@ def _respects_order(bp, placements) -> bool:
     outages=st.lists(st.tuples(st.integers(0, 2), st.floats(0, 40), st.floats(0.5, 40)), max_size=3),
     aware=st.booleans(),
     priority=st.sampled_from(["direct", "descendants"]),
+    lookahead=st.booleans(),
     seed=st.integers(0, 1000),
 )
 def test_theorem_1_completes_once_supply_returns_and_respects_both_graphs(
-    bp_seed, n, n_types, n_asm, n_del, outages, aware, priority, seed
+    bp_seed, n, n_types, n_asm, n_del, outages, aware, priority, lookahead, seed
 ):
     bp = _random_bp(bp_seed, n, n_types)
     events = []
@@ -53,7 +57,7 @@ def test_theorem_1_completes_once_supply_returns_and_respects_both_graphs(
         t = f"t{ti % n_types}"
         events += [SupplyEvent(start, t, 0), SupplyEvent(start + length, t, n)]
     r = AbstractSim(
-        bp, n_asm, n_del, seed, config=AgentConfig(supply_aware=aware, priority=priority), supply_events=events, t_max=5000.0
+        bp, n_asm, n_del, seed, config=AgentConfig(supply_aware=aware, priority=priority, lookahead=lookahead), supply_events=events, t_max=5000.0
     ).run()
     assert r.completed, f"stopped at t={r.completion_time} with {len(r.placements)}/{n} parts"
     assert not r.violations
@@ -70,16 +74,17 @@ def test_theorem_1_completes_once_supply_returns_and_respects_both_graphs(
     fail_asm=st.lists(st.floats(0, 60), max_size=2),
     fail_del=st.lists(st.floats(0, 60), max_size=2),
     aware=st.booleans(),
+    lookahead=st.booleans(),
     seed=st.integers(0, 1000),
 )
-def test_failed_robots_do_not_stop_the_build(bp_seed, n, n_asm, n_del, fail_asm, fail_del, aware, seed):
+def test_failed_robots_do_not_stop_the_build(bp_seed, n, n_asm, n_del, fail_asm, fail_del, aware, lookahead, seed):
     bp = _random_bp(bp_seed, n, 2)
     failures = {f"asm{i}": t for i, t in enumerate(fail_asm[: n_asm - 1])}
     failures.update({f"del{i}": t for i, t in enumerate(fail_del[: n_del - 1])})
     # A robot that dies holding a part takes it along: the cache has spares.
     spares = [SupplyEvent(0.0, t, pt.supply + 4) for t, pt in bp.part_types.items()]
     r = AbstractSim(
-        bp, n_asm, n_del, seed, config=AgentConfig(supply_aware=aware), supply_events=spares, failures=failures, t_max=5000.0
+        bp, n_asm, n_del, seed, config=AgentConfig(supply_aware=aware, lookahead=lookahead), supply_events=spares, failures=failures, t_max=5000.0
     ).run()
     assert r.completed, f"stopped at t={r.completion_time} with {len(r.placements)}/{n} parts"
     assert not r.violations and _respects_order(bp, r.placements)
@@ -134,3 +139,20 @@ def test_lossy_network_still_completes():
     bp = load_blueprint("blueprints/tower.yaml")
     r = AbstractSim(bp, 2, 2, 3, loss=BernoulliLoss(0.2)).run()
     assert r.completed and not r.violations and r.messages["lost"] > 0
+
+
+def test_lookahead_fetches_the_next_layer_while_the_first_is_being_placed():
+    """The paper's delivery robot fetches first and then listens for demand: with
+    ``lookahead`` the third beam of the square is fetched while the second is still being
+    placed (its targets, layer 1, wait for that placement), it is handed over only once a
+    target is ready, and the square completes sooner."""
+    bp = load_blueprint(SQUARE)
+    runs = {la: AbstractSim(bp, 1, 1, 0, config=AgentConfig(lookahead=la)).run() for la in (False, True)}
+    for r in runs.values():
+        assert r.completed and not r.violations and _respects_order(bp, r.placements)
+    second_placed = sorted(t for t, _, _ in runs[True].placements)[1]
+    fetches = [t0 for (t0, _t1, kind, _d) in runs[True].activity_log["del0"] if kind.startswith("fetch")]
+    assert fetches[2] < second_placed  # fetched ahead
+    assert not [t0 for (t0, _t1, kind, _d) in runs[False].activity_log["del0"] if kind.startswith("fetch")][2] < sorted(
+        t for t, _, _ in runs[False].placements)[1]
+    assert runs[True].completion_time < runs[False].completion_time

@@ -223,3 +223,17 @@ def test_incremental_updates_match_a_fresh_state(seed, n, priority, aware):
             assert math.isclose(s.demanding_mass(c, t), fresh.demanding_mass(c, t), rel_tol=1e-12)
             best = s.best_in(c, t)
             assert best == (fresh.placeable_in(c, t) or [None])[0]
+
+
+def test_next_up_lists_the_parts_waiting_only_for_parts_in_placement():
+    # a and b on the floor, c on both, d on c; one cell
+    bp = make_blueprint([("a", "beam", (), ()), ("b", "beam", (), ()), ("c", "beam", ("a", "b"), ()), ("d", "beam", ("c",), ())],
+                        {"beam": 1.0})
+    st_ = OrderingState(bp, cell_of={p: "r" for p in bp.ids})
+    assert st_.next_up("r", "beam", ()) == []
+    assert st_.next_up("r", "beam", {"a"}) == []  # c still needs b, which is not being placed
+    st_.place("b")
+    assert st_.next_up("r", "beam", {"a"}) == ["c"]  # not d: c is not being placed
+    assert st_.next_up("r", "beam", {"a", "c"}) == ["d"]  # c itself is in placement
+    st_.set_available("beam", False)
+    assert st_.next_up("r", "beam", {"a"}) == []  # out of stock: nothing to fetch

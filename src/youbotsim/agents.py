@@ -62,6 +62,7 @@ class Heartbeat:
     role: str
     placed: tuple[str, ...] = ()
     slot: tuple[str, int] | None = None  #: a delivery robot's current (assembly robot, req)
+    placing: str | None = None  #: the part an assembly robot is placing right now
 
 
 @dataclass(frozen=True)
@@ -78,6 +79,17 @@ class Demand:
 
     sender: str
     masses: tuple[tuple[str, float], ...]
+    #: per type, how many more parts of the cell become ready once the parts being placed
+    #: right now are placed, net of granted slots (``AgentConfig.lookahead``)
+    ahead: tuple[tuple[str, int], ...] = ()
+
+
+@dataclass(frozen=True)
+class Placing:
+    """An assembly robot started placing ``part`` (``None``: it stopped, placed or not)."""
+
+    sender: str
+    part: str | None
 
 
 @dataclass(frozen=True)
@@ -100,12 +112,15 @@ class SlotRequest:
     """A delivery robot asks an assembly robot to take a part of ``part_type``.
 
     ``holding``: the part is already in the gripper (its type may meanwhile have run out).
+    ``ahead``: for a part that becomes ready once the parts being placed are placed
+    (``AgentConfig.lookahead``).
     """
 
     sender: str
     req: int
     part_type: str
     holding: bool
+    ahead: bool = False
 
 
 @dataclass(frozen=True)
@@ -146,7 +161,7 @@ class HandoffEnd:
 
 Message = Union[
     SupplyStatus,
-    Heartbeat, Demand, PartPlaced, SupplyChange, SlotRequest, SlotReply, SlotCancel, Arrived, HandoffStart, HandoffEnd
+    Heartbeat, Demand, Placing, PartPlaced, SupplyChange, SlotRequest, SlotReply, SlotCancel, Arrived, HandoffStart, HandoffEnd
 ]
 
 # ============================================================================ activities
@@ -273,6 +288,11 @@ class AgentConfig:
         request_timeout: a slot request without reply is given up after this long.
         hold_timeout: an assembly robot holding a part for which its cell has no target any
             more (another robot placed it) returns the part to the cache after this long.
+        lookahead: a delivery robot that sees no positive demanding mass may fetch a part for
+            a target that becomes ready once the parts being placed right now are placed
+            (the paper's delivery robots fetch first and then listen for the demanding mass,
+            Section VI-D); the assembly robot takes it when the target is ready. False: a
+            delivery robot fetches only for a target that is placeable now.
     """
 
     supply_aware: bool = True
@@ -281,6 +301,7 @@ class AgentConfig:
     failure_timeout: float = 10.0
     request_timeout: float = 2.0
     hold_timeout: float = 10.0
+    lookahead: bool = False
 
     def __post_init__(self) -> None:
         for k in ("heartbeat_period", "failure_timeout", "request_timeout", "hold_timeout"):
@@ -322,6 +343,8 @@ class Agent:
         self._next_id = 0
         self.activity: Activity | None = None
         self.started = False
+        #: robot -> the part it is placing right now (from Placing messages and heartbeats)
+        self.in_placement: dict[str, str] = {}
 
     # ------------------------------------------------------------ helpers
     def _new_id(self) -> int:
@@ -379,15 +402,32 @@ class Agent:
             return revived + self._dispatch(msg, now)
         return self._dispatch(msg, now)
 
+    def _set_placing(self, robot: str, part: str | None) -> bool:
+        """Note what ``robot`` is placing; whether that changed anything."""
+        if part is not None and self.state.is_placed(part):
+            part = None
+        if self.in_placement.get(robot) == part:
+            return False
+        if part is None:
+            self.in_placement.pop(robot, None)
+        else:
+            self.in_placement[robot] = part
+        return True
+
     def _dispatch(self, msg: Message, now: float) -> list[Command]:
         if isinstance(msg, Heartbeat):
+            changed = msg.role == "assembly" and self._set_placing(msg.sender, msg.placing)
             # ``placed`` only grows (append-only per robot): merge the new tail.
             k = self._merged.get(msg.sender, 0)
             if len(msg.placed) <= k:
-                return []
+                return self._after_state_change(now) if changed else []
             self._merged[msg.sender] = len(msg.placed)
             return self._merge_placed(msg.placed[k:], now)
+        if isinstance(msg, Placing):
+            return self._after_state_change(now) if self._set_placing(msg.sender, msg.part) else []
         if isinstance(msg, PartPlaced):
+            if self.in_placement.get(msg.sender) == msg.part:
+                self.in_placement.pop(msg.sender, None)
             return self._merge_placed((msg.part,), now)
         if isinstance(msg, SupplyChange):
             if self.state.available(msg.part_type) == msg.available:
@@ -425,10 +465,15 @@ class Agent:
                 self.state.place(p)
                 self.known.append(p)
                 changed = True
+        if changed:
+            for r in [r for r, q in self.in_placement.items() if self.state.is_placed(q)]:
+                del self.in_placement[r]
         return self._after_state_change(now) if changed else []
 
     def _on_peers_dead(self, peers: list[str], now: float) -> list[Command]:
         self.dead.update(peers)
+        for p in peers:
+            self.in_placement.pop(p, None)
         if any(p in self.team.assembly for p in peers):
             self._repartition()
         return self._after_state_change(now)
@@ -462,9 +507,10 @@ class AssemblyAgent(Agent):
         self.held_type: str | None = None
         self.placing: str | None = None
         self.placed_by_me: list[str] = []
-        self._last_demand: tuple[tuple[str, float], ...] | None = None
+        self._last_demand: tuple[tuple[tuple[str, float], ...], tuple[tuple[str, int], ...]] | None = None
         self._finished: dict[str, tuple[int, bool]] = {}  # delivery -> last (req, ok) handed off
         self._hold_since: float | None = None  # holding a part without a target since
+        self.ahead_slots: set[tuple[str, int]] = set()  # granted for parts not ready yet
 
     # ------------------------------------------------------------ public views
     def task_location(self) -> tuple[float, float] | None:
@@ -498,19 +544,42 @@ class AssemblyAgent(Agent):
             k += 1
         return k
 
-    def _free_slots(self, part_type: str, holding: bool) -> int:
+    def _free_slots(self, part_type: str, holding: bool, ahead: bool = False) -> int:
         if holding:
             n = len(self.state.ready_in(self.name, part_type))
         else:
             n = len(self.state.placeable_in(self.name, part_type)) if self.state.available(part_type) else 0
+        if ahead:
+            n += len(self._next_up(part_type))
         return n - self._reserved(part_type)
+
+    def _next_up(self, part_type: str) -> list[str]:
+        """Parts of the cell that become ready once the parts being placed are placed."""
+        if not self.config.lookahead or self.placing is None:
+            return []
+        return self.state.next_up(self.name, part_type, {self.placing})
+
+    def advertised_ahead(self) -> dict[str, int]:
+        """Per type, slots this robot would grant for parts not ready yet (lookahead)."""
+        out: dict[str, int] = {}
+        for t in self.blueprint.part_types:
+            n = len(self._next_up(t))
+            if n:
+                k = min(n, self._free_slots(t, False, ahead=True))
+                if k > 0:
+                    out[t] = k
+        return out
 
     def _demand_msgs(self, force: bool = False) -> list[Command]:
         adv = tuple(sorted(self.advertised().items()))
-        if adv == self._last_demand and not force:
+        ahead = tuple(sorted(self.advertised_ahead().items()))
+        if (adv, ahead) == self._last_demand and not force:
             return []
-        self._last_demand = adv
-        return [Send(None, Demand(self.name, adv))]
+        self._last_demand = (adv, ahead)
+        return [Send(None, Demand(self.name, adv, ahead))]
+
+    def _heartbeat(self) -> Heartbeat:
+        return Heartbeat(self.name, self.role, tuple(self.known), placing=self.placing)
 
     def start(self, now: float) -> list[Command]:
         out = super().start(now)
@@ -549,6 +618,7 @@ class AssemblyAgent(Agent):
     def _on_peers_dead(self, peers: list[str], now: float) -> list[Command]:
         for key in [k for k in self.slots if k[0] in peers]:
             del self.slots[key]
+            self.ahead_slots.discard(key)
         self.queue = [k for k in self.queue if k[0] not in peers]
         return super()._on_peers_dead(peers, now)
 
@@ -568,15 +638,19 @@ class AssemblyAgent(Agent):
     def _handle(self, msg: Message, now: float) -> list[Command]:
         if isinstance(msg, SlotRequest):
             key = (msg.sender, msg.req)
-            ok = self._free_slots(msg.part_type, msg.holding) > 0
+            ahead = msg.ahead and not msg.holding
+            ok = self._free_slots(msg.part_type, msg.holding, ahead=ahead) > 0
             if ok:
                 self.slots[key] = (msg.part_type, msg.holding)
+                if ahead:
+                    self.ahead_slots.add(key)
             out: list[Command] = [Send(msg.sender, SlotReply(self.name, msg.req, ok))]
             out.extend(self._demand_msgs())
             return out
         if isinstance(msg, SlotCancel):
             key = (msg.sender, msg.req)
             self.slots.pop(key, None)
+            self.ahead_slots.discard(key)
             if key in self.queue:
                 self.queue.remove(key)
             return self._demand_msgs()
@@ -598,7 +672,13 @@ class AssemblyAgent(Agent):
         """Start the next handoff if idle at the task location."""
         if self.activity is not None or not self.at_location or self.held_type is not None or not self.queue:
             return []
-        key = self.queue.pop(0)
+        # first come, first served; a part fetched ahead waits until its target is ready
+        key = next((k for k in self.queue
+                    if k not in self.ahead_slots or self.state.ready_in(self.name, self.slots[k][0])), None)
+        if key is None:
+            return []
+        self.queue.remove(key)
+        self.ahead_slots.discard(key)
         part_type, _ = self.slots[key]
         self.partner = key
         return [
@@ -621,7 +701,7 @@ class AssemblyAgent(Agent):
             return []
         self._hold_since = None
         self.placing = target
-        return [self._start(Place(self._new_id(), target))]
+        return [Send(None, Placing(self.name, target)), self._start(Place(self._new_id(), target))]
 
     def _done(self, act: Activity, outcome: Outcome, now: float) -> list[Command]:
         out: list[Command] = []
@@ -650,6 +730,7 @@ class AssemblyAgent(Agent):
         elif isinstance(act, Place):
             part = act.part
             self.placing = None
+            out.append(Send(None, Placing(self.name, None)))
             holding = outcome.holding if outcome.holding is not None else False
             if outcome.ok:
                 self.held_type = None
@@ -680,6 +761,7 @@ class DeliveryAgent(Agent):
         if name not in team.delivery:
             raise ConfigError("agent", name, "is not a delivery robot")
         self.demand: dict[str, dict[str, float]] = {a: {} for a in team.assembly}
+        self.ahead: dict[str, dict[str, int]] = {a: {} for a in team.assembly}
         self.denied: set[tuple[str, str]] = set()
         self.phase = "idle"  # idle | requesting | to_cache | to_robot | waiting | handoff
         self.holding: str | None = None
@@ -723,6 +805,7 @@ class DeliveryAgent(Agent):
     def _on_peers_dead(self, peers: list[str], now: float) -> list[Command]:
         for p in peers:
             self.demand.pop(p, None)
+            self.ahead.pop(p, None)
         out = super()._on_peers_dead(peers, now)
         if self.target in peers and self.phase in ("requesting", "waiting"):
             self.phase = "idle"
@@ -732,8 +815,9 @@ class DeliveryAgent(Agent):
         return out
 
     # ------------------------------------------------------------ decisions
-    def _choose(self) -> tuple[str, str] | None:
-        """The (assembly robot, type) to serve next, or None."""
+    def _choose(self) -> tuple[str, str, bool] | None:
+        """The (assembly robot, type, ahead) to serve next, or None: the highest demanding
+        mass; without any, and with ``lookahead``, the most parts coming up."""
         best: tuple[float, str, str] | None = None
         for a in self.alive_assembly():
             masses = self.demand.get(a, {})
@@ -754,7 +838,16 @@ class DeliveryAgent(Agent):
                 key = (-m, a, t)
                 if best is None or key < best:
                     best = key
-        return None if best is None else (best[1], best[2])
+        if best is None and self.holding is None and self.config.lookahead:
+            for a in self.alive_assembly():
+                for t, n in sorted(self.ahead.get(a, {}).items()):
+                    if n <= 0 or (a, t) in self.denied or not self.state.available(t):
+                        continue
+                    key = (-float(n), a, t)
+                    if best is None or key < best:
+                        best = key
+            return None if best is None else (best[1], best[2], True)
+        return None if best is None else (best[1], best[2], False)
 
     def _decide(self, now: float) -> list[Command]:
         if self.phase != "idle" or self.activity is not None:
@@ -762,12 +855,12 @@ class DeliveryAgent(Agent):
         pick = self._choose()
         if pick is None:
             return []
-        a, t = pick
+        a, t, ahead = pick
         self.req += 1
         self.target, self.req_type = a, t
         self.phase = "requesting"
         self._req_deadline = now + self.config.request_timeout
-        return [Send(a, SlotRequest(self.name, self.req, t, self.holding is not None))]
+        return [Send(a, SlotRequest(self.name, self.req, t, self.holding is not None, ahead))]
 
     def _to_target(self) -> list[Command]:
         assert self.target is not None
@@ -778,6 +871,7 @@ class DeliveryAgent(Agent):
     def _handle(self, msg: Message, now: float) -> list[Command]:
         if isinstance(msg, Demand):
             self.demand[msg.sender] = dict(msg.masses)
+            self.ahead[msg.sender] = dict(msg.ahead)
             self.denied = {d for d in self.denied if d[0] != msg.sender}
             return self._decide(now)
         if isinstance(msg, SlotReply) and msg.sender == self.target and msg.req == self.req:
@@ -881,6 +975,7 @@ __all__ = [
     "Outcome",
     "PartPlaced",
     "Place",
+    "Placing",
     "Return",
     "Send",
     "SlotCancel",

@@ -356,6 +356,23 @@ class OrderingState:
         vs.sort(key=lambda v: (-self._exp[v], v))
         return [self.ids[v] for v in vs]
 
+    def next_up(self, cell: str, part_type: str, in_placement: Iterable[str]) -> list[str]:
+        """Parts of ``part_type`` in ``cell`` that are not ready yet but will be once the
+        parts ``in_placement`` (being placed right now, by any robot) are placed: unplaced,
+        not themselves in placement, type in stock, and every predecessor in the full
+        E_p ∪ E_r placed or in placement, at least one of them in placement. Best score first."""
+        going = {self._index[p] for p in in_placement if p in self._index}
+        if not going or not self._available.get(part_type, False):
+            return []
+        vs = [
+            v
+            for v in self._parts_of_type.get(part_type, ())
+            if self._cell[v] == cell and not self.placed[v] and v not in going and self._cnt_all[v] > 0
+            and all(self.placed[u] or u in going for u in self._pred_all[v])
+        ]
+        vs.sort(key=lambda v: (-self._exp[v], v))
+        return [self.ids[v] for v in vs]
+
     # ------------------------------------------------------------------ updates
     def place(self, part_id: str) -> list[str]:
         """Record that ``part_id`` was placed; returns the parts that became placeable.

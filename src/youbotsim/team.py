@@ -122,7 +122,7 @@ CROWDED = 1.0
 
 #: agent message types (everything else on the network is for the skills)
 AGENT_MESSAGES = (
-    A.Heartbeat, A.SupplyStatus, A.Demand, A.PartPlaced, A.SupplyChange, A.SlotRequest,
+    A.Heartbeat, A.SupplyStatus, A.Demand, A.Placing, A.PartPlaced, A.SupplyChange, A.SlotRequest,
     A.SlotReply, A.SlotCancel, A.Arrived, A.HandoffStart, A.HandoffEnd,
 )
 
