@@ -284,6 +284,7 @@ class World:
         #: per robot: the other robots' newest fixes (read-only; rebuilt when a fix arrives)
         self._others_of: dict[str, Mapping[str, Fix]] = {}
         self._robot_of_geom = self._geom_owners()
+        self._is_robot_geom = self._robot_of_geom >= 0
         self._floor_geom = _id(self.model, mujoco.mjtObj.mjOBJ_GEOM, C.FLOOR_GEOM)
         #: robot-robot contacts seen at control steps, one entry per contact episode (when it
         #: began): (time [s], robot a, robot b); ground truth
@@ -529,10 +530,12 @@ class World:
         now: set[tuple[str, str]] = set()
         n = d.ncon
         if n:
-            own = self._robot_of_geom[d.contact.geom[:n]]  # (n, 2): owning robot or -1
-            g1, g2 = own[:, 0], own[:, 1]
-            hit = (g1 >= 0) & (g2 >= 0) & (g1 != g2)
-            if hit.any():
+            geom = d.contact.geom[:n]
+            is_robot = self._is_robot_geom[geom]  # (n, 2)
+            if (is_robot[:, 0] & is_robot[:, 1]).any():  # else no contact is robot-robot
+                own = self._robot_of_geom[geom]  # owning robot or -1
+                g1, g2 = own[:, 0], own[:, 1]
+                hit = (g1 >= 0) & (g2 >= 0) & (g1 != g2)
                 for a, b in zip(g1[hit], g2[hit]):
                     na, nb = sorted((self._robots[a].name, self._robots[b].name))
                     now.add((na, nb))
