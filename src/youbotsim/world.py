@@ -4,7 +4,8 @@ Agents and skills never touch ``MjData``. Each control period the world hands ev
 :class:`RobotObservation` (what a real youBot could know: its own joint encoders and wheel
 odometry, the newest localization fix delivered to it, and the simulated time) and takes back a
 :class:`RobotCommand` (base velocity in the robot's own frame, arm joint targets, gripper
-opening). It applies the commands to the actuators, steps MuJoCo ``substeps`` times, feeds the
+opening). It applies the commands to the actuators, steps MuJoCo ``substeps`` times (in runs
+between localization captures, each capture at the substep where it falls due), feeds the
 localization system with ground truth and checks the physics for blow-ups.
 
 Ground truth (part poses, robot poses) is available from the world for metrics and tests
@@ -109,7 +110,8 @@ class RobotObservation:
             (vx [m/s], vy [m/s], wz [rad/s]).
         fix: newest localization fix delivered to the robot, or ``None`` before the first.
         others: newest delivered fixes of the other robots, by name (the paper's Vicon
-            broadcast every robot's pose to every robot, for collision avoidance).
+            broadcast every robot's pose to every robot, for collision avoidance); a read-only
+            mapping, shared by the observations until the next fix arrives.
     """
 
     robot: str
