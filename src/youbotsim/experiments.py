@@ -402,9 +402,7 @@ class TrialSpec:
         from youbotsim.trial import TrialConfig, parse_failure, parse_supply, resolve_parameters
 
         if self.kind == "handoff":
-            from youbotsim.skills.params import apply_overrides
-
-            apply_overrides(dict(self.overrides))
+            handoff_parameters(self.overrides)
             return None
         bp_path = resolve_path(self.blueprint)
         blueprint = load_blueprint(bp_path)
@@ -541,13 +539,29 @@ def run_spec(spec: TrialSpec) -> dict[str, Any]:
     return dict(run_trial(spec.trial_config(), None))
 
 
+def handoff_parameters(overrides: Sequence[tuple[str, str]]) -> tuple[Any, Any, Any]:
+    """``(giver's skill params, world config, receiver's skill params)`` of an isolated
+    handoff from ``--set`` pairs: the giver is a delivery robot, the receiver an assembly
+    robot, so ``delivery.X`` / ``assembly.X`` (e.g. the calibration's) apply to each.
+
+    Raises:
+        ConfigError: an unknown name or a bad value (the message names the key).
+    """
+    from youbotsim.skills.params import apply_overrides
+    from youbotsim.trial import ROLE_PREFIXES, TrialConfig, role_params
+
+    plain = {k: v for k, v in overrides if not k.startswith(ROLE_PREFIXES)}
+    params, world_config = apply_overrides(plain)
+    roles = role_params(TrialConfig("handoff", overrides=tuple(overrides)), params)
+    return roles.get("delivery", params), world_config, roles.get("assembly", params)
+
+
 def run_handoff_spec(spec: TrialSpec) -> dict[str, Any]:
     """One handoff scenario trial (:func:`~youbotsim.skills.scenario.run_handoff`) as a record."""
-    from youbotsim.skills.params import apply_overrides
     from youbotsim.skills.scenario import run_handoff
 
-    params, world_config = apply_overrides(dict(spec.overrides))
-    res = run_handoff(spec.seed, params, world_config)
+    params, world_config, receiver = handoff_parameters(spec.overrides)
+    res = run_handoff(spec.seed, params, world_config, receiver_params=receiver)
     return {
         "schema": HANDOFF_SCHEMA,
         "seed": spec.seed,
