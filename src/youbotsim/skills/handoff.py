@@ -271,7 +271,7 @@ def _rest_height(held: HeldPart) -> float:
     Raises:
         PlanningError: the robot does not know it (the part did not come from a pick).
     """
-    h = getattr(held, "rest_height", math.nan) if isinstance(held, PickedPart) else math.nan
+    h = held.rest_height if isinstance(held, PickedPart) else math.nan
     if not math.isfinite(h):
         raise PlanningError(f"cannot set {held.part_name} down on the floor: its resting height is unknown")
     return float(h)
