@@ -103,3 +103,16 @@ def test_placement_order_and_formatting() -> None:
                      {"type": "beam", "placed_at": None}]}
     assert R.placement_order(rec) == "BR"
     assert R._f(math.nan) == "-" and R._pct(0.5) == "50.0"
+
+
+def test_handoffs_on_the_floor_are_counted_apart(tmp_path: Path) -> None:
+    _, recs = _records(tmp_path, "table3", trials=1)
+    for r in recs:  # the stairs' cubes go over on the floor
+        for h in r["handoffs"]["list"]:
+            h["on_floor"] = True
+    exp = E.load_experiment(E.experiment_path("handoffs"))
+    _, sq = _records(tmp_path / "sq", "table1", trials=1)
+    rep = R.derive_handoffs(exp, {"table1": sq, "table3": recs}, E.load_paper_results()["handoffs"], "cmd")
+    assert rep.rows[0]["ours_n"] == 4  # the square's beams only
+    n_floor = sum(len(r["handoffs"]["list"]) for r in recs)
+    assert f"of {n_floor} cubes handed over on the floor" in rep.markdown

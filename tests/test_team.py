@@ -43,7 +43,7 @@ def _ctx(scene) -> RobotContext:
                         Radio(Network(np.random.default_rng(0)), "youbot0"))
 
 
-@pytest.mark.parametrize("n_asm,n_del", [(1, 1), (2, 2), (3, 2), (4, 3)])
+@pytest.mark.parametrize("n_asm,n_del", [(1, 1), (1, 3), (2, 2), (2, 3), (3, 2), (3, 3), (4, 3)])
 def test_layout_keeps_robots_apart_and_outside_the_build_area(tower, tower_scene, n_asm, n_del):
     team = _team(n_asm, n_del)
     radius = tower_scene.robot_geometry.radius
@@ -137,3 +137,20 @@ def test_executor_deploys_over_the_network_only():
     assert kinds[0] == "travel:cache"
     assert world.network.stats.sent > 20  # heartbeats, demands, slot protocol, cache status
     assert ex.busy_time("youbot0", world.t) <= world.t
+
+
+@pytest.mark.parametrize("n_asm,n_del", [(1, 3), (3, 3), (2, 4)])
+def test_delivery_robots_start_clear_of_the_layout_and_the_cache(tower, tower_scene, n_asm, n_del):
+    # a delivery robot with nothing to do yet stays where it started: not in anyone's way
+    from youbotsim.trial import CACHE_CENTER, start_poses
+
+    trial_scene = build_team_scene(tower, TeamConfig(n_robots=n_asm + n_del, cache_center=CACHE_CENTER,
+                                                     start_poses=start_poses(n_asm, n_del)))
+    team = _team(n_asm, n_del)
+    radius = tower_scene.robot_geometry.radius
+    lay = plan_layout(team, tower, _ctx(tower_scene), radius)
+    clear = 2 * radius + 0.05 + 0.05
+    spots = [h[:2] for h in lay.homes.values()] + [c.giver_station[:2] for c in lay.cells.values()]
+    spots += [w[:2] for w in lay.waits.values()] + [s.station[:2] for s in trial_scene.cache.slots]
+    for p in start_poses(n_asm, n_del)[n_asm:]:
+        assert all(math.dist(p[:2], q) >= clear for q in spots), p

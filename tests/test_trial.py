@@ -189,12 +189,8 @@ def test_tower_completes_when_a_delivery_robot_fails():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(
-    reason="cube handoffs fail in the handoff skill (two grippers side by side need a long part; "
-           "a 4 cm cube has room for one): skills, issue #4",
-    strict=False,
-)
 def test_stairs_red_outage_places_blues_first_and_completes_after_resupply():
+    # the cubes are handed over on the floor (a 40 mm cube has room for one gripper)
     rules = tuple(parse_supply("red_cube:out_after_first_placed,return+150"))
     rec = run_trial(TrialConfig(STAIRS, 1, 1, seed=0, supply=rules))
     _check_complete(rec, 6)
@@ -205,6 +201,7 @@ def test_stairs_red_outage_places_blues_first_and_completes_after_resupply():
     assert max(blues) < reds[1]  # every blue before the remaining reds
     t_return = next(e["t"] for e in rec["supply_log"] if e["rule"].endswith("return+150"))
     assert reds[1] > t_return
+    assert all(h["on_floor"] for h in rec["handoffs"]["list"])
 
 
 @pytest.mark.slow

@@ -341,12 +341,28 @@ def derive_handoffs(exp: Experiment, records_by_exp: Mapping[str, Sequence[Mappi
     rows = []
     total_a = total_k = 0
     reasons: dict[str, int] = {}
+    floor_a = floor_k = 0
     for name, recs in records_by_exp.items():
-        a = sum(r.get("handoffs", {}).get("attempts", 0) for r in recs)
-        k = sum(r.get("handoffs", {}).get("successes", 0) for r in recs)
+        # the paper counts handoffs "of the log cabin parts" (in the air); cubes handed over on
+        # the floor are counted apart
+        a = k = fa = fk = 0
+        for r in recs:
+            hl = r.get("handoffs", {}).get("list")
+            if hl is None:  # a record without the list: its totals
+                a += r.get("handoffs", {}).get("attempts", 0)
+                k += r.get("handoffs", {}).get("successes", 0)
+                continue
+            for h in hl:
+                if h.get("success") is None:
+                    continue
+                if h.get("on_floor"):
+                    fa, fk = fa + 1, fk + bool(h["success"])
+                else:
+                    a, k = a + 1, k + bool(h["success"])
+        floor_a, floor_k = floor_a + fa, floor_k + fk
         for r in recs:
             for h in r.get("handoffs", {}).get("list", []):
-                if h.get("success") is False:
+                if h.get("success") is False and not h.get("on_floor"):
                     why = h.get("truth_reason") or h.get("receiver_reason") or h.get("giver_reason") or "unknown"
                     why = str(why).split(":")[0]
                     reasons[why] = reasons.get(why, 0) + 1
@@ -380,6 +396,9 @@ def derive_handoffs(exp: Experiment, records_by_exp: Mapping[str, Sequence[Mappi
                          for r in (cmp, tower)]), "",
               "`p_tower_12_handoffs_pct`: the chance that all 12 handoffs of a tower succeed at that rate "
               "(the paper quotes 83.8 %, which is (112/114)^10; a 12-beam tower has 12 handoffs: 80.9 %).", ""]
+    if floor_a:
+        lines += [f"Not counted above: {floor_k} of {floor_a} cubes handed over on the floor succeeded (a 40 mm cube "
+                  "has room for one gripper; the paper's Section X counts the log-cabin beams).", ""]
     if reasons:
         lines += ["Failed handoffs by reason: " + "; ".join(f"{k}: {v}" for k, v in sorted(reasons.items())) + ".", ""]
     return Report(exp.name, "\n".join(lines) + "\n", [cmp, tower])

@@ -114,6 +114,10 @@ WAIT_BACK = 0.75
 #: giver station and from each other.
 WAIT_LATERAL = 1.2
 
+#: a waiting pose keeps at least this from its cell's giver station [m] (the navigator's two
+#: radii plus its margin, 0.85 m, plus 0.1 m for fix noise)
+WAIT_CLEAR = 0.95
+
 BasePose = tuple[float, float, float]
 
 #: a cache slot is not handed out while another robot stands or heads within this of its
@@ -211,7 +215,10 @@ def plan_layout(team: A.Team, blueprint: Blueprint, ctx: RobotContext, robot_rad
             if n_del == 1 and abs(lat) < 1e-9:
                 back, off = 0.0, 0.0
             elif abs(lat) < 1e-9:
-                back, off = WAIT_BACK, (j - 0.5 * (n_del - 1)) * WAIT_LATERAL
+                off = (j - 0.5 * (n_del - 1)) * WAIT_LATERAL
+                # the middle one of an odd number queues straight behind the station: far
+                # enough back to keep the navigator's clearance from a giver there
+                back = max(WAIT_BACK, math.sqrt(max(0.0, WAIT_CLEAR ** 2 - off ** 2)))
             else:  # a cell off the side's centre line: queue outward, away from the other cells
                 back = WAIT_BACK
                 off = math.copysign(1.0, lat) * (0.5 + j) * WAIT_LATERAL * float(np.dot(v, w))
@@ -330,6 +337,8 @@ class HandoffRecord:
     truth_reason: str | None = None
     attempts: int = 0
     retargets: int = 0
+    #: the part was handed over on the floor (a cube, too small for two grippers), not in the air
+    on_floor: bool | None = None
 
 
 @dataclass
@@ -805,6 +814,7 @@ class TeamExecutor:
             inner = getattr(skill, "inner", skill)
             if isinstance(inner, HandoffReceiver):
                 rec.attempts, rec.retargets = inner.attempts, inner.retargets
+                rec.on_floor = inner.on_floor
             truth = handoff_outcome(self.world, rec.part, rec.giver, rec.receiver) if rec.part.endswith("/") \
                 and rec.part != "unknown/" else None
             rec.success = bool(truth.success) if truth is not None else False

@@ -140,6 +140,28 @@ def parse_failure(text: str, robot_names: Sequence[str] | None = None) -> tuple[
 #: robot approaching a south-side placement (``PLACE_APPROACH`` out) clears the cache's
 #: north-row pick stations by the navigator's two robot radii plus margin
 CACHE_CENTER = (0.0, -2.4)
+#: deployment: the assembly robots start in a row this far north of the build-area origin,
+#: facing south [m] (they all drive to their homes at once) ...
+ASSEMBLY_ROW_Y = 2.6
+#: ... and the delivery robots in a row this far south of it, behind the cache, facing north
+#: [m]: a delivery robot with nothing to do yet waits where it stands, and the scene's default
+#: rows (0.85 m north of the origin) put it in the way of placements and of the north cell
+#: (one assembly robot with three delivery robots stalled that way). 1.05 m behind the cache's
+#: south pick stations (the navigator keeps 0.85 m between robots).
+DELIVERY_ROW_Y = -3.9
+#: distance between neighbouring start poses in a row [m] (two robot radii plus 0.2 m)
+START_SPACING = 1.0
+
+
+def start_poses(n_assembly: int, n_delivery: int) -> tuple[tuple[float, float, float], ...]:
+    """Start poses (x [m], y [m], yaw [rad]) of the team in robot order (assembly robots
+    first): see :data:`ASSEMBLY_ROW_Y` and :data:`DELIVERY_ROW_Y`."""
+    from youbotsim.scene import default_start_poses
+
+    north = default_start_poses(n_assembly, START_SPACING, ASSEMBLY_ROW_Y, per_row=8)
+    south = [(x, 2.0 * CACHE_CENTER[1] - y, -yaw) for (x, y, yaw) in
+             default_start_poses(n_delivery, START_SPACING, 2.0 * CACHE_CENTER[1] - DELIVERY_ROW_Y, per_row=8)]
+    return tuple(north) + tuple(south)
 
 # ============================================================================ config
 @dataclass(frozen=True)
@@ -435,7 +457,8 @@ def run_trial(
         raise ConfigError("run", "video", "needs an output folder")
 
     scene = build_team_scene(blueprint, TeamConfig(n_robots=config.n_robots, grip_force=skills.grip_force,
-                                                   cache_center=CACHE_CENTER))
+                                                   cache_center=CACHE_CENTER,
+                                                   start_poses=start_poses(config.n_assembly, config.n_delivery)))
     world = World(scene, world_cfg, seed=config.seed)
     team = A.Team(names[: config.n_assembly], names[config.n_assembly:], tuple(scene.cache.center))
     ex = TeamExecutor(world, blueprint, team, agent_cfg, skills, role_params=role_params(config, skills))
