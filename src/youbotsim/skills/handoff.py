@@ -451,13 +451,10 @@ class HandoffGiver(Skill):
         return MoveArm(self.ctx, [q_turn, solve_tool(ik, T, base, q_turn)])
 
     def _floor_lower(self, obs: RobotObservation) -> Skill:
-        base = self.ctx.base_estimate
-        assert base is not None
-        p = self.ctx.params
-        # from where the tool is now, on the fresh base estimate (as a placement does)
-        T_from = self.ctx.ik.tool_pose(obs.q_arm, base)
-        T_to = translate(self.T_tool_floor, (0, 0, -p.place_press))
-        return MoveArm(self.ctx, vertical_path(self.ctx.ik, T_from, T_to, base), p.approach_speed_scale)
+        from youbotsim.skills.place import lower_to
+
+        assert self.T_tool_floor is not None
+        return lower_to(self.ctx, obs.q_arm, self.T_tool_floor)  # as a placement does
 
     def _floor_open(self, obs: RobotObservation) -> Skill:
         """Work out where the part is (averaged fixes, encoders, FK), then let go. The part

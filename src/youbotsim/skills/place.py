@@ -346,14 +346,7 @@ class PlaceAtPose(Skill):
         return MoveArm(self.ctx, [q_high, solve_tool(ik, T, base, q_high)])
 
     def _lower(self, obs: RobotObservation) -> Skill:
-        base = self.ctx.base_estimate
-        assert base is not None
-        p = self.ctx.params
-        # from where the tool is now (FK of the encoders on the fresh base estimate: arm motions
-        # can turn a parked base a little)
-        T_from = self.ctx.ik.tool_pose(obs.q_arm, base)
-        T_to = translate(self.T_tool_target, (0, 0, -p.place_press))
-        return MoveArm(self.ctx, vertical_path(self.ctx.ik, T_from, T_to, base), p.approach_speed_scale)
+        return lower_to(self.ctx, obs.q_arm, self.T_tool_target)
 
     def _open(self, obs: RobotObservation) -> Skill:
         self.ctx.held = None
@@ -387,3 +380,15 @@ class PlaceAtPose(Skill):
         if self.t_start is None:
             self.t_start = obs.t
         return self.follow(self.chain, obs, inbox)
+
+
+def lower_to(ctx: RobotContext, q_arm: np.ndarray, T_tool_target: np.ndarray) -> MoveArm:
+    """The straight vertical stroke that sets a held part down: from where the tool is now
+    (FK of the encoders ``q_arm`` [rad] on the fresh base estimate: arm motions can turn a
+    parked base a little) to ``place_press`` below ``T_tool_target``, at the approach speed."""
+    base = ctx.base_estimate
+    assert base is not None
+    p = ctx.params
+    T_from = ctx.ik.tool_pose(q_arm, base)
+    T_to = translate(T_tool_target, (0, 0, -p.place_press))
+    return MoveArm(ctx, vertical_path(ctx.ik, T_from, T_to, base), p.approach_speed_scale)
