@@ -8,12 +8,14 @@ delayed 10 Hz fixes exactly as in the physics world.
 from __future__ import annotations
 
 import math
+from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-from youbotsim.blueprint import Pose
-from youbotsim.errors import PlanningError
+from youbotsim.blueprint import Pose, load_blueprint
+from youbotsim.errors import ConfigError, PlanningError
 from youbotsim.localization import Localization, LocalizationConfig, MarkerTruth
 from youbotsim.navigation import (
     ControlStatus,
@@ -32,6 +34,8 @@ from youbotsim.navigation import (
     slew_limit,
     world_to_body_velocity,
 )
+from youbotsim.scene import RobotGeometry, TeamConfig, layout_cache
+from youbotsim.skills.base import arena_cost_map
 from youbotsim.trajectory import BaseLimits
 
 ARM_OFFSET = np.array([0.45, 0.0])  # arm marker in the base frame [m]
@@ -288,3 +292,57 @@ def test_team_cost_map_zones_and_keep_out() -> None:
     depth = np.minimum(half - np.abs(pts[:, 0]), half - np.abs(pts[:, 1]))
     assert np.max(depth) < cm.resolution  # at most a corner grazed by a diagonal step
     assert len(path.waypoints) <= 6
+
+
+def _box_distance(pts: np.ndarray, center, half) -> np.ndarray:
+    du = np.maximum(np.abs(pts[:, 0] - center[0]) - half[0], 0.0)
+    dv = np.maximum(np.abs(pts[:, 1] - center[1]) - half[1], 0.0)
+    return np.hypot(du, dv)
+
+
+def test_clearance_band_keeps_passing_paths_off_and_lets_goals_in() -> None:
+    cm = CostMap((-3.0, 3.0), (-3.0, 3.0), resolution=0.05)
+    center, half = (0.0, 0.0), (1.3, 0.1)
+    cm.add_zone(Zone("cache", center, (half[0] + 0.3, half[1] + 0.3), cost=50.0))
+    cm.add_box_obstacle(center, half, inflate=0.30)  # less than the covering circle
+    band = cm.robot_radius + 0.1
+    cm.add_clearance_band(center, half, band, 100.0)
+    # passing along the long side: the path keeps the band's width once clear of the start
+    start, goal = (-1.8, -0.45), (1.8, -0.45)
+    pts = _polyline_points(plan_path(cm, start, goal).waypoints)
+    far = (np.linalg.norm(pts - start, axis=1) > 0.3) & (np.linalg.norm(pts - goal, axis=1) > 0.3)
+    assert np.min(_box_distance(pts[far], center, half)) > band - cm.resolution
+    # a station inside the band is reached, coming in from straight out
+    station = (0.4, -0.1 - 0.347)
+    path = plan_path(cm, (-1.8, -1.5), station)
+    assert path.waypoints[-1] == station
+    pts = _polyline_points(path.waypoints)
+    in_band = pts[_box_distance(pts, center, half) <= band]
+    assert np.ptp(in_band[:, 0]) < 2 * cm.resolution
+    with pytest.raises(ConfigError):
+        cm.add_clearance_band(center, half, -0.1, 1.0)
+    with pytest.raises(ConfigError):
+        cm.add_clearance_band(center, half, 0.1, math.inf)
+
+
+def test_arena_cost_map_paths_along_a_cache_row_clear_its_parts() -> None:
+    """The team's map (arena_cost_map plus the team's 0.30 m keep-out, team.PART_CLEARANCE):
+    a delivery robot driving from one south-row station to another, or past the row, stays a
+    covering circle away from the parts between the two ends (it once hugged the keep-out and
+    pushed the beams out of their slots)."""
+    root = Path(__file__).resolve().parents[1]
+    geometry = RobotGeometry((0.167, 0.0), (0.285, 0.18), 0.3975)  # the youBot model's numbers
+    cache = layout_cache(load_blueprint(root / "blueprints" / "tower.yaml"),
+                         TeamConfig(n_robots=4, cache_center=(0.0, -2.4)), geometry)
+    scene = SimpleNamespace(cache=cache, start_poses=((0.0, 0.9, -0.5 * math.pi),),
+                            robot_geometry=geometry)
+    cm = arena_cost_map(scene, margin=3.6)
+    cm.add_box_obstacle(cache.center, cache.half_extents, inflate=0.30)
+    south = [s for s in cache.slots if s.index % 2 == 1]
+    a, b = south[0].station[:2], south[-1].station[:2]  # the row's west and east ends
+    for start, goal in ((a, b), ((a[0] - 0.6, -2.0), (b[0] + 0.8, -3.2))):
+        pts = _polyline_points(plan_path(cm, start, goal).waypoints)
+        assert np.allclose(pts[-1], goal)
+        far = (np.linalg.norm(pts - start, axis=1) > 0.3) & (np.linalg.norm(pts - goal, axis=1) > 0.3)
+        d = _box_distance(pts[far], cache.center, cache.half_extents)
+        assert np.min(d) > geometry.radius, (start, goal, np.min(d))

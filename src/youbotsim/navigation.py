@@ -5,8 +5,9 @@ Pieces, from the bottom up:
 
 - :class:`CostMap`: a static 2-D grid over the arena for the *robot centre*. Cells carry a
   traversal cost (1 = free floor); zones such as the part cache and the build area add a high
-  cost so that robots cross them only when their goal lies inside; obstacles (inflated by the
-  robot's radius) and the arena border are lethal.
+  cost so that robots cross them only when their goal lies inside; clearance bands
+  (:meth:`CostMap.add_clearance_band`) add cost near an obstacle kept out by less than the
+  robot's radius; obstacles (inflated by the robot's radius) and the arena border are lethal.
 - :func:`team_cost_map`: that map for the team scene (cache and build area as zones, their
   footprints lethal).
 - :func:`plan_path`: 8-connected A* from start to goal on the cost map with other robots as
@@ -239,6 +240,28 @@ class CostMap:
         du = np.maximum(np.abs(u) - half_extents[0], 0.0)
         dv = np.maximum(np.abs(v) - half_extents[1], 0.0)
         self.lethal |= np.hypot(du, dv) <= grow
+
+    def add_clearance_band(
+        self, center: Sequence[float], half_extents: Sequence[float], width: float,
+        cost: float, yaw: float = 0.0,
+    ) -> None:
+        """Add ``cost`` per metre to every cell of a rectangle grown by ``width`` [m] on each
+        side (square corners).
+
+        A soft margin around an obstacle whose lethal inflation is smaller than the robot's
+        covering circle (a pick station faces its part closer than the circle allows): the
+        planner then keeps paths that merely pass the obstacle at least ``width`` away, while
+        a goal inside the band is still reached, by its shortest way in. Square rather than
+        rounded corners: a path rounds the band with one waypoint per corner (every waypoint
+        is a stop of the base trajectory), not with a waypoint per cell of an arc.
+        """
+        if not (cost >= 0.0 and math.isfinite(cost)):
+            raise ConfigError("CostMap.add_clearance_band", "cost", f"must be >= 0, got {cost}")
+        if not (width >= 0.0 and math.isfinite(width)):
+            raise ConfigError("CostMap.add_clearance_band", "width", f"must be >= 0, got {width}")
+        u, v = self._local(center, yaw)
+        inside = (np.abs(u) <= half_extents[0] + width) & (np.abs(v) <= half_extents[1] + width)
+        self.cost[inside] += cost
 
     def add_disk_obstacle(
         self, center: Sequence[float], radius: float, inflate: float | None = None
