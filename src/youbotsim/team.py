@@ -699,7 +699,9 @@ class TeamExecutor:
         ctx = self.contexts[name]
         if act.role == "give":
             giver = self._giver_at_free_cell(name, act.partner)
-            skill = _then_park(ctx, giver, self._wait_pose(name, act.partner))
+            park = self._wait_pose(name, act.partner)
+            others = [w for d in self.team.delivery if (w := self.layout.waits[(d, act.partner)]) != park]
+            skill = _then_park(ctx, giver, park, alternates=others)
             rec = self._open_handoff.get((act.partner, name))
             if rec is None:  # the receiver's record is missing (its start was not seen here)
                 rec = HandoffRecord(name, act.partner, ctx.held.part_name if ctx.held else "", now)
@@ -991,23 +993,27 @@ class _Wrapped(Skill):
         return cmd
 
 
-def _then_park(ctx: RobotContext, skill: Skill, park: BasePose, label: str = "park") -> Skill:
+def _then_park(ctx: RobotContext, skill: Skill, park: BasePose, label: str = "park",
+               alternates: Sequence[BasePose] = ()) -> Skill:
     """Run ``skill``, then (whatever its outcome) drive to ``park``: an idle delivery robot
     left at a giver station would block the next one; one leaving a pick station must back
-    out before it turns."""
-    return _Parked(ctx, skill, park, label)
+    out before it turns. If ``park`` stays blocked, try ``alternates`` in turn (three givers
+    queueing at one cell: one stuck next to the station blocked the others for good)."""
+    return _Parked(ctx, skill, park, label, alternates)
 
 
 class _Parked(Skill):
     """Runs ``inner``, then drives to ``park``; reports ``inner``'s outcome. ``chain`` is the
     inner skill's chain, with a ``park`` step appended to its log."""
 
-    def __init__(self, ctx: RobotContext, inner: Skill, park: BasePose, label: str = "park") -> None:
+    def __init__(self, ctx: RobotContext, inner: Skill, park: BasePose, label: str = "park",
+                 alternates: Sequence[BasePose] = ()) -> None:
         super().__init__()
         self.ctx = ctx
         self.inner = inner
         self.park_pose = park
         self.label = label
+        self.alternates = list(alternates)
         self.chain = getattr(inner, "chain", None)
         self._park: Navigate | None = None
         self._t_park = 0.0
@@ -1030,6 +1036,10 @@ class _Parked(Skill):
         if self._park.done and not self.done:
             if self.chain is not None:
                 self.chain.log.append((self.label, self._t_park, obs.t, self._park.status.value))
+            if self._park.status != SkillStatus.SUCCEEDED and self.alternates:
+                self._park = Navigate(self.ctx, NavGoal(self.alternates.pop(0)))
+                self._t_park = obs.t
+                return cmd
             if self.inner.status == SkillStatus.SUCCEEDED:
                 self.succeed(obs.t)
             else:
