@@ -254,3 +254,17 @@ def test_five_layer_tower_three_plus_two_completes(tower5):
 def test_tower_record_is_deterministic():
     cfg = TrialConfig(TOWER, 2, 2, seed=2, max_time=300.0)
     assert comparable(run_trial(cfg)) == comparable(run_trial(cfg))
+
+
+@pytest.mark.slow
+def test_tower_one_plus_three_with_the_calibration_completes():
+    # three givers queue at one cell; one whose waiting pose is blocked tries the others
+    # (seed 8000 stalled at 5 of 12 before); the calibration's per-role speeds end to end
+    from youbotsim.experiments import load_calibration
+
+    cal = load_calibration(Path(TOWER).resolve().parents[1] / "experiments" / "calibration.yaml")
+    rec = run_trial(TrialConfig(TOWER, 1, 3, seed=8000, overrides=cal))
+    _check_complete(rec, 12)
+    assert rec["parameters"]["overrides"]["delivery.base_speed"] == "0.8"
+    assert rec["parameters"]["role_skills"]["delivery"]["base_speed"] == 0.8
+    assert rec["parameters"]["role_skills"]["assembly"]["arm_speed_scale"] == 0.15

@@ -5,7 +5,8 @@ A record is plain JSON (a dict). Top-level keys (:data:`REQUIRED_KEYS`):
 - ``schema``: :data:`SCHEMA` (bumped when a key changes meaning).
 - ``blueprint``: name, file and number of parts; ``seed``; ``team``: the numbers of assembly
   and delivery robots; ``parameters``: every setting of the trial (skill, world, agent and
-  trial parameters, the ``--set`` overrides, the supply schedule, the failures).
+  trial parameters, per-role skill parameters under ``role_skills``, the ``--set`` overrides,
+  the supply schedule, the failures).
 - ``runtime_s``: simulated seconds from deployment to the end of the trial (the last placement
   when it completes, else when it stopped).
 - ``success``: every part placed and the structure standing; ``failure``: why not, or null.

@@ -390,6 +390,8 @@ class TeamExecutor:
         self.blueprint = blueprint
         self.team = team
         self.params = params or SkillParams()
+        #: role -> that role's own skill parameters (only roles with overrides)
+        self.role_params: dict[str, SkillParams] = dict(role_params or {})
         self.agent_config = agent_config or A.AgentConfig()
         scene = world.scene
         for name in team.names:

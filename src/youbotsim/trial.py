@@ -461,7 +461,8 @@ def run_trial(
                                                    start_poses=start_poses(config.n_assembly, config.n_delivery)))
     world = World(scene, world_cfg, seed=config.seed)
     team = A.Team(names[: config.n_assembly], names[config.n_assembly:], tuple(scene.cache.center))
-    ex = TeamExecutor(world, blueprint, team, agent_cfg, skills, role_params=role_params(config, skills))
+    roles = role_params(config, skills)
+    ex = TeamExecutor(world, blueprint, team, agent_cfg, skills, role_params=roles)
 
     recorder = VideoRecorder(scene.model, Path(out_dir) / "trial.mp4", config.video_fps, config.video_speed,
                              config.video_size, _extent(scene, ex)) if video else None
@@ -648,6 +649,8 @@ def _make_record(config: TrialConfig, bp_path: Path, blueprint: Blueprint, skill
                  "assembly_robots": list(ex.team.assembly), "delivery_robots": list(ex.team.delivery)},
         "parameters": {
             "skills": dataclasses.asdict(skills),
+            # per role, where ``assembly.X`` / ``delivery.X`` overrides give it its own
+            "role_skills": {r: dataclasses.asdict(p) for r, p in sorted(ex.role_params.items())},
             "localization": dataclasses.asdict(world_cfg.localization),
             "network": dataclasses.asdict(world_cfg.network),
             "control_period": world.control_period,
