@@ -128,6 +128,13 @@ def _check_complete(rec, n_parts):
     assert h["successes"] >= n_parts and h["attempts"] >= h["successes"]
 
 
+def _check_stopped_dead(rec, robot, t):
+    """``robot`` stopped at ``t`` [s] and started nothing after it."""
+    dead = next(r for r in rec["robots"] if r["name"] == robot)
+    assert dead["failed_at"] == pytest.approx(t, abs=0.05)
+    assert all(a["t0"] <= t + 0.05 for a in rec["activity_log"][robot])
+
+
 def test_square_one_plus_one_completes(tmp_path):
     rec = run_trial(TrialConfig(SQUARE, 1, 1, seed=0), tmp_path)
     _check_complete(rec, 4)
@@ -186,9 +193,7 @@ def test_tower_completes_when_a_delivery_robot_fails():
     # seed 1: youbot3 dies at 150 s holding a beam; the cache's two spare beams make up for it
     rec = run_trial(TrialConfig(TOWER, 2, 2, seed=1, failures=(("youbot3", 150.0),)))
     _check_complete(rec, 12)
-    dead = next(r for r in rec["robots"] if r["name"] == "youbot3")
-    assert dead["failed_at"] == pytest.approx(150.0, abs=0.05)
-    assert all(a["t0"] <= 150.0 + 0.05 for a in rec["activity_log"]["youbot3"])
+    _check_stopped_dead(rec, "youbot3", 150.0)
 
 
 @pytest.mark.slow
@@ -240,9 +245,7 @@ def test_five_layer_tower_completes_when_a_delivery_robot_fails(tower5):
     # by 90 deg and the other delivery robot waits behind that cell's giver station
     rec = run_trial(TrialConfig(tower5, 2, 2, seed=1, failures=(("youbot3", 150.0),)))
     _check_complete(rec, 10)
-    dead = next(r for r in rec["robots"] if r["name"] == "youbot3")
-    assert dead["failed_at"] == pytest.approx(150.0, abs=0.05)
-    assert all(a["t0"] <= 150.0 + 0.05 for a in rec["activity_log"]["youbot3"])
+    _check_stopped_dead(rec, "youbot3", 150.0)
 
 
 @pytest.mark.slow

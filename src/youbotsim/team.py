@@ -411,7 +411,7 @@ class TeamExecutor:
         for k, name in enumerate(team.names):
             prio = 10.0 + k if name in team.assembly else float(k)
             role = "assembly" if name in team.assembly else "delivery"
-            own = (role_params or {}).get(role, self.params)
+            own = self.role_params.get(role, self.params)
             self.contexts[name] = RobotContext(
                 name, ArmIK(), own, self.cost_map, Radio(world.network, name), priority=prio,
             )
@@ -656,15 +656,11 @@ class TeamExecutor:
         dead = self._dead_xy(name)
         if not dead:
             return own
-        clear = 2.0 * self.world.scene.robot_geometry.radius + 0.1
         candidates = [own] + [self.layout.waits[(d, target)] for d in self.team.delivery if d != name]
         for c in self._free_cells(name, target):
             gx, gy, gyaw = c.giver_station
             candidates.append((gx - WAIT_BACK * math.cos(gyaw), gy - WAIT_BACK * math.sin(gyaw), gyaw))
-        for pose in candidates:
-            if all(math.hypot(pose[0] - x, pose[1] - y) >= clear for x, y in dead):
-                return pose
-        return own
+        return next((pose for pose in candidates if self._clear_of(dead, pose)), own)
 
     def _nearest_home(self, xy: Sequence[float]) -> str:
         locs = self.agents[self.team.assembly[0]].partition.task_locations
@@ -731,13 +727,17 @@ class TeamExecutor:
         heading = _wrap(cell.axis_yaw + math.pi)  # the receiver's heading at its home
         candidates = [cell] + [cell_facing(home[:2], heading + d, ctx) for d in (0.5 * math.pi, -0.5 * math.pi)]
         dead = self._dead_xy(name)
-        clear = 2.0 * self.world.scene.robot_geometry.radius + 0.1
-        return [c for c in candidates
-                if all(math.hypot(c.giver_station[0] - x, c.giver_station[1] - y) >= clear for x, y in dead)]
+        return [c for c in candidates if self._clear_of(dead, c.giver_station)]
 
     def _dead_xy(self, name: str) -> list[tuple[float, float]]:
         """Last fixes (x, y) [m] of the robots ``name`` believes dead."""
         return [xy for r in sorted(self.agents[name].dead) if (xy := self._fix_xy(r)) is not None]
+
+    def _clear_of(self, dead: Sequence[tuple[float, float]], pose: Sequence[float]) -> bool:
+        """A robot at ``pose`` (x, y, ...) keeps two robot radii plus 0.1 m from every one of
+        ``dead`` (x, y) [m]: a goal closer to a frozen robot is blocked for good."""
+        clear = 2.0 * self.world.scene.robot_geometry.radius + 0.1
+        return all(math.hypot(pose[0] - x, pose[1] - y) >= clear for x, y in dead)
 
     def _giver_at_free_cell(self, name: str, receiver: str) -> HandoffGiver:
         """The giver skill at the first of :meth:`_free_cells` where the held part can be
@@ -901,21 +901,12 @@ def _after_release_recovery(ctx: RobotContext, place: PlaceAtPose, home: BasePos
     """When a placement fails after the gripper opened at the target (the part is down; e.g.
     the straight withdrawal is out of reach), raise the open gripper as far straight up as
     the arm reaches, back away, take the carry pose and go home."""
-    from youbotsim.skills.arm import carry_pose, translate, vertical_path
+    from youbotsim.skills.arm import carry_pose, translate
     from youbotsim.skills.base import MoveArm
 
     def rise(o: RobotObservation) -> Skill | None:
-        base = ctx.base_estimate
-        if base is None:
-            return None
         T_from = translate(place.T_tool_target, (0, 0, -ctx.params.place_press))
-        for h in (ctx.params.lift_height, 0.06, 0.04, 0.03, 0.02):
-            try:
-                path = vertical_path(ctx.ik, T_from, translate(place.T_tool_target, (0, 0, h)), base, n=2)
-            except PlanningError:
-                continue
-            return MoveArm(ctx, path, ctx.params.approach_speed_scale)
-        return None
+        return _straight_up(ctx, T_from, place.T_tool_target, (ctx.params.lift_height, 0.06, 0.04, 0.03, 0.02))
 
     def retreat(o: RobotObservation) -> Skill:
         x, y, yaw = place.station
@@ -1071,20 +1062,11 @@ class _RecoverFailedPick(Skill):
         return self._recovery.phase if self._recovery is not None else self.pick.phase
 
     def _rise(self, o: RobotObservation) -> Skill | None:
-        from youbotsim.skills.arm import translate, vertical_path
-        from youbotsim.skills.base import MoveArm
-
         base = self.ctx.base_estimate
         if base is None:
             return None
         T_now = self.ctx.ik.tool_pose(o.q_arm, base)
-        for h in (self.ctx.params.pregrasp_height, 0.06, 0.04, 0.02):
-            try:
-                path = vertical_path(self.ctx.ik, T_now, translate(T_now, (0, 0, h)), base, n=2)
-            except PlanningError:
-                continue
-            return MoveArm(self.ctx, path, self.ctx.params.approach_speed_scale)
-        return None
+        return _straight_up(self.ctx, T_now, T_now, (self.ctx.params.pregrasp_height, 0.06, 0.04, 0.02))
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         from youbotsim.skills.arm import carry_pose
@@ -1118,6 +1100,25 @@ class _RecoverFailedPick(Skill):
                 reason += f"; recovery: {self._recovery.reason}"
             self.fail(obs.t, reason)
         return cmd
+
+
+def _straight_up(ctx: RobotContext, T_from: np.ndarray, T_ref: np.ndarray, heights: Sequence[float]) -> Skill | None:
+    """A vertical tool stroke from ``T_from`` up to the first of ``heights`` [m] above
+    ``T_ref`` that the arm reaches, at the approach speed; ``None`` without a base estimate
+    or if none is reachable."""
+    from youbotsim.skills.arm import translate, vertical_path
+    from youbotsim.skills.base import MoveArm
+
+    base = ctx.base_estimate
+    if base is None:
+        return None
+    for h in heights:
+        try:
+            path = vertical_path(ctx.ik, T_from, translate(T_ref, (0, 0, h)), base, n=2)
+        except PlanningError:
+            continue
+        return MoveArm(ctx, path, ctx.params.approach_speed_scale)
+    return None
 
 
 def _holds_after_release(receiver: Skill) -> bool:
