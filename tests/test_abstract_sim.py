@@ -6,6 +6,7 @@ import random
 from pathlib import Path
 
 from _blueprints import make_blueprint
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -156,3 +157,18 @@ def test_lookahead_fetches_the_next_layer_while_the_first_is_being_placed():
     assert not [t0 for (t0, _t1, kind, _d) in runs[False].activity_log["del0"] if kind.startswith("fetch")][2] < sorted(
         t for t, _, _ in runs[False].placements)[1]
     assert runs[True].completion_time < runs[False].completion_time
+
+
+@pytest.mark.xfail(
+    reason="known deadlock (found by the property test): both delivery robots fetch a t1 part, the "
+           "blueprint has one; the one whose part is surplus holds it with no target anywhere and, as a "
+           "delivery robot has no way to put a part back, never fetches the t0 parts; the other "
+           "delivery robot dies at 3 s. 1 of 3 placed.",
+    strict=True,
+)
+def test_a_surplus_part_in_the_last_delivery_robots_gripper_does_not_stop_the_build():
+    bp = _random_bp(0, 3, 2)
+    spares = [SupplyEvent(0.0, t, pt.supply + 4) for t, pt in bp.part_types.items()]
+    r = AbstractSim(bp, 3, 2, 1, config=AgentConfig(supply_aware=False), supply_events=spares,
+                    failures={"del0": 3.0}, t_max=5000.0).run()
+    assert r.completed, f"stopped at t={r.completion_time} with {len(r.placements)}/3 parts"
