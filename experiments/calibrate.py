@@ -13,8 +13,8 @@ import dataclasses
 import sys
 from pathlib import Path
 
-from youbotsim import experiments as E
-from youbotsim import stats
+from youbotsim.experiments import runner as E
+from youbotsim.experiments import stats
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -10,10 +10,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from youbotsim.abstract_sim import AbstractSim, SupplyEvent, Timing
-from youbotsim.agents import AgentConfig
+from youbotsim.sim.abstract import AbstractSim, SupplyEvent, Timing
+from youbotsim.team.agents import AgentConfig
 from youbotsim.blueprint import load_blueprint
-from youbotsim.network import BernoulliLoss
+from youbotsim.physics.network import BernoulliLoss
 
 SQUARE = Path(__file__).resolve().parents[1] / "blueprints" / "square.yaml"
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from _blueprints import make_blueprint
 
-from youbotsim.agents import (
+from youbotsim.team.agents import (
     AgentConfig,
     Arrived,
     AssemblyAgent,
@@ -159,7 +159,7 @@ def test_roles_are_checked():
 
 
 def test_a_part_nobody_needs_any_more_goes_back_to_the_cache():
-    from youbotsim.agents import Return
+    from youbotsim.team.agents import Return
 
     bp = _bp()
     cfg = AgentConfig(hold_timeout=3.0)

@@ -1,4 +1,4 @@
-"""Tests of youbotsim.experiments: configs, specs, the runner (pool, resume, atomic records,
+"""Tests of youbotsim.experiments.runner: configs, specs, the runner (pool, resume, atomic records,
 crashes) with fake trial functions instead of the physics."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from youbotsim import experiments as E
+from youbotsim.experiments import runner as E
 from youbotsim.errors import ConfigError
 
 

@@ -6,8 +6,8 @@ import argparse
 import csv
 import json
 
-from youbotsim.cli import main
-from youbotsim.commands import figure2
+from youbotsim.cli.main import main
+from youbotsim.cli import figure2
 
 
 def test_figure2_writes_csv_png_json(tmp_path, capsys):

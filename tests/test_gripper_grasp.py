@@ -19,7 +19,7 @@ import pytest
 from ruckig import InputParameter, Result, Ruckig, Trajectory
 
 from youbotsim import constants as C
-from youbotsim import robot as R
+from youbotsim.physics import robot as R
 
 PARTS_DIR = Path(__file__).resolve().parents[1] / "models" / "parts"
 BEAM_XML = PARTS_DIR / "beam.xml"
@@ -72,7 +72,7 @@ class GraspRun:
 
 
 class GraspRig:
-    """Steps one robot and one part, with the servo helpers of :mod:`youbotsim.robot`."""
+    """Steps one robot and one part, with the servo helpers of :mod:`youbotsim.physics.robot`."""
 
     def __init__(self, model: mujoco.MjModel, x_part: float) -> None:
         self.m = model

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from youbotsim.cli import main
+from youbotsim.cli.main import main
 
 
 def test_success_exits_0_and_prints_the_outcome(capsys: pytest.CaptureFixture[str]) -> None:

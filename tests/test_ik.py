@@ -1,4 +1,4 @@
-"""Tests of youbotsim.ik on the real robot model (models/youbot/youbot.xml).
+"""Tests of youbotsim.motion.ik on the real robot model (models/youbot/youbot.xml).
 
 Every reached pose is checked by an independent forward-kinematics pass of MuJoCo on a fresh
 MjData, never by the solver's own bookkeeping.
@@ -16,8 +16,8 @@ import pytest
 from youbotsim import constants as C
 from youbotsim.blueprint import Pose
 from youbotsim.errors import PlanningError
-from youbotsim.ik import HOME_ARM, ArmIK, base_pose_from_fix, tool_target, yaw_rotation
-from youbotsim.localization import Fix
+from youbotsim.motion.ik import HOME_ARM, ArmIK, base_pose_from_fix, tool_target, yaw_rotation
+from youbotsim.physics.localization import Fix
 
 ROOT = Path(__file__).resolve().parents[1]
 DEG = math.pi / 180.0
@@ -159,7 +159,7 @@ def test_giver_grasp_point_from_own_knowledge_matches_scene(ik: ArmIK) -> None:
 
 
 def test_linear_tool_move_goes_straight_down(ik: ArmIK) -> None:
-    from youbotsim.ik import LinearToolMove
+    from youbotsim.motion.ik import LinearToolMove
 
     base = np.array([0.0, 0.0, -math.pi / 2])
     grasp = np.array([0.0, -0.382, 0.028])  # a cache pick: 0.215 m ahead of the J1 axis

@@ -1,4 +1,4 @@
-"""Tests of youbotsim.localization: capture rate, latency, noise statistics, determinism."""
+"""Tests of youbotsim.physics.localization: capture rate, latency, noise statistics, determinism."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 
 from youbotsim.blueprint import Pose
 from youbotsim.errors import ConfigError
-from youbotsim.localization import (
+from youbotsim.physics.localization import (
     Fix,
     Localization,
     LocalizationConfig,

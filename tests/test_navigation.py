@@ -1,4 +1,4 @@
-"""Tests of youbotsim.navigation: planner, cost zones, other robots, controllers.
+"""Tests of youbotsim.motion.navigation: planner, cost zones, other robots, controllers.
 
 The closed-loop tests drive a kinematic stand-in of the base (a first-order velocity lag,
 integrated at 2 ms) through the real localization model, so the controllers see noisy,
@@ -16,8 +16,8 @@ import pytest
 
 from youbotsim.blueprint import Pose, load_blueprint
 from youbotsim.errors import ConfigError, PlanningError
-from youbotsim.localization import Localization, LocalizationConfig, MarkerTruth
-from youbotsim.navigation import (
+from youbotsim.physics.localization import Localization, LocalizationConfig, MarkerTruth
+from youbotsim.motion.navigation import (
     ControlStatus,
     CostMap,
     NavGoal,
@@ -34,9 +34,9 @@ from youbotsim.navigation import (
     slew_limit,
     world_to_body_velocity,
 )
-from youbotsim.scene import RobotGeometry, TeamConfig, layout_cache
+from youbotsim.physics.scene import RobotGeometry, TeamConfig, layout_cache
 from youbotsim.skills.base import arena_cost_map
-from youbotsim.trajectory import BaseLimits
+from youbotsim.motion.trajectory import BaseLimits
 
 ARM_OFFSET = np.array([0.45, 0.0])  # arm marker in the base frame [m]
 DT = 0.002
@@ -277,7 +277,7 @@ def test_two_navigators_crossing_do_not_collide() -> None:
 
 
 def test_team_cost_map_zones_and_keep_out() -> None:
-    from youbotsim.navigation import team_cost_map
+    from youbotsim.motion.navigation import team_cost_map
 
     cm = team_cost_map((-4.0, 4.0), (-4.0, 4.0), (0.0, 0.0), (0.26, 0.26), (0.0, -1.5),
                        (1.14, 0.1))

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from youbotsim.errors import ConfigError
-from youbotsim.network import BernoulliLoss, ConstantLatency, Network, UniformLatency
+from youbotsim.physics.network import BernoulliLoss, ConstantLatency, Network, UniformLatency
 
 
 def _net(**kw) -> Network:

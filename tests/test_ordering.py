@@ -10,11 +10,11 @@ from _blueprints import make_blueprint
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from youbotsim.abstract_sim import AbstractSim, SupplyEvent, Timing
-from youbotsim.agents import AgentConfig
+from youbotsim.sim.abstract import AbstractSim, SupplyEvent, Timing
+from youbotsim.team.agents import AgentConfig
 from youbotsim.blueprint import load_blueprint
 from youbotsim.errors import ConfigError
-from youbotsim.ordering import OrderingState
+from youbotsim.scheduling.ordering import OrderingState
 
 
 def _iii_b_blueprint():

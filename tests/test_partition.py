@@ -7,7 +7,7 @@ from _blueprints import make_blueprint
 
 from youbotsim.blueprint import load_blueprint
 from youbotsim.errors import ConfigError
-from youbotsim.partition import partition
+from youbotsim.scheduling.partition import partition
 
 
 def _grid(nx: int = 8, ny: int = 5):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from youbotsim.errors import ConfigError
-from youbotsim.record import REQUIRED_KEYS, SCHEMA, comparable, load_record, to_jsonable, write_record
+from youbotsim.trial.record import REQUIRED_KEYS, SCHEMA, comparable, load_record, to_jsonable, write_record
 
 
 def _record(**extra):

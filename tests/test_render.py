@@ -1,11 +1,11 @@
-"""Headless rendering (youbotsim.render) and the render/view commands."""
+"""Headless rendering (youbotsim.viz.render) and the render/view commands."""
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
 
-from youbotsim import render  # first: it sets MUJOCO_GL before mujoco is imported
+from youbotsim.viz import render  # first: it sets MUJOCO_GL before mujoco is imported
 
 import imageio.v2 as imageio
 import mujoco
@@ -14,10 +14,10 @@ import pytest
 
 from youbotsim import constants as C
 from youbotsim.blueprint import load_blueprint
-from youbotsim.cli import main
-from youbotsim.commands import view
+from youbotsim.cli.main import main
+from youbotsim.cli import view
 from youbotsim.errors import ConfigError
-from youbotsim.scene import TeamConfig, build_team_scene
+from youbotsim.physics.scene import TeamConfig, build_team_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -1,4 +1,4 @@
-"""Tests of youbotsim.reports: tables derived from (fake) records, checked by hand."""
+"""Tests of youbotsim.experiments.reports: tables derived from (fake) records, checked by hand."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ from pathlib import Path
 import pytest
 
 from _fake_trials import fake_record
-from youbotsim import experiments as E
-from youbotsim import reports as R
+from youbotsim.experiments import runner as E
+from youbotsim.experiments import reports as R
 
 
 def _records(tmp_path: Path, name: str, trials: int | None = None) -> tuple[E.Experiment, list[dict]]:

@@ -1,4 +1,4 @@
-"""youbotsim.robot: spec edits, name index, control conversions, planar IK."""
+"""youbotsim.physics.robot: spec edits, name index, control conversions, planar IK."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from youbotsim import constants as C
-from youbotsim import robot as R
+from youbotsim.physics import robot as R
 from youbotsim.errors import ConfigError, PlanningError
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from youbotsim.cli import main
+from youbotsim.cli.main import main
 
 SQUARE = str(Path(__file__).resolve().parents[1] / "blueprints" / "square.yaml")
 

@@ -1,4 +1,4 @@
-"""The team scene builder (youbotsim.scene): structure, layout, and physics of resting parts."""
+"""The team scene builder (youbotsim.physics.scene): structure, layout, and physics of resting parts."""
 
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import pytest
 from youbotsim import constants as C
 from youbotsim.blueprint import Blueprint, Part, PartType, Pose, load_blueprint
 from youbotsim.errors import ConfigError
-from youbotsim.scene import (
+from youbotsim.physics.scene import (
     CACHE_PICK_REACH,
     FINGER_SQUEEZE,
     PhysicsOptions,
@@ -269,7 +269,7 @@ def _arm_numbers(m: mujoco.MjModel, d: mujoco.MjData, prefix: str) -> dict[str, 
 def test_top_down_pick_pose_at_each_station_is_clear(name: str) -> None:
     """At every station, the arm IK puts the open gripper around the part, pointing down,
     fingers closing across the part's y, without touching anything; 0.1 m higher too."""
-    from youbotsim import robot as youbot
+    from youbotsim.physics import robot as youbot
 
     sc = build_team_scene(blueprint(name), TeamConfig(n_robots=1, physics=PhysicsOptions(sleep=False)))
     m, d = sc.model, sc.make_data()
@@ -387,7 +387,7 @@ def test_cache_holds_its_parts_at_rest(name: str) -> None:
 def test_a_part_can_be_picked_from_its_slot_by_friction(name: str, part: str) -> None:
     """Robot at the slot's station, open gripper above the part, down, close, lift 0.1 m: the
     part comes up in the fingers (friction only) and its neighbours stay in their slots."""
-    from youbotsim import robot as youbot
+    from youbotsim.physics import robot as youbot
 
     sc = scene(name, 1, sleep=True)
     m, d = sc.model, sc.make_data()

@@ -108,10 +108,10 @@ def test_a_cube_giver_that_gives_up_leaves_the_cube_on_the_floor() -> None:
 
 
 def _ctx():
-    from youbotsim.ik import ArmIK
-    from youbotsim.network import Network
+    from youbotsim.motion.ik import ArmIK
+    from youbotsim.physics.network import Network
     from youbotsim.skills.base import Radio, RobotContext
-    from youbotsim.navigation import CostMap
+    from youbotsim.motion.navigation import CostMap
 
     return RobotContext("youbot1", ArmIK(), SkillParams(), CostMap((-3, 3), (-3, 3)),
                         Radio(Network(np.random.default_rng(0)), "youbot1"))

@@ -6,7 +6,7 @@ import pytest
 
 from youbotsim.errors import ConfigError
 from youbotsim.skills.params import SkillParams, apply_overrides, describe, parse_set_pairs
-from youbotsim.world import WorldConfig
+from youbotsim.physics.world import WorldConfig
 
 
 def test_defaults_are_valid_and_every_parameter_is_documented() -> None:

@@ -14,16 +14,16 @@ import pytest
 
 from youbotsim.blueprint import Pose, load_blueprint
 from youbotsim.errors import PlanningError
-from youbotsim.ik import ArmIK
-from youbotsim.navigation import NavGoal
-from youbotsim.scene import TeamConfig, build_team_scene
+from youbotsim.motion.ik import ArmIK
+from youbotsim.motion.navigation import NavGoal
+from youbotsim.physics.scene import TeamConfig, build_team_scene
 from youbotsim.skills.arm import carry_pose, grasp_tool_pose, outward_yaw, pose_matrix, station_facing
 from youbotsim.skills.base import Navigate, SkillStatus
 from youbotsim.skills.params import SkillParams
 from youbotsim.skills.pick import PickFromCache
 from youbotsim.skills.place import PlaceAtPose
 from youbotsim.skills.scenario import BLUEPRINTS, make_context, square_blueprint
-from youbotsim.world import World, WorldConfig
+from youbotsim.physics.world import World, WorldConfig
 
 
 def _run(world: World, robot: str, skill, limit: float = 120.0) -> None:

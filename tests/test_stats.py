@@ -1,4 +1,4 @@
-"""Tests of youbotsim.stats: t distribution, summaries, Wilson and Welch against known values."""
+"""Tests of youbotsim.experiments.stats: t distribution, summaries, Wilson and Welch against known values."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from youbotsim import stats
+from youbotsim.experiments import stats
 from youbotsim.errors import ConfigError
 
 

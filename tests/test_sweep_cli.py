@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 
 from _fake_trials import fake_record
-from youbotsim import experiments as E
-from youbotsim.cli import main
-from youbotsim.commands import sweep as S
+from youbotsim.experiments import runner as E
+from youbotsim.cli.main import main
+from youbotsim.cli import sweep as S
 from youbotsim.errors import ConfigError
 
 

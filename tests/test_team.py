@@ -8,14 +8,14 @@ from pathlib import Path
 
 import pytest
 
-from youbotsim import agents as A
+from youbotsim.team import agents as A
 from youbotsim.blueprint import load_blueprint
-from youbotsim.ik import ArmIK
-from youbotsim.scene import BUILD_AREA_HALF, TeamConfig, build_team_scene
+from youbotsim.motion.ik import ArmIK
+from youbotsim.physics.scene import BUILD_AREA_HALF, TeamConfig, build_team_scene
 from youbotsim.skills.base import Radio, RobotContext, arena_cost_map
 from youbotsim.skills.params import SkillParams
-from youbotsim.team import AGENT_MESSAGES, CACHE, HOME_RADIUS, CacheKeeper, TeamExecutor, plan_layout
-from youbotsim.world import World
+from youbotsim.executor.team import AGENT_MESSAGES, CACHE, HOME_RADIUS, CacheKeeper, TeamExecutor, plan_layout
+from youbotsim.physics.world import World
 
 BLUEPRINTS = Path(__file__).resolve().parents[1] / "blueprints"
 
@@ -36,7 +36,7 @@ def tower_scene(tower):
 
 
 def _ctx(scene) -> RobotContext:
-    from youbotsim.network import Network
+    from youbotsim.physics.network import Network
     import numpy as np
 
     return RobotContext("youbot0", ArmIK(), SkillParams(), arena_cost_map(scene),
@@ -142,7 +142,7 @@ def test_executor_deploys_over_the_network_only():
 @pytest.mark.parametrize("n_asm,n_del", [(1, 3), (3, 3), (2, 4)])
 def test_delivery_robots_start_clear_of_the_layout_and_the_cache(tower, tower_scene, n_asm, n_del):
     # a delivery robot with nothing to do yet stays where it started: not in anyone's way
-    from youbotsim.trial import CACHE_CENTER, start_poses
+    from youbotsim.trial.runner import CACHE_CENTER, start_poses
 
     trial_scene = build_team_scene(tower, TeamConfig(n_robots=n_asm + n_del, cache_center=CACHE_CENTER,
                                                      start_poses=start_poses(n_asm, n_del)))

@@ -1,4 +1,4 @@
-"""Tests of youbotsim.trajectory: ruckig wrappers, limits, chaining, yaw unwrapping."""
+"""Tests of youbotsim.motion.trajectory: ruckig wrappers, limits, chaining, yaw unwrapping."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from youbotsim.errors import ConfigError, PlanningError
-from youbotsim.trajectory import (
+from youbotsim.motion.trajectory import (
     ArmLimits,
     BaseLimits,
     plan_base_trajectory,

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 from youbotsim.errors import ConfigError
-from youbotsim.record import comparable
-from youbotsim.trial import (
+from youbotsim.trial.record import comparable
+from youbotsim.trial.runner import (
     SupplyRule,
     TrialConfig,
     draw_text,
@@ -81,10 +81,10 @@ def test_config_validation_and_overrides():
 
 
 def test_role_overrides_reach_only_that_roles_robots():
-    from youbotsim.scene import TeamConfig, build_team_scene
-    from youbotsim.team import TeamExecutor
-    from youbotsim.world import World
-    from youbotsim import agents as A
+    from youbotsim.physics.scene import TeamConfig, build_team_scene
+    from youbotsim.executor.team import TeamExecutor
+    from youbotsim.physics.world import World
+    from youbotsim.team import agents as A
     from youbotsim.blueprint import load_blueprint
 
     cfg = TrialConfig(SQUARE, 1, 2, overrides=(("arm_speed_scale", "0.6"), ("assembly.arm_speed_scale", "0.3"),
@@ -263,7 +263,7 @@ def test_tower_record_is_deterministic():
 def test_tower_one_plus_three_with_the_calibration_completes():
     # three givers queue at one cell; one whose waiting pose is blocked tries the others
     # (seed 8000 stalled at 5 of 12 before); the calibration's per-role speeds end to end
-    from youbotsim.experiments import load_calibration
+    from youbotsim.experiments.runner import load_calibration
 
     cal = load_calibration(Path(TOWER).resolve().parents[1] / "experiments" / "calibration.yaml")
     rec = run_trial(TrialConfig(TOWER, 1, 3, seed=8000, overrides=cal))

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from youbotsim.cli import main
+from youbotsim.cli.main import main
 
 ROOT = Path(__file__).resolve().parents[1]
 BLUEPRINTS = ROOT / "blueprints"
@@ -119,7 +119,7 @@ def test_cycle_is_printed(tmp_path: Path, capsys: pytest.CaptureFixture[str]) ->
 def test_as_a_real_process(tmp_path: Path) -> None:
     """The console entry point: exit codes and streams as a user sees them, no traceback."""
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
-    cmd = [sys.executable, "-m", "youbotsim.cli", "validate"]
+    cmd = [sys.executable, "-m", "youbotsim.cli.main", "validate"]
     good = subprocess.run(cmd + [str(BLUEPRINTS / "tower.yaml")], capture_output=True, text=True, env=env)
     assert good.returncode == 0 and good.stderr == "" and "12 parts" in good.stdout
     bad = tmp_path / "bad.yaml"

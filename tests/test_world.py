@@ -1,4 +1,4 @@
-"""The world (youbotsim.world): the one place that steps physics.
+"""The world (youbotsim.physics.world): the one place that steps physics.
 
 Checks the control-period contract, observations (own fix, the others' fixes, no ground truth),
 message delivery through :meth:`World.tick`, the grip-force setting, blow-up detection, the
@@ -16,9 +16,9 @@ import pytest
 
 from youbotsim.blueprint import Pose
 from youbotsim.errors import ConfigError, PhysicsError
-from youbotsim.localization import LocalizationConfig
-from youbotsim.scene import TeamConfig, TeamScene, build_team_scene
-from youbotsim.world import RobotCommand, World, WorldConfig
+from youbotsim.physics.localization import LocalizationConfig
+from youbotsim.physics.scene import TeamConfig, TeamScene, build_team_scene
+from youbotsim.physics.world import RobotCommand, World, WorldConfig
 from youbotsim.skills.scenario import square_blueprint
 
 

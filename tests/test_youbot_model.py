@@ -15,7 +15,7 @@ import pytest
 from ruckig import InputParameter, Result, Ruckig, Trajectory
 
 from youbotsim import constants as C
-from youbotsim import robot as R
+from youbotsim.physics import robot as R
 
 DEG = math.pi / 180.0
 

@@ -4,7 +4,7 @@ ratio to one physics step of the team scene, on one core.
 Two parts:
 
 1. **Closed loop on the physics** (``drive``): the tower scene with ``--robots`` youBots in
-   :class:`youbotsim.world.World`. Robot 0 fetches from the cache as a skill would: plan a
+   :class:`youbotsim.physics.world.World`. Robot 0 fetches from the cache as a skill would: plan a
    path from its start pose to the station of cache slot 0 (:func:`team_cost_map`,
    :class:`Navigator`, commands through ``step_body``), move the arm along a ruckig joint
    trajectory to a pre-grasp pose 6 cm above the slot's grasp site while driving, and once
@@ -39,9 +39,9 @@ import mujoco
 import numpy as np
 
 from youbotsim.blueprint import load_blueprint
-from youbotsim.ik import HOME_ARM, ArmIK, LinearToolMove, base_pose_from_fix, tool_target
-from youbotsim.localization import LocalizationConfig
-from youbotsim.navigation import (
+from youbotsim.motion.ik import HOME_ARM, ArmIK, LinearToolMove, base_pose_from_fix, tool_target
+from youbotsim.physics.localization import LocalizationConfig
+from youbotsim.motion.navigation import (
     ControlStatus,
     NavGoal,
     Navigator,
@@ -51,9 +51,9 @@ from youbotsim.navigation import (
     plan_path,
     team_cost_map,
 )
-from youbotsim.scene import BUILD_AREA_HALF, TeamConfig, build_team_scene
-from youbotsim.trajectory import plan_base_trajectory, plan_joint_trajectory
-from youbotsim.world import RobotCommand, World, WorldConfig
+from youbotsim.physics.scene import BUILD_AREA_HALF, TeamConfig, build_team_scene
+from youbotsim.motion.trajectory import plan_base_trajectory, plan_joint_trajectory
+from youbotsim.physics.world import RobotCommand, World, WorldConfig
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -171,7 +171,7 @@ def micro(repeats: int) -> dict:
     bt = plan_base_trajectory((0.0, 0.0, 0.0), [(1.0, 1.0), (2.0, 0.5, 1.0)])
     cm = team_cost_map((-6, 6), (-6, 6), (0, 0), (0.26, 0.26), (0.0, -1.5), (1.14, 0.1))
     from youbotsim.blueprint import Pose
-    from youbotsim.localization import Fix
+    from youbotsim.physics.localization import Fix
 
     def fix_at(t: float) -> Fix:
         """A fix as the 10 Hz tracker delivers it: captured at the last 0.1 s tick, 50 ms old."""

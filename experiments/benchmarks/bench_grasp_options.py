@@ -32,9 +32,9 @@ import mujoco
 import numpy as np
 
 from youbotsim import constants as C
-from youbotsim import robot as youbot
+from youbotsim.physics import robot as youbot
 from youbotsim.blueprint import load_blueprint
-from youbotsim.scene import PARTS_DIR, PhysicsOptions, TeamConfig, build_team_scene, default_robot
+from youbotsim.physics.scene import PARTS_DIR, PhysicsOptions, TeamConfig, build_team_scene, default_robot
 
 ROOT = Path(__file__).resolve().parents[2]
 ARM_POSE = (0.0, 0.55, 1.05, 1.5416, 0.0)  #: J2 + J3 + J4 = pi: tool straight down

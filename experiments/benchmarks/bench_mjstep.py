@@ -34,7 +34,7 @@ import numpy as np
 
 from youbotsim import constants as C
 from youbotsim.blueprint import load_blueprint
-from youbotsim.scene import PhysicsOptions, TeamConfig, TeamScene, build_team_scene
+from youbotsim.physics.scene import PhysicsOptions, TeamConfig, TeamScene, build_team_scene
 
 ROOT = Path(__file__).resolve().parents[2]
 

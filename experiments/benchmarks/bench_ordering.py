@@ -25,9 +25,9 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "src"))
 
 from youbotsim.blueprint import Blueprint, Part, PartType, Pose, load_blueprint  # noqa: E402
-from youbotsim.commands.figure2 import simulate  # noqa: E402
-from youbotsim.ordering import OrderingState  # noqa: E402
-from youbotsim.partition import partition  # noqa: E402
+from youbotsim.cli.figure2 import simulate  # noqa: E402
+from youbotsim.scheduling.ordering import OrderingState  # noqa: E402
+from youbotsim.scheduling.partition import partition  # noqa: E402
 
 
 def generated(n: int, seed: int = 0) -> Blueprint:

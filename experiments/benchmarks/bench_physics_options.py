@@ -145,7 +145,7 @@ def main() -> int:
     ap.add_argument("--out", default=str(ROOT / "out" / "bench" / "physics_options.json"))
     args = ap.parse_args()
 
-    from youbotsim.trial import TrialConfig, run_trial
+    from youbotsim.trial.runner import TrialConfig, run_trial
 
     snapshots: list[mujoco.MjData] = []
     held: dict[str, Any] = {}

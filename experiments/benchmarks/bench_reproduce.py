@@ -15,8 +15,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from youbotsim import experiments as E
-from youbotsim import stats
+from youbotsim.experiments import runner as E
+from youbotsim.experiments import stats
 
 
 def main() -> int:

@@ -23,7 +23,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from youbotsim import robot as R
+from youbotsim.physics import robot as R
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -25,9 +25,9 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from youbotsim import ik as ik_mod
-from youbotsim import trajectory as traj_mod
-from youbotsim import world as world_mod
+from youbotsim.motion import ik as ik_mod
+from youbotsim.motion import trajectory as traj_mod
+from youbotsim.physics import world as world_mod
 from youbotsim.skills import base as base_mod
 from youbotsim.skills.scenario import run_handoff
 

@@ -47,8 +47,8 @@ ROOT = Path(__file__).resolve().parents[2]
 def bare_steps_home(blueprint: str, n_robots: int, n_steps: int) -> float:
     """CPU seconds of ``n_steps`` bare ``mj_step`` calls on the team scene from its home keyframe."""
     from youbotsim.blueprint import load_blueprint
-    from youbotsim.scene import TeamConfig, build_team_scene
-    from youbotsim.trial import CACHE_CENTER
+    from youbotsim.physics.scene import TeamConfig, build_team_scene
+    from youbotsim.trial.runner import CACHE_CENTER
 
     scene = build_team_scene(load_blueprint(ROOT / "blueprints" / f"{blueprint}.yaml"),
                              TeamConfig(n_robots=n_robots, cache_center=CACHE_CENTER))
@@ -108,7 +108,7 @@ def main() -> int:
     ap.add_argument("--replay-steps", type=int, default=200, help="bare steps from each state copy")
     args = ap.parse_args()
 
-    from youbotsim.trial import TrialConfig, run_trial
+    from youbotsim.trial.runner import TrialConfig, run_trial
 
     cfg = TrialConfig(str(ROOT / "blueprints" / f"{args.blueprint}.yaml"), args.assembly, args.delivery, args.seed)
     snapshots: list[mujoco.MjData] = []
@@ -127,7 +127,7 @@ def main() -> int:
     timed = _TimedStep(mujoco.mj_step)
     # CPU-time profile (the machine is shared: wall time would count other processes)
     prof = cProfile.Profile(time.process_time) if args.profile else None
-    mujoco.mj_step = timed  # youbotsim.world calls mujoco.mj_step through the module
+    mujoco.mj_step = timed  # youbotsim.physics.world calls mujoco.mj_step through the module
     try:
         c0, w0 = time.process_time(), time.perf_counter()
         if prof is not None:

@@ -4,11 +4,11 @@ Schoen & Rus, "Decentralized Robotic Assembly with Physical Ordering and Timing 
 The package is layered:
 
 - ``youbotsim.blueprint``: YAML blueprints loaded into frozen dataclasses, and validation.
-- ``youbotsim.ordering``: G_p / G_r, placeability, the score of eq. (2), demanding mass,
+- ``youbotsim.scheduling.ordering``: G_p / G_r, placeability, the score of eq. (2), demanding mass,
   equal-mass partitioning and the part-supply algorithms (Algorithms 2 and 3).
-- ``youbotsim.agents`` / ``youbotsim.abstract_sim``: per-robot agents and a discrete-event
+- ``youbotsim.team.agents`` / ``youbotsim.sim.abstract``: per-robot agents and a discrete-event
   simulator without physics (the paper's Section IV simulator).
-- ``youbotsim.scene`` and ``models/``: the MJCF youBot, the parts and the team scene.
+- ``youbotsim.physics.scene`` and ``models/``: the MJCF youBot, the parts and the team scene.
 """
 
 import os as _os

@@ -1,10 +1,10 @@
 """The youBot's skills on the physics (paper §VI, issue #4): pick from the cache, place at a
 pose, and the direct robot-to-robot handoff, as non-blocking state machines.
 
-Each control period a skill gets the robot's :class:`~youbotsim.world.RobotObservation` (its
+Each control period a skill gets the robot's :class:`~youbotsim.physics.world.RobotObservation` (its
 joint encoders, its own noisy delayed localization fix, the other robots' fixes) and the network
-messages delivered to it, and returns a :class:`~youbotsim.world.RobotCommand`; the
-:class:`~youbotsim.world.World` applies it and steps MuJoCo (``world.tick({name: skill.step})``).
+messages delivered to it, and returns a :class:`~youbotsim.physics.world.RobotCommand`; the
+:class:`~youbotsim.physics.world.World` applies it and steps MuJoCo (``world.tick({name: skill.step})``).
 Skills never read ``MjData``; outcomes are judged from the world's ground truth.
 
 Modules:

@@ -1,7 +1,7 @@
 """Arm geometry for the skills: top-down tool targets, the held part's pose in the tool frame,
 the carry pose, and the stations (base poses) from which a grasp point is reached top-down.
 
-Everything here is the robot's own knowledge: its reduced model (:class:`~youbotsim.ik.ArmIK`),
+Everything here is the robot's own knowledge: its reduced model (:class:`~youbotsim.motion.ik.ArmIK`),
 its base estimate from localization fixes, and the nominal poses it was told (cache slots,
 blueprint poses, broadcast grasp locations). Poses are 4x4 homogeneous matrices named
 ``T_frame_child``; planar base poses are (x [m], y [m], yaw [rad]).
@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from youbotsim.blueprint import Pose
 from youbotsim.errors import PlanningError
-from youbotsim.ik import ArmIK, HOME_ARM, tool_target, transform, yaw_rotation
+from youbotsim.motion.ik import ArmIK, HOME_ARM, tool_target, transform, yaw_rotation
 
 FloatArray = NDArray[np.float64]
 

@@ -1,18 +1,18 @@
 """The skill protocol and the primitives skills are built from.
 
 A **skill** is a non-blocking state machine. Every control period the world's loop calls
-``skill.step(obs, inbox)`` with the robot's :class:`~youbotsim.world.RobotObservation` (encoders,
+``skill.step(obs, inbox)`` with the robot's :class:`~youbotsim.physics.world.RobotObservation` (encoders,
 odometry, its own newest localization fix and the other robots' fixes) and the network messages
-delivered to it since the last call, and gets back a :class:`~youbotsim.world.RobotCommand`.
+delivered to it since the last call, and gets back a :class:`~youbotsim.physics.world.RobotCommand`.
 A skill never touches ``MjData``. Its :attr:`Skill.status` is ``RUNNING`` until it ends in
 ``SUCCEEDED`` or ``FAILED``; on failure :attr:`Skill.reason` says why.
 
 Primitives (each a skill of its own):
 
-- :class:`Navigate`: the :class:`~youbotsim.navigation.Navigator` (global planner, tracker,
+- :class:`Navigate`: the :class:`~youbotsim.motion.navigation.Navigator` (global planner, tracker,
   precision controller on the arm fix), with the other robots as obstacles at their fixes; its
   world-frame output is turned into the body-frame command with the robot's own fix yaw.
-- :class:`MoveArm`: a ruckig joint trajectory (:func:`~youbotsim.trajectory.plan_joint_trajectory`)
+- :class:`MoveArm`: a ruckig joint trajectory (:func:`~youbotsim.motion.trajectory.plan_joint_trajectory`)
   planned once from the encoders, sampled on the simulation clock with the servo velocity
   feed-forward; done when the encoders are within tolerance of the goal.
 - :class:`Gripper`: open or close (force-limited) and wait for the finger encoders to settle.
@@ -20,7 +20,7 @@ Primitives (each a skill of its own):
   called with the observation at the moment it starts, so targets use the newest fix.
 
 :class:`RobotContext` holds what one robot's skills share: its name, its own reduced kinematic
-model and mink IK (:class:`~youbotsim.ik.ArmIK`), the parameters, the cost map and its radio.
+model and mink IK (:class:`~youbotsim.motion.ik.ArmIK`), the parameters, the cost map and its radio.
 """
 
 from __future__ import annotations
@@ -34,9 +34,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from youbotsim.errors import PlanningError
-from youbotsim.ik import ArmIK
-from youbotsim.localization import Fix
-from youbotsim.navigation import (
+from youbotsim.motion.ik import ArmIK
+from youbotsim.physics.localization import Fix
+from youbotsim.motion.navigation import (
     ControlStatus,
     CostMap,
     NavGoal,
@@ -49,11 +49,11 @@ from youbotsim.navigation import (
     obstacles_from_fixes,
     world_to_body_velocity,
 )
-from youbotsim.network import Envelope, Network
-from youbotsim.robot import GRIPPER_OPEN_CTRL, RobotIndex
+from youbotsim.physics.network import Envelope, Network
+from youbotsim.physics.robot import GRIPPER_OPEN_CTRL, RobotIndex
 from youbotsim.skills.params import SkillParams
-from youbotsim.trajectory import ArmLimits, BaseLimits, JointTrajectory, plan_joint_trajectory
-from youbotsim.world import RobotCommand, RobotObservation
+from youbotsim.motion.trajectory import ArmLimits, BaseLimits, JointTrajectory, plan_joint_trajectory
+from youbotsim.physics.world import RobotCommand, RobotObservation
 
 FloatArray = NDArray[np.float64]
 
@@ -140,11 +140,11 @@ def arena_cost_map(scene: Any, resolution: float = 0.05, margin: float = 1.5) ->
     paths leave as soon as they can.
 
     Args:
-        scene: a :class:`~youbotsim.scene.TeamScene`.
+        scene: a :class:`~youbotsim.physics.scene.TeamScene`.
         resolution: cell size [m].
         margin: free floor around the start poses, the cache and the build area [m].
     """
-    from youbotsim.scene import BUILD_AREA_HALF
+    from youbotsim.physics.scene import BUILD_AREA_HALF
 
     xs = [-BUILD_AREA_HALF, BUILD_AREA_HALF]
     ys = [-BUILD_AREA_HALF, BUILD_AREA_HALF]
@@ -227,7 +227,7 @@ def others_as_obstacles(obs: RobotObservation, radius: float) -> list[Obstacle]:
 # primitives
 # --------------------------------------------------------------------------------------------
 class Navigate(Skill):
-    """Drive the base to a goal with the :class:`~youbotsim.navigation.Navigator`.
+    """Drive the base to a goal with the :class:`~youbotsim.motion.navigation.Navigator`.
 
     Args:
         ctx: the robot's context.

@@ -7,7 +7,7 @@ held along ``u``; the giver holds it at ``handoff_grasp_offset`` on its own side
 side on the 0.14 m grip area. Each robot stands facing the other, its joint-1 axis
 ``handoff_reach`` behind its grasp point (:func:`handoff_cell`).
 
-Protocol (messages go over the simulated network, :class:`~youbotsim.network.Network`):
+Protocol (messages go over the simulated network, :class:`~youbotsim.physics.network.Network`):
 
 1. The giver (delivery robot) drives to its station in the cell, holding the part in the carry
    pose, fine-positions on its arm fix and presents the part (arm to the handoff pose).
@@ -58,10 +58,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from youbotsim.errors import PlanningError
-from youbotsim.ik import transform, yaw_rotation
-from youbotsim.navigation import NavGoal
-from youbotsim.network import Envelope
-from youbotsim.scene import CacheSlot
+from youbotsim.motion.ik import transform, yaw_rotation
+from youbotsim.motion.navigation import NavGoal
+from youbotsim.physics.network import Envelope
+from youbotsim.physics.scene import CacheSlot
 from youbotsim.skills.arm import (
     CARRY_HEIGHT,
     CARRY_REACH,
@@ -87,7 +87,7 @@ from youbotsim.skills.base import (
 )
 from youbotsim.skills.params import SkillParams
 from youbotsim.skills.pick import PickedPart
-from youbotsim.world import RobotCommand, RobotObservation
+from youbotsim.physics.world import RobotCommand, RobotObservation
 
 FloatArray = NDArray[np.float64]
 

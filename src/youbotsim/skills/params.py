@@ -5,8 +5,8 @@ attribute docs. ``--set name=value`` pairs are applied with :func:`apply_overrid
 validates each value and raises :class:`~youbotsim.errors.ConfigError` naming the key.
 
 World-level parameters (localization noise and latency, network latency and loss) have their own
-dataclasses (:class:`~youbotsim.localization.LocalizationConfig`,
-:class:`~youbotsim.world.NetworkConfig`); :func:`apply_overrides` accepts them under the prefixes
+dataclasses (:class:`~youbotsim.physics.localization.LocalizationConfig`,
+:class:`~youbotsim.physics.world.NetworkConfig`); :func:`apply_overrides` accepts them under the prefixes
 ``localization.`` and ``network.`` so one ``--set`` syntax covers both, e.g.
 ``--set network.latency_s=1.5 --set grip_force=0.2``.
 """
@@ -57,7 +57,7 @@ class SkillParams:
         handoff_retries: attempts the receiver may make after a missed grasp (it re-opens,
             backs up and re-approaches on the newest location).
         grip_force: force each finger pad presses on a part with [N] (the gripper actuator's
-            force limit, set on each robot by :meth:`~youbotsim.world.World.set_grip_force`).
+            force limit, set on each robot by :meth:`~youbotsim.physics.world.World.set_grip_force`).
         grasp_min_opening: a closed gripper whose finger encoders read less than this total
             opening closed on nothing ("grasp missed") [m].
         grasp_settle_time: time the fingers are given to close, and the encoders must be
@@ -227,10 +227,10 @@ def apply_overrides(
     Args:
         pairs: from :func:`parse_set_pairs`. Plain names are :class:`SkillParams` fields;
             ``localization.X`` and ``network.X`` are fields of the world's
-            :class:`~youbotsim.localization.LocalizationConfig` and
-            :class:`~youbotsim.world.NetworkConfig`.
+            :class:`~youbotsim.physics.localization.LocalizationConfig` and
+            :class:`~youbotsim.physics.world.NetworkConfig`.
         skills: the starting skill parameters (default :class:`SkillParams`).
-        world: the starting :class:`~youbotsim.world.WorldConfig` (default: the default one).
+        world: the starting :class:`~youbotsim.physics.world.WorldConfig` (default: the default one).
 
     Returns:
         ``(skill_params, world_config)``.
@@ -238,7 +238,7 @@ def apply_overrides(
     Raises:
         ConfigError: an unknown name or a bad value; the message names the key.
     """
-    from youbotsim.world import WorldConfig
+    from youbotsim.physics.world import WorldConfig
 
     skills = skills or SkillParams()
     world = world or WorldConfig()

@@ -18,9 +18,9 @@ from typing import Sequence
 import numpy as np
 
 from youbotsim.errors import PlanningError
-from youbotsim.navigation import NavGoal
-from youbotsim.network import Envelope
-from youbotsim.scene import CacheSlot
+from youbotsim.motion.navigation import NavGoal
+from youbotsim.physics.network import Envelope
+from youbotsim.physics.scene import CacheSlot
 from youbotsim.skills.arm import (
     carry_pose,
     grasp_tool_pose,
@@ -40,7 +40,7 @@ from youbotsim.skills.base import (
     RobotContext,
     Skill,
 )
-from youbotsim.world import RobotCommand, RobotObservation
+from youbotsim.physics.world import RobotCommand, RobotObservation
 
 
 @dataclass

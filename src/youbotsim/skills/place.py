@@ -23,7 +23,7 @@ stroke, released; the open fingers rise along a vertical line while the approach
 again (:data:`HIGH_WITHDRAWS`), and the robot backs away before taking the carry pose.
 
 The skill succeeds when the motions are done. Whether the placement succeeded is ground truth
-(:meth:`~youbotsim.world.World.placement_error`) for the world and the metrics, not for the agent.
+(:meth:`~youbotsim.physics.world.World.placement_error`) for the world and the metrics, not for the agent.
 """
 
 from __future__ import annotations
@@ -35,9 +35,9 @@ import numpy as np
 
 from youbotsim.blueprint import Pose
 from youbotsim.errors import PlanningError
-from youbotsim.navigation import NavGoal
-from youbotsim.network import Envelope
-from youbotsim.ik import tool_target, transform, yaw_rotation
+from youbotsim.motion.navigation import NavGoal
+from youbotsim.physics.network import Envelope
+from youbotsim.motion.ik import tool_target, transform, yaw_rotation
 from youbotsim.skills.arm import (
     CARRY_HEIGHT,
     CARRY_REACH,
@@ -51,7 +51,7 @@ from youbotsim.skills.arm import (
     vertical_path,
 )
 from youbotsim.skills.base import Chain, Gripper, Localize, MoveArm, Navigate, RobotContext, Skill
-from youbotsim.world import RobotCommand, RobotObservation
+from youbotsim.physics.world import RobotCommand, RobotObservation
 
 #: joint 1 to grasp point at a high placement's station, tried farthest first [m]: the base's
 #: front edge is then reach - 0.118 m from the grasp point, and the navigator keeps the base

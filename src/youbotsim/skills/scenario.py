@@ -23,11 +23,12 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
+from youbotsim import assets
 from youbotsim.blueprint import Blueprint, load_blueprint
 from youbotsim.errors import ConfigError, PhysicsError, PlanningError
-from youbotsim.ik import ArmIK
+from youbotsim.motion.ik import ArmIK
 from youbotsim.skills.base import Radio, RobotContext, SkillStatus, arena_cost_map
-from youbotsim.navigation import CostMap
+from youbotsim.motion.navigation import CostMap
 from youbotsim.skills.handoff import (
     HandoffCell,
     HandoffGiver,
@@ -38,12 +39,12 @@ from youbotsim.skills.handoff import (
 )
 from youbotsim.skills.params import SkillParams
 from youbotsim.skills.pick import PickFromCache
-from youbotsim.world import World, WorldConfig
+from youbotsim.physics.world import World, WorldConfig
 
 if TYPE_CHECKING:
-    from youbotsim.scene import TeamScene
+    from youbotsim.physics.scene import TeamScene
 
-BLUEPRINTS = Path(__file__).resolve().parents[3] / "blueprints"
+BLUEPRINTS = assets.blueprints_dir()
 
 #: free floor the scenario's cost map adds around the start poses, the cache and the build
 #: area [m] (the arena's default), grown by :func:`_scenario_cost_map` when the giver's
@@ -168,7 +169,7 @@ def run_handoff(
     Raises:
         ConfigError: an unknown blueprint or part type.
     """
-    from youbotsim.scene import TeamConfig, build_team_scene
+    from youbotsim.physics.scene import TeamConfig, build_team_scene
 
     params = params or SkillParams()
     rparams = receiver_params or params

@@ -1,0 +1,37 @@
+"""``youbotsim demo``: the main job of ``make demo``.
+
+Runs the paper's square (Table I's setting: 1 assembly + 1 delivery robot) on the physics,
+headlessly, and writes the trial's ``record.json`` and ``trial.mp4``; then the abstract
+simulator's Fig. 2 reproduction (``--no-figure2`` skips it).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
+    p.add_argument("--seed", type=int, default=0, help="trial seed (default: 0)")
+    p.add_argument("--no-video", action="store_true", help="skip the video (faster)")
+    p.add_argument("--no-figure2", action="store_true", help="skip the Fig. 2 reproduction")
+
+
+def run(args: argparse.Namespace) -> int:
+    from youbotsim.trial import runner as trial
+    from youbotsim.cli import figure2
+
+    out = Path(args.out)
+    print(f"square, 1 assembly + 1 delivery robot, seed {args.seed} (physics; takes a few minutes "
+          "with video)", flush=True)
+    record = trial.demo(out / "square", seed=args.seed, video=not args.no_video)
+    ok = "success" if record.get("success") else f"failure: {record.get('failure')}"
+    print(f"  {ok}; runtime {record['runtime_s']:.1f} s simulated")
+    print(f"  wrote {out / 'square' / 'record.json'}")
+    if not args.no_video:
+        print(f"  wrote {out / 'square' / 'trial.mp4'}")
+    if not args.no_figure2:
+        print("Fig. 2: the airplane in the abstract simulator, 10 + 10 runs", flush=True)
+        figure2.run(argparse.Namespace(runs=10, out=str(out / "figure2"), seed=0))
+    return 0 if record.get("success") else 1

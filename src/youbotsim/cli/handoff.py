@@ -1,0 +1,108 @@
+"""``youbotsim handoff --seed S [--blueprint B] [--part-type T] [--video out.mp4] [--set name=value ...]``:
+one handoff on the physics.
+
+A 2-robot scene with the square blueprint: ``youbot1`` (delivery) picks beam 0 from the cache,
+off-centre, and hands it to ``youbot0`` (assembly), which waits facing its cell
+(:mod:`youbotsim.skills.scenario`). ``--blueprint stairs`` (and ``--part-type red_cube``) hands
+over a 40 mm cube instead, on the floor (too short for two grippers side by side). Prints the
+outcome (success, or the failure's reason), the mode (in the air or on the floor), the part's
+final pose error in the receiver's grip (ground truth against the receiver's belief) and the
+handoff's duration. Exit code 0 on success, 1 on failure, 2 on bad input.
+
+``--set`` takes any :class:`~youbotsim.skills.params.SkillParams` field for both robots
+(``grip_force=0.5``), ``receiver.FIELD`` for the receiver alone (``receiver.grip_force=0.05``:
+the paper's loose grip of the assembly robot), and the world's ``localization.*`` and
+``network.*`` fields (``network.latency_s=2``); ``--list-params`` prints them with their defaults.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--seed", type=int, required=True, help="the trial's seed")
+    p.add_argument("--blueprint", default="square",
+                   help="scene blueprint: a name in blueprints/ (square, stairs, ...) or a file (default square)")
+    p.add_argument("--part-type", default=None, metavar="TYPE",
+                   help="type of the part handed over (default: the blueprint's first part type)")
+    p.add_argument("--video", default=None, help="write an MP4 of the trial to this file")
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
+                   help="override a skill, localization.* or network.* parameter (repeatable)")
+    p.add_argument("--fps", type=float, default=20.0, help="video frames per simulated second")
+    p.add_argument("--list-params", action="store_true", help="print the parameters and exit")
+
+
+def run(args: argparse.Namespace) -> int:
+    from youbotsim.errors import ConfigError
+    from youbotsim.skills.params import apply_overrides, describe, parse_set_pairs
+
+    if args.list_params:
+        for name, default, doc in describe():
+            print(f"{name} = {default!r}: {doc}")
+        from dataclasses import fields
+
+        from youbotsim.physics.world import WorldConfig
+
+        wc = WorldConfig()
+        for prefix, obj in (("localization.", wc.localization), ("network.", wc.network)):
+            for f in fields(obj):
+                print(f"{prefix}{f.name} = {getattr(obj, f.name)!r}")
+        return 0
+    pairs = parse_set_pairs(args.sets)
+    both = {k: v for k, v in pairs.items() if not k.startswith("receiver.")}
+    own = {k[len("receiver."):]: v for k, v in pairs.items() if k.startswith("receiver.")}
+    params, world_config = apply_overrides(both)
+    try:
+        receiver_params, _ = apply_overrides(own, skills=params)
+    except ConfigError as exc:
+        raise ConfigError("--set", f"receiver.{exc.key}", exc.message) from None
+    recorder = None
+    on_tick = None
+    if args.video:
+        from youbotsim.viz.video import VideoRecorder  # validates the name before the run
+
+        holder: dict = {}
+
+        def on_tick(world):  # type: ignore[no-untyped-def]
+            if "rec" not in holder:
+                holder["rec"] = VideoRecorder(world.model, args.video, fps=args.fps)
+            holder["rec"](world)
+
+    from youbotsim.skills.scenario import check_scenario, run_handoff
+
+    if args.video and not str(args.video).lower().endswith(".mp4"):
+        raise ConfigError("--video", None, f"must name a .mp4 file, got {args.video!r}")
+    try:
+        check_scenario(args.blueprint, args.part_type)
+    except ConfigError as exc:
+        flag = "--part-type" if exc.key == "part_type" else "--blueprint"
+        raise ConfigError(flag, None, exc.message) from None
+    try:
+        res = run_handoff(args.seed, params, world_config, on_tick=on_tick,
+                          receiver_params=receiver_params, blueprint=args.blueprint,
+                          part_type=args.part_type)
+    finally:
+        if args.video and "rec" in holder:
+            recorder = holder["rec"]
+            recorder.close()
+    print(f"handoff seed {args.seed}: {'success' if res.success else 'FAILED: ' + str(res.reason)}")
+    print(f"  part {res.part_name} handed over {'on the floor' if res.on_floor else 'in the air'}")
+    if math.isfinite(res.pose_error):
+        print(f"  part pose error in the receiver's grip: {res.pose_error * 1e3:.1f} mm, "
+              f"{math.degrees(res.yaw_error):.2f} deg")
+    else:
+        print("  part pose error in the receiver's grip: n/a (the receiver holds nothing)")
+    if math.isfinite(res.handoff_duration):
+        print(f"  handoff duration (first offer to the receiver leaving with the part): {res.handoff_duration:.1f} s")
+    else:
+        print("  handoff duration: n/a (the handoff never completed)")
+    rtf = res.real_time_factor
+    print(f"  trial: {res.sim_time:.1f} s simulated in {res.wall_time:.1f} s "
+          f"({rtf:.2g}x real time); offers {res.offers}, grasp attempts "
+          f"{res.attempts}, re-targets {res.retargets}, robot contacts {len(res.collisions)}")
+    if recorder is not None:
+        print(f"  video: {recorder.path} ({recorder.frames} frames, "
+              f"{recorder.seconds_per_frame * 1e3:.0f} ms per frame)")
+    return 0 if res.success else 1

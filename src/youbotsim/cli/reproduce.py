@@ -1,0 +1,80 @@
+"""``youbotsim reproduce NAME --out DIR``: the paper's tables and Fig. 6, side by side with ours.
+
+NAME is one of ``table1``, ``table2``, ``table3``, ``handoffs``, ``fig6`` or ``all``. The trials
+of each experiment (``experiments/NAME.yaml``) run in a process pool with a progress bar; each
+trial's record is written to ``DIR/records/<experiment>/<trial>.json`` as it finishes, and a
+run started again does only the missing trials. Then ``DIR/NAME.md`` and ``DIR/NAME.csv`` are
+derived from the records (``fig6`` also writes ``DIR/fig6.png``). ``--report-only`` rebuilds
+the tables without running anything.
+
+Examples::
+
+    youbotsim reproduce table1 --out out/repro
+    youbotsim reproduce all --out out/repro --jobs 2
+    youbotsim reproduce table3 --out out/repro --trials 1
+    youbotsim reproduce table2 --out out/repro --executor ray --ray-address auto
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from youbotsim.cli.args import int_at_least
+
+_positive_int = int_at_least(1)
+
+NAMES = ("table1", "table2", "table3", "handoffs", "fig6", "all")
+
+
+def add_executor_arguments(p: argparse.ArgumentParser) -> None:
+    """``--jobs``, ``--executor``, ``--ray-address``, ``--force``, ``--quiet`` (shared with sweep)."""
+    p.add_argument("--jobs", type=_positive_int, default=None, metavar="J",
+                   help="trials run at once in local worker processes (default: all cores)")
+    p.add_argument("--executor", choices=("local", "ray"), default="local",
+                   help="local process pool (default) or a Ray cluster")
+    p.add_argument("--ray-address", default=None, metavar="ADDR",
+                   help="passed to ray.init(address=...) (default: start a local Ray)")
+    p.add_argument("--force", action="store_true", help="rerun trials that already have a record")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("name", choices=NAMES, metavar="NAME", help="one of " + ", ".join(NAMES))
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (records/ and the tables)")
+    p.add_argument("--trials", type=_positive_int, default=None, metavar="N",
+                   help="trials per group instead of the config's number (the first N, same seeds)")
+    p.add_argument("--report-only", action="store_true", help="only derive the tables from existing records")
+    add_executor_arguments(p)
+
+
+def run(args: argparse.Namespace) -> int:
+    import shlex
+    import sys
+    from pathlib import Path
+
+    from youbotsim.experiments.runner import REPRODUCTIONS, run_trials, specs_for
+    from youbotsim.experiments.reports import build_report
+
+    names = list(REPRODUCTIONS) if args.name == "all" else [args.name]
+    out = Path(args.out)
+    command = "youbotsim reproduce " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 2 else ""
+    if not command.startswith("youbotsim reproduce " + args.name):
+        command = f"youbotsim reproduce {args.name} --out {args.out}" + (f" --trials {args.trials}" if args.trials else "")
+    specs = specs_for(names, args.trials)  # validates every config before anything runs
+    if not args.report_only:
+        summary = run_trials(specs, out / "records", jobs=args.jobs, executor=args.executor,
+                             ray_address=args.ray_address, progress=not args.quiet, desc=args.name,
+                             force=args.force)
+        sys.stdout.write(f"{len(summary.ran)} trials run, {len(summary.skipped)} reused, "
+                         f"{len(summary.failed)} failed ({len(summary.crashed)} crashed) in {summary.wall_time:.1f} s\n")
+    for name in names:
+        report = build_report(name, out, trials=args.trials, command=command)
+        met = [r["metric"] + (f" ({r['group']})" if r.get("group") else "") for r in report.rows
+               if r.get("met") == "yes" and r.get("group") != "paper"]
+        missed = [r["metric"] + (f" ({r['group']})" if r.get("group") else "") for r in report.rows if r.get("met") == "no"]
+        unmeasured = [r for r in report.rows if r.get("target") and r.get("met") == "" and not r.get("ours_n")]
+        targets = (f"; targets met {len(met)}, missed {len(missed)}" + (f" ({', '.join(missed)})" if missed else "")
+                   + (f", not measured {len(unmeasured)} (no completed trial)" if unmeasured else ""))
+        sys.stdout.write(f"{name}: {out / (name + '.md')}, {out / (name + '.csv')}"
+                         + "".join(f", {f}" for f in report.files) + (targets if met or missed or unmeasured else "") + "\n")
+    return 0

@@ -1,0 +1,459 @@
+"""``youbotsim sweep NAME``: parameter sweeps the paper could not do.
+
+- ``handoff-tolerance --values V [V ...] --trials N``: one handoff scenario per trial
+  (:func:`~youbotsim.skills.scenario.run_handoff`) at each value of the handoff position
+  tolerance (``--parameter``: any skill parameter); success rate (Wilson interval) and mean
+  handoff time against the value.
+- ``team --assembly 1..4 --delivery 1..4 --blueprint tower``: full trials for every
+  assembly:delivery ratio; runtime, success and utilization per ratio.
+- ``failures``: one robot of a 2 + 2 tower team stops dead at a random (seeded) time; what it
+  costs in runtime against baseline trials without a failure.
+
+Defaults come from ``experiments/sweeps.yaml``; the calibration fitted on Table I applies.
+Records go to ``DIR/records/sweep-<NAME>/<trial>.json`` (resumable, as for ``reproduce``); the
+table ``DIR/sweep-<NAME>.md``, ``.csv`` and the plot ``.png`` are derived from them.
+
+Examples::
+
+    youbotsim sweep handoff-tolerance --values 0.001 0.004 0.016 --trials 10 --out out/sweep
+    youbotsim sweep team --assembly 1..4 --delivery 1..4 --blueprint tower --out out/sweep
+    youbotsim sweep failures --trials 6 --out out/sweep --jobs 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from youbotsim.errors import ConfigError
+
+SWEEPS = ("handoff-tolerance", "team", "failures")
+
+
+def parse_range(text: str, flag: str) -> list[int]:
+    """``"1..4"`` -> [1, 2, 3, 4]; ``"1,3"`` -> [1, 3]; ``"2"`` -> [2] (integers >= 1).
+
+    Raises:
+        ConfigError: anything else.
+    """
+    text = str(text).strip()
+    try:
+        if ".." in text:
+            lo, hi = (int(x) for x in text.split("..", 1))
+            values = list(range(lo, hi + 1))
+        else:
+            values = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ConfigError(flag, text, "expected a range like 1..4 or a list like 1,2,4") from None
+    if not values or min(values) < 1:
+        raise ConfigError(flag, text, "expected integers >= 1, e.g. 1..4")
+    return values
+
+
+def _floats(values: Sequence[str], flag: str) -> list[float]:
+    out = []
+    for v in values:
+        for part in str(v).split(","):
+            if not part.strip():
+                continue
+            try:
+                f = float(part)
+            except ValueError:
+                raise ConfigError(flag, part, "expected a number") from None
+            if not math.isfinite(f):
+                raise ConfigError(flag, part, "expected a finite number")
+            out.append(f)
+    if not out:
+        raise ConfigError(flag, None, "needs at least one value")
+    return out
+
+
+def sweep_defaults(folder: str | os.PathLike[str] | None = None) -> tuple[dict[str, Any], tuple[tuple[str, str], ...]]:
+    """``experiments/sweeps.yaml``: (defaults per sweep, the calibration's ``set`` pairs)."""
+    from youbotsim.experiments.runner import EXPERIMENTS_DIR, _read_yaml, load_calibration
+
+    d = Path(folder) if folder is not None else EXPERIMENTS_DIR
+    path = d / "sweeps.yaml"
+    data = _read_yaml(path)
+    bad = sorted(set(data) - set(SWEEPS) - {"calibration"})
+    if bad:
+        raise ConfigError(str(path), bad[0], f"unknown key; known: calibration, {', '.join(SWEEPS)}")
+    cal: tuple[tuple[str, str], ...] = ()
+    if data.get("calibration"):
+        cal = load_calibration(d / str(data["calibration"]))
+    for k in SWEEPS:
+        if not isinstance(data.get(k, {}), dict):
+            raise ConfigError(str(path), k, "must be a mapping")
+    return data, cal
+
+
+def _blueprint(text: str) -> str:
+    """A blueprint name (``tower``) or path -> the path relative to the repository."""
+    from youbotsim.experiments.runner import REPO, _rel
+
+    p = Path(text)
+    for cand in (p, REPO / p, REPO / "blueprints" / f"{text}.yaml", REPO / "experiments" / p):
+        if cand.is_file():
+            return _rel(cand)
+    raise ConfigError("--blueprint", text, "no such blueprint (a name in blueprints/ or a path)")
+
+
+# ============================================================================ specs
+def handoff_specs(parameter: str, values: Sequence[float], trials: int, seed: int,
+                  calibration: Sequence[tuple[str, str]]) -> list[Any]:
+    """One handoff scenario trial per (value, i); point k's trial i gets seed + 1000 k + i."""
+    from youbotsim.experiments.runner import GROUP_SEED_STRIDE, TrialSpec
+
+    specs = []
+    for k, v in enumerate(values):
+        for i in range(trials):
+            specs.append(TrialSpec(
+                experiment="sweep-handoff-tolerance", trial=f"{parameter}={v:g}-{i:02d}", kind="handoff",
+                seed=seed + GROUP_SEED_STRIDE * k + i, overrides=tuple(calibration) + ((parameter, repr(float(v))),),
+                group=f"{v:g}", index=i, tags=(("parameter", parameter), ("value", float(v))),
+            ))
+    return specs
+
+
+def team_specs(blueprint: str, assembly: Sequence[int], delivery: Sequence[int], trials: int, seed: int,
+               calibration: Sequence[tuple[str, str]]) -> list[Any]:
+    """Full trials per (assembly, delivery) pair."""
+    from youbotsim.experiments.runner import GROUP_SEED_STRIDE, TrialSpec
+
+    specs = []
+    k = 0
+    for a in assembly:
+        for d in delivery:
+            for i in range(trials):
+                specs.append(TrialSpec(
+                    experiment="sweep-team", trial=f"{Path(blueprint).stem}-a{a}d{d}-{i:02d}", blueprint=blueprint,
+                    n_assembly=a, n_delivery=d, seed=seed + GROUP_SEED_STRIDE * k + i, overrides=tuple(calibration),
+                    group=f"a{a}d{d}", index=i, tags=(("assembly", a), ("delivery", d)),
+                ))
+            k += 1
+    return specs
+
+
+def failure_specs(blueprint: str, n_a: int, n_d: int, trials: int, baseline: int, window: Sequence[float],
+                  roles: Sequence[str], seed: int, calibration: Sequence[tuple[str, str]]) -> list[Any]:
+    """Baseline trials, then trials where one robot (role and robot drawn at random, seeded)
+    stops dead at a time drawn uniformly in ``window`` [s]."""
+    import numpy as np
+
+    from youbotsim.experiments.runner import GROUP_SEED_STRIDE, TrialSpec
+
+    if len(window) != 2 or not 0 <= window[0] < window[1]:
+        raise ConfigError("--window", None, f"expected T0,T1 with 0 <= T0 < T1, got {list(window)}")
+    for r in roles:
+        if r not in ("assembly", "delivery"):
+            raise ConfigError("--roles", r, "expected assembly and/or delivery")
+    specs = []
+    for i in range(baseline):
+        specs.append(TrialSpec(experiment="sweep-failures", trial=f"baseline-{i:02d}", blueprint=blueprint,
+                               n_assembly=n_a, n_delivery=n_d, seed=seed + i, overrides=tuple(calibration),
+                               group="baseline", index=i, tags=(("role", "none"),)))
+    for i in range(trials):
+        rng = np.random.default_rng([seed, i])
+        role = str(roles[int(rng.integers(len(roles)))])
+        names = [f"youbot{j}" for j in range(n_a)] if role == "assembly" else \
+                [f"youbot{j}" for j in range(n_a, n_a + n_d)]
+        robot = names[int(rng.integers(len(names)))]
+        t_kill = round(float(rng.uniform(window[0], window[1])), 1)
+        specs.append(TrialSpec(experiment="sweep-failures", trial=f"fail-{i:02d}", blueprint=blueprint,
+                               n_assembly=n_a, n_delivery=n_d, seed=seed + GROUP_SEED_STRIDE + i,
+                               fail=(f"{robot}@{t_kill:g}",), overrides=tuple(calibration), group="fail", index=i,
+                               tags=(("robot", robot), ("role", role), ("t_kill", t_kill))))
+    return specs
+
+
+# ============================================================================ tables
+def _write_csv(path: Path, fields: Sequence[str], rows: Sequence[Mapping[str, Any]]) -> Path:
+    import csv
+    import io
+
+    from youbotsim.experiments.runner import write_text_atomic
+
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(fields), extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: ("" if v is None or (isinstance(v, float) and not math.isfinite(v)) else
+                        (f"{v:.6g}" if isinstance(v, float) else v)) for k, v in r.items()})
+    return write_text_atomic(path, buf.getvalue())
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def derive_handoff_tolerance(records: Sequence[Mapping[str, Any]], out: Path, command: str) -> list[Path]:
+    """Success rate and mean handoff time per value; table, CSV and plot."""
+    from youbotsim.experiments import stats
+    from youbotsim.experiments.runner import write_text_atomic
+    from youbotsim.experiments.reports import _f, _md_table
+
+    by: dict[float, list[Mapping[str, Any]]] = {}
+    for r in records:
+        by.setdefault(float(r["spec"]["tags"]["value"]), []).append(r)
+    param = records[0]["spec"]["tags"]["parameter"] if records else "handoff_position_tolerance"
+    rows = []
+    for v in sorted(by):
+        rs = by[v]
+        k = sum(1 for r in rs if r.get("success"))
+        w = stats.wilson_interval(k, len(rs))
+        dur = stats.summarize([r.get("handoff_duration_s") for r in rs if r.get("success")])
+        rows.append({"value": v, "trials": len(rs), "successes": k, "rate_pct": 100 * w.rate,
+                     "rate_ci_low_pct": 100 * w.ci_low, "rate_ci_high_pct": 100 * w.ci_high,
+                     "handoff_time_s": dur.mean, "handoff_time_std_s": dur.std,
+                     "handoff_time_ci_low_s": dur.ci_low, "handoff_time_ci_high_s": dur.ci_high,
+                     "crashed": sum(1 for r in rs if r.get("crashed"))})
+    fields = list(rows[0]) if rows else ["value"]
+    csv_path = _write_csv(out / "sweep-handoff-tolerance.csv", fields, rows)
+    png = out / "sweep-handoff-tolerance.png"
+    if rows:
+        plt = _plt()
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.4), dpi=120)
+        x = [r["value"] * 1000 for r in rows]
+        a1.errorbar(x, [r["rate_pct"] for r in rows],
+                    yerr=[[r["rate_pct"] - r["rate_ci_low_pct"] for r in rows],
+                          [r["rate_ci_high_pct"] - r["rate_pct"] for r in rows]], marker="o", capsize=3)
+        a1.set_xscale("log")
+        a1.set_xlabel(f"{param} [mm]")
+        a1.set_ylabel("handoff success [%] (95 % Wilson)")
+        a1.set_ylim(0, 105)
+        ok = [r for r in rows if math.isfinite(r["handoff_time_s"])]
+        a2.errorbar([r["value"] * 1000 for r in ok], [r["handoff_time_s"] for r in ok],
+                    yerr=[(r["handoff_time_ci_high_s"] - r["handoff_time_s"]) if math.isfinite(r["handoff_time_ci_high_s"]) else 0
+                          for r in ok], marker="o", capsize=3, color="C1")
+        a2.set_xscale("log")
+        a2.set_xlabel(f"{param} [mm]")
+        a2.set_ylabel("mean handoff time [s] (successes)")
+        fig.tight_layout()
+        fig.savefig(png)
+        plt.close(fig)
+    md = [f"# Sweep: {param}", "", f"Made by `{command}`: one handoff scenario (pick from the cache, hand over, "
+          "judged from ground truth) per trial.", "",
+          _md_table([f"{param} [m]", "trials", "successes", "rate %", "95 % Wilson CI %", "handoff time [s]", "sd [s]"],
+                    [[f"{r['value']:g}", r["trials"], r["successes"], _f(r["rate_pct"]),
+                      f"{_f(r['rate_ci_low_pct'])} … {_f(r['rate_ci_high_pct'])}", _f(r["handoff_time_s"]),
+                      _f(r["handoff_time_std_s"])] for r in rows]), "",
+          "Handoff time: from the giver's first offer to the receiver lifting away with the part.", "",
+          f"![plot]({png.name})", ""]
+    return [write_text_atomic(out / "sweep-handoff-tolerance.md", "\n".join(md)), csv_path, png]
+
+
+def derive_team(records: Sequence[Mapping[str, Any]], out: Path, command: str) -> list[Path]:
+    """Runtime, success and utilization per assembly:delivery ratio."""
+    from youbotsim.experiments import stats
+    from youbotsim.experiments.runner import completed, write_text_atomic
+    from youbotsim.experiments.reports import _f, _md_table
+
+    by: dict[tuple[int, int], list[Mapping[str, Any]]] = {}
+    for r in records:
+        t = r["spec"]["tags"]
+        by.setdefault((int(t["assembly"]), int(t["delivery"])), []).append(r)
+    rows = []
+    for (a, d) in sorted(by):
+        rs = by[(a, d)]
+        done = [r for r in rs if completed(r)]
+        rt = stats.summarize([r["runtime_s"] for r in done])
+        ua = stats.summarize([x["utilization"] for r in done for x in r["robots"] if x["role"] == "assembly"])
+        ud = stats.summarize([x["utilization"] for r in done for x in r["robots"] if x["role"] == "delivery"])
+        rows.append({"assembly": a, "delivery": d, "trials": len(rs), "successes": sum(1 for r in rs if r.get("success")),
+                     "completed": len(done), "runtime_s": rt.mean, "runtime_std_s": rt.std,
+                     "assembly_util_pct": 100 * ua.mean, "delivery_util_pct": 100 * ud.mean,
+                     "overall_util_pct": 100 * stats.summarize([x["utilization"] for r in done for x in r["robots"]]).mean,
+                     "robot_seconds": rt.mean * (a + d),
+                     "failures": "; ".join(sorted({str(r.get("failure")).split(" (")[0] for r in rs if not r.get("success")}))})
+    fields = list(rows[0]) if rows else ["assembly"]
+    csv_path = _write_csv(out / "sweep-team.csv", fields, rows)
+    png = out / "sweep-team.png"
+    if rows:
+        import numpy as np
+
+        plt = _plt()
+        A = sorted({r["assembly"] for r in rows})
+        D = sorted({r["delivery"] for r in rows})
+        grid = np.full((len(A), len(D)), np.nan)
+        for r in rows:
+            grid[A.index(r["assembly"]), D.index(r["delivery"])] = r["runtime_s"]
+        fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 3.8), dpi=120)
+        im = a1.imshow(grid, origin="lower", cmap="viridis_r")
+        a1.set_xticks(range(len(D)), [str(d) for d in D])
+        a1.set_yticks(range(len(A)), [str(a) for a in A])
+        a1.set_xlabel("delivery robots")
+        a1.set_ylabel("assembly robots")
+        a1.set_title("mean runtime [s] (completed trials)")
+        lo, hi = np.nanmin(grid), np.nanmax(grid)
+        for i in range(len(A)):
+            for j in range(len(D)):
+                if math.isfinite(grid[i, j]):
+                    light = hi > lo and (grid[i, j] - lo) / (hi - lo) < 0.5  # viridis_r: low = yellow
+                    a1.text(j, i, f"{grid[i, j]:.0f}", ha="center", va="center", color="k" if light else "w", fontsize=8)
+                else:
+                    a1.text(j, i, "not\ncompleted", ha="center", va="center", color="0.4", fontsize=7)
+        fig.colorbar(im, ax=a1)
+        for a in A:
+            sel = [r for r in rows if r["assembly"] == a]
+            a2.plot([r["delivery"] for r in sel], [r["assembly_util_pct"] for r in sel], "o-", label=f"{a} assm.: assembly util.")
+            a2.plot([r["delivery"] for r in sel], [r["delivery_util_pct"] for r in sel], "s--", label=f"{a} assm.: delivery util.")
+        a2.set_xlabel("delivery robots")
+        a2.set_xticks(D)
+        a2.set_ylabel("utilization [%]")
+        a2.legend(fontsize=6, ncol=2)
+        fig.tight_layout()
+        fig.savefig(png)
+        plt.close(fig)
+    md = [f"# Sweep: team ratio", "", f"Made by `{command}`.", "",
+          _md_table(["assembly", "delivery", "trials", "successes", "runtime [s]", "sd [s]", "assembly util. %",
+                     "delivery util. %", "overall util. %", "robot-seconds", "failures"],
+                    [[r["assembly"], r["delivery"], r["trials"], r["successes"], _f(r["runtime_s"]), _f(r["runtime_std_s"]),
+                      _f(r["assembly_util_pct"]), _f(r["delivery_util_pct"]), _f(r["overall_util_pct"]),
+                      _f(r["robot_seconds"], 0), r["failures"] or "-"] for r in rows]), "",
+          "Runtime and utilizations over the trials that placed every part; robot-seconds = runtime x team size "
+          "(the cost of the team).", "", f"![plot]({png.name})", ""]
+    return [write_text_atomic(out / "sweep-team.md", "\n".join(md)), csv_path, png]
+
+
+def derive_failures(records: Sequence[Mapping[str, Any]], out: Path, command: str) -> list[Path]:
+    """Per failure trial: who stopped when, and the runtime it cost against the baseline."""
+    from youbotsim.experiments import stats
+    from youbotsim.experiments.runner import completed, write_text_atomic
+    from youbotsim.experiments.reports import _f, _md_table
+
+    base = [r for r in records if r["spec"]["group"] == "baseline"]
+    fails = [r for r in records if r["spec"]["group"] == "fail"]
+    b = stats.summarize([r["runtime_s"] for r in base if completed(r)])
+    rows = []
+    for r in fails:
+        t = r["spec"]["tags"]
+        done = completed(r)
+        rows.append({"trial": r["spec"]["trial"], "seed": r["spec"]["seed"], "robot": t["robot"], "role": t["role"],
+                     "t_kill_s": float(t["t_kill"]), "success": bool(r.get("success")),
+                     "runtime_s": r["runtime_s"] if done else math.nan,
+                     "cost_s": (r["runtime_s"] - b.mean) if done and math.isfinite(b.mean) else math.nan,
+                     "failure": r.get("failure") or ""})
+    fields = ["trial", "seed", "robot", "role", "t_kill_s", "success", "runtime_s", "cost_s", "failure"]
+    csv_path = _write_csv(out / "sweep-failures.csv", fields, rows)
+    png = out / "sweep-failures.png"
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6, 3.6), dpi=120)
+    for role, mk in (("delivery", "o"), ("assembly", "s")):
+        sel = [r for r in rows if r["role"] == role]
+        ax.scatter([r["t_kill_s"] for r in sel if r["success"]], [r["cost_s"] for r in sel if r["success"]],
+                   marker=mk, label=f"{role} robot killed")
+        ax.scatter([r["t_kill_s"] for r in sel if not r["success"]], [0.0 for r in sel if not r["success"]],
+                   marker="x", color="k", label=f"{role}: not completed" if any(not r["success"] for r in sel) else None)
+    ax.axhline(0, color="0.6", lw=0.8)
+    ax.set_xlabel("time the robot stopped [s]")
+    ax.set_ylabel("extra runtime vs baseline [s]")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(png)
+    plt.close(fig)
+    summary = []
+    for role in ("delivery", "assembly"):
+        sel = [r for r in rows if r["role"] == role]
+        if sel:
+            c = stats.summarize([r["cost_s"] for r in sel if r["success"]])
+            k = sum(1 for r in sel if r["success"])
+            summary.append([role, len(sel), k, _f(c.mean), _f(c.std),
+                            "-" if not math.isfinite(c.ci_low) else f"{_f(c.ci_low)} … {_f(c.ci_high)}"])
+    md = [f"# Sweep: a robot killed at a random time", "", f"Made by `{command}`.", "",
+          f"Baseline (no failure): {b.n} completed of {len(base)}, runtime {_f(b.mean)} s (sd {_f(b.std)}).", "",
+          _md_table(["role killed", "trials", "completed", "extra runtime [s]", "sd [s]", "95 % CI [s]"], summary), "",
+          _md_table(["trial", "seed", "robot", "role", "stopped at [s]", "success", "runtime [s]", "extra [s]", "failure"],
+                    [[r["trial"], r["seed"], r["robot"], r["role"], _f(r["t_kill_s"]), "Y" if r["success"] else "N",
+                      _f(r["runtime_s"]), _f(r["cost_s"]), r["failure"].replace("|", "/")] for r in rows]), "",
+          f"![plot]({png.name})", ""]
+    return [write_text_atomic(out / "sweep-failures.md", "\n".join(md)), csv_path, png]
+
+
+# ============================================================================ CLI
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    from youbotsim.cli.reproduce import _positive_int, add_executor_arguments
+
+    p.add_argument("name", choices=SWEEPS, metavar="NAME", help="one of " + ", ".join(SWEEPS))
+    p.add_argument("--out", required=True, metavar="DIR", help="output folder (records/ and the tables)")
+    p.add_argument("--trials", type=_positive_int, default=None, metavar="N", help="trials per point")
+    p.add_argument("--seed", type=int, default=None, metavar="S", help="seed of the first trial")
+    p.add_argument("--values", nargs="+", default=None, metavar="V", help="handoff-tolerance: the values [m]")
+    p.add_argument("--parameter", default=None, metavar="NAME",
+                   help="handoff-tolerance: the skill parameter swept (default handoff_position_tolerance)")
+    p.add_argument("--blueprint", default=None, metavar="BP", help="team, failures: blueprint name or path")
+    p.add_argument("--assembly", default=None, metavar="RANGE", help="team: e.g. 1..4; failures: a number")
+    p.add_argument("--delivery", default=None, metavar="RANGE", help="team: e.g. 1..4; failures: a number")
+    p.add_argument("--baseline", type=int, default=None, metavar="N", help="failures: trials without a failure")
+    p.add_argument("--window", default=None, metavar="T0,T1", help="failures: kill times drawn in [T0, T1] s")
+    p.add_argument("--roles", default=None, metavar="ROLES", help="failures: roles to kill, e.g. delivery,assembly")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", dest="overrides",
+                   help="fixed parameter for every trial, after the calibration (e.g. "
+                        "localization.position_noise_m=0.005); repeatable")
+    p.add_argument("--report-only", action="store_true", help="only derive the table from existing records")
+    add_executor_arguments(p)
+
+
+def build_specs(args: argparse.Namespace) -> list[Any]:
+    """The sweep's specs from the flags and ``experiments/sweeps.yaml``."""
+    from youbotsim.skills.params import parse_set_pairs
+
+    defaults, cal = sweep_defaults()
+    cal = tuple(cal) + tuple(parse_set_pairs(getattr(args, "overrides", []) or []).items())
+    d = defaults.get(args.name, {}) or {}
+    trials = args.trials or int(d.get("trials", 1))
+    seed = args.seed if args.seed is not None else int(d.get("seed", 0))
+    if seed < 0:
+        raise ConfigError("--seed", None, f"must be >= 0, got {seed}")
+    if args.name == "handoff-tolerance":
+        param = args.parameter or d.get("parameter", "handoff_position_tolerance")
+        values = _floats(args.values if args.values is not None else [str(v) for v in d.get("values", [])], "--values")
+        specs = handoff_specs(param, values, trials, seed, cal)
+    elif args.name == "team":
+        bp = _blueprint(args.blueprint or d.get("blueprint", "tower"))
+        a = parse_range(args.assembly if args.assembly is not None else ",".join(map(str, d.get("assembly", [1]))), "--assembly")
+        dl = parse_range(args.delivery if args.delivery is not None else ",".join(map(str, d.get("delivery", [1]))), "--delivery")
+        specs = team_specs(bp, a, dl, trials, seed, cal)
+    else:
+        bp = _blueprint(args.blueprint or d.get("blueprint", "tower"))
+        n_a = parse_range(str(args.assembly if args.assembly is not None else d.get("assembly", 2)), "--assembly")
+        n_d = parse_range(str(args.delivery if args.delivery is not None else d.get("delivery", 2)), "--delivery")
+        if len(n_a) != 1 or len(n_d) != 1:
+            raise ConfigError("--assembly/--delivery", None, "failures takes one team size, e.g. --assembly 2 --delivery 2")
+        window = _floats([args.window], "--window") if args.window else [float(x) for x in d.get("window", [30, 400])]
+        roles = [r.strip() for r in args.roles.split(",")] if args.roles else list(d.get("roles", ["delivery"]))
+        baseline = args.baseline if args.baseline is not None else int(d.get("baseline", 1))
+        specs = failure_specs(bp, n_a[0], n_d[0], trials, baseline, window, roles, seed, cal)
+    for s in specs[:1]:
+        s.trial_config()  # validates the calibration and the team before anything runs
+    return specs
+
+
+def run(args: argparse.Namespace) -> int:
+    import shlex
+    import sys
+
+    from youbotsim.experiments.runner import load_records, run_trials
+
+    specs = build_specs(args)
+    out = Path(args.out)
+    records_dir = out / "records"
+    if not args.report_only:
+        summary = run_trials(specs, records_dir, jobs=args.jobs, executor=args.executor, ray_address=args.ray_address,
+                             progress=not args.quiet, desc=f"sweep {args.name}", force=args.force)
+        sys.stdout.write(f"{len(summary.ran)} trials run, {len(summary.skipped)} reused, "
+                         f"{len(summary.failed)} failed ({len(summary.crashed)} crashed) in {summary.wall_time:.1f} s\n")
+    records = load_records(records_dir, specs[0].experiment, specs)
+    command = "youbotsim sweep " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if sys.argv[1:2] == ["sweep"] \
+        else f"youbotsim sweep {args.name} --out {args.out}"
+    derive = {"handoff-tolerance": derive_handoff_tolerance, "team": derive_team, "failures": derive_failures}[args.name]
+    paths = derive(records, out, command)
+    sys.stdout.write(f"sweep {args.name}: {', '.join(str(p) for p in paths)}\n")
+    return 0

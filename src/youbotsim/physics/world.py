@@ -1,0 +1,622 @@
+"""The world: the one place that steps the physics.
+
+Agents and skills never touch ``MjData``. Each control period the world hands every robot a
+:class:`RobotObservation` (what a real youBot could know: its own joint encoders and wheel
+odometry, the newest localization fix delivered to it, and the simulated time) and takes back a
+:class:`RobotCommand` (base velocity in the robot's own frame, arm joint targets, gripper
+opening). It applies the commands to the actuators, steps MuJoCo ``substeps`` times (in runs
+between localization captures, each capture at the substep where it falls due), feeds the
+localization system with ground truth and checks the physics for blow-ups.
+
+Ground truth (part poses, robot poses) is available from the world for metrics and tests
+only: see :meth:`World.truth_part_pose` and friends.
+
+The control period is a whole multiple of the physics timestep; both are set once, in
+:class:`WorldConfig` and the scene's :class:`~youbotsim.physics.scene.PhysicsOptions`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Callable, Mapping, Sequence
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from youbotsim import constants as C
+from youbotsim.blueprint import Pose
+from youbotsim.errors import ConfigError, PhysicsError
+from youbotsim.physics.localization import Fix, Localization, LocalizationConfig, MarkerTruth
+from youbotsim.physics.network import BernoulliLoss, ConstantLatency, Envelope, Network, NoLoss, UniformLatency
+from youbotsim.physics.scene import TeamScene
+
+FloatArray = NDArray[np.float64]
+
+#: warnings that end a trial: the simulation is no longer trustworthy
+_FATAL_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADCTRL,
+)
+
+
+@dataclass(frozen=True)
+class NetworkConfig:
+    """The WiFi stand-in.
+
+    Attributes:
+        latency_s: base one-way message latency [s].
+        jitter_s: extra uniform latency in [0, jitter_s] [s].
+        loss: probability that a message is lost [0, 1).
+    """
+
+    latency_s: float = 0.02
+    jitter_s: float = 0.02
+    loss: float = 0.0
+
+    def __post_init__(self) -> None:
+        for key in ("latency_s", "jitter_s"):
+            v = getattr(self, key)
+            if not (math.isfinite(v) and v >= 0.0):
+                raise ConfigError("NetworkConfig", key, f"must be >= 0, got {v!r}")
+        if not (0.0 <= self.loss < 1.0):
+            raise ConfigError("NetworkConfig", "loss", f"must be in [0, 1), got {self.loss!r}")
+
+    def make(self, rng: np.random.Generator) -> Network:
+        """A :class:`~youbotsim.physics.network.Network` drawing from ``rng``."""
+        latency = (
+            UniformLatency(self.latency_s, self.latency_s + self.jitter_s)
+            if self.jitter_s > 0.0
+            else ConstantLatency(self.latency_s)
+        )
+        loss = BernoulliLoss(self.loss) if self.loss > 0.0 else NoLoss()
+        return Network(rng=rng, latency=latency, loss=loss)
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """Timing and sensing of the world.
+
+    Attributes:
+        control_period: period of the robots' control loop [s]; a whole multiple of the
+            physics timestep.
+        localization: the Vicon model.
+        network: the WiFi model.
+        register_robots: register every robot (by name) as an endpoint of the network, so
+            robots can message each other by name and :meth:`World.tick` delivers their mail.
+    """
+
+    control_period: float = 0.02
+    localization: LocalizationConfig = field(default_factory=LocalizationConfig)
+    network: NetworkConfig = field(default_factory=NetworkConfig)
+    register_robots: bool = True
+
+
+@dataclass(frozen=True)
+class RobotObservation:
+    """What one robot knows at one control step.
+
+    Attributes:
+        robot: robot name (its prefix without the slash, e.g. ``youbot0``).
+        t: simulated time [s].
+        q_arm: arm joint encoder readings [rad] (5).
+        qd_arm: arm joint velocities [rad/s] (5).
+        finger_opening: total finger opening beyond the mount gap, from the finger encoders [m].
+        odometry: base velocity from the wheel encoders, in the robot frame
+            (vx [m/s], vy [m/s], wz [rad/s]).
+        fix: newest localization fix delivered to the robot, or ``None`` before the first.
+        others: newest delivered fixes of the other robots, by name (the paper's Vicon
+            broadcast every robot's pose to every robot, for collision avoidance); a read-only
+            mapping, shared by the observations until the next fix arrives.
+    """
+
+    robot: str
+    t: float
+    q_arm: FloatArray
+    qd_arm: FloatArray
+    finger_opening: float
+    odometry: FloatArray
+    fix: Fix | None
+    others: Mapping[str, Fix] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RobotCommand:
+    """What one robot asks of its motors for one control period.
+
+    Attributes:
+        base_velocity: (vx [m/s], vy [m/s], wz [rad/s]) in the robot's own frame; the wheels
+            (here the world) turn it into motion.
+        arm_q: arm joint position targets [rad] (5), or ``None`` to hold the last targets.
+        arm_qd: arm joint velocity references [rad/s] (5) of a moving reference (e.g. the
+            ruckig sample's velocity), or ``None``; the servos get it as feed-forward
+            (:func:`youbotsim.physics.robot.arm_ctrl_from_reference`), which cuts the tracking lag at
+            90 deg/s from about 5 deg to 0.3 deg.
+        gripper_opening: total finger opening target [m] (0 = closed on the mount gap,
+            0.023 = fully open), or ``None`` to hold. The actuator is force-limited, so
+            closing on a part squeezes it with the grip force.
+    """
+
+    base_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    arm_q: tuple[float, ...] | None = None
+    arm_qd: tuple[float, ...] | None = None
+    gripper_opening: float | None = None
+
+
+HOLD = RobotCommand()
+
+#: a robot's controller: (observation, newly delivered messages) -> command
+Controller = Callable[["RobotObservation", Sequence[Envelope]], RobotCommand]
+
+
+@dataclass(frozen=True)
+class _RobotIndex:
+    name: str
+    prefix: str
+    base_qadr: tuple[int, int, int]
+    base_dadr: tuple[int, int, int]
+    arm_qadr: tuple[int, ...]
+    arm_dadr: tuple[int, ...]
+    finger_qadr: tuple[int, int]
+    finger_dadr: tuple[int, int]
+    base_act: tuple[int, int, int]
+    arm_act: tuple[int, ...]
+    arm_ff_time: tuple[float, ...]
+    gripper_act: int
+    base_marker: int
+    arm_marker: int
+    pinch_site: int
+
+
+def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
+    i = mujoco.mj_name2id(model, kind, name)
+    if i < 0:
+        raise ConfigError("team scene", name, f"no {kind.name[6:].lower()} of that name")
+    return int(i)
+
+
+def _arm_ff_time(model: mujoco.MjModel, prefix: str) -> tuple[float, ...]:
+    """(kv + joint damping) / kp of each arm servo [s]: velocity feed-forward gain."""
+    from youbotsim.physics.robot import RobotIndex
+
+    return tuple(float(v) for v in RobotIndex(model, prefix).arm_feedforward_time)
+
+
+def _index_robot(model: mujoco.MjModel, prefix: str) -> _RobotIndex:
+    J, A, S = mujoco.mjtObj.mjOBJ_JOINT, mujoco.mjtObj.mjOBJ_ACTUATOR, mujoco.mjtObj.mjOBJ_SITE
+    bj = [_id(model, J, prefix + n) for n in C.BASE_JOINTS]
+    aj = [_id(model, J, prefix + n) for n in C.ARM_JOINTS]
+    fj = [_id(model, J, prefix + n) for n in C.FINGER_JOINTS]
+    return _RobotIndex(
+        name=prefix.rstrip("/"),
+        prefix=prefix,
+        base_qadr=tuple(int(model.jnt_qposadr[j]) for j in bj),  # type: ignore[arg-type]
+        base_dadr=tuple(int(model.jnt_dofadr[j]) for j in bj),  # type: ignore[arg-type]
+        arm_qadr=tuple(int(model.jnt_qposadr[j]) for j in aj),
+        arm_dadr=tuple(int(model.jnt_dofadr[j]) for j in aj),
+        finger_qadr=tuple(int(model.jnt_qposadr[j]) for j in fj),  # type: ignore[arg-type]
+        finger_dadr=tuple(int(model.jnt_dofadr[j]) for j in fj),  # type: ignore[arg-type]
+        base_act=tuple(_id(model, A, prefix + n) for n in C.BASE_ACTUATORS),  # type: ignore[arg-type]
+        arm_act=tuple(_id(model, A, prefix + n) for n in C.ARM_ACTUATORS),
+        arm_ff_time=_arm_ff_time(model, prefix),
+        gripper_act=_id(model, A, prefix + C.GRIPPER_ACTUATOR),
+        base_marker=_id(model, S, prefix + C.BASE_MARKER_SITE),
+        arm_marker=_id(model, S, prefix + C.ARM_MARKER_SITE),
+        pinch_site=_id(model, S, prefix + C.PINCH_SITE),
+    )
+
+
+def _as_slice(addresses: Sequence[int]) -> slice | NDArray[np.intp]:
+    """Consecutive addresses as a slice (cheaper to index with), else an index array."""
+    a = list(addresses)
+    if a and a == list(range(a[0], a[0] + len(a))):
+        return slice(a[0], a[0] + len(a))
+    return np.array(a, dtype=np.intp)
+
+
+def _site_pose(data: mujoco.MjData, site: int) -> Pose:
+    return _site_pose_of(data.site_xpos, data.site_xmat, site)
+
+
+def _site_pose_of(site_xpos: FloatArray, site_xmat: FloatArray, site: int) -> Pose:
+    q = np.empty(4)
+    mujoco.mju_mat2Quat(q, site_xmat[site])
+    if q[0] < 0.0:
+        q = -q
+    return Pose(tuple(site_xpos[site].tolist()), tuple(q.tolist()))  # type: ignore[arg-type]
+
+
+class World:
+    """Steps the team scene and mediates everything the robots sense and do.
+
+    Args:
+        scene: the built team scene.
+        config: timing and sensing.
+        seed: the trial's seed; localization noise and network latency/loss draw from
+            independent generators spawned from it.
+        data: an ``MjData`` to start from (default: the scene's ``home`` keyframe).
+
+    Raises:
+        ConfigError: the control period is not a whole multiple of the timestep.
+    """
+
+    def __init__(
+        self,
+        scene: TeamScene,
+        config: WorldConfig | None = None,
+        seed: int = 0,
+        data: mujoco.MjData | None = None,
+    ) -> None:
+        self.scene = scene
+        self.config = config or WorldConfig()
+        self.model = scene.model
+        self.data = data if data is not None else scene.make_data()
+        ts = float(self.model.opt.timestep)
+        n = self.config.control_period / ts
+        if n < 1.0 - 1e-9 or abs(n - round(n)) > 1e-6:
+            raise ConfigError(
+                "WorldConfig", "control_period",
+                f"{self.config.control_period!r} s is not a whole multiple of the timestep {ts!r} s",
+            )
+        self.substeps = int(round(n))
+        self._timestep = ts
+        self.control_period = self.substeps * ts
+        ss = np.random.SeedSequence(int(seed))
+        loc_ss, net_ss, _ = ss.spawn(3)
+        self._robots = [_index_robot(self.model, p) for p in scene.robot_prefixes]
+        self.robot_names: tuple[str, ...] = tuple(r.name for r in self._robots)
+        self._by_name = {r.name: r for r in self._robots}
+        self.localization = Localization(
+            self.robot_names, self.config.localization, np.random.default_rng(loc_ss)
+        )
+        self.network = self.config.network.make(np.random.default_rng(net_ss))
+        if self.config.register_robots:
+            for name in self.robot_names:
+                self.network.register(name)
+        self._inbox: dict[str, list[Envelope]] = {name: [] for name in self.robot_names}
+        self._arm_index = {
+            r.name: (_as_slice(r.arm_qadr), _as_slice(r.arm_dadr)) for r in self._robots
+        }
+        self._fixes: dict[str, Fix] = {}
+        self._fixes_t = math.nan
+        #: per robot: the other robots' newest fixes (read-only; rebuilt when a fix arrives)
+        self._others_of: dict[str, Mapping[str, Fix]] = {}
+        self._robot_of_geom = self._geom_owners()
+        self._is_robot_geom = self._robot_of_geom >= 0
+        self._floor_geom = _id(self.model, mujoco.mjtObj.mjOBJ_GEOM, C.FLOOR_GEOM)
+        #: robot-robot contacts seen at control steps, one entry per contact episode (when it
+        #: began): (time [s], robot a, robot b); ground truth
+        self.robot_collisions: list[tuple[float, str, str]] = []
+        self._touching: set[tuple[str, str]] = set()
+        #: per robot: the model's own grip force [N] and finger damping [N s/m]
+        self._grip0 = {
+            r.name: (float(self.model.actuator_forcerange[r.gripper_act][1]),
+                     tuple(float(self.model.dof_damping[d]) for d in r.finger_dadr))
+            for r in self._robots
+        }
+        self._dead: set[str] = set()
+        self._warnings0 = self.data.warning.number.copy()
+        # per-step bookkeeping without per-step allocations: index arrays per robot, and
+        # views of the MjData arrays (fixed buffers for the life of ``self.data``)
+        self._arm_act = {r.name: np.array(r.arm_act, dtype=np.intp) for r in self._robots}
+        self._arm_servo = {r.name: tuple(zip(r.arm_act, r.arm_ff_time)) for r in self._robots}
+        self._qpos: FloatArray = self.data.qpos
+        self._qvel: FloatArray = self.data.qvel
+        self._ctrl: FloatArray = self.data.ctrl
+        self._warning_number = self.data.warning.number
+        self._fatal_counts = tuple((int(k), int(self._warnings0[k])) for k in _FATAL_WARNINGS)
+        self.localization.sample(self.data.time, self._truth_markers())
+
+    # -- time ------------------------------------------------------------------------------
+    @property
+    def t(self) -> float:
+        """Simulated time [s]."""
+        return float(self.data.time)
+
+    # -- robots ----------------------------------------------------------------------------
+    def kill(self, robot: str) -> None:
+        """Robot ``robot`` stops dead: its base stops, its arm and gripper freeze, it ignores
+        commands from now on (its agent should be stopped too)."""
+        r = self._by_name[robot]
+        self._dead.add(robot)
+        self.data.ctrl[list(r.base_act)] = 0.0
+        self.data.ctrl[list(r.arm_act)] = self.data.qpos[list(r.arm_qadr)]
+
+    def is_dead(self, robot: str) -> bool:
+        return robot in self._dead
+
+    def observe(self, robot: str) -> RobotObservation:
+        """The observation of ``robot`` at the current time."""
+        r = self._by_name[robot]
+        qpos, qvel = self._qpos, self._qvel
+        t = float(self.data.time)
+        yaw = float(qpos[r.base_qadr[2]])
+        dx, dy, dz = r.base_dadr
+        vx, vy, wz = float(qvel[dx]), float(qvel[dy]), float(qvel[dz])
+        c, s = math.cos(yaw), math.sin(yaw)
+        odom = np.array([c * vx + s * vy, -s * vx + c * vy, wz])
+        if self._fixes_t != t:  # every robot's newest fix, once per instant
+            fixes = self.localization.latest_all(t)
+            old = self._fixes
+            if len(fixes) != len(old) or any(fixes.get(n) is not f for n, f in old.items()):
+                self._fixes = fixes  # a new fix arrived (10 Hz): the others' views change
+                self._others_of = {}
+            self._fixes_t = t
+        fixes = self._fixes
+        others = self._others_of.get(robot)
+        if others is None:
+            others = MappingProxyType({n: f for n, f in fixes.items() if n != robot})
+            self._others_of[robot] = others
+        idx = self._arm_index[robot]
+        fa, fb = r.finger_qadr
+        return RobotObservation(
+            robot=robot,
+            t=t,
+            q_arm=qpos[idx[0]].copy(),  # copies: the observation must not change with the state
+            qd_arm=qvel[idx[1]].copy(),
+            finger_opening=float(qpos[fa] + qpos[fb]),
+            odometry=odom,
+            fix=fixes.get(robot),
+            others=others,
+        )
+
+    def apply(self, robot: str, cmd: RobotCommand) -> None:
+        """Set the actuators of ``robot`` from ``cmd`` (ignored for a dead robot)."""
+        if robot in self._dead:
+            return
+        r = self._by_name[robot]
+        ctrl = self._ctrl
+        yaw = float(self._qpos[r.base_qadr[2]])
+        vx, vy, wz = cmd.base_velocity
+        c, s = math.cos(yaw), math.sin(yaw)
+        ax, ay, az = r.base_act
+        ctrl[ax] = c * vx - s * vy
+        ctrl[ay] = s * vx + c * vy
+        ctrl[az] = wz
+        if cmd.arm_q is not None:
+            if cmd.arm_qd is not None:  # q + feed-forward time x qd, per joint
+                for (a, ff), q, qd in zip(self._arm_servo[robot], cmd.arm_q, cmd.arm_qd, strict=True):
+                    ctrl[a] = float(q) + ff * float(qd)
+            else:
+                ctrl[self._arm_act[robot]] = np.asarray(cmd.arm_q, dtype=float)
+        if cmd.gripper_opening is not None:
+            ctrl[r.gripper_act] = cmd.gripper_opening
+
+    # -- stepping --------------------------------------------------------------------------
+    def step(self, commands: Mapping[str, RobotCommand] | None = None) -> None:
+        """Apply ``commands`` (robots not named keep their controls), advance one control
+        period, feed localization.
+
+        Raises:
+            PhysicsError: NaN/Inf in the state or a fatal MuJoCo warning.
+        """
+        if commands:
+            for name, cmd in commands.items():
+                self.apply(name, cmd)
+        m, d = self.model, self.data
+        loc = self.localization
+        # The physics advances in runs of substeps, each up to the next localization capture.
+        # ``t >= t_due`` is the test of ``loc.due``; the run's length comes from replaying
+        # MuJoCo's clock (``time += timestep`` per step), so captures happen at exactly the
+        # substep at which a per-substep check would take them.
+        t_due = loc.next_capture_time() - 1e-9
+        ts = self._timestep
+        step = mujoco.mj_step
+        left = self.substeps
+        while left:
+            t = float(d.time)
+            k = 0
+            while k < left:
+                t += ts
+                k += 1
+                if t >= t_due:
+                    break
+            step(m, d, k)
+            left -= k
+            if d.time >= t_due:
+                loc.sample(d.time, self._truth_markers())
+                t_due = loc.next_capture_time() - 1e-9
+        self.check_physics()
+
+    def inbox(self, robot: str) -> list[Envelope]:
+        """Take the messages delivered to ``robot`` so far (each message is returned once)."""
+        t_next = self.network.next_time()
+        if t_next is not None and t_next <= self.data.time:
+            for env in self.network.deliver(self.t):
+                self._inbox.setdefault(env.to, []).append(env)
+        out = self._inbox.get(robot, [])
+        self._inbox[robot] = []
+        return out
+
+    def tick(self, controllers: Mapping[str, "Controller"]) -> dict[str, RobotCommand]:
+        """One control period of closed-loop control: every controller gets its robot's
+        observation and newly delivered messages and returns a command; then :meth:`step`.
+
+        ``controllers`` maps robot names to callables ``(obs, inbox) -> RobotCommand``, e.g. a
+        skill's ``step``. Robots without a controller (or dead ones) keep their controls.
+        Also records robot-robot contacts (:attr:`robot_collisions`).
+        """
+        commands = {}
+        for name, ctrl in controllers.items():
+            if name in self._dead:
+                continue
+            commands[name] = ctrl(self.observe(name), self.inbox(name))
+        self.step(commands)
+        self._record_collisions()
+        return commands
+
+    def set_grip_force(self, robot: str, grip_force: float) -> None:
+        """Set the force each pad of ``robot`` presses with [N]: its gripper actuator's force
+        limit and gain (as :func:`youbotsim.physics.robot.set_grip_force` does on a spec).
+
+        The finger joints' damping is scaled with the force, so the free closing and opening
+        speed stays what the model has at its own force limit: the real gripper's motor
+        controller moves the fingers at its speed and the force limit only caps the squeeze.
+        (Without this, the model's overdamped fingers would close at ``force / damping``:
+        a weak grip would also be a very slow one.)
+        """
+        from youbotsim.physics.robot import GRIPPER_SATURATION_ERROR
+
+        f = float(grip_force)
+        if not (math.isfinite(f) and 0.0 < f <= 100.0):
+            raise ConfigError("World.set_grip_force", "grip_force", f"must be in (0, 100] N, got {grip_force!r}")
+        r = self._by_name[robot]
+        a = r.gripper_act
+        f0, damping0 = self._grip0[robot]
+        kp = f / GRIPPER_SATURATION_ERROR
+        self.model.actuator_forcerange[a] = (-f, f)
+        self.model.actuator_gainprm[a, 0] = kp
+        self.model.actuator_biasprm[a, 1] = -kp
+        for dof, d0 in zip(r.finger_dadr, damping0):
+            self.model.dof_damping[dof] = d0 * f / f0
+
+    def check_physics(self) -> None:
+        """Raise :class:`PhysicsError` if the simulation has blown up."""
+        # The warning counters are the real check: MuJoCo counts mjWARN_BADQPOS/BADQVEL for
+        # a NaN or huge (> mjMAXVAL) state and mjWARN_BADQACC for a bad acceleration (and then
+        # resets the state, so the state alone may look fine afterwards).
+        w = self._warning_number
+        for kind, n0 in self._fatal_counts:
+            if w[kind] > n0:
+                raise PhysicsError(f"MuJoCo warning {mujoco.mjtWarning(kind).name}", self.t)
+        # One sum each is NaN/Inf exactly when an entry is (entries stay below mjMAXVAL = 1e10,
+        # or MuJoCo warns): cheaper than an elementwise isfinite on every control period.
+        if not math.isfinite(float(self._qpos.sum()) + float(self._qvel.sum())):
+            raise PhysicsError("non-finite state", self.t)
+
+    # -- ground truth: for the world, the metrics and the tests only ------------------------
+    def _truth_markers(self) -> dict[str, MarkerTruth]:
+        xpos, xmat = self.data.site_xpos, self.data.site_xmat
+        return {
+            r.name: MarkerTruth(base=_site_pose_of(xpos, xmat, r.base_marker),
+                                arm=_site_pose_of(xpos, xmat, r.arm_marker))
+            for r in self._robots
+        }
+
+    def truth_base_pose(self, robot: str) -> FloatArray:
+        """True planar base pose (x [m], y [m], yaw [rad]) of ``robot``."""
+        r = self._by_name[robot]
+        return self.data.qpos[list(r.base_qadr)].copy()
+
+    def truth_pinch(self, robot: str) -> Pose:
+        """True world pose of the ``pinch_site`` of ``robot``."""
+        return _site_pose(self.data, self._by_name[robot].pinch_site)
+
+    def truth_part_pose(self, part_name: str) -> Pose:
+        """True world pose of part ``part_name`` (e.g. ``beam_03/``)."""
+        sl = self.scene.part_qpos_slice(part_name)
+        q = self.data.qpos[sl]
+        return Pose(tuple(float(v) for v in q[:3]), tuple(float(v) for v in q[3:]))  # type: ignore[arg-type]
+
+    def _geom_owners(self) -> NDArray[np.int64]:
+        """Per geom: index of the robot it belongs to, or -1."""
+        m = self.model
+        owner = np.full(m.ngeom, -1, dtype=np.int64)
+        roots = {}
+        for k, r in enumerate(self._robots):
+            roots[_id(m, mujoco.mjtObj.mjOBJ_BODY, r.prefix + C.ROBOT_ROOT_BODY)] = k
+        for g in range(m.ngeom):
+            b = int(m.geom_bodyid[g])
+            while b > 0 and b not in roots:
+                b = int(m.body_parentid[b])
+            if b in roots:
+                owner[g] = roots[b]
+        return owner
+
+    def _record_collisions(self) -> None:
+        d = self.data
+        now: set[tuple[str, str]] = set()
+        n = d.ncon
+        if n:
+            geom = d.contact.geom[:n]
+            is_robot = self._is_robot_geom[geom]  # (n, 2)
+            if (is_robot[:, 0] & is_robot[:, 1]).any():  # else no contact is robot-robot
+                own = self._robot_of_geom[geom]  # owning robot or -1
+                g1, g2 = own[:, 0], own[:, 1]
+                hit = (g1 >= 0) & (g2 >= 0) & (g1 != g2)
+                for a, b in zip(g1[hit], g2[hit]):
+                    na, nb = sorted((self._robots[a].name, self._robots[b].name))
+                    now.add((na, nb))
+        if not now and not self._touching:
+            return
+        for pair in sorted(now - self._touching):
+            self.robot_collisions.append((self.t, pair[0], pair[1]))
+        self._touching = now
+
+    def part_lowest_point(self, part_name: str) -> float:
+        """Ground truth: height of the lowest corner of the part's collision boxes [m]."""
+        m, d = self.model, self.data
+        body = self.scene.part_body(part_name)
+        lowest = math.inf
+        signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+        for g in range(m.ngeom):
+            if m.geom_bodyid[g] != body or not (m.geom_contype[g] or m.geom_conaffinity[g]):
+                continue
+            R = d.geom_xmat[g].reshape(3, 3)
+            if int(m.geom_type[g]) == int(mujoco.mjtGeom.mjGEOM_BOX):
+                corners = d.geom_xpos[g] + (signs * m.geom_size[g]) @ R.T
+                lowest = min(lowest, float(corners[:, 2].min()))
+            else:
+                lowest = min(lowest, float(d.geom_xpos[g][2] - m.geom_rbound[g]))
+        return lowest
+
+    def part_touches_floor(self, part_name: str, tolerance: float = 0.001) -> bool:
+        """Ground truth: ``part_name`` is in contact with the floor (a contact, or, for a part
+        asleep and so without contacts, its lowest corner within ``tolerance`` [m] of it)."""
+        m, d = self.model, self.data
+        body = self.scene.part_body(part_name)
+        floor = self._floor_geom
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if (c.geom1 == floor and m.geom_bodyid[c.geom2] == body) or (
+                    c.geom2 == floor and m.geom_bodyid[c.geom1] == body):
+                return True
+        return self.part_lowest_point(part_name) < tolerance
+
+    def placement_error(
+        self, part_name: str, T_world_target: Pose, symmetric: bool = True
+    ) -> tuple[float, float]:
+        """Ground truth: (position error [m], rotation error [rad]) of ``part_name`` against
+        a target pose; the rotation error is the angle of the relative rotation. With
+        ``symmetric`` the part counts as unchanged when turned by pi about its own z axis
+        (beams and cubes are), so the smaller of the two angles is returned."""
+        pose = self.truth_part_pose(part_name)
+        dp = math.dist(pose.position, T_world_target.position)
+        q1 = np.asarray(pose.quaternion, dtype=float)
+        q1 = q1 / np.linalg.norm(q1)
+        q2 = np.asarray(T_world_target.quaternion, dtype=float)
+        q2 = q2 / np.linalg.norm(q2)
+        candidates = [q2]
+        if symmetric:  # q2 * (0, 0, 0, 1): turned by pi about the part's z
+            w, x, y, z = q2
+            candidates.append(np.array([-z, y, -x, w]))
+        angle = min(2.0 * math.acos(min(1.0, abs(float(np.dot(q1, c))))) for c in candidates)
+        return dp, angle
+
+    def part_at_rest(self, part_name: str, speed: float = 0.005) -> bool:
+        """Ground truth: the part moves slower than ``speed`` [m/s] (and rad/s)."""
+        adr = int(self.model.jnt_dofadr[self.model.body_jntadr[self.scene.part_body(part_name)]])
+        return bool(np.all(np.abs(self.data.qvel[adr: adr + 6]) < speed))
+
+    def parts_touching_fingers(self, robot: str) -> set[str]:
+        """Parts (by name) in contact with both finger pads of ``robot`` (ground truth)."""
+        m, d = self.model, self.data
+        prefix = self._by_name[robot].prefix
+        pads = {
+            _id(m, mujoco.mjtObj.mjOBJ_GEOM, prefix + g): side
+            for side, g in enumerate(C.FINGER_PAD_GEOMS)
+        }
+        touching: dict[str, set[int]] = {}
+        for i in range(d.ncon):
+            con = d.contact[i]
+            for a, b in ((con.geom1, con.geom2), (con.geom2, con.geom1)):
+                if a in pads:
+                    body = m.geom_bodyid[b]
+                    name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, body) or ""
+                    if name.endswith(C.PART_BODY) and name != C.PART_BODY:
+                        touching.setdefault(name[: -len(C.PART_BODY)], set()).add(pads[a])
+        return {n for n, sides in touching.items() if len(sides) == 2}
