@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from ruckig import InputParameter, Result, Ruckig, RuckigError, Synchronization, Trajectory
 
+from youbotsim.motion.planar import wrap_angle
 from youbotsim.errors import ConfigError, PlanningError
 
 FloatArray = NDArray[np.float64]
@@ -100,11 +101,6 @@ class BaseLimits:
             "max_angular_jerk",
         ):
             _positive("BaseLimits", name, getattr(self, name))
-
-
-def wrap_angle(angle: float) -> float:
-    """``angle`` [rad] wrapped into [-pi, pi)."""
-    return (float(angle) + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def unwrap_yaw(yaw_from: float, yaw_to: float) -> float:
