@@ -1,0 +1,7 @@
+"""``python -m youbotsim``: the command line."""
+
+import sys
+
+from youbotsim.cli import main
+
+sys.exit(main())
