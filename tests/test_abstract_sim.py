@@ -10,6 +10,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from conftest import blueprint_file
 from youbotsim.sim.abstract import AbstractSim, SupplyEvent, Timing
 from youbotsim.team.agents import AgentConfig
 from youbotsim.blueprint import load_blueprint
@@ -94,7 +95,7 @@ def test_failed_robots_do_not_stop_the_build(bp_seed, n, n_asm, n_del, fail_asm,
 
 
 def test_same_seed_same_run_and_other_seed_differs():
-    bp = load_blueprint("blueprints/tower.yaml")
+    bp = load_blueprint(blueprint_file("tower"))
 
     def go(seed):
         r = AbstractSim(bp, 2, 2, seed).run()
@@ -105,7 +106,7 @@ def test_same_seed_same_run_and_other_seed_differs():
 
 
 def test_airplane_with_outage_completes_and_logs():
-    bp = load_blueprint("blueprints/airplane.yaml")
+    bp = load_blueprint(blueprint_file("airplane"))
     ev = [SupplyEvent(20.0, "fuselage_panel", 0), SupplyEvent(80.0, "fuselage_panel", 32)]
     r = AbstractSim(bp, 6, 6, 0, timing=Timing(speed=3.0), supply_events=ev).run()
     assert r.completed and not r.violations and _respects_order(bp, r.placements)
@@ -118,7 +119,7 @@ def test_airplane_with_outage_completes_and_logs():
 
 
 def test_robot_failures_are_survived():
-    bp = load_blueprint("blueprints/airplane.yaml")
+    bp = load_blueprint(blueprint_file("airplane"))
     # A dead robot may take a part with it: the cache holds two spares of every type.
     spares = [SupplyEvent(0.0, t, pt.supply + 2) for t, pt in bp.part_types.items()]
     r = AbstractSim(bp, 4, 3, 1, timing=Timing(speed=3.0), supply_events=spares, failures={"asm1": 15.0, "del0": 30.0}).run()
@@ -131,13 +132,13 @@ def test_robot_failures_are_survived():
 
 
 def test_a_lost_part_stops_the_run_unfinished_instead_of_hanging():
-    bp = load_blueprint("blueprints/tower.yaml")
+    bp = load_blueprint(blueprint_file("tower"))
     r = AbstractSim(bp, 1, 1, 0, supply_events=[SupplyEvent(0.0, "beam", 11)], stall_timeout=200.0).run()
     assert not r.completed and len(r.placements) == 11 and r.completion_time < 2000.0
 
 
 def test_lossy_network_still_completes():
-    bp = load_blueprint("blueprints/tower.yaml")
+    bp = load_blueprint(blueprint_file("tower"))
     r = AbstractSim(bp, 2, 2, 3, loss=BernoulliLoss(0.2)).run()
     assert r.completed and not r.violations and r.messages["lost"] > 0
 

@@ -10,6 +10,7 @@ from _blueprints import make_blueprint
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import blueprint_file
 from youbotsim.sim.abstract import AbstractSim, SupplyEvent, Timing
 from youbotsim.team.agents import AgentConfig
 from youbotsim.blueprint import load_blueprint
@@ -159,7 +160,7 @@ def test_unknown_priority_and_type_are_config_errors():
 
 
 def test_section_ix_stairs_all_blues_before_the_remaining_reds():
-    bp = load_blueprint("blueprints/stairs.yaml")
+    bp = load_blueprint(blueprint_file("stairs"))
     # One red in the cache: it runs out once the first red is taken; the rest return at t = 1000 s.
     n_red = sum(1 for p in bp.parts if p.type == "red_cube")
     for aware in (True, False):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 from _blueprints import make_blueprint
 
+from conftest import blueprint_file
 from youbotsim.blueprint import load_blueprint
 from youbotsim.errors import ConfigError
 from youbotsim.scheduling.partition import partition
@@ -50,7 +51,7 @@ def test_task_location_is_the_cell_centroid():
 
 
 def test_a_dead_robots_cell_is_taken_over_by_the_survivors():
-    bp = load_blueprint("blueprints/airplane.yaml")
+    bp = load_blueprint(blueprint_file("airplane"))
     names = [f"a{i}" for i in range(6)]
     pa = partition(bp, names)
     after = pa.without(["a2"])
