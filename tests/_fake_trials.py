@@ -46,7 +46,7 @@ def fake_record(spec: TrialSpec) -> dict[str, Any]:
     n_h = len(parts)
     hl = [{"success": not (spec.index == 1 and j == 0), "truth_reason": "part dropped" if (spec.index == 1 and j == 0) else None}
           for j in range(n_h)]
-    return {"schema": "youbotsim.trial.runner/1", "seed": spec.seed, "runtime_s": runtime, "success": spec.index != 2,
+    return {"schema": "youbotsim.trial/1", "seed": spec.seed, "runtime_s": runtime, "success": spec.index != 2,
             "failure": None if spec.index != 2 else "structure not standing: x out of tolerance",
             "robots": robots, "activity_log": log, "parts": parts,
             "handoffs": {"attempts": n_h, "successes": sum(h["success"] for h in hl), "list": hl},

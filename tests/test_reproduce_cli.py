@@ -83,7 +83,7 @@ def test_real_physics_square_trial(tmp_path: Path) -> None:
     """One real trial of Table I end to end (about 20 s of CPU)."""
     assert main(["reproduce", "table1", "--out", str(tmp_path), "--trials", "1", "--jobs", "1", "--quiet"]) == 0
     rec = json.loads((tmp_path / "records" / "table1" / "trial-00.json").read_text())
-    assert rec["schema"] == "youbotsim.trial.runner/1" and not rec.get("crashed")
+    assert rec["schema"] == "youbotsim.trial/1" and not rec.get("crashed")
     assert rec["spec"]["seed"] == 100 and rec["runtime_s"] > 0
     assert {r["role"] for r in rec["robots"]} == {"assembly", "delivery"}
     md = (tmp_path / "table1.md").read_text()

@@ -40,7 +40,7 @@ import numpy as np
 
 from youbotsim.errors import ConfigError
 
-SCHEMA = "youbotsim.trial.runner/1"
+SCHEMA = "youbotsim.trial/1"
 
 #: keys every record has
 REQUIRED_KEYS = (
