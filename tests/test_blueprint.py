@@ -13,6 +13,7 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from conftest import blueprint_file
 from youbotsim.blueprint import (
     TOLERANCE,
     Blueprint,
@@ -31,8 +32,6 @@ from youbotsim.blueprint import (
 )
 from youbotsim.errors import BlueprintError
 
-ROOT = Path(__file__).resolve().parents[1]
-BLUEPRINTS = ROOT / "blueprints"
 HALF_PI = math.pi / 2
 
 
@@ -101,7 +100,7 @@ def test_base_is_valid() -> None:
 
 @pytest.mark.parametrize("name", ["square", "tower"])
 def test_log_cabins_follow_the_agreed_geometry(name: str) -> None:
-    bp = load_blueprint(BLUEPRINTS / f"{name}.yaml")
+    bp = load_blueprint(blueprint_file(name))
     layers = {"square": 2, "tower": 6}[name]
     assert len(bp) == 2 * layers
     beam = bp.part_types["beam"]
@@ -124,7 +123,7 @@ def test_log_cabins_follow_the_agreed_geometry(name: str) -> None:
 
 
 def test_stairs_follow_the_agreed_geometry() -> None:
-    bp = load_blueprint(BLUEPRINTS / "stairs.yaml")
+    bp = load_blueprint(blueprint_file("stairs"))
     assert bp.type_counts() == {"blue_cube": 3, "red_cube": 3}
     columns: dict[float, list[Part]] = {}
     for p in bp:
@@ -149,7 +148,7 @@ def test_stairs_follow_the_agreed_geometry() -> None:
 
 
 def test_airplane_meets_the_brief() -> None:
-    bp = load_blueprint(BLUEPRINTS / "airplane.yaml")
+    bp = load_blueprint(blueprint_file("airplane"))
     assert len(bp) >= 150
     counts = bp.type_counts()
     assert counts["fuselage_panel"] == 32
@@ -173,11 +172,11 @@ def test_airplane_meets_the_brief() -> None:
         assert t.supply == counts[t.name]
 
 
-def test_airplane_generator_is_deterministic_and_committed() -> None:
-    mod = runpy.run_path(str(BLUEPRINTS / "make_airplane.py"), run_name="make_airplane")
+def test_airplane_generator_is_deterministic_and_committed(blueprints_dir: Path) -> None:
+    mod = runpy.run_path(str(blueprints_dir / "make_airplane.py"), run_name="make_airplane")
     first = mod["render"](mod["build"]())
     assert first == mod["render"](mod["build"]())
-    assert first == (BLUEPRINTS / "airplane.yaml").read_text()
+    assert first == blueprint_file("airplane").read_text()
     assert mod["main"](["--check"]) == 0
 
 
@@ -423,7 +422,7 @@ def test_cycle_in_the_union_only() -> None:
 
 
 def test_topological_order_respects_both_graphs() -> None:
-    bp = load_blueprint(BLUEPRINTS / "stairs.yaml")
+    bp = load_blueprint(blueprint_file("stairs"))
     order = topological_order(bp)
     pos = {pid: i for i, pid in enumerate(order)}
     assert sorted(order) == sorted(bp.ids)
@@ -525,7 +524,7 @@ def test_below_ground_is_refused() -> None:
 
 
 def test_panel_on_edge_by_quaternion_is_upright_and_exact() -> None:
-    bp = load_blueprint(BLUEPRINTS / "airplane.yaml")
+    bp = load_blueprint(blueprint_file("airplane"))
     side = bp.part("fus_side_0r")
     box = part_box(side.pose, bp.type_of(side.id).size)
     assert box.upright
@@ -550,7 +549,7 @@ def test_validate_blueprint_on_code_built_blueprint() -> None:
 
 
 def test_candidate_pairs_match_brute_force() -> None:
-    bp = load_blueprint(BLUEPRINTS / "airplane.yaml")
+    bp = load_blueprint(blueprint_file("airplane"))
     boxes = [part_box(p.pose, bp.part_types[p.type].size) for p in bp]
 
     def meet(a: Any, b: Any) -> bool:

@@ -9,10 +9,8 @@ from pathlib import Path
 
 import pytest
 
+from conftest import blueprint_file
 from youbotsim.cli.main import main
-
-ROOT = Path(__file__).resolve().parents[1]
-BLUEPRINTS = ROOT / "blueprints"
 
 GOOD = """\
 name: two cubes
@@ -40,7 +38,7 @@ def run_cli(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, s
     ],
 )
 def test_shipped_blueprints_pass(capsys: pytest.CaptureFixture[str], name: str, summary: str) -> None:
-    code, out, err = run_cli(capsys, str(BLUEPRINTS / f"{name}.yaml"))
+    code, out, err = run_cli(capsys, str(blueprint_file(name)))
     assert (code, err) == (0, "")
     assert out.count("\n") == 1 and f"blueprint {name!r}" in out and summary in out
 
@@ -120,7 +118,7 @@ def test_as_a_real_process(tmp_path: Path) -> None:
     """The console entry point: exit codes and streams as a user sees them, no traceback."""
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
     cmd = [sys.executable, "-m", "youbotsim.cli.main", "validate"]
-    good = subprocess.run(cmd + [str(BLUEPRINTS / "tower.yaml")], capture_output=True, text=True, env=env)
+    good = subprocess.run(cmd + [str(blueprint_file("tower"))], capture_output=True, text=True, env=env)
     assert good.returncode == 0 and good.stderr == "" and "12 parts" in good.stdout
     bad = tmp_path / "bad.yaml"
     bad.write_text(GOOD.replace("depends_on: [a]", "depends_on: []"))

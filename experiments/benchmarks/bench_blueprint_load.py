@@ -13,7 +13,9 @@ import argparse
 import math
 import time
 
-from youbotsim import blueprint as bpm
+from youbotsim.blueprint.load import build_blueprint, parse_blueprint
+from youbotsim.blueprint.validate import check_supports, validate_blueprint
+from youbotsim.blueprint.yaml_source import load_yaml
 
 
 def tower_grid_yaml(n_parts: int, spacing: float = 0.5) -> str:
@@ -50,16 +52,16 @@ def main() -> None:
     args = ap.parse_args()
     text = tower_grid_yaml(args.parts)
     t0 = time.perf_counter()
-    data = bpm._load_yaml(text, "<bench>")
+    data = load_yaml(text, "<bench>")
     t1 = time.perf_counter()
-    bp = bpm._build(data, "<bench>")
+    bp = build_blueprint(data, "<bench>")
     t2 = time.perf_counter()
-    bpm.validate_blueprint(bp, check_geometry=False)
+    validate_blueprint(bp, check_geometry=False)
     t3 = time.perf_counter()
-    bpm._check_geometry(bp)
+    check_supports(bp)
     t4 = time.perf_counter()
     full = time.perf_counter()
-    bpm.parse_blueprint(text, "<bench>")
+    parse_blueprint(text, "<bench>")
     full = time.perf_counter() - full
     print(f"{len(bp)} parts, {len(text) / 1e6:.2f} MB of YAML")
     print(f"  yaml parse       {t1 - t0:7.3f} s")

@@ -1,0 +1,299 @@
+"""Loading blueprints: a YAML file or text turned into a validated
+:class:`~youbotsim.blueprint.model.Blueprint` (format in ``blueprints/README.md``).
+
+The builders check shapes, keys and value types and name the file, the part, the field and the
+line at fault; :func:`parse_blueprint` then runs :func:`~youbotsim.blueprint.validate.validate_blueprint`.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import os
+import re
+from typing import Any, Mapping
+
+from youbotsim.blueprint.model import Blueprint, Part, PartType, Pose
+from youbotsim.blueprint.validate import as_type_error, check_type_values, validate_blueprint
+from youbotsim.blueprint.yaml_source import line_note, load_yaml
+from youbotsim.errors import BlueprintError
+
+#: largest accepted blueprint file [bytes]
+MAX_FILE_BYTES = 64 * 1024 * 1024
+#: largest accepted |yaw| [rad]
+MAX_YAW = 2.0 * math.pi + 1e-9
+#: a quaternion is accepted when its norm is within this of 1 (it is then normalised)
+QUATERNION_NORM_TOLERANCE = 1e-3
+#: allowed characters of part ids and type names (no spaces, no ``>``: cycles print as a -> b)
+NAME_PATTERN = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.:/+\-]*$")
+
+#: YAML keys: name -> required?
+TOP_KEYS: dict[str, bool] = {"name": True, "description": False, "part_types": True, "parts": True}
+TYPE_KEYS: dict[str, bool] = {
+    "model": True,
+    "size": True,
+    "tau": True,
+    "supply": True,
+    "grip_width": True,
+    "description": False,
+}
+PART_KEYS: dict[str, bool] = {
+    "id": True,
+    "type": True,
+    "position": True,
+    "yaw": False,
+    "quaternion": False,
+    "depends_on": False,
+    "reach_first": False,
+}
+
+
+def load_blueprint(path: str | os.PathLike[str]) -> Blueprint:
+    """Read and fully validate a blueprint file.
+
+    Args:
+        path: the YAML file.
+
+    Raises:
+        BlueprintError: the file cannot be read or is not a valid blueprint.
+    """
+    src = os.fspath(path)
+    try:
+        if os.path.isdir(src):
+            raise BlueprintError(src, None, None, "is a directory, not a blueprint file")
+        size = os.path.getsize(src)
+        if size > MAX_FILE_BYTES:
+            raise BlueprintError(
+                src, None, None, f"file is {size} bytes; blueprints over {MAX_FILE_BYTES} are refused"
+            )
+        with open(src, "rb") as fh:
+            raw = fh.read()
+    except FileNotFoundError:
+        raise BlueprintError(src, None, None, "no such file") from None
+    except PermissionError:
+        raise BlueprintError(src, None, None, "permission denied") from None
+    except OSError as exc:
+        raise BlueprintError(src, None, None, f"cannot read the file: {exc.strerror or exc}") from None
+    if b"\x00" in raw:
+        raise BlueprintError(src, None, None, "is a binary file (it contains NUL bytes), not YAML")
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise BlueprintError(
+            src, None, None, f"is not UTF-8 text (invalid byte at offset {exc.start})"
+        ) from None
+    return parse_blueprint(text, source=src)
+
+
+def parse_blueprint(text: str, source: str = "<string>", check_geometry: bool = True) -> Blueprint:
+    """Parse and fully validate blueprint YAML text.
+
+    Args:
+        text: the YAML document.
+        source: file name used in error messages and stored in :attr:`Blueprint.source`.
+        check_geometry: run the overlap and support checks (on by default; only a generator
+            that guarantees them itself should turn them off).
+
+    Raises:
+        BlueprintError: the text is not a valid blueprint.
+    """
+    data = load_yaml(text, source)
+    bp = build_blueprint(data, source)
+    validate_blueprint(bp, check_geometry=check_geometry)
+    return bp
+
+
+def build_blueprint(data: Any, source: str) -> Blueprint:
+    """Turn loaded YAML into a Blueprint, checking shapes, keys and value types."""
+    if data is None:
+        raise BlueprintError(
+            source, None, None, "is empty; expected a mapping with keys name, part_types, parts"
+        )
+    if not isinstance(data, dict):
+        raise BlueprintError(
+            source, None, None,
+            f"top level must be a mapping with keys name, part_types, parts, got a {type(data).__name__}",
+        )
+    _check_keys(data, TOP_KEYS, source, None, "the top level")
+    name = data["name"]
+    if not isinstance(name, str) or not name.strip():
+        raise BlueprintError(source, None, "name", f"must be a non-empty string, got {_describe(name)}")
+    description = data.get("description", "")
+    if description is None:
+        description = ""
+    if not isinstance(description, str):
+        raise BlueprintError(source, None, "description", f"must be a string, got {_describe(description)}")
+
+    raw_types = data["part_types"]
+    if not isinstance(raw_types, dict) or not raw_types:
+        raise BlueprintError(
+            source, None, "part_types",
+            f"must be a non-empty mapping of type name -> properties, got {_describe(raw_types)}{line_note(data, 'part_types')}",
+        )
+    part_types: dict[str, PartType] = {}
+    for tname_raw, props in raw_types.items():
+        where = line_note(raw_types, tname_raw)
+        tname = _name(tname_raw, source, str(tname_raw), "part_types", "part type name", where)
+        part_types[tname] = _build_type(tname, props, source, where)
+
+    raw_parts = data["parts"]
+    if not isinstance(raw_parts, list) or not raw_parts:
+        raise BlueprintError(
+            source, None, "parts",
+            f"must be a non-empty list of parts, got {_describe(raw_parts)}{line_note(data, 'parts')}",
+        )
+    parts = [_build_part(i, raw, part_types, source) for i, raw in enumerate(raw_parts)]
+    return Blueprint(name=name.strip(), source=source, part_types=part_types,
+                     parts=tuple(parts), description=description.strip())
+
+
+def _build_type(tname: str, props: Any, source: str, where: str) -> PartType:
+    """Part type ``tname`` from its YAML mapping; errors name the type (``where``: its line)."""
+    try:
+        return _build_type_unlabelled(tname, props, source, where)
+    except BlueprintError as exc:
+        raise as_type_error(exc, tname) from None
+
+
+def _build_type_unlabelled(tname: str, props: Any, source: str, where: str) -> PartType:
+    """:func:`_build_type` with errors labelled as parts."""
+    if not isinstance(props, dict):
+        raise BlueprintError(
+            source, tname, None,
+            f"part type {tname!r} must be a mapping with keys {', '.join(k for k, r in TYPE_KEYS.items() if r)}{where}",
+        )
+    _check_keys(props, TYPE_KEYS, source, tname, f"part type {tname!r}")
+    model = props["model"]
+    if not isinstance(model, str) or not model.strip():
+        raise BlueprintError(source, tname, "model", f"must be a file name under models/parts/, got {_describe(model)}{line_note(props, 'model')}")
+    size = _vector(props["size"], 3, source, tname, "size", line_note(props, "size"))
+    tau = _number(props["tau"], source, tname, "tau", line_note(props, "tau"))
+    supply_raw = props["supply"]
+    if isinstance(supply_raw, float) and supply_raw.is_integer():
+        supply_raw = int(supply_raw)
+    if isinstance(supply_raw, bool) or not isinstance(supply_raw, int):
+        raise BlueprintError(
+            source, tname, "supply",
+            f"must be a whole number of parts >= 0, got {_describe(supply_raw)}{line_note(props, 'supply')}",
+        )
+    grip = _number(props["grip_width"], source, tname, "grip_width", line_note(props, "grip_width"))
+    desc = props.get("description", "") or ""
+    if not isinstance(desc, str):
+        raise BlueprintError(source, tname, "description", f"must be a string, got {_describe(desc)}")
+    pt = PartType(name=tname, model=model.strip(), size=size, tau=tau, supply=supply_raw,  # type: ignore[arg-type]
+                  grip_width=grip, description=desc.strip())
+    check_type_values(pt, source, props)
+    return pt
+
+
+def _build_part(index: int, raw: Any, part_types: Mapping[str, PartType], source: str) -> Part:
+    """Part ``parts[index]`` from its YAML mapping ``raw``."""
+    label = f"#{index}"  # until the id is known
+    if not isinstance(raw, dict):
+        raise BlueprintError(
+            source, label, None, f"parts[{index}] must be a mapping with keys id, type, position, got {_describe(raw)}"
+        )
+    if "id" in raw:
+        label = _name(raw["id"], source, label, "id", "part id", line_note(raw, "id"))
+    _check_keys(raw, PART_KEYS, source, label, f"parts[{index}]")
+    pid = label
+    tname = _name(raw["type"], source, pid, "type", "part type", line_note(raw, "type"))
+    if tname not in part_types:
+        close = difflib.get_close_matches(tname, list(part_types), n=1, cutoff=0.6)
+        hint = f"; did you mean {close[0]!r}?" if close else f"; declared types: {', '.join(part_types)}"
+        raise BlueprintError(source, pid, "type", f"unknown part type {tname!r}{hint}{line_note(raw, 'type')}")
+    position = _vector(raw["position"], 3, source, pid, "position", line_note(raw, "position"))
+    if "yaw" in raw and "quaternion" in raw:
+        raise BlueprintError(
+            source, pid, "quaternion", f"give either yaw or quaternion, not both{line_note(raw, 'quaternion')}"
+        )
+    if "quaternion" in raw:
+        where = line_note(raw, "quaternion")
+        q = _vector(raw["quaternion"], 4, source, pid, "quaternion", where)
+        norm = math.sqrt(sum(c * c for c in q))
+        if norm < 1e-9:
+            raise BlueprintError(source, pid, "quaternion", f"is zero and cannot be normalised{where}")
+        if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
+            raise BlueprintError(
+                source, pid, "quaternion",
+                f"must be a unit quaternion [w, x, y, z], got norm {norm:.6g}{where}",
+            )
+        pose = Pose(position, tuple(c / norm for c in q))  # type: ignore[arg-type]
+    else:
+        yaw = _number(raw.get("yaw", 0.0), source, pid, "yaw", line_note(raw, "yaw"))
+        if abs(yaw) > MAX_YAW:
+            raise BlueprintError(source, pid, "yaw", f"must be within ±2π rad, got {yaw}{line_note(raw, 'yaw')}")
+        pose = Pose.from_yaw(position, yaw)  # type: ignore[arg-type]
+    refs = {}
+    for key in ("depends_on", "reach_first"):
+        value = raw.get(key, [])
+        where = line_note(raw, key)
+        if value is None:
+            value = []
+        if not isinstance(value, list):
+            raise BlueprintError(source, pid, key, f"must be a list of part ids, got {_describe(value)}{where}")
+        refs[key] = tuple(_name(v, source, pid, key, "part id", where) for v in value)
+    return Part(id=pid, type=tname, pose=pose, depends_on=refs["depends_on"], reach_first=refs["reach_first"])
+
+
+def _check_keys(
+    obj: Mapping[Any, Any], spec: Mapping[str, bool], source: str, part: str | None, what: str
+) -> None:
+    """No unknown key in mapping ``obj`` (``what`` names it) and every required key of ``spec``."""
+    for key in obj:
+        if not isinstance(key, str) or key not in spec:
+            close = difflib.get_close_matches(str(key), list(spec), n=1, cutoff=0.6)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; valid keys: {', '.join(spec)}"
+            raise BlueprintError(
+                source, part, str(key), f"unknown key {key!r} in {what}{hint}{line_note(obj, key)}"
+            )
+    for key, required in spec.items():
+        if required and key not in obj:
+            raise BlueprintError(source, part, key, f"missing key {key!r} in {what}{line_note(obj)}")
+
+
+def _describe(value: Any) -> str:
+    """``repr(value)`` cut to 40 characters, for messages."""
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _number(value: Any, source: str, part: str | None, fld: str, where: str = "") -> float:
+    """A finite real number from YAML (bools and strings refused)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        hint = ""
+        if isinstance(value, str):
+            try:
+                float(value)
+                hint = (" (YAML 1.1 reads a number such as 1e3 without a decimal point as text;"
+                        " write 1.0e3)")
+            except ValueError:
+                pass
+        raise BlueprintError(source, part, fld, f"must be a number, got {_describe(value)}{hint}{where}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise BlueprintError(source, part, fld, f"must be finite, got {x}{where}")
+    return x
+
+
+def _vector(value: Any, n: int, source: str, part: str | None, fld: str, where: str) -> tuple[float, ...]:
+    """A list of ``n`` finite numbers from YAML."""
+    if not isinstance(value, list) or len(value) != n:
+        raise BlueprintError(
+            source, part, fld, f"must be a list of {n} numbers, got {_describe(value)}{where}"
+        )
+    return tuple(_number(v, source, part, fld, where) for v in value)
+
+
+def _name(value: Any, source: str, part: str | None, fld: str, what: str, where: str) -> str:
+    """An id or type name: a string (or integer) of allowed characters."""
+    if isinstance(value, bool) or not isinstance(value, (str, int)):
+        raise BlueprintError(source, part, fld, f"{what} must be a string, got {_describe(value)}{where}")
+    text = str(value)
+    if not NAME_PATTERN.match(text):
+        raise BlueprintError(
+            source, part, fld,
+            f"{what} {text!r} may only contain letters, digits and _ . : / + - "
+            f"(and must not start with a symbol){where}",
+        )
+    return text
