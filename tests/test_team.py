@@ -4,20 +4,20 @@ from __future__ import annotations
 
 import itertools
 import math
-from pathlib import Path
 
 import pytest
+from conftest import blueprint_file
 
-from youbotsim.team import agents as A
 from youbotsim.blueprint import load_blueprint
+from youbotsim.executor.cache import CACHE, CacheKeeper
+from youbotsim.executor.executor import AGENT_MESSAGES, TeamExecutor
+from youbotsim.executor.layout import HOME_RADIUS, plan_layout
 from youbotsim.motion.ik import ArmIK
 from youbotsim.physics.scene import BUILD_AREA_HALF, TeamConfig, build_team_scene
+from youbotsim.physics.world import World
 from youbotsim.skills.base import Radio, RobotContext, arena_cost_map
 from youbotsim.skills.params import SkillParams
-from youbotsim.executor.team import AGENT_MESSAGES, CACHE, HOME_RADIUS, CacheKeeper, TeamExecutor, plan_layout
-from youbotsim.physics.world import World
-
-BLUEPRINTS = Path(__file__).resolve().parents[1] / "blueprints"
+from youbotsim.team import agents as A
 
 
 def _team(n_asm: int, n_del: int) -> A.Team:
@@ -27,7 +27,7 @@ def _team(n_asm: int, n_del: int) -> A.Team:
 
 @pytest.fixture(scope="module")
 def tower():
-    return load_blueprint(BLUEPRINTS / "tower.yaml")
+    return load_blueprint(blueprint_file("tower"))
 
 
 @pytest.fixture(scope="module")
@@ -90,6 +90,25 @@ def test_layout_is_deterministic(tower, tower_scene):
     assert sides == [(-R, 0.0), (0.0, R), (R, 0.0)]
 
 
+def test_turned_cells_turn_about_the_receivers_home(tower, tower_scene):
+    lay = plan_layout(_team(2, 2), tower, _ctx(tower_scene), tower_scene.robot_geometry.radius)
+    for a, home in lay.homes.items():
+        cells = lay.turned_cells(a, _ctx(tower_scene))
+        assert cells[0] is lay.cells[a] and len(cells) == 3
+        for c in cells:  # the receiver stays at home and turns by 0, +90, -90 deg
+            assert math.dist(c.receiver_station[:2], home[:2]) < 1e-9
+        turns = [(c.axis_yaw - cells[0].axis_yaw) % (2 * math.pi) for c in cells[1:]]
+        assert turns == pytest.approx([0.5 * math.pi, 1.5 * math.pi])
+
+
+def test_old_module_keeps_the_names():
+    from youbotsim.executor import team
+
+    for name in ("TeamExecutor", "WAIT_PHASES", "AGENT_MESSAGES", "CACHE", "HOME_RADIUS", "CacheKeeper",
+                 "plan_layout", "TeamLayout", "ActivityRecord", "HandoffRecord", "Placement"):
+        assert hasattr(team, name), name
+
+
 def test_cache_keeper_gives_out_parts_and_spreads_robots(tower_scene):
     keeper = CacheKeeper(tower_scene, {"beam": 3})
     a = keeper.reserve("d0", "beam", None)
@@ -118,7 +137,7 @@ def test_agent_messages_are_told_apart_from_skill_messages():
 def test_executor_deploys_over_the_network_only():
     """Ten simulated seconds of the square 1+1: the assembly robot drives home, the delivery
     robot heads for the cache, and everything the agents said went over the world's network."""
-    bp = load_blueprint(BLUEPRINTS / "square.yaml")
+    bp = load_blueprint(blueprint_file("square"))
     scene = build_team_scene(bp, TeamConfig(n_robots=2))
     world = World(scene, seed=3)
     team = A.Team(("youbot0",), ("youbot1",), tuple(scene.cache.center))

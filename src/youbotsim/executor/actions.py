@@ -1,0 +1,401 @@
+"""The skill compositions the executor runs for the agents' activities, and their recoveries.
+
+==================================  ===========================================================
+activity                            skill (built here)
+==================================  ===========================================================
+``Fetch``                           :func:`pick_skill`: a pick from the cache slot, recovered
+                                    if it fails with the gripper among the parts, then a back-off
+                                    out of the station
+``Fetch`` with every part reserved  :func:`cache_busy`: stand still a little, then fail
+``Handoff`` give                    :func:`give_skill`: the giver, then park at a waiting pose
+``Handoff`` take                    :func:`receive_skill`: the receiver, recovered if a motion
+                                    after the grasp fails
+``Place``                           :func:`place_skill`: approach, place, go home; recovered if
+                                    it fails after the release
+==================================  ===========================================================
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import numpy as np
+
+from youbotsim.blueprint import Pose
+from youbotsim.errors import PlanningError
+from youbotsim.executor.layout import BasePose
+from youbotsim.executor.records import PhaseEntry, phase_log_of
+from youbotsim.motion.navigation import NavGoal
+from youbotsim.motion.planar import backed_off
+from youbotsim.physics.network import Envelope
+from youbotsim.physics.scene import CacheSlot
+from youbotsim.physics.world import RobotCommand, RobotObservation
+from youbotsim.skills.arm import carry_pose, translate, vertical_path
+from youbotsim.skills.base import Chain, Gripper, MoveArm, Navigate, RobotContext, Skill, SkillStatus
+from youbotsim.skills.handoff import HandoffCell, HandoffGiver, HandoffReceiver, giver_grasp_plan
+from youbotsim.skills.pick import PickFromCache
+from youbotsim.skills.place import PlaceAtPose
+
+#: a placement starts this far behind the placement station, facing the structure [m]: the
+#: robot turns out there (a 0.4 m circle clear of the structure) and drives straight in;
+#: turning at the station knocks parts off
+PLACE_APPROACH = 0.2
+#: after a pick the robot backs straight out of its station this far before it turns [m]
+PICK_BACK_OFF = 0.3
+#: a fetch that finds every part left reserved by other robots waits this long, then fails [s]
+CACHE_BUSY_WAIT = 3.0
+#: pick steps from which on the gripper may have touched the part in its slot
+TOUCH_PHASES = frozenset({"descend", "close", "check_grasp", "lift", "carry"})
+
+#: one step of a chain: its label and the factory of its skill (``None``: skip the step)
+Step = tuple[str, Callable[[RobotObservation], Skill | None]]
+
+
+# ============================================================================ per activity
+def pick_skill(ctx: RobotContext, slot: CacheSlot, cell: HandoffCell, part_size: Sequence[float]) -> Skill:
+    """Pick the part of ``slot`` (of box size ``part_size`` [m]) with a grasp that can be
+    presented at ``cell``, then back straight out of the station: at the station the base's
+    corners are about 1 cm from the row, so turning there sweeps the parts."""
+    if part_size[0] < 4.0 * ctx.params.handoff_grasp_offset:
+        # too short for two grippers side by side (cubes): grasp at the grasp site
+        pick = PickFromCache(ctx, slot)
+    else:
+        p_grasp, flip = giver_grasp_plan(ctx, slot, cell)
+        pick = PickFromCache(ctx, slot, p_part_grasp=p_grasp, flip=flip)
+    back = backed_off(slot.station, PICK_BACK_OFF)
+    return Parked(ctx, RecoverFailedPick(ctx, pick), back, label="back_off")
+
+
+def cache_busy() -> Skill:
+    """In stock, but every part left is promised to another robot: wait a little before the
+    agent asks again (not a retry every control period)."""
+    return WaitThenFail(CACHE_BUSY_WAIT, "cache busy: every part left is reserved by another robot")
+
+
+def give_skill(ctx: RobotContext, giver: HandoffGiver, park: BasePose, alternates: Sequence[BasePose]) -> Skill:
+    """Run ``giver``, then park at ``park`` (or the first reachable of ``alternates``)."""
+    return Parked(ctx, giver, park, alternates=alternates)
+
+
+def receive_skill(ctx: RobotContext, giver: str, label: str, part_type: str) -> Skill:
+    """Take a part of ``part_type`` (labelled ``label``) from ``giver``; if a motion after the
+    grasp fails while the robot holds the part, :func:`after_grasp_recovery` takes over."""
+    receiver = HandoffReceiver(ctx, giver, label, part_type)
+    return ChainWithRecovery(Chain([("take", lambda o: receiver)]), receiver,
+                             lambda: after_grasp_recovery(ctx), released=holds_after_release)
+
+
+def place_skill(ctx: RobotContext, pose: Pose, home: BasePose | None) -> Skill:
+    """Place the held part at its blueprint ``pose`` (see :func:`approach_then_place`)."""
+    return approach_then_place(ctx, PlaceAtPose(ctx, pose), home)
+
+
+def approach_then_place(ctx: RobotContext, place: PlaceAtPose, home: BasePose | None) -> Skill:
+    """Drive to :data:`PLACE_APPROACH` behind the placement station, facing the structure,
+    run ``place`` (which drives straight in and backs out), then return to ``home`` (an idle
+    robot parked at the structure would block the others' paths and the cache)."""
+    approach = backed_off(place.station, PLACE_APPROACH)
+    steps: list[Step] = [
+        ("approach", lambda o: Navigate(ctx, NavGoal(approach))),
+        ("place", lambda o: place),
+    ]
+    if home is not None:
+        steps.append(("home", lambda o: Navigate(ctx, NavGoal(home))))
+    chain = Chain(steps)
+    return ChainWithRecovery(chain, place, lambda: after_release_recovery(ctx, place, home))
+
+
+# ============================================================================ recoveries
+def after_release_recovery(ctx: RobotContext, place: PlaceAtPose, home: BasePose | None) -> Chain:
+    """When a placement fails after the gripper opened at the target (the part is down; e.g.
+    the straight withdrawal is out of reach), raise the open gripper as far straight up as
+    the arm reaches, back away, take the carry pose and go home."""
+
+    def rise(o: RobotObservation) -> Skill | None:
+        T_from = translate(place.T_tool_target, (0, 0, -ctx.params.place_press))
+        return straight_up(ctx, T_from, place.T_tool_target, (ctx.params.lift_height, 0.06, 0.04, 0.03, 0.02))
+
+    def retreat(o: RobotObservation) -> Skill:
+        return Navigate(ctx, NavGoal(backed_off(place.station, ctx.params.retreat_distance)))
+
+    # back away before folding the arm: a joint move to the carry pose at the station sweeps
+    # the open fingers back through the part just placed
+    steps: list[Step] = [
+        ("recover_rise", rise),
+        ("recover_retreat", retreat),
+        ("recover_carry", lambda o: MoveArm(ctx, [carry_pose(ctx.ik, q_ref=o.q_arm)])),
+    ]
+    if home is not None:
+        steps.append(("home", lambda o: Navigate(ctx, NavGoal(home))))
+    return Chain(steps)
+
+
+def after_grasp_recovery(ctx: RobotContext) -> Chain:
+    """The receiver holds the part but a motion after the grasp failed (e.g. a trajectory to
+    the carry pose at a joint limit): take the carry pose kept inside the joint ranges and
+    back away."""
+
+    def inside(o: RobotObservation) -> Skill:
+        # a joint at (or a hair beyond) its limit makes every planned trajectory "leave the
+        # range": servo straight back inside first
+        return ServoTo(np.clip(o.q_arm, ctx.ik.q_min + 0.02, ctx.ik.q_max - 0.02), 1.0)
+
+    def carry(o: RobotObservation) -> Skill:
+        held = ctx.held
+        q = carry_pose(ctx.ik, held.T_tool_part if held is not None else None, q_ref=o.q_arm)
+        q = np.clip(q, ctx.ik.q_min + 0.02, ctx.ik.q_max - 0.02)
+        return MoveArm(ctx, [q])
+
+    def retreat(o: RobotObservation) -> Skill | None:
+        base = ctx.base_estimate
+        if base is None:
+            return None
+        x, y, yaw = (float(v) for v in base)
+        return Navigate(ctx, NavGoal(backed_off((x, y, yaw), ctx.params.retreat_distance)), avoid=False)
+
+    return Chain([("recover_inside", inside), ("recover_carry", carry), ("recover_retreat", retreat)])
+
+
+def straight_up(ctx: RobotContext, T_from: np.ndarray, T_ref: np.ndarray, heights: Sequence[float]) -> Skill | None:
+    """A vertical tool stroke from ``T_from`` up to the first of ``heights`` [m] above
+    ``T_ref`` that the arm reaches, at the approach speed; ``None`` without a base estimate
+    or if none is reachable."""
+    base = ctx.base_estimate
+    if base is None:
+        return None
+    for h in heights:
+        try:
+            path = vertical_path(ctx.ik, T_from, translate(T_ref, (0, 0, h)), base, n=2)
+        except PlanningError:
+            continue
+        return MoveArm(ctx, path, ctx.params.approach_speed_scale)
+    return None
+
+
+def gripper_opened(place: Skill) -> bool:
+    """The placement's gripper opened (its ``open`` step succeeded)."""
+    chain = getattr(place, "chain", None)
+    return any(lab == "open" and st == "succeeded" for (lab, _t0, _t1, st) in getattr(chain, "log", ()))
+
+
+def holds_after_release(receiver: Skill) -> bool:
+    """The receiver grasped and the giver let go (its steps past ``wait_release`` began)."""
+    chain = getattr(receiver, "chain", None)
+    return any(lab == "wait_release" and st == "succeeded" for (lab, _t0, _t1, st) in getattr(chain, "log", ()))
+
+
+# ============================================================================ skill wrappers
+class WaitThenFail(Skill):
+    """Stands still for ``duration`` [s], then fails with ``reason``."""
+
+    def __init__(self, duration: float, reason: str) -> None:
+        super().__init__()
+        self.duration = float(duration)
+        self.why = reason
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        if not self.done and obs.t - self.t_start >= self.duration:
+            self.fail(obs.t, self.why)
+        return RobotCommand()
+
+
+class SucceedAtOnce(Skill):
+    """Succeeds at once (nothing to do)."""
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if not self.done:
+            self.t_start = obs.t
+            self.succeed(obs.t)
+        return RobotCommand()
+
+
+class ServoTo(Skill):
+    """Hold the arm servo targets at ``q`` [rad] for ``duration`` [s] (no trajectory)."""
+
+    def __init__(self, q: np.ndarray, duration: float) -> None:
+        super().__init__()
+        self.q = tuple(float(v) for v in q)
+        self.duration = float(duration)
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        if not self.done and obs.t - self.t_start >= self.duration:
+            self.succeed(obs.t)
+        return RobotCommand(arm_q=self.q)
+
+
+class ChainWithRecovery(Skill):
+    """A chain presented as one skill; ``phase`` shows the inner skill's phase. If the inner
+    skill fails after ``released(inner)`` (default: :func:`gripper_opened`, the placement's
+    gripper opened at the target), ``recovery`` takes over and the skill reports success if the
+    recovery succeeds (what the robot itself knows: it let go of the part at the target pose).
+
+    Args:
+        chain: the steps; the one labelled ``place`` or ``take`` runs ``inner``.
+        inner: the skill whose phase and log show through.
+        recovery: builds the recovery chain (``None``: no recovery).
+        released: whether a failure of ``inner`` is recovered.
+    """
+
+    def __init__(
+        self,
+        chain: Chain,
+        inner: Skill,
+        recovery: Callable[[], Chain] | None = None,
+        released: Callable[[Skill], bool] | None = None,
+    ) -> None:
+        super().__init__()
+        self.chain = chain
+        self.inner = inner
+        self.recovery_factory = recovery
+        self.recoverable = released or gripper_opened
+        self.recovering: Chain | None = None
+        self.recovered_from: str | None = None
+        self.inner_label = next((lab for lab, _f in chain.steps if lab in ("place", "take")), "")
+
+    @property
+    def phase(self) -> str:
+        if self.recovering is not None:
+            return self.recovering.phase
+        p = self.chain.phase
+        return getattr(self.inner, "phase", p) if p == self.inner_label else p
+
+    def phase_log(self) -> list[PhaseEntry]:
+        """The steps run so far: this chain's (but the inner skill's own entry), the inner
+        skill's and the recovery's, in start order."""
+        out = [e for e in self.chain.log if e[0] != self.inner_label]
+        out += phase_log_of(self.inner)
+        if self.recovering is not None:
+            out += list(self.recovering.log)
+        return sorted(out, key=lambda e: e[1])
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        if self.recovering is not None:
+            cmd = self.recovering.step(obs, inbox)
+            if not self.done and self.recovering.done:
+                if self.recovering.status == SkillStatus.SUCCEEDED:
+                    self.succeed(obs.t)
+                else:
+                    self.fail(obs.t, f"{self.recovered_from}; recovery: {self.recovering.reason}")
+            return cmd
+        cmd = self.chain.step(obs, inbox)
+        if not self.done and self.chain.done:
+            if self.chain.status == SkillStatus.SUCCEEDED:
+                self.succeed(obs.t)
+            elif self.recovery_factory is not None and self.recoverable(self.inner):
+                self.recovered_from = self.chain.reason
+                self.recovering = self.recovery_factory()
+            else:
+                self.fail(obs.t, self.chain.reason or "failed")
+        return cmd
+
+
+class Parked(Skill):
+    """Runs ``inner``, then (whatever its outcome) drives to ``park``; reports ``inner``'s
+    outcome. An idle delivery robot left at a giver station would block the next one; one
+    leaving a pick station must back out before it turns. If ``park`` stays blocked, it tries
+    ``alternates`` in turn (a robot stuck next to a giver station blocks the others queueing
+    there). ``chain`` is the inner skill's chain, with a ``label`` step appended to its log."""
+
+    def __init__(self, ctx: RobotContext, inner: Skill, park: BasePose, label: str = "park",
+                 alternates: Sequence[BasePose] = ()) -> None:
+        super().__init__()
+        self.ctx = ctx
+        self.inner = inner
+        self.park_pose = park
+        self.label = label
+        self.alternates = list(alternates)
+        self.chain = getattr(inner, "chain", None)
+        self._park: Navigate | None = None
+        self._t_park = 0.0
+
+    @property
+    def phase(self) -> str:
+        return self.label if self._park is not None else getattr(self.inner, "phase", "")
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        if self._park is None:
+            cmd = self.inner.step(obs, inbox)
+            if not self.inner.done:
+                return cmd
+            self._park = Navigate(self.ctx, NavGoal(self.park_pose))
+            self._t_park = obs.t
+            return cmd
+        cmd = self._park.step(obs, inbox)
+        if self._park.done and not self.done:
+            if self.chain is not None:
+                self.chain.log.append((self.label, self._t_park, obs.t, self._park.status.value))
+            if self._park.status != SkillStatus.SUCCEEDED and self.alternates:
+                self._park = Navigate(self.ctx, NavGoal(self.alternates.pop(0)))
+                self._t_park = obs.t
+                return cmd
+            if self.inner.status == SkillStatus.SUCCEEDED:
+                self.succeed(obs.t)
+            else:
+                self.fail(obs.t, self.inner.reason or "failed")
+        return cmd
+
+
+class RecoverFailedPick(Skill):
+    """Runs a pick; if it fails once the gripper may be down among the parts (from its
+    ``descend`` step on, :data:`TOUCH_PHASES`), it opens the gripper, raises the tool straight
+    up by ``pregrasp_height`` (from the encoders' tool pose), takes the carry pose, and only
+    then reports the pick's failure: otherwise the base backs out with the fingers down beside
+    a part and drags it through the other slots.
+
+    ``chain`` is the pick's chain (its log gets the recovery steps appended)."""
+
+    def __init__(self, ctx: RobotContext, pick: PickFromCache) -> None:
+        super().__init__()
+        self.ctx = ctx
+        self.pick = pick
+        self.chain = pick.chain
+        self._recovery: Chain | None = None
+
+    @property
+    def phase(self) -> str:
+        return self._recovery.phase if self._recovery is not None else self.pick.phase
+
+    def _rise(self, o: RobotObservation) -> Skill | None:
+        base = self.ctx.base_estimate
+        if base is None:
+            return None
+        T_now = self.ctx.ik.tool_pose(o.q_arm, base)
+        return straight_up(self.ctx, T_now, T_now, (self.ctx.params.pregrasp_height, 0.06, 0.04, 0.02))
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        if self.t_start is None:
+            self.t_start = obs.t
+        if self._recovery is None:
+            cmd = self.pick.step(obs, inbox)
+            if not self.pick.done or self.done:
+                return cmd
+            reached = {lab for (lab, *_r) in self.pick.chain.log} | {self.pick.chain.phase}
+            if self.pick.status == SkillStatus.SUCCEEDED:
+                self.succeed(obs.t)
+                return cmd
+            if not reached & TOUCH_PHASES:
+                self.fail(obs.t, self.pick.reason or "failed")
+                return cmd
+            self.ctx.held = None
+            self._recovery = Chain([
+                ("recover_open", lambda o: Gripper(self.ctx, close=False)),
+                ("recover_rise", self._rise),
+                ("recover_carry", lambda o: MoveArm(self.ctx, [carry_pose(self.ctx.ik, q_ref=o.q_arm)])),
+            ])
+            return cmd
+        cmd = self._recovery.step(obs, inbox)
+        if self._recovery.done and not self.done:
+            self.chain.log.extend(self._recovery.log)
+            reason = self.pick.reason or "failed"
+            if self._recovery.status != SkillStatus.SUCCEEDED:
+                reason += f"; recovery: {self._recovery.reason}"
+            self.fail(obs.t, reason)
+        return cmd

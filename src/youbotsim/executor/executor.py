@@ -1,0 +1,594 @@
+"""The decentralized team on the physics: the agents of :mod:`youbotsim.team.agents` driving skills.
+
+The agents (Algorithm 1, the slot and handoff protocols, failure detection, Algorithms 2 and 3)
+are the very ones the abstract simulator runs; here an activity is not a timer but a skill state
+machine (:mod:`youbotsim.skills`, composed in :mod:`youbotsim.executor.actions`) on that robot's
+body, stepped every control period by the :class:`~youbotsim.physics.world.World`:
+
+==================================  ===========================================================
+agent activity                      skill on the robot
+==================================  ===========================================================
+``Travel`` to the task location     :class:`~youbotsim.skills.base.Navigate` to the robot's
+                                    *home*: the receiver station of its handoff cell
+``Travel`` to the cache             :class:`Navigate` to the station of the cache slot this
+                                    robot will pick from (the cache assigns free slots)
+``Fetch``                           :class:`~youbotsim.skills.pick.PickFromCache` of that slot,
+                                    with a grasp that can be presented at the target's cell
+``Travel`` to an assembly robot     :class:`Navigate` to this delivery robot's waiting pose at
+                                    that robot's cell
+``Handoff`` give / take             :class:`~youbotsim.skills.handoff.HandoffGiver` /
+                                    :class:`~youbotsim.skills.handoff.HandoffReceiver`
+``Place``                           :class:`~youbotsim.skills.place.PlaceAtPose` at the
+                                    blueprint pose of the part the agent chose
+==================================  ===========================================================
+
+Every message, the agents' and the skills', goes through ``world.network``; the agents share no
+mutable state (each has its own scheduler state, each robot its own
+:class:`~youbotsim.skills.base.RobotContext`). An agent learns the outcome of an activity from
+its own skill (what the robot believes: encoders, its fixes), never from ground truth; the
+executor records ground truth beside it for the metrics (handoff outcomes, placement errors).
+Where the robots work is :mod:`youbotsim.executor.layout`; the executor plays the part cache
+(:mod:`youbotsim.executor.cache`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping, Sequence
+
+from youbotsim.blueprint import Blueprint
+from youbotsim.errors import PlanningError
+from youbotsim.executor import actions
+from youbotsim.executor.actions import TOUCH_PHASES
+from youbotsim.executor.cache import CACHE, CacheKeeper
+from youbotsim.executor.layout import WAIT_BACK, BasePose, plan_layout
+from youbotsim.executor.records import (
+    WAIT_PHASES,
+    ActivityRecord,
+    HandoffRecord,
+    Placement,
+    phase_log_of,
+    waiting_time,
+)
+from youbotsim.motion.ik import ArmIK
+from youbotsim.motion.navigation import CostMap, NavGoal
+from youbotsim.motion.planar import backed_off
+from youbotsim.physics.network import Envelope
+from youbotsim.physics.scene import CacheSlot
+from youbotsim.physics.world import RobotCommand, RobotObservation, World
+from youbotsim.skills.base import Navigate, Radio, RobotContext, Skill, SkillStatus, arena_cost_map
+from youbotsim.skills.handoff import HandoffCell, HandoffGiver, HandoffReceiver, handoff_outcome
+from youbotsim.skills.params import SkillParams
+from youbotsim.team import agents as A
+
+#: the robot centre keeps this far from the cache island and the structure's parts [m]: more
+#: than the base's front half length (0.285 m), less than a pick or placement station's
+#: distance to the part's edge (0.347 m for a beam)
+PART_CLEARANCE = 0.30
+
+#: free floor the navigation cost map adds around the scene's extents [m]: the handoff cells
+#: and waiting poses lie up to about 3.35 m from the origin
+COST_MAP_MARGIN = 3.6
+
+#: agent message types (everything else on the network is for the skills)
+AGENT_MESSAGES = (
+    A.Heartbeat, A.SupplyStatus, A.Demand, A.Placing, A.PartPlaced, A.SupplyChange, A.SlotRequest,
+    A.SlotReply, A.SlotCancel, A.Arrived, A.HandoffStart, A.HandoffEnd,
+)
+
+
+@dataclass
+class _Running:
+    activity: A.Activity
+    skill: Skill | None
+    record: ActivityRecord
+    result: A.Outcome | None = None  #: set when the outcome is known before any skill runs
+
+
+class TeamExecutor:
+    """Runs the agents' activities as skills on the world's robots (see the module doc).
+
+    Args:
+        world: the world (its network carries every message; a :data:`CACHE` endpoint is
+            registered on it).
+        blueprint: the structure.
+        team: the roster (robot names = the world's robot names).
+        agent_config: the agents' scheduler options.
+        params: skill parameters (``grip_force`` is set on every robot).
+        role_params: per role (``"assembly"``, ``"delivery"``), skill parameters that replace
+            ``params`` for that role's robots (e.g. a slower assembly arm).
+        available: per part type, how many parts the cache may give out at the start
+            (default: the blueprint's supply, capped by the slots).
+    """
+
+    def __init__(
+        self,
+        world: World,
+        blueprint: Blueprint,
+        team: A.Team,
+        agent_config: A.AgentConfig | None = None,
+        params: SkillParams | None = None,
+        available: Mapping[str, int] | None = None,
+        role_params: Mapping[str, SkillParams] | None = None,
+    ) -> None:
+        self.world = world
+        self.blueprint = blueprint
+        self.team = team
+        self.params = params or SkillParams()
+        #: role -> that role's own skill parameters (only roles with overrides)
+        self.role_params: dict[str, SkillParams] = dict(role_params or {})
+        self.agent_config = agent_config or A.AgentConfig()
+        scene = world.scene
+        for name in team.names:
+            if name not in world.robot_names:
+                raise PlanningError(f"team robot {name!r} is not in the world ({world.robot_names})")
+        self.agents: dict[str, A.Agent] = A.make_agents(blueprint, team, self.agent_config)
+        self.cost_map: CostMap = arena_cost_map(scene, margin=COST_MAP_MARGIN)
+        # the parts are obstacles the planner knows: the cache island and the structure's
+        # footprint (the zones only make them expensive; a path through them pushes parts)
+        self.cost_map.add_box_obstacle(scene.cache.center, scene.cache.half_extents, inflate=PART_CLEARANCE)
+        for part in blueprint:
+            size = blueprint.type_of(part.id).size
+            yaw = 2.0 * math.atan2(part.pose.quaternion[3], part.pose.quaternion[0])
+            self.cost_map.add_box_obstacle(part.pose.position[:2], (0.5 * size[0], 0.5 * size[1]), yaw,
+                                           inflate=PART_CLEARANCE)
+        self.contexts: dict[str, RobotContext] = {}
+        for k, name in enumerate(team.names):
+            prio = 10.0 + k if name in team.assembly else float(k)
+            role = "assembly" if name in team.assembly else "delivery"
+            own = self.role_params.get(role, self.params)
+            self.contexts[name] = RobotContext(
+                name, ArmIK(), own, self.cost_map, Radio(world.network, name), priority=prio,
+            )
+            world.set_grip_force(name, own.grip_force)
+        any_ctx = self.contexts[team.names[0]]
+        self.layout = plan_layout(team, blueprint, any_ctx, scene.robot_geometry.radius)
+        if available is None:
+            available = {t: min(pt.supply, scene.cache.capacity(t)) for t, pt in blueprint.part_types.items()}
+        self.cache = CacheKeeper(scene, available)
+        world.network.register(CACHE)
+        self.dead: set[str] = set()
+        self.running: dict[str, _Running] = {}
+        self.activity_log: dict[str, list[ActivityRecord]] = {n: [] for n in team.names}
+        self.handoffs: list[HandoffRecord] = []
+        self._open_handoff: dict[tuple[str, str], HandoffRecord] = {}  # (receiver, giver)
+        self.placements: dict[str, Placement] = {}
+        self.placement_attempts: list[dict[str, Any]] = []
+        self._fetching: dict[str, CacheSlot] = {}
+        self._placing: dict[str, tuple[str, str]] = {}  # robot -> (part id, body label)
+        self._started = False
+        self._next_status = 0.0
+        #: called with (robot, activity record) whenever an activity ends
+        self.on_activity_end: Callable[[str, ActivityRecord], None] | None = None
+
+    # ------------------------------------------------------------ public
+    @property
+    def t(self) -> float:
+        """The world's simulated time [s]."""
+        return self.world.t
+
+    def alive(self) -> list[str]:
+        """The team's robots that have not failed, in roster order."""
+        return [n for n in self.team.names if n not in self.dead]
+
+    def placed_parts(self) -> set[str]:
+        """The blueprint parts the team believes it placed."""
+        return set(self.placements)
+
+    def complete(self) -> bool:
+        """Every blueprint part was placed (as the team believes)."""
+        return len(self.placements) == len(self.blueprint)
+
+    def start(self) -> None:
+        """Deploy: every agent starts (assembly robots head for their homes)."""
+        now = self.t
+        for name in self.team.names:
+            self._apply(name, self.agents[name].start(now), now)
+        self._started = True
+
+    def kill(self, robot: str) -> None:
+        """``robot`` stops dead: its body freezes, its radio goes silent, its agent stops."""
+        if robot in self.dead:
+            return
+        now = self.t
+        self.world.kill(robot)
+        self.world.network.set_down(robot)
+        self.dead.add(robot)
+        run = self.running.pop(robot, None)
+        if run is not None:
+            run.record.t1 = now
+            run.record.ok = False
+            run.record.reason = "robot failed"
+            run.record.kind = "dead-during:" + run.record.kind
+        self.cache.release(robot)
+
+    def set_available(self, part_type: str, count: int) -> None:
+        """The cache may now give out ``count`` parts of ``part_type`` (capped by what is
+        physically left); announces a change of n(λ) > 0."""
+        before = self.cache.available.get(part_type, 0) > 0
+        count = max(0, min(int(count), self.cache.remaining(part_type)))
+        self.cache.available[part_type] = count
+        if before != (count > 0):
+            self.world.network.send(CACHE, None, A.SupplyChange(CACHE, part_type, count > 0), self.t)
+
+    def step(self) -> None:
+        """One control period: messages, agent ticks, skills, physics.
+
+        Raises:
+            PhysicsError: from the world.
+        """
+        if not self._started:
+            self.start()
+        now = self.t
+        if now >= self._next_status:
+            status = tuple((t, self.cache.available.get(t, 0) > 0) for t in self.blueprint.part_types)
+            self.world.network.send(CACHE, None, A.SupplyStatus(CACHE, status), now)
+            self._next_status = now + self.agent_config.heartbeat_period
+        controllers = {n: self._controller(n) for n in self.alive()}
+        self.world.tick(controllers)
+        self.world.inbox(CACHE)  # nobody writes to the cache; keep its inbox empty
+
+    # ------------------------------------------------------------ per robot, per period
+    def _controller(self, name: str) -> Callable[[RobotObservation, Sequence[Envelope]], RobotCommand]:
+        def ctrl(obs: RobotObservation, inbox: Sequence[Envelope]) -> RobotCommand:
+            return self._robot_step(name, obs, inbox)
+
+        return ctrl
+
+    def _robot_step(self, name: str, obs: RobotObservation, inbox: Sequence[Envelope]) -> RobotCommand:
+        agent = self.agents[name]
+        now = obs.t
+        skill_mail: list[Envelope] = []
+        for env in inbox:
+            if isinstance(env.msg, AGENT_MESSAGES):
+                self._abandoned_take(name, env.msg, now)
+                self._apply(name, agent.on_message(env.msg, now), now)
+            else:
+                skill_mail.append(env)
+        if now >= agent.next_wakeup():
+            self._apply(name, agent.on_tick(now), now)
+        self._partner_dead(name, now)
+        run = self.running.get(name)
+        if run is None:
+            return RobotCommand()
+        if run.result is not None:  # decided at start (e.g. out of stock, unreachable target)
+            self._finish(name, run, run.result, now)
+            return RobotCommand()
+        assert run.skill is not None
+        try:
+            cmd = run.skill.step(obs, skill_mail)
+        except PlanningError as exc:  # a skill step that plans outside a Chain
+            run.skill.fail(now, f"planning: {exc}")
+            cmd = RobotCommand()
+        if run.skill.done:
+            self._finish(name, run, self._outcome(name, run), now)
+        return cmd
+
+    def _partner_dead(self, name: str, now: float) -> None:
+        """Stop a handoff whose partner this robot's agent now believes dead (no heartbeats),
+        unless the part already changed hands: a receiver that holds nothing stops waiting
+        for offers, a giver that still holds its part keeps it (its agent takes it elsewhere)."""
+        run = self.running.get(name)
+        if run is None or run.skill is None or run.skill.done or not isinstance(run.activity, A.Handoff):
+            return
+        if run.activity.partner not in self.agents[name].dead:
+            return
+        held = self.contexts[name].held is not None
+        if (run.activity.role == "take" and not held) or (run.activity.role == "give" and held):
+            run.skill.fail(now, f"{run.activity.partner} failed (no heartbeats)")
+
+    def _abandoned_take(self, name: str, msg: A.Message, now: float) -> None:
+        """An assembly robot still waiting for the giver's first offer hears that giver
+        report a *new* arrival: the giver gave the handoff up (its side failed before it
+        offered), so the receiver stops waiting (the agents have no abort message; without
+        this the receiver would wait out ``offer_wait_timeout``)."""
+        if not isinstance(msg, A.Arrived):
+            return
+        run = self.running.get(name)
+        agent = self.agents[name]
+        if run is None or not isinstance(run.activity, A.Handoff) or run.activity.role != "take":
+            return
+        partner = getattr(agent, "partner", None)
+        if partner is None or partner[0] != msg.sender or partner[1] == msg.req:
+            return
+        inner = getattr(run.skill, "inner", run.skill)
+        if run.skill is not None and not run.skill.done and getattr(inner, "offer", 1) is None:
+            run.skill.fail(now, f"{msg.sender} gave the handoff up (it arrived again with request {msg.req})")
+
+    def _apply(self, name: str, cmds: Sequence[A.Command], now: float) -> None:
+        for c in cmds:
+            if isinstance(c, A.Send):
+                self.world.network.send(name, c.to, c.msg, now)
+            elif isinstance(c, A.Start):
+                self._begin(name, c.activity, now)
+
+    # ------------------------------------------------------------ starting an activity
+    def _begin(self, name: str, act: A.Activity, now: float) -> None:
+        """Log ``act`` and start its skill; a :class:`PlanningError` while building the skill
+        becomes the activity's outcome (reported at the next control period)."""
+        rec = ActivityRecord(name, now, None, type(act).__name__.lower(), "")
+        skill: Skill | None = None
+        result: A.Outcome | None = None
+        try:
+            skill, result = self._start(name, act, rec, now)
+        except PlanningError as exc:
+            result = A.Outcome(False, self.contexts[name].held is not None, f"planning: {exc}")
+        self.activity_log[name].append(rec)
+        self.running[name] = _Running(act, skill, rec, result)
+
+    def _start(self, name: str, act: A.Activity, rec: ActivityRecord,
+               now: float) -> tuple[Skill | None, A.Outcome | None]:
+        """The skill for ``act`` or, if it is decided at once, its outcome; sets ``rec``'s kind
+        and detail."""
+        if isinstance(act, A.Travel):
+            rec.kind = f"travel:{act.purpose}"
+            skill, rec.detail = self._travel_skill(name, act)
+            return skill, None
+        if isinstance(act, A.Fetch):
+            rec.kind, rec.detail = "fetch", act.part_type
+            return self._start_fetch(name, act, rec)
+        if isinstance(act, A.Handoff):
+            rec.kind, rec.detail = f"handoff:{act.role}", act.partner
+            if act.role == "give":
+                return self._give_skill(name, act, now), None
+            return self._take_skill(name, act, now), None
+        if isinstance(act, A.Place):
+            rec.kind, rec.detail = "place", act.part
+            return self._start_place(name, act)
+        raise PlanningError(f"unknown activity {type(act).__name__}")  # pragma: no cover
+
+    def _travel_skill(self, name: str, act: A.Travel) -> tuple[Skill, str]:
+        """The navigation for ``act`` and the activity's detail."""
+        ctx = self.contexts[name]
+        agent = self.agents[name]
+        if act.purpose == "task_location" and name in self.layout.homes:
+            return Navigate(ctx, NavGoal(self.layout.homes[name])), "home"
+        if act.purpose == "cache" and isinstance(agent, A.DeliveryAgent):
+            others = self._others_xy(name)
+            slot = None
+            if agent.req_type is not None:
+                slot = self.cache.reserve(name, agent.req_type, self._fix_xy(name), others)
+            if slot is not None:
+                return Navigate(ctx, NavGoal(tuple(slot.station))), f"to {slot.part_name}"
+            return actions.SucceedAtOnce(), "no part in the cache"  # the fetch will find it out of stock
+        if act.purpose == "assembly" and isinstance(agent, A.DeliveryAgent):
+            target = agent.target if agent.target in self.layout.cells else self._nearest_home(act.goal)
+            return Navigate(ctx, NavGoal(self._wait_pose(name, target))), target
+        # anything else: the goal as given, heading kept
+        f = self.world.localization.latest(name, self.t)
+        yaw = float(f.base_planar[2]) if f is not None else 0.0
+        return Navigate(ctx, NavGoal((float(act.goal[0]), float(act.goal[1]), yaw))), act.purpose
+
+    def _start_fetch(self, name: str, act: A.Fetch, rec: ActivityRecord) -> tuple[Skill | None, A.Outcome | None]:
+        """Take a part of ``act.part_type`` from the cache and pick it up."""
+        others = self._others_xy(name)
+        slot = self.cache.take(name, act.part_type, self._fix_xy(name), others)
+        if slot is None and self.cache.available.get(act.part_type, 0) > 0:
+            return actions.cache_busy(), None
+        if slot is None:
+            return None, A.Outcome(False, False, "out of stock")
+        rec.detail = f"{act.part_type} from {slot.part_name}"
+        skill = self._pick_skill(name, slot)
+        self._fetching[name] = slot
+        return skill, None
+
+    def _pick_skill(self, name: str, slot: CacheSlot) -> Skill:
+        """The pick of ``slot``, with a grasp that suits the cell where the part will be
+        presented: a turned one if a failed robot blocks the target's giver station."""
+        target = getattr(self.agents[name], "target", None)
+        if target not in self.layout.cells:
+            target = sorted(self.layout.cells)[0]
+        free = self._free_cells(name, target)
+        cell = free[0] if free else self.layout.cells[target]
+        size = self.blueprint.part_types[slot.type_name].size
+        return actions.pick_skill(self.contexts[name], slot, cell, size)
+
+    def _give_skill(self, name: str, act: A.Handoff, now: float) -> Skill:
+        """Hand the held part to ``act.partner`` at a free cell, then park at a waiting pose."""
+        ctx = self.contexts[name]
+        giver = self._giver_at_free_cell(name, act.partner)
+        park = self._wait_pose(name, act.partner)
+        others = [w for d in self.team.delivery if (w := self.layout.waits[(d, act.partner)]) != park]
+        skill = actions.give_skill(ctx, giver, park, others)
+        rec = self._open_handoff.get((act.partner, name))
+        if rec is None:  # the receiver's record is missing (its start was not seen here)
+            rec = HandoffRecord(name, act.partner, ctx.held.part_name if ctx.held else "", now)
+            self.handoffs.append(rec)
+            self._open_handoff[(act.partner, name)] = rec
+        return skill
+
+    def _take_skill(self, name: str, act: A.Handoff, now: float) -> Skill:
+        """Take a part from ``act.partner``; opens the handoff's record."""
+        giver_ctx = self.contexts.get(act.partner)
+        # the part's label only (for the receiver's belief and the record); the receiver learns
+        # where the part is from the giver's offers over the network
+        label = giver_ctx.held.part_name if giver_ctx is not None and giver_ctx.held is not None else "unknown/"
+        rec = HandoffRecord(act.partner, name, label, now)
+        self.handoffs.append(rec)
+        self._open_handoff[(name, act.partner)] = rec
+        return actions.receive_skill(self.contexts[name], act.partner, label, act.part_type)
+
+    def _start_place(self, name: str, act: A.Place) -> tuple[Skill | None, A.Outcome | None]:
+        """Place the held part at the blueprint pose of ``act.part``, then go home."""
+        ctx = self.contexts[name]
+        if ctx.held is None:
+            return None, A.Outcome(False, False, "holds no part")
+        pose = self.blueprint.part(act.part).pose
+        body = ctx.held.part_name
+        skill = actions.place_skill(ctx, pose, self.layout.homes.get(name))
+        self._placing[name] = (act.part, body)
+        return skill, None
+
+    # ------------------------------------------------------------ where to go
+    def _fix_xy(self, name: str) -> tuple[float, float] | None:
+        f = self.world.localization.latest(name, self.t)
+        if f is None:
+            return None
+        return float(f.base_planar[0]), float(f.base_planar[1])
+
+    def _others_xy(self, name: str) -> list[tuple[float, float]]:
+        """The latest fixes (x, y) [m] of the other robots that have one."""
+        return [xy for r in self.team.names if r != name and (xy := self._fix_xy(r)) is not None]
+
+    def _wait_pose(self, name: str, target: str) -> BasePose:
+        """``name``'s waiting pose at ``target``'s cell or, if a robot ``name`` believes dead
+        stands there (at its last fix), another delivery robot's waiting pose at that cell,
+        or one behind the giver station of a turned cell (:meth:`_free_cells`), free of dead
+        robots: a failed robot freezes where it was, often at a waiting pose or the giver
+        station, and a goal inside it is blocked for good."""
+        own = self.layout.waits[(name, target)]
+        dead = self._dead_xy(name)
+        if not dead:
+            return own
+        candidates = [own] + [self.layout.waits[(d, target)] for d in self.team.delivery if d != name]
+        for c in self._free_cells(name, target):
+            candidates.append(backed_off(c.giver_station, WAIT_BACK))
+        return next((pose for pose in candidates if self._clear_of(dead, pose)), own)
+
+    def _nearest_home(self, xy: Sequence[float]) -> str:
+        """The assembly robot whose cells' centroid is nearest to ``xy`` (x, y) [m]."""
+        locs = self.agents[self.team.assembly[0]].partition.task_locations
+        best = min(
+            self.layout.cells,
+            key=lambda a: (math.hypot((locs.get(a) or (1e9, 1e9))[0] - xy[0], (locs.get(a) or (1e9, 1e9))[1] - xy[1]), a),
+        )
+        return best
+
+    def _free_cells(self, name: str, receiver: str) -> list[HandoffCell]:
+        """The receiver's cell and the same cell turned by +90 and -90 deg about the
+        receiver's home (:meth:`TeamLayout.turned_cells`), without those whose giver station
+        a robot ``name`` believes dead stands at (at its last fix)."""
+        candidates = self.layout.turned_cells(receiver, self.contexts[name])
+        dead = self._dead_xy(name)
+        return [c for c in candidates if self._clear_of(dead, c.giver_station)]
+
+    def _dead_xy(self, name: str) -> list[tuple[float, float]]:
+        """Last fixes (x, y) [m] of the robots ``name`` believes dead."""
+        return [xy for r in sorted(self.agents[name].dead) if (xy := self._fix_xy(r)) is not None]
+
+    def _clear_of(self, dead: Sequence[tuple[float, float]], pose: Sequence[float]) -> bool:
+        """A robot at ``pose`` (x, y, ...) keeps two robot radii plus 0.1 m from every one of
+        ``dead`` (x, y) [m]: a goal closer to a frozen robot is blocked for good."""
+        clear = 2.0 * self.world.scene.robot_geometry.radius + 0.1
+        return all(math.hypot(pose[0] - x, pose[1] - y) >= clear for x, y in dead)
+
+    def _giver_at_free_cell(self, name: str, receiver: str) -> HandoffGiver:
+        """The giver skill at the first of :meth:`_free_cells` where the held part can be
+        presented. The receiver follows the offers wherever they are.
+
+        Raises:
+            PlanningError: no free cell where the held part can be presented.
+        """
+        ctx = self.contexts[name]
+        cells = self._free_cells(name, receiver)
+        errors = [] if cells else ["every giver station blocked by a failed robot"]
+        for c in cells:
+            try:
+                return HandoffGiver(ctx, receiver, c)
+            except PlanningError as exc:
+                errors.append(str(exc))
+        raise PlanningError(f"no handoff cell for {receiver}: {'; '.join(errors)}")
+
+    # ------------------------------------------------------------ ending an activity
+    def _outcome(self, name: str, run: _Running) -> A.Outcome:
+        """What the robot believes of its finished skill."""
+        skill = run.skill
+        assert skill is not None
+        ctx = self.contexts[name]
+        ok = skill.status == SkillStatus.SUCCEEDED
+        if isinstance(run.activity, A.Fetch):
+            self._end_fetch(name, skill, ok)
+            if not ok:
+                ctx.held = None  # the next pick opens the gripper first
+        return A.Outcome(ok, ctx.held is not None, skill.reason or "")
+
+    def _end_fetch(self, name: str, skill: Skill, ok: bool) -> None:
+        """The cache's bookkeeping after ``name``'s pick ended."""
+        slot = self._fetching.pop(name, None)
+        if slot is None:
+            return
+        chain = getattr(skill, "chain", None)
+        reached = {lab for (lab, *_r) in getattr(chain, "log", ())} | {getattr(chain, "phase", "")}
+        if ok or reached & TOUCH_PHASES:
+            self.cache.picked(slot)  # out, or disturbed by a failed grasp: not given out again
+            # the cache cannot give out more than it physically holds: when a disturbed slot
+            # empties it, say so (n(λ) = 0) rather than let the delivery robots ask again and again
+            self.set_available(slot.type_name, self.cache.available[slot.type_name])
+        else:  # failed before the gripper came near the part: it is still in its slot
+            self.cache.available[slot.type_name] += 1
+        self.cache.release(name)
+
+    def _finish(self, name: str, run: _Running, outcome: A.Outcome, now: float) -> None:
+        self.running.pop(name, None)
+        rec = run.record
+        rec.t1 = now
+        rec.ok = outcome.ok
+        rec.reason = None if outcome.ok else (outcome.detail or "failed")
+        skill = run.skill
+        rec.phases = phase_log_of(skill)
+        rec.wait = waiting_time(rec.phases)
+        act = run.activity
+        if isinstance(act, A.Handoff):
+            self._end_handoff(name, act, skill, outcome, now)
+        elif isinstance(act, A.Place):
+            self._end_place(name, act, outcome, now)
+        if self.on_activity_end is not None:
+            self.on_activity_end(name, rec)
+        self._apply(name, self.agents[name].on_done(act.id, outcome, now), now)
+
+    def _end_place(self, name: str, act: A.Place, outcome: A.Outcome, now: float) -> None:
+        """Record the placement attempt with its ground-truth error."""
+        part, body = self._placing.pop(name, (act.part, ""))
+        err = self.world.placement_error(body, self.blueprint.part(part).pose) if body else (math.nan, math.nan)
+        self.placement_attempts.append(
+            {"part": part, "robot": name, "body": body, "t": now, "ok": outcome.ok,
+             "position_error": err[0], "angle_error": err[1]}
+        )
+        if outcome.ok and part not in self.placements:
+            self.placements[part] = Placement(part, name, body, now, err)
+
+    def _end_handoff(self, name: str, act: A.Handoff, skill: Skill | None, outcome: A.Outcome, now: float) -> None:
+        key = (name, act.partner) if act.role == "take" else (act.partner, name)
+        rec = self._open_handoff.get(key)
+        if rec is None:
+            return
+        if act.role == "give":
+            rec.giver_ok, rec.giver_reason = outcome.ok, (None if outcome.ok else outcome.detail)
+        else:
+            rec.receiver_ok, rec.receiver_reason = outcome.ok, (None if outcome.ok else outcome.detail)
+            rec.t1 = now
+            inner = getattr(skill, "inner", skill)
+            if isinstance(inner, HandoffReceiver):
+                rec.attempts, rec.retargets = inner.attempts, inner.retargets
+                rec.on_floor = inner.on_floor
+            truth = handoff_outcome(self.world, rec.part, rec.giver, rec.receiver) if rec.part.endswith("/") \
+                and rec.part != "unknown/" else None
+            rec.success = bool(truth.success) if truth is not None else False
+            rec.truth_reason = truth.reason if truth is not None else "no part was offered"
+        if rec.giver_ok is not None and rec.receiver_ok is not None:
+            self._open_handoff.pop(key, None)
+
+    # ------------------------------------------------------------ metrics
+    def busy_time(self, name: str, t_end: float) -> float:
+        """Seconds ``name`` spent busy with a task up to ``t_end``: activity time minus the
+        time spent inside an activity waiting for another robot. Call :meth:`close_open` first."""
+        total = 0.0
+        for r in self.activity_log[name]:
+            t1 = r.t1 if r.t1 is not None else t_end
+            total += max(0.0, min(t1, t_end) - r.t0) - r.wait
+        return max(0.0, total)
+
+    def close_open(self, t_end: float) -> None:
+        """End the running activities' log intervals at ``t_end`` (the trial ended)."""
+        for run in self.running.values():
+            rec = run.record
+            if rec.t1 is not None:
+                continue
+            rec.t1 = t_end
+            rec.reason = "trial ended"
+            rec.phases = phase_log_of(run.skill)
+            rec.wait = waiting_time(rec.phases)
+            if getattr(run.skill, "phase", "") in WAIT_PHASES:  # still waiting: since the last step ended
+                t_wait = max((e[2] for e in rec.phases), default=rec.t0)
+                rec.wait += max(0.0, t_end - t_wait)
