@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 from youbotsim.blueprint import Pose
 from youbotsim.errors import PlanningError
 from youbotsim.motion.ik import ArmIK, HOME_ARM, tool_target, transform, yaw_rotation
+from youbotsim.motion.planar import backed_off
 
 FloatArray = NDArray[np.float64]
 
@@ -169,9 +170,8 @@ def station_facing(p_world_grasp: ArrayLike, approach_yaw: float, reach: float, 
     """Base pose whose heading is ``approach_yaw`` [rad] and whose joint-1 axis is ``reach``
     [m] behind the grasp point along that heading (so the arm reaches straight ahead)."""
     p = np.asarray(p_world_grasp, dtype=float)
-    c, s = math.cos(approach_yaw), math.sin(approach_yaw)
-    d = reach + j1_x
-    return (float(p[0] - d * c), float(p[1] - d * s), float(approach_yaw))
+    x, y, yaw = backed_off((p[0], p[1], approach_yaw), reach + j1_x)
+    return (float(x), float(y), float(yaw))
 
 
 def outward_yaw(p_world: ArrayLike, center: Sequence[float] = (0.0, 0.0), default: float = math.pi / 2) -> float:

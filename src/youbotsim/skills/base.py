@@ -5,7 +5,8 @@ A **skill** is a non-blocking state machine. Every control period the world's lo
 odometry, its own newest localization fix and the other robots' fixes) and the network messages
 delivered to it since the last call, and gets back a :class:`~youbotsim.physics.world.RobotCommand`.
 A skill never touches ``MjData``. Its :attr:`Skill.status` is ``RUNNING`` until it ends in
-``SUCCEEDED`` or ``FAILED``; on failure :attr:`Skill.reason` says why.
+``SUCCEEDED`` or ``FAILED``; on failure :attr:`Skill.reason` says why. :attr:`Skill.phase` and
+:meth:`Skill.phase_log` name the step it is at and the steps it ran.
 
 Primitives (each a skill of its own):
 
@@ -16,8 +17,11 @@ Primitives (each a skill of its own):
   planned once from the encoders, sampled on the simulation clock with the servo velocity
   feed-forward; done when the encoders are within tolerance of the goal.
 - :class:`Gripper`: open or close (force-limited) and wait for the finger encoders to settle.
-- :class:`Wait`, and :class:`Chain`, which runs steps one after another; each step is a factory
-  called with the observation at the moment it starts, so targets use the newest fix.
+- :class:`Localize`: stand still and average fresh fixes into a base pose estimate.
+- :class:`Wait`; :class:`Parallel`, an arm skill and a base skill at once; and :class:`Chain`,
+  which runs steps one after another; each step is a factory called with the observation at
+  the moment it starts, so targets use the newest fix. :class:`ChainSkill` is the base of the
+  skills made of a chain (pick, place, handoff).
 
 :class:`RobotContext` holds what one robot's skills share: its name, its own reduced kinematic
 model and mink IK (:class:`~youbotsim.motion.ik.ArmIK`), the parameters, the cost map and its radio.
@@ -25,6 +29,7 @@ model and mink IK (:class:`~youbotsim.motion.ik.ArmIK`), the parameters, the cos
 
 from __future__ import annotations
 
+import abc
 import enum
 import math
 from dataclasses import dataclass, field
@@ -72,14 +77,18 @@ class SkillStatus(enum.Enum):
     FAILED = "failed"
 
 
-class Skill:
-    """Base class of every skill: a status, a failure reason and :meth:`step`.
+class Skill(abc.ABC):
+    """Base class of every skill: a status, a failure reason, start and end times.
 
-    Subclasses implement :meth:`step`; they set :attr:`status` through :meth:`succeed` and
-    :meth:`fail`.
+    A subclass implements :meth:`step`, calls :meth:`begin` at its top (the start time is
+    that of the first step) and ends itself with :meth:`succeed` or :meth:`fail`. A skill
+    made of steps keeps them in :attr:`chain`; its :attr:`phase` and :meth:`phase_log` then
+    come from the chain (:class:`ChainSkill` is such a skill).
     """
 
     name: str = "skill"
+    #: the steps the skill runs, if it is made of steps
+    chain: "Chain | None" = None
 
     def __init__(self) -> None:
         self.status = SkillStatus.RUNNING
@@ -91,6 +100,21 @@ class Skill:
     def done(self) -> bool:
         return self.status != SkillStatus.RUNNING
 
+    @property
+    def phase(self) -> str:
+        """The label of the step running now (``""`` for a skill without steps)."""
+        return self.chain.phase if self.chain is not None else ""
+
+    def phase_log(self) -> list[tuple[str, float, float, str]]:
+        """The steps run so far as (label, t_start [s], t_end [s], status)."""
+        return list(self.chain.log) if self.chain is not None else []
+
+    def begin(self, t: float) -> float:
+        """Record ``t`` [s] as the start time if this is the first step; the start time [s]."""
+        if self.t_start is None:
+            self.t_start = t
+        return self.t_start
+
     def succeed(self, t: float) -> None:
         self.status = SkillStatus.SUCCEEDED
         self.t_end = t
@@ -100,19 +124,23 @@ class Skill:
         self.reason = reason
         self.t_end = t
 
+    def end_as(self, child: "Skill", t: float) -> None:
+        """End at ``t`` [s] the way the ended ``child`` did (a failure keeps its reason)."""
+        if child.status == SkillStatus.SUCCEEDED:
+            self.succeed(t)
+        else:
+            self.fail(t, child.reason or "failed")
+
+    @abc.abstractmethod
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         """The command for this control period."""
-        raise NotImplementedError
 
     def follow(self, child: "Skill", obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
-        """Step ``child`` and, once it has ended, end this skill the same way (a failure keeps
-        the child's reason). Returns the child's command."""
+        """Step ``child`` and, once it has ended, end this skill the same way. Returns the
+        child's command."""
         cmd = child.step(obs, inbox)
         if not self.done and child.done:
-            if child.status == SkillStatus.SUCCEEDED:
-                self.succeed(obs.t)
-            else:
-                self.fail(obs.t, child.reason or "failed")
+            self.end_as(child, obs.t)
         return cmd
 
 
@@ -264,8 +292,7 @@ class Navigate(Skill):
         return self._others
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
-        if self.t_start is None:
-            self.t_start = obs.t
+        self.begin(obs.t)
         others = self._obstacles(obs) if self.avoid else []
         v_world = self.navigator.step(NavObservation(obs.t, obs.fix, others))
         st = self.navigator.status
@@ -308,8 +335,8 @@ class MoveArm(Skill):
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         t = obs.t
+        self.begin(t)
         if self.trajectory is None:
-            self.t_start = t
             ik = self.ctx.ik
             try:
                 # from the encoders clipped to the ranges: a joint pressed on its limit (e.g.
@@ -352,16 +379,15 @@ class Gripper(Skill):
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         t = obs.t
-        if self.t_start is None:
-            self.t_start = t
+        t0 = self.begin(t)
         self._hist.append((t, obs.finger_opening))
         settle = self.ctx.params.grasp_settle_time
-        if not self.done and t - self.t_start >= settle:
+        if not self.done and t - t0 >= settle:
             window = [o for (tk, o) in self._hist if tk >= t - 0.5 * settle]
             if max(window) - min(window) < 2e-4:
                 self.opening = obs.finger_opening
                 self.succeed(t)
-            elif t - self.t_start > 4.0 * settle + 2.0:
+            elif t - t0 > 4.0 * settle + 2.0:
                 self.opening = obs.finger_opening
                 self.fail(t, "fingers did not settle")
         return RobotCommand(gripper_opening=0.0 if self.close else GRIPPER_OPEN_CTRL)
@@ -377,9 +403,8 @@ class Wait(Skill):
         self.duration = float(duration)
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
-        if self.t_start is None:
-            self.t_start = obs.t
-        if obs.t - self.t_start >= self.duration and not self.done:
+        t0 = self.begin(obs.t)
+        if obs.t - t0 >= self.duration and not self.done:
             self.succeed(obs.t)
         return RobotCommand()
 
@@ -409,9 +434,11 @@ class Chain(Skill):
     def phase(self) -> str:
         return self.steps[self.k][0] if self.k < len(self.steps) else "done"
 
+    def phase_log(self) -> list[tuple[str, float, float, str]]:
+        return list(self.log)
+
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
-        if self.t_start is None:
-            self.t_start = obs.t
+        self.begin(obs.t)
         while not self.done:
             if self.current is None:
                 if self.k >= len(self.steps):
@@ -443,6 +470,41 @@ class Chain(Skill):
         return RobotCommand()
 
 
+class ChainSkill(Skill):
+    """A skill made of steps: it runs :attr:`chain` and ends as the chain ends.
+
+    A subclass builds ``self.chain`` in its constructor and supplies the steps' factories.
+    """
+
+    chain: Chain
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        self.begin(obs.t)
+        return self.follow(self.chain, obs, inbox)
+
+
+class Parallel(Skill):
+    """Run an arm skill and a base skill at once; done when both are (fails if either does).
+
+    The command takes the base velocity from ``base`` and the arm and gripper from ``arm``.
+    """
+
+    def __init__(self, arm: Skill, base: Skill) -> None:
+        super().__init__()
+        self.arm = arm
+        self.base = base
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        a = self.arm.step(obs, inbox) if not self.arm.done else RobotCommand()
+        b = self.base.step(obs, inbox)
+        for s in (self.arm, self.base):
+            if s.status == SkillStatus.FAILED and not self.done:
+                self.fail(obs.t, s.reason or "failed")
+        if not self.done and self.arm.done and self.base.done:
+            self.succeed(obs.t)
+        return RobotCommand(base_velocity=b.base_velocity, arm_q=a.arm_q, gripper_opening=a.gripper_opening)
+
+
 class Localize(Skill):
     """Stand still and average ``n`` fresh localization fixes into a base pose estimate.
 
@@ -460,10 +522,9 @@ class Localize(Skill):
         self.base_pose: FloatArray | None = None
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
-        if self.t_start is None:
-            self.t_start = obs.t
+        t0 = self.begin(obs.t)
         f = obs.fix
-        if f is not None and f.stamp > self.t_start + 0.05 and (
+        if f is not None and f.stamp > t0 + 0.05 and (
                 not self._fixes or f.stamp > self._fixes[-1].stamp):
             self._fixes.append(f)
         if not self.done:
@@ -473,7 +534,7 @@ class Localize(Skill):
                 self.base_pose = np.array([poses[:, 0].mean(), poses[:, 1].mean(), yaw])
                 self.ctx.base_estimate = self.base_pose.copy()
                 self.succeed(obs.t)
-            elif obs.t - self.t_start > 2.0 + self.n * 0.5:
+            elif obs.t - t0 > 2.0 + self.n * 0.5:
                 self.fail(obs.t, "no localization fixes")
         return RobotCommand()
 

@@ -19,7 +19,6 @@ import numpy as np
 
 from youbotsim.errors import PlanningError
 from youbotsim.motion.navigation import NavGoal
-from youbotsim.physics.network import Envelope
 from youbotsim.physics.scene import CacheSlot
 from youbotsim.skills.arm import (
     carry_pose,
@@ -32,6 +31,7 @@ from youbotsim.skills.arm import (
 )
 from youbotsim.skills.base import (
     Chain,
+    ChainSkill,
     Gripper,
     HeldPart,
     Localize,
@@ -40,7 +40,7 @@ from youbotsim.skills.base import (
     RobotContext,
     Skill,
 )
-from youbotsim.physics.world import RobotCommand, RobotObservation
+from youbotsim.physics.world import RobotObservation
 
 
 @dataclass
@@ -58,7 +58,7 @@ class PickedPart(HeldPart):
     rest_height: float = float("nan")
 
 
-class PickFromCache(Skill):
+class PickFromCache(ChainSkill):
     """Pick the part of ``slot`` top-down at ``p_part_grasp`` (part frame).
 
     Args:
@@ -158,13 +158,3 @@ class PickFromCache(Skill):
     def _carry(self, obs: RobotObservation) -> Skill:
         assert self.ctx.held is not None
         return MoveArm(self.ctx, [carry_pose(self.ctx.ik, self.ctx.held.T_tool_part, q_ref=obs.q_arm)])
-
-    # -- skill ---------------------------------------------------------------------------
-    @property
-    def phase(self) -> str:
-        return self.chain.phase
-
-    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
-        if self.t_start is None:
-            self.t_start = obs.t
-        return self.follow(self.chain, obs, inbox)

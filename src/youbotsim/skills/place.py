@@ -36,8 +36,8 @@ import numpy as np
 from youbotsim.blueprint import Pose
 from youbotsim.errors import PlanningError
 from youbotsim.motion.navigation import NavGoal
-from youbotsim.physics.network import Envelope
 from youbotsim.motion.ik import tool_target, transform, yaw_rotation
+from youbotsim.motion.planar import backed_off
 from youbotsim.skills.arm import (
     CARRY_HEIGHT,
     CARRY_REACH,
@@ -50,8 +50,8 @@ from youbotsim.skills.arm import (
     translate,
     vertical_path,
 )
-from youbotsim.skills.base import Chain, Gripper, Localize, MoveArm, Navigate, RobotContext, Skill
-from youbotsim.physics.world import RobotCommand, RobotObservation
+from youbotsim.skills.base import Chain, ChainSkill, Gripper, Localize, MoveArm, Navigate, RobotContext, Skill
+from youbotsim.physics.world import RobotObservation
 
 #: joint 1 to grasp point at a high placement's station, tried farthest first [m]: the base's
 #: front edge is then reach - 0.118 m from the grasp point, and the navigator keeps the base
@@ -86,7 +86,7 @@ USUAL_LIFTS = (0.06, 0.045, 0.035)
 CARRY_CLEARANCE = 0.035
 
 
-class PlaceAtPose(Skill):
+class PlaceAtPose(ChainSkill):
     """Place the held part (``ctx.held``) at ``T_world_part``.
 
     Args:
@@ -367,19 +367,8 @@ class PlaceAtPose(Skill):
         return MoveArm(self.ctx, path, p.approach_speed_scale)
 
     def _retreat(self, obs: RobotObservation) -> Skill:
-        x, y, yaw = self.station
-        d = self.ctx.params.retreat_distance
-        goal = (x - d * math.cos(yaw), y - d * math.sin(yaw), yaw)
+        goal = backed_off(self.station, self.ctx.params.retreat_distance)
         return Navigate(self.ctx, NavGoal(base_pose=goal))
-
-    @property
-    def phase(self) -> str:
-        return self.chain.phase
-
-    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
-        if self.t_start is None:
-            self.t_start = obs.t
-        return self.follow(self.chain, obs, inbox)
 
 
 def lower_to(ctx: RobotContext, q_arm: np.ndarray, T_tool_target: np.ndarray) -> MoveArm:

@@ -19,7 +19,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable
+from typing import Callable
 
 import numpy as np
 
@@ -27,24 +27,23 @@ from youbotsim import assets
 from youbotsim.blueprint import Blueprint, load_blueprint
 from youbotsim.errors import ConfigError, PhysicsError, PlanningError
 from youbotsim.motion.ik import ArmIK
-from youbotsim.skills.base import Radio, RobotContext, SkillStatus, arena_cost_map
 from youbotsim.motion.navigation import CostMap
-from youbotsim.skills.handoff import (
-    HandoffCell,
-    HandoffGiver,
-    HandoffReceiver,
-    cell_facing,
-    giver_grasp_plan,
-    handoff_outcome,
-)
+from youbotsim.motion.planar import backed_off
+from youbotsim.physics.scene import CacheSlot, TeamConfig, TeamScene, build_team_scene
+from youbotsim.physics.world import World, WorldConfig
+from youbotsim.skills.arm import pose_matrix
+from youbotsim.skills.base import Radio, RobotContext, Skill, SkillStatus, arena_cost_map
+from youbotsim.skills.handoff_geometry import HandoffCell, cell_facing, giver_grasp_plan
+from youbotsim.skills.handoff_giver import HandoffGiver
+from youbotsim.skills.handoff_outcome import handoff_outcome
+from youbotsim.skills.handoff_receiver import HandoffReceiver
 from youbotsim.skills.params import SkillParams
 from youbotsim.skills.pick import PickFromCache
-from youbotsim.physics.world import World, WorldConfig
-
-if TYPE_CHECKING:
-    from youbotsim.physics.scene import TeamScene
 
 BLUEPRINTS = assets.blueprints_dir()
+
+#: receiver phases in which it is leaving with the part (the end of the handoff's duration)
+LEAVING_PHASES = ("lift", "carry", "retreat", "done")
 
 #: free floor the scenario's cost map adds around the start poses, the cache and the build
 #: area [m] (the arena's default), grown by :func:`_scenario_cost_map` when the giver's
@@ -99,13 +98,16 @@ class HandoffResult:
         return self.sim_time / self.wall_time if self.wall_time > 0 else math.nan
 
 
-def make_context(world: World, name: str, params: SkillParams, cost_map=None, priority: float = 0.0) -> RobotContext:
-    """A robot context with its own reduced-model IK and radio."""
+def make_context(world: World, name: str, params: SkillParams, cost_map: CostMap | None = None,
+                 priority: float = 0.0) -> RobotContext:
+    """A robot context with its own reduced-model IK and radio (``cost_map`` default: the
+    arena's, :func:`~youbotsim.skills.base.arena_cost_map`)."""
     return RobotContext(name, ArmIK(), params, cost_map or arena_cost_map(world.scene),
                         Radio(world.network, name), priority=priority)
 
 
 def square_blueprint() -> Blueprint:
+    """The shipped square blueprint (the scenario's default scene)."""
     return load_blueprint(BLUEPRINTS / "square.yaml")
 
 
@@ -169,102 +171,149 @@ def run_handoff(
     Raises:
         ConfigError: an unknown blueprint or part type.
     """
-    from youbotsim.physics.scene import TeamConfig, build_team_scene
+    trial = _HandoffTrial.build(seed, params or SkillParams(), receiver_params, world_config,
+                                blueprint, part_type)
+    reason = trial.run(max_time, settle_time, on_tick)
+    wall = time.perf_counter() - trial.t_wall
+    return trial.result(reason, wall)
 
-    params = params or SkillParams()
-    rparams = receiver_params or params
-    bp, part_type = check_scenario(blueprint, part_type)
-    scene = build_team_scene(bp, TeamConfig(n_robots=2))
-    world = World(scene, world_config or WorldConfig(), seed=seed)
-    receiver_name, giver_name = world.robot_names[0], world.robot_names[1]
-    world.set_grip_force(receiver_name, rparams.grip_force)
-    world.set_grip_force(giver_name, params.grip_force)
-    cm = arena_cost_map(scene, margin=SCENARIO_MAP_MARGIN)
-    rctx = make_context(world, receiver_name, rparams, cm, priority=1.0)
-    gctx = make_context(world, giver_name, params, cm, priority=0.0)
-    slot = next(s for s in scene.cache.slots if s.type_name == part_type)
-    x0, y0, _ = scene.start_poses[0]
-    cell = cell_facing((x0, y0), math.pi / 2, rctx)
-    rctx.cost_map = gctx.cost_map = _scenario_cost_map(scene, params, cell)
-    t_wall = time.perf_counter()
-    if bp.part_types[part_type].size[0] < 4.0 * params.handoff_grasp_offset:
-        # too short for two grippers side by side (the team's rule): grasp at the grasp site
-        pick = PickFromCache(gctx, slot)
-    else:
-        p_grasp, flip = giver_grasp_plan(gctx, slot, cell)
-        pick = PickFromCache(gctx, slot, p_part_grasp=p_grasp, flip=flip)
+
+@dataclass
+class _HandoffTrial:
+    """One handoff trial's world and skills, and the times it has seen so far [s]."""
+
+    world: World
+    gctx: RobotContext
+    rctx: RobotContext
+    slot: CacheSlot
+    cell: HandoffCell
+    pick: PickFromCache
+    receiver: HandoffReceiver
+    #: wall clock at the start (:func:`time.perf_counter`) [s]
+    t_wall: float
+    #: the giver's skill once its pick has succeeded
     giver: HandoffGiver | None = None
-    receiver = HandoffReceiver(rctx, giver_name, slot.part_name, slot.type_name, cell)
+    #: the giver's first offer
     t_offer: float | None = None
+    #: the receiver starts to leave with the part
     t_lift: float | None = None
-    reason: str | None = None
+    #: the receiver ended (and the giver, if it started)
     t_done: float | None = None
-    try:
-        while world.t < max_time:
-            g_skill = giver if giver is not None else pick
-            world.tick({giver_name: g_skill.step, receiver_name: receiver.step})
-            if on_tick is not None:
-                on_tick(world)
-            if giver is None and pick.done:
-                if pick.status == SkillStatus.FAILED:
-                    reason = f"giver's pick: {pick.reason}"
-                    break
-                giver = HandoffGiver(gctx, receiver_name, cell)
-            if giver is not None and giver.status == SkillStatus.FAILED and giver.offers_sent == 0:
-                reason = f"giver: {giver.reason}"
-                break
-            if giver is not None and t_offer is None and giver.offers_sent > 0:
-                t_offer = world.t
-            if t_lift is None and receiver.phase in ("lift", "carry", "retreat", "done") and receiver.t_grasped is not None:
-                t_lift = world.t
-            if receiver.done and (giver is None or giver.done):
-                t_done = world.t if t_done is None else t_done
-                if world.t - t_done >= settle_time:
-                    break
-            elif receiver.status == SkillStatus.FAILED and t_done is None:
-                t_done = world.t
+
+    @classmethod
+    def build(cls, seed: int, params: SkillParams, receiver_params: SkillParams | None,
+              world_config: WorldConfig | None, blueprint: str, part_type: str | None) -> "_HandoffTrial":
+        """The scene, the world, both robots' contexts and first skills (see :func:`run_handoff`)."""
+        rparams = receiver_params or params
+        bp, part_type = check_scenario(blueprint, part_type)
+        scene = build_team_scene(bp, TeamConfig(n_robots=2))
+        world = World(scene, world_config or WorldConfig(), seed=seed)
+        receiver_name, giver_name = world.robot_names[0], world.robot_names[1]
+        world.set_grip_force(receiver_name, rparams.grip_force)
+        world.set_grip_force(giver_name, params.grip_force)
+        cm = arena_cost_map(scene, margin=SCENARIO_MAP_MARGIN)
+        rctx = make_context(world, receiver_name, rparams, cm, priority=1.0)
+        gctx = make_context(world, giver_name, params, cm, priority=0.0)
+        slot = next(s for s in scene.cache.slots if s.type_name == part_type)
+        x0, y0, _ = scene.start_poses[0]
+        cell = cell_facing((x0, y0), math.pi / 2, rctx)
+        rctx.cost_map = gctx.cost_map = _scenario_cost_map(scene, params, cell)
+        t_wall = time.perf_counter()
+        if bp.part_types[part_type].size[0] < 4.0 * params.handoff_grasp_offset:
+            # too short for two grippers side by side (the team's rule): grasp at the grasp site
+            pick = PickFromCache(gctx, slot)
         else:
-            reason = f"timed out after {max_time:g} s (receiver: {receiver.phase}, giver: {(giver or pick).phase})"
-    except PhysicsError as exc:
-        reason = str(exc)
-    except PlanningError as exc:
-        reason = f"planning: {exc}"
-    wall = time.perf_counter() - t_wall
-    out = handoff_outcome(world, slot.part_name, giver_name, receiver_name)
-    success = out.success and reason is None
-    if not success and reason is None:
-        reason = out.reason
-        skill_reason = receiver.reason or (giver.reason if giver else pick.reason)
-        if skill_reason:
-            reason = f"{reason} ({skill_reason})"
-    pose_err, yaw_err = _grasp_error(world, rctx, slot.part_name)
-    return HandoffResult(
-        success=success,
-        reason=None if success else reason,
-        sim_time=world.t,
-        handoff_duration=(t_lift - t_offer) if (t_lift is not None and t_offer is not None) else math.nan,
-        pose_error=pose_err,
-        yaw_error=yaw_err,
-        giver_reason=(giver.reason if giver else pick.reason),
-        receiver_reason=receiver.reason,
-        collisions=list(world.robot_collisions),
-        wall_time=wall,
-        offers=giver.offers_sent if giver else 0,
-        attempts=receiver.attempts,
-        retargets=receiver.retargets,
-        lifted_without_release=receiver.lift_without_release,
-        part_name=slot.part_name,
-        on_floor=bool(giver.on_floor) if giver is not None else False,
-    )
+            p_grasp, flip = giver_grasp_plan(gctx, slot, cell)
+            pick = PickFromCache(gctx, slot, p_part_grasp=p_grasp, flip=flip)
+        receiver = HandoffReceiver(rctx, giver_name, slot.part_name, slot.type_name, cell)
+        return cls(world, gctx, rctx, slot, cell, pick, receiver, t_wall)
+
+    @property
+    def giver_skill(self) -> Skill:
+        """What the giver runs now: its pick, then its handoff."""
+        return self.giver if self.giver is not None else self.pick
+
+    def run(self, max_time: float, settle_time: float, on_tick: Callable[[World], None] | None) -> str | None:
+        """Step the world until the trial ends; why it failed early (``None``: it ran to its end)."""
+        world = self.world
+        try:
+            while world.t < max_time:
+                world.tick({self.gctx.name: self.giver_skill.step, self.rctx.name: self.receiver.step})
+                if on_tick is not None:
+                    on_tick(world)
+                reason, over = self._after_tick(settle_time)
+                if over:
+                    return reason
+            return (f"timed out after {max_time:g} s (receiver: {self.receiver.phase}, "
+                    f"giver: {self.giver_skill.phase})")
+        except PhysicsError as exc:
+            return str(exc)
+        except PlanningError as exc:
+            return f"planning: {exc}"
+
+    def _after_tick(self, settle_time: float) -> tuple[str | None, bool]:
+        """Start the giver's handoff once its pick is done and note the trial's times;
+        (why the trial failed, whether it is over)."""
+        t = self.world.t
+        pick, receiver = self.pick, self.receiver
+        if self.giver is None and pick.done:
+            if pick.status == SkillStatus.FAILED:
+                return f"giver's pick: {pick.reason}", True
+            self.giver = HandoffGiver(self.gctx, self.rctx.name, self.cell)
+        giver = self.giver
+        if giver is not None and giver.status == SkillStatus.FAILED and giver.offers_sent == 0:
+            return f"giver: {giver.reason}", True
+        if giver is not None and self.t_offer is None and giver.offers_sent > 0:
+            self.t_offer = t
+        if self.t_lift is None and receiver.phase in LEAVING_PHASES and receiver.t_grasped is not None:
+            self.t_lift = t
+        if receiver.done and (giver is None or giver.done):
+            self.t_done = t if self.t_done is None else self.t_done
+            if t - self.t_done >= settle_time:
+                return None, True
+        elif receiver.status == SkillStatus.FAILED and self.t_done is None:
+            self.t_done = t
+        return None, False
+
+    def result(self, reason: str | None, wall: float) -> HandoffResult:
+        """The trial's result, judged from ground truth; ``reason``: why it failed early,
+        ``wall``: its wall-clock time [s]."""
+        world, giver, pick, receiver = self.world, self.giver, self.pick, self.receiver
+        part_name = self.slot.part_name
+        out = handoff_outcome(world, part_name, self.gctx.name, self.rctx.name)
+        success = out.success and reason is None
+        if not success and reason is None:
+            reason = out.reason
+            skill_reason = receiver.reason or (giver.reason if giver else pick.reason)
+            if skill_reason:
+                reason = f"{reason} ({skill_reason})"
+        pose_err, yaw_err = _grasp_error(world, self.rctx, part_name)
+        t_lift, t_offer = self.t_lift, self.t_offer
+        return HandoffResult(
+            success=success,
+            reason=None if success else reason,
+            sim_time=world.t,
+            handoff_duration=(t_lift - t_offer) if (t_lift is not None and t_offer is not None) else math.nan,
+            pose_error=pose_err,
+            yaw_error=yaw_err,
+            giver_reason=(giver.reason if giver else pick.reason),
+            receiver_reason=receiver.reason,
+            collisions=list(world.robot_collisions),
+            wall_time=wall,
+            offers=giver.offers_sent if giver else 0,
+            attempts=receiver.attempts,
+            retargets=receiver.retargets,
+            lifted_without_release=receiver.lift_without_release,
+            part_name=part_name,
+            on_floor=bool(giver.on_floor) if giver is not None else False,
+        )
 
 
-def _scenario_cost_map(scene: "TeamScene", params: SkillParams, cell: HandoffCell) -> CostMap:
+def _scenario_cost_map(scene: TeamScene, params: SkillParams, cell: HandoffCell) -> CostMap:
     """The arena's cost map (:data:`SCENARIO_MAP_MARGIN`), its margin grown until the giver's
     retreat goal behind its station is inside with room for the robot (the default margin
     where that suffices, so the square's scenario keeps its map)."""
-    x, y, yaw = cell.giver_station
-    d = params.retreat_distance
-    gx, gy = x - d * math.cos(yaw), y - d * math.sin(yaw)
+    gx, gy, _ = backed_off(cell.giver_station, params.retreat_distance)
     need = scene.robot_geometry.radius + 0.01  # the map edge is lethal within a radius
     margin = SCENARIO_MAP_MARGIN
     for _ in range(10):
@@ -279,9 +328,8 @@ def _scenario_cost_map(scene: "TeamScene", params: SkillParams, cell: HandoffCel
 
 
 def _grasp_error(world: World, ctx: RobotContext, part_name: str) -> tuple[float, float]:
-    """How far the part is from where the receiver believes it holds it (ground truth vs belief)."""
-    from youbotsim.skills.arm import pose_matrix
-
+    """How far the part is from where the receiver believes it holds it (ground truth vs belief):
+    (distance [m], angle [rad])."""
     T_true = pose_matrix(world.truth_part_pose(part_name))
     held = ctx.held
     if held is None:
