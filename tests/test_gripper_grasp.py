@@ -18,10 +18,11 @@ import numpy as np
 import pytest
 from ruckig import InputParameter, Result, Ruckig, Trajectory
 
+from youbotsim import assets
 from youbotsim import constants as C
 from youbotsim.physics import robot as R
 
-PARTS_DIR = Path(__file__).resolve().parents[1] / "models" / "parts"
+PARTS_DIR = assets.parts_dir()
 BEAM_XML = PARTS_DIR / "beam.xml"
 CUBE_XML = PARTS_DIR / "cube_blue.xml"
 PART_PREFIX = "part0/"

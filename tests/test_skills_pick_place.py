@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 import pytest
+from conftest import blueprint_file
 
 from youbotsim.blueprint import Pose, load_blueprint
 from youbotsim.errors import PlanningError
@@ -22,7 +23,7 @@ from youbotsim.skills.base import Navigate, SkillStatus
 from youbotsim.skills.params import SkillParams
 from youbotsim.skills.pick import PickFromCache
 from youbotsim.skills.place import PlaceAtPose
-from youbotsim.skills.scenario import BLUEPRINTS, make_context, square_blueprint
+from youbotsim.skills.scenario import make_context, square_blueprint
 from youbotsim.physics.world import World, WorldConfig
 
 
@@ -64,7 +65,7 @@ def test_pick_beam_from_cache_and_place_it_within_5_mm_and_3_deg() -> None:
 
 
 def test_place_a_cube_on_another_cube() -> None:
-    bp = load_blueprint(BLUEPRINTS / "stairs.yaml")
+    bp = load_blueprint(blueprint_file("stairs"))
     sc = build_team_scene(bp, TeamConfig(n_robots=1))
     data = sc.make_data()
     blue = sc.cache.of_type("blue_cube")
@@ -152,7 +153,7 @@ def test_tower_top_layer_plans_a_reachable_high_placement() -> None:
     from youbotsim.skills.arm import inv
     from youbotsim.skills.base import HeldPart
 
-    bp = load_blueprint(BLUEPRINTS / "tower.yaml")
+    bp = load_blueprint(blueprint_file("tower"))
     w = World(build_team_scene(bp, TeamConfig(n_robots=1)), WorldConfig(), seed=0)
     ctx = make_context(w, "youbot0", SkillParams())
     for offset in (0.0, 0.035):

@@ -51,6 +51,7 @@ from youbotsim.skills.base import (
     RobotContext,
     Skill,
     SkillStatus,
+    StepFactory,
 )
 from youbotsim.skills.handoff_geometry import HandoffCell, handoff_on_floor, present_part_pose
 from youbotsim.skills.handoff_messages import HandoffGrasped, HandoffOffer, HandoffReleased
@@ -102,13 +103,8 @@ class HandoffGiver(ChainSkill):
         self.cell = cell
         self.held: HeldPart = ctx.held
         self.on_floor = handoff_on_floor(self.held.T_tool_part, ctx.params) if on_floor is None else bool(on_floor)
-        #: the giver's tool point in the part frame [m]
-        p_part_tool = (inv(self.held.T_tool_part) @ np.array([0, 0, 0, 1.0]))[:3]
-        g = float(p_part_tool[0])
-        ik = ctx.ik
         self.seq = 0
         self.t_last_offer = -math.inf
-        self.t_offer_start: float | None = None
         self.grasped_by: str | None = None
         self.released_at: float | None = None
         self.offers_sent = 0
@@ -117,44 +113,56 @@ class HandoffGiver(ChainSkill):
         #: on the floor: the part's pose where it was released, from the giver's own knowledge
         self.T_world_part_floor: FloatArray | None = None
         self._floor_stamp = math.nan
-        carry = ("carry_pose", lambda o: MoveArm(ctx, [carry_pose(ik, self.held.T_tool_part, q_ref=o.q_arm)]))
-        tail = [
+        #: the giver's tool point in the part frame [m]
+        p_part_tool = (inv(self.held.T_tool_part) @ np.array([0, 0, 0, 1.0]))[:3]
+        self.chain = Chain(self._floor_steps(p_part_tool) if self.on_floor else self._air_steps(p_part_tool))
+
+    def _air_steps(self, p_part_tool: FloatArray) -> list[tuple[str, StepFactory]]:
+        """Plan the handoff in the air (raises PlanningError if the part cannot be presented)."""
+        ctx, ik = self.ctx, self.ctx.ik
+        g = float(p_part_tool[0])
+        self.T_world_part_present = present_part_pose(self.cell, g)
+        self.T_tool_present = self.T_world_part_present @ inv(self.held.T_tool_part)
+        # the receiver's grasp: the other half of the grip area
+        self.p_part_grasp_receiver = (-g, float(p_part_tool[1]), float(p_part_tool[2]))
+        self.q_present_nominal = solve_tool(ik, self.T_tool_present, self.cell.giver_station)
+        return [
+            self._carry_step(),
+            ("navigate", self._navigate),
+            ("localize", lambda o: Localize(ctx)),
+            ("present", self._present),
+            ("offer", self._offer),
+            ("open", self._open),
+            ("withdraw", self._withdraw),
+            ("report_released", lambda o: _SendReleased(self)),
+            ("retreat", self._retreat),
+            ("carry_empty", lambda o: MoveArm(ctx, [carry_pose(ik, q_ref=o.q_arm)])),
+        ]
+
+    def _floor_steps(self, p_part_tool: FloatArray) -> list[tuple[str, StepFactory]]:
+        """Plan the handoff on the floor (raises PlanningError if the part cannot be set down)."""
+        ctx, ik = self.ctx, self.ctx.ik
+        # the receiver grasps where the giver held it (the part's only grasp)
+        self.p_part_grasp_receiver = tuple(float(v) for v in p_part_tool)
+        self._floor_options = self._plan_floor()
+        self.T_tool_floor = self._floor_options[0][1]
+        return [
+            self._carry_step(),
+            ("navigate", self._navigate),
+            ("localize", lambda o: Localize(ctx)),
+            ("above", self._floor_above),
+            ("relocalize", lambda o: Localize(ctx, n=3)),
+            ("set_down", self._floor_lower),
+            ("open", self._floor_open),
+            ("withdraw", self._floor_withdraw),
+            ("carry_empty", lambda o: MoveArm(ctx, [carry_pose(ik, q_ref=o.q_arm)])),
+            ("offer", self._offer),
             ("report_released", lambda o: _SendReleased(self)),
             ("retreat", self._retreat),
         ]
-        if not self.on_floor:
-            self.T_world_part_present = present_part_pose(cell, g)
-            self.T_tool_present = self.T_world_part_present @ inv(self.held.T_tool_part)
-            # the receiver's grasp: the other half of the grip area
-            self.p_part_grasp_receiver = (-g, float(p_part_tool[1]), float(p_part_tool[2]))
-            self.q_present_nominal = solve_tool(ik, self.T_tool_present, cell.giver_station)
-            steps = [
-                carry,
-                ("navigate", self._navigate),
-                ("localize", lambda o: Localize(ctx)),
-                ("present", self._present),
-                ("offer", self._offer),
-                ("open", self._open),
-                ("withdraw", self._withdraw),
-            ] + tail + [("carry_empty", lambda o: MoveArm(ctx, [carry_pose(ik, q_ref=o.q_arm)]))]
-        else:
-            # the receiver grasps where the giver held it (the part's only grasp)
-            self.p_part_grasp_receiver = tuple(float(v) for v in p_part_tool)
-            self._floor_options = self._plan_floor()
-            self.T_tool_floor = self._floor_options[0][1]
-            steps = [
-                carry,
-                ("navigate", self._navigate),
-                ("localize", lambda o: Localize(ctx)),
-                ("above", self._floor_above),
-                ("relocalize", lambda o: Localize(ctx, n=3)),
-                ("set_down", self._floor_lower),
-                ("open", self._floor_open),
-                ("withdraw", self._floor_withdraw),
-                ("carry_empty", lambda o: MoveArm(ctx, [carry_pose(ik, q_ref=o.q_arm)])),
-                ("offer", self._offer),
-            ] + tail
-        self.chain = Chain(steps)
+
+    def _carry_step(self) -> tuple[str, StepFactory]:
+        return ("carry_pose", lambda o: MoveArm(self.ctx, [carry_pose(self.ctx.ik, self.held.T_tool_part, q_ref=o.q_arm)]))
 
     # -- in the air --------------------------------------------------------------------------
     def _navigate(self, obs: RobotObservation) -> Skill:

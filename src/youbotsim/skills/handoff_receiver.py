@@ -115,6 +115,7 @@ class HandoffReceiver(ChainSkill):
         return steps
 
     def _after_grasp_steps(self) -> list[tuple[str, StepFactory]]:
+        """The steps after a grasp: report it, wait for the release, leave with the part."""
         ctx = self.ctx
         ik = ctx.ik
         carry = ("carry", lambda o: MoveArm(ctx, [carry_pose(ik, ctx.held.T_tool_part, q_ref=o.q_arm)]))

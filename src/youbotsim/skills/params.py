@@ -1,4 +1,4 @@
-"""The named, documented, tunable parameters of the skills (issue #4 §4).
+"""The named, documented, tunable parameters of the skills.
 
 Every parameter users may tune lives in :class:`SkillParams`, with its unit and meaning in the
 attribute docs. ``--set name=value`` pairs are applied with :func:`apply_overrides`, which

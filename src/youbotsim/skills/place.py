@@ -53,36 +53,29 @@ from youbotsim.skills.arm import (
 from youbotsim.skills.base import Chain, ChainSkill, Gripper, Localize, MoveArm, Navigate, RobotContext, Skill
 from youbotsim.physics.world import RobotObservation
 
-#: joint 1 to grasp point at a high placement's station, tried farthest first [m]: the base's
-#: front edge is then reach - 0.118 m from the grasp point, and the navigator keeps the base
-#: centre 0.30 m from the parts (team.PART_CLEARANCE, on a 0.05 m grid), so the farthest
-#: reachable is best
+#: joint 1 to grasp point at a high placement's station [m], tried farthest first (the farther
+#: the station, the more room between the base and the structure)
 HIGH_REACHES = (0.205, 0.2, 0.195, 0.19, 0.185, 0.18)
 #: a high placement's last, top-down stroke starts this far above its target, highest
 #: reachable first [m]
 HIGH_CLEARANCES = (0.010, 0.008, 0.006)
 #: a high placement carries the part in and over its target this far above the target
-#: (tool height) with the approach pitched this much [m, rad], first reachable wins. A beam
-#: held 0.035 m off-centre (after a handoff) hangs about 8 deg in the fingers (measured), its
-#: far end 0.027 m low; pitched 20 deg its lowest point is then about 0.015 m above the
-#: target's bottom. Over the target it is lowered and turned level along a vertical line.
+#: (tool height) with the approach pitched this much [m, rad], first reachable wins: high
+#: enough that a beam hanging tilted in the fingers after a handoff clears the layer below
 HIGH_APPROACHES = ((0.052, math.radians(20.0)), (0.046, math.radians(15.0)))
 #: after a high release the open fingers rise along a vertical line to this height above the
-#: target while the approach pitches up to this much [m, rad] (first reachable wins): the
-#: ramp keeps the tilted pads off the grip area (4.5 mm clearance per side) while they
-#: straddle it; at the end the lowest fingertip corner is about 8 mm above the beam's top
+#: target while the approach pitches up to this much [m, rad], first reachable wins (the ramp
+#: keeps the tilted pads off the grip area while they straddle it)
 HIGH_WITHDRAWS = ((0.040, math.radians(15.0)), (0.040, math.radians(20.0)), (0.036, math.radians(15.0)))
 #: waypoints of a pitch ramp along a vertical line
 RAMP_POINTS = 5
 
 #: shorter straight lifts after a release tried when ``lift_height`` is out of reach [m]; the
-#: least lifts the fingertips (0.012 m below the tool point) 3 mm above the top of a 40 mm
-#: part grasped at its centre
+#: least still lifts the fingertips clear of a 40 mm part grasped at its centre
 USUAL_LIFTS = (0.06, 0.045, 0.035)
-#: the empty carry pose comes after the retreat when the placed part's top may be this close
-#: below the carry height's fingertips or higher: the target tool height plus this [m] (the
-#: part's top above the tool point, the fingertips below it, 11 mm margin) above
-#: :data:`~youbotsim.skills.arm.CARRY_HEIGHT`
+#: the empty carry pose comes after the retreat when the target tool height plus this [m]
+#: exceeds :data:`~youbotsim.skills.arm.CARRY_HEIGHT` (the carry pose's fingertips would
+#: sweep through the placed part's top)
 CARRY_CLEARANCE = 0.035
 
 
