@@ -495,6 +495,7 @@ class Parallel(Skill):
         self.base = base
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        self.begin(obs.t)
         a = self.arm.step(obs, inbox) if not self.arm.done else RobotCommand()
         b = self.base.step(obs, inbox)
         for s in (self.arm, self.base):
