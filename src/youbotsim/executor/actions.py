@@ -174,14 +174,12 @@ def straight_up(ctx: RobotContext, T_from: np.ndarray, T_ref: np.ndarray, height
 
 def gripper_opened(place: Skill) -> bool:
     """The placement's gripper opened (its ``open`` step succeeded)."""
-    chain = getattr(place, "chain", None)
-    return any(lab == "open" and st == "succeeded" for (lab, _t0, _t1, st) in getattr(chain, "log", ()))
+    return any(lab == "open" and st == "succeeded" for (lab, _t0, _t1, st) in place.phase_log())
 
 
 def holds_after_release(receiver: Skill) -> bool:
     """The receiver grasped and the giver let go (its steps past ``wait_release`` began)."""
-    chain = getattr(receiver, "chain", None)
-    return any(lab == "wait_release" and st == "succeeded" for (lab, _t0, _t1, st) in getattr(chain, "log", ()))
+    return any(lab == "wait_release" and st == "succeeded" for (lab, _t0, _t1, st) in receiver.phase_log())
 
 
 # ============================================================================ skill wrappers
@@ -194,9 +192,8 @@ class WaitThenFail(Skill):
         self.why = reason
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
-        if self.t_start is None:
-            self.t_start = obs.t
-        if not self.done and obs.t - self.t_start >= self.duration:
+        t0 = self.begin(obs.t)
+        if not self.done and obs.t - t0 >= self.duration:
             self.fail(obs.t, self.why)
         return RobotCommand()
 
@@ -206,7 +203,7 @@ class SucceedAtOnce(Skill):
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         if not self.done:
-            self.t_start = obs.t
+            self.begin(obs.t)
             self.succeed(obs.t)
         return RobotCommand()
 
@@ -220,9 +217,8 @@ class ServoTo(Skill):
         self.duration = float(duration)
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
-        if self.t_start is None:
-            self.t_start = obs.t
-        if not self.done and obs.t - self.t_start >= self.duration:
+        t0 = self.begin(obs.t)
+        if not self.done and obs.t - t0 >= self.duration:
             self.succeed(obs.t)
         return RobotCommand(arm_q=self.q)
 
@@ -261,7 +257,7 @@ class ChainWithRecovery(Skill):
         if self.recovering is not None:
             return self.recovering.phase
         p = self.chain.phase
-        return getattr(self.inner, "phase", p) if p == self.inner_label else p
+        return self.inner.phase if p == self.inner_label else p
 
     def phase_log(self) -> list[PhaseEntry]:
         """The steps run so far: this chain's (but the inner skill's own entry), the inner
@@ -273,8 +269,7 @@ class ChainWithRecovery(Skill):
         return sorted(out, key=lambda e: e[1])
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
-        if self.t_start is None:
-            self.t_start = obs.t
+        self.begin(obs.t)
         if self.recovering is not None:
             cmd = self.recovering.step(obs, inbox)
             if not self.done and self.recovering.done:
@@ -310,17 +305,16 @@ class Parked(Skill):
         self.park_pose = park
         self.label = label
         self.alternates = list(alternates)
-        self.chain = getattr(inner, "chain", None)
+        self.chain = inner.chain
         self._park: Navigate | None = None
         self._t_park = 0.0
 
     @property
     def phase(self) -> str:
-        return self.label if self._park is not None else getattr(self.inner, "phase", "")
+        return self.label if self._park is not None else self.inner.phase
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
-        if self.t_start is None:
-            self.t_start = obs.t
+        self.begin(obs.t)
         if self._park is None:
             cmd = self.inner.step(obs, inbox)
             if not self.inner.done:
@@ -371,8 +365,7 @@ class RecoverFailedPick(Skill):
         return straight_up(self.ctx, T_now, T_now, (self.ctx.params.pregrasp_height, 0.06, 0.04, 0.02))
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
-        if self.t_start is None:
-            self.t_start = obs.t
+        self.begin(obs.t)
         if self._recovery is None:
             cmd = self.pick.step(obs, inbox)
             if not self.pick.done or self.done:

@@ -508,8 +508,8 @@ class TeamExecutor:
         slot = self._fetching.pop(name, None)
         if slot is None:
             return
-        chain = getattr(skill, "chain", None)
-        reached = {lab for (lab, *_r) in getattr(chain, "log", ())} | {getattr(chain, "phase", "")}
+        chain = skill.chain
+        reached = set() if chain is None else {lab for (lab, *_r) in chain.log} | {chain.phase}
         if ok or reached & TOUCH_PHASES:
             self.cache.picked(slot)  # out, or disturbed by a failed grasp: not given out again
             # the cache cannot give out more than it physically holds: when a disturbed slot
@@ -589,6 +589,6 @@ class TeamExecutor:
             rec.reason = "trial ended"
             rec.phases = phase_log_of(run.skill)
             rec.wait = waiting_time(rec.phases)
-            if getattr(run.skill, "phase", "") in WAIT_PHASES:  # still waiting: since the last step ended
+            if run.skill is not None and run.skill.phase in WAIT_PHASES:  # still waiting: since the last step ended
                 t_wait = max((e[2] for e in rec.phases), default=rec.t0)
                 rec.wait += max(0.0, t_end - t_wait)

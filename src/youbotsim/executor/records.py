@@ -69,13 +69,7 @@ class Placement:
 
 def phase_log_of(skill: Skill | None) -> list[PhaseEntry]:
     """The (label, t0, t1, status) steps a skill ran so far."""
-    if skill is None:
-        return []
-    merged = getattr(skill, "phase_log", None)
-    if merged is not None:
-        return list(merged())
-    chain = getattr(skill, "chain", None)
-    return list(chain.log) if chain is not None else []
+    return skill.phase_log() if skill is not None else []
 
 
 def waiting_time(log: Sequence[PhaseEntry]) -> float:
