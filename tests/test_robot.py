@@ -43,6 +43,8 @@ def test_index_with_prefix_in_a_team() -> None:
         (-R.DEFAULT_GRIP_FORCE, R.DEFAULT_GRIP_FORCE))
     y = [model.body(C.robot_prefix(k) + C.FINGER_BODIES[0]).pos[1] for k in (0, 1)]
     assert y == pytest.approx([0.005, 0.013])
+    assert (i0.name, i1.name) == ("youbot0", "youbot1")
+    assert R.RobotIndex(R.load_robot_spec().compile()).name == ""
     with pytest.raises(ConfigError, match="no such joint"):
         R.RobotIndex(model, "youbot7/")
 

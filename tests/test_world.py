@@ -80,7 +80,9 @@ def test_body_frame_velocity_command_moves_the_base_forward() -> None:
 def test_set_grip_force_sets_the_actuator_limit_and_rejects_bad_values() -> None:
     w = World(_scene(), seed=0)
     w.set_grip_force("youbot1", 2.5)
-    a = w._by_name["youbot1"].gripper_act  # noqa: SLF001 - the test inspects what was set
+    index = w.robot_index("youbot1")
+    assert index.name == "youbot1" and index.prefix == "youbot1/"
+    a = index.gripper_ctrl
     assert tuple(w.model.actuator_forcerange[a]) == (-2.5, 2.5)
     assert w.model.actuator_gainprm[a, 0] == pytest.approx(500.0)
     with pytest.raises(ConfigError, match="grip_force"):

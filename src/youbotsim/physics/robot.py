@@ -314,6 +314,11 @@ class RobotIndex:
     arm_marker_site: int = -1
     arm_feedforward_time: FloatArray = None  # type: ignore[assignment]
 
+    @property
+    def name(self) -> str:
+        """The robot's name: its prefix without the slash (``youbot0``; ``""`` for a robot alone)."""
+        return self.prefix.rstrip("/")
+
 
 def arm_ctrl_from_reference(index: RobotIndex, q_ref: ArrayLike, qd_ref: ArrayLike) -> FloatArray:
     """Arm position-servo ctrl that tracks a moving reference without lag [rad].

@@ -31,6 +31,7 @@ from youbotsim.blueprint import Pose
 from youbotsim.errors import ConfigError, PhysicsError
 from youbotsim.physics.localization import Fix, Localization, LocalizationConfig, MarkerTruth
 from youbotsim.physics.network import BernoulliLoss, ConstantLatency, Envelope, Network, NoLoss, UniformLatency
+from youbotsim.physics.robot import GRIPPER_SATURATION_ERROR, RobotIndex
 from youbotsim.physics.scene import TeamScene
 
 FloatArray = NDArray[np.float64]
@@ -153,61 +154,11 @@ HOLD = RobotCommand()
 Controller = Callable[["RobotObservation", Sequence[Envelope]], RobotCommand]
 
 
-@dataclass(frozen=True)
-class _RobotIndex:
-    name: str
-    prefix: str
-    base_qadr: tuple[int, int, int]
-    base_dadr: tuple[int, int, int]
-    arm_qadr: tuple[int, ...]
-    arm_dadr: tuple[int, ...]
-    finger_qadr: tuple[int, int]
-    finger_dadr: tuple[int, int]
-    base_act: tuple[int, int, int]
-    arm_act: tuple[int, ...]
-    arm_ff_time: tuple[float, ...]
-    gripper_act: int
-    base_marker: int
-    arm_marker: int
-    pinch_site: int
-
-
 def _id(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str) -> int:
     i = mujoco.mj_name2id(model, kind, name)
     if i < 0:
         raise ConfigError("team scene", name, f"no {kind.name[6:].lower()} of that name")
     return int(i)
-
-
-def _arm_ff_time(model: mujoco.MjModel, prefix: str) -> tuple[float, ...]:
-    """(kv + joint damping) / kp of each arm servo [s]: velocity feed-forward gain."""
-    from youbotsim.physics.robot import RobotIndex
-
-    return tuple(float(v) for v in RobotIndex(model, prefix).arm_feedforward_time)
-
-
-def _index_robot(model: mujoco.MjModel, prefix: str) -> _RobotIndex:
-    J, A, S = mujoco.mjtObj.mjOBJ_JOINT, mujoco.mjtObj.mjOBJ_ACTUATOR, mujoco.mjtObj.mjOBJ_SITE
-    bj = [_id(model, J, prefix + n) for n in C.BASE_JOINTS]
-    aj = [_id(model, J, prefix + n) for n in C.ARM_JOINTS]
-    fj = [_id(model, J, prefix + n) for n in C.FINGER_JOINTS]
-    return _RobotIndex(
-        name=prefix.rstrip("/"),
-        prefix=prefix,
-        base_qadr=tuple(int(model.jnt_qposadr[j]) for j in bj),  # type: ignore[arg-type]
-        base_dadr=tuple(int(model.jnt_dofadr[j]) for j in bj),  # type: ignore[arg-type]
-        arm_qadr=tuple(int(model.jnt_qposadr[j]) for j in aj),
-        arm_dadr=tuple(int(model.jnt_dofadr[j]) for j in aj),
-        finger_qadr=tuple(int(model.jnt_qposadr[j]) for j in fj),  # type: ignore[arg-type]
-        finger_dadr=tuple(int(model.jnt_dofadr[j]) for j in fj),  # type: ignore[arg-type]
-        base_act=tuple(_id(model, A, prefix + n) for n in C.BASE_ACTUATORS),  # type: ignore[arg-type]
-        arm_act=tuple(_id(model, A, prefix + n) for n in C.ARM_ACTUATORS),
-        arm_ff_time=_arm_ff_time(model, prefix),
-        gripper_act=_id(model, A, prefix + C.GRIPPER_ACTUATOR),
-        base_marker=_id(model, S, prefix + C.BASE_MARKER_SITE),
-        arm_marker=_id(model, S, prefix + C.ARM_MARKER_SITE),
-        pinch_site=_id(model, S, prefix + C.PINCH_SITE),
-    )
 
 
 def _as_slice(addresses: Sequence[int]) -> slice | NDArray[np.intp]:
@@ -267,7 +218,7 @@ class World:
         self.control_period = self.substeps * ts
         ss = np.random.SeedSequence(int(seed))
         loc_ss, net_ss, _ = ss.spawn(3)
-        self._robots = [_index_robot(self.model, p) for p in scene.robot_prefixes]
+        self._robots = [RobotIndex(self.model, p) for p in scene.robot_prefixes]
         self.robot_names: tuple[str, ...] = tuple(r.name for r in self._robots)
         self._by_name = {r.name: r for r in self._robots}
         self.localization = Localization(
@@ -279,7 +230,7 @@ class World:
                 self.network.register(name)
         self._inbox: dict[str, list[Envelope]] = {name: [] for name in self.robot_names}
         self._arm_index = {
-            r.name: (_as_slice(r.arm_qadr), _as_slice(r.arm_dadr)) for r in self._robots
+            r.name: (_as_slice(r.arm_qpos.tolist()), _as_slice(r.arm_dof.tolist())) for r in self._robots
         }
         self._fixes: dict[str, Fix] = {}
         self._fixes_t = math.nan
@@ -294,16 +245,18 @@ class World:
         self._touching: set[tuple[str, str]] = set()
         #: per robot: the model's own grip force [N] and finger damping [N s/m]
         self._grip0 = {
-            r.name: (float(self.model.actuator_forcerange[r.gripper_act][1]),
-                     tuple(float(self.model.dof_damping[d]) for d in r.finger_dadr))
+            r.name: (float(self.model.actuator_forcerange[r.gripper_ctrl][1]),
+                     tuple(float(self.model.dof_damping[d]) for d in r.finger_dof))
             for r in self._robots
         }
         self._dead: set[str] = set()
         self._warnings0 = self.data.warning.number.copy()
         # per-step bookkeeping without per-step allocations: index arrays per robot, and
         # views of the MjData arrays (fixed buffers for the life of ``self.data``)
-        self._arm_act = {r.name: np.array(r.arm_act, dtype=np.intp) for r in self._robots}
-        self._arm_servo = {r.name: tuple(zip(r.arm_act, r.arm_ff_time)) for r in self._robots}
+        self._arm_act = {r.name: r.arm_ctrl.astype(np.intp) for r in self._robots}
+        self._arm_servo = {
+            r.name: tuple(zip(r.arm_ctrl.tolist(), r.arm_feedforward_time.tolist())) for r in self._robots
+        }
         self._qpos: FloatArray = self.data.qpos
         self._qvel: FloatArray = self.data.qvel
         self._ctrl: FloatArray = self.data.ctrl
@@ -323,19 +276,24 @@ class World:
         commands from now on (its agent should be stopped too)."""
         r = self._by_name[robot]
         self._dead.add(robot)
-        self.data.ctrl[list(r.base_act)] = 0.0
-        self.data.ctrl[list(r.arm_act)] = self.data.qpos[list(r.arm_qadr)]
+        self.data.ctrl[r.base_ctrl] = 0.0
+        self.data.ctrl[r.arm_ctrl] = self.data.qpos[r.arm_qpos]
 
     def is_dead(self, robot: str) -> bool:
+        """Whether :meth:`kill` stopped ``robot``."""
         return robot in self._dead
+
+    def robot_index(self, robot: str) -> RobotIndex:
+        """The model addresses (qpos, dof, actuators, sites) of ``robot``."""
+        return self._by_name[robot]
 
     def observe(self, robot: str) -> RobotObservation:
         """The observation of ``robot`` at the current time."""
         r = self._by_name[robot]
         qpos, qvel = self._qpos, self._qvel
         t = float(self.data.time)
-        yaw = float(qpos[r.base_qadr[2]])
-        dx, dy, dz = r.base_dadr
+        yaw = float(qpos[r.base_qpos[2]])
+        dx, dy, dz = r.base_dof
         vx, vy, wz = float(qvel[dx]), float(qvel[dy]), float(qvel[dz])
         c, s = math.cos(yaw), math.sin(yaw)
         odom = np.array([c * vx + s * vy, -s * vx + c * vy, wz])
@@ -352,7 +310,7 @@ class World:
             others = MappingProxyType({n: f for n, f in fixes.items() if n != robot})
             self._others_of[robot] = others
         idx = self._arm_index[robot]
-        fa, fb = r.finger_qadr
+        fa, fb = r.finger_qpos
         return RobotObservation(
             robot=robot,
             t=t,
@@ -370,10 +328,10 @@ class World:
             return
         r = self._by_name[robot]
         ctrl = self._ctrl
-        yaw = float(self._qpos[r.base_qadr[2]])
+        yaw = float(self._qpos[r.base_qpos[2]])
         vx, vy, wz = cmd.base_velocity
         c, s = math.cos(yaw), math.sin(yaw)
-        ax, ay, az = r.base_act
+        ax, ay, az = r.base_ctrl
         ctrl[ax] = c * vx - s * vy
         ctrl[ay] = s * vx + c * vy
         ctrl[az] = wz
@@ -384,7 +342,7 @@ class World:
             else:
                 ctrl[self._arm_act[robot]] = np.asarray(cmd.arm_q, dtype=float)
         if cmd.gripper_opening is not None:
-            ctrl[r.gripper_act] = cmd.gripper_opening
+            ctrl[r.gripper_ctrl] = cmd.gripper_opening
 
     # -- stepping --------------------------------------------------------------------------
     def step(self, commands: Mapping[str, RobotCommand] | None = None) -> None:
@@ -459,19 +417,17 @@ class World:
         (Without this, the model's overdamped fingers would close at ``force / damping``:
         a weak grip would also be a very slow one.)
         """
-        from youbotsim.physics.robot import GRIPPER_SATURATION_ERROR
-
         f = float(grip_force)
         if not (math.isfinite(f) and 0.0 < f <= 100.0):
             raise ConfigError("World.set_grip_force", "grip_force", f"must be in (0, 100] N, got {grip_force!r}")
         r = self._by_name[robot]
-        a = r.gripper_act
+        a = r.gripper_ctrl
         f0, damping0 = self._grip0[robot]
         kp = f / GRIPPER_SATURATION_ERROR
         self.model.actuator_forcerange[a] = (-f, f)
         self.model.actuator_gainprm[a, 0] = kp
         self.model.actuator_biasprm[a, 1] = -kp
-        for dof, d0 in zip(r.finger_dadr, damping0):
+        for dof, d0 in zip(r.finger_dof, damping0):
             self.model.dof_damping[dof] = d0 * f / f0
 
     def check_physics(self) -> None:
@@ -492,15 +448,15 @@ class World:
     def _truth_markers(self) -> dict[str, MarkerTruth]:
         xpos, xmat = self.data.site_xpos, self.data.site_xmat
         return {
-            r.name: MarkerTruth(base=_site_pose_of(xpos, xmat, r.base_marker),
-                                arm=_site_pose_of(xpos, xmat, r.arm_marker))
+            r.name: MarkerTruth(base=_site_pose_of(xpos, xmat, r.base_marker_site),
+                                arm=_site_pose_of(xpos, xmat, r.arm_marker_site))
             for r in self._robots
         }
 
     def truth_base_pose(self, robot: str) -> FloatArray:
         """True planar base pose (x [m], y [m], yaw [rad]) of ``robot``."""
         r = self._by_name[robot]
-        return self.data.qpos[list(r.base_qadr)].copy()
+        return self.data.qpos[r.base_qpos].copy()
 
     def truth_pinch(self, robot: str) -> Pose:
         """True world pose of the ``pinch_site`` of ``robot``."""
