@@ -9,17 +9,20 @@ import mujoco
 import numpy as np
 import pytest
 
+from conftest import blueprint_file
 from youbotsim import constants as C
 from youbotsim.blueprint import load_blueprint
 
-ROOT = Path(__file__).resolve().parents[1]
-PARTS = ROOT / "models" / "parts"
-BLUEPRINTS = ROOT / "blueprints"
 MODELS = ("beam.xml", "cube_blue.xml", "cube_red.xml")
 
 
-def _load(name: str) -> mujoco.MjModel:
-    return mujoco.MjModel.from_xml_path(str(PARTS / name))
+@pytest.fixture(scope="module")
+def parts_dir(models_dir: Path) -> Path:
+    return models_dir / "parts"
+
+
+def _load(parts_dir: Path, name: str) -> mujoco.MjModel:
+    return mujoco.MjModel.from_xml_path(str(parts_dir / name))
 
 
 def _collision_geoms(m: mujoco.MjModel) -> list[int]:
@@ -41,8 +44,8 @@ def collision_aabb(m: mujoco.MjModel, body: int) -> tuple[np.ndarray, np.ndarray
 
 
 @pytest.mark.parametrize("name", MODELS)
-def test_part_model_structure(name: str) -> None:
-    m = _load(name)
+def test_part_model_structure(parts_dir: Path, name: str) -> None:
+    m = _load(parts_dir, name)
     assert m.nbody == 2 and m.njnt == 1 and m.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE
     assert mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, 1) == C.PART_BODY
     assert mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, 0) == C.PART_JOINT
@@ -59,8 +62,8 @@ def test_part_model_structure(name: str) -> None:
         assert m.site_group[s] == 4
 
 
-def test_beam_geometry_and_mass() -> None:
-    m = _load("beam.xml")
+def test_beam_geometry_and_mass(parts_dir: Path) -> None:
+    m = _load(parts_dir, "beam.xml")
     lo, hi = collision_aabb(m, 1)
     np.testing.assert_allclose(hi - lo, [0.32, 0.07, 0.04], atol=1e-5)
     np.testing.assert_allclose(0.5 * (hi + lo), 0.0, atol=1e-9)  # origin at the box centre
@@ -87,8 +90,8 @@ def test_beam_geometry_and_mass() -> None:
 
 
 @pytest.mark.parametrize("name", ["cube_blue.xml", "cube_red.xml"])
-def test_cube_geometry_and_mass(name: str) -> None:
-    m = _load(name)
+def test_cube_geometry_and_mass(parts_dir: Path, name: str) -> None:
+    m = _load(parts_dir, name)
     lo, hi = collision_aabb(m, 1)
     np.testing.assert_allclose(hi - lo, [0.04, 0.04, 0.04], atol=1e-9)
     np.testing.assert_allclose(0.5 * (hi + lo), 0.0, atol=1e-9)
@@ -100,10 +103,10 @@ def test_cube_geometry_and_mass(name: str) -> None:
 
 
 @pytest.mark.parametrize("blueprint", ["square", "tower", "stairs"])
-def test_collision_extents_match_blueprint(blueprint: str) -> None:
-    bp = load_blueprint(BLUEPRINTS / f"{blueprint}.yaml")
+def test_collision_extents_match_blueprint(parts_dir: Path, blueprint: str) -> None:
+    bp = load_blueprint(blueprint_file(blueprint))
     for t in bp.part_types.values():
-        m = mujoco.MjModel.from_xml_path(str(PARTS / t.model))
+        m = mujoco.MjModel.from_xml_path(str(parts_dir / t.model))
         lo, hi = collision_aabb(m, 1)
         np.testing.assert_allclose(hi - lo, t.size, atol=1e-4, err_msg=f"{t.name}: {t.model}")
         np.testing.assert_allclose(0.5 * (hi + lo), 0.0, atol=1e-9, err_msg=t.name)
@@ -114,13 +117,13 @@ def test_collision_extents_match_blueprint(blueprint: str) -> None:
 
 
 @pytest.mark.parametrize("name", MODELS)
-def test_part_rests_on_its_supports(name: str) -> None:
+def test_part_rests_on_its_supports(parts_dir: Path, name: str) -> None:
     parent = mujoco.MjSpec()
     parent.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     parent.option.impratio = 10
     parent.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[1, 1, 0.1], contype=2, conaffinity=2)
     frame = parent.worldbody.add_frame(pos=[0, 0, 0.02])
-    parent.attach(mujoco.MjSpec.from_file(str(PARTS / name)), prefix="p/", frame=frame)
+    parent.attach(mujoco.MjSpec.from_file(str(parts_dir / name)), prefix="p/", frame=frame)
     m = parent.compile()
     d = mujoco.MjData(m)
     mujoco.mj_forward(m, d)

@@ -11,6 +11,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from conftest import blueprint_file
 from youbotsim import constants as C
 from youbotsim.blueprint import Blueprint, Part, PartType, Pose, load_blueprint
 from youbotsim.errors import ConfigError
@@ -24,13 +25,12 @@ from youbotsim.physics.scene import (
     default_start_poses,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
 BLUEPRINTS = ("square", "tower", "stairs")
 
 
 @lru_cache(maxsize=None)
 def blueprint(name: str) -> Blueprint:
-    return load_blueprint(ROOT / "blueprints" / f"{name}.yaml")
+    return load_blueprint(blueprint_file(name))
 
 
 @lru_cache(maxsize=None)
@@ -126,7 +126,7 @@ def test_scene_structure(n: int) -> None:
         _id(m, mujoco.mjtObj.mjOBJ_SITE, name + C.GRASP_SITE)
 
 
-def test_home_keyframe_puts_robots_and_parts_in_place() -> None:
+def test_home_keyframe_puts_robots_and_parts_in_place(models_dir: Path) -> None:
     sc = build_team_scene(blueprint("tower"), TeamConfig(n_robots=4, physics=PhysicsOptions(sleep=False)))
     m, d = sc.model, sc.make_data()
     for prefix, (x, y, yaw) in zip(sc.robot_prefixes, sc.start_poses):
@@ -134,7 +134,7 @@ def test_home_keyframe_puts_robots_and_parts_in_place() -> None:
         np.testing.assert_allclose(q, [x, y, yaw])  # base joints = world pose
         base = _id(m, mujoco.mjtObj.mjOBJ_BODY, prefix + C.BASE_BODY)
         np.testing.assert_allclose(d.xpos[base][:2], [x, y], atol=1e-9)
-        home = mujoco.MjModel.from_xml_path(str(ROOT / "models" / "youbot" / "scene.xml"))
+        home = mujoco.MjModel.from_xml_path(str(models_dir / "youbot" / "scene.xml"))
         for j in C.ARM_JOINTS:
             jid_home = _id(home, mujoco.mjtObj.mjOBJ_JOINT, j)
             want = home.key_qpos[0, home.jnt_qposadr[jid_home]]

@@ -1,8 +1,9 @@
 """The youBot model (models/youbot/): compiles, runs clean, matches the spec table, tracks.
 
-Menagerie-style checks (compile, random controls without warnings, numbers against
-``reference/youbot.md``) plus physical ones: arm tracking of a jerk-limited 90 deg/s trajectory,
-base velocity tracking and acceleration, the gripper's full stroke.
+Menagerie-style checks (compile, random controls without warnings, the numbers of the table in
+``models/youbot/README.md``, scene.xml's solver options = the team scene's) plus physical ones:
+arm tracking of a jerk-limited 90 deg/s trajectory, base velocity tracking and acceleration, the
+gripper's full stroke.
 """
 
 from __future__ import annotations
@@ -16,10 +17,11 @@ from ruckig import InputParameter, Result, Ruckig, Trajectory
 
 from youbotsim import constants as C
 from youbotsim.physics import robot as R
+from youbotsim.physics.options import PhysicsOptions
 
 DEG = math.pi / 180.0
 
-#: Candle-zero ranges from youbot.md [deg]; effort limits [N m].
+#: Candle-zero ranges [deg] and effort limits [N m] (README: W, A-rc; A).
 SPEC_RANGES_DEG = ((-169.0, 169.0), (-65.0, 90.0), (-151.0, 146.0), (-102.5, 102.5), (-167.5, 167.5))
 SPEC_EFFORT = (9.5, 9.5, 6.0, 2.0, 1.0)
 SPEC_LINK_MASS = (0.961, 1.390, 1.318, 0.821, 0.769, 0.687)
@@ -73,6 +75,23 @@ def test_every_constant_name_exists(robot_model: mujoco.MjModel) -> None:
     assert types == [mujoco.mjtJoint.mjJNT_SLIDE, mujoco.mjtJoint.mjJNT_SLIDE, mujoco.mjtJoint.mjJNT_HINGE]
     assert list(index.base_qpos) == [0, 1, 2]
     assert [m.actuator(n).trnid[0] for n in C.ARM_ACTUATORS] == [m.joint(n).id for n in C.ARM_JOINTS]
+
+
+def test_geom_and_site_groups(robot_model: mujoco.MjModel) -> None:
+    m = robot_model
+    for g in range(m.ngeom):
+        collides = bool(m.geom_contype[g] or m.geom_conaffinity[g])
+        assert m.geom_group[g] == (3 if collides else 2), mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)
+    assert set(m.site_group.tolist()) == {4}
+
+
+def test_scene_has_the_team_scene_solver_options(scene_model: mujoco.MjModel) -> None:
+    spec = mujoco.MjSpec()
+    PhysicsOptions().apply(spec)
+    team = spec.compile().opt
+    for key in ("timestep", "cone", "impratio", "noslip_iterations", "iterations", "ls_iterations",
+                "integrator", "solver", "sleep_tolerance", "enableflags", "disableflags"):
+        assert getattr(scene_model.opt, key) == getattr(team, key), key
 
 
 def test_scene_home_key_matches_robot_module(scene_model: mujoco.MjModel) -> None:

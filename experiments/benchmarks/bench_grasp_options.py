@@ -31,12 +31,15 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from youbotsim import assets
 from youbotsim import constants as C
-from youbotsim.physics import robot as youbot
 from youbotsim.blueprint import load_blueprint
-from youbotsim.physics.scene import PARTS_DIR, PhysicsOptions, TeamConfig, build_team_scene, default_robot
+from youbotsim.physics import robot as youbot
+from youbotsim.physics.cache import PARTS_DIR
+from youbotsim.physics.options import PhysicsOptions
+from youbotsim.physics.robot_geometry import default_robot
+from youbotsim.physics.scene import TeamConfig, build_team_scene
 
-ROOT = Path(__file__).resolve().parents[2]
 ARM_POSE = (0.0, 0.55, 1.05, 1.5416, 0.0)  #: J2 + J3 + J4 = pi: tool straight down
 SETTINGS: list[tuple[str, dict]] = [
     ("pyramidal, impratio 1", dict(cone="pyramidal", impratio=1.0)),
@@ -168,7 +171,7 @@ def measure_slip(p: PhysicsOptions, grip_force: float, axis: int = 0, offset: fl
 def measure_cost(p: PhysicsOptions, seconds: float) -> dict:
     """Wall time per mj_step [us] of the 4-robot tower scene with the tower stacked, sleep off."""
     scene = build_team_scene(
-        load_blueprint(ROOT / "blueprints" / "tower.yaml"),
+        load_blueprint(assets.blueprint_path("tower")),
         TeamConfig(n_robots=4, physics=replace(p, sleep=False)),
     )
     m = scene.model

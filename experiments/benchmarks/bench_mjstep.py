@@ -32,11 +32,11 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from youbotsim import assets
 from youbotsim import constants as C
 from youbotsim.blueprint import load_blueprint
-from youbotsim.physics.scene import PhysicsOptions, TeamConfig, TeamScene, build_team_scene
-
-ROOT = Path(__file__).resolve().parents[2]
+from youbotsim.physics.options import PhysicsOptions
+from youbotsim.physics.scene import TeamConfig, TeamScene, build_team_scene
 
 
 def _busy_controller(scene: TeamScene):
@@ -64,7 +64,7 @@ def _busy_controller(scene: TeamScene):
 
 
 def run_case(n_robots: int, sleep: bool, case: str, seconds: float) -> dict:
-    bp = load_blueprint(ROOT / "blueprints" / "tower.yaml")
+    bp = load_blueprint(assets.blueprint_path("tower"))
     scene = build_team_scene(bp, TeamConfig(n_robots=n_robots, physics=PhysicsOptions(sleep=sleep)))
     m = scene.model
     d = scene.make_data()

@@ -28,6 +28,8 @@ from typing import Any, Callable
 
 import mujoco
 
+from youbotsim import assets
+
 ROOT = Path(__file__).resolve().parents[2]
 
 #: the robot's bodies (for the self-collision variant)
@@ -158,7 +160,7 @@ def main() -> int:
             next_t[0] += args.snapshot_period
             snapshots.append(copy.copy(w.data))
 
-    rec = run_trial(TrialConfig(str(ROOT / "blueprints" / "tower.yaml"), 2, 2, args.seed), on_step=on_step)
+    rec = run_trial(TrialConfig(str(assets.blueprint_path("tower")), 2, 2, args.seed), on_step=on_step)
     world = held["world"]
     rows = []
     for name, make in variants(world.scene, world.model).items():

@@ -1,6 +1,7 @@
 <!--
-  KUKA youBot (holonomic base, 5-DoF arm, two-finger gripper), authored from primitives with
-  the figures of reference/youbot.md. Sources and simplifications: README.md in this folder.
+  KUKA youBot (holonomic base, 5-DoF arm, two-finger gripper), authored from primitives. The
+  letters in the comments (A, A-rc, D, W, L, MR, MAN) are the sources listed in README.md in this
+  folder, which also gives the simplifications.
 
   Zero convention: the straight-up "candle" pose is q = 0 for every arm joint, with the URDF's
   joint axes, so q_here = q_urdf - offset, offsets (169, 65, -146, 102.5, 167.5) deg.
@@ -137,7 +138,7 @@
                   size="0.080 0.051" pos="0 0 0.033"/>
             <geom class="visual" type="cylinder" size="0.080 0.051" pos="0 0 0.033"/>
 
-            <!-- J2: a1 = 0.033 ahead of J1, 0.147 above the mount (KUKA d1). -->
+            <!-- J2: a1 = 0.033 ahead of J1 (A), 0.147 above the mount (d1: MAN, MR). -->
             <body name="arm_link_2" pos="0.033 0 0.051" gravcomp="1">
               <joint name="arm_joint_2" class="arm_joint_2"/>
               <inertial pos="0 0 0.0775" mass="1.318" diaginertia="0.00311 0.00316 0.00058"/>
@@ -172,7 +173,7 @@
                     <geom class="visual_dark" size="0.027 0.048 0.015"/>
 
                     <!-- Gripper palm at the link-5 origin (A); its pads' centre (the tool
-                         point) 0.0875 out, so J4 -> tool = 0.2175 (KUKA d5). The palm face is
+                         point) 0.0875 out, so J4 -> tool = 0.2175 (d5: MAN). The palm face is
                          0.0285 m behind the tool point, so a 40 mm cube fits centred. -->
                     <body name="gripper_palm_link" gravcomp="1">
                       <inertial pos="0 0 0.032" mass="0.1" diaginertia="9.79e-5 4.51e-5 9.45e-5"/>
@@ -183,7 +184,7 @@
                       <site name="pinch_site" pos="0 0 0.0875" size="0.004" rgba="0.2 1 0.2 1"/>
 
                       <!-- Finger frames sit on the pad faces: y = +-mount_gap/2 (set from
-                           Python by youbotsim.robot.set_finger_mount_gap; default for the
+                           Python by youbotsim.physics.robot.set_finger_mount_gap; default for the
                            beam, grip_width 0.024 -> gap 0.010). -->
                       <body name="gripper_finger_link_l" pos="0 0.005 0" gravcomp="1">
                         <joint name="gripper_finger_joint_l" class="finger" axis="0 1 0"/>
@@ -257,7 +258,7 @@
     <position name="arm_joint_4" class="arm_joint_4" joint="arm_joint_4"/>
     <position name="arm_joint_5" class="arm_joint_5" joint="arm_joint_5"/>
     <!-- ctrl: total opening [m]; each pad presses on the part with at most grip_force = 10 N
-         (the forcerange; set by youbotsim.robot.set_grip_force). -->
+         (the forcerange; set by youbotsim.physics.robot.set_grip_force). -->
     <position name="gripper" tendon="gripper_split" kp="2000" kv="0" ctrlrange="0 0.023"
               forcerange="-10 10"/>
   </actuator>

@@ -7,8 +7,9 @@ Three kinds of helper:
   loads one spec per robot, sets the finger mounts for the blueprint's part type and the grip
   force, then attaches it with a prefix. Every edit takes the ``prefix`` under which the robot's
   elements are named (``""`` for a spec of the robot alone, ``"youbot0/"`` once attached).
-- **Name lookups on a compiled model** (:class:`RobotIndex`): qpos/dof/actuator addresses of
-  one robot, by the names in :mod:`youbotsim.constants`.
+- **Name lookups on a compiled model** (:class:`RobotIndex`): qpos/dof/actuator/site addresses
+  of one robot, by the names in :mod:`youbotsim.constants` (the one index the world, the skills
+  and the tests share).
 - **Control conversions** (:func:`base_velocity_world_from_body`, :func:`arm_ctrl_from_reference`):
   the base actuators take world-frame velocities; the arm's position servos need a velocity
   feed-forward to track a moving reference without lag.
@@ -16,7 +17,8 @@ Three kinds of helper:
 Conventions (see ``models/youbot/README.md``): arm joint zero is the straight-up candle pose;
 finger joint zero is the mount gap (pads ``mount_gap`` apart), each finger opens 0 ... 0.0115 m;
 the ``gripper`` actuator's ctrl is the total opening beyond the mount gap [m] (0 = closed,
-0.023 = fully open), and its force limit is the force each pad presses with [N].
+0.023 = fully open), and its force limit is the force each pad presses with [N]. The letters
+after the figures below (A, D, L, W, MAN, MR, nav) name the sources listed in that README.
 """
 
 from __future__ import annotations
@@ -45,18 +47,18 @@ YOUBOT_XML = MODEL_DIR / "youbot.xml"
 SCENE_XML = MODEL_DIR / "scene.xml"
 
 # --- gripper ---------------------------------------------------------------------------------
-#: Travel of each finger [m] (youbot.md: 0 ... 0.0115 m, A and D).
+#: Travel of each finger [m] (sources A, D of ``models/youbot/README.md``).
 FINGER_STROKE = 0.0115
 #: Total opening range of the ``gripper`` actuator [m] (ctrl 0 = closed, this = open).
 GRIPPER_OPEN_CTRL = 2.0 * FINGER_STROKE
 GRIPPER_CLOSED_CTRL = 0.0
-#: ``grip_width - mount_gap`` [m] (parts.md): closing squeezes a part by 7 mm a side, the
-#: fully open gap is ``grip_width + 0.009``.
+#: ``grip_width - mount_gap`` [m] (``models/parts/README.md``): closing squeezes a part by 7 mm a
+#: side, the fully open gap is ``grip_width + 0.009``.
 MOUNT_GAP_UNDERSIZE = 0.014
 #: Part grip width the model file is set for [m]: the log-cabin beam.
 DEFAULT_GRIP_WIDTH = 0.024
 #: Force each pad presses on a part with [N]: the ``gripper`` actuator's force limit. The real
-#: gripper has no public figure; 10 N holds the 12 g beam with a wide margin (README.md).
+#: gripper has no public figure; 10 N holds the 10 g beam with a wide margin.
 DEFAULT_GRIP_FORCE = 10.0
 #: Opening error [m] at which the gripper servo reaches the force limit; kp = force / this.
 GRIPPER_SATURATION_ERROR = 0.005
@@ -72,15 +74,15 @@ HOME_ARM_QPOS = (0.0, -0.2, 1.3, 1.6, 0.0)
 #: Home finger positions [m]: fully open.
 HOME_FINGER_QPOS = (FINGER_STROKE, FINGER_STROKE)
 #: Trajectory limits the arm servos are tuned for (tests/test_youbot_model.py): 90 deg/s per
-#: joint (A, W, MAN); acceleration and jerk chosen (LUHbots' controllers use 0.5 ... 2 rad/s^2).
+#: joint (A, W, MAN); acceleration and jerk chosen (L's controllers use 0.5 ... 2 rad/s^2).
 ARM_MAX_VELOCITY = math.pi / 2.0  #: [rad/s]
 ARM_MAX_ACCELERATION = 2.0  #: [rad/s^2]
 ARM_MAX_JERK = 10.0  #: [rad/s^3]
 
 # --- base ------------------------------------------------------------------------------------
-BASE_MAX_SPEED = 0.8  #: [m/s] per axis, controller limit (youbot.md, L)
+BASE_MAX_SPEED = 0.8  #: [m/s] per axis, controller limit (L)
 BASE_MAX_YAW_RATE = 1.6  #: [rad/s]
-BASE_MAX_ACCELERATION = 1.25  #: [m/s^2] (ROS nav config)
+BASE_MAX_ACCELERATION = 1.25  #: [m/s^2] (nav)
 BASE_MAX_YAW_ACCELERATION = 1.6  #: [rad/s^2]
 
 # --- kinematics (for checks and simple planning; the model file is the authority) -----------
@@ -90,10 +92,10 @@ P_BASE_MOUNT = (0.143, 0.0, 0.046)
 BASE_LINK_HEIGHT = 0.0815
 #: Joint-1 axis ahead of the base centre [m] (A).
 J1_AXIS_X = 0.167
-#: DH-style lengths [m] (youbot.md): mount -> J2 height, J2 ahead of J1, links 2 and 3,
+#: DH-style lengths [m] (MAN, MR, A): mount -> J2 height, J2 ahead of J1, links 2 and 3,
 #: J4 -> tool point (pinch_site).
 D1, A1, A2, A3, D5 = 0.147, 0.033, 0.155, 0.135, 0.2175
-#: Arm joint ranges [rad], candle zero (youbot.md); the model file holds the same.
+#: Arm joint ranges [rad], candle zero (W, A-rc); the model file holds the same.
 ARM_RANGES = tuple((math.radians(lo), math.radians(hi)) for lo, hi in
                    ((-169.0, 169.0), (-65.0, 90.0), (-151.0, 146.0), (-102.5, 102.5), (-167.5, 167.5)))
 
@@ -138,7 +140,7 @@ def set_finger_mount_gap(spec: mujoco.MjSpec, mount_gap: float, prefix: str = ""
 
 
 def mount_gap_for_grip_width(grip_width: float) -> float:
-    """Finger mount gap [m] for a part of ``grip_width`` [m]: ``grip_width - 0.014`` (parts.md)."""
+    """Finger mount gap [m] for a part of ``grip_width`` [m]: ``grip_width - 0.014``."""
     w = float(grip_width)
     if not (math.isfinite(w) and w > MOUNT_GAP_UNDERSIZE):
         raise ConfigError("mount_gap_for_grip_width", "grip_width",
@@ -250,6 +252,9 @@ class RobotIndex:
         finger_qpos, finger_dof: of the left and right finger joints.
         base_ctrl, arm_ctrl: actuator ids; gripper_ctrl: the ``gripper`` actuator id.
         pinch_site, base_marker_site, arm_marker_site: site ids.
+        arm_feedforward_time: per arm servo, (kv + joint damping) / kp [s]: the velocity
+            feed-forward gain of :func:`arm_ctrl_from_reference`.
+        name: the prefix without its slash (property).
     """
 
     model: mujoco.MjModel

@@ -69,7 +69,8 @@ def default_robot() -> RobotAsset:
 
 @dataclass(frozen=True)
 class RobotGeometry:
-    """Planar numbers of one robot measured from its compiled model at qpos = 0.
+    """Planar numbers of one robot, measured from its compiled model at its home arm pose with
+    the base at the origin.
 
     Attributes:
         p_base_j1: (x, y) of the arm's joint-1 axis in the base frame [m].

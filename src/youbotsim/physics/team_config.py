@@ -23,7 +23,7 @@ class TeamConfig:
     Attributes:
         n_robots: number of youBots (>= 1).
         start_poses: one (x [m], y [m], yaw [rad]) per robot, or ``None`` for the default rows
-            north of the build area (:func:`default_start_poses`).
+            north of the build area (:func:`~youbotsim.physics.layout.default_start_poses`).
         robot_spacing: distance between neighbouring default start poses [m]; ``None`` for the
             robot's plan-view diameter plus 0.15 m.
         cache_center: (x, y) of the cache island's centre [m].

@@ -12,7 +12,7 @@ Ground truth (part poses, robot poses) is available from the world for metrics a
 only: see :meth:`World.truth_part_pose` and friends.
 
 The control period is a whole multiple of the physics timestep; both are set once, in
-:class:`WorldConfig` and the scene's :class:`~youbotsim.physics.scene.PhysicsOptions`.
+:class:`WorldConfig` and :class:`~youbotsim.physics.options.PhysicsOptions`.
 """
 
 from __future__ import annotations
@@ -135,8 +135,8 @@ class RobotCommand:
         arm_q: arm joint position targets [rad] (5), or ``None`` to hold the last targets.
         arm_qd: arm joint velocity references [rad/s] (5) of a moving reference (e.g. the
             ruckig sample's velocity), or ``None``; the servos get it as feed-forward
-            (:func:`youbotsim.physics.robot.arm_ctrl_from_reference`), which cuts the tracking lag at
-            90 deg/s from about 5 deg to 0.3 deg.
+            (:func:`youbotsim.physics.robot.arm_ctrl_from_reference`), which removes most of
+            the servos' tracking lag (measured in ``models/youbot/README.md``).
         gripper_opening: total finger opening target [m] (0 = closed on the mount gap,
             0.023 = fully open), or ``None`` to hold. The actuator is force-limited, so
             closing on a part squeezes it with the grip force.
@@ -411,11 +411,9 @@ class World:
         """Set the force each pad of ``robot`` presses with [N]: its gripper actuator's force
         limit and gain (as :func:`youbotsim.physics.robot.set_grip_force` does on a spec).
 
-        The finger joints' damping is scaled with the force, so the free closing and opening
-        speed stays what the model has at its own force limit: the real gripper's motor
-        controller moves the fingers at its speed and the force limit only caps the squeeze.
-        (Without this, the model's overdamped fingers would close at ``force / damping``:
-        a weak grip would also be a very slow one.)
+        The finger joints' damping is scaled with the force, so the fingers close and open at
+        the same speed whatever the force: like the real gripper's motor controller, the force
+        limit caps only the squeeze.
         """
         f = float(grip_force)
         if not (math.isfinite(f) and 0.0 < f <= 100.0):
