@@ -118,6 +118,8 @@ def _decal(
 
 
 def add_build_area(spec: mujoco.MjSpec) -> None:
+    """The build area at the origin: an orange square outline of half side
+    :data:`BUILD_AREA_HALF` (24 mm wide lines, 1.2 mm high) and the ``build_area`` site."""
     h, w, t = BUILD_AREA_HALF, 0.012, 0.0012
     for i, (c, half) in enumerate(
         [((0, h), (h + w, w)), ((0, -h), (h + w, w)), ((h, 0), (w, h - w)), ((-h, 0), (w, h - w))]
@@ -134,6 +136,8 @@ def add_build_area(spec: mujoco.MjSpec) -> None:
 
 
 def add_cache_decals(spec: mujoco.MjSpec, cache: PartCache, blueprint: Blueprint) -> None:
+    """A pad 2 cm larger than the cache island, a darker outline 8 mm around each slot's part,
+    and the ``cache`` site at the island's centre."""
     margin = 0.02
     _decal(
         spec,
