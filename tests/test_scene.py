@@ -15,6 +15,7 @@ from conftest import blueprint_file
 from youbotsim import constants as C
 from youbotsim.blueprint import Blueprint, Part, PartType, Pose, load_blueprint
 from youbotsim.errors import ConfigError
+from youbotsim.physics.arena import CONTACT_BIT_FLOOR, arena_spec
 from youbotsim.physics.scene import (
     CACHE_PICK_REACH,
     FINGER_SQUEEZE,
@@ -99,6 +100,17 @@ def test_physics_options_reach_the_model() -> None:
     assert m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     assert m.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP
     assert not scene("square", sleep=False).model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP
+
+
+def test_arena_alone() -> None:
+    m = arena_spec(PhysicsOptions(), 5.0).compile()
+    floor = m.geom(C.FLOOR_GEOM)
+    assert floor.type == mujoco.mjtGeom.mjGEOM_PLANE and list(floor.size[:2]) == [5.0, 5.0]
+    assert (floor.contype, floor.conaffinity) == (CONTACT_BIT_FLOOR, CONTACT_BIT_FLOOR)
+    assert m.nlight == 1 and m.light_type[0] == mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
+    assert (m.vis.global_.offwidth, m.vis.global_.offheight) == (1920, 1080)  # 1080p video
+    assert m.ntex == 2 and m.nmat == 4 and m.nbody == 1
+    assert m.opt.impratio == PhysicsOptions().impratio
 
 
 # --- structure ------------------------------------------------------------------------------
