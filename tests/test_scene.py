@@ -11,9 +11,11 @@ import mujoco
 import numpy as np
 import pytest
 
+from conftest import blueprint_file
 from youbotsim import constants as C
 from youbotsim.blueprint import Blueprint, Part, PartType, Pose, load_blueprint
 from youbotsim.errors import ConfigError
+from youbotsim.physics.arena import CONTACT_BIT_FLOOR, arena_spec
 from youbotsim.physics.scene import (
     CACHE_PICK_REACH,
     FINGER_SQUEEZE,
@@ -24,13 +26,12 @@ from youbotsim.physics.scene import (
     default_start_poses,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
 BLUEPRINTS = ("square", "tower", "stairs")
 
 
 @lru_cache(maxsize=None)
 def blueprint(name: str) -> Blueprint:
-    return load_blueprint(ROOT / "blueprints" / f"{name}.yaml")
+    return load_blueprint(blueprint_file(name))
 
 
 @lru_cache(maxsize=None)
@@ -101,6 +102,17 @@ def test_physics_options_reach_the_model() -> None:
     assert not scene("square", sleep=False).model.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP
 
 
+def test_arena_alone() -> None:
+    m = arena_spec(PhysicsOptions(), 5.0).compile()
+    floor = m.geom(C.FLOOR_GEOM)
+    assert floor.type == mujoco.mjtGeom.mjGEOM_PLANE and list(floor.size[:2]) == [5.0, 5.0]
+    assert (floor.contype, floor.conaffinity) == (CONTACT_BIT_FLOOR, CONTACT_BIT_FLOOR)
+    assert m.nlight == 1 and m.light_type[0] == mujoco.mjtLightType.mjLIGHT_DIRECTIONAL
+    assert (m.vis.global_.offwidth, m.vis.global_.offheight) == (1920, 1080)  # 1080p video
+    assert m.ntex == 2 and m.nmat == 4 and m.nbody == 1
+    assert m.opt.impratio == PhysicsOptions().impratio
+
+
 # --- structure ------------------------------------------------------------------------------
 @pytest.mark.parametrize("n", [1, 2, 4, 5])
 def test_scene_structure(n: int) -> None:
@@ -126,7 +138,7 @@ def test_scene_structure(n: int) -> None:
         _id(m, mujoco.mjtObj.mjOBJ_SITE, name + C.GRASP_SITE)
 
 
-def test_home_keyframe_puts_robots_and_parts_in_place() -> None:
+def test_home_keyframe_puts_robots_and_parts_in_place(models_dir: Path) -> None:
     sc = build_team_scene(blueprint("tower"), TeamConfig(n_robots=4, physics=PhysicsOptions(sleep=False)))
     m, d = sc.model, sc.make_data()
     for prefix, (x, y, yaw) in zip(sc.robot_prefixes, sc.start_poses):
@@ -134,7 +146,7 @@ def test_home_keyframe_puts_robots_and_parts_in_place() -> None:
         np.testing.assert_allclose(q, [x, y, yaw])  # base joints = world pose
         base = _id(m, mujoco.mjtObj.mjOBJ_BODY, prefix + C.BASE_BODY)
         np.testing.assert_allclose(d.xpos[base][:2], [x, y], atol=1e-9)
-        home = mujoco.MjModel.from_xml_path(str(ROOT / "models" / "youbot" / "scene.xml"))
+        home = mujoco.MjModel.from_xml_path(str(models_dir / "youbot" / "scene.xml"))
         for j in C.ARM_JOINTS:
             jid_home = _id(home, mujoco.mjtObj.mjOBJ_JOINT, j)
             want = home.key_qpos[0, home.jnt_qposadr[jid_home]]
