@@ -22,6 +22,7 @@ from youbotsim.errors import YoubotsimError
 COMMANDS: dict[str, tuple[str, str]] = {
     "demo": ("demo", "run the main demonstration job"),
     "validate": ("validate", "check a blueprint file"),
+    "generate": ("generate", "generate a blueprint (log cabins, cube walls, pyramids, stairs, sites)"),
     "figure2": ("figure2", "reproduce the paper's Fig. 2 airplane simulation (no physics)"),
     "render": ("render", "render a headless still of a team scene"),
     "view": ("view", "open MuJoCo's interactive viewer on a team scene"),

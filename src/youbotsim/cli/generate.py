@@ -1,0 +1,82 @@
+"""``youbotsim generate KIND --seed S [options] --out FILE.yaml``: write a generated blueprint.
+
+KIND is one of ``cabin``, ``wall``, ``row``, ``pyramid``, ``stairs``, ``mixed``, ``site``
+(:mod:`youbotsim.generate`). Every option left out is drawn from the seed; the same seed and
+options give the same file. The file validates (``youbotsim validate FILE``).
+
+Examples::
+
+    youbotsim generate cabin --seed 3 --layers 5 --yaw 0.5 --offset 1.5,1.0 --out cabin.yaml
+    youbotsim generate pyramid --seed 1 --base 4 --depth 2 --out pyramid.yaml
+    youbotsim generate site --seed 7 --structures 3 --kinds cabin,stairs --out site.yaml
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+from youbotsim.errors import ConfigError
+
+KIND_NAMES = ("cabin", "wall", "row", "pyramid", "stairs", "mixed", "site")
+
+
+def _offset(text: str) -> tuple[float, float]:
+    try:
+        x, y = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y in metres, got {text!r}") from None
+    return (x, y)
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("kind", choices=KIND_NAMES, metavar="KIND", help="one of " + ", ".join(KIND_NAMES))
+    p.add_argument("--seed", type=int, required=True, metavar="S", help="seed of every random choice")
+    p.add_argument("--out", required=True, metavar="FILE", help="blueprint file to write (.yaml)")
+    p.add_argument("--name", default=None, help="blueprint name (default KIND-SEED)")
+    p.add_argument("--yaw", type=float, default=None, metavar="RAD", help="turn the structure [rad]")
+    p.add_argument("--offset", type=_offset, default=None, metavar="X,Y", help="shift the structure [m]")
+    p.add_argument("--spares", type=int, default=None, metavar="N", help="extra parts per type in the cache (default 1)")
+    g = p.add_argument_group("shape (drawn when left out)")
+    g.add_argument("--layers", type=int, default=None, help="cabin, mixed: log-cabin layers")
+    g.add_argument("--single-top", dest="single_top", action="store_true", default=None,
+                   help="cabin: one beam on the top layer")
+    g.add_argument("--length", type=int, default=None, help="wall, row: columns")
+    g.add_argument("--height", type=int, default=None, help="wall: levels")
+    g.add_argument("--bond", choices=("stacked", "running"), default=None, help="wall: stacked or running bond")
+    g.add_argument("--depth", type=int, default=None, help="wall, pyramid: rows deep (1 or 2)")
+    g.add_argument("--base", type=int, default=None, help="pyramid: cubes at the bottom")
+    g.add_argument("--steps", type=int, default=None, help="stairs: the tallest column")
+    g.add_argument("--gap", type=float, default=None, metavar="M", help="wall, row, pyramid, stairs: gap in a row [m]")
+    g.add_argument("--variant", choices=("legs", "finials"), default=None, help="mixed: cabin on cube legs or with cube tops")
+    g.add_argument("--legs", type=int, default=None, help="mixed legs: cubes per leg")
+    g.add_argument("--structures", type=int, default=None, help="site: how many structures (default 2-3)")
+    g.add_argument("--kinds", default=None, help="site: kinds to draw from, e.g. cabin,stairs")
+
+
+OPTION_NAMES = ("yaw", "offset", "spares", "layers", "single_top", "length", "height", "bond", "depth", "base", "steps",
+                "gap", "variant", "legs", "structures")
+
+
+def run(args: argparse.Namespace) -> int:
+    from youbotsim.blueprint import load_blueprint
+    from youbotsim.generate import generate, to_yaml
+    from youbotsim.trial.record import write_text_atomic
+
+    options = {k: getattr(args, k) for k in OPTION_NAMES if getattr(args, k, None) is not None}
+    if args.kinds:
+        options["kinds"] = tuple(k.strip() for k in args.kinds.split(",") if k.strip())
+    out = Path(args.out)
+    if out.suffix not in (".yaml", ".yml"):
+        raise ConfigError("--out", str(out), "must end in .yaml or .yml")
+    gen = generate(args.kind, args.seed, options, name=args.name)
+    argv = sys.argv[1:] if sys.argv[1:2] == ["generate"] else ["generate", args.kind, "--seed", str(args.seed)]
+    command = "youbotsim " + " ".join(shlex.quote(a) for a in argv if a != str(args.out) and a != "--out")
+    write_text_atomic(out, to_yaml(gen, command))
+    bp = load_blueprint(out)
+    counts = ", ".join(f"{name} {n}" for name, n in bp.type_counts().items())
+    sys.stdout.write(f"{out}: blueprint {bp.name!r}: {len(bp)} parts ({counts}); "
+                     f"{len(bp.gp_edges())} G_p edges, {len(bp.gr_edges())} G_r edges\n")
+    return 0

@@ -1,0 +1,241 @@
+"""Generate a blueprint: shapes turned, shifted and set on one site, linked by G_p and G_r.
+
+:func:`generate` draws everything from ``numpy.random.default_rng(seed)``, so one seed (and one
+set of options) gives one file. Steps:
+
+1. the structures: one shape of the kind (:mod:`~youbotsim.generate.shapes`), or for ``site``
+   ``structures`` shapes of kinds drawn among :data:`SITE_KINDS`;
+2. each turned by its ``yaw`` and shifted by its ``offset`` (drawn unless given), the
+   structures of a site kept :func:`site_gap` apart (outline to outline: a robot's placement
+   station in front of one structure stays clear of the next);
+3. G_p from the geometry (:func:`~youbotsim.blueprint.support_relations`: each part depends on
+   exactly what it rests on), G_r from reachability (:func:`~youbotsim.generate.reach.reach_first`),
+   every part's station checked (:func:`~youbotsim.generate.reach.unreachable`);
+4. validated (:func:`~youbotsim.blueprint.validate_blueprint`) and written as YAML
+   (:func:`to_yaml`), which loads back to the same blueprint.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from youbotsim.blueprint import Blueprint, Part, PartType, Pose, part_boxes, support_relations, validate_blueprint
+from youbotsim.errors import ConfigError
+from youbotsim.generate.parts import PART_TYPES, Piece
+from youbotsim.generate.reach import ReachModel, default_reach_model, reach_first, unreachable
+from youbotsim.generate.shapes import BUILDERS, Shape
+
+#: every kind :func:`generate` makes
+KINDS = tuple(BUILDERS) + ("site",)
+#: kinds a ``site`` draws its structures from
+SITE_KINDS = ("cabin", "wall", "row", "pyramid", "stairs", "mixed")
+#: offsets of a single structure are drawn in a disc of this radius [m] unless given
+OFFSET_RADIUS = 1.0
+#: placement attempts for a site's structures before giving up
+SITE_ATTEMPTS = 200
+#: extra parts of each type in the cache (a knocked or dropped part is out of play)
+DEFAULT_SPARES = 1
+
+
+@dataclass(frozen=True)
+class Placed:
+    """One structure of a generated site.
+
+    Attributes:
+        shape: the shape in its own frame; yaw [rad] and offset (x, y) [m]: how it was set.
+    """
+
+    shape: Shape
+    yaw: float
+    offset: tuple[float, float]
+
+
+@dataclass(frozen=True)
+class Generated:
+    """A generated blueprint and how it was made.
+
+    Attributes:
+        blueprint: the validated blueprint.
+        kind: the requested kind; seed: the seed; structures: what was placed;
+        options: the options given (None: drawn).
+    """
+
+    blueprint: Blueprint
+    kind: str
+    seed: int
+    structures: tuple[Placed, ...]
+    options: Mapping[str, Any] = field(default_factory=dict)
+
+
+def site_gap(model: ReachModel) -> float:
+    """Outline-to-outline distance kept between a site's structures [m]: a placement station
+    (joint 1 ``place_reach`` from a grasp point at most half a cube inside the outline, the base
+    behind it) plus the navigator's margin on both sides."""
+    return model.place_reach + model.j1_x + model.base_half[0] + 0.1
+
+
+def _radius(shape: Shape) -> float:
+    """Radius of the shape's outline about its origin [m] (box corners in plan)."""
+    r = 0.0
+    for p in shape.pieces:
+        sx, sy = (0.5 * v for v in PART_TYPES[p.type].size[:2])
+        r = max(r, math.hypot(p.position[0], p.position[1]) + math.hypot(sx, sy))
+    return r
+
+
+def _shape(kind: str, rng: np.random.Generator, options: Mapping[str, Any]) -> Shape:
+    """The shape of ``kind`` with the options its builder takes (others ignored)."""
+    import inspect
+
+    builder = BUILDERS[kind]
+    names = set(inspect.signature(builder).parameters) - {"rng"}
+    return builder(rng, **{k: v for k, v in options.items() if k in names and v is not None})
+
+
+def _yaw(rng: np.random.Generator, yaw: float | None) -> float:
+    if yaw is None:
+        return round(float(rng.uniform(-math.pi, math.pi)), 4)
+    if not math.isfinite(yaw) or abs(yaw) > 2 * math.pi:
+        raise ConfigError("--yaw", None, f"must be a finite angle within 2 pi rad, got {yaw!r}")
+    return float(yaw)
+
+
+def _structures(kind: str, rng: np.random.Generator, options: Mapping[str, Any], model: ReachModel) -> list[Placed]:
+    """The structures of the blueprint, turned and shifted (module docstring, steps 1-2)."""
+    offset = options.get("offset")
+    if kind != "site":
+        shape = _shape(kind, rng, options)
+        yaw = _yaw(rng, options.get("yaw"))
+        if offset is None:
+            r, a = OFFSET_RADIUS * math.sqrt(float(rng.random())), float(rng.uniform(-math.pi, math.pi))
+            offset = (round(r * math.cos(a), 4), round(r * math.sin(a), 4))
+        return [Placed(shape, yaw, (float(offset[0]), float(offset[1])))]
+    n = options.get("structures")
+    n = int(rng.integers(2, 4)) if n is None else int(n)
+    if not 1 <= n <= 8:
+        raise ConfigError("--structures", None, f"must be in 1..8, got {n}")
+    kinds = options.get("kinds") or SITE_KINDS
+    for k in kinds:
+        if k not in SITE_KINDS:
+            raise ConfigError("--kinds", k, f"expected some of {', '.join(SITE_KINDS)}")
+    shapes = [_shape(str(kinds[int(rng.integers(len(kinds)))]), rng, {}) for _ in range(n)]
+    gap = site_gap(model)
+    centre = (0.0, 0.0) if offset is None else (float(offset[0]), float(offset[1]))
+    placed: list[Placed] = []
+    for shape in shapes:
+        r = _radius(shape)
+        for attempt in range(SITE_ATTEMPTS):
+            spread = 0.5 * gap * n + 0.02 * attempt
+            x = round(centre[0] + float(rng.uniform(-spread, spread)), 4)
+            y = round(centre[1] + float(rng.uniform(-spread, spread)), 4)
+            if all(math.hypot(x - q.offset[0], y - q.offset[1]) >= r + _radius(q.shape) + gap for q in placed):
+                placed.append(Placed(shape, _yaw(rng, None), (x, y)))
+                break
+        else:  # pragma: no cover - the spread grows until they fit
+            raise ConfigError("generate", "site", f"could not place {n} structures apart")
+    return placed
+
+
+def _blueprint(name: str, description: str, structures: Sequence[Placed], spares: int) -> Blueprint:
+    """The parts of every structure with their G_p edges (no G_r yet)."""
+    pieces: list[Piece] = []
+    for k, st in enumerate(structures):
+        prefix = f"s{k}_" if len(structures) > 1 else ""
+        for p in st.shape.pieces:
+            q = p.moved(st.yaw, st.offset)
+            pieces.append(dataclasses.replace(q, name=prefix + q.name,
+                                              position=tuple(round(v, 6) for v in q.position),
+                                              yaw=round(q.yaw, 6)))
+    counts: dict[str, int] = {}
+    for p in pieces:
+        counts[p.type] = counts.get(p.type, 0) + 1
+    types = {t: dataclasses.replace(PART_TYPES[t], supply=counts[t] + spares) for t in PART_TYPES if t in counts}
+    parts = tuple(Part(p.name, p.type, Pose.from_yaw(p.position, p.yaw)) for p in pieces)
+    bare = Blueprint(name, "<generated>", types, parts, description)
+    rests_on, _ = support_relations(bare)
+    parts = tuple(dataclasses.replace(p, depends_on=tuple(rests_on.get(p.id, ()))) for p in parts)
+    return Blueprint(name, "<generated>", types, parts, description)
+
+
+def generate(kind: str, seed: int, options: Mapping[str, Any] | None = None, *, name: str | None = None,
+             model: ReachModel | None = None) -> Generated:
+    """Generate a blueprint of ``kind`` (:data:`KINDS`) from ``seed``.
+
+    Args:
+        kind: what to build.
+        seed: the seed of the one ``numpy.random.Generator`` every choice is drawn from.
+        options: fixed parameters (``None`` values are drawn): ``yaw`` [rad], ``offset`` (x, y)
+            [m], ``spares`` (per type), a shape's own parameters (:mod:`~youbotsim.generate.shapes`),
+            and for ``site`` ``structures`` and ``kinds``.
+        name: the blueprint's name (default ``KIND-SEED``).
+        model: the robot numbers of the reach rule (default: the youBot).
+
+    Raises:
+        ConfigError: an unknown kind or a bad option; a part no robot could place (names it).
+    """
+    if kind not in KINDS:
+        raise ConfigError("generate", kind, f"unknown kind; expected one of {', '.join(KINDS)}")
+    options = dict(options or {})
+    model = model or default_reach_model()
+    rng = np.random.default_rng(int(seed))
+    structures = _structures(kind, rng, options, model)
+    spares = options.get("spares")
+    spares = DEFAULT_SPARES if spares is None else int(spares)
+    if spares < 0:
+        raise ConfigError("--spares", None, f"must be >= 0, got {spares}")
+    name = name or f"{kind}-{seed}"
+    desc = "; ".join(f"{st.shape.kind} ({', '.join(f'{k} {v}' for k, v in st.shape.params.items())}) turned "
+                     f"{math.degrees(st.yaw):.1f} deg at ({st.offset[0]:.3f}, {st.offset[1]:.3f}) m" for st in structures)
+    bp = _blueprint(name, desc, structures, spares)
+    bad = unreachable(bp, model)
+    if bad:
+        raise ConfigError("generate", bad[0], "no free station to place this part from (reach rule, generate/reach.py)")
+    gr = reach_first(bp, model)
+    bp = Blueprint(bp.name, bp.source, bp.part_types,
+                   tuple(dataclasses.replace(p, reach_first=tuple(gr.get(p.id, ()))) for p in bp.parts), bp.description)
+    validate_blueprint(bp)
+    return Generated(bp, kind, int(seed), tuple(structures), options)
+
+
+def _num(v: float) -> str:
+    """A float for YAML: short, exact enough (1 µm, 1 µrad), never an integer literal."""
+    text = f"{v:.6f}".rstrip("0")
+    return text + "0" if text.endswith(".") else text
+
+
+def to_yaml(gen: Generated, command: str = "") -> str:
+    """The blueprint as a YAML file in the shipped format (blueprints/README.md)."""
+    bp = gen.blueprint
+    lines = [f"# Generated blueprint: {bp.name}." + (f" Made by `{command}`." if command else ""),
+             "# G_p: what each part rests on (blueprint geometry); G_r: youbotsim.generate.reach.",
+             f"name: {bp.name}", f"description: {_quote(bp.description)}", "", "part_types:"]
+    for t in bp.part_types.values():
+        lines += [f"  {t.name}:", f"    model: {t.model}", f"    size: [{', '.join(_num(v) for v in t.size)}]",
+                  f"    tau: {_num(t.tau)}", f"    supply: {t.supply}", f"    grip_width: {_num(t.grip_width)}",
+                  f"    description: {_quote(t.description)}"]
+    lines += ["", "parts:"]
+    for p in bp.parts:
+        pos = ", ".join(_num(v) for v in p.pose.position)
+        item = f"  - {{id: {p.id}, type: {p.type}, position: [{pos}], yaw: {_num(p.pose.yaw)}"
+        if p.depends_on:
+            item += f", depends_on: [{', '.join(p.depends_on)}]"
+        if p.reach_first:
+            item += f", reach_first: [{', '.join(p.reach_first)}]"
+        lines.append(item + "}")
+    return "\n".join(lines) + "\n"
+
+
+def _quote(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def parts_extent(bp: Blueprint) -> tuple[float, float, float, float]:
+    """(x_min, y_min, x_max, y_max) of every part's box [m]."""
+    boxes = part_boxes(bp)
+    return (min(b.centre[0] - b.extent[0] for b in boxes), min(b.centre[1] - b.extent[1] for b in boxes),
+            max(b.centre[0] + b.extent[0] for b in boxes), max(b.centre[1] + b.extent[1] for b in boxes))
