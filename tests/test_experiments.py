@@ -1,4 +1,4 @@
-"""Tests of youbotsim.experiments.runner: configs, specs, the runner (pool, resume, atomic records,
+"""Tests of youbotsim.experiments (through its runner namespace): configs, specs, the runner (pool, resume, atomic records,
 crashes) with fake trial functions instead of the physics."""
 
 from __future__ import annotations
@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import blueprint_file
 
 from youbotsim.experiments import runner as E
 from youbotsim.errors import ConfigError
@@ -105,7 +106,7 @@ GOOD = "name: exp\nblueprint: {bp}\nteam: {{assembly: 1, delivery: 1}}\ngroups:\
     ("- just\n- a list\n", None),
 ])
 def test_bad_configs_name_file_and_field(tmp_path: Path, body: str, field: str | None) -> None:
-    bp = E.REPO / "blueprints" / "square.yaml"
+    bp = blueprint_file("square")
     p = _write(tmp_path, body.format(bp=bp))
     with pytest.raises(ConfigError) as exc:
         E.load_experiment(p)
@@ -116,7 +117,7 @@ def test_bad_configs_name_file_and_field(tmp_path: Path, body: str, field: str |
 
 def test_calibration_is_applied_first(tmp_path: Path) -> None:
     (tmp_path / "cal.yaml").write_text("set: {base_speed: 0.4, grip_force: 8}\n")
-    bp = E.REPO / "blueprints" / "square.yaml"
+    bp = blueprint_file("square")
     p = _write(tmp_path, GOOD.format(bp=bp) + "calibration: cal.yaml\nset: {grip_force: 9}\n")
     exp = E.load_experiment(p)
     assert exp.overrides == (("base_speed", "0.4"), ("grip_force", "8"), ("grip_force", "9"))

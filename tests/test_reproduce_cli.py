@@ -9,13 +9,14 @@ from pathlib import Path
 import pytest
 
 from _fake_trials import fake_record
+from youbotsim.experiments import pool
 from youbotsim.experiments import runner as E
 from youbotsim.cli.main import main
 
 
 @pytest.fixture
 def fake_physics(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(E, "run_spec", fake_record)
+    monkeypatch.setattr(pool, "run_spec", fake_record)
 
 
 def test_reproduce_all_writes_every_table(tmp_path: Path, fake_physics: None, capsys: pytest.CaptureFixture) -> None:

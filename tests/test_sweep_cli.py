@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from _fake_trials import fake_record
+from youbotsim.experiments import pool
 from youbotsim.experiments import runner as E
 from youbotsim.cli.main import main
 from youbotsim.cli import sweep as S
@@ -16,7 +17,7 @@ from youbotsim.errors import ConfigError
 
 @pytest.fixture
 def fake_physics(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(E, "run_spec", fake_record)
+    monkeypatch.setattr(pool, "run_spec", fake_record)
 
 
 def _csv(path: Path) -> list[dict[str, str]]:

@@ -73,11 +73,12 @@ def _floats(values: Sequence[str], flag: str) -> list[float]:
 
 def sweep_defaults(folder: str | os.PathLike[str] | None = None) -> tuple[dict[str, Any], tuple[tuple[str, str], ...]]:
     """``experiments/sweeps.yaml``: (defaults per sweep, the calibration's ``set`` pairs)."""
-    from youbotsim.experiments.runner import EXPERIMENTS_DIR, _read_yaml, load_calibration
+    from youbotsim.experiments.config import load_calibration, read_yaml
+    from youbotsim.experiments.paths import EXPERIMENTS_DIR
 
     d = Path(folder) if folder is not None else EXPERIMENTS_DIR
     path = d / "sweeps.yaml"
-    data = _read_yaml(path)
+    data = read_yaml(path)
     bad = sorted(set(data) - set(SWEEPS) - {"calibration"})
     if bad:
         raise ConfigError(str(path), bad[0], f"unknown key; known: calibration, {', '.join(SWEEPS)}")
@@ -92,12 +93,12 @@ def sweep_defaults(folder: str | os.PathLike[str] | None = None) -> tuple[dict[s
 
 def _blueprint(text: str) -> str:
     """A blueprint name (``tower``) or path -> the path relative to the repository."""
-    from youbotsim.experiments.runner import REPO, _rel
+    from youbotsim.experiments.paths import REPO, repo_relative
 
     p = Path(text)
     for cand in (p, REPO / p, REPO / "blueprints" / f"{text}.yaml", REPO / "experiments" / p):
         if cand.is_file():
-            return _rel(cand)
+            return repo_relative(cand)
     raise ConfigError("--blueprint", text, "no such blueprint (a name in blueprints/ or a path)")
 
 

@@ -1,0 +1,56 @@
+"""Records of the isolated handoff scenario (:func:`youbotsim.skills.scenario.run_handoff`)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Sequence
+
+if TYPE_CHECKING:
+    from youbotsim.experiments.specs import TrialSpec
+
+#: schema of a record of one handoff scenario trial
+HANDOFF_SCHEMA = "youbotsim.handoff/1"
+
+
+def handoff_parameters(overrides: Sequence[tuple[str, str]]) -> tuple[Any, Any, Any]:
+    """``(giver's skill params, world config, receiver's skill params)`` of an isolated
+    handoff from ``--set`` pairs: the giver is a delivery robot, the receiver an assembly
+    robot, so ``delivery.X`` / ``assembly.X`` (e.g. the calibration's) apply to each.
+
+    Raises:
+        ConfigError: an unknown name or a bad value (the message names the key).
+    """
+    from youbotsim.skills.params import apply_overrides
+    from youbotsim.trial.runner import ROLE_PREFIXES, TrialConfig, role_params
+
+    plain = {k: v for k, v in overrides if not k.startswith(ROLE_PREFIXES)}
+    params, world_config = apply_overrides(plain)
+    roles = role_params(TrialConfig("handoff", overrides=tuple(overrides)), params)
+    return roles.get("delivery", params), world_config, roles.get("assembly", params)
+
+
+def run_handoff_spec(spec: TrialSpec) -> dict[str, Any]:
+    """One handoff scenario trial (:func:`~youbotsim.skills.scenario.run_handoff`) as a record."""
+    from youbotsim.skills.scenario import run_handoff
+
+    params, world_config, receiver = handoff_parameters(spec.overrides)
+    res = run_handoff(spec.seed, params, world_config, receiver_params=receiver)
+    return {
+        "schema": HANDOFF_SCHEMA,
+        "seed": spec.seed,
+        "success": bool(res.success),
+        "failure": res.reason,
+        "runtime_s": res.sim_time,
+        "handoff_duration_s": res.handoff_duration,
+        "pose_error_m": res.pose_error,
+        "yaw_error_rad": res.yaw_error,
+        "offers": res.offers,
+        "attempts": res.attempts,
+        "retargets": res.retargets,
+        "giver_reason": res.giver_reason,
+        "receiver_reason": res.receiver_reason,
+        "handoffs": {"attempts": 1, "successes": int(bool(res.success)), "list": []},
+        "wall": {"wall_time_s": res.wall_time},
+    }
+
+
+__all__ = ["HANDOFF_SCHEMA", "handoff_parameters", "run_handoff_spec"]

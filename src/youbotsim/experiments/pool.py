@@ -1,0 +1,247 @@
+"""Running trial specs: each trial in its own forked worker process (or as a Ray task), each
+record written as it finishes, trials with a record skipped.
+
+Each trial runs in its own forked worker process, at most ``jobs`` at a time (default: all
+cores), with a tqdm progress bar. A trial that raises, or whose worker process dies (a
+segfault, an out-of-memory kill), becomes a recorded failure (``"crashed": true``) and the
+experiment carries on; a physics blow-up is already a recorded failure of the trial itself. A
+record is reused when it exists and was made from the same spec; a run that was interrupted,
+started again, does only the missing trials. With ``executor="ray"`` the same specs run as Ray
+tasks (``ray.init(address=...)``) and the records land in the same place (the driver writes
+them).
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing as mp
+import os
+import signal
+import time
+import traceback
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Sequence
+
+from youbotsim.errors import ConfigError
+from youbotsim.experiments.handoff import run_handoff_spec
+from youbotsim.experiments.provenance import code_version
+from youbotsim.experiments.records import crash_record, is_done, json_roundtrip, record_path, write_json_atomic
+from youbotsim.experiments.specs import TrialSpec
+
+log = logging.getLogger(__name__)
+
+TrialFn = Callable[[TrialSpec], Mapping[str, Any]]
+
+
+def run_spec(spec: TrialSpec) -> dict[str, Any]:
+    """Run one spec on the physics and return its record (the default trial function)."""
+    if spec.kind == "handoff":
+        return run_handoff_spec(spec)
+    from youbotsim.trial.runner import run_trial
+
+    return dict(run_trial(spec.trial_config(), None))
+
+
+def _execute(spec: TrialSpec, trial_fn: TrialFn) -> dict[str, Any]:
+    """Run ``trial_fn(spec)``; an exception becomes a crash record. Adds ``spec``."""
+    from youbotsim.trial.record import to_jsonable
+
+    t0 = time.perf_counter()
+    try:
+        rec = to_jsonable(dict(trial_fn(spec)))
+    except Exception as exc:  # noqa: BLE001 - a crash of one trial must not end the experiment
+        rec = crash_record(spec, f"{type(exc).__name__}: {exc}", traceback.format_exc(), time.perf_counter() - t0)
+    rec["spec"] = json_roundtrip(spec.to_dict())
+    return rec
+
+
+def _child(spec: TrialSpec, trial_fn: TrialFn, conn: Any) -> None:
+    """Worker process body: run one trial, send its record, exit."""
+    try:
+        rec = _execute(spec, trial_fn)
+        conn.send(rec)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        conn.close()
+
+
+@dataclass
+class RunSummary:
+    """What :func:`run_trials` did.
+
+    Attributes:
+        ran: trial ids run now; skipped: trial ids whose record was reused;
+        crashed: trial ids that crashed; failed: trial ids that ended as failures (crashes too);
+        wall_time: wall-clock time of the run [s].
+    """
+
+    ran: list[str] = field(default_factory=list)
+    skipped: list[str] = field(default_factory=list)
+    crashed: list[str] = field(default_factory=list)
+    failed: list[str] = field(default_factory=list)
+    wall_time: float = 0.0
+
+
+def default_jobs() -> int:
+    """All cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def run_trials(
+    specs: Sequence[TrialSpec],
+    records_dir: str | os.PathLike[str],
+    *,
+    jobs: int | None = None,
+    trial_fn: TrialFn | None = None,
+    executor: str = "local",
+    ray_address: str | None = None,
+    progress: bool = True,
+    desc: str = "trials",
+    force: bool = False,
+) -> RunSummary:
+    """Run the specs that have no record yet; write each record as it finishes.
+
+    Args:
+        specs: the trials (ids must be unique per experiment).
+        records_dir: records go to ``records_dir/<experiment>/<trial>.json``.
+        jobs: worker processes (default: all cores); ignored by Ray.
+        trial_fn: spec -> record (default :func:`run_spec`, the physics); must be picklable
+            (a module-level function).
+        executor: ``local`` (a pool of forked processes) or ``ray``.
+        ray_address: passed to ``ray.init(address=...)`` (None: start a local Ray).
+        progress: show a tqdm progress bar (on stderr).
+        desc: the bar's label.
+        force: run every spec again, even those with a record.
+
+    Raises:
+        ConfigError: bad arguments, duplicate trial ids, Ray not installed.
+    """
+    t0 = time.perf_counter()
+    fn = trial_fn or run_spec
+    if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
+        raise ConfigError("--jobs", None, f"must be an integer >= 1, got {jobs!r}")
+    if executor not in ("local", "ray"):
+        raise ConfigError("--executor", None, f"must be local or ray, got {executor!r}")
+    ids = [(s.experiment, s.trial) for s in specs]
+    if len(set(ids)) != len(ids):
+        dup = next(i for i in ids if ids.count(i) > 1)
+        raise ConfigError("experiment", dup[0], f"trial id {dup[1]!r} appears twice")
+    summary = RunSummary()
+    todo = []
+    for s in specs:
+        if not force and is_done(records_dir, s):
+            summary.skipped.append(f"{s.experiment}/{s.trial}")
+        else:
+            todo.append(s)
+    if todo:
+        from tqdm import tqdm
+
+        tqdm.monitor_interval = 0  # no monitor thread: the workers are forked
+        bar = tqdm(total=len(todo), desc=desc, unit="trial", disable=not progress, dynamic_ncols=True)
+        try:
+            provenance = code_version()
+
+            def done(spec: TrialSpec, rec: dict[str, Any]) -> None:
+                rec.setdefault("provenance", provenance)
+                write_json_atomic(record_path(records_dir, spec), rec)
+                tid = f"{spec.experiment}/{spec.trial}"
+                summary.ran.append(tid)
+                if rec.get("crashed"):
+                    summary.crashed.append(tid)
+                    log.warning("trial %s crashed: %s", tid, rec.get("failure"))
+                if not rec.get("success"):
+                    summary.failed.append(tid)
+                bar.update(1)
+                bar.set_postfix_str(f"failed {len(summary.failed)}")
+
+            if executor == "ray":
+                _run_ray(todo, fn, done, ray_address)
+            else:
+                _run_local(todo, fn, done, jobs or default_jobs())
+        finally:
+            bar.close()
+    summary.wall_time = time.perf_counter() - t0
+    return summary
+
+
+def _run_local(todo: Sequence[TrialSpec], fn: TrialFn, done: Callable[[TrialSpec, dict[str, Any]], None],
+               jobs: int) -> None:
+    """One forked process per trial, at most ``jobs`` at once."""
+    from multiprocessing.connection import wait
+
+    ctx = mp.get_context("fork")
+    # the largest teams first (longest trials): a shorter tail when the pool drains
+    pending = deque(sorted(todo, key=lambda s: -(s.n_assembly + s.n_delivery)))
+    running: dict[Any, tuple[Any, TrialSpec, float]] = {}
+    try:
+        while pending or running:
+            while pending and len(running) < jobs:
+                spec = pending.popleft()
+                r, w = ctx.Pipe(duplex=False)
+                proc = ctx.Process(target=_child, args=(spec, fn, w), name=f"trial {spec.trial}", daemon=True)
+                proc.start()
+                w.close()
+                running[r] = (proc, spec, time.perf_counter())
+            for conn in wait(list(running)):
+                proc, spec, t_start = running.pop(conn)
+                try:
+                    rec = conn.recv()
+                except (EOFError, OSError):
+                    rec = None
+                conn.close()
+                proc.join()
+                if rec is None:
+                    code = proc.exitcode
+                    if code in (0, -signal.SIGINT, -signal.SIGTERM):
+                        # interrupted (Ctrl-C reaches the workers too): no record, so a rerun does it
+                        log.warning("trial %s/%s was interrupted; not recorded", spec.experiment, spec.trial)
+                        continue
+                    how = f"signal {-code}" if code is not None and code < 0 else f"exit code {code}"
+                    rec = crash_record(spec, f"the worker process died ({how})", None, time.perf_counter() - t_start)
+                    rec["spec"] = json_roundtrip(spec.to_dict())
+                done(spec, rec)
+    finally:
+        for conn, (proc, _, _) in running.items():
+            if proc.is_alive():
+                proc.terminate()
+            proc.join(timeout=5)
+            conn.close()
+
+
+def _ray_task(spec_dict: dict[str, Any], fn: TrialFn) -> dict[str, Any]:
+    """A Ray task: one trial (exceptions become crash records, as in a local worker)."""
+    return _execute(TrialSpec.from_dict(spec_dict), fn)
+
+
+def _run_ray(todo: Sequence[TrialSpec], fn: TrialFn, done: Callable[[TrialSpec, dict[str, Any]], None],
+             address: str | None) -> None:
+    """The specs as Ray tasks; the driver writes the records as the tasks finish.
+
+    Workers must see the same repository path (blueprints are resolved from it).
+    """
+    try:
+        import ray
+    except ImportError:
+        raise ConfigError("--executor", "ray", "Ray is not installed (pip install 'ray[default]')") from None
+    if not ray.is_initialized():
+        ray.init(address=address, include_dashboard=False, log_to_driver=False)
+    task = ray.remote(num_cpus=1)(_ray_task)
+    futures = {task.remote(s.to_dict(), fn): s for s in todo}
+    while futures:
+        ready, _ = ray.wait(list(futures), num_returns=1)
+        for ref in ready:
+            spec = futures.pop(ref)
+            try:
+                rec = ray.get(ref)
+            except Exception as exc:  # noqa: BLE001 - a lost worker is a crash of that trial
+                rec = crash_record(spec, f"Ray task failed: {type(exc).__name__}: {exc}")
+                rec["spec"] = json_roundtrip(spec.to_dict())
+            done(spec, rec)
+
+
+__all__ = ["RunSummary", "TrialFn", "default_jobs", "run_spec", "run_trials"]

@@ -1,0 +1,123 @@
+"""Trial records on disk: ``DIR/<experiment>/<trial>.json``, written atomically, read back
+for resuming and for the tables."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from youbotsim.experiments.specs import TrialSpec
+
+#: schema of a record of a trial that crashed (no trial record exists for it)
+CRASH_SCHEMA = "youbotsim.crash/1"
+
+
+def record_path(records_dir: str | os.PathLike[str], spec: TrialSpec) -> Path:
+    """``records_dir/<experiment>/<trial>.json``."""
+    return Path(records_dir) / spec.experiment / f"{spec.trial}.json"
+
+
+def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:
+    """Write ``text`` to ``path`` atomically (:func:`youbotsim.trial.record.write_text_atomic`)."""
+    from youbotsim.trial.record import write_text_atomic as _write
+
+    return _write(path, text)
+
+
+def write_json_atomic(path: str | os.PathLike[str], data: Mapping[str, Any]) -> Path:
+    """Write ``data`` as JSON atomically (:func:`write_text_atomic`)."""
+    from youbotsim.trial.record import to_jsonable
+
+    return write_text_atomic(path, json.dumps(to_jsonable(data), indent=1, allow_nan=False) + "\n")
+
+
+def read_record(path: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """A record file, or None if it is missing or unreadable (then it is run again)."""
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def crash_record(spec: TrialSpec, reason: str, tb: str | None = None, wall_time: float = 0.0) -> dict[str, Any]:
+    """The record of a trial that crashed: a failure with its reason (and traceback)."""
+    return {
+        "schema": CRASH_SCHEMA,
+        "crashed": True,
+        "success": False,
+        "failure": f"crash: {reason}",
+        "traceback": tb,
+        "runtime_s": None,
+        "seed": spec.seed,
+        "robots": [],
+        "activity_log": {},
+        "handoffs": {"attempts": 0, "successes": 0, "list": []},
+        "parts": [],
+        "wall": {"wall_time_s": wall_time},
+    }
+
+
+def load_records(records_dir: str | os.PathLike[str], experiment: str,
+                 specs: Sequence[TrialSpec] | None = None) -> list[dict[str, Any]]:
+    """The records of ``experiment`` (each with its ``spec``), sorted by group and index.
+
+    Args:
+        specs: if given, only the records of these specs, made from the same spec.
+    """
+    folder = Path(records_dir) / experiment
+    out = []
+    if specs is not None:
+        for s in specs:
+            rec = read_record(record_path(records_dir, s))
+            if rec is not None and rec.get("spec") == json_roundtrip(s.to_dict()):
+                out.append(rec)
+    elif folder.is_dir():
+        for f in sorted(folder.glob("*.json")):
+            rec = read_record(f)
+            if rec is not None and isinstance(rec.get("spec"), dict):
+                out.append(rec)
+    out.sort(key=lambda r: (r["spec"].get("group", ""), r["spec"].get("index", 0), r["spec"].get("trial", "")))
+    return out
+
+
+def json_roundtrip(data: Any) -> Any:
+    """``data`` as it reads back from a record file (tuples -> lists, NaN -> None)."""
+    from youbotsim.trial.record import to_jsonable
+
+    return json.loads(json.dumps(to_jsonable(data)))
+
+
+def is_done(records_dir: str | os.PathLike[str], spec: TrialSpec) -> bool:
+    """A record exists for ``spec`` and was made from the same spec."""
+    rec = read_record(record_path(records_dir, spec))
+    return rec is not None and rec.get("spec") == json_roundtrip(spec.to_dict())
+
+
+def robots_by_role(record: Mapping[str, Any], role: str) -> list[dict[str, Any]]:
+    """The record's robots of ``role`` in name order (``youbot0`` first)."""
+    rs = [r for r in record.get("robots", []) if r.get("role") == role]
+    return sorted(rs, key=lambda r: (len(r["name"]), r["name"]))
+
+
+def completed(record: Mapping[str, Any]) -> bool:
+    """Every part was placed (the runtime is then the time of the last placement)."""
+    parts = record.get("parts") or []
+    return bool(parts) and all(p.get("placed_at") is not None for p in parts)
+
+
+__all__ = [
+    "CRASH_SCHEMA",
+    "completed",
+    "crash_record",
+    "is_done",
+    "json_roundtrip",
+    "load_records",
+    "read_record",
+    "record_path",
+    "robots_by_role",
+    "write_json_atomic",
+    "write_text_atomic",
+]
