@@ -6,8 +6,14 @@ import argparse
 import csv
 import json
 
-from youbotsim.cli.main import main
+import pytest
+from conftest import blueprint_file
+
+from youbotsim.blueprint import load_blueprint
 from youbotsim.cli import figure2
+from youbotsim.cli.main import main
+from youbotsim.errors import ConfigError
+from youbotsim.experiments.figure2 import run_figure2
 
 
 def test_figure2_writes_csv_png_json(tmp_path, capsys):
@@ -30,6 +36,14 @@ def test_figure2_writes_csv_png_json(tmp_path, capsys):
     assert (tmp_path / "figure2.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def test_figure2_rejects_bad_flags(capsys):
-    assert main(["figure2", "--runs", "0", "--out", "/tmp/unused-figure2"]) == 2
+def test_figure2_rejects_bad_flags(tmp_path, capsys):
+    assert main(["figure2", "--runs", "0", "--out", str(tmp_path / "unused")]) == 2
     assert "runs" in capsys.readouterr().err
+    assert main(["figure2", "--priority", "sideways", "--out", str(tmp_path / "unused")]) == 2
+    assert "priority" in capsys.readouterr().err
+    assert not (tmp_path / "unused").exists()
+
+
+def test_figure2_needs_the_panel_type():
+    with pytest.raises(ConfigError, match="fuselage_panel"):
+        run_figure2(load_blueprint(blueprint_file("square")), runs=1, progress=False)

@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "src"))
 
 from youbotsim.blueprint import Blueprint, Part, PartType, Pose, load_blueprint  # noqa: E402
-from youbotsim.cli.figure2 import simulate  # noqa: E402
+from youbotsim.experiments.figure2 import simulate  # noqa: E402
 from youbotsim.scheduling.ordering import OrderingState  # noqa: E402
 from youbotsim.scheduling.partition import partition  # noqa: E402
 
