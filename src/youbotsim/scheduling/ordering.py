@@ -128,16 +128,16 @@ class OrderingState:
         if available is None:
             available = {name: pt.supply > 0 for name, pt in blueprint.part_types.items()}
         self._available: dict[str, bool] = {name: bool(available.get(name, False)) for name in blueprint.part_types}
+        # Cells and demanding mass (no part has a cell until set_cells).
+        self._cell: list[str | None] = [None] * n
+        self._placeable: dict[tuple[str, str], set[int]] = defaultdict(set)
+        self._heap: dict[tuple[str, str], list[tuple[float, int, int]]] = defaultdict(list)
+        self._dm_cache: dict[tuple[str, str], float] = {}
         # Scores.
         self._exp: list[float] = [0.0] * n
         self._score: list[float] = [1.0] * n
         self._version: list[int] = [0] * n
         self._recompute_all_f()
-        # Cells and demanding mass.
-        self._cell: list[str | None] = [None] * n
-        self._placeable: dict[tuple[str, str], set[int]] = defaultdict(set)
-        self._heap: dict[tuple[str, str], list[tuple[float, int, int]]] = defaultdict(list)
-        self._dm_cache: dict[tuple[str, str], float] = {}
         if cell_of is not None:
             self.set_cells(cell_of)
         # E_p^λ of Algorithm 2, kept explicitly for inspection.
@@ -170,6 +170,7 @@ class OrderingState:
         return sorted(r)
 
     def _recompute_all_f(self) -> None:
+        """f, hence the score, of every part from the current graphs."""
         n = len(self.ids)
         if self.priority == "direct":
             f = [len(self._current_succ(u)) for u in range(n)]
@@ -204,13 +205,14 @@ class OrderingState:
         return [d.bit_count() for d in desc]
 
     def _set_exponent(self, v: int, e: float) -> None:
+        """Set v's exponent of eq. (2) (capped) and its score; re-queue v in its cell's heap."""
         e = min(e, MAX_EXPONENT)
         if e == self._exp[v] and self._version[v] > 0:
             return
         self._exp[v] = e
         self._score[v] = 2.0**e
         self._version[v] += 1
-        cell = self._cell[v] if hasattr(self, "_cell") else None
+        cell = self._cell[v]
         if cell is not None and self.is_placeable_index(v):
             key = (cell, self._type[v])
             heapq.heappush(self._heap[key], (-e, v, self._version[v]))
@@ -218,9 +220,11 @@ class OrderingState:
 
     # ------------------------------------------------------------------ queries
     def index(self, part_id: str) -> int:
+        """The part's position in the blueprint order."""
         return self._index[part_id]
 
     def is_placed(self, part_id: str) -> bool:
+        """The part was placed, as far as this robot knows."""
         return self.placed[self._index[part_id]]
 
     def available(self, part_type: str) -> bool:
@@ -232,6 +236,7 @@ class OrderingState:
         return not self._available[self._type[self._index[part_id]]]
 
     def is_placeable_index(self, v: int) -> bool:
+        """:meth:`is_placeable` of the part at index ``v``."""
         return (
             not self.placed[v]
             and self._cnt_r[v] == 0
@@ -276,9 +281,11 @@ class OrderingState:
             self._add_if_placeable(v)
 
     def cell(self, part_id: str) -> str | None:
+        """The robot whose cell holds the part (None: no cell)."""
         return self._cell[self._index[part_id]]
 
     def cell_parts(self, cell: str) -> list[str]:
+        """The parts of ``cell``, in blueprint order."""
         return [self.ids[v] for v, c in enumerate(self._cell) if c == cell]
 
     def _add_if_placeable(self, v: int) -> None:
@@ -440,4 +447,5 @@ class OrderingState:
 
     @property
     def complete(self) -> bool:
+        """Every part is placed."""
         return self.n_placed == len(self.ids)

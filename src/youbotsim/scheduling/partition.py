@@ -88,12 +88,14 @@ class Partition:
 
 
 def _dist(a: tuple[float, float] | None, b: tuple[float, float] | None) -> float:
+    """Planar distance [m]; infinite when either point is missing."""
     if a is None or b is None:
         return math.inf
     return math.hypot(a[0] - b[0], a[1] - b[1])
 
 
 def _centroid(bp: Blueprint, ids: Sequence[str]) -> tuple[float, float] | None:
+    """Mass-weighted (x, y) centroid of the parts ``ids`` [m] (None: no parts)."""
     if not ids:
         return None
     m = [bp.type_of(p).tau for p in ids]
