@@ -1,4 +1,4 @@
-"""Fit free parameters on Table I only (issue #6 §2): run the Table I trials for each candidate
+"""Fit free parameters on Table I only: run the Table I trials for each candidate
 value of one parameter and report how close the mean runtime and the utilizations come to the
 paper's. The chosen value goes into experiments/calibration.yaml by hand (with this output in
 experiments/README.md); Tables II and III are then predicted with it untouched.

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Benchmarks of the ordering core and the abstract simulator (issue #2; not timed tests).
+"""Benchmarks of the ordering core and the abstract simulator (not timed tests).
 
 1. Wall time of the 20 Fig. 2 runs (10 original + 10 supply-aware), one process, one core.
    Target: < 10 s.

@@ -52,7 +52,8 @@ def run(args: argparse.Namespace) -> int:
     import sys
     from pathlib import Path
 
-    from youbotsim.experiments.runner import REPRODUCTIONS, run_trials, specs_for
+    from youbotsim.experiments.config import REPRODUCTIONS, specs_for
+    from youbotsim.experiments.pool import run_trials
     from youbotsim.experiments.reports import build_report
 
     names = list(REPRODUCTIONS) if args.name == "all" else [args.name]

@@ -106,7 +106,7 @@ def _blueprint(text: str) -> str:
 def handoff_specs(parameter: str, values: Sequence[float], trials: int, seed: int,
                   calibration: Sequence[tuple[str, str]]) -> list[Any]:
     """One handoff scenario trial per (value, i); point k's trial i gets seed + 1000 k + i."""
-    from youbotsim.experiments.runner import GROUP_SEED_STRIDE, TrialSpec
+    from youbotsim.experiments.specs import GROUP_SEED_STRIDE, TrialSpec
 
     specs = []
     for k, v in enumerate(values):
@@ -122,7 +122,7 @@ def handoff_specs(parameter: str, values: Sequence[float], trials: int, seed: in
 def team_specs(blueprint: str, assembly: Sequence[int], delivery: Sequence[int], trials: int, seed: int,
                calibration: Sequence[tuple[str, str]]) -> list[Any]:
     """Full trials per (assembly, delivery) pair."""
-    from youbotsim.experiments.runner import GROUP_SEED_STRIDE, TrialSpec
+    from youbotsim.experiments.specs import GROUP_SEED_STRIDE, TrialSpec
 
     specs = []
     k = 0
@@ -144,7 +144,7 @@ def failure_specs(blueprint: str, n_a: int, n_d: int, trials: int, baseline: int
     stops dead at a time drawn uniformly in ``window`` [s]."""
     import numpy as np
 
-    from youbotsim.experiments.runner import GROUP_SEED_STRIDE, TrialSpec
+    from youbotsim.experiments.specs import GROUP_SEED_STRIDE, TrialSpec
 
     if len(window) != 2 or not 0 <= window[0] < window[1]:
         raise ConfigError("--window", None, f"expected T0,T1 with 0 <= T0 < T1, got {list(window)}")
@@ -175,7 +175,7 @@ def _write_csv(path: Path, fields: Sequence[str], rows: Sequence[Mapping[str, An
     import csv
     import io
 
-    from youbotsim.experiments.runner import write_text_atomic
+    from youbotsim.experiments.records import write_text_atomic
 
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=list(fields), extrasaction="ignore", lineterminator="\n")
@@ -198,7 +198,7 @@ def _plt() -> Any:
 def derive_handoff_tolerance(records: Sequence[Mapping[str, Any]], out: Path, command: str) -> list[Path]:
     """Success rate and mean handoff time per value; table, CSV and plot."""
     from youbotsim.experiments import stats
-    from youbotsim.experiments.runner import write_text_atomic
+    from youbotsim.experiments.records import write_text_atomic
     from youbotsim.experiments.reports import _f, _md_table
 
     by: dict[float, list[Mapping[str, Any]]] = {}
@@ -254,7 +254,7 @@ def derive_handoff_tolerance(records: Sequence[Mapping[str, Any]], out: Path, co
 def derive_team(records: Sequence[Mapping[str, Any]], out: Path, command: str) -> list[Path]:
     """Runtime, success and utilization per assembly:delivery ratio."""
     from youbotsim.experiments import stats
-    from youbotsim.experiments.runner import completed, write_text_atomic
+    from youbotsim.experiments.records import completed, write_text_atomic
     from youbotsim.experiments.reports import _f, _md_table
 
     by: dict[tuple[int, int], list[Mapping[str, Any]]] = {}
@@ -327,7 +327,7 @@ def derive_team(records: Sequence[Mapping[str, Any]], out: Path, command: str) -
 def derive_failures(records: Sequence[Mapping[str, Any]], out: Path, command: str) -> list[Path]:
     """Per failure trial: who stopped when, and the runtime it cost against the baseline."""
     from youbotsim.experiments import stats
-    from youbotsim.experiments.runner import completed, write_text_atomic
+    from youbotsim.experiments.records import completed, write_text_atomic
     from youbotsim.experiments.reports import _f, _md_table
 
     base = [r for r in records if r["spec"]["group"] == "baseline"]
@@ -441,7 +441,8 @@ def run(args: argparse.Namespace) -> int:
     import shlex
     import sys
 
-    from youbotsim.experiments.runner import load_records, run_trials
+    from youbotsim.experiments.pool import run_trials
+    from youbotsim.experiments.records import load_records
 
     specs = build_specs(args)
     out = Path(args.out)

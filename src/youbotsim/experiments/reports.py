@@ -1,13 +1,13 @@
 """Tables and plots of the experiments, derived from the trial records only.
 
-Each ``derive_*`` function takes the experiment, its records (:func:`youbotsim.experiments.runner.load_records`)
+Each ``derive_*`` function takes the experiment, its records (:func:`youbotsim.experiments.records.load_records`)
 and the paper's figures, and returns a :class:`Report`: the Markdown page (per-trial table,
 then the paper's figure beside ours with means, standard deviations and our 95 % intervals,
-and whether each target of issue #6 is met) and the CSV rows of the comparison.
+and whether each target below is met) and the CSV rows of the comparison.
 :func:`write_report` writes ``DIR/NAME.md`` and ``DIR/NAME.csv``. Nothing here runs a trial,
 so a table can be rebuilt from the records at any time.
 
-Targets (issue #6 §2): mean runtime within ±15 % of the paper's, utilizations within ±6
+Targets: mean runtime within ±15 % of the paper's, utilizations within ±6
 percentage points, success rates in 80-100 %, handoff success 95-99.5 % over >= 100 attempts.
 """
 
@@ -22,7 +22,8 @@ from typing import Any, Mapping, Sequence
 
 from youbotsim.experiments import stats
 from youbotsim.errors import ConfigError
-from youbotsim.experiments.runner import Experiment, completed, robots_by_role
+from youbotsim.experiments.config import Experiment
+from youbotsim.experiments.records import completed, robots_by_role
 
 RUNTIME_TOLERANCE = 0.15      # relative
 UTIL_TOLERANCE = 6.0          # percentage points
@@ -53,7 +54,7 @@ class Report:
 
 def write_report(report: Report, out_dir: str | os.PathLike[str]) -> tuple[Path, Path]:
     """Write ``out_dir/NAME.md`` and ``out_dir/NAME.csv``; return their paths."""
-    from youbotsim.experiments.runner import write_text_atomic
+    from youbotsim.experiments.records import write_text_atomic
 
     import io
 
@@ -505,7 +506,9 @@ def build_report(name: str, out_dir: str | os.PathLike[str], *, trials: int | No
     Raises:
         ConfigError: an unknown experiment, or a chart whose trial has no record yet.
     """
-    from youbotsim.experiments.runner import experiment_path, load_experiment, load_paper_results, load_records, trial_specs
+    from youbotsim.experiments.config import experiment_path, load_experiment, load_paper_results
+    from youbotsim.experiments.records import load_records
+    from youbotsim.experiments.specs import trial_specs
 
     root = Path(out_dir)
     records_dir = root / "records"
