@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Benchmarks of the ordering core and the abstract simulator (issue #2; not timed tests).
+"""Benchmarks of the ordering core and the abstract simulator (not timed tests).
 
 1. Wall time of the 20 Fig. 2 runs (10 original + 10 supply-aware), one process, one core.
    Target: < 10 s.
@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "src"))
 
 from youbotsim.blueprint import Blueprint, Part, PartType, Pose, load_blueprint  # noqa: E402
-from youbotsim.cli.figure2 import simulate  # noqa: E402
+from youbotsim.experiments.figure2 import simulate  # noqa: E402
 from youbotsim.scheduling.ordering import OrderingState  # noqa: E402
 from youbotsim.scheduling.partition import partition  # noqa: E402
 
