@@ -8,16 +8,15 @@ delayed 10 Hz fixes exactly as in the physics world.
 from __future__ import annotations
 
 import math
-from pathlib import Path
-from types import SimpleNamespace
-
 import numpy as np
 import pytest
+from conftest import blueprint_file
 
-from youbotsim.blueprint import Pose, load_blueprint
+from youbotsim.blueprint import Blueprint, Pose, load_blueprint
 from youbotsim.errors import ConfigError, PlanningError
 from youbotsim.physics.localization import Localization, LocalizationConfig, MarkerTruth
 from youbotsim.motion.navigation import (
+    ARENA_ZONE_MARGIN,
     ControlStatus,
     CostMap,
     NavGoal,
@@ -27,6 +26,7 @@ from youbotsim.motion.navigation import (
     PrecisionController,
     PrecisionParams,
     Zone,
+    arena_cost_map,
     body_to_world_velocity,
     dynamic_costs,
     plan_path,
@@ -34,9 +34,9 @@ from youbotsim.motion.navigation import (
     slew_limit,
     world_to_body_velocity,
 )
-from youbotsim.physics.scene import RobotGeometry, TeamConfig, layout_cache
-from youbotsim.skills.base import arena_cost_map
+from youbotsim.executor.team import COST_MAP_MARGIN, PART_CLEARANCE
 from youbotsim.motion.trajectory import BaseLimits
+from youbotsim.physics.scene import BUILD_AREA_HALF, TeamConfig, TeamScene, build_team_scene
 
 ARM_OFFSET = np.array([0.45, 0.0])  # arm marker in the base frame [m]
 DT = 0.002
@@ -276,19 +276,41 @@ def test_two_navigators_crossing_do_not_collide() -> None:
     assert min_gap > 2 * 0.337  # footprint circles never overlapped
 
 
-def test_team_cost_map_zones_and_keep_out() -> None:
-    from youbotsim.motion.navigation import team_cost_map
+@pytest.fixture(scope="module")
+def tower() -> Blueprint:
+    return load_blueprint(blueprint_file("tower"))
 
-    cm = team_cost_map((-4.0, 4.0), (-4.0, 4.0), (0.0, 0.0), (0.26, 0.26), (0.0, -1.5),
-                       (1.14, 0.1))
-    assert cm.zone_at((0.0, -1.05)) == ["cache"]  # a cache station lies in the cache zone
-    assert cm.zone_at((0.0, 0.7)) == ["build_area"]
-    assert not cm.lethal[cm.cell_of((0.0, -1.05))]
-    assert cm.lethal[cm.cell_of((0.0, -1.5))] and cm.lethal[cm.cell_of((0.0, 0.0))]
+
+@pytest.fixture(scope="module")
+def tower_scene(tower: Blueprint) -> TeamScene:
+    return build_team_scene(tower, TeamConfig(n_robots=4))
+
+
+def _team_map(scene: TeamScene, blueprint: Blueprint, margin: float = COST_MAP_MARGIN) -> CostMap:
+    """The map a team navigates on: :func:`arena_cost_map` plus the executor's keep-outs
+    (``PART_CLEARANCE``) around the cache island and the structure's parts."""
+    cm = arena_cost_map(scene, margin=margin)
+    cm.add_box_obstacle(scene.cache.center, scene.cache.half_extents, inflate=PART_CLEARANCE)
+    for part in blueprint:
+        size = blueprint.type_of(part.id).size
+        yaw = 2.0 * math.atan2(part.pose.quaternion[3], part.pose.quaternion[0])
+        cm.add_box_obstacle(part.pose.position[:2], (0.5 * size[0], 0.5 * size[1]), yaw,
+                            inflate=PART_CLEARANCE)
+    return cm
+
+
+def test_arena_cost_map_zones_and_keep_out(tower: Blueprint, tower_scene: TeamScene) -> None:
+    scene = tower_scene
+    cm = _team_map(scene, tower)
+    station = scene.cache.of_type("beam")[0].station[:2]
+    assert cm.zone_at((0.0, -1.5)) == ["cache"]
+    assert cm.zone_at((0.0, BUILD_AREA_HALF + 0.2)) == ["build_area"]
+    assert not cm.lethal[cm.cell_of(station)]  # a cache station is reachable
+    assert cm.lethal[cm.cell_of(scene.cache.center)] and cm.lethal[cm.cell_of((0.0, 0.0))]
     # from a start pose north of the build area to a cache station: around, not through
-    path = plan_path(cm, (-0.47, 0.91), (-0.95, -1.053))
+    path = plan_path(cm, scene.start_poses[1][:2], station)
     pts = _polyline_points(path.waypoints)
-    half = 0.26 + 0.5
+    half = BUILD_AREA_HALF + ARENA_ZONE_MARGIN
     depth = np.minimum(half - np.abs(pts[:, 0]), half - np.abs(pts[:, 1]))
     assert np.max(depth) < cm.resolution  # at most a corner grazed by a diagonal step
     assert len(path.waypoints) <= 6
@@ -325,19 +347,14 @@ def test_clearance_band_keeps_passing_paths_off_and_lets_goals_in() -> None:
         cm.add_clearance_band(center, half, 0.1, math.inf)
 
 
-def test_arena_cost_map_paths_along_a_cache_row_clear_its_parts() -> None:
-    """The team's map (arena_cost_map plus the team's 0.30 m keep-out, team.PART_CLEARANCE):
-    a delivery robot driving from one south-row station to another, or past the row, stays a
-    covering circle away from the parts between the two ends (it once hugged the keep-out and
-    pushed the beams out of their slots)."""
-    root = Path(__file__).resolve().parents[1]
-    geometry = RobotGeometry((0.167, 0.0), (0.285, 0.18), 0.3975)  # the youBot model's numbers
-    cache = layout_cache(load_blueprint(root / "blueprints" / "tower.yaml"),
-                         TeamConfig(n_robots=4, cache_center=(0.0, -2.4)), geometry)
-    scene = SimpleNamespace(cache=cache, start_poses=((0.0, 0.9, -0.5 * math.pi),),
-                            robot_geometry=geometry)
-    cm = arena_cost_map(scene, margin=3.6)
-    cm.add_box_obstacle(cache.center, cache.half_extents, inflate=0.30)
+def test_arena_cost_map_paths_along_a_cache_row_clear_its_parts(tower: Blueprint) -> None:
+    """The team's map (arena_cost_map plus the team's 0.30 m keep-out, PART_CLEARANCE): a
+    delivery robot driving from one south-row station to another, or past the row, stays a
+    covering circle away from the parts between the two ends."""
+    scene = build_team_scene(tower, TeamConfig(n_robots=4, cache_center=(0.0, -2.4)))
+    cache, geometry = scene.cache, scene.robot_geometry
+    cm = arena_cost_map(scene, margin=COST_MAP_MARGIN)
+    cm.add_box_obstacle(cache.center, cache.half_extents, inflate=PART_CLEARANCE)
     south = [s for s in cache.slots if s.index % 2 == 1]
     a, b = south[0].station[:2], south[-1].station[:2]  # the row's west and east ends
     for start, goal in ((a, b), ((a[0] - 0.6, -2.0), (b[0] + 0.8, -3.2))):

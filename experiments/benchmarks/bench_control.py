@@ -5,8 +5,9 @@ Two parts:
 
 1. **Closed loop on the physics** (``drive``): the tower scene with ``--robots`` youBots in
    :class:`youbotsim.physics.world.World`. Robot 0 fetches from the cache as a skill would: plan a
-   path from its start pose to the station of cache slot 0 (:func:`team_cost_map`,
-   :class:`Navigator`, commands through ``step_body``), move the arm along a ruckig joint
+   path from its start pose to the station of cache slot 0 (on the trials' map:
+   :func:`arena_cost_map` with the team executor's keep-outs; :class:`Navigator`, commands
+   through ``step_body``), move the arm along a ruckig joint
    trajectory to a pre-grasp pose 6 cm above the slot's grasp site while driving, and once
    the precision controller reports arrival, lower the tool straight down onto the grasp site
    (:class:`LinearToolMove`: IK at every control step) from the latest base fix. Every control step of robot 0 is timed (navigator step + trajectory
@@ -15,7 +16,7 @@ Two parts:
    fine positioning achieves with noisy, delayed fixes.
 2. **Micro-benchmarks**: median cost of each piece alone (IK with and without the analytic
    seed, joint / base trajectory planning and sampling, navigator and precision-controller
-   steps, A* planning), repeated ``--repeats`` times.
+   steps, A* planning on the same map), repeated ``--repeats`` times.
 
 All times are CPU time of the benchmark thread (``time.thread_time``), pinned to one core,
 so other load on the machine inflates them less than wall time would. Raw records go to
@@ -38,24 +39,25 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from youbotsim.blueprint import load_blueprint
+from youbotsim import assets
+from youbotsim.blueprint import Blueprint, Pose, load_blueprint
+from youbotsim.executor.team import COST_MAP_MARGIN, PART_CLEARANCE
 from youbotsim.motion.ik import HOME_ARM, ArmIK, LinearToolMove, base_pose_from_fix, tool_target
-from youbotsim.physics.localization import LocalizationConfig
 from youbotsim.motion.navigation import (
     ControlStatus,
+    CostMap,
     NavGoal,
     Navigator,
     NavObservation,
     PrecisionController,
+    arena_cost_map,
     obstacles_from_fixes,
     plan_path,
-    team_cost_map,
 )
-from youbotsim.physics.scene import BUILD_AREA_HALF, TeamConfig, build_team_scene
 from youbotsim.motion.trajectory import plan_base_trajectory, plan_joint_trajectory
+from youbotsim.physics.localization import Fix, LocalizationConfig
+from youbotsim.physics.scene import TeamConfig, TeamScene, build_team_scene
 from youbotsim.physics.world import RobotCommand, World, WorldConfig
-
-ROOT = Path(__file__).resolve().parents[2]
 
 #: CPU time of this thread [s]: other processes on the shared cores do not inflate it
 _clock = time.thread_time
@@ -70,9 +72,22 @@ def _median_us(fn, repeats: int) -> float:
     return 1e6 * statistics.median(ts)
 
 
+def team_map(scene: TeamScene, blueprint: Blueprint) -> CostMap:
+    """The map the trials navigate on, built as ``executor.team.TeamExecutor`` builds it:
+    :func:`arena_cost_map` plus keep-outs around the cache island and the structure's parts."""
+    cm = arena_cost_map(scene, margin=COST_MAP_MARGIN)
+    cm.add_box_obstacle(scene.cache.center, scene.cache.half_extents, inflate=PART_CLEARANCE)
+    for part in blueprint:
+        size = blueprint.type_of(part.id).size
+        yaw = 2.0 * math.atan2(part.pose.quaternion[3], part.pose.quaternion[0])
+        cm.add_box_obstacle(part.pose.position[:2], (0.5 * size[0], 0.5 * size[1]), yaw,
+                            inflate=PART_CLEARANCE)
+    return cm
+
+
 def drive(n_robots: int, t_max: float, seed: int) -> dict:
     """Closed loop: robot 0 drives to a cache station and reaches down to the grasp site."""
-    bp = load_blueprint(ROOT / "blueprints" / "tower.yaml")
+    bp = load_blueprint(assets.blueprint_path("tower"))
     scene = build_team_scene(bp, TeamConfig(n_robots=n_robots))
     world = World(scene, WorldConfig(localization=LocalizationConfig()), seed=seed)
     names = world.robot_names
@@ -84,11 +99,7 @@ def drive(n_robots: int, t_max: float, seed: int) -> dict:
     part_yaw = slot.T_world_part.yaw if hasattr(slot.T_world_part, "yaw") else 0.0
     q_pre = ik.arm_q_for(grasp + np.array([0.0, 0.0, 0.06]), part_yaw, station)
     arm_target = ik.arm_marker_position(q_pre, station)[:2]
-    floor = 6.0
-    cm = team_cost_map(
-        (-floor, floor), (-floor, floor), (0.0, 0.0), (BUILD_AREA_HALF, BUILD_AREA_HALF),
-        scene.cache.center, scene.cache.half_extents,
-    )
+    cm = team_map(scene, bp)
     nav = Navigator(cm, NavGoal(tuple(station), tuple(arm_target)), name=me)
     obs0 = world.observe(me)
     arm_traj = plan_joint_trajectory(obs0.q_arm, [q_pre], q_min=ik.q_min, q_max=ik.q_max,
@@ -169,17 +180,20 @@ def micro(repeats: int) -> dict:
     p_base = np.array([c * d[0] + s_ * d[1], -s_ * d[0] + c * d[1], p[2]])
     jt = plan_joint_trajectory(HOME_ARM, [q_exact], q_min=ik.q_min, q_max=ik.q_max)
     bt = plan_base_trajectory((0.0, 0.0, 0.0), [(1.0, 1.0), (2.0, 0.5, 1.0)])
-    cm = team_cost_map((-6, 6), (-6, 6), (0, 0), (0.26, 0.26), (0.0, -1.5), (1.14, 0.1))
-    from youbotsim.blueprint import Pose
-    from youbotsim.physics.localization import Fix
+    bp = load_blueprint(assets.blueprint_path("tower"))
+    scene = build_team_scene(bp, TeamConfig(n_robots=4))
+    cm = team_map(scene, bp)
+    start = scene.start_poses[1][:2]  # north of the build area
+    station = scene.cache.of_type("beam")[0].station  # south of it
 
     def fix_at(t: float) -> Fix:
         """A fix as the 10 Hz tracker delivers it: captured at the last 0.1 s tick, 50 ms old."""
         stamp = math.floor((t - 0.05) / 0.1) * 0.1
-        return Fix("r0", stamp, stamp + 0.05, Pose((0.0, 0.0, 0.1)), Pose((0.45, 0.0, 0.3)))
+        x, y = start
+        return Fix("r0", stamp, stamp + 0.05, Pose((x, y, 0.1)), Pose((x + 0.45, y, 0.3)))
 
-    pc = PrecisionController((0.46, 0.01), 0.0, 0.0)
-    nav = Navigator(cm, NavGoal((2.0, 2.0, 0.0)))
+    pc = PrecisionController((start[0] + 0.46, start[1] + 0.01), 0.0, 0.0)
+    nav = Navigator(cm, NavGoal(tuple(station)))
     nav.step(NavObservation(0.2, fix_at(0.2)))  # plans
     k = [10]
 
@@ -210,7 +224,7 @@ def micro(repeats: int) -> dict:
         "navigator_track_step_us": _median_us(nav_step, repeats),
         "precision_step_us": _median_us(pc_step, repeats),
         "astar_plan_team_map_us": _median_us(
-            lambda: plan_path(cm, (-0.47, 0.91), (-0.95, -1.053)), max(5, repeats // 20)),
+            lambda: plan_path(cm, start, station[:2]), max(5, repeats // 20)),
     }
     ik.stats.clear()
     for _ in range(50):

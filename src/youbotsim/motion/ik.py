@@ -42,6 +42,8 @@ from numpy.typing import ArrayLike, NDArray
 from youbotsim import assets
 from youbotsim import constants as C
 from youbotsim.errors import ConfigError, PlanningError
+from youbotsim.motion.planar import wrap_angle
+from youbotsim.motion.trajectory import plan_segment
 from youbotsim.physics.localization import Fix
 
 FloatArray = NDArray[np.float64]
@@ -298,7 +300,7 @@ class ArmKinematics:
         reasons: list[str] = []
         for flip in (False, True):
             q1 = -phi if not flip else -(phi + math.pi)
-            q1 = (q1 + math.pi) % (2 * math.pi) - math.pi
+            q1 = wrap_angle(q1)
             r_t = rho if not flip else -rho
             # Approach angle from vertical in the arm plane: S = pi - pitch outwards; when
             # reaching over the top the outward direction is -r in the arm plane.
@@ -317,7 +319,7 @@ class ArmKinematics:
                 q3 = sign * math.acos(c3)
                 q2 = math.atan2(u, w) - math.atan2(g.l3 * math.sin(q3), g.l2 + g.l3 * math.cos(q3))
                 q4 = S - q2 - q3
-                q4 = (q4 + math.pi) % (2 * math.pi) - math.pi
+                q4 = wrap_angle(q4)
                 # Finger yaw: top-down, the tool y (closing) axis has yaw pi/2 - q1 + q5 in the
                 # base frame (joint 5 turns about world up); it must be the part's y axis,
                 # part_yaw + pi/2, modulo pi (the gripper is symmetric).
@@ -325,7 +327,7 @@ class ArmKinematics:
                 # pitch joints do not turn the y axis), k = 1 the flipped fingers.
                 for k in ((0, 1) if symmetric else (0,)):
                     q5 = part_yaw_base + q1 + k * math.pi
-                    q5 = (q5 + math.pi) % (2 * math.pi) - math.pi
+                    q5 = wrap_angle(q5)
                     candidates.append(np.array([q1, q2, q3, q4, q5]))
         ok = [q for q in candidates if self.within_limits(q)]
         if not ok:
@@ -649,8 +651,6 @@ class LinearToolMove:
         pitch: float = 0.0,
         ik_spacing: float = 0.005,
     ) -> None:
-        from youbotsim.motion.trajectory import plan_segment
-
         self.ik = ik
         self.p_start = np.asarray(p_start, dtype=float).copy()
         self.p_goal = np.asarray(p_goal, dtype=float).copy()

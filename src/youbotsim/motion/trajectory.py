@@ -12,7 +12,7 @@ Two kinds of motion:
 
 - **Joint trajectories** (:func:`plan_joint_trajectory`): the arm's five joints, synchronised so
   all joints start and stop together, within :class:`ArmLimits` (90°/s per joint, from
-  ``reference/youbot.md``) and the joint ranges.
+  the youBot spec) and the joint ranges.
 - **Base trajectories** (:func:`plan_base_trajectory`): the planar base pose (x, y, yaw) in the
   world frame through a list of waypoints. Each leg is a 2-DOF problem on (arc length s, yaw)
   with time synchronisation, so the base moves on the straight line between waypoints (which is
@@ -76,7 +76,7 @@ class BaseLimits:
     """Kinematic limits of the holonomic base.
 
     Attributes:
-        max_linear_velocity: speed along the path [m/s]; 0.8 m/s controller limit (youbot.md).
+        max_linear_velocity: speed along the path [m/s]; 0.8 m/s, the base controller's limit.
         max_angular_velocity: yaw rate [rad/s]; 1.6 rad/s.
         max_linear_acceleration: [m/s^2]; 1.25 m/s^2 from the ROS navigation config.
         max_angular_acceleration: [rad/s^2]; 1.6 rad/s^2.
@@ -131,6 +131,12 @@ class Segment:
         p, v, a = self._trajectory.at_time(tau)
         return np.asarray(p, dtype=float), np.asarray(v, dtype=float), np.asarray(a, dtype=float)
 
+    def first_position(self, t: float) -> float:
+        """Position of the first DOF at simulated time ``t`` [s]: :meth:`sample`'s ``p[0]``
+        without building arrays."""
+        tau = min(max(float(t) - self.t_start, 0.0), self.duration)
+        return self._trajectory.at_time(tau)[0][0]
+
     def position_extrema(self) -> tuple[FloatArray, FloatArray]:
         """Per-DOF minimum and maximum position reached over the segment."""
         ext = self._trajectory.position_extrema
@@ -175,7 +181,7 @@ def plan_segment(
     """
     p0 = np.asarray(p_start, dtype=float).ravel()
     dofs = p0.size
-    vectors = {
+    arr = _checked_vectors(dofs, {
         "p_goal": p_goal,
         "max_velocity": max_velocity,
         "max_acceleration": max_acceleration,
@@ -183,14 +189,39 @@ def plan_segment(
         "v_start": np.zeros(dofs) if v_start is None else v_start,
         "a_start": np.zeros(dofs) if a_start is None else a_start,
         "v_goal": np.zeros(dofs) if v_goal is None else v_goal,
-    }
+    })
+    label = list(names) if names is not None else [f"dof {i}" for i in range(dofs)]
+    trajectory = _calculate(p0, arr, synchronization)
+    segment = Segment(trajectory, t_start)
+    if p_min is not None or p_max is not None:
+        _check_range(segment, p_min, p_max, label)
+    return segment
+
+
+def _checked_vectors(dofs: int, vectors: dict[str, ArrayLike]) -> dict[str, FloatArray]:
+    """Each input broadcast to one value per DOF.
+
+    Raises:
+        PlanningError: a value is not finite.
+    """
     arr: dict[str, FloatArray] = {}
     for key, value in vectors.items():
         a = np.broadcast_to(np.asarray(value, dtype=float), (dofs,)).copy()
         if not np.all(np.isfinite(a)):
             raise PlanningError(f"plan_segment: {key} is not finite: {a.tolist()}")
         arr[key] = a
-    label = list(names) if names is not None else [f"dof {i}" for i in range(dofs)]
+    return arr
+
+
+def _calculate(p0: FloatArray, arr: dict[str, FloatArray],
+               synchronization: Synchronization) -> Trajectory:
+    """Ruckig's offline ``calculate`` from ``p0`` with the checked vectors of
+    :func:`_checked_vectors` (target acceleration zero).
+
+    Raises:
+        PlanningError: ruckig rejects the input or returns an error.
+    """
+    dofs = p0.size
     inp = InputParameter(dofs)
     inp.current_position = p0.tolist()
     inp.current_velocity = arr["v_start"].tolist()
@@ -213,28 +244,33 @@ def plan_segment(
             f"ruckig failed ({result.name}) for the motion {p0.tolist()} -> "
             f"{arr['p_goal'].tolist()}"
         )
-    segment = Segment(trajectory, t_start)
-    if p_min is not None or p_max is not None:
-        lo, hi = segment.position_extrema()
-        if p_min is not None:
-            pmin = np.broadcast_to(np.asarray(p_min, dtype=float), (dofs,))
-            bad = np.flatnonzero(lo < pmin - RANGE_TOLERANCE)
-            if bad.size:
-                i = int(bad[0])
-                raise PlanningError(
-                    f"trajectory leaves the range of {label[i]}: reaches {lo[i]:.4f} "
-                    f"below its minimum {pmin[i]:.4f}"
-                )
-        if p_max is not None:
-            pmax = np.broadcast_to(np.asarray(p_max, dtype=float), (dofs,))
-            bad = np.flatnonzero(hi > pmax + RANGE_TOLERANCE)
-            if bad.size:
-                i = int(bad[0])
-                raise PlanningError(
-                    f"trajectory leaves the range of {label[i]}: reaches {hi[i]:.4f} "
-                    f"above its maximum {pmax[i]:.4f}"
-                )
-    return segment
+    return trajectory
+
+
+def _check_range(segment: Segment, p_min: ArrayLike | None, p_max: ArrayLike | None,
+                 label: Sequence[str]) -> None:
+    """Raise :class:`PlanningError` if the segment's extrema leave ``[p_min, p_max]``
+    (ruckig's community build ignores its own position limits)."""
+    lo, hi = segment.position_extrema()
+    dofs = segment.dofs
+    if p_min is not None:
+        pmin = np.broadcast_to(np.asarray(p_min, dtype=float), (dofs,))
+        bad = np.flatnonzero(lo < pmin - RANGE_TOLERANCE)
+        if bad.size:
+            i = int(bad[0])
+            raise PlanningError(
+                f"trajectory leaves the range of {label[i]}: reaches {lo[i]:.4f} "
+                f"below its minimum {pmin[i]:.4f}"
+            )
+    if p_max is not None:
+        pmax = np.broadcast_to(np.asarray(p_max, dtype=float), (dofs,))
+        bad = np.flatnonzero(hi > pmax + RANGE_TOLERANCE)
+        if bad.size:
+            i = int(bad[0])
+            raise PlanningError(
+                f"trajectory leaves the range of {label[i]}: reaches {hi[i]:.4f} "
+                f"above its maximum {pmax[i]:.4f}"
+            )
 
 
 class JointTrajectory:
@@ -427,9 +463,7 @@ class BaseTrajectory:
                 out[n] = self._pose_end[:2]
                 continue
             leg = self._legs[k]
-            seg = leg.segment
-            tau = min(max(float(t) - seg.t_start, 0.0), seg.duration)
-            s_len = seg._trajectory.at_time(tau)[0][0]
+            s_len = leg.segment.first_position(t)
             out[n, 0] = leg.xy0[0] + leg.unit[0] * s_len
             out[n, 1] = leg.xy0[1] + leg.unit[1] * s_len
         if not self._legs:

@@ -133,40 +133,7 @@ class Radio:
         self._network.send(self.name, to, msg, now, topic=topic)
 
 
-def arena_cost_map(scene: Any, resolution: float = 0.05, margin: float = 1.5) -> CostMap:
-    """The static cost map of a team scene: the arena with high-cost zones at the cache and
-    the build area (robots enter them only when their goal lies inside), and a passing band
-    around the cache island (:data:`CACHE_PASSING_MARGIN` beyond the covering circle) that
-    paths leave as soon as they can.
-
-    Args:
-        scene: a :class:`~youbotsim.physics.scene.TeamScene`.
-        resolution: cell size [m].
-        margin: free floor around the start poses, the cache and the build area [m].
-    """
-    from youbotsim.physics.scene import BUILD_AREA_HALF
-
-    xs = [-BUILD_AREA_HALF, BUILD_AREA_HALF]
-    ys = [-BUILD_AREA_HALF, BUILD_AREA_HALF]
-    c, h = scene.cache.center, scene.cache.half_extents
-    xs += [c[0] - h[0], c[0] + h[0]]
-    ys += [c[1] - h[1], c[1] + h[1]]
-    for x, y, _ in scene.start_poses:
-        xs.append(x)
-        ys.append(y)
-    cm = CostMap((min(xs) - margin, max(xs) + margin), (min(ys) - margin, max(ys) + margin),
-                 resolution=resolution, robot_radius=scene.robot_geometry.radius)
-    cm.add_zone(Zone("build_area", (0.0, 0.0), (BUILD_AREA_HALF + 0.3, BUILD_AREA_HALF + 0.3)))
-    cm.add_zone(Zone("cache", tuple(c), (h[0] + 0.3, h[1] + 0.3)))
-    # The keep-out a team adds around the cache (team.PART_CLEARANCE, 0.30 m) is less than
-    # the covering circle, because a pick station faces its slot 0.347 m from the parts; the
-    # zone's uniform cost gives a path no reason to keep farther. Paths that passed along a
-    # row hugged the keep-out (0.33 m from the parts) and the base corners, turning on the
-    # way at 0.8 m/s, pushed the beams 3-5 cm out of their slots, which failed the later
-    # picks of those beams. The band makes passing close costly; a station's goal inside it
-    # is still reached, from straight out.
-    cm.add_clearance_band(c, h, cm.robot_radius + CACHE_PASSING_MARGIN, CACHE_PASSING_COST)
-    return cm
+from youbotsim.motion.navigation import arena_cost_map
 
 
 @dataclass

@@ -1,0 +1,366 @@
+"""The navigator: a non-blocking state machine that plans, tracks, brakes and waits for other
+robots, replans under a right-of-way rule, and hands over to the precision controller near the
+goal.
+
+Known limit: two robots whose goals each lie where the other waits (a head-on swap) wait until
+``blocked_timeout`` and fail; no robot steps aside.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from youbotsim.errors import PlanningError
+from youbotsim.motion.navigation.costmap import CostMap, Obstacle
+from youbotsim.motion.navigation.planner import (
+    Path,
+    PlannerParams,
+    path_blocked,
+    plan_path,
+    truncate_polyline,
+)
+from youbotsim.motion.navigation.precision import (
+    BaseFixPrecisionController,
+    ControlStatus,
+    PrecisionController,
+    PrecisionParams,
+)
+from youbotsim.motion.navigation.tracker import TrackerParams, TrajectoryTracker
+from youbotsim.motion.navigation.velocity import CommandLog, body_command, slew_limit
+from youbotsim.motion.trajectory import BaseLimits, BaseTrajectory, plan_base_trajectory, unwrap_yaw
+from youbotsim.physics.localization import Fix
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class NavGoal:
+    """Where to drive.
+
+    Attributes:
+        base_pose: goal base pose (x [m], y [m], yaw [rad]) in the world frame.
+        arm_target_xy: where the arm marker must end up (x, y) [m] with the arm in the pose it
+            will hold at the goal; if given, the precision controller servoes on the arm fix,
+            otherwise on the base fix (its ``base_pose``).
+    """
+
+    base_pose: tuple[float, float, float]
+    arm_target_xy: tuple[float, float] | None = None
+
+
+@dataclass(frozen=True)
+class NavigatorParams:
+    """Parameters of the navigator state machine.
+
+    Attributes:
+        fine_distance: distance to the goal below which (or when the path trajectory ends)
+            the precision controller takes over [m].
+        replan_period: least time between replans when the path is blocked [s].
+        blocked_timeout: time spent waiting for a free path before failing [s].
+        lookahead: length of the remaining path a yielding robot watches for the blocker [m].
+        horizon: how far ahead in time the own trajectory is checked against the other
+            robots' predicted motion (constant velocity) [s].
+        velocity_window: time span over which other robots' velocities are estimated from
+            their successive positions [s].
+        still_distance: a blocking robot that moved less than this over one replan period is
+            taken as parked, and planned around even when it has the right of way [m].
+        tracker: trajectory-tracker gains.
+        precision: near-goal controller parameters.
+        planner: global planner parameters.
+    """
+
+    fine_distance: float = 0.10
+    replan_period: float = 1.0
+    blocked_timeout: float = 30.0
+    lookahead: float = 1.5
+    horizon: float = 2.0
+    velocity_window: float = 0.3
+    still_distance: float = 0.02
+    tracker: TrackerParams = TrackerParams()
+    precision: PrecisionParams = PrecisionParams()
+    planner: PlannerParams = PlannerParams()
+
+
+@dataclass(frozen=True)
+class NavObservation:
+    """What the navigator sees at one control step.
+
+    Attributes:
+        t: simulated time [s].
+        fix: the robot's own latest delivered localization fix (or ``None`` before the first).
+        others: other robots as obstacles, at their poses as this robot knows them.
+    """
+
+    t: float
+    fix: Fix | None
+    others: Sequence[Obstacle] = ()
+
+
+class Navigator:
+    """Non-blocking navigation to a goal: plan, track, replan, fine-position.
+
+    Call :meth:`step` once per control period with a :class:`NavObservation`; it returns the
+    **world-frame** velocity command (vx, vy, wz) for the base actuators. Check :attr:`status`
+    (``ARRIVED`` / ``FAILED``, with :attr:`failure` as the reason).
+
+    Traffic rule: when, within the next ``horizon`` seconds of its trajectory, this robot would
+    come closer to another robot (predicted at constant velocity, estimated from the positions
+    it is given) than the planner's clearance, it brakes and waits (``WAITING``). Once stopped it replans around the
+    others every ``replan_period`` if it has the right of way over the blocker (higher
+    ``priority``, ties broken by the smaller name), or if the blocker has left the old path or
+    is parked; otherwise it yields. A goal inside another robot's disk also waits. After
+    ``blocked_timeout`` of waiting it fails.
+
+    Args:
+        cost_map: the static cost map.
+        goal: where to go.
+        limits: base limits.
+        params: navigator parameters.
+        name: this robot's name (for the right-of-way tie-break).
+        priority: this robot's right of way (higher goes first).
+    """
+
+    def __init__(
+        self,
+        cost_map: CostMap,
+        goal: NavGoal,
+        limits: BaseLimits = BaseLimits(),
+        params: NavigatorParams = NavigatorParams(),
+        name: str = "",
+        priority: float = 0.0,
+    ) -> None:
+        self.cost_map = cost_map
+        self.goal = goal
+        self.limits = limits
+        self.params = params
+        self.name = name
+        self.priority = float(priority)
+        self.status = ControlStatus.IDLE
+        self.failure: str | None = None
+        self.path: Path | None = None
+        self.trajectory: BaseTrajectory | None = None
+        self.n_plans = 0
+        self._tracker: TrajectoryTracker | None = None
+        self._fine: PrecisionController | None = None
+        self._v = np.zeros(3)
+        self._t_last: float | None = None
+        self._t_blocked: float | None = None
+        self._t_last_check = -math.inf
+        self._blocker: Obstacle | None = None
+        self._blocked_path: list[FloatArray] = []
+        self._seen: dict[str, list[tuple[float, FloatArray]]] = {}
+        self._log = CommandLog()
+        self._last_check_key: tuple[object, ...] = ()
+        #: look-ahead instants of the conflict check [s from now] (11 over the horizon)
+        self._taus = np.linspace(0.0, self.params.horizon, 11)
+
+    @property
+    def fine_controller(self) -> PrecisionController | None:
+        """The precision controller once it has taken over."""
+        return self._fine
+
+    def _yields_to(self, other: Obstacle) -> bool:
+        if other.priority != self.priority:
+            return other.priority > self.priority
+        return other.name < self.name
+
+    def _plan(self, t: float, pose: FloatArray, others: Sequence[Obstacle]) -> bool:
+        """Plan a path and a rest-to-rest trajectory from ``pose`` (the robot is stopped)."""
+        self.n_plans += 1
+        gx, gy, gyaw = self.goal.base_pose
+        try:
+            path = plan_path(self.cost_map, pose[:2], (gx, gy), others, self.params.planner)
+        except PlanningError as exc:
+            self.failure = str(exc)
+            return False
+        self.path = path
+        yaw_goal = unwrap_yaw(pose[2], gyaw)
+        wps: list[tuple[float, ...]] = [tuple(w) for w in path.waypoints[1:-1]]
+        wps.append((gx, gy, yaw_goal))
+        self.trajectory = plan_base_trajectory(pose, wps, limits=self.limits, t_start=t)
+        self._tracker = TrajectoryTracker(self.trajectory, self.limits, self.params.tracker)
+        self.failure = None
+        return True
+
+    def _brake(self, dt: float) -> FloatArray:
+        self._v = slew_limit(np.zeros(3), self._v, dt, self.limits)
+        return self._v.copy()
+
+    def _start_fine(self, t: float) -> None:
+        g = self.goal
+        if g.arm_target_xy is None:
+            self._fine = BaseFixPrecisionController(g.base_pose[:2], g.base_pose[2], t,
+                                                    self.limits, self.params.precision, self._v)
+        else:
+            self._fine = PrecisionController(g.arm_target_xy, g.base_pose[2], t, self.limits,
+                                             self.params.precision, self._v)
+        self.status = ControlStatus.FINE
+
+    def _wait(self, t: float, why: str, blocker: Obstacle | None, path: list[FloatArray]) -> None:
+        self.status = ControlStatus.WAITING
+        if self._t_blocked is None:
+            self._t_blocked = t
+        self._t_last_check = t
+        self.failure = why
+        self._blocker = blocker
+        self._blocked_path = path
+
+    def step_body(self, obs: NavObservation) -> FloatArray:
+        """:meth:`step`, with the command rotated into the robot's own frame, as
+        ``world.RobotCommand.base_velocity`` takes it (:func:`body_command`)."""
+        return body_command(self.step(obs), obs.fix, obs.t, self._log)
+
+    def step(self, obs: NavObservation) -> FloatArray:
+        """World-frame velocity command (vx [m/s], vy [m/s], wz [rad/s]) for time ``obs.t``."""
+        v = self._step(obs)
+        self._log.add(obs.t, v)
+        return v
+
+    def _step(self, obs: NavObservation) -> FloatArray:
+        t = float(obs.t)
+        dt = 0.0 if self._t_last is None else t - self._t_last
+        self._t_last = t
+        fix = obs.fix
+        if self.status in (ControlStatus.ARRIVED, ControlStatus.FAILED):
+            return self._brake(dt)
+        if self.status == ControlStatus.FINE:
+            assert self._fine is not None
+            self._v = self._fine.step(t, fix)
+            if self._fine.status in (ControlStatus.ARRIVED, ControlStatus.FAILED):
+                self.status = self._fine.status
+                if self.status == ControlStatus.FAILED:
+                    self.failure = (f"precision positioning timed out with error "
+                                    f"{self._fine.error_xy * 1000:.1f} mm")
+            return self._v.copy()
+        if fix is None:
+            return self._brake(dt)
+        pose = fix.base_planar
+        if self.status == ControlStatus.IDLE:
+            if not self._plan(t, pose, obs.others):
+                self._wait(t, self.failure or "no path", None, [])
+                return self._brake(dt)
+            self.status = ControlStatus.TRACKING
+        if self.status == ControlStatus.WAITING:
+            if not self._resume(t, pose, obs.others):
+                assert self._t_blocked is not None
+                if t - self._t_blocked > self.params.blocked_timeout:
+                    self.status = ControlStatus.FAILED
+                    self.failure = f"blocked for {t - self._t_blocked:.1f} s: {self.failure}"
+                return self._brake(dt)
+        # TRACKING
+        assert self._tracker is not None and self.trajectory is not None
+        gx, gy, _ = self.goal.base_pose
+        if math.hypot(gx - pose[0], gy - pose[1]) < self.params.fine_distance or \
+                self.trajectory.done(fix.stamp):
+            self._start_fine(t)
+            assert self._fine is not None
+            self._v = self._fine.step(t, fix)
+            return self._v.copy()
+        if obs.others and self._others_changed(t, obs.others, fix.stamp):
+            self._observe_others(t, obs.others)
+            blocker = self._conflict(t, pose, obs.others)
+            if blocker is not None:
+                ahead = truncate_polyline(self._remaining_path(t, pose), self.params.lookahead)
+                self._wait(t, f"path blocked by {blocker.name}", blocker, ahead)
+                return self._brake(dt)
+        v = self._tracker.command(t, pose, fix.stamp)
+        self._v = slew_limit(v, self._v, dt, self.limits, factor=1.5)
+        return self._v.copy()
+
+    def _resume(self, t: float, pose: FloatArray, others: Sequence[Obstacle]) -> bool:
+        """In WAITING: decide whether to replan now; True when tracking again."""
+        stopped = math.hypot(self._v[0], self._v[1]) < 1e-3 and abs(self._v[2]) < 1e-3
+        if not stopped or t - self._t_last_check < self.params.replan_period:
+            return False
+        self._t_last_check = t
+        go = True
+        if self._blocker is not None:
+            now = next((o for o in others if o.name == self._blocker.name), None)
+            if now is not None and self._yields_to(now):
+                moved = math.hypot(now.center[0] - self._blocker.center[0],
+                                   now.center[1] - self._blocker.center[1])
+                still_on_path = path_blocked(self.cost_map, self._blocked_path, [now],
+                                             self.params.planner) is not None
+                go = moved < self.params.still_distance or not still_on_path
+            self._blocker = now
+        if not go or not self._plan(t, pose, others):
+            return False
+        self._observe_others(t, others)
+        if self._conflict(t, pose, others) is not None:
+            return False
+        self.status = ControlStatus.TRACKING
+        self._t_blocked = None
+        self._blocker = None
+        return True
+
+    def _others_changed(self, t: float, others: Sequence[Obstacle], own_stamp: float) -> bool:
+        """Whether to run the conflict check: at each new fix of this robot (10 Hz), when the
+        set of other robots changes, or always when the others carry no stamps."""
+        if any(o.stamp is None for o in others):
+            return True
+        key = (own_stamp,) + tuple(o.name for o in others)
+        if key != self._last_check_key:
+            self._last_check_key = key
+            return True
+        return False
+
+    def _observe_others(self, t: float, others: Sequence[Obstacle]) -> None:
+        """Record other robots' positions for velocity estimates."""
+        for o in others:
+            stamp = float(o.stamp) if o.stamp is not None else t
+            hist = self._seen.setdefault(o.name, [])
+            if not hist or stamp > hist[-1][0]:
+                hist.append((stamp, np.asarray(o.center, dtype=float)))
+            # keep one sample older than the window
+            while len(hist) > 2 and hist[1][0] <= stamp - self.params.velocity_window:
+                hist.pop(0)
+
+    def _velocity_of(self, o: Obstacle) -> FloatArray:
+        if o.velocity is not None:
+            return np.asarray(o.velocity, dtype=float)
+        hist = self._seen.get(o.name, [])
+        if len(hist) < 2 or hist[-1][0] - hist[0][0] < 0.5 * self.params.velocity_window:
+            return np.zeros(2)
+        return (hist[-1][1] - hist[0][1]) / (hist[-1][0] - hist[0][0])
+
+    def _conflict(self, t: float, pose: FloatArray, others: Sequence[Obstacle]) -> Obstacle | None:
+        """The first robot this one would come too close to within the horizon, if any.
+
+        The own motion is the reference trajectory (offset to the fix, so a lagging robot is
+        checked where it is); the others move at their estimated velocities. Separating from
+        a robot one is already too close to is never a conflict.
+        """
+        assert self.trajectory is not None
+        taus = self._taus
+        own = self.trajectory.positions(t + taus)
+        own += (pose[:2] - own[0])[None, :]
+        res = self.cost_map.resolution
+        for o in others:
+            c = np.asarray(o.center, dtype=float)
+            v = self._velocity_of(o)
+            pred = c[None, :] + taus[:, None] * v[None, :]
+            d = np.linalg.norm(own - pred, axis=1)
+            r = o.radius + self.cost_map.robot_radius + self.params.planner.robot_margin - res
+            if (d < min(r, d[0] - res)).any():
+                return o
+        return None
+
+    def _remaining_path(self, t: float, pose: FloatArray) -> list[FloatArray]:
+        """The planned polyline from the current reference point on."""
+        assert self.path is not None and self.trajectory is not None
+        p_ref = self.trajectory.sample(t)[0][:2]
+        w = [np.asarray(p, dtype=float) for p in self.path.waypoints]
+        best, best_d = 0, math.inf
+        for k in range(len(w) - 1):
+            ab = w[k + 1] - w[k]
+            den = float(ab @ ab)
+            s = 0.0 if den == 0.0 else min(max(float((p_ref - w[k]) @ ab) / den, 0.0), 1.0)
+            d = float(np.linalg.norm(w[k] + s * ab - p_ref))
+            if d < best_d:
+                best, best_d = k, d
+        return [p_ref] + w[best + 1:]

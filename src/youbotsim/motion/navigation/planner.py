@@ -1,0 +1,394 @@
+"""The global planner: 8-connected A* on the cost map with other robots as inflated disks,
+then cost-aware line-of-sight simplification into a few waypoints.
+
+The heuristic adds the unavoidable cost of the goal's zone and is weighted (1.5 by default:
+paths cost at most 1.5x the optimum) so a plan takes a few ms. A start inside an obstacle may
+escape it; a goal inside one is an error.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from youbotsim.errors import PlanningError
+from youbotsim.motion.navigation.costmap import CostMap, Obstacle
+
+FloatArray = NDArray[np.float64]
+
+_SQRT2 = math.sqrt(2.0)
+
+
+@dataclass(frozen=True)
+class PlannerParams:
+    """Parameters of the global planner.
+
+    Attributes:
+        robot_margin: extra clearance kept from other robots' disks [m], on top of both radii.
+        clearance_ring: width of a soft-cost ring around each other robot's lethal disk [m].
+        clearance_cost: extra cost per metre inside that ring.
+        escape_cost: cost per metre of lethal cells when the start lies inside an obstacle, so
+            the robot can leave it by the shortest way.
+        max_expansions: cap on A* expansions (a planning error beyond it).
+        heuristic_weight: weight of the A* heuristic; above 1 trades optimality (the path
+            costs at most that factor more) for far fewer expansions.
+        window_margin: A* first searches the bounding box of start and goal grown by this
+            [m], and the whole map only if that finds no path.
+    """
+
+    robot_margin: float = 0.05
+    clearance_ring: float = 0.25
+    clearance_cost: float = 5.0
+    escape_cost: float = 200.0
+    max_expansions: int = 400_000
+    window_margin: float = 1.5
+    heuristic_weight: float = 1.5
+
+
+@dataclass(frozen=True)
+class Path:
+    """A planned path of the robot centre.
+
+    Attributes:
+        waypoints: simplified waypoints (x, y) [m], from the start to the exact goal.
+        cells: the raw 8-connected grid path (cell indices), start to goal.
+        cost: accumulated path cost (metres weighted by cell cost).
+        expansions: A* nodes expanded.
+    """
+
+    waypoints: tuple[tuple[float, float], ...]
+    cells: tuple[tuple[int, int], ...]
+    cost: float
+    expansions: int
+
+    @property
+    def length(self) -> float:
+        """Length of the simplified path [m]."""
+        w = np.asarray(self.waypoints)
+        return float(np.sum(np.linalg.norm(np.diff(w, axis=0), axis=1))) if len(w) > 1 else 0.0
+
+
+def dynamic_costs(
+    cost_map: CostMap, obstacles: Sequence[Obstacle], params: PlannerParams = PlannerParams()
+) -> tuple[FloatArray, NDArray[np.bool_]]:
+    """The cost and lethal grids with other robots added as inflated disks."""
+    cost = cost_map.cost.copy()
+    lethal = cost_map.lethal.copy()
+    for obs in obstacles:
+        d = np.hypot(cost_map.cx - obs.center[0], cost_map.cy - obs.center[1])
+        r_lethal = obs.radius + cost_map.robot_radius + params.robot_margin
+        lethal |= d <= r_lethal
+        ring = (d > r_lethal) & (d <= r_lethal + params.clearance_ring)
+        cost[ring] += params.clearance_cost
+    return cost, lethal
+
+
+def _segment_samples(cost_map: CostMap, a: FloatArray, b: FloatArray) -> tuple[
+        NDArray[np.intp], NDArray[np.intp]]:
+    """Cell indices (i, j) of points sampled every quarter cell along the segment a-b."""
+    n = max(1, int(math.ceil(float(np.linalg.norm(b - a)) / (0.25 * cost_map.resolution))))
+    s = np.arange(n + 1) * (1.0 / n)
+    r = cost_map.resolution
+    i = ((a[0] - cost_map.x_min) / r + ((b[0] - a[0]) / r) * s).astype(np.intp)
+    j = ((a[1] - cost_map.y_min) / r + ((b[1] - a[1]) / r) * s).astype(np.intp)
+    np.minimum(np.maximum(i, 0, out=i), cost_map.nx - 1, out=i)
+    np.minimum(np.maximum(j, 0, out=j), cost_map.ny - 1, out=j)
+    return i, j
+
+
+def _segment_cost(cost_map: CostMap, a: FloatArray, b: FloatArray, cost: FloatArray) -> float:
+    """Cost of the straight segment a-b: cell cost integrated over its length."""
+    si, sj = _segment_samples(cost_map, a, b)
+    c = cost[si, sj]
+    length = float(np.linalg.norm(b - a))
+    if c.size == 1:
+        return float(c[0]) * length
+    return float(0.5 * (c[:-1] + c[1:]).sum()) * length / (c.size - 1)
+
+
+def simplify_path(
+    cost_map: CostMap,
+    points: Sequence[Sequence[float]],
+    cost: FloatArray,
+    lethal: NDArray[np.bool_],
+) -> list[FloatArray]:
+    """Shortcut a dense path into few waypoints without making it costlier.
+
+    From each kept point, jump to the farthest later point whose straight segment crosses no
+    lethal cell (other than those of its own end points) and costs no more than the stretch
+    of path it replaces (so a path that kept out of a zone is not shortcut through it, and one
+    whose goal is in a zone still enters it late).
+    """
+    dense = np.array([np.asarray(p, dtype=float)[:2] for p in points])
+    if len(dense) <= 2:
+        return list(dense)
+    # Path cost so far at every dense point (the A* edge model: length x mean cell cost).
+    ci = np.clip(np.floor((dense[:, 0] - cost_map.x_min) / cost_map.resolution).astype(int),
+                 0, cost_map.nx - 1)
+    cj = np.clip(np.floor((dense[:, 1] - cost_map.y_min) / cost_map.resolution).astype(int),
+                 0, cost_map.ny - 1)
+    c = cost[ci, cj]
+    steps = np.linalg.norm(np.diff(dense, axis=0), axis=1) * 0.5 * (c[:-1] + c[1:])
+    cum_dense = np.concatenate([[0.0], np.cumsum(steps)])
+    # Only direction changes can be waypoints.
+    d = np.diff(dense, axis=0)
+    keep = [0]
+    for k in range(1, len(dense) - 1):
+        cross = d[k - 1, 0] * d[k, 1] - d[k - 1, 1] * d[k, 0]
+        if abs(cross) > 1e-12 or float(d[k - 1] @ d[k]) <= 0.0:
+            keep.append(k)
+    keep.append(len(dense) - 1)
+    pts = [dense[k] for k in keep]
+    cells = [(int(ci[k]), int(cj[k])) for k in keep]
+    cum = cum_dense[keep]
+    slack = 0.25 * cost_map.resolution
+    out = [pts[0]]
+    i = 0
+    while i < len(pts) - 1:
+        best = i + 1
+        for j in range(len(pts) - 1, i + 1, -1):
+            si, sj = _segment_samples(cost_map, pts[i], pts[j])
+            bad = lethal[si, sj]
+            if np.any(bad):
+                ends = ((si == cells[i][0]) & (sj == cells[i][1])) | (
+                    (si == cells[j][0]) & (sj == cells[j][1]))
+                if np.any(bad & ~ends):
+                    continue
+            if _segment_cost(cost_map, pts[i], pts[j], cost) > \
+                    (cum[j] - cum[i]) * (1 + 1e-6) + slack:
+                continue
+            best = j
+            break
+        out.append(pts[best])
+        i = best
+    return out
+
+
+def _heuristic(
+    cost_map: CostMap,
+    goal: tuple[int, int],
+    goal_xy: Sequence[float],
+    step_cost: FloatArray,
+    passable: NDArray[np.bool_],
+    window: tuple[slice, slice],
+) -> FloatArray:
+    """Admissible A* heuristic for every cell: octile distance at the cheapest cell cost, plus
+    the part of each goal zone's extra cost that any path must pay.
+
+    A path ending at a goal inside zone z runs inside z for at least
+    ``min(|n - goal|, d_z)``, with ``d_z`` the goal's distance to the zone's border, paying
+    ``cost_z`` extra per metre there. Without this term the high cost of a goal zone makes
+    plain A* flood most of the map.
+    """
+    res = cost_map.resolution
+    wi, wj = window
+    sub_ok = passable[wi, wj]
+    min_cost = float(np.min(step_cost[wi, wj][sub_ok])) if np.any(sub_ok) else 1.0
+    ii, jj = np.meshgrid(np.arange(wi.start, wi.stop), np.arange(wj.start, wj.stop),
+                         indexing="ij")
+    dx = np.abs(ii - goal[0])
+    dy = np.abs(jj - goal[1])
+    h = res * min_cost * (np.maximum(dx, dy) + (_SQRT2 - 1.0) * np.minimum(dx, dy))
+    euclid = np.hypot(cost_map.cx[wi, wj] - goal_xy[0], cost_map.cy[wi, wj] - goal_xy[1])
+    for zone in cost_map.zones:
+        c, s = math.cos(zone.yaw), math.sin(zone.yaw)
+        ddx, ddy = goal_xy[0] - zone.center[0], goal_xy[1] - zone.center[1]
+        u, v = c * ddx + s * ddy, -s * ddx + c * ddy
+        d_border = min(zone.half_extents[0] - abs(u), zone.half_extents[1] - abs(v))
+        if d_border <= 0.0:
+            continue
+        # one cell of slack for the discretisation of the border
+        h += zone.cost * np.maximum(np.minimum(euclid, d_border) - res, 0.0)
+    return h
+
+
+def _astar(
+    cost_map: CostMap,
+    step_cost: FloatArray,
+    passable: NDArray[np.bool_],
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    goal_xy: Sequence[float],
+    window: tuple[slice, slice],
+    max_expansions: int,
+    weight: float = 1.0,
+) -> tuple[list[tuple[int, int]] | None, float, int]:
+    """8-connected A* inside ``window``; returns (cells start..goal or None, cost, expansions).
+
+    Raises:
+        PlanningError: more than ``max_expansions`` expansions.
+    """
+    wi, wj = window
+    i0, j0 = wi.start, wj.start
+    nx, ny = wi.stop - wi.start, wj.stop - wj.start
+    res = cost_map.resolution
+    sc = step_cost[wi, wj].ravel().tolist()
+    ok = passable[wi, wj].ravel().tolist()
+    hl = (weight * _heuristic(cost_map, goal, goal_xy, step_cost, passable, window)).ravel().tolist()
+    s_idx = (start[0] - i0) * ny + (start[1] - j0)
+    g_idx = (goal[0] - i0) * ny + (goal[1] - j0)
+    moves = [(-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0),
+             (-1, -1, _SQRT2), (-1, 1, _SQRT2), (1, -1, _SQRT2), (1, 1, _SQRT2)]
+    g_cost = {s_idx: 0.0}
+    parent = {s_idx: -1}
+    closed = set()
+    heap = [(hl[s_idx], 0.0, s_idx)]
+    expansions = 0
+    while heap:
+        _, g, idx = heapq.heappop(heap)
+        if idx in closed:
+            continue
+        closed.add(idx)
+        if idx == g_idx:
+            break
+        expansions += 1
+        if expansions > max_expansions:
+            raise PlanningError(f"path planning gave up after {expansions} expansions")
+        i, j = divmod(idx, ny)
+        for di, dj, step in moves:
+            ni, nj = i + di, j + dj
+            if ni < 0 or nj < 0 or ni >= nx or nj >= ny:
+                continue
+            nidx = ni * ny + nj
+            if not ok[nidx] or nidx in closed:
+                continue
+            if di and dj and not (ok[i * ny + nj] and ok[ni * ny + j]):
+                continue  # no corner cutting
+            ng = g + step * res * 0.5 * (sc[idx] + sc[nidx])
+            if ng < g_cost.get(nidx, math.inf):
+                g_cost[nidx] = ng
+                parent[nidx] = idx
+                heapq.heappush(heap, (ng + hl[nidx], ng, nidx))
+    if g_idx not in closed:
+        return None, math.inf, expansions
+    chain = []
+    idx = g_idx
+    while idx != -1:
+        a, b = divmod(idx, ny)
+        chain.append((a + i0, b + j0))
+        idx = parent[idx]
+    chain.reverse()
+    return chain, g_cost[g_idx], expansions
+
+
+def plan_path(
+    cost_map: CostMap,
+    start_xy: Sequence[float],
+    goal_xy: Sequence[float],
+    obstacles: Sequence[Obstacle] = (),
+    params: PlannerParams = PlannerParams(),
+) -> Path:
+    """Plan a path of the robot centre from ``start_xy`` to ``goal_xy`` [m].
+
+    8-connected A* (octile heuristic, no corner cutting past lethal cells) on the static cost
+    map plus the other robots, then :func:`simplify_path`. Zones only cost: a goal inside the
+    cache or the build area is reached, entering the zone by its cheapest side.
+
+    Raises:
+        PlanningError: the start or goal is off the map, the goal lies inside an obstacle, or
+            no path exists.
+    """
+    cost, lethal = dynamic_costs(cost_map, obstacles, params)
+    start = cost_map.cell_of(start_xy)
+    goal = cost_map.cell_of(goal_xy)
+    if lethal[goal]:
+        blockers = [o.name for o in obstacles
+                    if math.hypot(goal_xy[0] - o.center[0], goal_xy[1] - o.center[1])
+                    <= o.radius + cost_map.robot_radius + params.robot_margin]
+        what = f" (blocked by {', '.join(blockers)})" if blockers else ""
+        raise PlanningError(
+            f"navigation goal ({goal_xy[0]:.3f}, {goal_xy[1]:.3f}) m lies in an obstacle{what}"
+        )
+    if lethal[start]:
+        # Let the robot leave the obstacle it is in: lethal cells become expensive, not walls.
+        step_cost = np.where(lethal, params.escape_cost + cost, cost)
+        passable = np.ones_like(lethal)
+    else:
+        step_cost = cost
+        passable = ~lethal
+    # Search a window around start and goal first (paths rarely stray far), then the map.
+    margin = int(math.ceil(params.window_margin / cost_map.resolution))
+    nx, ny = cost_map.shape
+    windows = [(slice(max(min(start[0], goal[0]) - margin, 0),
+                      min(max(start[0], goal[0]) + margin + 1, nx)),
+                slice(max(min(start[1], goal[1]) - margin, 0),
+                      min(max(start[1], goal[1]) + margin + 1, ny)))]
+    if windows[0] != (slice(0, nx), slice(0, ny)):
+        windows.append((slice(0, nx), slice(0, ny)))
+    found = None
+    expansions = 0
+    for window in windows:
+        found, g_goal, n_exp = _astar(cost_map, step_cost, passable, start, goal, goal_xy,
+                                      window, params.max_expansions - expansions,
+                                      params.heuristic_weight)
+        expansions += n_exp
+        if found is not None:
+            break
+    if found is None:
+        raise PlanningError(
+            f"no path from ({start_xy[0]:.3f}, {start_xy[1]:.3f}) to "
+            f"({goal_xy[0]:.3f}, {goal_xy[1]:.3f}) m"
+        )
+    chain = found
+    pts = [np.asarray(start_xy, dtype=float)[:2]]
+    pts += [cost_map.center_of(c) for c in chain[1:-1]]
+    pts.append(np.asarray(goal_xy, dtype=float)[:2])
+    lethal_for_los = lethal if not lethal[start] else np.zeros_like(lethal)
+    simple = simplify_path(cost_map, pts, step_cost, lethal_for_los)
+    return Path(
+        waypoints=tuple((float(p[0]), float(p[1])) for p in simple),
+        cells=tuple((int(a), int(b)) for a, b in chain),
+        cost=float(g_goal),
+        expansions=expansions,
+    )
+
+
+def truncate_polyline(
+    waypoints: Sequence[Sequence[float]], length: float
+) -> list[FloatArray]:
+    """The first ``length`` [m] of a polyline."""
+    w = [np.asarray(p, dtype=float)[:2] for p in waypoints]
+    out = [w[0]]
+    left = float(length)
+    for a, b in zip(w[:-1], w[1:]):
+        d = float(np.linalg.norm(b - a))
+        if d >= left:
+            out.append(a + (b - a) * (left / d if d > 0 else 0.0))
+            return out
+        out.append(b)
+        left -= d
+    return out
+
+
+def path_blocked(
+    cost_map: CostMap,
+    waypoints: Sequence[Sequence[float]],
+    obstacles: Sequence[Obstacle],
+    params: PlannerParams = PlannerParams(),
+) -> Obstacle | None:
+    """The first obstacle whose inflated disk the polyline ``waypoints`` enters.
+
+    The disk is shrunk by one grid cell (the planner's own discretisation). A path that starts
+    inside a disk counts as blocked by it only if it goes deeper than where it starts (leaving
+    an obstacle one is too close to is always allowed).
+    """
+    w = [np.asarray(p, dtype=float)[:2] for p in waypoints]
+    if len(w) == 1:
+        w = w * 2
+    for obs in obstacles:
+        c = np.asarray(obs.center, dtype=float)
+        r = obs.radius + cost_map.robot_radius + params.robot_margin - cost_map.resolution
+        d_start = float(np.linalg.norm(w[0] - c))
+        limit = min(r, d_start - cost_map.resolution)
+        for a, b in zip(w[:-1], w[1:]):
+            ab = b - a
+            denom = float(ab @ ab)
+            s = 0.0 if denom == 0.0 else min(max(float((c - a) @ ab) / denom, 0.0), 1.0)
+            if np.linalg.norm(a + s * ab - c) < limit:
+                return obs
+    return None

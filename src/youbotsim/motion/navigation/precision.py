@@ -1,0 +1,172 @@
+"""The near-goal precision controller (paper §VI-A): "simple proportional feedback control on
+the base velocity given the position of the arm".
+
+It drives the arm marker's horizontal position and the base yaw to their targets, saturated
+to a creep speed and the base limits, and declares arrival once several consecutive fixes are
+within tolerance.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from youbotsim.motion.navigation.velocity import (
+    CommandLog,
+    body_command,
+    saturate_velocity,
+    slew_limit,
+)
+from youbotsim.motion.planar import wrap_angle
+from youbotsim.motion.trajectory import BaseLimits
+from youbotsim.physics.localization import Fix, extrapolate_planar
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class PrecisionParams:
+    """Parameters of the near-goal proportional controller (paper §VI-A).
+
+    Attributes:
+        position_gain: P gain on the arm marker's horizontal position error [1/s].
+        yaw_gain: P gain on the base yaw error [1/s].
+        position_tolerance: arrival tolerance on the arm marker position [m].
+        yaw_tolerance: arrival tolerance on the base yaw [rad].
+        settle_fixes: consecutive fresh fixes within tolerance needed to declare arrival.
+        max_speed: speed cap of this controller [m/s] (below the base limit: it is a creep).
+        extrapolate: dead-reckon the fix forward to the current time with the commanded
+            velocities (the robot's own knowledge), which offsets the fix latency.
+        timeout_s: time after which the controller gives up [s].
+    """
+
+    position_gain: float = 1.5
+    yaw_gain: float = 1.5
+    position_tolerance: float = 0.003
+    yaw_tolerance: float = 0.01
+    settle_fixes: int = 3
+    max_speed: float = 0.2
+    extrapolate: bool = True
+    timeout_s: float = 20.0
+
+
+class ControlStatus(enum.Enum):
+    """State of a non-blocking base controller."""
+
+    IDLE = "idle"
+    TRACKING = "tracking"  #: following the global path
+    FINE = "fine"  #: near-goal proportional control on the arm fix
+    WAITING = "waiting"  #: path blocked or no path; braking, then retrying
+    ARRIVED = "arrived"
+    FAILED = "failed"
+
+
+class PrecisionController:
+    """Proportional feedback on the base velocity from the arm's localization fix.
+
+    Drives the arm marker's horizontal position to ``arm_target_xy`` and the base yaw to
+    ``yaw_target``. Between fixes it may dead-reckon with its own commands
+    (``params.extrapolate``). Output: world-frame velocity (vx, vy, wz), saturated to
+    ``min(params.max_speed, limits.max_linear_velocity)`` and the yaw-rate limit, and
+    slew-limited to the base accelerations.
+
+    Args:
+        arm_target_xy: where the arm marker should be (x, y) [m], world frame.
+        yaw_target: base heading to hold [rad].
+        t_start: simulated time the controller takes over [s].
+        limits: base limits.
+        params: gains and tolerances.
+        v_initial: the velocity command in force when it takes over (for a smooth handover).
+    """
+
+    def __init__(
+        self,
+        arm_target_xy: ArrayLike,
+        yaw_target: float,
+        t_start: float,
+        limits: BaseLimits = BaseLimits(),
+        params: PrecisionParams = PrecisionParams(),
+        v_initial: ArrayLike | None = None,
+    ) -> None:
+        self.target = np.asarray(arm_target_xy, dtype=float)[:2].copy()
+        self.yaw_target = float(yaw_target)
+        self.t_start = float(t_start)
+        self.limits = limits
+        self.params = params
+        self.status = ControlStatus.FINE
+        self._v = np.zeros(3) if v_initial is None else np.asarray(v_initial, dtype=float).copy()
+        self._t_last: float | None = None
+        self._log = CommandLog()
+        self._good = 0
+        self._last_stamp: float | None = None
+        self._creep = BaseLimits(
+            max_linear_velocity=min(params.max_speed, limits.max_linear_velocity),
+            max_angular_velocity=limits.max_angular_velocity,
+        )
+        self.error_xy = math.inf  #: last estimated arm-marker position error [m]
+        self.error_yaw = math.inf  #: last estimated yaw error [rad]
+
+    def step_body(self, t: float, fix: Fix | None) -> FloatArray:
+        """:meth:`step`, with the command rotated into the robot's own frame
+        (:func:`body_command`)."""
+        return body_command(self.step(t, fix), fix, t, self._log)
+
+    def step(self, t: float, fix: Fix | None) -> FloatArray:
+        """World-frame velocity command at time ``t`` [s] given the latest delivered fix."""
+        dt = 0.0 if self._t_last is None else float(t) - self._t_last
+        self._t_last = float(t)
+        if self.status in (ControlStatus.ARRIVED, ControlStatus.FAILED):
+            self._v = slew_limit(np.zeros(3), self._v, dt, self.limits)
+            self._log.add(t, self._v)
+            return self._v.copy()
+        if t - self.t_start > self.params.timeout_s:
+            self.status = ControlStatus.FAILED
+            self._v = slew_limit(np.zeros(3), self._v, dt, self.limits)
+            self._log.add(t, self._v)
+            return self._v.copy()
+        if fix is None:
+            v_des = np.zeros(3)
+        else:
+            est = np.array([fix.arm.position[0], fix.arm.position[1], fix.base.yaw])
+            if self.params.extrapolate:
+                est = extrapolate_planar(est, fix.stamp, t, self._log.since(fix.stamp))
+            e = np.array([self.target[0] - est[0], self.target[1] - est[1],
+                          wrap_angle(self.yaw_target - est[2])])
+            self.error_xy = float(math.hypot(e[0], e[1]))
+            self.error_yaw = abs(float(e[2]))
+            if fix.stamp != self._last_stamp:
+                self._last_stamp = fix.stamp
+                raw = math.hypot(self.target[0] - fix.arm.position[0],
+                                 self.target[1] - fix.arm.position[1])
+                raw_yaw = abs(wrap_angle(self.yaw_target - fix.base.yaw))
+                if raw <= self.params.position_tolerance and raw_yaw <= self.params.yaw_tolerance:
+                    self._good += 1
+                else:
+                    self._good = 0
+                if self._good >= self.params.settle_fixes:
+                    self.status = ControlStatus.ARRIVED
+                    self._v = slew_limit(np.zeros(3), self._v, dt, self.limits)
+                    self._log.add(t, self._v)
+                    return self._v.copy()
+            v_des = np.array([self.params.position_gain * e[0], self.params.position_gain * e[1],
+                              self.params.yaw_gain * e[2]])
+            v_des = saturate_velocity(v_des, self._creep)
+        self._v = slew_limit(v_des, self._v, dt, self.limits)
+        self._log.add(t, self._v)
+        return self._v.copy()
+
+
+class BaseFixPrecisionController(PrecisionController):
+    """Precision control on the base fix instead of the arm fix (for a goal without an arm
+    target): ``arm_target_xy`` is then the base position target (x, y) [m]."""
+
+    def step(self, t: float, fix: Fix | None) -> FloatArray:
+        """World-frame velocity command at time ``t`` [s], servoing on the fix's base marker."""
+        if fix is None:
+            return super().step(t, None)
+        swapped = Fix(fix.robot, fix.stamp, fix.arrival, fix.base, fix.base)
+        return super().step(t, swapped)

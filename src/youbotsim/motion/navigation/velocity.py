@@ -1,0 +1,103 @@
+"""Planar base velocity commands: frame rotations, saturation, slew limiting, and the
+body-frame command from the robot's own yaw estimate.
+
+Controllers compute **world-frame** commands ``(vx [m/s], vy [m/s], wz [rad/s])``;
+``world.RobotCommand.base_velocity`` takes the **robot's own frame**. :func:`body_command`
+rotates with the robot's yaw estimate (latest fix dead-reckoned with its commanded yaw rate),
+never the true yaw, so a heading error turns into a small path error as on the real robot.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from youbotsim.motion.trajectory import BaseLimits
+from youbotsim.physics.localization import Fix, extrapolate_planar
+
+FloatArray = NDArray[np.float64]
+
+
+def world_to_body_velocity(v_world: ArrayLike, yaw: float) -> FloatArray:
+    """Rotate a world-frame planar velocity (vx, vy, wz) into the base frame of heading ``yaw``."""
+    v = np.asarray(v_world, dtype=float)
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2]])
+
+
+def body_to_world_velocity(v_body: ArrayLike, yaw: float) -> FloatArray:
+    """Rotate a base-frame planar velocity (vx, vy, wz) into the world frame."""
+    v = np.asarray(v_body, dtype=float)
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
+
+
+def saturate_velocity(v_world: ArrayLike, limits: BaseLimits) -> FloatArray:
+    """Scale the linear part down to ``max_linear_velocity`` (keeping its direction) and clip
+    the yaw rate to ``max_angular_velocity``."""
+    v = np.array(v_world, dtype=float)
+    speed = math.hypot(v[0], v[1])
+    if speed > limits.max_linear_velocity:
+        v[:2] *= limits.max_linear_velocity / speed
+    v[2] = min(max(v[2], -limits.max_angular_velocity), limits.max_angular_velocity)
+    return v
+
+
+def slew_limit(
+    v_new: ArrayLike, v_old: ArrayLike, dt: float, limits: BaseLimits, factor: float = 1.0
+) -> FloatArray:
+    """Limit the change of a velocity command over ``dt`` [s] to the base accelerations
+    (times ``factor``): linear change by norm, yaw-rate change by magnitude."""
+    v = np.array(v_new, dtype=float)
+    old = np.asarray(v_old, dtype=float)
+    if dt <= 0.0:
+        return old.copy()
+    dv = v[:2] - old[:2]
+    max_dv = limits.max_linear_acceleration * factor * dt
+    n = math.hypot(dv[0], dv[1])
+    if n > max_dv:
+        v[:2] = old[:2] + dv * (max_dv / n)
+    max_dw = limits.max_angular_acceleration * factor * dt
+    v[2] = old[2] + min(max(v[2] - old[2], -max_dw), max_dw)
+    return v
+
+
+@dataclass
+class CommandLog:
+    """The world-frame velocity commands a controller issued, for dead reckoning.
+
+    ``items`` are ``(t_k, v_k)``: from ``t_k`` on, ``v_k`` was commanded. Entries older than
+    the last fix used are dropped as the log is queried.
+    """
+
+    items: list[tuple[float, FloatArray]] = field(default_factory=list)
+
+    def add(self, t: float, v: ArrayLike) -> None:
+        """Record that ``v`` (vx, vy, wz) is commanded from time ``t`` [s] on."""
+        self.items.append((float(t), np.asarray(v, dtype=float).copy()))
+
+    def since(self, stamp: float) -> list[tuple[float, FloatArray]]:
+        """Commands in force from ``stamp`` [s] on (the one active at ``stamp`` first)."""
+        k = 0
+        for n, (tk, _) in enumerate(self.items):
+            if tk <= stamp:
+                k = n
+        self.items = self.items[k:]
+        return self.items
+
+    def pose_estimate(self, fix: Fix, t: float) -> FloatArray:
+        """The base pose (x, y, yaw) at ``t`` [s]: ``fix`` dead-reckoned with the commands."""
+        return extrapolate_planar(fix.base_planar, fix.stamp, t, self.since(fix.stamp))
+
+
+def body_command(v_world: ArrayLike, fix: Fix | None, t: float, log: CommandLog) -> FloatArray:
+    """A world-frame command rotated into the robot's own frame (what
+    ``world.RobotCommand.base_velocity`` takes), with the robot's yaw estimate at ``t`` [s]:
+    its latest fix's yaw dead-reckoned with its own commanded yaw rate since the capture."""
+    if fix is None:
+        return np.zeros(3)  # no heading known yet: do not move
+    yaw = float(log.pose_estimate(fix, t)[2])
+    return world_to_body_velocity(v_world, yaw)
