@@ -4,16 +4,16 @@ ratio to one physics step of the team scene, on one core.
 Two parts:
 
 1. **Closed loop on the physics** (``drive``): the tower scene with ``--robots`` youBots in
-   :class:`youbotsim.physics.world.World`. Robot 0 fetches from the cache as a skill would: plan a
-   path from its start pose to the station of cache slot 0 (on the trials' map:
-   :func:`arena_cost_map` with the team executor's keep-outs; :class:`Navigator`, commands
-   through ``step_body``), move the arm along a ruckig joint
-   trajectory to a pre-grasp pose 6 cm above the slot's grasp site while driving, and once
-   the precision controller reports arrival, lower the tool straight down onto the grasp site
-   (:class:`LinearToolMove`: IK at every control step) from the latest base fix. Every control step of robot 0 is timed (navigator step + trajectory
-   sample + IK when one is due), as is every physics step. The other robots hold still.
-   The true tool-point error at the grasp (ground truth, for the report only) shows what the
-   fine positioning achieves with noisy, delayed fixes.
+   :class:`youbotsim.physics.world.World`. Robot 0 fetches from the cache as a skill would:
+   plan a path from its start pose to the station of cache slot 0 on the trials' map
+   (:func:`team_map`), drive there with the :class:`Navigator` (commands through
+   ``step_body``) while moving the arm along a ruckig joint trajectory to a pre-grasp pose
+   6 cm above the slot's grasp site, and once the precision controller reports arrival, lower
+   the tool straight down onto the grasp site (:class:`LinearToolMove`: IK at every control
+   step) from the latest base fix. Every control step of robot 0 is timed (navigator step +
+   trajectory sample + IK when one is due), as is every physics step. The other robots hold
+   still. The true tool-point error at the grasp (ground truth, for the report only) shows
+   what the fine positioning achieves with noisy, delayed fixes.
 2. **Micro-benchmarks**: median cost of each piece alone (IK with and without the analytic
    seed, joint / base trajectory planning and sampling, navigator and precision-controller
    steps, A* planning on the same map), repeated ``--repeats`` times.

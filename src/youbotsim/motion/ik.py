@@ -48,7 +48,7 @@ from youbotsim.physics.localization import Fix
 
 FloatArray = NDArray[np.float64]
 
-#: ``models/youbot/youbot.xml`` in the source tree.
+#: the robot-only model ``models/youbot/youbot.xml``, as the package finds it.
 YOUBOT_XML = assets.youbot_xml()
 
 #: Bent home / posture configuration of the arm [rad] (the ``home`` keyframe of scene.xml).

@@ -382,7 +382,8 @@ def plan_joint_trajectory(
                 f"joint waypoint {k}: {label[i]} = {qg[i]:.4f} rad is outside "
                 f"[{lo[i]:.4f}, {hi[i]:.4f}]"
             )
-        moving = (v is not None and bool(np.any(v != 0.0))) or (a is not None and bool(np.any(a != 0.0)))
+        moving = (v is not None and bool(np.any(v != 0.0))) or \
+            (a is not None and bool(np.any(a != 0.0)))
         if not moving and np.max(np.abs(qg - q)) <= ZERO_MOVE_TOLERANCE:
             continue
         seg = plan_segment(

@@ -110,11 +110,11 @@ class Navigator:
 
     Traffic rule: when, within the next ``horizon`` seconds of its trajectory, this robot would
     come closer to another robot (predicted at constant velocity, estimated from the positions
-    it is given) than the planner's clearance, it brakes and waits (``WAITING``). Once stopped it replans around the
-    others every ``replan_period`` if it has the right of way over the blocker (higher
-    ``priority``, ties broken by the smaller name), or if the blocker has left the old path or
-    is parked; otherwise it yields. A goal inside another robot's disk also waits. After
-    ``blocked_timeout`` of waiting it fails.
+    it is given) than the planner's clearance, it brakes and waits (``WAITING``). Once stopped
+    it replans around the others every ``replan_period`` if it has the right of way over the
+    blocker (higher ``priority``, ties broken by the smaller name), or if the blocker has left
+    the old path or is parked; otherwise it yields. A goal inside another robot's disk also
+    waits. After ``blocked_timeout`` of waiting it fails.
 
     Args:
         cost_map: the static cost map.

@@ -229,7 +229,8 @@ def _astar(
     res = cost_map.resolution
     sc = step_cost[wi, wj].ravel().tolist()
     ok = passable[wi, wj].ravel().tolist()
-    hl = (weight * _heuristic(cost_map, goal, goal_xy, step_cost, passable, window)).ravel().tolist()
+    h = weight * _heuristic(cost_map, goal, goal_xy, step_cost, passable, window)
+    hl = h.ravel().tolist()
     s_idx = (start[0] - i0) * ny + (start[1] - j0)
     g_idx = (goal[0] - i0) * ny + (goal[1] - j0)
     moves = [(-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0),
