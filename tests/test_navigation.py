@@ -34,7 +34,7 @@ from youbotsim.motion.navigation import (
     slew_limit,
     world_to_body_velocity,
 )
-from youbotsim.executor.team import COST_MAP_MARGIN, PART_CLEARANCE
+from youbotsim.executor.executor import COST_MAP_MARGIN, PART_CLEARANCE
 from youbotsim.motion.trajectory import BaseLimits
 from youbotsim.physics.scene import BUILD_AREA_HALF, TeamConfig, TeamScene, build_team_scene
 

@@ -41,7 +41,7 @@ import numpy as np
 
 from youbotsim import assets
 from youbotsim.blueprint import Blueprint, Pose, load_blueprint
-from youbotsim.executor.team import COST_MAP_MARGIN, PART_CLEARANCE
+from youbotsim.executor.executor import COST_MAP_MARGIN, PART_CLEARANCE
 from youbotsim.motion.ik import HOME_ARM, ArmIK, LinearToolMove, base_pose_from_fix, tool_target
 from youbotsim.motion.navigation import (
     ControlStatus,
@@ -73,7 +73,7 @@ def _median_us(fn, repeats: int) -> float:
 
 
 def team_map(scene: TeamScene, blueprint: Blueprint) -> CostMap:
-    """The map the trials navigate on, built as ``executor.team.TeamExecutor`` builds it:
+    """The map the trials navigate on, built as ``executor.executor.TeamExecutor`` builds it:
     :func:`arena_cost_map` plus keep-outs around the cache island and the structure's parts."""
     cm = arena_cost_map(scene, margin=COST_MAP_MARGIN)
     cm.add_box_obstacle(scene.cache.center, scene.cache.half_extents, inflate=PART_CLEARANCE)
