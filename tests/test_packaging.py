@@ -22,7 +22,7 @@ def _listed_packages() -> set[str]:
 def test_every_python_package_is_listed_for_the_wheel():
     src = REPO / "src"
     found = {".".join(p.parent.relative_to(src).parts) for p in (src / "youbotsim").rglob("__init__.py")}
-    listed = {p for p in _listed_packages() if not p.startswith("youbotsim._assets")}
+    listed = {p for p in _listed_packages() if not p.startswith("youbotsim._assets.")}
     assert found == listed
 
 

@@ -1,8 +1,8 @@
 """Where the package's assets are: the MJCF models and the shipped blueprints, from one place.
 
 The repository keeps them at its top (``models/``, ``blueprints/``); the wheel ships them as
-the data packages ``youbotsim._assets.models`` and ``youbotsim._assets.blueprints``
-(``pyproject.toml`` maps the folders). Both are found through :mod:`importlib.resources`, so an
+``youbotsim/_assets/models`` and ``youbotsim/_assets/blueprints`` (``pyproject.toml`` maps the
+folders). Both are found through :mod:`importlib.resources`, so an
 installed package runs from any folder and a checkout runs from its own files.
 """
 
@@ -14,19 +14,16 @@ from pathlib import Path
 
 from youbotsim.errors import ConfigError
 
-_PACKAGES = {"models": "youbotsim._assets.models", "blueprints": "youbotsim._assets.blueprints"}
 
 
 @cache
 def _folder(kind: str) -> Path:
     """The folder of ``kind`` (``models`` or ``blueprints``) on the file system."""
-    try:
-        found = Path(str(resources.files(_PACKAGES[kind])))
-    except ModuleNotFoundError:
-        found = None
-    if found is not None and found.is_dir():
-        return found
-    # a source tree on the path without an install (PYTHONPATH=src): the repository's folder
+    # an installed wheel: a data folder inside the regular package ``youbotsim._assets``
+    packaged = Path(str(resources.files("youbotsim._assets"))) / kind
+    if packaged.is_dir():
+        return packaged
+    # a checkout (editable install, or PYTHONPATH=src): the repository's own folder
     checkout = Path(str(resources.files("youbotsim"))).parents[1] / kind
     if checkout.is_dir():
         return checkout
