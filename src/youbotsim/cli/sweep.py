@@ -28,9 +28,10 @@ import os
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from youbotsim.cli import sweep_blueprints
 from youbotsim.errors import ConfigError
 
-SWEEPS = ("handoff-tolerance", "team", "failures")
+SWEEPS = ("handoff-tolerance", "team", "failures", "blueprints")
 
 
 def parse_range(text: str, flag: str) -> list[int]:
@@ -400,6 +401,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "localization.position_noise_m=0.005); repeatable")
     p.add_argument("--report-only", action="store_true", help="only derive the table from existing records")
     add_executor_arguments(p)
+    sweep_blueprints.add_arguments(p)
 
 
 def build_specs(args: argparse.Namespace) -> list[Any]:
@@ -444,6 +446,8 @@ def run(args: argparse.Namespace) -> int:
     from youbotsim.experiments.pool import run_trials
     from youbotsim.experiments.records import load_records
 
+    if args.name == "blueprints":
+        return sweep_blueprints.run(args)
     specs = build_specs(args)
     out = Path(args.out)
     records_dir = out / "records"

@@ -1,0 +1,180 @@
+"""The generality sweep: generated blueprints of mixed kinds, random teams, on the physics.
+
+``youbotsim sweep blueprints --count N --seed S --out DIR`` (:func:`run_blueprint_sweep`):
+
+1. :func:`blueprint_specs` draws, from ``numpy.random.default_rng(seed)``, ``N`` blueprints
+   (kinds cycled through :data:`~youbotsim.generate.KINDS` in a drawn order, each with a drawn
+   generator seed, so every kind appears) and a team of 1-3 assembly and 1-3 delivery robots
+   for each; the files go to ``DIR/blueprints/`` (kept: a failure can be rerun from its file).
+   With ``big``, one more: a structure of :data:`BIG_OPTIONS` (40 cubes) for 4 + 4 robots.
+2. :func:`~youbotsim.experiments.pool.run_trials` runs them (one record per trial in
+   ``DIR/records/sweep-blueprints/``, written atomically as each finishes; a rerun skips the
+   trials that have a record; progress bar).
+3. :func:`derive_blueprints` makes the table (``DIR/sweep-blueprints.md`` and ``.csv``) from the
+   records alone: kind, parts, team, success, runtime, real-time factor and the failure reason,
+   each failure classed as *planning* (:data:`PLANNING_MARKERS`) or *physical*.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from youbotsim.errors import ConfigError
+from youbotsim.experiments.records import completed, load_records, write_text_atomic
+from youbotsim.experiments.reports import _f, _md_table
+from youbotsim.experiments.specs import TrialSpec
+
+#: the experiment's name (records folder, table files)
+EXPERIMENT = "sweep-blueprints"
+#: the large structure for 4 + 4 robots: a two-row running-bond cube wall, 7 + 6 + 7 cubes a row
+BIG_OPTIONS: dict[str, Any] = {"length": 7, "height": 3, "bond": "running", "depth": 2}
+BIG_KIND = "wall"
+BIG_TEAM = (4, 4)
+#: simulated time limit of a sweep trial [s] (the stall watchdog ends a stuck one sooner)
+MAX_TIME = 1800.0
+#: words of a failure reason that mark a planning failure (the rest are physical or time)
+PLANNING_MARKERS = ("obstacle", "no path", "unreachable", "no candidate", "no free", "no station", "cannot be placed")
+
+
+def blueprint_specs(count: int, seed: int, out: str | os.PathLike[str], calibration: Sequence[tuple[str, str]] = (),
+                    *, big: bool = True, max_time: float | None = MAX_TIME) -> list[TrialSpec]:
+    """Write the sweep's blueprints to ``out/blueprints/`` and return one spec per trial.
+
+    Raises:
+        ConfigError: ``count`` < 1 or ``seed`` < 0.
+    """
+    from youbotsim.generate import KINDS, generate, to_yaml
+
+    if count < 1:
+        raise ConfigError("--count", None, f"must be >= 1, got {count}")
+    if seed < 0:
+        raise ConfigError("--seed", None, f"must be >= 0, got {seed}")
+    rng = np.random.default_rng(seed)
+    order = [KINDS[int(k)] for k in rng.permutation(len(KINDS))]
+    folder = Path(out) / "blueprints"
+    jobs: list[tuple[str, str, int, dict[str, Any], int, int]] = []
+    for i in range(count):
+        kind = order[i % len(order)]
+        gseed = int(rng.integers(2**31 - 1))
+        n_a, n_d = (int(v) for v in rng.integers(1, 4, size=2))
+        jobs.append((f"bp{i:03d}-{kind}", kind, gseed, {}, n_a, n_d))
+    if big:
+        jobs.append((f"big-{BIG_KIND}", BIG_KIND, int(seed), dict(BIG_OPTIONS), *BIG_TEAM))
+    specs = []
+    for i, (tid, kind, gseed, options, n_a, n_d) in enumerate(jobs):
+        gen = generate(kind, gseed, options, name=tid)
+        path = write_text_atomic(folder / f"{tid}.yaml", to_yaml(
+            gen, f"youbotsim generate {kind} --seed {gseed}" + "".join(f" --{k} {v}" for k, v in options.items())))
+        specs.append(TrialSpec(
+            experiment=EXPERIMENT, trial=tid, blueprint=str(path.resolve()), n_assembly=n_a, n_delivery=n_d,
+            seed=int(seed) + i, overrides=tuple(calibration), group=kind, index=i, max_time=max_time,
+            tags=(("kind", kind), ("generator_seed", gseed), ("parts", len(gen.blueprint)),
+                  ("description", gen.blueprint.description)),
+        ))
+    return specs
+
+
+def failure_class(reason: str | None) -> str:
+    """``planning``, ``physical`` or empty (no failure) for a record's failure reason."""
+    if not reason:
+        return ""
+    text = reason.lower()
+    return "planning" if any(m in text for m in PLANNING_MARKERS) else "physical"
+
+
+def _rows(records: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    rows = []
+    for r in sorted(records, key=lambda r: (str(r.get("spec", {}).get("trial", "")).startswith("big"),
+                                            r.get("spec", {}).get("index", 0))):
+        spec = r.get("spec", {})
+        tags = spec.get("tags", {})
+        parts = r.get("parts") or []
+        wall = r.get("wall") or {}
+        reason = r.get("failure")
+        # the reason of the first placement that failed says more than the watchdog's summary
+        detail = _first_failed_place(r)
+        rows.append({
+            "trial": spec.get("trial"), "kind": tags.get("kind"), "parts": tags.get("parts", len(parts)),
+            "team": f"{spec.get('n_assembly')}+{spec.get('n_delivery')}", "success": bool(r.get("success")),
+            "placed": sum(1 for p in parts if p.get("placed_at") is not None),
+            "runtime_s": r.get("runtime_s"), "cpu_s": wall.get("cpu_time_s"),
+            "real_time_factor": wall.get("real_time_factor"),
+            "failure": reason or "", "class": failure_class(" ".join(x for x in (reason, detail) if x)),
+            "first_failed_step": detail or "",
+        })
+    return rows
+
+
+def _first_failed_place(record: Mapping[str, Any]) -> str:
+    """The reason of the earliest failed activity of any robot, or empty."""
+    best: tuple[float, str] | None = None
+    for acts in (record.get("activity_log") or {}).values():
+        for a in acts:
+            if a.get("ok") is False and a.get("reason"):
+                if best is None or a["t0"] < best[0]:
+                    best = (float(a["t0"]), f"{a.get('kind')} {a.get('detail')}: {a['reason']}")
+    return "" if best is None else best[1]
+
+
+def derive_blueprints(records: Sequence[Mapping[str, Any]], out: str | os.PathLike[str], command: str) -> list[Path]:
+    """The sweep's table from its records: ``out/sweep-blueprints.md`` and ``.csv``."""
+    out = Path(out)
+    rows = _rows(records)
+    fields = list(rows[0]) if rows else ["trial"]
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    csv_path = write_text_atomic(out / f"{EXPERIMENT}.csv", buf.getvalue())
+    n = len(rows)
+    ok = sum(1 for r in rows if r["success"])
+    done = sum(1 for r in records if completed(r))
+    planning = sum(1 for r in rows if r["class"] == "planning")
+    md = [
+        "# Sweep: generated blueprints", "", f"Made by `{command}`.", "",
+        f"{ok} of {n} trials succeeded ({100.0 * ok / n:.0f} %), {done} placed every part; "
+        f"{planning} failed for a planning reason, {sum(1 for r in rows if r['class'] == 'physical')} for another."
+        if n else "No records yet.", "",
+        _md_table(["trial", "kind", "parts", "team", "success", "placed", "runtime [s]", "CPU [s]", "x real time",
+                   "failure"],
+                  [[r["trial"], r["kind"], r["parts"], r["team"], "yes" if r["success"] else "no",
+                    f"{r['placed']}/{r['parts']}", _f(r["runtime_s"]), _f(r["cpu_s"]), _f(r["real_time_factor"]),
+                    _reason(r)] for r in rows]),
+        "", "Team: assembly + delivery robots. Failure: the trial's reason, and for a stall the first failed step;",
+        "classed *planning* when it names an obstacle, a missing path or an unreachable pose.", "",
+    ]
+    return [write_text_atomic(out / f"{EXPERIMENT}.md", "\n".join(md)), csv_path]
+
+
+def _reason(row: Mapping[str, Any]) -> str:
+    if row["success"]:
+        return "-"
+    text = row["failure"]
+    if row["first_failed_step"]:
+        text += f" (first: {row['first_failed_step']})"
+    text = " ".join(text.split()).replace("|", "/")
+    return (f"[{row['class']}] " + (text[:240] + "..." if len(text) > 240 else text)) if row["class"] else text
+
+
+def run_blueprint_sweep(count: int, seed: int, out: str | os.PathLike[str], *, calibration: Sequence[tuple[str, str]] = (),
+                        big: bool = True, max_time: float | None = MAX_TIME, jobs: int | None = None,
+                        executor: str = "local", ray_address: str | None = None, progress: bool = True,
+                        force: bool = False, report_only: bool = False, command: str = "") -> tuple[Any, list[Path]]:
+    """Generate, run and tabulate (module docstring). Returns (the run summary or None, the table files)."""
+    from youbotsim.experiments.pool import run_trials
+
+    specs = blueprint_specs(count, seed, out, calibration, big=big, max_time=max_time)
+    specs[0].trial_config()  # the calibration and the first file are valid before anything runs
+    records_dir = Path(out) / "records"
+    summary = None
+    if not report_only:
+        summary = run_trials(specs, records_dir, jobs=jobs, executor=executor, ray_address=ray_address,
+                             progress=progress, desc="sweep blueprints", force=force)
+    records = load_records(records_dir, EXPERIMENT, specs)
+    return summary, derive_blueprints(records, out, command or f"youbotsim sweep blueprints --count {count} --seed {seed}")

@@ -1,0 +1,90 @@
+"""``youbotsim sweep blueprints``: specs, files, resume and the table with a fake trial function;
+a slow test runs generated blueprints of several kinds on the physics."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import pytest
+
+from _fake_trials import fake_record
+from youbotsim.blueprint import load_blueprint
+from youbotsim.cli.main import main
+from youbotsim.experiments import blueprint_sweep as B
+from youbotsim.experiments import pool
+from youbotsim.generate import KINDS, generate, to_yaml
+
+
+@pytest.fixture
+def fake_physics(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(pool, "run_spec", fake_record)
+
+
+def test_specs_cover_the_kinds_and_write_valid_files(tmp_path: Path) -> None:
+    specs = B.blueprint_specs(len(KINDS), 3, tmp_path)
+    assert {s.tag("kind") for s in specs[:-1]} == set(KINDS)
+    assert all(1 <= s.n_assembly <= 3 and 1 <= s.n_delivery <= 3 for s in specs[:-1])
+    big = specs[-1]
+    assert (big.n_assembly, big.n_delivery) == B.BIG_TEAM and big.tag("parts") >= 40
+    for s in specs:
+        assert len(load_blueprint(s.blueprint)) == s.tag("parts")
+    again = B.blueprint_specs(len(KINDS), 3, tmp_path / "again")
+    assert [(s.trial, s.n_assembly, s.n_delivery, s.tag("generator_seed")) for s in specs] == \
+        [(s.trial, s.n_assembly, s.n_delivery, s.tag("generator_seed")) for s in again]
+    assert Path(specs[0].blueprint).read_text() == Path(again[0].blueprint).read_text()
+
+
+def test_failure_classes() -> None:
+    assert B.failure_class(None) == ""
+    assert B.failure_class("navigation goal (-0.4, 0.0) m lies in an obstacle") == "planning"
+    assert B.failure_class("placement of beam_01/ unreachable: usual way: ...") == "planning"
+    assert B.failure_class("structure not standing: a out of tolerance") == "physical"
+
+
+def test_sweep_runs_resumes_and_tabulates(tmp_path: Path, fake_physics: None, capsys: pytest.CaptureFixture) -> None:
+    args = ["sweep", "blueprints", "--count", "3", "--seed", "5", "--out", str(tmp_path), "--quiet", "--jobs", "1"]
+    assert main(args) == 0
+    assert "4 trials run, 0 reused" in capsys.readouterr().out
+    assert main(args) == 0
+    assert "0 trials run, 4 reused" in capsys.readouterr().out
+    with open(tmp_path / "sweep-blueprints.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["trial"] for r in rows][-1] == "big-wall"
+    assert {r["team"] for r in rows[-1:]} == {"4+4"}
+    by_index = {int(r["trial"][2:5]): r for r in rows if r["trial"].startswith("bp")}
+    assert by_index[2]["success"] == "False" and by_index[2]["class"] == "physical"  # the fake fails index 2
+    md = (tmp_path / "sweep-blueprints.md").read_text()
+    assert "3 of 4 trials succeeded" in md and "| big-wall | wall | 40 | 4+4 |" in md
+    assert "big-wall.yaml" in {p.name for p in (tmp_path / "blueprints").iterdir()}
+
+
+def test_bad_count_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    assert main(["sweep", "blueprints", "--count", "0", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--count" in err[0]
+
+
+#: (kind, seed, options, assembly, delivery) of the slow test: one turned and offset, one with
+#: two structures, and cubes, stairs and beams on cubes
+SLOW_CASES = [
+    ("cabin", 1, {"layers": 2, "yaw": 0.5236, "offset": (1.5, 1.0)}, 1, 1),
+    ("site", 2, {"structures": 2, "kinds": ("row", "stairs")}, 2, 2),
+    ("pyramid", 3, {"base": 3, "depth": 1}, 1, 2),
+    ("stairs", 4, {"steps": 3}, 1, 1),
+    ("mixed", 5, {"variant": "legs", "layers": 1, "legs": 1}, 2, 1),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=False, reason="needs the site plan and placement candidates of issue #10 points 1-3 "
+                                        "(branch site); before them placements fail with 'goal lies in an obstacle'")
+@pytest.mark.parametrize("kind,seed,options,n_a,n_d", SLOW_CASES, ids=[c[0] for c in SLOW_CASES])
+def test_generated_blueprints_are_built(tmp_path: Path, kind: str, seed: int, options: dict, n_a: int, n_d: int) -> None:
+    from youbotsim.trial.runner import TrialConfig, run_trial
+
+    path = tmp_path / f"{kind}.yaml"
+    path.write_text(to_yaml(generate(kind, seed, options)))
+    record = run_trial(TrialConfig(str(path), n_a, n_d, seed, max_time=900.0), None)
+    assert record["success"], record["failure"]
+    assert all(p["placed_at"] is not None and p["standing"] for p in record["parts"])

@@ -1,0 +1,96 @@
+"""The blueprint generator: every kind validates, one seed gives one file, G_p is the support
+geometry, G_r follows the reach rule (which reproduces the shipped stairs' edges), every part
+has a free placement station, and the CLI writes files ``youbotsim validate`` accepts."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from youbotsim.blueprint import load_blueprint, parse_blueprint, support_relations
+from youbotsim.cli.main import main
+from youbotsim.errors import ConfigError
+from youbotsim.generate import KINDS, generate, site_gap, to_yaml
+from youbotsim.generate.reach import default_reach_model, free_headings, reach_first
+
+from conftest import blueprint_file
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(kind=st.sampled_from(KINDS), seed=st.integers(0, 2**31 - 1))
+def test_every_generated_blueprint_validates(kind: str, seed: int) -> None:
+    gen = generate(kind, seed)
+    text = to_yaml(gen)
+    bp = parse_blueprint(text, f"{kind}-{seed}.yaml")  # validates fully, geometry included
+    assert len(bp) == len(gen.blueprint) > 0
+    rests_on, on_ground = support_relations(bp)
+    for p in bp.parts:
+        assert sorted(p.depends_on) == sorted(rests_on.get(p.id, [])), p.id
+        assert p.depends_on or p.id in on_ground
+    assert bp.gr_edges() == gen.blueprint.gr_edges()
+    assert all(free_headings(bp).values())
+    for t, n in bp.type_counts().items():
+        assert bp.part_types[t].supply == n + 1
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_one_seed_one_file(kind: str) -> None:
+    a, b = to_yaml(generate(kind, 11)), to_yaml(generate(kind, 11))
+    assert a == b
+    assert to_yaml(generate(kind, 12)) != a
+
+
+def test_reach_rule_reproduces_the_shipped_stairs() -> None:
+    shipped = load_blueprint(blueprint_file("stairs"))
+    bare = dataclasses.replace(shipped, parts=tuple(dataclasses.replace(p, reach_first=()) for p in shipped.parts))
+    derived = reach_first(bare)
+    assert {v: sorted(us) for v, us in derived.items()} == {p.id: sorted(p.reach_first) for p in shipped if p.reach_first}
+
+
+def test_log_cabins_need_no_reach_edges_but_stacked_walls_do() -> None:
+    assert generate("cabin", 0, {"layers": 6}).blueprint.gr_edges() == []
+    wall = generate("wall", 0, {"length": 3, "height": 2, "bond": "stacked", "depth": 1, "gap": 0.008}).blueprint
+    # a cube beside a higher one must go first: (c, 0) before (c +- 1, 1)
+    assert ("k0_c0" in {u.split("_", 1)[1] for u, _ in wall.gr_edges()})
+    for u, v in wall.gr_edges():
+        assert wall.part(u).pose.position[2] < wall.part(v).pose.position[2]
+
+
+def test_turn_and_offset_are_applied() -> None:
+    base = generate("cabin", 5, {"layers": 2, "yaw": 0.0, "offset": (0.0, 0.0)}).blueprint
+    moved = generate("cabin", 5, {"layers": 2, "yaw": math.pi / 6, "offset": (1.5, 1.0)}).blueprint
+    for p, q in zip(base.parts, moved.parts):
+        x, y, z = p.pose.position
+        c, s = math.cos(math.pi / 6), math.sin(math.pi / 6)
+        assert q.pose.position == pytest.approx((c * x - s * y + 1.5, s * x + c * y + 1.0, z), abs=1e-6)
+
+
+def test_site_structures_stay_apart() -> None:
+    gen = generate("site", 4, {"structures": 3})
+    gap = site_gap(default_reach_model())
+    for i, a in enumerate(gen.structures):
+        for b in gen.structures[i + 1:]:
+            assert math.dist(a.offset, b.offset) > gap
+    assert len({p.id.split("_", 1)[0] for p in gen.blueprint.parts}) == 3
+
+
+def test_bad_options_are_refused() -> None:
+    with pytest.raises(ConfigError, match="layers"):
+        generate("cabin", 0, {"layers": 0})
+    with pytest.raises(ConfigError, match="unknown kind"):
+        generate("tower", 0)
+
+
+def test_cli_writes_a_valid_file(tmp_path, capsys) -> None:
+    out = tmp_path / "p.yaml"
+    assert main(["generate", "pyramid", "--seed", "3", "--base", "4", "--depth", "2", "--yaw", "0.3",
+                 "--offset", "1,-0.5", "--out", str(out)]) == 0
+    assert main(["validate", str(out)]) == 0
+    assert "20 parts" in capsys.readouterr().out
+    assert main(["generate", "stairs", "--seed", "3", "--steps", "9", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--steps" in err[0]
