@@ -511,6 +511,17 @@ class ArmIK(ArmKinematics):
             return HOME_ARM.copy() if prefer is None else np.clip(
                 np.asarray(prefer, dtype=float), self.q_min, self.q_max)
 
+    def analytic_tool(self, T_world_tool: ArrayLike, base_pose: ArrayLike,
+                      prefer: ArrayLike | None = None) -> FloatArray:
+        """Arm joints [rad] of the analytic solution for a full tool pose from ``base_pose``
+        (x, y, yaw), within the joint ranges, nearest ``prefer`` (default :data:`HOME_ARM`):
+        the seed :meth:`solve` starts from. Cheap (no mink iterations).
+
+        Raises:
+            PlanningError: the pose has no such solution.
+        """
+        return self._analytic_for(np.asarray(T_world_tool, dtype=float), np.asarray(base_pose, dtype=float), prefer)
+
     def _analytic_for(self, T: FloatArray, base: FloatArray,
                       prefer: ArrayLike | None = None) -> FloatArray:
         """The analytic solution for a full target pose (raises PlanningError if none)."""

@@ -22,6 +22,7 @@ available; physically they are there from the start).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -126,6 +127,24 @@ def part_model_path(type_: PartType) -> Path:
             "blueprint", f"part_types.{type_.name}.model", f"no part model file {path}"
         )
     return path
+
+
+def grasp_site_offset(type_: PartType) -> np.ndarray:
+    """``grasp_site`` position in the part frame [m], read from the part model (a copy).
+
+    Raises:
+        ConfigError: no model file, or no grasp site in it.
+    """
+    return _grasp_site(str(part_model_path(type_))).copy()
+
+
+@functools.lru_cache(maxsize=64)
+def _grasp_site(path: str) -> np.ndarray:
+    m = mujoco.MjModel.from_xml_path(path)
+    sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, C.GRASP_SITE)
+    if sid < 0:
+        raise ConfigError(path, C.GRASP_SITE, "the part model has no grasp site")
+    return m.site_pos[sid].copy()
 
 
 def _grasp_offset(type_: PartType) -> np.ndarray:

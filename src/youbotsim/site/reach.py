@@ -1,0 +1,406 @@
+"""Placement base poses from reachability: for every part, the stations from which the arm
+reaches its target, ranked (:func:`placement_candidates`), and the check that every part has
+one (:func:`check_reach`).
+
+**Tool poses.** An assembly robot holds a part the way the handoff left it: a part long
+enough for two grippers side by side (at least ``4 handoff_grasp_offset``) is taken in the air
+at ``handoff_grasp_offset`` from its grasp site, on either half; a shorter one (a cube) on the
+floor at its grasp site. Either way the tool may face either way along the part (joint 5 picks
+the nearer). Each such grasp (``T_tool_part``) and each way round of the symmetric part
+(turned by pi) gives one tool pose at the target.
+
+**Headings.** For each tool pose: straight in towards the centre of the part's structure
+through the grasp point (snapped to the part's axes within 0.1 rad, what the skills always did)
+and through the part's centre, the part's four axis directions and its four diagonals.
+
+**A candidate** is a heading whose placement plan (:func:`~youbotsim.skills.place_plan.plan_placement`:
+the very test :class:`~youbotsim.skills.place.PlaceAtPose` executes with) reaches, whose
+station and the straight lines back to its approach pose (``PLACE_APPROACH`` behind it) and
+its retreat pose (``retreat_distance``) lie in map cells more than :data:`PART_CLEARANCE` from
+every part of the blueprint (the navigation map's keep-outs), whose base footprint (plus :data:`BASE_MARGIN`)
+overlaps no placed part, and whose station keeps ``keep_clear_distance`` from the other robots'
+stations. Cost: the heading's angle from the straight-in heading [rad], plus
+:data:`HIGH_COST` for the high way.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+from typing import AbstractSet, Iterable, Sequence
+
+import numpy as np
+
+from youbotsim.blueprint import Blueprint
+from youbotsim.errors import ConfigError, PlanningError
+from youbotsim.motion.ik import ArmIK, transform, yaw_rotation
+from youbotsim.motion.planar import angle_distance, backed_off, wrap_angle
+from youbotsim.skills.arm import grasp_tool_pose, inv, outward_yaw, pose_matrix
+from youbotsim.skills.params import SkillParams
+from youbotsim.skills.place_plan import PlacementPlan, plan_placement
+from youbotsim.site.footprint import Rect, clusters, enclosing_rect, part_rect, points_rects_distance, rects_overlap
+
+#: the robot centre keeps this far from every part's footprint [m] (the navigation map's
+#: lethal keep-out): more than the base's front half length (0.285 m), less than a
+#: placement station's distance to a beam's long edge (0.347 m)
+PART_CLEARANCE = 0.30
+#: cell size of the navigation map [m]; its cells lie on a lattice of this pitch through the
+#: world origin (:func:`~youbotsim.motion.navigation.arena_cost_map`), so the plan tests the
+#: very cells the navigator will
+MAP_RESOLUTION = 0.05
+#: a placement starts this far behind the placement station, facing the structure [m]: the
+#: robot turns out there and drives straight in (turning at the station knocks parts off)
+PLACE_APPROACH = 0.2
+#: clearance kept between the base footprint at a station and a placed part [m]
+BASE_MARGIN = 0.01
+#: extra cost of the high way [rad-equivalent]
+HIGH_COST = 0.05
+#: parts whose footprints come closer than this belong to one structure [m]: less than two
+#: stations' depth, so a robot can stand between two structures farther apart
+STRUCTURE_GAP = 0.5
+
+
+@dataclass(frozen=True)
+class ReachRobot:
+    """What the reachability check needs of an assembly robot.
+
+    Attributes:
+        ik: its arm model (analytic IK).
+        params: its skill parameters.
+        base_half: half extents (x, y) of its base footprint [m].
+        radius: radius of its covering circle in plan view [m].
+    """
+
+    ik: ArmIK
+    params: SkillParams
+    base_half: tuple[float, float]
+    radius: float
+
+    @staticmethod
+    def default(params: SkillParams | None = None) -> "ReachRobot":
+        """The youBot of the models, with ``params`` (default :class:`SkillParams`)."""
+        ik, half, radius = _youbot()
+        return ReachRobot(ik, params or SkillParams(), half, radius)
+
+
+@functools.lru_cache(maxsize=1)
+def _youbot() -> tuple[ArmIK, tuple[float, float], float]:
+    from youbotsim.physics.robot_geometry import default_robot, measure_robot
+
+    g = measure_robot(default_robot(), 0.024)
+    return ArmIK(), g.half_extents, g.radius
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """A base pose from which a part can be placed.
+
+    Attributes:
+        part_id: the part.
+        plan: the placement plan (station, tool poses, way).
+        cost: rank (lower first).
+        T_tool_part: the grasp it was planned for (the held part in the tool frame).
+    """
+
+    part_id: str
+    plan: PlacementPlan
+    cost: float
+    T_tool_part: np.ndarray = field(repr=False)
+
+    @property
+    def station(self) -> tuple[float, float, float]:
+        """The base pose (x [m], y [m], yaw [rad])."""
+        return self.plan.station
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A part that cannot be placed.
+
+    Attributes:
+        part_id: the part.
+        reason: why (one line).
+    """
+
+    part_id: str
+    reason: str
+
+    def __str__(self) -> str:
+        return f"part {self.part_id!r}: {self.reason}"
+
+
+@dataclass(frozen=True)
+class SiteGeometry:
+    """A blueprint's plan view, computed once.
+
+    Attributes:
+        rects: part id -> footprint.
+        structure_of: part id -> index of its structure.
+        structures: footprint of each structure (least-area enclosing rectangle).
+    """
+
+    rects: dict[str, Rect]
+    structure_of: dict[str, int]
+    structures: tuple[Rect, ...]
+    #: (part id, grasp key) -> plans of :func:`_plans` (filled as they are asked for)
+    plans: dict = field(default_factory=dict, repr=False, compare=False)
+
+    @staticmethod
+    def of(blueprint: Blueprint) -> "SiteGeometry":
+        ids = list(blueprint.ids)
+        rects = [part_rect(blueprint, i) for i in ids]
+        groups = clusters(rects, STRUCTURE_GAP)
+        of = {ids[k]: g for g, members in enumerate(groups) for k in members}
+        boxes = tuple(enclosing_rect(rects[k] for k in members) for members in groups)
+        return SiteGeometry(dict(zip(ids, rects)), of, boxes)
+
+    def center_of(self, part_id: str) -> tuple[float, float]:
+        """Centre (x, y) of the structure holding ``part_id`` [m]."""
+        return self.structures[self.structure_of[part_id]].center
+
+
+def held_grasps(blueprint: Blueprint, type_name: str, params: SkillParams) -> list[np.ndarray]:
+    """Every way an assembly robot may hold a part of ``type_name`` after a handoff:
+    ``T_tool_part`` matrices (see the module doc).
+
+    Raises:
+        ConfigError: the type has no part model.
+    """
+    from youbotsim.physics.cache import grasp_site_offset
+
+    t = blueprint.part_types[type_name]
+    site = grasp_site_offset(t)
+    off = params.handoff_grasp_offset
+    points = [site + np.array([g, 0.0, 0.0]) for g in (-off, off)] if t.size[0] >= 4.0 * off else [site]
+    out = []
+    for p in points:
+        for flip in (False, True):
+            T_tool = grasp_tool_pose(np.eye(4), p, flip)
+            out.append(inv(T_tool))
+    return out
+
+
+def _tool_poses(T_part: np.ndarray, grasp: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(T_world_part, T_world_tool) for the part at ``T_part`` or turned by pi, held with
+    ``grasp`` (= T_tool_part)."""
+    out = []
+    for flip in (0.0, math.pi):
+        Tp = T_part @ transform(yaw_rotation(flip), (0.0, 0.0, 0.0))
+        out.append((Tp, Tp @ inv(grasp)))
+    return out
+
+
+def _headings(p_grasp: Sequence[float], p_part: Sequence[float], part_yaw: float,
+              center: Sequence[float]) -> list[tuple[float, float, float]]:
+    """(heading, preferred usual heading, preferred high heading) [rad] to try (module doc)."""
+    usual = outward_yaw(p_grasp, center)
+    high = outward_yaw(p_part, center)
+    yaws = [usual, high] + [part_yaw + k * 0.25 * math.pi for k in range(8)]
+    out: list[float] = []
+    for y in yaws:
+        y = wrap_angle(y)
+        if all(angle_distance(y, o) > 1e-3 for o in out):
+            out.append(y)
+    return [(y, usual, high) for y in out]
+
+
+def map_cells(points: np.ndarray) -> np.ndarray:
+    """Centres (n x 2) of the navigation map's cells holding ``points`` (n x 2) [m]."""
+    return (np.floor(np.asarray(points, dtype=float) / MAP_RESOLUTION) + 0.5) * MAP_RESOLUTION
+
+
+def drive_free(station: Sequence[float], backs: Sequence[float], rects: Sequence[Rect]) -> bool:
+    """Whether every map cell on the straight lines from ``station`` back by each of
+    ``backs`` [m] (the approach and the retreat) keeps more than :data:`PART_CLEARANCE` from
+    every rectangle (the cells the map marks lethal are those within it)."""
+    d = np.array([math.cos(station[2]), math.sin(station[2])])
+    far = max(backs)
+    steps = np.linspace(0.0, far, max(2, int(math.ceil(far / (0.5 * MAP_RESOLUTION))) + 1))
+    pts = np.asarray(station[:2], dtype=float) - steps[:, None] * d
+    return bool(np.all(points_rects_distance(map_cells(pts), rects) > PART_CLEARANCE))
+
+
+def _plans(blueprint: Blueprint, part_id: str, robot: ReachRobot, grasp: np.ndarray,
+           geo: SiteGeometry) -> list[tuple[PlacementPlan, float]]:
+    """Reachable plans with free stations for one grasp: (plan, cost), unfiltered by placed
+    parts and other robots (kept in ``geo.plans``)."""
+    key = (part_id, tuple(np.round(grasp[:3, :], 9).ravel()), id(robot))
+    if key not in geo.plans:
+        geo.plans[key] = _plans_uncached(blueprint, part_id, robot, grasp, geo)
+    return geo.plans[key]
+
+
+def _plans_uncached(blueprint: Blueprint, part_id: str, robot: ReachRobot, grasp: np.ndarray,
+                    geo: SiteGeometry) -> list[tuple[PlacementPlan, float]]:
+    part = blueprint.part(part_id)
+    T_part = pose_matrix(part.pose)
+    center = geo.center_of(part_id)
+    rects = list(geo.rects.values())
+    p = robot.params
+    out = []
+    for Tp, Tt in _tool_poses(T_part, grasp):
+        for yaw, usual, high in _headings(Tt[:3, 3], Tp[:3, 3], part.pose.yaw, center):
+            try:
+                plan = plan_placement(robot.ik, p, Tp, Tt, yaw)
+            except PlanningError:
+                continue
+            if not drive_free(plan.station, (PLACE_APPROACH, p.retreat_distance), rects):
+                continue
+            cost = angle_distance(yaw, high if plan.high else usual) + (HIGH_COST if plan.high else 0.0)
+            out.append((plan, round(cost, 9)))
+    return out
+
+
+def base_rect(station: Sequence[float], robot: ReachRobot) -> Rect:
+    """The base footprint at ``station`` (x, y, yaw)."""
+    return Rect((float(station[0]), float(station[1])), tuple(robot.base_half), float(station[2]))  # type: ignore[arg-type]
+
+
+def placement_candidates(
+    blueprint: Blueprint,
+    part_id: str,
+    robot: ReachRobot | None = None,
+    placed: AbstractSet[str] = frozenset(),
+    *,
+    T_tool_part: np.ndarray | None = None,
+    keep_clear: Sequence[Sequence[float]] = (),
+    keep_clear_distance: float | None = None,
+    geometry: SiteGeometry | None = None,
+) -> list[Candidate]:
+    """The ranked placement candidates of ``part_id`` (module doc), best first.
+
+    Args:
+        blueprint: the structure.
+        part_id: the part.
+        robot: the assembly robot (default: the youBot with default parameters).
+        placed: parts already in place (their footprints the base must clear).
+        T_tool_part: the grasp the robot holds the part with (default: every grasp a handoff
+            may leave, :func:`held_grasps`).
+        keep_clear: (x, y) of other robots' stations [m] ...
+        keep_clear_distance: ... from which a station keeps this far [m] (default: two robot
+            radii plus 0.1 m).
+        geometry: the blueprint's :class:`SiteGeometry` (computed if not given).
+
+    Raises:
+        ConfigError: the part's type has no part model.
+    """
+    robot = robot or ReachRobot.default()
+    geo = geometry or SiteGeometry.of(blueprint)
+    grasps = [T_tool_part] if T_tool_part is not None else held_grasps(blueprint, blueprint.part(part_id).type, robot.params)
+    clear = 2.0 * robot.radius + 0.1 if keep_clear_distance is None else keep_clear_distance
+    placed_rects = [geo.rects[q].grown(BASE_MARGIN) for q in placed if q != part_id and q in geo.rects]
+    out: list[Candidate] = []
+    seen: set[tuple[float, ...]] = set()
+    for g in grasps:
+        for plan, cost in _plans(blueprint, part_id, robot, g, geo):
+            s = plan.station
+            if any(math.hypot(s[0] - k[0], s[1] - k[1]) < clear for k in keep_clear):
+                continue
+            base = base_rect(s, robot)
+            if any(rects_overlap(base, r) for r in placed_rects):
+                continue
+            key = tuple(np.round(np.concatenate([s, plan.T_world_tool[:3, :].ravel()]), 6))
+            if key in seen:
+                continue
+            seen.add(key)
+            out.append(Candidate(part_id, plan, cost, g))
+    out.sort(key=lambda c: (c.cost, c.plan.high))
+    return out
+
+
+def blocking_parts(blueprint: Blueprint, candidate: Candidate, robot: ReachRobot | None = None,
+                   geometry: SiteGeometry | None = None) -> set[str]:
+    """The parts (other than the candidate's own) whose footprint the base at the
+    candidate's station would overlap, were they placed (for deriving G_r edges)."""
+    robot = robot or ReachRobot.default()
+    geo = geometry or SiteGeometry.of(blueprint)
+    base = base_rect(candidate.station, robot)
+    return {q for q, r in geo.rects.items() if q != candidate.part_id and rects_overlap(base, r.grown(BASE_MARGIN))}
+
+
+def descendants(blueprint: Blueprint) -> dict[str, set[str]]:
+    """Part -> the parts that G_p and G_r order after it (they cannot be placed before it)."""
+    succ: dict[str, list[str]] = {p: [] for p in blueprint.ids}
+    for u, v in blueprint.gp_edges() + blueprint.gr_edges():
+        succ[u].append(v)
+    memo: dict[str, set[str]] = {}
+    for start in blueprint.ids:
+        if start in memo:
+            continue
+        stack = [(start, iter(succ[start]))]
+        seen_on_path = {start}
+        acc: dict[str, set[str]] = {start: set()}
+        while stack:
+            node, it = stack[-1]
+            nxt = next(it, None)
+            if nxt is None:
+                stack.pop()
+                memo[node] = acc.pop(node)
+                seen_on_path.discard(node)
+                if stack:
+                    acc[stack[-1][0]] |= memo[node] | {node}
+                continue
+            if nxt in memo:
+                acc[node] |= memo[nxt] | {nxt}
+            elif nxt not in seen_on_path:
+                seen_on_path.add(nxt)
+                acc[nxt] = set()
+                stack.append((nxt, iter(succ[nxt])))
+    return memo
+
+
+def check_reach(blueprint: Blueprint, robot: ReachRobot | None = None,
+                parts: Iterable[str] | None = None) -> list[Problem]:
+    """Every part (or those of ``parts``) that some grasp a handoff may leave cannot place:
+    no candidate while every part not ordered after it is in place (the worst case the team
+    may meet). Empty when all can be placed.
+    """
+    robot = robot or ReachRobot.default()
+    geo = SiteGeometry.of(blueprint)
+    after = descendants(blueprint)
+    everything = set(blueprint.ids)
+    problems: list[Problem] = []
+    grasps_of: dict[str, list[np.ndarray]] = {}
+    for pid in (blueprint.ids if parts is None else parts):
+        ptype = blueprint.part(pid).type
+        try:
+            grasps = grasps_of.setdefault(ptype, held_grasps(blueprint, ptype, robot.params))
+        except ConfigError as exc:
+            problems.append(Problem(pid, f"type {ptype!r}: {exc.message}"))
+            continue
+        placed = everything - after[pid] - {pid}
+        for g in grasps:
+            if placement_candidates(blueprint, pid, robot, placed, T_tool_part=g, geometry=geo):
+                continue
+            free = placement_candidates(blueprint, pid, robot, frozenset(), T_tool_part=g, geometry=geo)
+            if free:
+                blockers = sorted(set().union(*(blocking_parts(blueprint, c, robot, geo) for c in free)))
+                why = (f"every placement station is blocked by parts that may be placed before it "
+                       f"({', '.join(blockers[:6])}{' ...' if len(blockers) > 6 else ''}); list them in reach_first")
+            else:
+                why = _unreachable_reason(blueprint, pid, robot, g, geo)
+            problems.append(Problem(pid, why))
+            break
+    return problems
+
+
+def _unreachable_reason(blueprint: Blueprint, pid: str, robot: ReachRobot, grasp: np.ndarray,
+                        geo: SiteGeometry) -> str:
+    """Why no heading works for ``grasp``: the arm or the keep-outs."""
+    part = blueprint.part(pid)
+    T_part = pose_matrix(part.pose)
+    center = geo.center_of(pid)
+    reached = 0
+    last = ""
+    for Tp, Tt in _tool_poses(T_part, grasp):
+        for yaw, _u, _h in _headings(Tt[:3, 3], Tp[:3, 3], part.pose.yaw, center):
+            try:
+                plan_placement(robot.ik, robot.params, Tp, Tt, yaw)
+                reached += 1
+            except PlanningError as exc:
+                last = str(exc)
+    if reached:
+        return (f"the arm reaches it from {reached} heading(s), but every such station lies within "
+                f"{PART_CLEARANCE:.2f} m of a part (the robots' keep-out)")
+    return f"the arm reaches it from no heading ({last})"
