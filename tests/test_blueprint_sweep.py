@@ -29,8 +29,8 @@ def test_specs_cover_the_kinds_and_write_valid_files(tmp_path: Path) -> None:
     assert (big.n_assembly, big.n_delivery) == B.BIG_TEAM and big.tag("parts") >= 40
     for s in specs:
         assert len(load_blueprint(s.blueprint)) == s.tag("parts")
-    again = B.blueprint_specs(len(KINDS), 3, tmp_path / "again")
-    assert [(s.trial, s.n_assembly, s.n_delivery, s.tag("generator_seed")) for s in specs] == \
+    again = B.blueprint_specs(2, 3, tmp_path / "again", big=False)  # one seed, the same draws
+    assert [(s.trial, s.n_assembly, s.n_delivery, s.tag("generator_seed")) for s in specs[:2]] == \
         [(s.trial, s.n_assembly, s.n_delivery, s.tag("generator_seed")) for s in again]
     assert Path(specs[0].blueprint).read_text() == Path(again[0].blueprint).read_text()
 

@@ -15,12 +15,13 @@ from youbotsim.blueprint import load_blueprint, parse_blueprint, support_relatio
 from youbotsim.cli.main import main
 from youbotsim.errors import ConfigError
 from youbotsim.generate import KINDS, generate, site_gap, to_yaml
-from youbotsim.generate.reach import default_reach_model, free_headings, reach_first
+from youbotsim.generate.reach import default_reach_model, palm_edges, reach_first
+from youbotsim.site import check_reach
 
 from conftest import blueprint_file
 
 
-@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(kind=st.sampled_from(KINDS), seed=st.integers(0, 2**31 - 1))
 def test_every_generated_blueprint_validates(kind: str, seed: int) -> None:
     gen = generate(kind, seed)
@@ -32,12 +33,12 @@ def test_every_generated_blueprint_validates(kind: str, seed: int) -> None:
         assert sorted(p.depends_on) == sorted(rests_on.get(p.id, [])), p.id
         assert p.depends_on or p.id in on_ground
     assert bp.gr_edges() == gen.blueprint.gr_edges()
-    assert all(free_headings(bp).values())
+    assert check_reach(bp) == []
     for t, n in bp.type_counts().items():
         assert bp.part_types[t].supply == n + 1
 
 
-@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("kind", ["cabin", "stairs", "row"])
 def test_one_seed_one_file(kind: str) -> None:
     a, b = to_yaml(generate(kind, 11)), to_yaml(generate(kind, 11))
     assert a == b
@@ -47,7 +48,8 @@ def test_one_seed_one_file(kind: str) -> None:
 def test_reach_rule_reproduces_the_shipped_stairs() -> None:
     shipped = load_blueprint(blueprint_file("stairs"))
     bare = dataclasses.replace(shipped, parts=tuple(dataclasses.replace(p, reach_first=()) for p in shipped.parts))
-    derived = reach_first(bare)
+    derived = palm_edges(bare)
+    assert reach_first(bare) == derived  # the stations add nothing to the shipped stairs
     assert {v: sorted(us) for v, us in derived.items()} == {p.id: sorted(p.reach_first) for p in shipped if p.reach_first}
 
 

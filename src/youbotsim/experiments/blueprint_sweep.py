@@ -49,7 +49,7 @@ def blueprint_specs(count: int, seed: int, out: str | os.PathLike[str], calibrat
     Raises:
         ConfigError: ``count`` < 1 or ``seed`` < 0.
     """
-    from youbotsim.generate import KINDS, generate, to_yaml
+    from youbotsim.generate import KINDS
 
     if count < 1:
         raise ConfigError("--count", None, f"must be >= 1, got {count}")
@@ -68,16 +68,36 @@ def blueprint_specs(count: int, seed: int, out: str | os.PathLike[str], calibrat
         jobs.append((f"big-{BIG_KIND}", BIG_KIND, int(seed), dict(BIG_OPTIONS), *BIG_TEAM))
     specs = []
     for i, (tid, kind, gseed, options, n_a, n_d) in enumerate(jobs):
-        gen = generate(kind, gseed, options, name=tid)
-        path = write_text_atomic(folder / f"{tid}.yaml", to_yaml(
-            gen, f"youbotsim generate {kind} --seed {gseed}" + "".join(f" --{k} {v}" for k, v in options.items())))
+        command = f"youbotsim generate {kind} --seed {gseed}" + "".join(f" --{k} {v}" for k, v in options.items())
+        path, n_parts, description = _blueprint_file(folder / f"{tid}.yaml", tid, kind, gseed, options, command)
         specs.append(TrialSpec(
             experiment=EXPERIMENT, trial=tid, blueprint=str(path.resolve()), n_assembly=n_a, n_delivery=n_d,
             seed=int(seed) + i, overrides=tuple(calibration), group=kind, index=i, max_time=max_time,
-            tags=(("kind", kind), ("generator_seed", gseed), ("parts", len(gen.blueprint)),
-                  ("description", gen.blueprint.description)),
+            tags=(("kind", kind), ("generator_seed", gseed), ("parts", n_parts), ("description", description)),
         ))
     return specs
+
+
+def _blueprint_file(path: Path, name: str, kind: str, gseed: int, options: Mapping[str, Any],
+                    command: str) -> tuple[Path, int, str]:
+    """Generate the blueprint into ``path`` unless a file made by the same command is there
+    (a resumed sweep reuses it). Returns (path, its number of parts, its description)."""
+    from youbotsim.blueprint import load_blueprint
+    from youbotsim.errors import BlueprintError
+    from youbotsim.generate import generate, to_yaml
+
+    if path.is_file():
+        try:
+            with open(path) as f:
+                made_by = f.readline()
+            if f"Made by `{command}`." in made_by:
+                bp = load_blueprint(path)
+                return path, len(bp), bp.description
+        except (OSError, BlueprintError):
+            pass
+    gen = generate(kind, gseed, options, name=name)
+    write_text_atomic(path, to_yaml(gen, command))
+    return path, len(gen.blueprint), gen.blueprint.description
 
 
 def failure_class(reason: str | None) -> str:

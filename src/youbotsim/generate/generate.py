@@ -10,7 +10,7 @@ set of options) gives one file. Steps:
    station in front of one structure stays clear of the next);
 3. G_p from the geometry (:func:`~youbotsim.blueprint.support_relations`: each part depends on
    exactly what it rests on), G_r from reachability (:func:`~youbotsim.generate.reach.reach_first`),
-   every part's station checked (:func:`~youbotsim.generate.reach.unreachable`);
+   which also refuses a part that no station reaches;
 4. validated (:func:`~youbotsim.blueprint.validate_blueprint`) and written as YAML
    (:func:`to_yaml`), which loads back to the same blueprint.
 """
@@ -27,7 +27,7 @@ import numpy as np
 from youbotsim.blueprint import Blueprint, Part, PartType, Pose, part_boxes, support_relations, validate_blueprint
 from youbotsim.errors import ConfigError
 from youbotsim.generate.parts import PART_TYPES, Piece
-from youbotsim.generate.reach import ReachModel, default_reach_model, reach_first, unreachable
+from youbotsim.generate.reach import ReachModel, default_reach_model, reach_first
 from youbotsim.generate.shapes import BUILDERS, Shape
 
 #: every kind :func:`generate` makes
@@ -192,9 +192,6 @@ def generate(kind: str, seed: int, options: Mapping[str, Any] | None = None, *, 
     desc = "; ".join(f"{st.shape.kind} ({', '.join(f'{k} {v}' for k, v in st.shape.params.items())}) turned "
                      f"{math.degrees(st.yaw):.1f} deg at ({st.offset[0]:.3f}, {st.offset[1]:.3f}) m" for st in structures)
     bp = _blueprint(name, desc, structures, spares)
-    bad = unreachable(bp, model)
-    if bad:
-        raise ConfigError("generate", bad[0], "no free station to place this part from (reach rule, generate/reach.py)")
     gr = reach_first(bp, model)
     bp = Blueprint(bp.name, bp.source, bp.part_types,
                    tuple(dataclasses.replace(p, reach_first=tuple(gr.get(p.id, ()))) for p in bp.parts), bp.description)

@@ -1,43 +1,39 @@
-"""Reachability of a generated blueprint's parts: the G_r edges and the stations' clearance.
+"""Reachability of a generated blueprint's parts: its G_r edges, behind :func:`reach_first`.
 
-A conservative geometric rule, measured from the robot model, kept behind
-:func:`reach_first` (the G_r edges) and :func:`unreachable` (parts no robot can place):
+Two rules, both from the robot model:
 
-- *Palm*: a part is placed top-down, fingers closing across its y, so the gripper palm
-  (``gripper_palm_collision`` of ``youbot.xml``: 0.050 m along the part's x by 0.094 m across)
-  comes down to just above the part's top. A part ``v`` whose top is higher than part ``u``'s
-  and whose footprint comes within :data:`PALM_CLEARANCE` of that palm blocks ``u`` once
-  placed: ``u`` must go first, a G_r edge ``u -> v`` (``u`` in ``v.reach_first``). Edges
-  already implied by G_p and the edges kept so far are left out (the shipped stairs' four
-  edges come out exactly).
-- *Station*: some base pose must be free for the placement: the base (its collision
-  footprint, grown by :data:`STATION_MARGIN`) facing the part from one of
-  :data:`HEADINGS` around it, with arm joint 1 ``place_reach`` (the place skill's default)
-  from the grasp point, must clear the footprint of every other part. A part without one is
-  refused (:func:`unreachable`): the generator only makes shapes whose parts lie on their
-  structure's outside.
-
-Every edge runs from a part with a lower top to one with a higher top, and so does every G_p
-edge, so the union never has a cycle.
+- *Palm* (:func:`palm_edges`): a part is placed top-down, fingers closing across its y, so the
+  gripper palm (``gripper_palm_collision`` of ``youbot.xml``: 0.050 m along the part's x by
+  0.094 m across) comes down to just above the part's top. A part ``v`` whose top is higher
+  than part ``u``'s and whose footprint comes within :data:`PALM_CLEARANCE` of that palm
+  blocks ``u`` once placed: ``u`` must go first, a G_r edge ``u -> v`` (``u`` in
+  ``v.reach_first``). Edges already implied by G_p and by the edges kept so far are left out
+  (the shipped stairs' four edges come out exactly). Every such edge runs from a lower top to
+  a higher one, as every G_p edge does, so they close no cycle.
+- *Stations* (:func:`station_edges`): the placement candidates of :mod:`youbotsim.site` (the
+  IK the place skill executes with, the navigation keep-outs, the base footprint against
+  placed parts); a part whose every station some other part would block gets ordered before
+  the blockers of its best candidate; a part with no station at all is refused.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import cache
 from typing import Sequence
 
+from typing import TYPE_CHECKING
+
 from youbotsim.blueprint import Blueprint, Pose, footprint_penetration, part_box, part_boxes
 from youbotsim.blueprint.geometry import TOLERANCE, Box
+from youbotsim.errors import ConfigError
+
+if TYPE_CHECKING:
+    from youbotsim.site import ReachRobot
 
 #: horizontal clearance the palm needs around its footprint from a higher part [m]
 #: (placement error of a few mm plus the localization noise)
 PALM_CLEARANCE = 0.01
-#: a station's base footprint is grown by this on every side [m] (the navigator's 0.05 m margin)
-STATION_MARGIN = 0.05
-#: base headings tried around a part, relative to the part's yaw [rad]
-HEADINGS = tuple(k * math.pi / 4.0 for k in range(8))
 
 
 @dataclass(frozen=True)
@@ -76,19 +72,7 @@ def default_reach_model() -> ReachModel:
                       float(SkillParams().place_reach))
 
 
-def _ancestors(bp: Blueprint, order: Sequence[str], gr: dict[str, list[str]]) -> dict[str, set[str]]:
-    """Every part's ancestors through G_p and the G_r edges in ``gr`` (``order``: lower first)."""
-    anc: dict[str, set[str]] = {}
-    for pid in order:
-        s: set[str] = set()
-        for u in list(bp.part(pid).depends_on) + gr.get(pid, []):
-            s.add(u)
-            s |= anc.get(u, set())
-        anc[pid] = s
-    return anc
-
-
-def reach_first(bp: Blueprint, model: ReachModel | None = None) -> dict[str, list[str]]:
+def palm_edges(bp: Blueprint, model: ReachModel | None = None) -> dict[str, list[str]]:
     """The G_r predecessors of every part by the palm rule (module docstring), file order.
 
     ``bp`` must already carry its G_p edges (``depends_on``).
@@ -125,33 +109,65 @@ def _palm(pose: Pose, box: Box, model: ReachModel) -> Box:
     return part_box(Pose.from_yaw((box.centre[0], box.centre[1], box.top), pose.yaw), size)
 
 
-def station_box(grasp_xy: Sequence[float], heading: float, model: ReachModel) -> Box:
-    """The grown base footprint of a robot facing ``heading`` [rad] with joint 1
-    ``place_reach`` short of ``grasp_xy`` [m]."""
-    back = model.place_reach + model.j1_x
-    cx = grasp_xy[0] - back * math.cos(heading)
-    cy = grasp_xy[1] - back * math.sin(heading)
-    size = (2.0 * (model.base_half[0] + STATION_MARGIN), 2.0 * (model.base_half[1] + STATION_MARGIN), 0.1)
-    return part_box(Pose.from_yaw((cx, cy, 0.05), heading), size)
+def station_edges(bp: Blueprint, robot: "ReachRobot | None" = None) -> dict[str, list[str]]:
+    """G_r edges from the placement stations (:func:`youbotsim.site.check_reach`): while a
+    part ``u`` has no free station once everything not ordered after it is in place, take the
+    free candidate (nothing placed) whose blocking parts are fewest and none ordered before
+    ``u``, and order ``u`` before each of them (``u -> v``: an edge never closes a cycle, since
+    ``v`` is not before ``u``). Returns ``v -> [u ...]`` in file order.
+
+    Raises:
+        ConfigError: a part the arm reaches from no free station at all (names the part and
+            the reason), or one whose every station is blocked by parts that must come first.
+    """
+    from youbotsim.site import ReachRobot, SiteGeometry, blocking_parts, check_reach, placement_candidates
+    from youbotsim.site.reach import descendants
+
+    robot = robot or ReachRobot.default()
+    geo = SiteGeometry.of(bp)
+    added: dict[str, list[str]] = {}
+    for _ in range(len(bp) + 1):
+        problems = check_reach(bp, robot)
+        if not problems:
+            break
+        pr = problems[0]
+        after = descendants(bp)
+        before = {q for q in bp.ids if pr.part_id in after[q]}
+        best: set[str] | None = None
+        for c in placement_candidates(bp, pr.part_id, robot, frozenset(), geometry=geo):
+            blockers = blocking_parts(bp, c, robot, geo) - after[pr.part_id]
+            if not blockers & before and (best is None or len(blockers) < len(best)):
+                best = blockers
+        if not best:
+            raise ConfigError("generate", pr.part_id, f"cannot be placed: {pr.reason}")
+        for v in sorted(best):
+            added.setdefault(v, []).append(pr.part_id)
+        bp = _with_reach(bp, {v: list(bp.part(v).reach_first) + [u for u in added[v] if u not in bp.part(v).reach_first]
+                              for v in best})
+    else:  # pragma: no cover - every round orders one more part
+        raise ConfigError("generate", bp.ids[0], "station edges did not converge")
+    index = {pid: k for k, pid in enumerate(bp.ids)}
+    return {v: sorted(us, key=index.__getitem__) for v, us in added.items()}
 
 
-def free_headings(bp: Blueprint, model: ReachModel | None = None) -> dict[str, list[float]]:
-    """For every part, the base headings [rad] of :data:`HEADINGS` whose station clears every
-    other part's footprint."""
-    model = model or default_reach_model()
-    boxes = part_boxes(bp)
-    out: dict[str, list[float]] = {}
-    for i, p in enumerate(bp.parts):
-        free = []
-        for h in HEADINGS:
-            heading = p.pose.yaw + h
-            st = station_box(boxes[i].centre, heading, model)
-            if all(k == i or footprint_penetration(st, b) <= 0.0 for k, b in enumerate(boxes)):
-                free.append(heading)
-        out[p.id] = free
-    return out
+def _with_reach(bp: Blueprint, reach: dict[str, list[str]]) -> Blueprint:
+    """``bp`` with the ``reach_first`` of the parts in ``reach`` replaced."""
+    import dataclasses
+
+    parts = tuple(dataclasses.replace(p, reach_first=tuple(reach[p.id])) if p.id in reach else p for p in bp.parts)
+    return Blueprint(bp.name, bp.source, bp.part_types, parts, bp.description)
 
 
-def unreachable(bp: Blueprint, model: ReachModel | None = None) -> list[str]:
-    """Ids of the parts that have no free station (file order)."""
-    return [pid for pid, hs in free_headings(bp, model).items() if not hs]
+def reach_first(bp: Blueprint, model: ReachModel | None = None) -> dict[str, list[str]]:
+    """Every part's G_r predecessors: the palm rule (:func:`palm_edges`), then the stations
+    (:func:`station_edges`). ``bp`` must carry its G_p edges.
+
+    Raises:
+        ConfigError: a part that cannot be placed (names it and the reason).
+    """
+    gr = palm_edges(bp, model)
+    bp = _with_reach(bp, gr)
+    for v, us in station_edges(bp).items():
+        gr[v] = list(gr.get(v, [])) + [u for u in us if u not in gr.get(v, [])]
+    index = {pid: k for k, pid in enumerate(bp.ids)}
+    return {v: sorted(us, key=index.__getitem__) for v, us in gr.items()}
