@@ -22,12 +22,13 @@ from youbotsim import constants as C
 from youbotsim.blueprint import Blueprint
 from youbotsim.physics.cache import PartCache
 from youbotsim.physics.options import PhysicsOptions
+from youbotsim.physics.team_config import BuildArea
 
 CONTACT_BIT_BODIES = 1  #: robots and parts
 CONTACT_BIT_FLOOR = 2  #: the floor (and whatever rests on it: parts)
 
-#: half side of the square build-area marker [m] (the tower's footprint is 0.32 x 0.32 m)
-BUILD_AREA_HALF = 0.26
+#: a build area's marking lies this far outside the footprint of its structure [m]
+BUILD_AREA_MARGIN = 0.10
 
 _SKY_RGB = ((0.62, 0.72, 0.82), (0.95, 0.96, 0.98))  #: skybox gradient, top and bottom
 _GRID_RGB, _GRID_LINE_RGB = (0.60, 0.61, 0.62), (0.45, 0.46, 0.47)  #: floor tiles, tile edges
@@ -103,12 +104,15 @@ def _decal(
     half: Sequence[float],
     material: str,
     height: float,
+    yaw: float = 0.0,
 ) -> None:
-    """A visual-only floor marking (group 1, no contacts) of half extents ``half`` [m]."""
+    """A visual-only floor marking (group 1, no contacts) of half extents ``half`` [m],
+    turned by ``yaw`` [rad] about vertical."""
     spec.worldbody.add_geom(
         name=name,
         type=mujoco.mjtGeom.mjGEOM_BOX,
         pos=[center[0], center[1], 0.5 * height],
+        quat=[math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw)],
         size=[half[0], half[1], 0.5 * height],
         material=material,
         contype=0,
@@ -117,22 +121,28 @@ def _decal(
     )
 
 
-def add_build_area(spec: mujoco.MjSpec) -> None:
-    """The build area at the origin: an orange square outline of half side
-    :data:`BUILD_AREA_HALF` (24 mm wide lines, 1.2 mm high) and the ``build_area`` site."""
-    h, w, t = BUILD_AREA_HALF, 0.012, 0.0012
-    for i, (c, half) in enumerate(
-        [((0, h), (h + w, w)), ((0, -h), (h + w, w)), ((h, 0), (w, h - w)), ((-h, 0), (w, h - w))]
-    ):
-        _decal(spec, f"build_area_edge{i}", c, half, "build_area", t)
-    spec.worldbody.add_site(
-        name=C.BUILD_AREA_SITE,
-        type=mujoco.mjtGeom.mjGEOM_BOX,
-        pos=[0, 0, 0.0005],
-        size=[h, h, 0.0005],
-        rgba=[0.98, 0.62, 0.10, 0.25],
-        group=4,
-    )
+def add_build_area(spec: mujoco.MjSpec, areas: Sequence[BuildArea]) -> None:
+    """Each build area as an orange outline (24 mm wide lines, 1.2 mm high) on its rectangle,
+    and the ``build_area`` site: the first area's rectangle (``build_area1`` ... for the others)."""
+    w, t = 0.012, 0.0012
+    for k, a in enumerate(areas):
+        hx, hy = a.half_extents
+        cs, sn = math.cos(a.yaw), math.sin(a.yaw)
+        tag = "" if k == 0 else f"{k}_"
+        for i, ((u, v), half) in enumerate(
+            [((0, hy), (hx + w, w)), ((0, -hy), (hx + w, w)), ((hx, 0), (w, hy - w)), ((-hx, 0), (w, hy - w))]
+        ):
+            c = (a.center[0] + cs * u - sn * v, a.center[1] + sn * u + cs * v)
+            _decal(spec, f"build_area_{tag}edge{i}", c, half, "build_area", t, a.yaw)
+        spec.worldbody.add_site(
+            name=C.BUILD_AREA_SITE + ("" if k == 0 else str(k)),
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            pos=[a.center[0], a.center[1], 0.0005],
+            quat=[math.cos(0.5 * a.yaw), 0.0, 0.0, math.sin(0.5 * a.yaw)],
+            size=[hx, hy, 0.0005],
+            rgba=[0.98, 0.62, 0.10, 0.25],
+            group=4,
+        )
 
 
 def add_cache_decals(spec: mujoco.MjSpec, cache: PartCache, blueprint: Blueprint) -> None:

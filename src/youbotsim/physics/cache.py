@@ -119,6 +119,16 @@ def slot_counts(blueprint: Blueprint, config: TeamConfig) -> dict[str, int]:
     }
 
 
+def cache_extent(blueprint: Blueprint, config: TeamConfig | None = None) -> tuple[float, float]:
+    """Half extents (x, y) [m] of the cache island :func:`layout_cache` lays out (no part
+    model needed)."""
+    counts = slot_counts(blueprint, config or TeamConfig())
+    types = [blueprint.part_types[n] for n in blueprint.part_types if counts[n] > 0]
+    half_y_max = max((0.5 * t.size[1] for t in types), default=0.0)
+    length = sum((t.size[0] + CACHE_GAP_ALONG) * ((counts[t.name] + 1) // 2) for t in types)
+    return 0.5 * length, half_y_max + 0.5 * CACHE_GAP_ACROSS + half_y_max
+
+
 def part_model_path(type_: PartType) -> Path:
     """The MJCF file of a part type (``models/parts/<type_.model>``); ConfigError if missing."""
     path = PARTS_DIR / type_.model

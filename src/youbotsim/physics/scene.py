@@ -34,7 +34,7 @@ from youbotsim.blueprint import Blueprint, Pose
 from youbotsim.errors import ConfigError
 from youbotsim.physics import robot as youbot
 from youbotsim.physics.arena import (
-    BUILD_AREA_HALF,
+    BUILD_AREA_MARGIN,
     CONTACT_BIT_BODIES,
     CONTACT_BIT_FLOOR,
     add_build_area,
@@ -56,7 +56,10 @@ from youbotsim.physics.cache import (
 from youbotsim.physics.layout import (
     START_CLEARANCE,
     blueprint_half_extents,
+    area_bounds,
+    build_areas,
     check_layout,
+    default_build_areas,
     default_start_poses,
     start_poses,
 )
@@ -70,18 +73,18 @@ from youbotsim.physics.robot_geometry import (
     default_robot,
     measure_robot,
 )
-from youbotsim.physics.team_config import BasePose, TeamConfig, resolve_grip_width
+from youbotsim.physics.team_config import BasePose, BuildArea, TeamConfig, resolve_grip_width
 
 #: folder of the MJCF models
 MODELS_DIR = assets.models_dir()
 
 __all__ = [
-    "BUILD_AREA_HALF", "CACHE_GAP_ACROSS", "CACHE_GAP_ALONG", "CACHE_PICK_REACH",
+    "BUILD_AREA_MARGIN", "BuildArea", "CACHE_GAP_ACROSS", "CACHE_GAP_ALONG", "CACHE_PICK_REACH",
     "CONTACT_BIT_BODIES", "CONTACT_BIT_FLOOR", "FINGER_SQUEEZE", "MODELS_DIR", "PARTS_DIR",
     "START_CLEARANCE", "YOUBOT_SCENE_XML", "YOUBOT_XML", "BasePose", "CacheSlot", "PartCache",
     "PhysicsOptions", "RobotAsset", "RobotGeometry", "TeamConfig", "TeamScene",
-    "blueprint_half_extents", "build_team_scene", "check_layout", "default_robot",
-    "default_start_poses", "layout_cache", "measure_robot", "part_model_path",
+    "blueprint_half_extents", "build_areas", "build_team_scene", "check_layout", "default_robot",
+    "default_build_areas", "default_start_poses", "layout_cache", "measure_robot", "part_model_path",
     "resolve_grip_width", "slot_counts", "start_poses", "wake_bodies",
 ]
 
@@ -100,6 +103,7 @@ class TeamScene:
         grip_width: finger-mount setting used for every robot [m].
         cache: the part cache.
         robot_geometry: planar numbers of the robot model.
+        build_areas: where the structures are built.
     """
 
     blueprint: Blueprint
@@ -111,6 +115,7 @@ class TeamScene:
     grip_width: float
     cache: PartCache
     robot_geometry: RobotGeometry
+    build_areas: tuple[BuildArea, ...] = ()
 
     @property
     def home_key(self) -> int:
@@ -215,13 +220,14 @@ def build_team_scene(
     grip_width = resolve_grip_width(blueprint, config)
     geometry = measure_robot(robot, grip_width)
     cache = layout_cache(blueprint, config, geometry)
-    poses = start_poses(config, geometry)
-    check_layout(poses, geometry, cache, blueprint)
+    areas = build_areas(config, blueprint)
+    poses = start_poses(config, geometry, blueprint)
+    check_layout(poses, geometry, cache, areas)
 
-    lo2, hi2 = _plan_extent(poses, geometry, cache)
+    lo2, hi2 = _plan_extent(poses, geometry, cache, areas)
     floor_half = float(np.max(np.abs(np.concatenate([lo2, hi2])))) + 3.0
     spec = arena_spec(config.physics, floor_half)
-    add_build_area(spec)
+    add_build_area(spec, areas)
     add_cache_decals(spec, cache, blueprint)
     add_overview_camera(spec, np.array([*lo2, 0.0]), np.array([*hi2, 0.45]))
 
@@ -243,14 +249,15 @@ def build_team_scene(
         grip_width=grip_width,
         cache=cache,
         robot_geometry=geometry,
+        build_areas=areas,
     )
 
 
 def _plan_extent(
-    poses: Sequence[BasePose], geometry: RobotGeometry, cache: PartCache
+    poses: Sequence[BasePose], geometry: RobotGeometry, cache: PartCache, areas: Sequence[BuildArea]
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Plan-view (x, y) box [m] around the build area, the cache and every robot at its start."""
-    pts = [np.array([-BUILD_AREA_HALF, -BUILD_AREA_HALF]), np.array([BUILD_AREA_HALF, BUILD_AREA_HALF])]
+    """Plan-view (x, y) box [m] around the build areas, the cache and every robot at its start."""
+    pts = list(area_bounds(areas))
     c, h = np.array(cache.center), np.array(cache.half_extents)
     pts += [c - h, c + h]
     for x, y, _ in poses:

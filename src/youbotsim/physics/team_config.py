@@ -17,6 +17,32 @@ BasePose = tuple[float, float, float]  #: planar base pose (x [m], y [m], yaw [r
 
 
 @dataclass(frozen=True)
+class BuildArea:
+    """A rectangle of floor where a structure is built (plan view).
+
+    Attributes:
+        center: (x, y) [m].
+        half_extents: half sizes along its own axes (x, y) [m].
+        yaw: rotation about vertical [rad].
+    """
+
+    center: tuple[float, float]
+    half_extents: tuple[float, float]
+    yaw: float = 0.0
+
+    def __post_init__(self) -> None:
+        src = "BuildArea"
+        if len(self.center) != 2 or len(self.half_extents) != 2:
+            raise ConfigError(src, "center/half_extents", "must be (x, y) pairs")
+        object.__setattr__(self, "center", tuple(finite_number(src, "center", c) for c in self.center))
+        half = tuple(finite_number(src, "half_extents", c) for c in self.half_extents)
+        if min(half) <= 0.0:
+            raise ConfigError(src, "half_extents", f"must be > 0, got {half!r}")
+        object.__setattr__(self, "half_extents", half)
+        object.__setattr__(self, "yaw", finite_number(src, "yaw", self.yaw))
+
+
+@dataclass(frozen=True)
 class TeamConfig:
     """The team and the arena around the blueprint.
 
@@ -34,6 +60,8 @@ class TeamConfig:
         grip_force: force each finger pad presses with [N] (the gripper actuator's limit);
             ``None`` keeps the robot model's default (``youbotsim.physics.robot.DEFAULT_GRIP_FORCE``).
         physics: solver options.
+        build_areas: where the structures are built (floor markings, the layout check);
+            ``None``: one rectangle around all parts (:func:`~youbotsim.physics.layout.default_build_areas`).
     """
 
     n_robots: int = 4
@@ -44,6 +72,7 @@ class TeamConfig:
     grip_width: float | None = None
     grip_force: float | None = None
     physics: PhysicsOptions = field(default_factory=PhysicsOptions)
+    build_areas: tuple[BuildArea, ...] | None = None
 
     def __post_init__(self) -> None:
         src = "TeamConfig"
@@ -82,6 +111,11 @@ class TeamConfig:
             gf = finite_number(src, "grip_force", self.grip_force)
             if not 0.0 < gf <= 100.0:
                 raise ConfigError(src, "grip_force", f"must be in (0, 100] N, got {gf!r}")
+        if self.build_areas is not None:
+            areas = tuple(self.build_areas)
+            if not areas or not all(isinstance(a, BuildArea) for a in areas):
+                raise ConfigError(src, "build_areas", f"must be a non-empty tuple of BuildArea, got {areas!r}")
+            object.__setattr__(self, "build_areas", areas)
         if not isinstance(self.physics, PhysicsOptions):
             raise ConfigError(src, "physics", f"must be a PhysicsOptions, got {self.physics!r}")
 

@@ -116,13 +116,26 @@ def clusters(rects: Sequence[Rect], gap: float) -> list[list[int]]:
         for j in active:
             if boxes[j, 1] - gap > boxes[i, 3] or boxes[i, 1] - gap > boxes[j, 3]:
                 continue
-            if find(i) != find(j) and _rect_distance(rects[i], rects[j]) < gap:
+            if find(i) == find(j):
+                continue
+            gx = max(boxes[i, 0] - boxes[j, 2], boxes[j, 0] - boxes[i, 2], 0.0)
+            gy = max(boxes[i, 1] - boxes[j, 3], boxes[j, 1] - boxes[i, 3], 0.0)
+            box_gap = math.hypot(gx, gy)  # a lower bound, exact for axis-aligned rectangles
+            if box_gap >= gap:
+                continue
+            if (_aligned(rects[i]) and _aligned(rects[j])) or _rect_distance(rects[i], rects[j]) < gap:
                 parent[find(i)] = find(j)
         active.append(int(i))
     groups: dict[int, list[int]] = {}
     for i in range(n):
         groups.setdefault(find(i), []).append(i)
     return sorted((sorted(g) for g in groups.values()), key=lambda g: g[0])
+
+
+def _aligned(r: Rect) -> bool:
+    """Whether a rectangle's axes are the world's (its yaw a multiple of pi/2 within 1e-9)."""
+    k = r.yaw / (0.5 * math.pi)
+    return abs(k - round(k)) < 1e-9
 
 
 def _rect_distance(a: Rect, b: Rect) -> float:

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from youbotsim.errors import ConfigError, PlanningError
 from youbotsim.physics.localization import Fix
-from youbotsim.physics.scene import BUILD_AREA_HALF, TeamScene
+from youbotsim.physics.scene import TeamScene
 
 FloatArray = NDArray[np.float64]
 
@@ -223,31 +223,47 @@ CACHE_PASSING_MARGIN = 0.05
 CACHE_PASSING_COST = 100.0
 
 
-def arena_cost_map(scene: TeamScene, resolution: float = 0.05, margin: float = 1.5) -> CostMap:
+def arena_cost_map(scene: TeamScene, resolution: float = 0.05, margin: float = 1.5,
+                   points: Sequence[Sequence[float]] = ()) -> CostMap:
     """The static cost map of a team scene: the arena with high-cost zones at the cache and
-    the build area (robots enter them only when their goal lies inside), and a passing band
+    the build areas (robots enter them only when their goal lies inside), and a passing band
     around the cache island (:data:`CACHE_PASSING_MARGIN` beyond the covering circle) that
     paths leave as soon as they can.
 
+    The cells lie on a lattice of pitch ``resolution`` through the world origin, so a plan
+    made before the map (:mod:`youbotsim.site.reach`) knows which cells a pose falls in.
     Lethal keep-outs around the parts are the caller's (the team executor adds them).
 
     Args:
-        scene: the team scene (its cache, start poses and robot geometry are used).
+        scene: the team scene (its build areas, cache, start poses and robot geometry are used).
         resolution: cell size [m].
-        margin: free floor around the start poses, the cache and the build area [m].
+        margin: free floor around the start poses, the cache, the build areas and ``points`` [m].
+        points: further (x, y) [m] the map must cover (e.g. the site plan's homes and cells).
     """
-    xs = [-BUILD_AREA_HALF, BUILD_AREA_HALF]
-    ys = [-BUILD_AREA_HALF, BUILD_AREA_HALF]
+    xs: list[float] = []
+    ys: list[float] = []
+    for a in scene.build_areas:
+        cs, sn = math.cos(a.yaw), math.sin(a.yaw)
+        for u in (-a.half_extents[0], a.half_extents[0]):
+            for v in (-a.half_extents[1], a.half_extents[1]):
+                xs.append(a.center[0] + cs * u - sn * v)
+                ys.append(a.center[1] + sn * u + cs * v)
     c, h = scene.cache.center, scene.cache.half_extents
     xs += [c[0] - h[0], c[0] + h[0]]
     ys += [c[1] - h[1], c[1] + h[1]]
     for x, y, _ in scene.start_poses:
         xs.append(x)
         ys.append(y)
-    cm = CostMap((min(xs) - margin, max(xs) + margin), (min(ys) - margin, max(ys) + margin),
+    for p in points:
+        xs.append(float(p[0]))
+        ys.append(float(p[1]))
+    x0 = math.floor((min(xs) - margin) / resolution) * resolution
+    y0 = math.floor((min(ys) - margin) / resolution) * resolution
+    cm = CostMap((x0, max(xs) + margin), (y0, max(ys) + margin),
                  resolution=resolution, robot_radius=scene.robot_geometry.radius)
-    cm.add_zone(Zone("build_area", (0.0, 0.0), (BUILD_AREA_HALF + ARENA_ZONE_MARGIN,
-                                                 BUILD_AREA_HALF + ARENA_ZONE_MARGIN)))
+    for k, a in enumerate(scene.build_areas):
+        cm.add_zone(Zone("build_area", tuple(a.center), (a.half_extents[0] + ARENA_ZONE_MARGIN,
+                                                         a.half_extents[1] + ARENA_ZONE_MARGIN), a.yaw))
     cm.add_zone(Zone("cache", tuple(c), (h[0] + ARENA_ZONE_MARGIN, h[1] + ARENA_ZONE_MARGIN)))
     # A team's keep-out around the cache is less than the covering circle (a pick station
     # faces its slot closer than the circle allows), and the zone's uniform cost gives a
