@@ -43,7 +43,7 @@ from youbotsim.blueprint.load import (
     load_blueprint,
     parse_blueprint,
 )
-from youbotsim.blueprint.model import Blueprint, Part, PartType, Pose
+from youbotsim.blueprint.model import Blueprint, Part, PartType, Pose, SiteSpec
 from youbotsim.blueprint.validate import (
     MAX_COORDINATE,
     MAX_SIZE,
@@ -75,6 +75,7 @@ __all__ = [
     "Part",
     "PartType",
     "Pose",
+    "SiteSpec",
     "box_penetration",
     "candidate_pairs",
     "find_cycle",

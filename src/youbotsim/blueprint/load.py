@@ -13,7 +13,7 @@ import os
 import re
 from typing import Any, Mapping
 
-from youbotsim.blueprint.model import Blueprint, Part, PartType, Pose
+from youbotsim.blueprint.model import Blueprint, Part, PartType, Pose, SiteSpec
 from youbotsim.blueprint.validate import as_type_error, check_type_values, validate_blueprint
 from youbotsim.blueprint.yaml_source import line_note, load_yaml
 from youbotsim.errors import BlueprintError
@@ -28,7 +28,12 @@ QUATERNION_NORM_TOLERANCE = 1e-3
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.:/+\-]*$")
 
 #: YAML keys: name -> required?
-TOP_KEYS: dict[str, bool] = {"name": True, "description": False, "part_types": True, "parts": True}
+TOP_KEYS: dict[str, bool] = {"name": True, "description": False, "part_types": True, "parts": True, "site": False}
+SITE_KEYS: dict[str, bool] = {"cache_center": False, "cache_side": False}
+#: values of ``site.cache_side``
+CACHE_SIDES = ("south", "north", "east", "west")
+#: largest accepted |coordinate| of ``site.cache_center`` [m]
+MAX_SITE_COORD = 100.0
 TYPE_KEYS: dict[str, bool] = {
     "model": True,
     "size": True,
@@ -143,8 +148,36 @@ def build_blueprint(data: Any, source: str) -> Blueprint:
             f"must be a non-empty list of parts, got {_describe(raw_parts)}{line_note(data, 'parts')}",
         )
     parts = [_build_part(i, raw, part_types, source) for i, raw in enumerate(raw_parts)]
+    site = _build_site(data["site"], source, line_note(data, "site")) if "site" in data else None
     return Blueprint(name=name.strip(), source=source, part_types=part_types,
-                     parts=tuple(parts), description=description.strip())
+                     parts=tuple(parts), description=description.strip(), site=site)
+
+
+def _build_site(raw: Any, source: str, where: str) -> SiteSpec | None:
+    """The ``site:`` section (format: blueprints/README.md); errors name ``site.<key>``."""
+    if raw is None:
+        return None
+    if not isinstance(raw, dict):
+        raise BlueprintError(source, None, "site", f"must be a mapping with keys {', '.join(SITE_KEYS)}, got {_describe(raw)}{where}")
+    for key in raw:
+        if not isinstance(key, str) or key not in SITE_KEYS:
+            close = difflib.get_close_matches(str(key), list(SITE_KEYS), n=1, cutoff=0.6)
+            hint = f"; did you mean {close[0]!r}?" if close else f"; valid keys: {', '.join(SITE_KEYS)}"
+            raise BlueprintError(source, None, f"site.{key}", f"unknown key {key!r} in site{hint}{line_note(raw, key)}")
+    if "cache_center" in raw and "cache_side" in raw:
+        raise BlueprintError(source, None, "site.cache_side", f"give either cache_center or cache_side, not both{line_note(raw, 'cache_side')}")
+    center = None
+    if "cache_center" in raw:
+        w = line_note(raw, "cache_center")
+        center = _vector(raw["cache_center"], 2, source, None, "site.cache_center", w)
+        if max(abs(c) for c in center) > MAX_SITE_COORD:
+            raise BlueprintError(source, None, "site.cache_center", f"each coordinate must be within ±{MAX_SITE_COORD:g} m, got {list(center)}{w}")
+    side = None
+    if "cache_side" in raw:
+        side = raw["cache_side"]
+        if not isinstance(side, str) or side not in CACHE_SIDES:
+            raise BlueprintError(source, None, "site.cache_side", f"must be one of {', '.join(CACHE_SIDES)}, got {_describe(side)}{line_note(raw, 'cache_side')}")
+    return SiteSpec(cache_center=center, cache_side=side)  # type: ignore[arg-type]
 
 
 def _build_type(tname: str, props: Any, source: str, where: str) -> PartType:

@@ -92,6 +92,21 @@ class Part:
 
 
 @dataclass(frozen=True)
+class SiteSpec:
+    """The blueprint's optional ``site:`` section: where the part cache goes (the rest of the
+    site plan is derived, :mod:`youbotsim.site.plan`).
+
+    Attributes:
+        cache_center: (x, y) of the cache island's centre [m], or ``None`` to derive it.
+        cache_side: ``south``, ``north``, ``east`` or ``west``: the side of the site the
+            derived cache takes (``None``: the planner's choice); not with ``cache_center``.
+    """
+
+    cache_center: tuple[float, float] | None = None
+    cache_side: str | None = None
+
+
+@dataclass(frozen=True)
 class Blueprint:
     """A validated target structure.
 
@@ -101,6 +116,7 @@ class Blueprint:
         part_types: types by name.
         parts: parts in file order.
         description: free text (optional).
+        site: the ``site:`` section (optional).
     """
 
     name: str
@@ -108,6 +124,7 @@ class Blueprint:
     part_types: Mapping[str, PartType]
     parts: tuple[Part, ...]
     description: str = ""
+    site: SiteSpec | None = None
     _by_id: Mapping[str, Part] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:

@@ -17,6 +17,7 @@ activity                            skill (built here)
 
 from __future__ import annotations
 
+import math
 from typing import Callable, Sequence
 
 import numpy as np
@@ -34,12 +35,10 @@ from youbotsim.skills.arm import carry_pose, translate, vertical_path
 from youbotsim.skills.base import Chain, Gripper, MoveArm, Navigate, RobotContext, Skill, SkillStatus
 from youbotsim.skills.handoff import HandoffCell, HandoffGiver, HandoffReceiver, giver_grasp_plan
 from youbotsim.skills.pick import PickFromCache
+from youbotsim.site.reach import PLACE_APPROACH
 from youbotsim.skills.place import PlaceAtPose
+from youbotsim.skills.place_plan import PlacementPlan
 
-#: a placement starts this far behind the placement station, facing the structure [m]: the
-#: robot turns out there (a 0.4 m circle clear of the structure) and drives straight in;
-#: turning at the station knocks parts off
-PLACE_APPROACH = 0.2
 #: after a pick the robot backs straight out of its station this far before it turns [m]
 PICK_BACK_OFF = 0.3
 #: a fetch that finds every part left reserved by other robots waits this long, then fails [s]
@@ -103,6 +102,118 @@ def approach_then_place(ctx: RobotContext, place: PlaceAtPose, home: BasePose | 
         steps.append(("home", lambda o: Navigate(ctx, NavGoal(home))))
     chain = Chain(steps)
     return ChainWithRecovery(chain, place, lambda: after_release_recovery(ctx, place, home))
+
+
+class CandidatePlacement(Skill):
+    """Place the held part at ``pose`` from the first of ``groups`` that works: each group is
+    one placement station candidate of the site plan (its plans: the part either way round),
+    best first. When a group fails before the gripper opened (its navigation found the goal
+    blocked or no path, or an arm step failed) while the robot still holds the part, the arm
+    goes back to the carry pose and the next group is tried; ``failed`` (kept by the caller
+    across attempts) gets each failed group's stations and reason, so no attempt tries them
+    again unchanged. Fails with every group's reason when none is left.
+
+    Args:
+        ctx: the robot's context; it holds the part.
+        pose: the blueprint pose.
+        groups: the candidates' plans, best first (non-empty).
+        home: where to go after a placement (``None``: stay).
+        failed: the caller's list of (stations, reason) of failed groups (appended to).
+    """
+
+    def __init__(self, ctx: RobotContext, pose: Pose, groups: Sequence[Sequence[PlacementPlan]],
+                 home: BasePose | None, failed: list[tuple[tuple[BasePose, ...], str]]) -> None:
+        super().__init__()
+        if not groups:
+            raise PlanningError("no placement candidate to try")
+        self.ctx = ctx
+        self.pose = pose
+        self.groups = [list(g) for g in groups]
+        self.home = home
+        self.failed = failed
+        self.reasons: list[str] = []
+        self._log: list[PhaseEntry] = []
+        self._k = 0
+        self.place = PlaceAtPose(ctx, pose, plans=self.groups[0])
+        self.current: Skill = approach_then_place(ctx, self.place, home)
+        self.chain = None
+
+    @property
+    def phase(self) -> str:
+        return self.current.phase
+
+    def phase_log(self) -> list[PhaseEntry]:
+        return sorted(self._log + phase_log_of(self.current), key=lambda e: e[1])
+
+    def _stations(self) -> tuple[BasePose, ...]:
+        return tuple(tuple(round(float(v), 6) for v in o.station) for o in self.groups[self._k])  # type: ignore[misc]
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        self.begin(obs.t)
+        cmd = self.current.step(obs, inbox)
+        if self.done or not self.current.done:
+            return cmd
+        if self.current.status == SkillStatus.SUCCEEDED:
+            self.succeed(obs.t)
+            return cmd
+        reason = self.current.reason or "failed"
+        self._log += phase_log_of(self.current)
+        self.reasons.append(f"candidate {self._k + 1} at {_fmt(self.groups[self._k][0].station)}: {reason}")
+        self.failed.append((self._stations(), reason))
+        released = gripper_opened(self.place)
+        if released or self.ctx.held is None:
+            self.fail(obs.t, reason)
+            return cmd
+        if self._k + 1 >= len(self.groups):
+            self.fail(obs.t, f"every placement candidate failed: {'; '.join(self.reasons)}")
+            return cmd
+        self._k += 1
+        self.place = PlaceAtPose(self.ctx, self.pose, plans=self.groups[self._k])
+        nxt = approach_then_place(self.ctx, self.place, self.home)
+        carry = MoveArm(self.ctx, [carry_pose(self.ctx.ik, self.ctx.held.T_tool_part, q_ref=obs.q_arm)])
+        self.current = _Then(carry, nxt)
+        return cmd
+
+
+class _Then(Skill):
+    """``first``, then (if it succeeded) ``second``; fails with ``first``'s reason otherwise."""
+
+    def __init__(self, first: Skill, second: Skill) -> None:
+        super().__init__()
+        self.first, self.second = first, second
+        self._t_first = math.nan
+        self.chain = None
+
+    @property
+    def phase(self) -> str:
+        return self.second.phase if self.first.done else "retry_carry"
+
+    def phase_log(self) -> list[PhaseEntry]:
+        out: list[PhaseEntry] = []
+        if self.first.done:
+            out.append(("retry_carry", self._t_first, self._t_first, self.first.status.value))
+        return out + phase_log_of(self.second)
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        self.begin(obs.t)
+        if not self.first.done:
+            if math.isnan(self._t_first):
+                self._t_first = obs.t
+            cmd = self.first.step(obs, inbox)
+            if self.first.done and self.first.status != SkillStatus.SUCCEEDED:
+                self.fail(obs.t, f"retry carry pose: {self.first.reason}")
+            return cmd
+        cmd = self.second.step(obs, inbox)
+        if self.second.done and not self.done:
+            if self.second.status == SkillStatus.SUCCEEDED:
+                self.succeed(obs.t)
+            else:
+                self.fail(obs.t, self.second.reason or "failed")
+        return cmd
+
+
+def _fmt(pose: Sequence[float]) -> str:
+    return f"({pose[0]:.3f}, {pose[1]:.3f}) m heading {math.degrees(pose[2]):.0f} deg"
 
 
 # ============================================================================ recoveries

@@ -42,7 +42,7 @@ from youbotsim.errors import PlanningError
 from youbotsim.executor import actions
 from youbotsim.executor.actions import TOUCH_PHASES
 from youbotsim.executor.cache import CACHE, CacheKeeper
-from youbotsim.executor.layout import WAIT_BACK, BasePose, plan_layout
+from youbotsim.executor.layout import WAIT_BACK, BasePose, layout_of
 from youbotsim.executor.records import (
     WAIT_PHASES,
     ActivityRecord,
@@ -60,16 +60,16 @@ from youbotsim.physics.world import RobotCommand, RobotObservation, World
 from youbotsim.skills.base import Navigate, Radio, RobotContext, Skill, SkillStatus, arena_cost_map
 from youbotsim.skills.handoff import HandoffCell, HandoffGiver, HandoffReceiver, handoff_outcome
 from youbotsim.skills.params import SkillParams
+from youbotsim.site.plan import SitePlan, plan_site
+from youbotsim.site.reach import PART_CLEARANCE, ReachRobot, placement_candidates
 from youbotsim.team import agents as A
 
-#: the robot centre keeps this far from the cache island and the structure's parts [m]: more
-#: than the base's front half length (0.285 m), less than a pick or placement station's
-#: distance to the part's edge (0.347 m for a beam)
-PART_CLEARANCE = 0.30
-
-#: free floor the navigation cost map adds around the scene's extents [m]: the handoff cells
-#: and waiting poses lie up to about 3.35 m from the origin
-COST_MAP_MARGIN = 3.6
+#: free floor the navigation cost map adds around everything the scene and the site plan
+#: use (build areas, cache, start poses, homes, cells, waiting poses) [m]
+COST_MAP_MARGIN = 1.5
+#: a placement whose every candidate failed is given up after standing still this long [s]
+#: (the agent then tries again, with the candidates a new placement has not made stale)
+GIVE_UP_WAIT = 5.0
 
 #: agent message types (everything else on the network is for the skills)
 AGENT_MESSAGES = (
@@ -100,6 +100,7 @@ class TeamExecutor:
             ``params`` for that role's robots (e.g. a slower assembly arm).
         available: per part type, how many parts the cache may give out at the start
             (default: the blueprint's supply, capped by the slots).
+        site: the site plan (default: planned here around the scene's cache and start poses).
     """
 
     def __init__(
@@ -111,6 +112,7 @@ class TeamExecutor:
         params: SkillParams | None = None,
         available: Mapping[str, int] | None = None,
         role_params: Mapping[str, SkillParams] | None = None,
+        site: SitePlan | None = None,
     ) -> None:
         self.world = world
         self.blueprint = blueprint
@@ -124,7 +126,14 @@ class TeamExecutor:
             if name not in world.robot_names:
                 raise PlanningError(f"team robot {name!r} is not in the world ({world.robot_names})")
         self.agents: dict[str, A.Agent] = A.make_agents(blueprint, team, self.agent_config)
-        self.cost_map: CostMap = arena_cost_map(scene, margin=COST_MAP_MARGIN)
+        if site is None:
+            geo = scene.robot_geometry
+            robot = ReachRobot(ArmIK(), self.role_params.get("assembly", self.params), geo.half_extents, geo.radius)
+            site = plan_site(blueprint, team.assembly, team.delivery, robot, cache_center=scene.cache.center,
+                             start_poses=scene.start_poses)
+        #: where everything is (homes, cells, waiting poses; placement candidates)
+        self.site = site
+        self.cost_map: CostMap = arena_cost_map(scene, margin=COST_MAP_MARGIN, points=site.points())
         # the parts are obstacles the planner knows: the cache island and the structure's
         # footprint (the zones only make them expensive; a path through them pushes parts)
         self.cost_map.add_box_obstacle(scene.cache.center, scene.cache.half_extents, inflate=PART_CLEARANCE)
@@ -142,8 +151,12 @@ class TeamExecutor:
                 name, ArmIK(), own, self.cost_map, Radio(world.network, name), priority=prio,
             )
             world.set_grip_force(name, own.grip_force)
-        any_ctx = self.contexts[team.names[0]]
-        self.layout = plan_layout(team, blueprint, any_ctx, scene.robot_geometry.radius)
+        self.layout = layout_of(site)
+        #: (robot, part) -> stations of the placement candidates that failed, and why (a
+        #: goal that failed is not tried again until a new placement changes the structure)
+        self.failed_candidates: dict[tuple[str, str], list[tuple[tuple[BasePose, ...], str]]] = {}
+        #: part -> why the last attempt to place it was given up
+        self.gave_up: dict[str, str] = {}
         if available is None:
             available = {t: min(pt.supply, scene.cache.capacity(t)) for t, pt in blueprint.part_types.items()}
         self.cache = CacheKeeper(scene, available)
@@ -416,9 +429,44 @@ class TeamExecutor:
             return None, A.Outcome(False, False, "holds no part")
         pose = self.blueprint.part(act.part).pose
         body = ctx.held.part_name
-        skill = actions.place_skill(ctx, pose, self.layout.homes.get(name))
+        failed = self.failed_candidates.setdefault((name, act.part), [])
+        groups = self._candidate_groups(name, act.part, failed)
+        if not groups:
+            why = (f"every placement candidate of {act.part} failed: {failed[-1][1]}" if failed else
+                   f"no placement candidate of {act.part} for the held grasp is clear of the placed parts and "
+                   f"the other robots")
+            self.gave_up[act.part] = why
+            return actions.WaitThenFail(GIVE_UP_WAIT, f"gave up: {why}"), None
+        self.gave_up.pop(act.part, None)
+        skill = actions.CandidatePlacement(ctx, pose, groups, self.layout.homes.get(name), failed)
         self._placing[name] = (act.part, body)
         return skill, None
+
+    def _candidate_groups(self, name: str, part: str, failed: Sequence[tuple[tuple[BasePose, ...], str]]
+                          ) -> list[list[Any]]:
+        """``name``'s placement candidates for ``part`` with the grasp it holds, as groups of
+        equal rank (the plans of one group differ only in the way round of the part), best
+        first, without those that failed (:attr:`failed_candidates`); the stations keep clear
+        of the other assembly robots' homes and of robots ``name`` believes dead."""
+        ctx = self.contexts[name]
+        assert ctx.held is not None
+        keep = [h[:2] for a, h in self.layout.homes.items() if a != name and a not in self.dead]
+        keep += self._dead_xy(name)
+        cands = placement_candidates(self.blueprint, part, self.site.robot, set(self.placements),
+                                     T_tool_part=ctx.held.T_tool_part, keep_clear=keep,
+                                     geometry=self.site.geometry)
+        bad = {st for stations, _ in failed for st in stations}
+        groups: list[list[Any]] = []
+        last: tuple[float, bool] | None = None
+        for c in cands:
+            if tuple(round(float(v), 6) for v in c.station) in bad:
+                continue
+            key = (c.cost, c.plan.high)
+            if key != last:
+                groups.append([])
+                last = key
+            groups[-1].append(c.plan)
+        return groups
 
     # ------------------------------------------------------------ where to go
     def _fix_xy(self, name: str) -> tuple[float, float] | None:
@@ -547,6 +595,8 @@ class TeamExecutor:
         )
         if outcome.ok and part not in self.placements:
             self.placements[part] = Placement(part, name, body, now, err)
+            self.failed_candidates.clear()  # the structure changed: every station may be tried again
+            self.gave_up.pop(part, None)
 
     def _end_handoff(self, name: str, act: A.Handoff, skill: Skill | None, outcome: A.Outcome, now: float) -> None:
         key = (name, act.partner) if act.role == "take" else (act.partner, name)

@@ -36,7 +36,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from youbotsim.blueprint import Blueprint
-from youbotsim.errors import ConfigError
+from youbotsim.errors import BlueprintError, ConfigError
+from youbotsim.motion.planar import wrap_angle
 from youbotsim.physics.arena import BUILD_AREA_MARGIN
 from youbotsim.physics.cache import CACHE_PICK_REACH, cache_extent
 from youbotsim.physics.team_config import BuildArea
@@ -175,7 +176,7 @@ def place_cache(blueprint: Blueprint, W: np.ndarray, geo: SiteGeometry, robot: R
     """The cache island's centre (x, y) [m] (module doc, step 3).
 
     Raises:
-        ConfigError: a given centre leaves too little room (names ``site.cache_center``).
+        BlueprintError: a given centre leaves too little room (field ``site.cache_center``).
     """
     half = cache_extent(blueprint)
     reach = CACHE_PICK_REACH + float(robot.ik.geometry.j1_xy[0])
@@ -190,9 +191,9 @@ def place_cache(blueprint: Blueprint, W: np.ndarray, geo: SiteGeometry, robot: R
         gap = float(points_rects_distance(pts, [k]).min()) if len(pts) else math.inf
         need = 2.0 * robot.radius + NAV_MARGIN
         if gap < need:
-            raise ConfigError(blueprint.source, "site.cache_center",
-                              f"the part cache at ({c[0]:.2f}, {c[1]:.2f}) m leaves {max(gap, 0.0):.2f} m between "
-                              f"its pick stations and the placement stations; keep {need:.2f} m")
+            raise BlueprintError(blueprint.source, None, "site.cache_center",
+                                 f"the part cache at ({c[0]:.2f}, {c[1]:.2f}) m leaves {max(gap, 0.0):.2f} m between "
+                                 f"its pick stations and the placement stations; keep {need:.2f} m")
         return c
     best: tuple[float, int, tuple[float, float]] | None = None
     for k, (name, (dx, dy)) in enumerate(CACHE_SIDES.items()):
@@ -239,10 +240,10 @@ def plan_site(
     W = work_points(blueprint, geo, robot)
     areas = tuple(BuildArea(r.center, (r.half[0] + BUILD_AREA_MARGIN, r.half[1] + BUILD_AREA_MARGIN), r.yaw)
                   for r in geo.structures)
-    spec = getattr(blueprint, "site", None)
+    spec = blueprint.site
     if cache_center is None:
-        cache_center = place_cache(blueprint, W, geo, robot, getattr(spec, "cache_center", None),
-                                   getattr(spec, "cache_side", None))
+        cache_center = place_cache(blueprint, W, geo, robot, spec.cache_center if spec else None,
+                                   spec.cache_side if spec else None)
     c_xy = (float(cache_center[0]), float(cache_center[1]))
     half = cache_extent(blueprint)
     homes, cells, waits = _plan_homes(blueprint, geo, W, robot, assembly, delivery, c_xy, half)
@@ -371,7 +372,8 @@ def _plan_homes(blueprint: Blueprint, geo: SiteGeometry, W: np.ndarray, robot: R
         taken.append(mine)
         cell = cell_facing((float(pos[k, 0]), float(pos[k, 1])), float(head[k]), ctx)
         cells[a] = cell
-        homes[a] = cell.receiver_station
+        x, y, yaw = cell.receiver_station
+        homes[a] = (x, y, wrap_angle(yaw))
         gyaw = cell.giver_station[2]
         for dname, w in zip(delivery, wait_pts[lay]):
             waits[(dname, a)] = (float(w[k, 0]), float(w[k, 1]), float(gyaw))

@@ -137,33 +137,6 @@ def parse_failure(text: str, robot_names: Sequence[str] | None = None) -> tuple[
     return name, t
 
 
-#: where the trial puts the part cache (x, y) [m]: far enough south of the build area that a
-#: robot approaching a south-side placement (``PLACE_APPROACH`` out) clears the cache's
-#: north-row pick stations by the navigator's two robot radii plus margin
-CACHE_CENTER = (0.0, -2.4)
-#: deployment: the assembly robots start in a row this far north of the build-area origin,
-#: facing south [m] (they all drive to their homes at once) ...
-ASSEMBLY_ROW_Y = 2.6
-#: ... and the delivery robots in a row this far south of it, behind the cache, facing north
-#: [m]: a delivery robot with nothing to do yet waits where it stands, and the scene's default
-#: rows (0.85 m north of the origin) put it in the way of placements and of the north cell
-#: (one assembly robot with three delivery robots stalled that way). 1.05 m behind the cache's
-#: south pick stations (the navigator keeps 0.85 m between robots).
-DELIVERY_ROW_Y = -3.9
-#: distance between neighbouring start poses in a row [m] (two robot radii plus 0.2 m)
-START_SPACING = 1.0
-
-
-def start_poses(n_assembly: int, n_delivery: int) -> tuple[tuple[float, float, float], ...]:
-    """Start poses (x [m], y [m], yaw [rad]) of the team in robot order (assembly robots
-    first): see :data:`ASSEMBLY_ROW_Y` and :data:`DELIVERY_ROW_Y`."""
-    from youbotsim.physics.scene import default_start_poses
-
-    north = default_start_poses(n_assembly, START_SPACING, ASSEMBLY_ROW_Y, per_row=8)
-    south = [(x, 2.0 * CACHE_CENTER[1] - y, -yaw) for (x, y, yaw) in
-             default_start_poses(n_delivery, START_SPACING, 2.0 * CACHE_CENTER[1] - DELIVERY_ROW_Y, per_row=8)]
-    return tuple(north) + tuple(south)
-
 # ============================================================================ config
 @dataclass(frozen=True)
 class TrialConfig:
@@ -438,7 +411,8 @@ def run_trial(
     Raises:
         ConfigError, BlueprintError: bad configuration (before anything runs).
     """
-    from youbotsim.physics.scene import TeamConfig, build_team_scene
+    from youbotsim.physics.scene import build_team_scene
+    from youbotsim.trial.deploy import deploy, scene_config
     from youbotsim.executor.team import TeamExecutor
     from youbotsim.physics.world import World
 
@@ -457,13 +431,13 @@ def run_trial(
     if video and out_dir is None:
         raise ConfigError("run", "video", "needs an output folder")
 
-    scene = build_team_scene(blueprint, TeamConfig(n_robots=config.n_robots, grip_force=skills.grip_force,
-                                                   cache_center=CACHE_CENTER,
-                                                   start_poses=start_poses(config.n_assembly, config.n_delivery)))
-    world = World(scene, world_cfg, seed=config.seed)
-    team = A.Team(names[: config.n_assembly], names[config.n_assembly:], tuple(scene.cache.center))
     roles = role_params(config, skills)
-    ex = TeamExecutor(world, blueprint, team, agent_cfg, skills, role_params=roles)
+    assembly, delivery = names[: config.n_assembly], names[config.n_assembly:]
+    site = deploy(blueprint, str(bp_path), assembly, delivery, roles.get("assembly", skills))
+    scene = build_team_scene(blueprint, scene_config(site, names, skills.grip_force))
+    world = World(scene, world_cfg, seed=config.seed)
+    team = A.Team(assembly, delivery, tuple(scene.cache.center))
+    ex = TeamExecutor(world, blueprint, team, agent_cfg, skills, role_params=roles, site=site)
 
     recorder = VideoRecorder(scene.model, Path(out_dir) / "trial.mp4", config.video_fps, config.video_speed,
                              config.video_size, _extent(scene, ex)) if video else None
@@ -565,14 +539,7 @@ def run_trial(
 
 def _extent(scene: Any, ex: Any) -> tuple[tuple[float, float], tuple[float, float]]:
     """Plan-view box [m] around everything the team uses (robots' disks included)."""
-    pts = [(x, y) for x, y, _ in scene.start_poses]
-    pts += [p[:2] for p in ex.layout.homes.values()] + [p[:2] for p in ex.layout.waits.values()]
-    pts += [c.giver_station[:2] for c in ex.layout.cells.values()]
-    c, h = scene.cache.center, scene.cache.half_extents
-    pts += [(c[0] - h[0], c[1] - h[1] - 0.45), (c[0] + h[0], c[1] + h[1])]  # south stations too
-    r = scene.robot_geometry.radius
-    xs, ys = [p[0] for p in pts], [p[1] for p in pts]
-    return (min(xs) - r, min(ys) - r), (max(xs) + r, max(ys) + r)
+    return ex.site.extent()
 
 
 def _doing(ex: Any) -> str:
@@ -588,6 +555,9 @@ def _doing(ex: Any) -> str:
         else:
             phase = getattr(run.skill, "phase", "")
             out.append(f"{name}: {run.record.kind}" + (f"/{phase}" if phase else ""))
+    gave_up = getattr(ex, "gave_up", {})
+    if gave_up:
+        out.append("gave up: " + "; ".join(f"part {p}: {why}" for p, why in sorted(gave_up.items())))
     return ", ".join(out)
 
 

@@ -1,0 +1,48 @@
+"""Deployment of a trial: the reachability check and the site plan, before any physics.
+
+A blueprint with a part no assembly robot can place is refused here
+(:func:`check_deployable`: a :class:`~youbotsim.errors.BlueprintError` naming the file, the part
+and the field, exit 2 on the command line), never left to stall. The site plan
+(:func:`~youbotsim.site.plan.plan_site`) then gives the scene its build areas, cache centre and
+start poses (:func:`scene_config`) and the executor its homes, cells and waiting poses.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+from youbotsim.blueprint import Blueprint
+from youbotsim.errors import BlueprintError
+from youbotsim.physics.team_config import TeamConfig
+from youbotsim.site.plan import SitePlan, plan_site
+from youbotsim.site.reach import ReachRobot, check_reach
+from youbotsim.skills.params import SkillParams
+
+
+def check_deployable(blueprint: Blueprint, source: str, robot: ReachRobot) -> None:
+    """Raise for the first part the assembly robots cannot place.
+
+    Raises:
+        BlueprintError: field ``reach_first`` when the part's stations are all blocked by parts
+            that may come first, ``position`` when no station reaches it.
+    """
+    problems = check_reach(blueprint, robot)
+    if problems:
+        p = problems[0]
+        field = "reach_first" if "reach_first" in p.reason else "position"
+        more = f" ({len(problems) - 1} more part(s) too)" if len(problems) > 1 else ""
+        raise BlueprintError(source, p.part_id, field, f"cannot be placed: {p.reason}{more}")
+
+
+def deploy(blueprint: Blueprint, source: str, assembly: Sequence[str], delivery: Sequence[str],
+           assembly_params: SkillParams) -> SitePlan:
+    """The checked site plan of a trial (see the module doc)."""
+    robot = ReachRobot.default(assembly_params)
+    check_deployable(blueprint, source, robot)
+    return plan_site(blueprint, assembly, delivery, robot)
+
+
+def scene_config(site: SitePlan, names: Sequence[str], grip_force: float | None) -> TeamConfig:
+    """The team scene's configuration from the site plan (robots in ``names`` order)."""
+    return TeamConfig(n_robots=len(names), grip_force=grip_force, cache_center=site.cache_center,
+                      start_poses=tuple(site.start_poses[n] for n in names), build_areas=site.build_areas)
