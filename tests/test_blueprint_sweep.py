@@ -13,7 +13,7 @@ from youbotsim.blueprint import load_blueprint
 from youbotsim.cli.main import main
 from youbotsim.experiments import blueprint_sweep as B
 from youbotsim.experiments import pool
-from youbotsim.generate import KINDS, generate, to_yaml
+from youbotsim.generate import PHYSICS_KINDS, generate, to_yaml
 
 
 @pytest.fixture
@@ -22,13 +22,15 @@ def fake_physics(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def test_specs_cover_the_kinds_and_write_valid_files(tmp_path: Path) -> None:
-    specs = B.blueprint_specs(len(KINDS), 3, tmp_path)
-    assert {s.tag("kind") for s in specs[:-1]} == set(KINDS)
+    specs = B.blueprint_specs(len(PHYSICS_KINDS), 3, tmp_path)
+    assert {s.tag("kind") for s in specs[:-1]} == set(PHYSICS_KINDS)
     assert all(1 <= s.n_assembly <= 3 and 1 <= s.n_delivery <= 3 for s in specs[:-1])
     big = specs[-1]
     assert (big.n_assembly, big.n_delivery) == B.BIG_TEAM and big.tag("parts") >= 40
     for s in specs:
-        assert len(load_blueprint(s.blueprint)) == s.tag("parts")
+        bp = load_blueprint(s.blueprint)
+        assert len(bp) == s.tag("parts")
+        assert len({t.grip_width for t in bp.part_types.values()}) == 1  # one finger mount
     again = B.blueprint_specs(2, 3, tmp_path / "again", big=False)  # one seed, the same draws
     assert [(s.trial, s.n_assembly, s.n_delivery, s.tag("generator_seed")) for s in specs[:2]] == \
         [(s.trial, s.n_assembly, s.n_delivery, s.tag("generator_seed")) for s in again]
@@ -72,7 +74,7 @@ SLOW_CASES = [
     ("site", 2, {"structures": 2, "kinds": ("row", "stairs")}, 2, 2),
     ("pyramid", 3, {"base": 3, "depth": 1}, 1, 2),
     ("stairs", 4, {"steps": 3}, 1, 1),
-    ("mixed", 5, {"variant": "legs", "layers": 1, "legs": 1}, 2, 1),
+    ("wall", 5, {"length": 4, "height": 2, "bond": "running", "depth": 1}, 2, 1),
 ]
 
 

@@ -3,7 +3,8 @@
 ``youbotsim sweep blueprints --count N --seed S --out DIR`` (:func:`run_blueprint_sweep`):
 
 1. :func:`blueprint_specs` draws, from ``numpy.random.default_rng(seed)``, ``N`` blueprints
-   (kinds cycled through :data:`~youbotsim.generate.KINDS` in a drawn order, each with a drawn
+   (kinds cycled through :data:`~youbotsim.generate.PHYSICS_KINDS` in a drawn order: every
+   kind whose parts one finger mount grips, each with a drawn
    generator seed, so every kind appears) and a team of 1-3 assembly and 1-3 delivery robots
    for each; the files go to ``DIR/blueprints/`` (kept: a failure can be rerun from its file).
    With ``big``, one more: a structure of :data:`BIG_OPTIONS` (40 cubes) for 4 + 4 robots.
@@ -49,7 +50,7 @@ def blueprint_specs(count: int, seed: int, out: str | os.PathLike[str], calibrat
     Raises:
         ConfigError: ``count`` < 1 or ``seed`` < 0.
     """
-    from youbotsim.generate import KINDS
+    from youbotsim.generate import PHYSICS_KINDS as KINDS
 
     if count < 1:
         raise ConfigError("--count", None, f"must be >= 1, got {count}")

@@ -12,9 +12,9 @@ Modules:
 - :mod:`~youbotsim.generate.generate`: :func:`generate` and :func:`to_yaml`.
 """
 
-from youbotsim.generate.generate import KINDS, SITE_KINDS, Generated, Placed, generate, site_gap, to_yaml
+from youbotsim.generate.generate import KINDS, ONE_MOUNT_KINDS, PHYSICS_KINDS, SITE_KINDS, grip_widths, Generated, Placed, generate, site_gap, to_yaml
 from youbotsim.generate.parts import PART_TYPES, Piece
 from youbotsim.generate.shapes import BUILDERS, Shape
 
-__all__ = ["BUILDERS", "KINDS", "PART_TYPES", "SITE_KINDS", "Generated", "Piece", "Placed", "Shape", "generate",
+__all__ = ["BUILDERS", "KINDS", "ONE_MOUNT_KINDS", "PHYSICS_KINDS", "grip_widths", "PART_TYPES", "SITE_KINDS", "Generated", "Piece", "Placed", "Shape", "generate",
            "site_gap", "to_yaml"]

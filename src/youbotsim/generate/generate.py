@@ -4,7 +4,8 @@
 set of options) gives one file. Steps:
 
 1. the structures: one shape of the kind (:mod:`~youbotsim.generate.shapes`), or for ``site``
-   ``structures`` shapes of kinds drawn among :data:`SITE_KINDS`;
+   ``structures`` shapes of the ``kinds`` given, or else of kinds drawn among
+   :data:`ONE_MOUNT_KINDS` that share one grip width (beams or cubes: one finger mount);
 2. each turned by its ``yaw`` and shifted by its ``offset`` (drawn unless given), the
    structures of a site kept :func:`site_gap` apart (outline to outline: a robot's placement
    station in front of one structure stays clear of the next);
@@ -28,12 +29,25 @@ from youbotsim.blueprint import Blueprint, Part, PartType, Pose, part_boxes, sup
 from youbotsim.errors import ConfigError
 from youbotsim.generate.parts import PART_TYPES, Piece
 from youbotsim.generate.reach import ReachModel, default_reach_model, reach_first
-from youbotsim.generate.shapes import BUILDERS, Shape
+from youbotsim.generate.shapes import BUILDERS, KIND_TYPES, Shape
 
 #: every kind :func:`generate` makes
 KINDS = tuple(BUILDERS) + ("site",)
-#: kinds a ``site`` draws its structures from
+#: kinds a ``site`` may be given (``kinds`` option)
 SITE_KINDS = ("cabin", "wall", "row", "pyramid", "stairs", "mixed")
+
+
+def grip_widths(kind: str) -> tuple[float, ...]:
+    """The grip widths of the part types of a single-structure ``kind`` [m], sorted."""
+    return tuple(sorted({PART_TYPES[t].grip_width for t in KIND_TYPES[kind]}))
+
+
+#: kinds whose parts one finger mount grips (the team scene sets one mount for every robot:
+#: the beam's 24 mm grip and the 40 mm cubes need two, so ``mixed`` is for the blueprint layer
+#: and the abstract simulator, not for the physics team)
+ONE_MOUNT_KINDS = tuple(k for k in SITE_KINDS if len(grip_widths(k)) == 1)
+#: kinds the physics team can build: the one-mount kinds and sites drawn from them
+PHYSICS_KINDS = ONE_MOUNT_KINDS + ("site",)
 #: offsets of a single structure are drawn in a disc of this radius [m] unless given
 OFFSET_RADIUS = 1.0
 #: placement attempts for a site's structures before giving up
@@ -119,10 +133,14 @@ def _structures(kind: str, rng: np.random.Generator, options: Mapping[str, Any],
     n = int(rng.integers(2, 4)) if n is None else int(n)
     if not 1 <= n <= 8:
         raise ConfigError("--structures", None, f"must be in 1..8, got {n}")
-    kinds = options.get("kinds") or SITE_KINDS
-    for k in kinds:
+    kinds = options.get("kinds")
+    for k in kinds or ():
         if k not in SITE_KINDS:
             raise ConfigError("--kinds", k, f"expected some of {', '.join(SITE_KINDS)}")
+    if not kinds:  # one finger mount for the whole site: draw a grip width, then kinds of it
+        widths = sorted({grip_widths(k)[0] for k in ONE_MOUNT_KINDS})
+        width = widths[int(rng.integers(len(widths)))]
+        kinds = tuple(k for k in ONE_MOUNT_KINDS if grip_widths(k) == (width,))
     shapes = [_shape(str(kinds[int(rng.integers(len(kinds)))]), rng, {}) for _ in range(n)]
     gap = site_gap(model)
     centre = (0.0, 0.0) if offset is None else (float(offset[0]), float(offset[1]))

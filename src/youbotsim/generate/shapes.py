@@ -205,6 +205,13 @@ def mixed(rng: np.random.Generator, variant: str | None = None, layers: int | No
     return Shape("mixed", tuple(pieces), {"variant": variant, "layers": layers})
 
 
+#: the part types each kind is made of
+KIND_TYPES: dict[str, tuple[str, ...]] = {
+    "cabin": ("beam",), "wall": ("blue_cube", "red_cube"), "row": ("blue_cube", "red_cube"),
+    "pyramid": ("blue_cube", "red_cube"), "stairs": ("blue_cube", "red_cube"),
+    "mixed": ("beam", "blue_cube", "red_cube"),
+}
+
 #: builder of each single-structure kind
 BUILDERS: dict[str, Callable[..., Shape]] = {
     "cabin": cabin, "wall": wall, "row": row, "pyramid": pyramid, "stairs": stairs, "mixed": mixed,
