@@ -126,7 +126,7 @@ def _rows(records: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
             "placed": sum(1 for p in parts if p.get("placed_at") is not None),
             "runtime_s": r.get("runtime_s"), "cpu_s": wall.get("cpu_time_s"),
             "real_time_factor": wall.get("real_time_factor"),
-            "failure": reason or "", "class": failure_class(" ".join(x for x in (reason, detail) if x)),
+            "failure": reason or "", "class": "" if r.get("success") else (failure_class(reason) or "physical"),
             "first_failed_step": detail or "",
         })
     return rows
