@@ -36,7 +36,7 @@ from youbotsim.motion.navigation import (
 )
 from youbotsim.executor.executor import COST_MAP_MARGIN, PART_CLEARANCE
 from youbotsim.motion.trajectory import BaseLimits
-from youbotsim.physics.scene import BUILD_AREA_HALF, TeamConfig, TeamScene, build_team_scene
+from youbotsim.physics.scene import TeamConfig, TeamScene, build_team_scene
 
 ARM_OFFSET = np.array([0.45, 0.0])  # arm marker in the base frame [m]
 DT = 0.002
@@ -304,13 +304,15 @@ def test_arena_cost_map_zones_and_keep_out(tower: Blueprint, tower_scene: TeamSc
     cm = _team_map(scene, tower)
     station = scene.cache.of_type("beam")[0].station[:2]
     assert cm.zone_at((0.0, -1.5)) == ["cache"]
-    assert cm.zone_at((0.0, BUILD_AREA_HALF + 0.2)) == ["build_area"]
+    area_half = scene.build_areas[0].half_extents[0]  # the default area: square, at the origin
+    assert scene.build_areas[0].center == pytest.approx((0.0, 0.0))
+    assert cm.zone_at((0.0, area_half + 0.2)) == ["build_area"]
     assert not cm.lethal[cm.cell_of(station)]  # a cache station is reachable
     assert cm.lethal[cm.cell_of(scene.cache.center)] and cm.lethal[cm.cell_of((0.0, 0.0))]
     # from a start pose north of the build area to a cache station: around, not through
     path = plan_path(cm, scene.start_poses[1][:2], station)
     pts = _polyline_points(path.waypoints)
-    half = BUILD_AREA_HALF + ARENA_ZONE_MARGIN
+    half = area_half + ARENA_ZONE_MARGIN
     depth = np.minimum(half - np.abs(pts[:, 0]), half - np.abs(pts[:, 1]))
     assert np.max(depth) < cm.resolution  # at most a corner grazed by a diagonal step
     assert len(path.waypoints) <= 6

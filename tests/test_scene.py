@@ -456,6 +456,6 @@ def test_same_controls_give_bit_identical_states() -> None:
 
 
 def test_cache_too_close_to_the_structure_is_a_config_error() -> None:
-    with pytest.raises(ConfigError, match="move the cache"):
+    with pytest.raises(ConfigError, match="from build area 0"):
         build_team_scene(blueprint("tower"), TeamConfig(n_robots=1, cache_center=(0.0, -0.6)))
     assert build_team_scene(blueprint("tower"), TeamConfig(n_robots=1, cache_center=(0.0, -1.2))).cache

@@ -11,9 +11,9 @@ from conftest import blueprint_file
 from youbotsim.blueprint import load_blueprint
 from youbotsim.executor.cache import CACHE, CacheKeeper
 from youbotsim.executor.executor import AGENT_MESSAGES, TeamExecutor
-from youbotsim.executor.layout import HOME_RADIUS, plan_layout
+from youbotsim.executor.layout import plan_layout
 from youbotsim.motion.ik import ArmIK
-from youbotsim.physics.scene import BUILD_AREA_HALF, TeamConfig, build_team_scene
+from youbotsim.physics.scene import TeamConfig, build_team_scene
 from youbotsim.physics.world import World
 from youbotsim.skills.base import Radio, RobotContext, arena_cost_map
 from youbotsim.skills.params import SkillParams
@@ -47,7 +47,7 @@ def _ctx(scene) -> RobotContext:
 def test_layout_keeps_robots_apart_and_outside_the_build_area(tower, tower_scene, n_asm, n_del):
     team = _team(n_asm, n_del)
     radius = tower_scene.robot_geometry.radius
-    lay = plan_layout(team, tower, _ctx(tower_scene), radius)
+    lay = plan_layout(team, tower, _ctx(tower_scene), tower_scene.cache.center)
     assert set(lay.homes) == set(team.assembly) == set(lay.cells)
     assert set(lay.waits) == {(d, a) for d in team.delivery for a in team.assembly}
     for a, (x, y, _) in lay.homes.items():
@@ -77,21 +77,20 @@ def test_layout_is_deterministic(tower, tower_scene):
     team = _team(2, 2)
     ctx = _ctx(tower_scene)
     r = tower_scene.robot_geometry.radius
-    lay = plan_layout(team, tower, ctx, r)
-    again = plan_layout(team, tower, ctx, r)
+    lay = plan_layout(team, tower, ctx, tower_scene.cache.center)
+    again = plan_layout(team, tower, ctx, tower_scene.cache.center)
     assert lay.homes == again.homes and lay.waits == again.waits
-    # two assembly robots: one west, one east of the build area
+    # two assembly robots: one west, one east of the build area (the flanks of the cache lane)
     xs = sorted(h[0] for h in lay.homes.values())
-    assert xs[0] < -BUILD_AREA_HALF and xs[1] > BUILD_AREA_HALF
-    # three: west, east and north (the cache is south)
-    lay3 = plan_layout(_team(3, 2), tower, ctx, r)
-    sides = sorted((round(h[0], 3), round(h[1], 3)) for h in lay3.homes.values())
-    R = HOME_RADIUS
-    assert sides == [(-R, 0.0), (0.0, R), (R, 0.0)]
+    assert xs[0] < -r - 0.16 and xs[1] > r + 0.16
+    # three: west, east and one on the side away from the cache (south)
+    lay3 = plan_layout(_team(3, 2), tower, ctx, tower_scene.cache.center)
+    ys = sorted(h[1] for h in lay3.homes.values())
+    assert ys[-1] > r + 0.16 and all(abs(y) < 0.2 for y in ys[:2])
 
 
 def test_turned_cells_turn_about_the_receivers_home(tower, tower_scene):
-    lay = plan_layout(_team(2, 2), tower, _ctx(tower_scene), tower_scene.robot_geometry.radius)
+    lay = plan_layout(_team(2, 2), tower, _ctx(tower_scene), tower_scene.cache.center)
     for a, home in lay.homes.items():
         cells = lay.turned_cells(a, _ctx(tower_scene))
         assert cells[0] is lay.cells[a] and len(cells) == 3
@@ -104,8 +103,8 @@ def test_turned_cells_turn_about_the_receivers_home(tower, tower_scene):
 def test_old_module_keeps_the_names():
     from youbotsim.executor import team
 
-    for name in ("TeamExecutor", "WAIT_PHASES", "AGENT_MESSAGES", "CACHE", "HOME_RADIUS", "CacheKeeper",
-                 "plan_layout", "TeamLayout", "ActivityRecord", "HandoffRecord", "Placement"):
+    for name in ("TeamExecutor", "WAIT_PHASES", "AGENT_MESSAGES", "CACHE", "CacheKeeper",
+                 "layout_of", "TeamLayout", "ActivityRecord", "HandoffRecord", "Placement"):
         assert hasattr(team, name), name
 
 
@@ -161,15 +160,16 @@ def test_executor_deploys_over_the_network_only():
 @pytest.mark.parametrize("n_asm,n_del", [(1, 3), (3, 3), (2, 4)])
 def test_delivery_robots_start_clear_of_the_layout_and_the_cache(tower, tower_scene, n_asm, n_del):
     # a delivery robot with nothing to do yet stays where it started: not in anyone's way
-    from youbotsim.trial.runner import CACHE_CENTER, start_poses
+    from youbotsim.trial.deploy import deploy, scene_config
 
-    trial_scene = build_team_scene(tower, TeamConfig(n_robots=n_asm + n_del, cache_center=CACHE_CENTER,
-                                                     start_poses=start_poses(n_asm, n_del)))
     team = _team(n_asm, n_del)
+    site = deploy(tower, "tower.yaml", team.assembly, team.delivery, SkillParams())
+    trial_scene = build_team_scene(tower, scene_config(site, team.names, None))
     radius = tower_scene.robot_geometry.radius
-    lay = plan_layout(team, tower, _ctx(tower_scene), radius)
+    lay = plan_layout(team, tower, _ctx(tower_scene), trial_scene.cache.center)
+    assert lay.homes == {a: (h[0], h[1], pytest.approx(h[2])) for a, h in site.homes.items()}
     clear = 2 * radius + 0.05 + 0.05
     spots = [h[:2] for h in lay.homes.values()] + [c.giver_station[:2] for c in lay.cells.values()]
     spots += [w[:2] for w in lay.waits.values()] + [s.station[:2] for s in trial_scene.cache.slots]
-    for p in start_poses(n_asm, n_del)[n_asm:]:
+    for p in trial_scene.start_poses[n_asm:]:
         assert all(math.dist(p[:2], q) >= clear for q in spots), p

@@ -89,11 +89,13 @@ def place_skill(ctx: RobotContext, pose: Pose, home: BasePose | None) -> Skill:
     return approach_then_place(ctx, PlaceAtPose(ctx, pose), home)
 
 
-def approach_then_place(ctx: RobotContext, place: PlaceAtPose, home: BasePose | None) -> Skill:
-    """Drive to :data:`PLACE_APPROACH` behind the placement station, facing the structure,
-    run ``place`` (which drives straight in and backs out), then return to ``home`` (an idle
-    robot parked at the structure would block the others' paths and the cache)."""
-    approach = backed_off(place.station, PLACE_APPROACH)
+def approach_then_place(ctx: RobotContext, place: PlaceAtPose, home: BasePose | None,
+                        approach: BasePose | None = None) -> Skill:
+    """Drive to ``approach`` (default: :data:`PLACE_APPROACH` behind the placement station),
+    facing as at the station, run ``place`` (which drives straight in and backs out), then
+    return to ``home`` (an idle robot parked at the structure would block the others' paths
+    and the cache)."""
+    approach = approach or backed_off(place.station, PLACE_APPROACH)
     steps: list[Step] = [
         ("approach", lambda o: Navigate(ctx, NavGoal(approach))),
         ("place", lambda o: place),
@@ -102,6 +104,12 @@ def approach_then_place(ctx: RobotContext, place: PlaceAtPose, home: BasePose | 
         steps.append(("home", lambda o: Navigate(ctx, NavGoal(home))))
     chain = Chain(steps)
     return ChainWithRecovery(chain, place, lambda: after_release_recovery(ctx, place, home))
+
+
+#: one placement candidate as the executor runs it: its plans (the part either way round),
+#: the pose where the robot turns before it drives in and the one it backs off to after the
+#: release (``None``: straight back from the station)
+PlacementGroup = tuple[Sequence[PlacementPlan], "BasePose | None", "BasePose | None"]
 
 
 class CandidatePlacement(Skill):
@@ -116,26 +124,27 @@ class CandidatePlacement(Skill):
     Args:
         ctx: the robot's context; it holds the part.
         pose: the blueprint pose.
-        groups: the candidates' plans, best first (non-empty).
+        groups: the candidates, best first (non-empty): each its plans, the pose where the
+            robot turns before driving in (``None``: :data:`PLACE_APPROACH` straight back) and
+            the one it backs off to after the release (``None``: ``retreat_distance`` back).
         home: where to go after a placement (``None``: stay).
         failed: the caller's list of (stations, reason) of failed groups (appended to).
     """
 
-    def __init__(self, ctx: RobotContext, pose: Pose, groups: Sequence[Sequence[PlacementPlan]],
+    def __init__(self, ctx: RobotContext, pose: Pose, groups: Sequence[PlacementGroup],
                  home: BasePose | None, failed: list[tuple[tuple[BasePose, ...], str]]) -> None:
         super().__init__()
         if not groups:
             raise PlanningError("no placement candidate to try")
         self.ctx = ctx
         self.pose = pose
-        self.groups = [list(g) for g in groups]
+        self.groups = [(list(g[0]), g[1], g[2]) for g in groups]
         self.home = home
         self.failed = failed
         self.reasons: list[str] = []
         self._log: list[PhaseEntry] = []
         self._k = 0
-        self.place = PlaceAtPose(ctx, pose, plans=self.groups[0])
-        self.current: Skill = approach_then_place(ctx, self.place, home)
+        self.place, self.current = self._build(0)
         self.chain = None
 
     @property
@@ -146,7 +155,12 @@ class CandidatePlacement(Skill):
         return sorted(self._log + phase_log_of(self.current), key=lambda e: e[1])
 
     def _stations(self) -> tuple[BasePose, ...]:
-        return tuple(tuple(round(float(v), 6) for v in o.station) for o in self.groups[self._k])  # type: ignore[misc]
+        return tuple(tuple(round(float(v), 6) for v in o.station) for o in self.groups[self._k][0])  # type: ignore[misc]
+
+    def _build(self, k: int) -> tuple[PlaceAtPose, Skill]:
+        plans, approach, retreat = self.groups[k]
+        place = PlaceAtPose(self.ctx, self.pose, plans=plans, retreat_pose=retreat)
+        return place, approach_then_place(self.ctx, place, self.home, approach)
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         self.begin(obs.t)
@@ -158,7 +172,7 @@ class CandidatePlacement(Skill):
             return cmd
         reason = self.current.reason or "failed"
         self._log += phase_log_of(self.current)
-        self.reasons.append(f"candidate {self._k + 1} at {_fmt(self.groups[self._k][0].station)}: {reason}")
+        self.reasons.append(f"candidate {self._k + 1} at {_fmt(self.groups[self._k][0][0].station)}: {reason}")
         self.failed.append((self._stations(), reason))
         released = gripper_opened(self.place)
         if released or self.ctx.held is None:
@@ -168,8 +182,7 @@ class CandidatePlacement(Skill):
             self.fail(obs.t, f"every placement candidate failed: {'; '.join(self.reasons)}")
             return cmd
         self._k += 1
-        self.place = PlaceAtPose(self.ctx, self.pose, plans=self.groups[self._k])
-        nxt = approach_then_place(self.ctx, self.place, self.home)
+        self.place, nxt = self._build(self._k)
         carry = MoveArm(self.ctx, [carry_pose(self.ctx.ik, self.ctx.held.T_tool_part, q_ref=obs.q_arm)])
         self.current = _Then(carry, nxt)
         return cmd
@@ -227,7 +240,7 @@ def after_release_recovery(ctx: RobotContext, place: PlaceAtPose, home: BasePose
         return straight_up(ctx, T_from, place.T_tool_target, (ctx.params.lift_height, 0.06, 0.04, 0.03, 0.02))
 
     def retreat(o: RobotObservation) -> Skill:
-        return Navigate(ctx, NavGoal(backed_off(place.station, ctx.params.retreat_distance)))
+        return Navigate(ctx, NavGoal(place.retreat_goal()))
 
     # back away before folding the arm: a joint move to the carry pose at the station sweeps
     # the open fingers back through the part just placed

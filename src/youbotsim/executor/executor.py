@@ -456,16 +456,17 @@ class TeamExecutor:
                                      T_tool_part=ctx.held.T_tool_part, keep_clear=keep,
                                      geometry=self.site.geometry)
         bad = {st for stations, _ in failed for st in stations}
-        groups: list[list[Any]] = []
-        last: tuple[float, bool] | None = None
+        groups: list[Any] = []
+        last: tuple[Any, ...] | None = None
         for c in cands:
             if tuple(round(float(v), 6) for v in c.station) in bad:
                 continue
-            key = (c.cost, c.plan.high)
+            # straight-in candidates of one rank are one group; a sideways one stands alone
+            key = (c.cost, c.plan.high) if c.approach is None else (c.cost, c.plan.high, c.approach)
             if key != last:
-                groups.append([])
+                groups.append(([], c.approach, c.retreat))
                 last = key
-            groups[-1].append(c.plan)
+            groups[-1][0].append(c.plan)
         return groups
 
     # ------------------------------------------------------------ where to go

@@ -9,17 +9,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Mapping
+from typing import Any, Mapping, Sequence
 
+from youbotsim.blueprint import Blueprint
 from youbotsim.motion.planar import Pose2, wrap_angle
-from youbotsim.site.plan import WAIT_BACK, SitePlan
+from youbotsim.site.plan import WAIT_BACK, SitePlan, plan_site
+from youbotsim.site.reach import ReachRobot
 from youbotsim.skills.base import RobotContext
 from youbotsim.skills.handoff import HandoffCell, cell_facing
 
 #: a base pose in the world frame: x [m], y [m], yaw [rad]
 BasePose = Pose2
 
-__all__ = ["WAIT_BACK", "BasePose", "TeamLayout", "layout_of"]
+__all__ = ["WAIT_BACK", "BasePose", "TeamLayout", "layout_of", "plan_layout"]
 
 
 @dataclass(frozen=True)
@@ -50,3 +52,13 @@ def layout_of(site: SitePlan) -> TeamLayout:
     """The team layout of a site plan."""
     homes = {a: (float(h[0]), float(h[1]), wrap_angle(float(h[2]))) for a, h in site.homes.items()}
     return TeamLayout(homes=homes, cells=dict(site.cells), waits=dict(site.waits))
+
+
+def plan_layout(team: Any, blueprint: Blueprint, ctx: RobotContext,
+                cache_center: Sequence[float] | None = None) -> TeamLayout:
+    """The layout the site plan gives ``team`` (an :class:`~youbotsim.team.agents.Team`) for
+    ``blueprint``, with ``ctx``'s arm and parameters and the cache at ``cache_center`` (x, y)
+    [m] (default: where the plan puts it)."""
+    base = ReachRobot.default(ctx.params)
+    robot = ReachRobot(ctx.ik, ctx.params, base.base_half, base.radius)
+    return layout_of(plan_site(blueprint, team.assembly, team.delivery, robot, cache_center=cache_center))

@@ -72,14 +72,56 @@ def point_rect_distance(p: Sequence[float], r: Rect) -> float:
 def points_rects_distance(points: np.ndarray, rects: Sequence[Rect]) -> np.ndarray:
     """Distance of every point (n x 2) to the nearest of ``rects`` [m] (inf if none)."""
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
-    out = np.full(len(pts), np.inf)
-    for r in rects:
-        c, s = math.cos(r.yaw), math.sin(r.yaw)
-        d = pts - np.asarray(r.center)
-        u = np.abs(c * d[:, 0] + s * d[:, 1]) - r.half[0]
-        v = np.abs(-s * d[:, 0] + c * d[:, 1]) - r.half[1]
-        out = np.minimum(out, np.hypot(np.maximum(u, 0.0), np.maximum(v, 0.0)))
+    if not len(rects) or not len(pts):
+        return np.full(len(pts), np.inf)
+    arr = _rect_array(tuple(rects))
+    d = pts[:, None, :] - arr[None, :, 0:2]
+    c, s = arr[None, :, 4], arr[None, :, 5]
+    u = np.abs(c * d[..., 0] + s * d[..., 1]) - arr[None, :, 2]
+    v = np.abs(-s * d[..., 0] + c * d[..., 1]) - arr[None, :, 3]
+    return np.hypot(np.maximum(u, 0.0), np.maximum(v, 0.0)).min(axis=1)
+
+
+def points_within(points: np.ndarray, rects: Sequence[Rect], dist: float) -> np.ndarray:
+    """Which points (n x 2) lie within ``dist`` [m] of one of ``rects``: the same as
+    ``points_rects_distance(points, rects) <= dist``, with a k-d tree on the rectangles'
+    centres so only near pairs are measured (for many points and rectangles)."""
+    from scipy.spatial import cKDTree
+
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    out = np.zeros(len(pts), dtype=bool)
+    if not len(rects) or not len(pts):
+        return out
+    arr = _rect_array(tuple(rects))
+    reach = float(np.max(np.hypot(arr[:, 2], arr[:, 3]))) + dist
+    tree = cKDTree(arr[:, :2])
+    hits = tree.query_ball_point(pts, reach)
+    i = np.repeat(np.arange(len(pts)), [len(h) for h in hits])
+    if not len(i):
+        return out
+    j = np.concatenate([np.asarray(h, dtype=int) for h in hits if len(h)])
+    d = pts[i] - arr[j, 0:2]
+    c, sn = arr[j, 4], arr[j, 5]
+    u = np.maximum(np.abs(c * d[:, 0] + sn * d[:, 1]) - arr[j, 2], 0.0)
+    v = np.maximum(np.abs(-sn * d[:, 0] + c * d[:, 1]) - arr[j, 3], 0.0)
+    close = np.hypot(u, v) <= dist
+    out[np.unique(i[close])] = True
     return out
+
+
+_RECT_ARRAYS: dict[tuple[Rect, ...], np.ndarray] = {}
+
+
+def _rect_array(rects: tuple[Rect, ...]) -> np.ndarray:
+    """(k x 6) centre x, y, half x, y, cos, sin of the rectangles (memoised by value)."""
+    arr = _RECT_ARRAYS.get(rects)
+    if arr is None:
+        arr = np.array([[r.center[0], r.center[1], r.half[0], r.half[1], math.cos(r.yaw), math.sin(r.yaw)]
+                        for r in rects])
+        if len(_RECT_ARRAYS) > 256:
+            _RECT_ARRAYS.clear()
+        _RECT_ARRAYS[rects] = arr
+    return arr
 
 
 def rects_overlap(a: Rect, b: Rect) -> bool:

@@ -42,7 +42,7 @@ from youbotsim.physics.arena import BUILD_AREA_MARGIN
 from youbotsim.physics.cache import CACHE_PICK_REACH, cache_extent
 from youbotsim.physics.team_config import BuildArea
 from youbotsim.scheduling.partition import partition
-from youbotsim.site.footprint import Rect, points_rects_distance
+from youbotsim.site.footprint import Rect, points_rects_distance, points_within
 from youbotsim.site.reach import PART_CLEARANCE, PLACE_APPROACH, ReachRobot, SiteGeometry, map_cells
 from youbotsim.skills.arm import outward_yaw
 from youbotsim.skills.handoff_geometry import HandoffCell, cell_facing
@@ -63,8 +63,10 @@ CACHE_EXTRA = 0.4
 SIDE_WEIGHT = 0.5
 #: home candidates: rings this far out from each structure's rectangle [m] ...
 RING_OFFSETS = tuple(0.5 + 0.1 * k for k in range(31))
-#: ... sampled this often along the ring [m]
+#: ... sampled this often along the ring [m], or in :data:`RING_SAMPLES` points around a
+#: larger structure
 RING_STEP = 0.1
+RING_SAMPLES = 160
 #: delivery robots' waiting poses: this far behind the giver station [m] ...
 WAIT_BACK = 0.75
 #: ... and this far apart sideways [m]
@@ -158,7 +160,7 @@ def work_points(blueprint: Blueprint, geo: SiteGeometry, robot: ReachRobot) -> n
                 pts.append(gp[None, :] - (d0 + backs)[:, None] * u[None, :])
     allp = np.concatenate(pts) if pts else np.zeros((0, 2))
     rects = list(geo.rects.values())
-    free = points_rects_distance(map_cells(allp), rects) > PART_CLEARANCE
+    free = ~points_within(map_cells(allp), rects, PART_CLEARANCE)
     # keep a station's drive points only where the station itself is free
     free3 = free.reshape(-1, 3)
     keep = np.repeat(free3[:, 0], 3) & free
@@ -263,10 +265,11 @@ def _ring_candidates(rect: Rect) -> tuple[np.ndarray, np.ndarray]:
     c, s = math.cos(rect.yaw), math.sin(rect.yaw)
     R = np.array([[c, -s], [s, c]])
     hx, hy = rect.half
+    step = max(RING_STEP, 4.0 * (hx + hy) / RING_SAMPLES)
     for o in RING_OFFSETS:
         local, yaws = [], []
         for side, (n, length) in enumerate((((1, 0), 2 * hy), ((0, 1), 2 * hx), ((-1, 0), 2 * hy), ((0, -1), 2 * hx))):
-            k = max(1, int(round(length / RING_STEP)))
+            k = max(1, int(round(length / step)))
             t = (np.arange(k) + 0.5) / k - 0.5
             nx, ny = n
             tx, ty = -ny, nx
@@ -275,7 +278,7 @@ def _ring_candidates(rect: Rect) -> tuple[np.ndarray, np.ndarray]:
             local.append(np.stack([np.broadcast_to(px, t.shape), np.broadcast_to(py, t.shape)], axis=1))
             yaws.append(np.full(k, math.atan2(ny, nx)))
             # the corner arc after this side
-            m = max(2, int(math.ceil(0.5 * math.pi * o / RING_STEP)))
+            m = max(2, int(math.ceil(0.5 * math.pi * o / step)))
             a = math.atan2(ny, nx) + (np.arange(1, m) / m) * 0.5 * math.pi
             corner = np.array([np.sign(math.cos(a[len(a) // 2])) * hx, np.sign(math.sin(a[len(a) // 2])) * hy])
             local.append(corner[None, :] + o * np.stack([np.cos(a), np.sin(a)], axis=1))
@@ -286,14 +289,15 @@ def _ring_candidates(rect: Rect) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate(pos), np.concatenate(head)
 
 
-def _wait_layouts(n_del: int) -> list[list[tuple[float, float]]]:
+def _wait_layouts(n_del: int, radius: float) -> list[list[tuple[float, float]]]:
     """Ways to queue ``n_del`` delivery robots behind a giver station: per robot (back,
-    sideways) [m]: centred, then all to one side, then all to the other."""
+    sideways) [m]: centred, then all to one side, then all to the other. A lone delivery robot
+    waits at the giver station itself."""
     out = []
     if n_del == 1:
         out.append([(0.0, 0.0)])
     else:
-        clear = 2.0 * 0.4 + 0.15  # the middle one of an odd number queues far enough back
+        clear = 2.0 * radius + HOME_EXTRA  # the middle one of an odd number queues far enough back
         centred = []
         for j in range(n_del):
             off = (j - 0.5 * (n_del - 1)) * WAIT_LATERAL
@@ -336,7 +340,7 @@ def _plan_homes(blueprint: Blueprint, geo: SiteGeometry, W: np.ndarray, robot: R
         return good
 
     base_ok = ok(pos) & ok(giver)
-    layouts = _wait_layouts(len(delivery))
+    layouts = _wait_layouts(len(delivery), robot.radius)
     wait_pts = []
     layout_ok = []
     for lay in layouts:

@@ -59,6 +59,18 @@ HIGH_COST = 0.05
 #: parts whose footprints come closer than this belong to one structure [m]: less than two
 #: stations' depth, so a robot can stand between two structures farther apart
 STRUCTURE_GAP = 0.5
+#: a robot turns (before it drives in, after it backed off) only where its covering circle
+#: keeps this much more from every part [m]: a turn next to a part sweeps the base's corners
+#: and the carried part over it
+TURN_MARGIN = 0.03
+#: where the straight-back approach has no room to turn (between two structures), the robot
+#: turns this far to the side instead and drives in sideways (the base is holonomic) [m]
+LATERAL_STEPS = tuple(round(0.3 + 0.1 * k, 3) for k in range(13))
+#: extra cost of a sideways approach, plus this per metre [rad-equivalent]
+LATERAL_COST, LATERAL_COST_PER_M = 0.3, 0.1
+#: a part whose top is lower than this passes under a carried part [m]
+#: (:data:`~youbotsim.skills.arm.CARRY_HEIGHT` less the held part's depth below the tool)
+UNDER_CARRY = 0.14
 
 
 @dataclass(frozen=True)
@@ -101,12 +113,18 @@ class Candidate:
         plan: the placement plan (station, tool poses, way).
         cost: rank (lower first).
         T_tool_part: the grasp it was planned for (the held part in the tool frame).
+        approach: where the robot turns before it drives in, facing as at the station
+            (``None``: ``PLACE_APPROACH`` straight back).
+        retreat: where it backs off to after the release (``None``: ``retreat_distance``
+            straight back).
     """
 
     part_id: str
     plan: PlacementPlan
     cost: float
     T_tool_part: np.ndarray = field(repr=False)
+    approach: tuple[float, float, float] | None = None
+    retreat: tuple[float, float, float] | None = None
 
     @property
     def station(self) -> tuple[float, float, float]:
@@ -143,6 +161,8 @@ class SiteGeometry:
     rects: dict[str, Rect]
     structure_of: dict[str, int]
     structures: tuple[Rect, ...]
+    #: part id -> the height of its top [m]
+    tops: dict[str, float] = field(default_factory=dict)
     #: (part id, grasp key) -> plans of :func:`_plans` (filled as they are asked for)
     plans: dict = field(default_factory=dict, repr=False, compare=False)
 
@@ -153,7 +173,12 @@ class SiteGeometry:
         groups = clusters(rects, STRUCTURE_GAP)
         of = {ids[k]: g for g, members in enumerate(groups) for k in members}
         boxes = tuple(enclosing_rect(rects[k] for k in members) for members in groups)
-        return SiteGeometry(dict(zip(ids, rects)), of, boxes)
+        tops = {}
+        for i in ids:
+            part = blueprint.part(i)
+            R = np.array(part.pose.rotation_matrix())
+            tops[i] = float(part.pose.position[2] + np.abs(R[2, :]) @ (0.5 * np.asarray(blueprint.type_of(i).size)))
+        return SiteGeometry(dict(zip(ids, rects)), of, boxes, tops)
 
     def center_of(self, part_id: str) -> tuple[float, float]:
         """Centre (x, y) of the structure holding ``part_id`` [m]."""
@@ -222,7 +247,7 @@ def drive_free(station: Sequence[float], backs: Sequence[float], rects: Sequence
 
 
 def _plans(blueprint: Blueprint, part_id: str, robot: ReachRobot, grasp: np.ndarray,
-           geo: SiteGeometry) -> list[tuple[PlacementPlan, float]]:
+           geo: SiteGeometry) -> list[tuple[PlacementPlan, float, tuple]]:
     """Reachable plans with free stations for one grasp: (plan, cost), unfiltered by placed
     parts and other robots (kept in ``geo.plans``)."""
     key = (part_id, tuple(np.round(grasp[:3, :], 9).ravel()), id(robot))
@@ -232,11 +257,10 @@ def _plans(blueprint: Blueprint, part_id: str, robot: ReachRobot, grasp: np.ndar
 
 
 def _plans_uncached(blueprint: Blueprint, part_id: str, robot: ReachRobot, grasp: np.ndarray,
-                    geo: SiteGeometry) -> list[tuple[PlacementPlan, float]]:
+                    geo: SiteGeometry) -> list[tuple[PlacementPlan, float, tuple]]:
     part = blueprint.part(part_id)
     T_part = pose_matrix(part.pose)
     center = geo.center_of(part_id)
-    rects = list(geo.rects.values())
     p = robot.params
     out = []
     for Tp, Tt in _tool_poses(T_part, grasp):
@@ -245,11 +269,77 @@ def _plans_uncached(blueprint: Blueprint, part_id: str, robot: ReachRobot, grasp
                 plan = plan_placement(robot.ik, p, Tp, Tt, yaw)
             except PlanningError:
                 continue
-            if not drive_free(plan.station, (PLACE_APPROACH, p.retreat_distance), rects):
+            dkey = ("drive", tuple(np.round(plan.station, 6)), id(robot))
+            if dkey not in geo.plans:
+                geo.plans[dkey] = drive_in(plan.station, robot, geo)
+            drive = geo.plans[dkey]
+            if drive is None:
                 continue
-            cost = angle_distance(yaw, high if plan.high else usual) + (HIGH_COST if plan.high else 0.0)
-            out.append((plan, round(cost, 9)))
+            cost = angle_distance(yaw, high if plan.high else usual) + (HIGH_COST if plan.high else 0.0) + drive[1]
+            out.append((plan, round(cost, 9), drive[0]))
     return out
+
+
+def turn_free(points: np.ndarray, rects: Sequence[Rect], robot: ReachRobot) -> bool:
+    """Whether the robot can turn at every one of ``points`` (n x 2): its covering circle
+    keeps :data:`TURN_MARGIN` from every rectangle."""
+    return bool(np.all(points_rects_distance(points, rects) >= robot.radius + TURN_MARGIN))
+
+
+def drive_in(station: Sequence[float], robot: ReachRobot, geo: SiteGeometry
+             ) -> tuple[tuple[tuple[float, float, float] | None, tuple[float, float, float] | None], float] | None:
+    """How the robot gets to ``station`` and away: ((approach, retreat), extra cost), ``None``
+    for straight back (``PLACE_APPROACH``, ``retreat_distance``), or a point
+    :data:`LATERAL_STEPS` to either side where it turns (both the approach and the retreat);
+    ``None`` if neither works. The drive lines' map cells keep out of the parts' keep-outs,
+    the turning points keep the covering circle clear, and a sideways drive keeps the base off
+    every part and the carried part clear of parts taller than :data:`UNDER_CARRY`."""
+    p = robot.params
+    rects = list(geo.rects.values())
+    s = np.asarray(station, dtype=float)
+    back = [backed_off(station, d)[:2] for d in (PLACE_APPROACH, p.retreat_distance)]
+    if drive_free(station, (PLACE_APPROACH, p.retreat_distance), rects) and turn_free(np.array(back), rects, robot):
+        return (None, None), 0.0
+    perp = np.array([-math.sin(s[2]), math.cos(s[2])])
+    tall = [geo.rects[q] for q, top in geo.tops.items() if top > UNDER_CARRY]
+    grown = [r.grown(BASE_MARGIN) for r in rects]
+    tries = [(lat, side) for lat in LATERAL_STEPS for side in (1.0, -1.0)]
+    ends = np.array([s[:2] + side * lat * perp for lat, side in tries])
+    can_turn = points_rects_distance(ends, rects) >= robot.radius + TURN_MARGIN
+    for (lateral, side), q, ok in zip(tries, ends, can_turn):
+        if ok:
+            n = max(2, int(math.ceil(lateral / (0.5 * MAP_RESOLUTION))) + 1)
+            line = s[:2][None, :] + np.linspace(0.0, 1.0, n)[:, None] * (q - s[:2])[None, :]
+            if not np.all(points_rects_distance(map_cells(line), rects) > PART_CLEARANCE):
+                continue
+            away = line[np.linalg.norm(line - s[:2], axis=1) > 0.15]
+            if tall and len(away) and points_rects_distance(away, tall).min() < robot.radius + TURN_MARGIN:
+                continue
+            if _base_sweep_hits(line[::4], float(s[2]), robot, grown):
+                continue
+            pose = (float(q[0]), float(q[1]), float(s[2]))
+            return (pose, pose), LATERAL_COST + LATERAL_COST_PER_M * lateral
+    return None
+
+
+def _base_sweep_hits(centres: np.ndarray, yaw: float, robot: ReachRobot, rects: Sequence[Rect]) -> bool:
+    """Whether the base footprint at any of ``centres`` (n x 2, heading ``yaw``) overlaps one
+    of ``rects``: a point of its outline (every 2 cm) inside a rectangle, or a rectangle's
+    corner inside the footprint."""
+    hx, hy = robot.base_half
+    k = max(2, int(math.ceil(2 * max(hx, hy) / 0.02)))
+    t = np.linspace(-1.0, 1.0, k)
+    outline = np.concatenate([np.stack([t * hx, np.full(k, s * hy)], 1) for s in (-1.0, 1.0)]
+                             + [np.stack([np.full(k, s * hx), t * hy], 1) for s in (-1.0, 1.0)])
+    c, sn = math.cos(yaw), math.sin(yaw)
+    R = np.array([[c, -sn], [sn, c]])
+    pts = (centres[:, None, :] + (outline @ R.T)[None, :, :]).reshape(-1, 2)
+    if np.any(points_rects_distance(pts, rects) <= 0.0):
+        return True
+    corners = np.concatenate([r.corners() for r in rects])
+    inside = points_rects_distance(corners[None, :, :].repeat(len(centres), 0).reshape(-1, 2)
+                                   - np.repeat(centres, len(corners), 0) + 0.0, [Rect((0.0, 0.0), (hx, hy), yaw)])
+    return bool(np.any(inside <= 0.0))
 
 
 def base_rect(station: Sequence[float], robot: ReachRobot) -> Rect:
@@ -293,7 +383,7 @@ def placement_candidates(
     out: list[Candidate] = []
     seen: set[tuple[float, ...]] = set()
     for g in grasps:
-        for plan, cost in _plans(blueprint, part_id, robot, g, geo):
+        for plan, cost, (approach, retreat) in _plans(blueprint, part_id, robot, g, geo):
             s = plan.station
             if any(math.hypot(s[0] - k[0], s[1] - k[1]) < clear for k in keep_clear):
                 continue
@@ -304,7 +394,7 @@ def placement_candidates(
             if key in seen:
                 continue
             seen.add(key)
-            out.append(Candidate(part_id, plan, cost, g))
+            out.append(Candidate(part_id, plan, cost, g, approach, retreat))
     out.sort(key=lambda c: (c.cost, c.plan.high))
     return out
 

@@ -85,6 +85,8 @@ class PlaceAtPose(ChainSkill):
             of the site plan with the part either way round); the skill takes the one needing
             the least wrist rotation. Default: planned from ``approach_yaw`` /
             ``structure_center``.
+        retreat_pose: where to back off to after the release (x [m], y [m], yaw [rad]);
+            default ``retreat_distance`` straight back.
     """
 
     name = "place"
@@ -98,6 +100,7 @@ class PlaceAtPose(ChainSkill):
         retreat: bool = True,
         symmetric: bool = True,
         plans: Sequence[PlacementPlan] | None = None,
+        retreat_pose: Sequence[float] | None = None,
     ) -> None:
         super().__init__()
         if ctx.held is None:
@@ -109,6 +112,9 @@ class PlaceAtPose(ChainSkill):
         self.symmetric = symmetric
         self.approach_yaw = approach_yaw
         self.structure_center = tuple(structure_center)
+        #: where the robot backs off to after the release (default: ``retreat_distance``
+        #: straight back from the station)
+        self.retreat_pose = None if retreat_pose is None else tuple(float(v) for v in retreat_pose)
         # reachability, checked now so a bad target fails at once
         self._options: list[PlacementPlan] = list(plans) if plans is not None else self._plan_options()
         if not self._options:
@@ -237,8 +243,15 @@ class PlaceAtPose(ChainSkill):
             path.append(solve_tool(ik, T, base, path[-1] if path else obs.q_arm))
         return MoveArm(self.ctx, path, p.approach_speed_scale)
 
+    def retreat_goal(self) -> tuple[float, float, float]:
+        """Where the robot backs off to after the release: :attr:`retreat_pose`, or
+        ``retreat_distance`` straight back from the station."""
+        if self.retreat_pose is not None:
+            return self.retreat_pose  # type: ignore[return-value]
+        return backed_off(self.station, self.ctx.params.retreat_distance)
+
     def _retreat(self, obs: RobotObservation) -> Skill:
-        goal = backed_off(self.station, self.ctx.params.retreat_distance)
+        goal = self.retreat_goal()
         return Navigate(self.ctx, NavGoal(base_pose=goal))
 
 
