@@ -10,15 +10,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pytest
+from conftest import blueprint_file
 
 from youbotsim.errors import ConfigError
+from youbotsim.scheduling.supply import SupplyEvent, SupplyTrigger
 from youbotsim.trial.record import comparable
 from youbotsim.trial.runner import (
-    SupplyRule,
+    Failure,
     TrialConfig,
-    draw_text,
     parse_failure,
     parse_supply,
     resolve_parameters,
@@ -26,20 +26,31 @@ from youbotsim.trial.runner import (
     run_trial,
 )
 
-BLUEPRINTS = Path(__file__).resolve().parents[1] / "blueprints"
-SQUARE = str(BLUEPRINTS / "square.yaml")
-TOWER = str(BLUEPRINTS / "tower.yaml")
-STAIRS = str(BLUEPRINTS / "stairs.yaml")
+SQUARE = str(blueprint_file("square"))
+TOWER = str(blueprint_file("tower"))
+STAIRS = str(blueprint_file("stairs"))
 
 
 # ------------------------------------------------------------------ parsing and config
 def test_parse_supply_events():
     rules = parse_supply("red_cube:out_after_first_placed,return+180")
-    assert rules == [SupplyRule("red_cube", "first_placed", 0.0, 0), SupplyRule("red_cube", "after_out", 180.0, None)]
+    assert rules == [SupplyEvent(0.0, "red_cube", 0, SupplyTrigger.FIRST_PLACED),
+                     SupplyEvent(180.0, "red_cube", None, SupplyTrigger.AFTER_OUT)]
+    assert rules == [SupplyEvent.after_first_placed("red_cube"), SupplyEvent.after_out(180.0, "red_cube")]
     assert parse_supply("beam:out@10,2@30.5,return@60") == [
-        SupplyRule("beam", "time", 10.0, 0), SupplyRule("beam", "time", 30.5, 2), SupplyRule("beam", "time", 60.0, None),
+        SupplyEvent(10.0, "beam", 0), SupplyEvent(30.5, "beam", 2), SupplyEvent(60.0, "beam", None),
     ]
     assert [r.describe() for r in rules] == ["red_cube:out_after_first_placed", "red_cube:return+180"]
+    assert [r.describe() for r in parse_supply("beam:out@10,2@30.5,3+5")] == ["beam:out@10", "beam:2@30.5", "beam:3+5"]
+
+
+@pytest.mark.parametrize("kwargs", [dict(time=-1.0), dict(time=float("nan")), dict(count=-1), dict(count=1.5),
+                                    dict(part_type=""), dict(trigger="soon")])
+def test_supply_events_check_their_fields(kwargs):
+    args = dict(time=1.0, part_type="beam", count=0, trigger="time") | kwargs
+    with pytest.raises(ConfigError) as err:
+        SupplyEvent(**args)
+    assert err.value.key == next(iter(kwargs))
 
 
 @pytest.mark.parametrize("text", ["red_cube", "red_cube:", ":out@1", "beam:out@-1", "beam:soon", "beam:out@x"])
@@ -56,8 +67,11 @@ def test_parse_supply_checks_the_type_against_the_blueprint():
 
 
 def test_parse_failure():
-    assert parse_failure("youbot3@120") == ("youbot3", 120.0)
-    assert parse_failure("2@1.5", ("youbot0", "youbot1", "youbot2")) == ("youbot2", 1.5)
+    assert parse_failure("youbot3@120") == Failure("youbot3", 120.0)
+    assert parse_failure("2@1.5", ("youbot0", "youbot1", "youbot2")) == Failure("youbot2", 1.5)
+    assert Failure("youbot3", 120.0).describe() == "youbot3@120"
+    with pytest.raises(ConfigError):
+        Failure("youbot3", -1.0)
     for bad in ("youbot3", "youbot3@", "@4", "youbot1@-2", "youbot1@nan"):
         with pytest.raises(ConfigError):
             parse_failure(bad)
@@ -105,12 +119,6 @@ def test_role_overrides_reach_only_that_roles_robots():
         with pytest.raises(ConfigError) as err:
             resolve_parameters(TrialConfig(SQUARE, overrides=(bad,)))
         assert err.value.key == key
-
-
-def test_draw_text_marks_pixels():
-    img = np.full((40, 200, 3), 90, dtype=np.uint8)
-    draw_text(img, "t= 12.5s", 4, 4, 2)
-    assert (img == 255).any() and (img < 90).any()
 
 
 # ------------------------------------------------------------------ end to end (physics)
@@ -172,7 +180,7 @@ def test_same_seed_same_record():
 
 def test_stall_watchdog_ends_a_trial_without_supply():
     # no beams in stock at all: nothing can be placed; the watchdog ends it as a failure
-    rec = run_trial(TrialConfig(SQUARE, 1, 1, seed=0, supply=(SupplyRule("beam", "time", 0.0, 0),),
+    rec = run_trial(TrialConfig(SQUARE, 1, 1, seed=0, supply=(SupplyEvent.at(0.0, "beam", 0),),
                                 stall_timeout=20.0))
     assert not rec["success"] and rec["failure"].startswith("stalled")
     assert rec["runtime_s"] < 25.0
@@ -260,12 +268,12 @@ def test_tower_record_is_deterministic():
 
 
 @pytest.mark.slow
-def test_tower_one_plus_three_with_the_calibration_completes():
+def test_tower_one_plus_three_with_the_calibration_completes(repo_root):
     # three givers queue at one cell; one whose waiting pose is blocked tries the others
     # (seed 8000 stalled at 5 of 12 before); the calibration's per-role speeds end to end
     from youbotsim.experiments.runner import load_calibration
 
-    cal = load_calibration(Path(TOWER).resolve().parents[1] / "experiments" / "calibration.yaml")
+    cal = load_calibration(repo_root / "experiments" / "calibration.yaml")
     rec = run_trial(TrialConfig(TOWER, 1, 3, seed=8000, overrides=cal))
     _check_complete(rec, 12)
     assert rec["parameters"]["overrides"]["delivery.base_speed"] == "0.8"

@@ -19,19 +19,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from youbotsim.trial import runner as trial
+    import youbotsim as ys
     from youbotsim.cli import figure2
 
     out = Path(args.out)
     print(f"square, 1 assembly + 1 delivery robot, seed {args.seed} (physics; takes a few minutes "
           "with video)", flush=True)
-    record = trial.demo(out / "square", seed=args.seed, video=not args.no_video)
-    ok = "success" if record.get("success") else f"failure: {record.get('failure')}"
-    print(f"  {ok}; runtime {record['runtime_s']:.1f} s simulated")
+    video = None if args.no_video else out / "square" / "trial.mp4"
+    record = ys.make("square", assembly=1, delivery=1, seed=args.seed, video=video).run()
+    record.write(out / "square" / "record.json")
+    ok = "success" if record.success else f"failure: {record.failure}"
+    print(f"  {ok}; runtime {record.runtime_s:.1f} s simulated")
     print(f"  wrote {out / 'square' / 'record.json'}")
     if not args.no_video:
         print(f"  wrote {out / 'square' / 'trial.mp4'}")
     if not args.no_figure2:
         print("Fig. 2: the airplane in the abstract simulator, 10 + 10 runs", flush=True)
         figure2.run(argparse.Namespace(runs=10, out=str(out / "figure2"), seed=0))
-    return 0 if record.get("success") else 1
+    return 0 if record.success else 1

@@ -24,7 +24,7 @@ import math
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, required=True, help="the trial's seed")
     p.add_argument("--blueprint", default="square",
-                   help="scene blueprint: a name in blueprints/ (square, stairs, ...) or a file (default square)")
+                   help="scene blueprint: a shipped name (square, stairs, ...) or a file (default square)")
     p.add_argument("--part-type", default=None, metavar="TYPE",
                    help="type of the part handed over (default: the blueprint's first part type)")
     p.add_argument("--video", default=None, help="write an MP4 of the trial to this file")
@@ -70,18 +70,21 @@ def run(args: argparse.Namespace) -> int:
                 holder["rec"] = VideoRecorder(world.model, args.video, fps=args.fps)
             holder["rec"](world)
 
+    from youbotsim.cli.validate import blueprint_file
     from youbotsim.skills.scenario import check_scenario, run_handoff
+
+    blueprint = blueprint_file(args.blueprint)
 
     if args.video and not str(args.video).lower().endswith(".mp4"):
         raise ConfigError("--video", None, f"must name a .mp4 file, got {args.video!r}")
     try:
-        check_scenario(args.blueprint, args.part_type)
+        check_scenario(blueprint, args.part_type)
     except ConfigError as exc:
         flag = "--part-type" if exc.key == "part_type" else "--blueprint"
         raise ConfigError(flag, None, exc.message) from None
     try:
         res = run_handoff(args.seed, params, world_config, on_tick=on_tick,
-                          receiver_params=receiver_params, blueprint=args.blueprint,
+                          receiver_params=receiver_params, blueprint=blueprint,
                           part_type=args.part_type)
     finally:
         if args.video and "rec" in holder:

@@ -13,7 +13,7 @@ from youbotsim.errors import ConfigError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("blueprint", help="blueprint YAML file (e.g. blueprints/tower.yaml)")
+    p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint YAML file")
     p.add_argument("--robots", type=int, default=4, help="number of youBots (default: 4)")
     p.add_argument("--out", required=True, help="output PNG file")
     p.add_argument("--width", type=int, default=1280, help="image width [px] (default: 1280)")
@@ -27,11 +27,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from youbotsim.viz import render  # sets MUJOCO_GL before mujoco is imported
     from youbotsim.blueprint import load_blueprint
+    from youbotsim.cli.validate import blueprint_file
     from youbotsim.physics.scene import TeamConfig, build_team_scene
 
     if not str(args.out).lower().endswith(".png"):
         raise ConfigError("--out", None, f"must name a .png file, got {args.out!r}")
-    blueprint = load_blueprint(args.blueprint)
+    blueprint = load_blueprint(blueprint_file(args.blueprint))
     scene = build_team_scene(blueprint, TeamConfig(n_robots=args.robots))
     data = scene.make_data()
     if args.placed:

@@ -1,15 +1,16 @@
 """``youbotsim run BLUEPRINT``: one assembly trial of the decentralized team on the physics.
 
-Writes ``DIR/record.json`` (schema: :mod:`youbotsim.trial.record`) and, with ``--video``,
+A thin shell over :func:`youbotsim.make`: ``BLUEPRINT`` is a shipped name (``square``) or a
+file. Writes ``DIR/record.json`` (schema: :mod:`youbotsim.trial.record`) and, with ``--video``,
 ``DIR/trial.mp4``. Prints one line with the outcome. Exit code 0 when the structure was
 completed and stands, 1 when the trial failed, 2 on bad input.
 
 Examples::
 
-    youbotsim run blueprints/square.yaml --assembly 1 --delivery 1 --seed 0 --out out/sq
-    youbotsim run blueprints/tower.yaml --assembly 2 --delivery 2 --fail youbot3@120 --out out/t
-    youbotsim run blueprints/stairs.yaml --supply red_cube:out_after_first_placed,return+180 --out out/st
-    youbotsim run blueprints/square.yaml --set grip_force=2 --set network.latency_s=0.5 --out out/x
+    youbotsim run square --assembly 1 --delivery 1 --seed 0 --out out/sq
+    youbotsim run tower --assembly 2 --delivery 2 --fail youbot3@120 --out out/t
+    youbotsim run stairs --supply red_cube:out_after_first_placed,return+180 --out out/st
+    youbotsim run square --set grip_force=2 --set network.latency_s=0.5 --out out/x
     youbotsim run blueprints/square.yaml --set assembly.arm_speed_scale=0.3 --out out/slow_assembler
 """
 
@@ -35,7 +36,7 @@ def _positive_float(text: str) -> float:
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("blueprint", help="blueprint file (e.g. blueprints/tower.yaml)")
+    p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint file")
     p.add_argument("--assembly", type=_positive_int, default=1, metavar="N", help="assembly robots (default 1)")
     p.add_argument("--delivery", type=_positive_int, default=1, metavar="M", help="delivery robots (default 1)")
     p.add_argument("--seed", type=_seed, default=0, metavar="S", help="the trial's seed (default 0)")
@@ -58,27 +59,27 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import sys
 
-    from youbotsim.blueprint import load_blueprint
+    import youbotsim as ys
+    from youbotsim.errors import ConfigError
     from youbotsim.skills.params import parse_set_pairs
-    from youbotsim.trial.runner import TrialConfig, parse_failure, parse_supply, resolve_parameters, run_trial
 
-    bp_path = Path(args.blueprint)
-    blueprint = load_blueprint(bp_path)  # BlueprintError: one line, exit 2
-    names = tuple(f"youbot{i}" for i in range(args.assembly + args.delivery))
-    supply = tuple(r for text in args.supply for r in parse_supply(text, blueprint))
-    failures = tuple(parse_failure(text, names) for text in args.fail)
-    pairs = tuple(parse_set_pairs(args.overrides).items())
-    kwargs = {} if args.max_time is None else {"max_time": float(args.max_time)}
-    config = TrialConfig(str(bp_path), args.assembly, args.delivery, args.seed, supply, failures, pairs, **kwargs)
-    resolve_parameters(config)  # bad --set values: one line, exit 2, before anything runs
     out = Path(args.out)
-    rec = run_trial(config, out, video=args.video)
-    util = ", ".join(f"{r['name']} ({r['role']}) {100 * r['utilization']:.1f} %" for r in rec["robots"])
-    h = rec["handoffs"]
-    status = "success" if rec["success"] else f"failure: {rec['failure']}"
+    try:
+        trial = ys.make(args.blueprint, assembly=args.assembly, delivery=args.delivery, seed=args.seed,
+                        supply=args.supply, failures=args.fail, params=parse_set_pairs(args.overrides),
+                        max_time=args.max_time, video=out / "trial.mp4" if args.video else None)
+    except ConfigError as exc:
+        if exc.source != "params":
+            raise
+        raise ConfigError("--set", exc.key, exc.message) from None
+    rec = trial.run()
+    rec.write(out / "record.json")
+    util = ", ".join(f"{r.name} ({r.role}) {100 * r.utilization:.1f} %" for r in rec.robots)
+    h = rec.handoffs
+    status = "success" if rec.success else f"failure: {rec.failure}"
     sys.stdout.write(
-        f"{blueprint.name} {args.assembly}+{args.delivery} seed {args.seed}: {status}; "
-        f"runtime {rec['runtime_s']:.1f} s; handoffs {h['successes']}/{h['attempts']}; utilization {util}; "
+        f"{trial.blueprint.name} {args.assembly}+{args.delivery} seed {args.seed}: {status}; "
+        f"runtime {rec.runtime_s:.1f} s; handoffs {h.successes}/{h.attempts}; utilization {util}; "
         f"record {out / 'record.json'}\n"
     )
-    return 0 if rec["success"] else 1
+    return 0 if rec.success else 1

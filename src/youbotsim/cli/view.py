@@ -13,7 +13,7 @@ import sys
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("blueprint", help="blueprint YAML file (e.g. blueprints/tower.yaml)")
+    p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint YAML file")
     p.add_argument("--robots", type=int, default=4, help="number of youBots (default: 4)")
     p.add_argument(
         "--placed", action="store_true", help="start with the parts at their blueprint poses"
@@ -33,9 +33,10 @@ def run(args: argparse.Namespace) -> int:
         )
         return 2
     from youbotsim.blueprint import load_blueprint
+    from youbotsim.cli.validate import blueprint_file
     from youbotsim.physics.scene import TeamConfig, build_team_scene
 
-    blueprint = load_blueprint(args.blueprint)
+    blueprint = load_blueprint(blueprint_file(args.blueprint))
     scene = build_team_scene(blueprint, TeamConfig(n_robots=args.robots))
     data = scene.make_data()
     if args.placed:

@@ -43,6 +43,7 @@ from youbotsim.team.agents import (
 from youbotsim.blueprint import Blueprint
 from youbotsim.errors import ConfigError
 from youbotsim.physics.network import LatencyModel, LossModel, Network, UniformLatency
+from youbotsim.scheduling.supply import SupplyEvent, SupplyTrigger
 
 CACHE = "cache"  #: network endpoint of the part cache (it announces supply changes)
 
@@ -72,15 +73,6 @@ class Timing:
         for k in ("fetch", "handoff", "jitter"):
             if not getattr(self, k) >= 0:
                 raise ConfigError("Timing", k, f"must be >= 0, got {getattr(self, k)}")
-
-
-@dataclass(frozen=True)
-class SupplyEvent:
-    """At ``time`` the cache holds ``count`` parts of ``part_type`` (0: extinguished)."""
-
-    time: float
-    part_type: str
-    count: int
 
 
 @dataclass
@@ -130,7 +122,9 @@ class AbstractSim:
         seed: seed of the run's generator.
         config: agents' scheduler options.
         timing: durations.
-        supply_events: cache count changes over time.
+        supply_events: cache count changes over time: timed events
+            (:meth:`SupplyEvent.at`) with a count; at ``time`` the cache holds ``count`` parts
+            of the type (0: extinguished).
         failures: robot name -> time at which it stops dead.
         cache_xy: cache location [m] (default: 1 m beyond the structure's -y edge, centred in x).
         latency: network latency model (default uniform 0.01 ... 0.05).
@@ -188,6 +182,8 @@ class AbstractSim:
         for ev in supply_events:
             if ev.part_type not in blueprint.part_types:
                 raise ConfigError("supply", ev.part_type, "is not a part type of the blueprint")
+            if ev.trigger is not SupplyTrigger.AT_TIME or ev.count is None:
+                raise ConfigError("supply", ev.describe(), "the abstract simulator takes timed events with a count (N@T)")
         self.supply_events = sorted(supply_events, key=lambda e: e.time)
         self.failures = dict(failures or {})
         for r in self.failures:

@@ -1,16 +1,15 @@
 """Headless rendering of team scenes (stills and frames for videos).
 
 Importing this module sets ``MUJOCO_GL=egl`` when it is unset, before MuJoCo is imported, so
-:class:`mujoco.Renderer` works without a display (Mesa llvmpipe on this kind of machine).
+:class:`mujoco.Renderer` works without a display (Mesa llvmpipe on a machine without a GPU).
 If MuJoCo was already imported with another backend, the variable no longer matters; import
 this module first in programs that render.
 
-Shadows are off by default: on the CPU renderer a 640 x 480 frame costs about 53 ms with
-shadows and 10 ms without (``reference/toolchain-notes.md``), and the scene reads well without
-them. Pass ``shadows=True`` for a still where they are worth the time (the team scene's light
-shines straight down because a slanted directional light speckles the floor with shadow acne on
-the CPU renderer). The team scene's offscreen buffer is 1920 x 1080
-(``<visual><global offwidth offheight>``): frames up to that size.
+Shadows are off by default: on the CPU renderer they cost about five times a frame without
+them, and the scene reads well without them. Pass ``shadows=True`` for a still where they are
+worth the time (the team scene's light shines straight down because a slanted directional
+light speckles the floor with shadow acne on the CPU renderer). The team scene's offscreen
+buffer is 1920 x 1080 (``<visual><global offwidth offheight>``): frames up to that size.
 """
 
 from __future__ import annotations
@@ -22,6 +21,7 @@ import sys
 _BACKEND_CHOSEN_ELSEWHERE = "mujoco" in sys.modules and "MUJOCO_GL" not in os.environ
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+import math  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import mujoco  # noqa: E402
@@ -42,7 +42,8 @@ class SceneRenderer:
         width: image width [px].
         height: image height [px].
         shadows: draw shadows (about 5x slower on the CPU).
-        camera: camera name, default the team scene's ``overview``.
+        camera: a camera name (default the team scene's ``overview``) or a free camera
+            (:func:`overhead_camera`).
         multisamples: anti-aliasing samples of the offscreen buffer (sets
             ``model.vis.quality.offsamples``; the team scene's default is 4). 0 roughly halves
             the cost of a frame on the CPU renderer: use it for videos.
@@ -55,7 +56,7 @@ class SceneRenderer:
         height: int = 720,
         *,
         shadows: bool = False,
-        camera: str = C.OVERVIEW_CAMERA,
+        camera: str | mujoco.MjvCamera = C.OVERVIEW_CAMERA,
         multisamples: int | None = None,
     ) -> None:
         if width <= 0 or height <= 0:
@@ -72,8 +73,7 @@ class SceneRenderer:
                 "mujoco was imported before youbotsim.viz.render with MUJOCO_GL unset and there is no "
                 "display; set MUJOCO_GL=egl or import youbotsim.viz.render first",
             )
-        cam_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
-        if cam_id < 0:
+        if isinstance(camera, str) and mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
             raise ConfigError("render", "camera", f"the model has no camera {camera!r}")
         if multisamples is not None:
             if multisamples < 0:
@@ -106,6 +106,35 @@ class SceneRenderer:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+#: the overhead camera looks north and this far down [deg]
+OVERHEAD_ELEVATION = 58.0
+
+
+def overhead_camera(
+    model: mujoco.MjModel,
+    extent: tuple[tuple[float, float], tuple[float, float]],
+    width: int,
+    height: int,
+) -> mujoco.MjvCamera:
+    """A free camera looking north and down at the plan-view box ``extent``
+    ((x_min, y_min), (x_max, y_max)) [m], framing it in a ``width`` x ``height`` [px] image.
+
+    The scene's ``overview`` camera frames the start poses, the cache and the build area, but
+    not the handoff cells and waiting poses of a team layout: a trial's video uses this one.
+    """
+    (x0, y0), (x1, y1) = extent
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.azimuth, cam.elevation = 90.0, -OVERHEAD_ELEVATION
+    half_w, half_d = 0.5 * (x1 - x0), 0.5 * (y1 - y0)
+    tan_v = math.tan(0.5 * math.radians(float(model.vis.global_.fovy)))
+    need = max(half_w / (tan_v * width / height),
+               half_d * math.sin(math.radians(OVERHEAD_ELEVATION)) / tan_v + half_d * 0.3)
+    cam.distance = 0.95 * need + 0.2
+    cam.lookat[:] = (0.5 * (x0 + x1), 0.5 * (y0 + y1) - 0.1 * half_d, 0.0)
+    return cam
 
 
 def render_still(

@@ -1,13 +1,11 @@
-"""Videos of simulations: frames at a fixed simulated frame rate, sim time on screen.
+"""Videos of simulations: frames at a fixed simulated frame rate, the simulated time on screen.
 
-:class:`VideoRecorder` is called after every control period (``recorder(world)``); it renders a
-frame whenever the simulated clock has passed the next frame instant (``k / fps``), so the video
-plays at real speed whatever the control period. Frames come from
-:class:`youbotsim.viz.render.SceneRenderer` (``mujoco.Renderer`` on EGL, shadows off by default:
-on the CPU a 640 x 480 frame costs about 10 ms without shadows and 53 ms with them, see
-``reference/toolchain-notes.md``; :attr:`VideoRecorder.render_seconds` measures ours) and are
-written by imageio-ffmpeg (H.264). The simulated time is stamped into the top-left corner
-with a small built-in bitmap font (no font files needed).
+:class:`VideoRecorder` is called after every control period (``recorder(world)``); frame ``k``
+shows the world at the first call at or after ``k / fps`` simulated seconds (when a control
+period spans several frame instants the frame is repeated), so the video plays at ``speed``
+times real speed whatever the control period. Frames come from
+:class:`youbotsim.viz.render.SceneRenderer` (``mujoco.Renderer`` on EGL) and are written by
+imageio-ffmpeg (H.264); the simulated time is drawn into the top-left corner with Pillow.
 """
 
 from __future__ import annotations
@@ -17,6 +15,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import time  # noqa: E402
+from functools import cache  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
@@ -25,41 +24,42 @@ from numpy.typing import NDArray  # noqa: E402
 
 from youbotsim.errors import ConfigError  # noqa: E402
 
-# 3x5 bitmap digits and a few signs, rows top to bottom
-_GLYPHS = {
-    "0": ("111", "101", "101", "101", "111"),
-    "1": ("010", "110", "010", "010", "111"),
-    "2": ("111", "001", "111", "100", "111"),
-    "3": ("111", "001", "111", "001", "111"),
-    "4": ("101", "101", "111", "001", "001"),
-    "5": ("111", "100", "111", "001", "111"),
-    "6": ("111", "100", "111", "101", "111"),
-    "7": ("111", "001", "001", "001", "001"),
-    "8": ("111", "101", "111", "101", "111"),
-    "9": ("111", "101", "111", "001", "111"),
-    ".": ("000", "000", "000", "000", "010"),
-    "s": ("000", "011", "110", "011", "110"),
-    "t": ("010", "111", "010", "010", "011"),
-    "=": ("000", "111", "000", "111", "000"),
-    " ": ("000", "000", "000", "000", "000"),
-}
+#: slack of the frame-instant comparison [s]
+_EPS = 1e-9
 
 
-def stamp_text(image: NDArray[np.uint8], text: str, scale: int = 4, margin: int = 10) -> None:
-    """Draw ``text`` (digits, '.', 's', 't', '=', ' ') in white on a dark box, top left, in place."""
-    w = len(text) * 4 * scale + 2 * scale
-    h = 7 * scale
-    image[margin:margin + h, margin:margin + w] = (image[margin:margin + h, margin:margin + w] * 0.3).astype(np.uint8)
-    x = margin + scale
-    for ch in text:
-        glyph = _GLYPHS.get(ch, _GLYPHS[" "])
-        for r, row in enumerate(glyph):
-            for c, bit in enumerate(row):
-                if bit == "1":
-                    y0 = margin + scale + r * scale
-                    x0 = x + c * scale
-                    image[y0:y0 + scale, x0:x0 + scale] = 255
-        x += 4 * scale
+@cache
+def _font(size: int) -> Any:
+    """Pillow's default font at ``size`` [px] (its small bitmap font without FreeType)."""
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=size)
+    except (TypeError, OSError, ImportError):  # Pillow < 10.1 or no FreeType
+        return ImageFont.load_default()
+
+
+def stamp_text(image: NDArray[np.uint8], text: str, size: int | None = None, margin: int = 10) -> None:
+    """Draw ``text`` in white on a darkened box in the top-left corner of an RGB ``image``,
+    in place.
+
+    Args:
+        size: font size [px] (default: 1/20 of the image height, at least 12).
+        margin: distance of the box from the image's edges [px].
+    """
+    from PIL import Image, ImageDraw
+
+    size = size or max(12, image.shape[0] // 20)
+    font = _font(size)
+    pad = max(2, size // 4)
+    x, y = margin + pad, margin + pad
+    left, top, right, bottom = font.getbbox(text)
+    y0, y1 = max(0, y + top - pad), min(image.shape[0], y + bottom + pad)
+    x0, x1 = max(0, x + left - pad), min(image.shape[1], x + right + pad)
+    image[y0:y1, x0:x1] = (image[y0:y1, x0:x1] * 0.3).astype(np.uint8)
+    pil = Image.fromarray(image)
+    ImageDraw.Draw(pil).text((x, y), text, fill=(255, 255, 255), font=font)
+    image[...] = np.asarray(pil)
 
 
 class VideoRecorder:
@@ -68,10 +68,15 @@ class VideoRecorder:
     Args:
         model: the compiled model (its offscreen buffer must fit the frame size).
         path: output ``.mp4`` file.
-        fps: frames per simulated second (also the playback rate: real speed).
+        fps: frames per simulated second.
         width, height: frame size [px].
+        speed: playback speed relative to simulated time (the file plays ``fps * speed``
+            frames per second).
         shadows: draw shadows (about 5x the CPU render cost).
-        camera: camera name (default the team scene's ``overview``).
+        camera: a camera name (default the team scene's ``overview``) or a free camera
+            (:func:`youbotsim.viz.render.overhead_camera`).
+        multisamples: anti-aliasing samples (0 roughly halves the CPU cost of a frame);
+            ``None``: the model's.
     """
 
     def __init__(
@@ -82,8 +87,10 @@ class VideoRecorder:
         width: int = 640,
         height: int = 480,
         *,
+        speed: float = 1.0,
         shadows: bool = False,
-        camera: str | None = None,
+        camera: Any = None,
+        multisamples: int | None = None,
     ) -> None:
         import imageio.v2 as imageio
 
@@ -92,31 +99,39 @@ class VideoRecorder:
 
         if not str(path).lower().endswith(".mp4"):
             raise ConfigError("--video", None, f"must name a .mp4 file, got {str(path)!r}")
-        if not fps > 0:
-            raise ConfigError("VideoRecorder", "fps", f"must be > 0, got {fps!r}")
+        for key, value in (("fps", fps), ("speed", speed)):
+            if not value > 0:
+                raise ConfigError("VideoRecorder", key, f"must be > 0, got {value!r}")
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.fps = float(fps)
         self._renderer = SceneRenderer(model, width, height, shadows=shadows,
-                                       camera=camera or C.OVERVIEW_CAMERA)
-        self._writer = imageio.get_writer(str(self.path), fps=self.fps, codec="libx264",
-                                          macro_block_size=8, quality=7)
+                                       camera=C.OVERVIEW_CAMERA if camera is None else camera,
+                                       multisamples=multisamples)
+        self._writer = imageio.get_writer(str(self.path), fps=self.fps * speed, codec="libx264",
+                                          macro_block_size=8, quality=7, ffmpeg_log_level="error")
         self._k = 0
         self.frames = 0
         #: wall time spent rendering and encoding [s]
         self.render_seconds = 0.0
 
     def __call__(self, world: Any) -> None:
-        """Render the frames due by the world's current simulated time."""
+        """Write the frames due by the world's current simulated time (``world.t``,
+        ``world.data``)."""
         t = float(world.t)
-        while self._k / self.fps <= t + 1e-9:
-            t0 = time.perf_counter()
-            img = self._renderer.render(world.data)
-            stamp_text(img, f"t={self._k / self.fps:6.1f} s".replace("  ", " "))
+        due = 0
+        while (self._k + due) / self.fps <= t + _EPS:
+            due += 1
+        if not due:
+            return
+        t0 = time.perf_counter()
+        img = self._renderer.render(world.data)
+        stamp_text(img, f"t = {t:.1f} s")
+        for _ in range(due):
             self._writer.append_data(img)
-            self.render_seconds += time.perf_counter() - t0
-            self._k += 1
-            self.frames += 1
+        self.render_seconds += time.perf_counter() - t0
+        self._k += due
+        self.frames += due
 
     @property
     def seconds_per_frame(self) -> float:

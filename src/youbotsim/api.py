@@ -1,0 +1,130 @@
+"""The Python entry point: make a trial, run it or step it, read its typed record.
+
+::
+
+    import youbotsim as ys
+
+    trial = ys.make("tower", assembly=2, delivery=2, seed=0,
+                    params={"assembly.grip_force": 8.0}, max_time=900.0)
+    record = trial.run()                      # or: while not trial.done: trial.step()
+    print(record.success, record.runtime_s, record.utilization)
+
+The blueprint is a shipped name (``"tower"``, :func:`youbotsim.assets.shipped_blueprints`), a
+file path or a :class:`~youbotsim.blueprint.Blueprint`. Supply changes are
+:class:`SupplyEvent` objects (or their command-line text), failures :class:`Failure` objects
+(or ``"youbot3@150"``); ``params`` takes the names of ``youbotsim run --set``
+(:mod:`youbotsim.trial.config`) with typed values. Everything is checked here, before the
+trial is built: a bad name or value raises :class:`~youbotsim.errors.ConfigError` naming it.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, Callable, Iterable, Mapping
+
+from youbotsim import assets
+from youbotsim import blueprint as _blueprint
+from youbotsim.blueprint import Blueprint
+from youbotsim.errors import ConfigError
+from youbotsim.scheduling.supply import SupplyEvent, SupplyTrigger, parse_supply
+from youbotsim.trial.config import ParamValue, TrialConfig, resolve_parameters
+from youbotsim.trial.loop import Extent, FrameSink, SinkFactory, Trial
+from youbotsim.trial.record import TrialRecord
+from youbotsim.trial.schedule import Failure, parse_failure
+
+__all__ = ["Failure", "SupplyEvent", "SupplyTrigger", "Trial", "TrialConfig", "TrialRecord", "load_blueprint",
+           "make"]
+
+
+def load_blueprint(name_or_path: str | os.PathLike[str]) -> Blueprint:
+    """Load and validate a blueprint: a shipped name (``"square"``) or a file path.
+
+    Raises:
+        ConfigError: neither a file nor a shipped name.
+        BlueprintError: an invalid blueprint.
+    """
+    return _blueprint.load_blueprint(assets.find_blueprint(name_or_path))
+
+
+def make(
+    blueprint: str | os.PathLike[str] | Blueprint,
+    *,
+    assembly: int = 1,
+    delivery: int = 1,
+    seed: int = 0,
+    supply: Iterable[SupplyEvent | str] = (),
+    failures: Iterable[Failure | str | tuple[str, float]] = (),
+    params: Mapping[str, ParamValue] | None = None,
+    max_time: float | None = None,
+    video: str | os.PathLike[str] | None = None,
+    on_step: Callable[[Any], None] | None = None,
+) -> Trial:
+    """Build a trial, checked and ready to :meth:`~Trial.run` or :meth:`~Trial.step`.
+
+    Args:
+        blueprint: a shipped name, a blueprint file or a loaded blueprint.
+        assembly: assembly robots (``youbot0 ...``).
+        delivery: delivery robots (after the assembly robots).
+        seed: the trial's seed.
+        supply: supply changes: :class:`SupplyEvent` objects or ``--supply`` text
+            (``"red_cube:out_after_first_placed,return+180"``).
+        failures: :class:`Failure` objects, ``(robot, time)`` pairs or ``--fail`` text
+            (``"youbot3@150"``).
+        params: parameter name -> value (``"grip_force": 8.0``, ``"network.latency_s": 0.5``,
+            ``"assembly.arm_speed_scale": 0.3``, ``"trial.stall_timeout": 120.0``, ...).
+        max_time: simulated time limit [s] (default 1800).
+        video: write an MP4 of the whole scene from above to this file.
+        on_step: called with the executor after every control period (until the end or
+            the structure's completion).
+
+    Raises:
+        ConfigError: a bad argument or parameter (named).
+        BlueprintError: an invalid blueprint.
+    """
+    bp = blueprint if isinstance(blueprint, Blueprint) else load_blueprint(blueprint)
+    names = tuple(f"youbot{i}" for i in range(assembly + delivery)) if _counts_ok(assembly, delivery) else None
+    events = tuple(e for s in supply for e in (parse_supply(s, bp) if isinstance(s, str) else (s,)))
+    stops = tuple(_failure(f, names) for f in failures)
+    kwargs = {} if max_time is None else {"max_time": _seconds(max_time)}
+    config = TrialConfig(bp, assembly, delivery, seed, events, stops, tuple(dict(params or {}).items()), **kwargs)
+    resolve_parameters(config, source="params")
+    sink = None
+    if video is not None:
+        if not str(video).lower().endswith(".mp4"):
+            raise ConfigError("video", None, f"must name a .mp4 file, got {str(video)!r}")
+        sink = _video(Path(video))
+    return Trial(config, video=sink, on_step=on_step)
+
+
+def _counts_ok(*counts: Any) -> bool:
+    return all(isinstance(n, int) and not isinstance(n, bool) for n in counts)
+
+
+def _seconds(value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError("make", "max_time", f"must be a number of seconds, got {value!r}")
+    return float(value)
+
+
+def _failure(spec: Failure | str | tuple[str, float], names: tuple[str, ...] | None) -> Failure:
+    if isinstance(spec, Failure):
+        return spec
+    if isinstance(spec, str):
+        return parse_failure(spec, names)
+    return Failure(*spec)
+
+
+def _video(path: Path) -> SinkFactory:
+    """A factory of the trial's video recorder: the whole team from above
+    (:func:`~youbotsim.viz.render.overhead_camera`), sim time on screen."""
+
+    def build(model: Any, extent: Extent, config: TrialConfig) -> FrameSink:
+        from youbotsim.viz.render import overhead_camera
+        from youbotsim.viz.video import VideoRecorder
+
+        w, h = config.video_size
+        return VideoRecorder(model, path, config.video_fps, w, h, speed=config.video_speed,
+                             camera=overhead_camera(model, extent, w, h), multisamples=0)
+
+    return build

@@ -1,0 +1,271 @@
+"""One assembly trial on the physics, stepped one control period at a time (:class:`Trial`).
+
+A trial builds the team scene for a blueprint with ``n_assembly + n_delivery`` youBots
+(``youbot0 ...``; the first ``n_assembly`` are the assembly robots), a
+:class:`~youbotsim.physics.world.World` from the seed and a
+:class:`~youbotsim.executor.team.TeamExecutor`. Each :meth:`Trial.step` fires the failures and
+supply changes that are due, advances the executor by one control period and checks for the
+end. A trial ends when every part is placed (then a settle period, then the structure is judged
+from ground truth) or as a recorded failure:
+
+- a physics blow-up (:class:`~youbotsim.errors.PhysicsError`), with its reason;
+- ``max_time`` simulated seconds;
+- the watchdog: no part placed for ``stall_timeout`` seconds while no restock is pending
+  (stuck robots, a deadlocked handoff, parts lost with no supply left);
+- no assembly or no delivery robot left alive.
+
+Randomness only through the world's generators from the seed: one seed, one bit-identical
+record (apart from its ``wall`` key).
+"""
+
+from __future__ import annotations
+
+import enum
+import logging
+import time
+from typing import Any, Callable, Protocol
+
+from youbotsim import assets
+from youbotsim.blueprint import Blueprint, load_blueprint
+from youbotsim.errors import ConfigError, PhysicsError
+from youbotsim.team import agents as A
+from youbotsim.trial.config import TrialConfig, resolve_parameters, role_params
+from youbotsim.trial.layout import CACHE_CENTER, plan_extent, start_poses
+from youbotsim.trial.record import TrialRecord
+from youbotsim.trial.record_builder import TrialParameters, build_record, doing, judge_parts
+from youbotsim.trial.schedule import FailureSchedule, SupplySchedule, check_schedule
+
+log = logging.getLogger(__name__)
+
+#: slack of the clock comparisons [s]
+_EPS = 1e-9
+
+#: a plan-view box ((x_min, y_min), (x_max, y_max)) [m]
+Extent = tuple[tuple[float, float], tuple[float, float]]
+
+
+class FrameSink(Protocol):
+    """What records a trial's frames (e.g. :class:`youbotsim.viz.video.VideoRecorder`)."""
+
+    frames: int
+
+    def __call__(self, world: Any) -> None:
+        """Called after every control period with the world."""
+
+    def close(self) -> None:
+        """Called once when the trial ends."""
+
+
+#: builds a trial's frame sink from (the compiled model, the plan-view box the team uses,
+#: the resolved trial config)
+SinkFactory = Callable[[Any, Extent, TrialConfig], FrameSink]
+
+
+class Phase(enum.Enum):
+    """Where a trial is."""
+
+    RUNNING = "running"
+    SETTLING = "settling"  #: every part placed; the structure settles before it is judged
+    DONE = "done"
+
+
+def blueprint_of(spec: str | Blueprint) -> tuple[Blueprint, str]:
+    """The blueprint and the file it came from, for a path, a shipped name or a blueprint.
+
+    Raises:
+        ConfigError, BlueprintError: no such blueprint, or an invalid one.
+    """
+    if isinstance(spec, Blueprint):
+        return spec, spec.source
+    path = assets.find_blueprint(spec)
+    return load_blueprint(path), str(path)
+
+
+class Trial:
+    """One trial, built and ready to step.
+
+    Args:
+        config: the trial.
+        video: builds the sink that gets every control period's world (a video recorder);
+            ``None``: no frames.
+        on_step: called with the :class:`~youbotsim.executor.team.TeamExecutor` after every
+            control period until the structure is complete or the trial fails (not during the
+            settle period).
+
+    Raises:
+        ConfigError, BlueprintError: bad configuration (before anything runs).
+    """
+
+    def __init__(self, config: TrialConfig, *, video: SinkFactory | None = None,
+                 on_step: Callable[[Any], None] | None = None) -> None:
+        from youbotsim.executor.team import TeamExecutor
+        from youbotsim.physics.scene import TeamConfig, build_team_scene
+        from youbotsim.physics.world import World
+
+        self._wall0 = time.perf_counter()
+        self._cpu0 = time.process_time()
+        self.blueprint, self.blueprint_file = blueprint_of(config.blueprint)
+        skills, world_cfg, agent_cfg, config = resolve_parameters(config)
+        names = config.robot_names()
+        check_schedule(self.blueprint, names, config.supply, config.failures)
+        self.parameters = TrialParameters(config, skills, world_cfg, agent_cfg)
+        #: the trial config with its ``trial.X`` overrides applied
+        self.config = config
+        scene = build_team_scene(self.blueprint, TeamConfig(
+            n_robots=config.n_robots, grip_force=skills.grip_force, cache_center=CACHE_CENTER,
+            start_poses=start_poses(config.n_assembly, config.n_delivery)))
+        self.scene = scene
+        self.world = World(scene, world_cfg, seed=config.seed)
+        team = A.Team(names[: config.n_assembly], names[config.n_assembly:], tuple(scene.cache.center))
+        self.executor = TeamExecutor(self.world, self.blueprint, team, agent_cfg, skills,
+                                     role_params=role_params(config, skills))
+        self._sink = video(scene.model, plan_extent(scene, self.executor.layout), config) if video else None
+        self._on_step = on_step
+        self._supply = SupplySchedule(config.supply, self.blueprint)
+        self._failures = FailureSchedule(config.failures)
+        self._phase = Phase.RUNNING
+        self._started = False
+        self._failure: str | None = None
+        self._last_progress = 0.0
+        self._n_placed = 0
+        self._t_complete: float | None = None
+        self._t_end = 0.0
+        self._record: TrialRecord | None = None
+
+    # ------------------------------------------------------------------ state
+    @property
+    def phase(self) -> Phase:
+        return self._phase
+
+    @property
+    def done(self) -> bool:
+        """The trial has ended (:attr:`record` is ready)."""
+        return self._phase is Phase.DONE
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return self.world.t
+
+    @property
+    def record(self) -> TrialRecord:
+        """The record of the ended trial.
+
+        Raises:
+            ConfigError: the trial has not ended yet.
+        """
+        if self._record is None:
+            raise ConfigError("Trial", "record", "the trial has not ended: step() until done, or run()")
+        return self._record
+
+    # ------------------------------------------------------------------ stepping
+    def run(self) -> TrialRecord:
+        """Step until the trial ends; returns its record."""
+        while not self.done:
+            self.step()
+        return self.record
+
+    def step(self) -> None:
+        """Advance the trial by one control period (nothing once it is done)."""
+        if self.done:
+            return
+        try:
+            if self._phase is Phase.RUNNING:
+                self._step_running()
+            else:
+                self._step_settling()
+        except PhysicsError as exc:
+            self._failure = f"physics: {exc.reason} at t={self.world.t:.3f} s"
+            self._finish()
+        except BaseException:
+            self.close()
+            raise
+
+    def _step_running(self) -> None:
+        ex = self.executor
+        if not self._started:
+            ex.start()
+            self._started = True
+        now = self.world.t
+        self._failures.fire(now, ex)
+        self._supply.fire(now, ex)
+        ex.step()
+        if self._sink is not None:
+            self._sink(self.world)
+        if self._on_step is not None:
+            self._on_step(ex)
+        now = self.world.t
+        if len(ex.placements) != self._n_placed:
+            self._n_placed = len(ex.placements)
+            self._last_progress = now
+        if ex.complete():
+            self._t_complete = max(p.t for p in ex.placements.values())
+            self._t_end = self.world.t + self.config.settle_time
+            self._phase = Phase.SETTLING
+            if not self.world.t < self._t_end - _EPS:
+                self._finish()
+            return
+        self._failure = self._stop_reason(now)
+        if self._failure is not None:
+            self._finish()
+
+    def _step_settling(self) -> None:
+        self.executor.step()
+        if self._sink is not None:
+            self._sink(self.world)
+        if not self.world.t < self._t_end - _EPS:
+            self._finish()
+
+    def _stop_reason(self, now: float) -> str | None:
+        """Why the trial stops at ``now`` [s] without the structure, or ``None``."""
+        ex, cfg = self.executor, self.config
+        if not [a for a in ex.team.assembly if a not in ex.dead]:
+            return "every assembly robot failed"
+        if not [d for d in ex.team.delivery if d not in ex.dead]:
+            return "every delivery robot failed"
+        if not self._supply.restock_pending() and now - self._last_progress > cfg.stall_timeout:
+            return f"stalled: no part placed for {cfg.stall_timeout:g} s ({self._progress()})"
+        if now >= cfg.max_time:
+            return f"time limit of {cfg.max_time:g} s reached ({self._progress()})"
+        return None
+
+    def _progress(self) -> str:
+        return f"{self._n_placed} of {len(self.blueprint)} placed; {doing(self.executor)}"
+
+    # ------------------------------------------------------------------ the end
+    def close(self) -> None:
+        """Close the frame sink (the trial's video); called when the trial ends."""
+        if self._sink is not None:
+            sink, self._sink = self._sink, None
+            sink.close()
+
+    def _finish(self) -> None:
+        self._phase = Phase.DONE
+        frames = self._sink.frames if self._sink is not None else 0
+        self.close()
+        ex, world, failure = self.executor, self.world, self._failure
+        runtime = self._t_complete if self._t_complete is not None else world.t
+        ex.close_open(world.t)
+        parts, standing = judge_parts(ex, self.blueprint, self.config,
+                                      physics_ok=not (failure or "").startswith("physics"))
+        if failure is None and not standing:
+            bad = [p["id"] for p in parts if not p["standing"]]
+            failure = f"structure not standing: {', '.join(bad)} out of tolerance"
+        success = failure is None and self._t_complete is not None and standing
+        wall = time.perf_counter() - self._wall0
+        cpu = time.process_time() - self._cpu0
+        wall_keys = {"wall_time_s": wall, "cpu_time_s": cpu,
+                     "real_time_factor": (world.t / cpu) if cpu > 0 else None, "video_frames": frames}
+        record = build_record(self.parameters, self.blueprint, self.blueprint_file, ex, runtime=runtime,
+                              success=success, failure=failure, parts=parts, standing=standing,
+                              supply_log=self._supply.log, failed_at=self._failures.failed_at, wall=wall_keys)
+        self._failure = failure
+        self._record = TrialRecord.from_dict(record)
+        log.info("trial %s seed %d: %s in %.1f s simulated (%.1f s wall)", self.blueprint.name, self.config.seed,
+                 "success" if success else f"failure ({failure})", runtime, wall)
+
+    def __enter__(self) -> "Trial":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
