@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import random
-from pathlib import Path
 
 from _blueprints import make_blueprint
 import pytest
@@ -16,7 +15,7 @@ from youbotsim.team.agents import AgentConfig
 from youbotsim.blueprint import load_blueprint
 from youbotsim.physics.network import BernoulliLoss
 
-SQUARE = Path(__file__).resolve().parents[1] / "blueprints" / "square.yaml"
+SQUARE = blueprint_file("square")
 
 
 def _random_bp(seed: int, n: int, n_types: int):
@@ -173,3 +172,13 @@ def test_a_surplus_part_in_the_last_delivery_robots_gripper_does_not_stop_the_bu
     r = AbstractSim(bp, 3, 2, 1, config=AgentConfig(supply_aware=False), supply_events=spares,
                     failures={"del0": 3.0}, t_max=5000.0).run()
     assert r.completed, f"stopped at t={r.completion_time} with {len(r.placements)}/3 parts"
+
+
+def test_the_abstract_simulator_takes_only_timed_counted_supply_events():
+    from youbotsim.errors import ConfigError
+
+    bp = load_blueprint(SQUARE)
+    for ev in (SupplyEvent.after_first_placed("beam"), SupplyEvent.after_out(10.0, "beam", 2),
+               SupplyEvent.at(5.0, "beam", None)):
+        with pytest.raises(ConfigError, match="timed events"):
+            AbstractSim(bp, 1, 1, 0, supply_events=[ev])

@@ -9,7 +9,15 @@ import numpy as np
 import pytest
 
 from youbotsim.errors import ConfigError
-from youbotsim.trial.record import REQUIRED_KEYS, SCHEMA, comparable, load_record, to_jsonable, write_record
+from youbotsim.trial.record import (
+    REQUIRED_KEYS,
+    SCHEMA,
+    TrialRecord,
+    comparable,
+    load_record,
+    to_jsonable,
+    write_record,
+)
 
 
 def _record(**extra):
@@ -48,3 +56,28 @@ def test_comparable_drops_wall_clock():
     b = _record(wall={"wall_time_s": 2.0})
     assert comparable(a) == comparable(b)
     assert comparable(a) != comparable(_record(seed=2))
+
+
+def _full_record(**extra):
+    robot = {"name": "youbot0", "role": "assembly", "utilization": 0.5, "busy_s": 1.0, "failed_at": None,
+             "deliveries": None, "placed": ["a"]}
+    part = {"id": "a", "type": "beam", "placed_at": 1.0, "placed_by": "youbot0", "body": "beam_00/",
+            "error_at_place_m": 0.001, "position_error_m": 0.002, "angle_error_rad": 0.01, "standing": True}
+    return _record(blueprint={"name": "x", "file": "x.yaml", "parts": 1}, team={}, parameters={}, failure=None,
+                   robots=[robot], activity_log={"youbot0": []},
+                   handoffs={"attempts": 1, "successes": 1, "list": [{"giver": "youbot1"}]}, parts=[part],
+                   structure_standing=True, **extra)
+
+
+def test_typed_record_gives_back_the_same_dict(tmp_path):
+    d = _full_record()
+    rec = TrialRecord.from_dict(d)
+    assert rec.to_dict() == d and list(rec.to_dict()) == list(d)
+    assert rec.robots[0].placed == ("a",) and rec.parts[0].standing and rec.handoffs.successes == 1
+    assert rec.placement_attempts is None and "placement_attempts" not in rec.to_dict()
+    # keys this version does not know are kept
+    newer = _full_record(future_key=[1, 2])
+    assert TrialRecord.from_dict(newer).to_dict() == newer
+    write_record(tmp_path / "r.json", d)
+    assert TrialRecord.load(tmp_path / "r.json") == rec
+    assert TrialRecord.from_json(rec.to_json()) == rec

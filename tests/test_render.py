@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from conftest import blueprint_file
+
 from youbotsim.viz import render  # first: it sets MUJOCO_GL before mujoco is imported
 
 import imageio.v2 as imageio
@@ -19,12 +21,11 @@ from youbotsim.cli import view
 from youbotsim.errors import ConfigError
 from youbotsim.physics.scene import TeamConfig, build_team_scene
 
-ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
 def square_scene():
-    return build_team_scene(load_blueprint(ROOT / "blueprints" / "square.yaml"), TeamConfig(n_robots=2))
+    return build_team_scene(load_blueprint(blueprint_file("square")), TeamConfig(n_robots=2))
 
 
 def _colour_share(img: np.ndarray, rgb: tuple[int, int, int], tol: int = 40) -> float:
@@ -69,14 +70,14 @@ def test_shadows_and_multisamples(square_scene) -> None:
 
 def test_render_command_writes_a_png(tmp_path: Path) -> None:
     out = tmp_path / "sub" / "tower.png"
-    rc = main(["render", str(ROOT / "blueprints" / "tower.yaml"), "--robots", "1", "--out", str(out), "--width", "320", "--height", "180", "--placed"])
+    rc = main(["render", "tower", "--robots", "1", "--out", str(out), "--width", "320", "--height", "180", "--placed"])
     assert rc == 0 and out.is_file()
     img = imageio.imread(out)
     assert img.shape[:2] == (180, 320) and img.std() > 10.0
 
 
 def test_render_command_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    bp = str(ROOT / "blueprints" / "square.yaml")
+    bp = str(blueprint_file("square"))
     assert main(["render", bp, "--out", str(tmp_path / "x.jpg")]) == 2
     assert main(["render", bp, "--robots", "0", "--out", str(tmp_path / "x.png")]) == 2
     assert main(["render", str(tmp_path / "missing.yaml"), "--out", str(tmp_path / "x.png")]) == 2
@@ -88,7 +89,7 @@ def test_view_without_display_exits_2(monkeypatch: pytest.MonkeyPatch, capsys: p
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     assert not view.has_display()
-    rc = view.run(argparse.Namespace(blueprint=str(ROOT / "blueprints" / "square.yaml"), robots=2, placed=False))
+    rc = view.run(argparse.Namespace(blueprint="square", robots=2, placed=False))
     assert rc == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "no display" in err
@@ -109,3 +110,37 @@ def test_overview_camera_sees_the_build_area_and_the_cache(square_scene) -> None
         c = R.T @ (p - pos)  # camera frame: looks along -z
         assert c[2] < 0
         assert abs(c[1] / -c[2]) < tan_v and abs(c[0] / -c[2]) < tan_v * 16 / 9
+
+
+def test_stamp_text_draws_white_on_a_dark_box() -> None:
+    from youbotsim.viz.video import stamp_text
+
+    img = np.full((180, 320, 3), 90, dtype=np.uint8)
+    stamp_text(img, "t = 12.5 s")
+    assert (img > 200).any() and (img < 90).any()
+    assert (img[120:, :] == 90).all()  # only the top-left corner changes
+
+
+def test_overhead_camera_frames_its_box(square_scene) -> None:
+    extent = ((-3.0, -4.5), (3.0, 3.0))
+    cam = render.overhead_camera(square_scene.model, extent, 320, 180)
+    assert cam.type == mujoco.mjtCamera.mjCAMERA_FREE and cam.elevation < 0
+    d = square_scene.make_data()
+    with render.SceneRenderer(square_scene.model, 320, 180, camera=cam) as r:
+        assert r.render(d).std() > 10.0
+
+
+def test_video_recorder_writes_a_frame_per_frame_instant(square_scene, tmp_path: Path) -> None:
+    from types import SimpleNamespace
+
+    from youbotsim.viz.video import VideoRecorder
+
+    d = square_scene.make_data()
+    with pytest.raises(ConfigError, match="mp4"):
+        VideoRecorder(square_scene.model, tmp_path / "v.avi")
+    path = tmp_path / "sub" / "v.mp4"
+    with VideoRecorder(square_scene.model, path, fps=4.0, width=160, height=96) as rec:
+        for t in (0.1, 0.2, 0.3, 1.0):  # frames due at 0 (t = 0.1), 0.25, 0.5 and 0.75, 1.0 (t = 1.0)
+            rec(SimpleNamespace(t=t, data=d))
+    assert rec.frames == 5 and path.stat().st_size > 0
+    assert sum(1 for _ in imageio.get_reader(str(path), format="FFMPEG")) == 5

@@ -4,19 +4,20 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
+from conftest import blueprint_file
 
 from youbotsim.cli.main import main
 
-SQUARE = str(Path(__file__).resolve().parents[1] / "blueprints" / "square.yaml")
+SQUARE = str(blueprint_file("square"))
 
 
 @pytest.mark.parametrize(
     "argv",
     [
         ["run", "no/such/blueprint.yaml", "--out", "X"],
+        ["run", "no_such_shipped_name", "--out", "X"],
         ["run", SQUARE],  # --out missing
         ["run", SQUARE, "--out", "X", "--assembly", "0"],
         ["run", SQUARE, "--out", "X", "--delivery", "two"],
@@ -28,10 +29,11 @@ SQUARE = str(Path(__file__).resolve().parents[1] / "blueprints" / "square.yaml")
         ["run", SQUARE, "--out", "X", "--set", "grip_force"],
         ["run", SQUARE, "--out", "X", "--set", "no_such_param=1"],
         ["run", SQUARE, "--out", "X", "--max-time", "0"],
+        ["run", SQUARE, "--out", "X", "--set", "assembly.nope=1"],
+        ["run", SQUARE, "--out", "X", "--set", "trial.max_time=soon"],
     ],
 )
-def test_bad_input_is_one_line_and_exit_2(argv, tmp_path, capsys, monkeypatch):
-    monkeypatch.chdir(tmp_path)
+def test_bad_input_is_one_line_and_exit_2(argv, tmp_path, capsys):
     try:
         code = main(argv)
     except SystemExit as exc:  # argparse errors
@@ -44,7 +46,7 @@ def test_bad_input_is_one_line_and_exit_2(argv, tmp_path, capsys, monkeypatch):
 
 def test_short_run_writes_record_and_video(tmp_path, capsys):
     out = tmp_path / "trial"
-    code = main(["run", SQUARE, "--assembly", "1", "--delivery", "1", "--seed", "1", "--out", str(out),
+    code = main(["run", "square", "--assembly", "1", "--delivery", "1", "--seed", "1", "--out", str(out),
                  "--max-time", "12", "--video", "--set", "trial.video_fps=2"])
     assert code == 1  # 12 s is too short to build the square: a recorded failure
     rec = json.loads((out / "record.json").read_text())
@@ -55,3 +57,9 @@ def test_short_run_writes_record_and_video(tmp_path, capsys):
     assert rec["wall"]["video_frames"] == 25  # 0 ... 12 s at 2 frames per simulated second
     line = capsys.readouterr().out.strip()
     assert "failure: time limit" in line and len(line.splitlines()) == 1
+
+
+def test_a_bad_set_value_names_the_flag(capsys):
+    assert main(["run", "square", "--out", "X", "--set", "grip_force=strong"]) == 2
+    err = capsys.readouterr().err
+    assert "--set" in err and "grip_force" in err

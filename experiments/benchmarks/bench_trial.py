@@ -36,22 +36,18 @@ import io
 import pstats
 import sys
 import time
-from pathlib import Path
 from typing import Any, Callable
 
 import mujoco
 
-ROOT = Path(__file__).resolve().parents[2]
-
 
 def bare_steps_home(blueprint: str, n_robots: int, n_steps: int) -> float:
     """CPU seconds of ``n_steps`` bare ``mj_step`` calls on the team scene from its home keyframe."""
-    from youbotsim.blueprint import load_blueprint
+    import youbotsim as ys
     from youbotsim.physics.scene import TeamConfig, build_team_scene
-    from youbotsim.trial.runner import CACHE_CENTER
+    from youbotsim.trial.layout import CACHE_CENTER
 
-    scene = build_team_scene(load_blueprint(ROOT / "blueprints" / f"{blueprint}.yaml"),
-                             TeamConfig(n_robots=n_robots, cache_center=CACHE_CENTER))
+    scene = build_team_scene(ys.load_blueprint(blueprint), TeamConfig(n_robots=n_robots, cache_center=CACHE_CENTER))
     m, d = scene.model, scene.make_data()
     t0 = time.process_time()
     mujoco.mj_step(m, d, n_steps)  # one call: no Python between the steps
@@ -108,9 +104,8 @@ def main() -> int:
     ap.add_argument("--replay-steps", type=int, default=200, help="bare steps from each state copy")
     args = ap.parse_args()
 
-    from youbotsim.trial.runner import TrialConfig, run_trial
+    import youbotsim as ys
 
-    cfg = TrialConfig(str(ROOT / "blueprints" / f"{args.blueprint}.yaml"), args.assembly, args.delivery, args.seed)
     snapshots: list[mujoco.MjData] = []
     model: list[mujoco.MjModel] = []
     next_snap = [1.0]
@@ -132,7 +127,8 @@ def main() -> int:
         c0, w0 = time.process_time(), time.perf_counter()
         if prof is not None:
             prof.enable()
-        rec = run_trial(cfg, on_step=on_step)
+        rec = ys.make(args.blueprint, assembly=args.assembly, delivery=args.delivery, seed=args.seed,
+                      on_step=on_step).run().to_dict()
         if prof is not None:
             prof.disable()
         cpu, wall = time.process_time() - c0, time.perf_counter() - w0

@@ -42,6 +42,9 @@ TRIAL_SET_KEYS = ("max_time", "stall_timeout", "settle_time", "position_toleranc
 #: override prefixes for one role's skill parameters (``assembly.arm_speed_scale``)
 ROLE_PREFIXES = ("assembly.", "delivery.")
 
+#: the handoff command's prefixes, and the role that plays the part in a team trial
+_HANDOFF_PREFIXES = {"receiver.": "assembly.", "giver.": "delivery."}
+
 
 @dataclass(frozen=True)
 class TrialConfig:
@@ -152,6 +155,10 @@ def resolve_parameters(config: TrialConfig, source: str = "--set") -> tuple[Any,
     trial: dict[str, str] = {}
     for k, v in config.overrides:
         text = param_text(k, v, source)
+        for handoff, role in _HANDOFF_PREFIXES.items():
+            if k.startswith(handoff):
+                raise ConfigError(source, k, f"a trial's robots are assembly robots (they receive the parts) and "
+                                  f"delivery robots (they give them): use {role}{k[len(handoff):]}")
         if k.startswith("agent."):
             agent[k[len("agent."):]] = text
         elif k.startswith("trial."):

@@ -1,0 +1,173 @@
+"""The Python API (youbotsim.make, Trial, TrialRecord): building by name, path or object,
+typed parameters, stepping, the typed record."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+from conftest import REPO, blueprint_file
+
+import youbotsim as ys
+from youbotsim.errors import ConfigError
+from youbotsim.trial.config import TrialConfig
+from youbotsim.trial.loop import Phase, Trial
+from youbotsim.trial.record import PartRecord, RobotRecord, TrialRecord
+from youbotsim.trial.runner import run_trial
+
+#: simulated seconds of the short trials here: a few handoffs into the square
+SHORT = 30.0
+
+
+def test_importing_the_package_does_not_import_mujoco():
+    code = ("import sys, youbotsim as ys; assert 'mujoco' not in sys.modules; "
+            "assert callable(ys.make) and ys.TrialRecord and ys.SupplyEvent and ys.Failure and ys.Trial; "
+            "assert 'make' in dir(ys)")
+    subprocess.run([sys.executable, "-c", code], check=True, env={"PYTHONPATH": str(REPO / "src")})
+    with pytest.raises(AttributeError):
+        ys.no_such_name  # noqa: B018
+
+
+@pytest.mark.parametrize("how", ["name", "path", "object"])
+def test_make_takes_a_name_a_path_or_a_blueprint(how):
+    path = blueprint_file("square")
+    spec = {"name": "square", "path": path, "object": ys.load_blueprint(path)}[how]
+    trial = ys.make(spec, seed=0, max_time=SHORT)
+    assert isinstance(trial, Trial) and trial.blueprint.name == "square"
+    assert trial.blueprint_file == str(path)
+    assert not trial.done and trial.phase is Phase.RUNNING
+    with pytest.raises(ConfigError, match="not ended"):
+        trial.record  # noqa: B018
+
+
+def test_load_blueprint_by_name_or_path():
+    assert ys.load_blueprint("tower").name == ys.load_blueprint(blueprint_file("tower")).name
+    with pytest.raises(ConfigError, match="shipped"):
+        ys.load_blueprint("no_such_blueprint")
+
+
+def test_params_are_typed():
+    trial = ys.make("square", assembly=1, delivery=2, params={
+        "grip_force": 8.0, "handoff_retries": 2, "network.latency_s": 0.1, "agent.supply_aware": False,
+        "agent.priority": "descendants", "trial.stall_timeout": 50, "assembly.arm_speed_scale": 0.5,
+    }, max_time=900)
+    p = trial.parameters
+    assert p.skills.grip_force == 8.0 and p.skills.handoff_retries == 2
+    assert p.world.network.latency_s == 0.1
+    assert p.agent.supply_aware is False and p.agent.priority == "descendants"
+    assert trial.config.stall_timeout == 50 and trial.config.max_time == 900.0
+    assert trial.executor.role_params["assembly"].arm_speed_scale == 0.5
+
+
+@pytest.mark.parametrize("params, key", [
+    ({"nope": 1.0}, "nope"),
+    ({"grip_force": "strong"}, "grip_force"),
+    ({"grip_force": -1.0}, "grip_force"),
+    ({"grip_force": object()}, "grip_force"),
+    ({"handoff_retries": 1.5}, "handoff_retries"),
+    ({"agent.heartbeat_period": 0.0}, "agent.heartbeat_period"),
+    ({"trial.max_time": True}, "trial.max_time"),
+    ({"assembly.nope": 1}, "assembly.nope"),
+    ({"receiver.grip_force": 8.0}, "receiver.grip_force"),
+])
+def test_bad_params_are_refused_naming_the_key(params, key):
+    with pytest.raises(ConfigError) as err:
+        ys.make("square", params=params)
+    assert err.value.key == key and err.value.source == "params"
+
+
+def test_bad_arguments_are_refused():
+    with pytest.raises(ConfigError, match="not a part type"):
+        ys.make("square", supply=[ys.SupplyEvent.at(1.0, "red_cube", 0)])
+    with pytest.raises(ConfigError, match="not a part type"):
+        ys.make("square", supply=["red_cube:out@1"])
+    with pytest.raises(ConfigError, match="not a robot"):
+        ys.make("square", failures=[ys.Failure("youbot5", 1.0)])
+    with pytest.raises(ConfigError, match="not a robot"):
+        ys.make("square", failures=["youbot5@1"])
+    with pytest.raises(ConfigError, match="mp4"):
+        ys.make("square", video="trial.avi")
+    with pytest.raises(ConfigError):
+        ys.make("square", assembly=0)
+    with pytest.raises(ConfigError):
+        ys.make("square", max_time="long")
+
+
+class _Sink:
+    """A frame sink that counts its calls."""
+
+    def __init__(self) -> None:
+        self.frames = 0
+        self.closed = False
+
+    def __call__(self, world) -> None:
+        self.frames += 1
+
+    def close(self) -> None:
+        self.closed = True
+
+
+@pytest.fixture(scope="module")
+def short_record() -> TrialRecord:
+    return ys.make("square", seed=3, max_time=SHORT).run()
+
+
+def test_stepping_gives_the_same_record_as_run(short_record):
+    sinks: list[_Sink] = []
+
+    def video(model, extent, config):
+        (x0, y0), (x1, y1) = extent
+        assert x0 < x1 and y0 < y1
+        sinks.append(_Sink())
+        return sinks[0]
+
+    trial = Trial(TrialConfig(str(blueprint_file("square")), seed=3, max_time=SHORT), video=video)
+    steps = 0
+    while not trial.done:
+        trial.step()
+        steps += 1
+    trial.step()  # a no-op once done
+    rec = trial.record
+    assert rec.comparable() == short_record.comparable()
+    assert rec.failure.startswith("time limit") and not rec.success
+    assert sinks[0].closed and sinks[0].frames == steps == rec.wall["video_frames"]
+    assert steps == round(rec.runtime_s / rec.parameters["control_period"])
+
+
+def test_run_trial_is_the_same_trial(short_record):
+    rec = run_trial(TrialConfig(str(blueprint_file("square")), seed=3, max_time=SHORT))
+    assert TrialRecord.from_dict(rec).comparable() == short_record.comparable()
+
+
+def test_the_record_is_typed_and_round_trips(short_record, tmp_path):
+    rec = short_record
+    assert isinstance(rec.robots[0], RobotRecord) and isinstance(rec.parts[0], PartRecord)
+    assert [r.name for r in rec.robots] == ["youbot0", "youbot1"]
+    assert set(rec.utilization) == {"youbot0", "youbot1"}
+    assert rec.handoffs.attempts >= rec.handoffs.successes
+    d = rec.to_dict()
+    assert list(d)[:3] == ["schema", "blueprint", "seed"] and list(d)[-1] == "wall"
+    assert TrialRecord.from_dict(d).to_dict() == d
+    text = rec.to_json()
+    again = TrialRecord.from_json(text)
+    assert again.to_json() == text and again.comparable() == rec.comparable()
+    path = rec.write(tmp_path / "record.json")
+    assert json.loads(path.read_text()) == json.loads(text)
+    assert TrialRecord.load(path) == again
+    with pytest.raises(ConfigError):
+        TrialRecord.from_json("[1, 2]")
+    with pytest.raises(ConfigError, match="missing keys"):
+        TrialRecord.from_dict({"schema": "youbotsim.trial/1"})
+
+
+def test_typed_failures_and_supply_reach_the_trial():
+    rec = ys.make("square", seed=0, failures=[ys.Failure("youbot1", 5.0)], max_time=SHORT).run()
+    assert rec.failure == "every delivery robot failed"
+    assert rec.robots[1].failed_at == pytest.approx(5.0, abs=0.05)
+    assert rec.parameters["fail"] == [["youbot1", 5.0]]
+    rec = ys.make("square", seed=0, supply=[ys.SupplyEvent.at(0.0, "beam", 0)],
+                  params={"trial.stall_timeout": 10.0}, max_time=SHORT).run()
+    assert rec.failure.startswith("stalled") and rec.supply_log[0]["available"] == 0
+    assert rec.parameters["supply"] == ["beam:out@0"]
