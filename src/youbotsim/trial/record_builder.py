@@ -40,7 +40,7 @@ def doing(ex: Any) -> str:
         if run is None:
             out.append(f"{name}: idle")
         else:
-            phase = getattr(run.skill, "phase", "")
+            phase = run.skill.phase
             out.append(f"{name}: {run.record.kind}" + (f"/{phase}" if phase else ""))
     return ", ".join(out)
 
