@@ -70,12 +70,19 @@ def test_params_are_typed():
     ({"agent.heartbeat_period": 0.0}, "agent.heartbeat_period"),
     ({"trial.max_time": True}, "trial.max_time"),
     ({"assembly.nope": 1}, "assembly.nope"),
-    ({"receiver.grip_force": 8.0}, "receiver.grip_force"),
+    ({"receiver.nope": 1}, "assembly.nope"),
 ])
 def test_bad_params_are_refused_naming_the_key(params, key):
     with pytest.raises(ConfigError) as err:
         ys.make("square", params=params)
     assert err.value.key == key and err.value.source == "params"
+
+
+def test_the_handoff_role_names_mean_the_trial_roles_that_play_them():
+    trial = ys.make("square", params={"receiver.grip_force": 8.0, "giver.arm_speed_scale": 0.5})
+    assert dict(trial.config.overrides) == {"assembly.grip_force": 8.0, "delivery.arm_speed_scale": 0.5}
+    assert trial.executor.role_params["assembly"].grip_force == 8.0
+    assert trial.executor.role_params["delivery"].arm_speed_scale == 0.5
 
 
 def test_bad_arguments_are_refused():

@@ -43,7 +43,17 @@ TRIAL_SET_KEYS = ("max_time", "stall_timeout", "settle_time", "position_toleranc
 ROLE_PREFIXES = ("assembly.", "delivery.")
 
 #: the handoff command's prefixes, and the role that plays the part in a team trial
+#: the handoff command's role names, accepted in a trial for the roles that play them: the
+#: assembly robots receive the parts, the delivery robots give them
 _HANDOFF_PREFIXES = {"receiver.": "assembly.", "giver.": "delivery."}
+
+
+def _role_name(key: str) -> str:
+    """``receiver.X`` -> ``assembly.X`` and ``giver.X`` -> ``delivery.X``; other keys unchanged."""
+    for handoff, role in _HANDOFF_PREFIXES.items():
+        if key.startswith(handoff):
+            return role + key[len(handoff):]
+    return key
 
 
 @dataclass(frozen=True)
@@ -113,7 +123,7 @@ class TrialConfig:
         object.__setattr__(self, "supply", tuple(self.supply))
         object.__setattr__(self, "failures", tuple(f if isinstance(f, Failure) else Failure(*f)
                                                    for f in self.failures))
-        object.__setattr__(self, "overrides", tuple((str(k), v) for k, v in self.overrides))
+        object.__setattr__(self, "overrides", tuple((_role_name(str(k)), v) for k, v in self.overrides))
 
     @property
     def n_robots(self) -> int:
@@ -155,10 +165,6 @@ def resolve_parameters(config: TrialConfig, source: str = "--set") -> tuple[Any,
     trial: dict[str, str] = {}
     for k, v in config.overrides:
         text = param_text(k, v, source)
-        for handoff, role in _HANDOFF_PREFIXES.items():
-            if k.startswith(handoff):
-                raise ConfigError(source, k, f"a trial's robots are assembly robots (they receive the parts) and "
-                                  f"delivery robots (they give them): use {role}{k[len(handoff):]}")
         if k.startswith("agent."):
             agent[k[len("agent."):]] = text
         elif k.startswith("trial."):
