@@ -50,7 +50,7 @@ from youbotsim.motion.navigation import (
     NavObservation,
     Obstacle,
     PrecisionParams,
-    Zone,
+    arena_cost_map,  # re-exported: the skills' users build their maps with it
     obstacles_from_fixes,
     world_to_body_velocity,
 )
@@ -61,13 +61,6 @@ from youbotsim.motion.trajectory import ArmLimits, BaseLimits, JointTrajectory, 
 from youbotsim.physics.world import RobotCommand, RobotObservation
 
 FloatArray = NDArray[np.float64]
-
-#: paths that only pass the cache keep the robot centre this far beyond its covering circle
-#: from the cache island's footprint [m] (see :func:`arena_cost_map`)
-CACHE_PASSING_MARGIN = 0.05
-#: extra cost per metre of the cache's passing band (the zone itself costs 50 /m)
-CACHE_PASSING_COST = 100.0
-
 
 class SkillStatus(enum.Enum):
     """Where a skill is."""
@@ -159,9 +152,6 @@ class Radio:
     def send(self, to: str | None, msg: Any, now: float, topic: str | None = None) -> None:
         """Send ``msg`` at simulated time ``now`` [s] (``to=None`` broadcasts)."""
         self._network.send(self.name, to, msg, now, topic=topic)
-
-
-from youbotsim.motion.navigation import arena_cost_map
 
 
 @dataclass
