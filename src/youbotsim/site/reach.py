@@ -38,7 +38,7 @@ from youbotsim.motion.ik import ArmIK, transform, yaw_rotation
 from youbotsim.motion.planar import angle_distance, backed_off, wrap_angle
 from youbotsim.skills.arm import grasp_tool_pose, inv, outward_yaw, pose_matrix
 from youbotsim.skills.params import SkillParams
-from youbotsim.skills.place_plan import PlacementPlan, plan_placement
+from youbotsim.skills.place_plan import HIGH_REACHES, PlacementPlan, plan_placement
 from youbotsim.site.footprint import Rect, clusters, enclosing_rect, part_rect, points_rects_distance, rects_overlap
 
 #: the robot centre keeps this far from every part's footprint [m] (the navigation map's
@@ -262,9 +262,17 @@ def _plans_uncached(blueprint: Blueprint, part_id: str, robot: ReachRobot, grasp
     T_part = pose_matrix(part.pose)
     center = geo.center_of(part_id)
     p = robot.params
+    rects = list(geo.rects.values())
     out = []
     for Tp, Tt in _tool_poses(T_part, grasp):
         for yaw, usual, high in _headings(Tt[:3, 3], Tp[:3, 3], part.pose.yaw, center):
+            # the stations either way would take (place_reach, HIGH_REACHES): skip the arm
+            # check where every one of them lies in a keep-out
+            d = np.array([math.cos(yaw), math.sin(yaw)])
+            j1 = float(robot.ik.geometry.j1_xy[0])
+            spots = Tt[:2, 3][None, :] - (np.array((p.place_reach,) + HIGH_REACHES) + j1)[:, None] * d[None, :]
+            if not np.any(points_rects_distance(map_cells(spots), rects) > PART_CLEARANCE):
+                continue
             try:
                 plan = plan_placement(robot.ik, p, Tp, Tt, yaw)
             except PlanningError:
