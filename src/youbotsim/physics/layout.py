@@ -28,15 +28,15 @@ CACHE_ROOM = 0.5
 
 
 def default_build_areas(blueprint: Blueprint) -> tuple[BuildArea, ...]:
-    """One axis-aligned rectangle around every part's footprint (each part's box at its worst
-    yaw: centre +- half its xy diagonal) plus :data:`BUILD_AREA_MARGIN`."""
+    """One axis-aligned rectangle around every part's collision box in plan view (the bounds
+    of its rotated extents) plus :data:`BUILD_AREA_MARGIN`."""
     lo = np.full(2, np.inf)
     hi = np.full(2, -np.inf)
     for p in blueprint:
-        sx, sy, _ = blueprint.part_types[p.type].size
-        r = 0.5 * math.hypot(sx, sy)
+        R = np.array(p.pose.rotation_matrix())
+        ext = np.abs(R[:2, :]) @ (0.5 * np.asarray(blueprint.part_types[p.type].size, dtype=float))
         xy = np.asarray(p.pose.position[:2], dtype=float)
-        lo, hi = np.minimum(lo, xy - r), np.maximum(hi, xy + r)
+        lo, hi = np.minimum(lo, xy - ext), np.maximum(hi, xy + ext)
     c = 0.5 * (lo + hi)
     h = 0.5 * (hi - lo) + BUILD_AREA_MARGIN
     return (BuildArea((float(c[0]), float(c[1])), (float(h[0]), float(h[1]))),)
