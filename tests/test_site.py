@@ -288,3 +288,51 @@ def test_issue_cases_complete_on_the_physics(name: str, na: int, nd: int, tmp_pa
     rec = run_trial(TrialConfig(str(FIXTURES / f"{name}.yaml"), na, nd, seed=0, max_time=1200.0), tmp_path)
     assert rec["success"], rec["failure"]
     assert all(p["standing"] for p in rec["parts"])
+
+
+# ---------------------------------------------------------------------------- no endless retries
+def test_failed_candidates_are_not_retried_and_the_part_is_given_up() -> None:
+    """The executor builds a placement from the ranked candidates for the held grasp; stations
+    that failed are left out; when none is left the attempt is given up with its reason (which
+    the watchdog's message names) instead of being retried unchanged; a new placement makes
+    every station worth trying again."""
+    from youbotsim.executor.actions import CandidatePlacement, WaitThenFail
+    from youbotsim.executor.executor import TeamExecutor
+    from youbotsim.physics.scene import build_team_scene
+    from youbotsim.physics.world import World
+    from youbotsim.skills.base import HeldPart
+    from youbotsim.skills.params import SkillParams
+    from youbotsim.team import agents as A
+    from youbotsim.trial.deploy import deploy, scene_config
+    from youbotsim.trial.record_builder import doing
+
+    bp = load_blueprint(FIXTURES / "one_beam_45.yaml")
+    names = ["youbot0", "youbot1"]
+    site = deploy(bp, "one_beam_45.yaml", names[:1], names[1:], SkillParams())
+    scene = build_team_scene(bp, scene_config(site, names, None))
+    world = World(scene, seed=0)
+    ex = TeamExecutor(world, bp, A.Team(("youbot0",), ("youbot1",), tuple(scene.cache.center)), site=site)
+    ctx = ex.contexts["youbot0"]
+    ctx.held = HeldPart("beam_00/", "beam", held_grasps(bp, "beam", SkillParams())[0])
+    skill, outcome = ex._start_place("youbot0", A.Place(1, "beam"))
+    assert isinstance(skill, CandidatePlacement) and outcome is None
+    groups = skill.groups
+    assert len(groups) >= 2
+    first = tuple(tuple(round(float(v), 6) for v in o.station) for o in groups[0][0])
+    # the first candidate's navigation failed: the next attempt starts with the second
+    ex.failed_candidates[("youbot0", "beam")].append((first, "navigation: no path"))
+    skill2, _ = ex._start_place("youbot0", A.Place(2, "beam"))
+    assert isinstance(skill2, CandidatePlacement) and len(skill2.groups) == len(groups) - 1
+    assert skill2.groups[0][0][0].station == groups[1][0][0].station
+    # every one failed: given up with the reason, no new placement attempt
+    for plans, _a, _r in groups:
+        ex.failed_candidates[("youbot0", "beam")].append(
+            (tuple(tuple(round(float(v), 6) for v in o.station) for o in plans), "navigation: goal in an obstacle"))
+    skill3, _ = ex._start_place("youbot0", A.Place(3, "beam"))
+    assert isinstance(skill3, WaitThenFail) and "gave up" in skill3.why
+    assert "beam" in ex.gave_up and "goal in an obstacle" in ex.gave_up["beam"]
+    assert "gave up: part beam" in doing(ex)
+    # a placement changes the structure: the stations may be tried again
+    ex._placing["youbot0"] = ("beam", "")
+    ex._end_place("youbot0", A.Place(4, "beam"), A.Outcome(True, False), 1.0)
+    assert ex.failed_candidates == {} and "beam" not in ex.gave_up

@@ -53,7 +53,7 @@ from youbotsim.executor.records import (
 )
 from youbotsim.motion.ik import ArmIK
 from youbotsim.motion.navigation import CostMap, NavGoal
-from youbotsim.motion.planar import backed_off
+from youbotsim.motion.planar import angle_distance, backed_off
 from youbotsim.physics.network import Envelope
 from youbotsim.physics.scene import CacheSlot
 from youbotsim.physics.world import RobotCommand, RobotObservation, World
@@ -67,6 +67,9 @@ from youbotsim.team import agents as A
 #: free floor the navigation cost map adds around everything the scene and the site plan
 #: use (build areas, cache, start poses, homes, cells, waiting poses) [m]
 COST_MAP_MARGIN = 1.5
+#: placement candidates of one rank whose headings differ by less than this are alternatives
+#: of one attempt (the part either way round, stations side by side) [rad]
+GROUP_ANGLE = 0.6
 #: a placement whose every candidate failed is given up after standing still this long [s]
 #: (the agent then tries again, with the candidates a new placement has not made stale)
 GIVE_UP_WAIT = 5.0
@@ -461,9 +464,12 @@ class TeamExecutor:
         for c in cands:
             if tuple(round(float(v), 6) for v in c.station) in bad:
                 continue
-            # straight-in candidates of one rank are one group; a sideways one stands alone
+            # straight-in candidates of one rank on one side of the part (the part either way
+            # round: the skill picks the one needing the least wrist rotation) are one group;
+            # a sideways one stands alone
             key = (c.cost, c.plan.high) if c.approach is None else (c.cost, c.plan.high, c.approach)
-            if key != last:
+            same_side = bool(groups) and angle_distance(groups[-1][0][0].approach_yaw, c.plan.approach_yaw) < GROUP_ANGLE
+            if key != last or not same_side:
                 groups.append(([], c.approach, c.retreat))
                 last = key
             groups[-1][0].append(c.plan)
