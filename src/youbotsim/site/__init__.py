@@ -3,6 +3,10 @@ blueprint and the robot model, and the placement base poses from reachability.
 
 - :mod:`~youbotsim.site.footprint`: the parts' footprints, the structures of a site.
 - :mod:`~youbotsim.site.reach`: placement candidates and the reachability check.
+- :mod:`~youbotsim.site.plan`: :func:`~youbotsim.site.plan.plan_site`, the site plan.
+
+Layer: above ``skills`` (it plans with the skills' arm plans and handoff geometry), below
+``executor`` and ``trial``.
 """
 
 from youbotsim.site.reach import (
