@@ -1,6 +1,6 @@
 """Speed of the site plan (plan only, no physics): ``python experiments/benchmarks/bench_site.py``.
 
-Prints the wall time of :func:`youbotsim.site.plan.plan_site` for the shipped blueprints
+Prints the CPU time of :func:`youbotsim.site.plan.plan_site` for the shipped blueprints
 (the 183-part airplane with 4 + 4 robots among them; target under 1 s) and of the
 reachability check :func:`youbotsim.site.reach.check_reach` (the trial's start-up check) for
 the ones with part models, best of ``--repeat`` runs.
@@ -20,12 +20,12 @@ CASES = (("square", 1, 1), ("tower", 2, 2), ("stairs", 1, 1), ("airplane", 4, 4)
 
 
 def best_of(fn, repeat: int) -> float:
-    """The least wall time of ``repeat`` calls of ``fn`` [s]."""
+    """The least CPU time of ``repeat`` calls of ``fn`` [s] (CPU, not wall: the machine may be shared)."""
     out = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         fn()
-        out.append(time.perf_counter() - t0)
+        out.append(time.process_time() - t0)
     return min(out)
 
 
