@@ -18,6 +18,7 @@ Modules:
 - :mod:`~youbotsim.blueprint.validate`: the checks, in the order they run.
 - :mod:`~youbotsim.blueprint.graphs`: cycle search and topological order.
 - :mod:`~youbotsim.blueprint.geometry`: collision boxes, overlap and support.
+- :mod:`~youbotsim.blueprint.physical`: what the physics can hold (``validate --physical``).
 """
 
 from youbotsim.blueprint.geometry import (
@@ -44,6 +45,7 @@ from youbotsim.blueprint.load import (
     parse_blueprint,
 )
 from youbotsim.blueprint.model import Blueprint, Part, PartType, Pose
+from youbotsim.blueprint.physical import check_physical
 from youbotsim.blueprint.validate import (
     MAX_COORDINATE,
     MAX_SIZE,
@@ -52,6 +54,7 @@ from youbotsim.blueprint.validate import (
     MIN_SIZE,
     validate_blueprint,
 )
+from youbotsim.blueprint.yaml_source import describe
 from youbotsim.errors import BlueprintError
 
 __all__ = [
@@ -77,6 +80,8 @@ __all__ = [
     "Pose",
     "box_penetration",
     "candidate_pairs",
+    "check_physical",
+    "describe",
     "find_cycle",
     "footprint_penetration",
     "load_blueprint",

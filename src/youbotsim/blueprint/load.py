@@ -11,21 +11,25 @@ import difflib
 import math
 import os
 import re
+import stat
 from typing import Any, Mapping
 
 from youbotsim.blueprint.model import Blueprint, Part, PartType, Pose
 from youbotsim.blueprint.validate import as_type_error, check_type_values, validate_blueprint
-from youbotsim.blueprint.yaml_source import line_note, load_yaml
+from youbotsim.blueprint.yaml_source import describe, key_label, line_note, load_yaml
 from youbotsim.errors import BlueprintError
+from youbotsim.limits import BLUEPRINT_MAX_BYTES, NAME_MAX_CHARS
 
 #: largest accepted blueprint file [bytes]
-MAX_FILE_BYTES = 64 * 1024 * 1024
+MAX_FILE_BYTES = BLUEPRINT_MAX_BYTES
 #: largest accepted |yaw| [rad]
 MAX_YAW = 2.0 * math.pi + 1e-9
 #: a quaternion is accepted when its norm is within this of 1 (it is then normalised)
 QUATERNION_NORM_TOLERANCE = 1e-3
 #: allowed characters of part ids and type names (no spaces, no ``>``: cycles print as a -> b)
 NAME_PATTERN = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.:/+\-]*$")
+#: a part model's file name under models/parts/ (no ``..``: checked by validate)
+MODEL_PATTERN = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.\-]*(/[A-Za-z0-9_][A-Za-z0-9_.\-]*)*\.xml$")
 
 #: YAML keys: name -> required?
 TOP_KEYS: dict[str, bool] = {"name": True, "description": False, "part_types": True, "parts": True}
@@ -52,28 +56,13 @@ def load_blueprint(path: str | os.PathLike[str]) -> Blueprint:
     """Read and fully validate a blueprint file.
 
     Args:
-        path: the YAML file.
+        path: the YAML file (a regular file, or a pipe such as ``/dev/stdin``).
 
     Raises:
         BlueprintError: the file cannot be read or is not a valid blueprint.
     """
     src = os.fspath(path)
-    try:
-        if os.path.isdir(src):
-            raise BlueprintError(src, None, None, "is a directory, not a blueprint file")
-        size = os.path.getsize(src)
-        if size > MAX_FILE_BYTES:
-            raise BlueprintError(
-                src, None, None, f"file is {size} bytes; blueprints over {MAX_FILE_BYTES} are refused"
-            )
-        with open(src, "rb") as fh:
-            raw = fh.read()
-    except FileNotFoundError:
-        raise BlueprintError(src, None, None, "no such file") from None
-    except PermissionError:
-        raise BlueprintError(src, None, None, "permission denied") from None
-    except OSError as exc:
-        raise BlueprintError(src, None, None, f"cannot read the file: {exc.strerror or exc}") from None
+    raw = read_bounded(src)
     if b"\x00" in raw:
         raise BlueprintError(src, None, None, "is a binary file (it contains NUL bytes), not YAML")
     try:
@@ -83,6 +72,52 @@ def load_blueprint(path: str | os.PathLike[str]) -> Blueprint:
             src, None, None, f"is not UTF-8 text (invalid byte at offset {exc.start})"
         ) from None
     return parse_blueprint(text, source=src)
+
+
+def read_bounded(src: str, limit: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of file ``src``, at most ``limit`` of them, read in chunks (so that Ctrl-C
+    stops a read from a pipe, and /dev/zero or an endless pipe end after ``limit`` bytes).
+
+    Raises:
+        BlueprintError: no such file, a folder or a device, unreadable, or over ``limit`` bytes.
+    """
+    try:
+        st = os.stat(src)
+    except (FileNotFoundError, NotADirectoryError):
+        raise BlueprintError(src, None, None, "no such file") from None
+    except PermissionError:
+        raise BlueprintError(src, None, None, "permission denied") from None
+    except (OSError, ValueError) as exc:  # a name too long, a symlink loop, a NUL byte
+        raise BlueprintError(src, None, None, f"is not a usable file name ({_reason(exc)})") from None
+    if stat.S_ISDIR(st.st_mode):
+        raise BlueprintError(src, None, None, "is a directory, not a blueprint file")
+    if not (stat.S_ISREG(st.st_mode) or stat.S_ISFIFO(st.st_mode)):
+        raise BlueprintError(src, None, None, "is a device or a socket, not a blueprint file")
+    too_big = f"blueprints over {limit:,} bytes are refused"
+    if st.st_size > limit:
+        raise BlueprintError(src, None, None, f"file is {st.st_size:,} bytes; {too_big}")
+    chunks: list[bytes] = []
+    total = 0
+    try:
+        with open(src, "rb") as fh:
+            while True:
+                chunk = fh.read(min(1 << 16, limit + 1 - total))
+                if not chunk:
+                    break
+                chunks.append(chunk)
+                total += len(chunk)
+                if total > limit:
+                    raise BlueprintError(src, None, None, f"file is more than {limit:,} bytes; {too_big}")
+    except PermissionError:
+        raise BlueprintError(src, None, None, "permission denied") from None
+    except OSError as exc:
+        raise BlueprintError(src, None, None, f"cannot read the file: {_reason(exc)}") from None
+    return b"".join(chunks)
+
+
+def _reason(exc: Exception) -> str:
+    """The OS's words for ``exc``, without the file name it repeats."""
+    return str(getattr(exc, "strerror", None) or exc)
 
 
 def parse_blueprint(text: str, source: str = "<string>", check_geometry: bool = True) -> Blueprint:
@@ -117,30 +152,31 @@ def build_blueprint(data: Any, source: str) -> Blueprint:
     _check_keys(data, TOP_KEYS, source, None, "the top level")
     name = data["name"]
     if not isinstance(name, str) or not name.strip():
-        raise BlueprintError(source, None, "name", f"must be a non-empty string, got {_describe(name)}")
-    description = data.get("description", "")
-    if description is None:
-        description = ""
-    if not isinstance(description, str):
-        raise BlueprintError(source, None, "description", f"must be a string, got {_describe(description)}")
+        raise BlueprintError(source, None, "name", f"must be a non-empty string, got {describe(name)}{line_note(data, 'name')}")
+    if len(name) > NAME_MAX_CHARS or not name.isprintable():
+        raise BlueprintError(
+            source, None, "name",
+            f"must be one line of printable text of at most {NAME_MAX_CHARS} characters, got {describe(name)}{line_note(data, 'name')}",
+        )
+    description = _text(data.get("description", ""), source, None, "description", line_note(data, "description"))
 
     raw_types = data["part_types"]
     if not isinstance(raw_types, dict) or not raw_types:
         raise BlueprintError(
             source, None, "part_types",
-            f"must be a non-empty mapping of type name -> properties, got {_describe(raw_types)}{line_note(data, 'part_types')}",
+            f"must be a non-empty mapping of type name -> properties, got {describe(raw_types)}{line_note(data, 'part_types')}",
         )
     part_types: dict[str, PartType] = {}
     for tname_raw, props in raw_types.items():
         where = line_note(raw_types, tname_raw)
-        tname = _name(tname_raw, source, str(tname_raw), "part_types", "part type name", where)
+        tname = _name(tname_raw, source, key_label(tname_raw), "part_types", "part type name", where)
         part_types[tname] = _build_type(tname, props, source, where)
 
     raw_parts = data["parts"]
     if not isinstance(raw_parts, list) or not raw_parts:
         raise BlueprintError(
             source, None, "parts",
-            f"must be a non-empty list of parts, got {_describe(raw_parts)}{line_note(data, 'parts')}",
+            f"must be a non-empty list of parts, got {describe(raw_parts)}{line_note(data, 'parts')}",
         )
     parts = [_build_part(i, raw, part_types, source) for i, raw in enumerate(raw_parts)]
     return Blueprint(name=name.strip(), source=source, part_types=part_types,
@@ -165,7 +201,13 @@ def _build_type_unlabelled(tname: str, props: Any, source: str, where: str) -> P
     _check_keys(props, TYPE_KEYS, source, tname, f"part type {tname!r}")
     model = props["model"]
     if not isinstance(model, str) or not model.strip():
-        raise BlueprintError(source, tname, "model", f"must be a file name under models/parts/, got {_describe(model)}{line_note(props, 'model')}")
+        raise BlueprintError(source, tname, "model", f"must be a file name under models/parts/, got {describe(model)}{line_note(props, 'model')}")
+    if len(model) > NAME_MAX_CHARS or not MODEL_PATTERN.match(model.strip()):
+        raise BlueprintError(
+            source, tname, "model",
+            f"must be a file name under models/parts/ of letters, digits and _ . - / ending in .xml, "
+            f"got {describe(model)}{line_note(props, 'model')}",
+        )
     size = _vector(props["size"], 3, source, tname, "size", line_note(props, "size"))
     tau = _number(props["tau"], source, tname, "tau", line_note(props, "tau"))
     supply_raw = props["supply"]
@@ -174,12 +216,10 @@ def _build_type_unlabelled(tname: str, props: Any, source: str, where: str) -> P
     if isinstance(supply_raw, bool) or not isinstance(supply_raw, int):
         raise BlueprintError(
             source, tname, "supply",
-            f"must be a whole number of parts >= 0, got {_describe(supply_raw)}{line_note(props, 'supply')}",
+            f"must be a whole number of parts >= 0, got {describe(supply_raw)}{line_note(props, 'supply')}",
         )
     grip = _number(props["grip_width"], source, tname, "grip_width", line_note(props, "grip_width"))
-    desc = props.get("description", "") or ""
-    if not isinstance(desc, str):
-        raise BlueprintError(source, tname, "description", f"must be a string, got {_describe(desc)}")
+    desc = _text(props.get("description", ""), source, tname, "description", line_note(props, "description"))
     pt = PartType(name=tname, model=model.strip(), size=size, tau=tau, supply=supply_raw,  # type: ignore[arg-type]
                   grip_width=grip, description=desc.strip())
     check_type_values(pt, source, props)
@@ -191,7 +231,7 @@ def _build_part(index: int, raw: Any, part_types: Mapping[str, PartType], source
     label = f"#{index}"  # until the id is known
     if not isinstance(raw, dict):
         raise BlueprintError(
-            source, label, None, f"parts[{index}] must be a mapping with keys id, type, position, got {_describe(raw)}"
+            source, label, None, f"parts[{index}] must be a mapping with keys id, type, position, got {describe(raw)}"
         )
     if "id" in raw:
         label = _name(raw["id"], source, label, "id", "part id", line_note(raw, "id"))
@@ -200,7 +240,7 @@ def _build_part(index: int, raw: Any, part_types: Mapping[str, PartType], source
     tname = _name(raw["type"], source, pid, "type", "part type", line_note(raw, "type"))
     if tname not in part_types:
         close = difflib.get_close_matches(tname, list(part_types), n=1, cutoff=0.6)
-        hint = f"; did you mean {close[0]!r}?" if close else f"; declared types: {', '.join(part_types)}"
+        hint = f"; did you mean {close[0]!r}?" if close else f"; declared types: {_first(part_types)}"
         raise BlueprintError(source, pid, "type", f"unknown part type {tname!r}{hint}{line_note(raw, 'type')}")
     position = _vector(raw["position"], 3, source, pid, "position", line_note(raw, "position"))
     if "yaw" in raw and "quaternion" in raw:
@@ -231,7 +271,7 @@ def _build_part(index: int, raw: Any, part_types: Mapping[str, PartType], source
         if value is None:
             value = []
         if not isinstance(value, list):
-            raise BlueprintError(source, pid, key, f"must be a list of part ids, got {_describe(value)}{where}")
+            raise BlueprintError(source, pid, key, f"must be a list of part ids, got {describe(value)}{where}")
         refs[key] = tuple(_name(v, source, pid, key, "part id", where) for v in value)
     return Part(id=pid, type=tname, pose=pose, depends_on=refs["depends_on"], reach_first=refs["reach_first"])
 
@@ -242,20 +282,38 @@ def _check_keys(
     """No unknown key in mapping ``obj`` (``what`` names it) and every required key of ``spec``."""
     for key in obj:
         if not isinstance(key, str) or key not in spec:
-            close = difflib.get_close_matches(str(key), list(spec), n=1, cutoff=0.6)
+            shown = key_label(key)
+            close = difflib.get_close_matches(shown, list(spec), n=1, cutoff=0.6) if len(shown) < 60 else []
             hint = f"; did you mean {close[0]!r}?" if close else f"; valid keys: {', '.join(spec)}"
             raise BlueprintError(
-                source, part, str(key), f"unknown key {key!r} in {what}{hint}{line_note(obj, key)}"
+                source, part, shown, f"unknown key {describe(key)} in {what}{hint}{line_note(obj, key)}"
             )
     for key, required in spec.items():
         if required and key not in obj:
             raise BlueprintError(source, part, key, f"missing key {key!r} in {what}{line_note(obj)}")
 
 
-def _describe(value: Any) -> str:
-    """``repr(value)`` cut to 40 characters, for messages."""
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
+def _first(names: Any, n: int = 8) -> str:
+    """The first ``n`` of ``names``, comma-separated, with a count of the rest."""
+    names = list(names)
+    more = f" and {len(names) - n} more" if len(names) > n else ""
+    return ", ".join(key_label(x) for x in names[:n]) + more
+
+
+def _text(value: Any, source: str, part: str | None, fld: str, where: str) -> str:
+    """Free text (a description): a string of valid Unicode, stripped; ``None`` is ``""``."""
+    if value is None:
+        return ""
+    if not isinstance(value, str):
+        raise BlueprintError(source, part, fld, f"must be a string, got {describe(value)}{where}")
+    try:
+        value.encode("utf-8")
+    except UnicodeEncodeError as exc:
+        raise BlueprintError(
+            source, part, fld, f"must be valid Unicode text (it holds the lone surrogate "
+            f"{value[exc.start]!r}){where}"
+        ) from None
+    return value.strip()
 
 
 def _number(value: Any, source: str, part: str | None, fld: str, where: str = "") -> float:
@@ -269,7 +327,7 @@ def _number(value: Any, source: str, part: str | None, fld: str, where: str = ""
                         " write 1.0e3)")
             except ValueError:
                 pass
-        raise BlueprintError(source, part, fld, f"must be a number, got {_describe(value)}{hint}{where}")
+        raise BlueprintError(source, part, fld, f"must be a number, got {describe(value)}{hint}{where}")
     x = float(value)
     if not math.isfinite(x):
         raise BlueprintError(source, part, fld, f"must be finite, got {x}{where}")
@@ -280,7 +338,7 @@ def _vector(value: Any, n: int, source: str, part: str | None, fld: str, where: 
     """A list of ``n`` finite numbers from YAML."""
     if not isinstance(value, list) or len(value) != n:
         raise BlueprintError(
-            source, part, fld, f"must be a list of {n} numbers, got {_describe(value)}{where}"
+            source, part, fld, f"must be a list of {n} numbers, got {describe(value)}{where}"
         )
     return tuple(_number(v, source, part, fld, where) for v in value)
 
@@ -288,12 +346,16 @@ def _vector(value: Any, n: int, source: str, part: str | None, fld: str, where: 
 def _name(value: Any, source: str, part: str | None, fld: str, what: str, where: str) -> str:
     """An id or type name: a string (or integer) of allowed characters."""
     if isinstance(value, bool) or not isinstance(value, (str, int)):
-        raise BlueprintError(source, part, fld, f"{what} must be a string, got {_describe(value)}{where}")
+        raise BlueprintError(source, part, fld, f"{what} must be a string, got {describe(value)}{where}")
     text = str(value)
+    if len(text) > NAME_MAX_CHARS:
+        raise BlueprintError(
+            source, part, fld, f"{what} {describe(text)} is longer than {NAME_MAX_CHARS} characters{where}"
+        )
     if not NAME_PATTERN.match(text):
         raise BlueprintError(
             source, part, fld,
-            f"{what} {text!r} may only contain letters, digits and _ . : / + - "
+            f"{what} {describe(text)} may only contain letters, digits and _ . : / + - "
             f"(and must not start with a symbol){where}",
         )
     return text

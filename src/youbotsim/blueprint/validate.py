@@ -16,8 +16,9 @@ from typing import Any, Mapping
 from youbotsim.blueprint.geometry import part_box, support_relations
 from youbotsim.blueprint.graphs import find_cycle
 from youbotsim.blueprint.model import Blueprint, Part, PartType
-from youbotsim.blueprint.yaml_source import line_note
+from youbotsim.blueprint.yaml_source import describe, line_note
 from youbotsim.errors import BlueprintError
+from youbotsim.limits import SUPPLY_MAX
 
 #: largest accepted |coordinate| of a part position [m]
 MAX_COORDINATE = 100.0
@@ -26,7 +27,7 @@ MIN_SIZE, MAX_SIZE = 1e-3, 10.0
 #: largest accepted assembly duration tau [s] (one day)
 MAX_TAU = 86400.0
 #: largest accepted initial supply count
-MAX_SUPPLY = 1_000_000
+MAX_SUPPLY = SUPPLY_MAX
 
 
 def validate_blueprint(bp: Blueprint, check_geometry: bool = True) -> None:
@@ -85,10 +86,10 @@ def _check_type_values_unlabelled(
     if not pt.model.endswith(".xml") or pt.model.startswith("/") or ".." in pt.model.split("/"):
         raise BlueprintError(
             source, t, "model",
-            f"must be an MJCF file name relative to models/parts/ ending in .xml, got {pt.model!r}{at('model')}",
+            f"must be an MJCF file name relative to models/parts/ ending in .xml, got {describe(pt.model)}{at('model')}",
         )
     if len(pt.size) != 3:
-        raise BlueprintError(source, t, "size", f"must have 3 extents, got {len(pt.size)}{at('size')}")
+        raise BlueprintError(source, t, "size", f"must have 3 extents, got {describe(pt.size)}{at('size')}")
     for s in pt.size:
         if not math.isfinite(s) or not MIN_SIZE <= s <= MAX_SIZE:
             raise BlueprintError(
@@ -101,7 +102,7 @@ def _check_type_values_unlabelled(
         raise BlueprintError(source, t, "tau", f"assembly duration must be <= {MAX_TAU:g} s, got {pt.tau}{at('tau')}")
     if isinstance(pt.supply, bool) or not isinstance(pt.supply, int) or not 0 <= pt.supply <= MAX_SUPPLY:
         raise BlueprintError(
-            source, t, "supply", f"must be a whole number between 0 and {MAX_SUPPLY}, got {pt.supply!r}{at('supply')}"
+            source, t, "supply", f"must be a whole number between 0 and {MAX_SUPPLY}, got {describe(pt.supply)}{at('supply')}"
         )
     if not math.isfinite(pt.grip_width) or not 0.0 < pt.grip_width <= max(pt.size):
         raise BlueprintError(
@@ -121,13 +122,13 @@ def _check_pose(p: Part, src: str) -> None:
     """A finite position within ``MAX_COORDINATE`` [m] of the origin and a unit quaternion."""
     pos, q = p.pose.position, p.pose.quaternion
     if len(pos) != 3 or not all(math.isfinite(c) for c in pos):
-        raise BlueprintError(src, p.id, "position", f"must be 3 finite numbers, got {pos}")
+        raise BlueprintError(src, p.id, "position", f"must be 3 finite numbers, got {describe(pos)}")
     if any(abs(c) > MAX_COORDINATE for c in pos):
         raise BlueprintError(
             src, p.id, "position", f"is more than {MAX_COORDINATE:g} m from the origin: {list(pos)}"
         )
     if len(q) != 4 or not all(math.isfinite(c) for c in q):
-        raise BlueprintError(src, p.id, "quaternion", f"must be 4 finite numbers, got {q}")
+        raise BlueprintError(src, p.id, "quaternion", f"must be 4 finite numbers, got {describe(q)}")
     if abs(math.sqrt(sum(c * c for c in q)) - 1.0) > 1e-6:
         raise BlueprintError(src, p.id, "quaternion", f"must have unit norm, got {q}")
 

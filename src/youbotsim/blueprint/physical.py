@@ -1,0 +1,197 @@
+"""What the physics can hold: a blueprint checked against the youBot's gripper, the team scene's
+part cache and arena, and MuJoCo's renderer, before any physics runs.
+
+:func:`check_physical` is what ``youbotsim validate --physical`` runs, and what ``run``,
+``render``, ``view`` and ``handoff`` run before they build a scene. Plain validation
+(:func:`~youbotsim.blueprint.validate.validate_blueprint`) checks only the format, the graphs and
+the geometry, so a blueprint for the abstract simulator (the airplane, whose parts have no
+models) stays valid.
+
+The numbers below restate, in the terms a blueprint author uses, what
+:mod:`youbotsim.physics.robot` and :mod:`youbotsim.physics.scene` build (this layer may not
+import them); ``tests/test_blueprint_physical.py`` checks that the two agree.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+from youbotsim import assets
+from youbotsim.blueprint.model import Blueprint, PartType
+from youbotsim.errors import BlueprintError
+
+#: a part is held with the finger mounts this much narrower than its grip width [m]
+GRIP_SQUEEZE = 0.014
+#: the finger mounts sit 0 to this far apart [m] (the youBot gripper's mounting range)
+MOUNT_GAP_MAX = 0.070
+#: the grip widths the gripper can hold: above GRIP_SQUEEZE, up to GRIP_SQUEEZE + MOUNT_GAP_MAX [m]
+GRIP_WIDTH_RANGE = (GRIP_SQUEEZE, GRIP_SQUEEZE + MOUNT_GAP_MAX)
+#: widest part across a cache row (the y extent of its ``size``) [m]: a robot picks from a
+#: station whose base front must stay 20 mm clear of the parts of the row
+CACHE_PART_WIDTH_MAX = 0.154
+#: the structure's footprint (each part's centre plus half its horizontal diagonal) must lie
+#: within this of the build-area centre [m]: along y the robots' starting row begins 0.485 m
+#: north of it; along x the robots' map of the arena ends 1.76 m out, and a robot placing a
+#: part stands up to 0.6 m beyond the structure
+STRUCTURE_HALF_EXTENT_MAX = (1.0, 0.48)
+#: most materials MuJoCo's renderer takes in a scene with a skybox
+SCENE_MATERIALS_MAX = 999
+#: materials of the arena itself (floor grid, build-area marker, cache pad, cache slots)
+ARENA_MATERIALS = 4
+#: largest part model file read [bytes]
+MODEL_MAX_BYTES = 1024 * 1024
+
+
+@dataclass(frozen=True)
+class ModelInfo:
+    """What the physics needs from a part model file.
+
+    Attributes:
+        path: the file.
+        materials: number of ``<material>`` elements it adds to a scene, per part.
+    """
+
+    path: Path
+    materials: int
+
+
+def check_physical(bp: Blueprint, robots: int = 2) -> None:
+    """Refuse a blueprint the team scene cannot build or the gripper cannot hold.
+
+    Args:
+        bp: a blueprint that passed :func:`~youbotsim.blueprint.validate.validate_blueprint`.
+        robots: the number of robots the scene will hold (they add materials).
+
+    Raises:
+        BlueprintError: the first problem, naming the part type (or part) and the field, with
+            the limit in millimetres, parts or materials.
+    """
+    models = {name: _check_type(bp.source, pt) for name, pt in bp.part_types.items()}
+    _check_one_grip_width(bp)
+    _check_footprint(bp)
+    _check_materials(bp, models, robots)
+
+
+def _err(bp_source: str, tname: str, field: str, message: str) -> BlueprintError:
+    return BlueprintError(bp_source, tname, field, message, kind="part type")
+
+
+def _mm(x: float) -> str:
+    return f"{x * 1e3:.4g} mm"
+
+
+def _check_type(source: str, pt: PartType) -> ModelInfo:
+    """The part model exists and is usable; the gripper and the cache can hold the part."""
+    info = part_model(source, pt)
+    lo, hi = GRIP_WIDTH_RANGE
+    w = pt.grip_width
+    if not (math.isfinite(w) and lo < w <= hi + 1e-12):
+        raise _err(
+            source, pt.name, "grip_width",
+            f"is {_mm(w)}; the youBot's gripper holds parts more than {_mm(lo)} and at most "
+            f"{_mm(hi)} wide between its finger pads (its finger mounts sit 0 to "
+            f"{_mm(MOUNT_GAP_MAX)} apart, {_mm(GRIP_SQUEEZE)} narrower than the part)",
+        )
+    width = pt.size[1]
+    if width > CACHE_PART_WIDTH_MAX + 1e-12:
+        raise _err(
+            source, pt.name, "size",
+            f"is {_mm(width)} across (y, its second extent); a part in the cache can be at most "
+            f"{_mm(CACHE_PART_WIDTH_MAX)} across, so that a robot's base stays clear of the row it "
+            "picks from (parts lie in the cache with their x along the row)",
+        )
+    return info
+
+
+def part_model(source: str, pt: PartType) -> ModelInfo:
+    """The part model of ``pt`` under ``models/parts/``, read and checked.
+
+    Raises:
+        BlueprintError: no such file, or it is not a part model (a body ``part`` with a site
+            ``grasp_site``), naming the part type and the field ``model``.
+    """
+    folder = assets.parts_dir()
+    path = folder / pt.model
+    if not path.is_file():
+        shipped = ", ".join(sorted(p.name for p in folder.glob("*.xml")))
+        raise _err(source, pt.name, "model",
+                   f"no part model {pt.model!r} under models/parts/ (the physics needs one; shipped: {shipped})")
+    if path.stat().st_size > MODEL_MAX_BYTES:
+        raise _err(source, pt.name, "model", f"the part model {pt.model!r} is over {MODEL_MAX_BYTES:,} bytes")
+    try:
+        root = ET.fromstring(path.read_bytes())
+    except (ET.ParseError, OSError, ValueError) as exc:
+        raise _err(source, pt.name, "model", f"the part model {pt.model!r} is not readable MJCF ({exc})") from None
+    bodies = [b for b in root.iter("body") if b.get("name") == "part"]
+    if not bodies:
+        raise _err(source, pt.name, "model", f"the part model {pt.model!r} has no body named 'part'")
+    if not any(s.get("name") == "grasp_site" for s in bodies[0].iter("site")):
+        raise _err(source, pt.name, "model", f"the part model {pt.model!r} has no site 'grasp_site' on its body")
+    return ModelInfo(path, sum(1 for _ in root.iter("material")))
+
+
+def _check_one_grip_width(bp: Blueprint) -> None:
+    """Every part type shares one grip width: the robots' finger mounts are set once."""
+    first: PartType | None = None
+    for pt in bp.part_types.values():
+        if first is None:
+            first = pt
+        elif round(pt.grip_width, 6) != round(first.grip_width, 6):
+            raise _err(
+                bp.source, pt.name, "grip_width",
+                f"is {_mm(pt.grip_width)} but part type {first.name!r} has {_mm(first.grip_width)}; "
+                "the robots' finger mounts are set once per trial, for one grip width",
+            )
+
+
+def _check_footprint(bp: Blueprint) -> None:
+    """Every part's footprint lies within :data:`STRUCTURE_HALF_EXTENT_MAX` of the centre."""
+    hx, hy = STRUCTURE_HALF_EXTENT_MAX
+    for p in bp.parts:
+        sx, sy, _ = bp.part_types[p.type].size
+        r = 0.5 * math.hypot(sx, sy)
+        x, y = abs(p.pose.position[0]) + r, abs(p.pose.position[1]) + r
+        if x > hx or y > hy:
+            axis, reach, limit = ("x", x, hx) if x > hx else ("y", y, hy)
+            raise BlueprintError(
+                bp.source, p.id, "position",
+                f"reaches {reach:.3f} m from the build-area centre along {axis} (its centre plus half "
+                f"its horizontal diagonal); the structure must lie within {hx:g} m along x and "
+                f"{hy:g} m along y, clear of the robots' starting row and inside their map",
+            )
+
+
+def _check_materials(bp: Blueprint, models: dict[str, ModelInfo], robots: int) -> None:
+    """The scene's materials (arena, robots, one set per cache slot) within the renderer's limit."""
+    counts = bp.type_counts()
+    slots = {name: max(pt.supply, counts.get(name, 0)) for name, pt in bp.part_types.items()}
+    per_robot = robot_materials()
+    fixed = ARENA_MATERIALS + per_robot * robots
+    total = fixed + sum(slots[n] * models[n].materials for n in slots)
+    if total <= SCENE_MATERIALS_MAX:
+        return
+    big = max(slots, key=lambda n: slots[n] * models[n].materials)
+    pt, per_part = bp.part_types[big], models[big].materials
+    others = total - slots[big] * per_part
+    room = max(0, (SCENE_MATERIALS_MAX - others) // per_part) if per_part else 0
+    field, what = ("supply", f"a supply of {pt.supply}") if pt.supply >= counts.get(big, 0) else (
+        "parts", f"{counts[big]} parts of this type in the blueprint")
+    raise _err(
+        bp.source, big, field,
+        f"{what} needs {slots[big]} cache slots; the scene would hold {total} materials "
+        f"({ARENA_MATERIALS} for the arena, {per_robot} per robot x {robots}, {per_part} per "
+        f"{big} part) and MuJoCo renders at most {SCENE_MATERIALS_MAX}: at most {room} {big} "
+        "parts fit",
+    )
+
+
+def robot_materials() -> int:
+    """Materials one youBot adds to a scene (``models/youbot/youbot.xml``)."""
+    try:
+        root = ET.fromstring(assets.youbot_xml().read_bytes())
+    except (ET.ParseError, OSError) as exc:  # an installation problem, not the blueprint's
+        raise BlueprintError(str(assets.youbot_xml()), None, None, f"the robot model is unreadable ({exc})") from None
+    return sum(1 for _ in root.iter("material"))
