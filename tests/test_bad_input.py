@@ -1,0 +1,269 @@
+"""Bad input to every command, run as a user runs it (``python -m youbotsim ...`` in a
+subprocess): exit code 2, exactly one line on stderr naming the file, flag, part or field, no
+traceback, and an answer in bounded time (the timeout catches a hang; it is not a speed
+assertion). Each case stands for a class of input (see the README's "Bounds" paragraph).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+import youbotsim
+from conftest import blueprint_file
+
+#: generous: a refusal takes a second or two; only a hang or work started by mistake takes this
+TIMEOUT = 60.0
+SRC = str(Path(youbotsim.__file__).resolve().parents[1])
+
+CUBES = """\
+name: cubes
+part_types:
+  cube: {{model: cube_blue.xml, size: [{s}, {s}, {s}], tau: 20.0, supply: {supply}, grip_width: {s}}}
+parts:
+  - {{id: a, type: cube, position: [0.0, 0.0, {z}]}}
+"""
+
+LAUGHS = "".join(
+    f"{pad}- &{a} [{', '.join([prev] * 9)}]\n"
+    for pad, a, prev in [("  ", chr(97 + k), f"*{chr(96 + k)}" if k else '"lol"') for k in range(9)]
+)
+
+#: name -> content of the bad files every case may use (created in the test's folder)
+FILES: dict[str, str] = {
+    "bomb_name.yaml": "name:\n" + LAUGHS + "part_types: {}\nparts: []\n",
+    "bomb_position.yaml": CUBES.format(s=0.04, supply=2, z=0.02)
+    + "  - id: b\n    type: cube\n    position:\n" + LAUGHS.replace("  - ", "      - "),
+    "recursive.yaml": "name: &x [*x]\npart_types: {}\nparts: []\n",
+    "deep.yaml": "name: " + "[" * 200 + "]" * 200 + "\npart_types: {}\nparts: []\n",
+    "bigint.yaml": CUBES.format(s=0.04, supply="9" * 5000, z=0.02),
+    "baddate.yaml": "name: 2001-02-30\npart_types: {}\nparts: []\n",
+    "tabname.yaml": CUBES.format(s=0.04, supply=2, z=0.02).replace("name: cubes", 'name: "a\\tb"'),
+    "longid.yaml": CUBES.format(s=0.04, supply=2, z=0.02).replace("id: a", "id: " + "a" * 10000),
+    "slab.yaml": CUBES.format(s=0.04, supply=2, z=0.02).replace("[0.04, 0.04, 0.04]", "[10.0, 10.0, 0.04]")
+    .replace("grip_width: 0.04", "grip_width: 0.04"),
+    "tiny.yaml": CUBES.format(s=0.002, supply=2, z=0.001),
+    "supply2000.yaml": CUBES.format(s=0.04, supply=2000, z=0.02),
+    "supply100000.yaml": CUBES.format(s=0.04, supply=100000, z=0.02),
+    "afile": "an existing file\n",
+}
+
+
+@dataclass(frozen=True)
+class Case:
+    """One bad input: the command line and the words its one stderr line must hold.
+
+    ``status``: ``"ok"`` passes now, ``"xfail"`` waits for the command's wiring (strict),
+    ``"hang"`` waits for it too but would hang or run the physics for minutes until then (not run).
+    """
+
+    id: str
+    argv: tuple[str, ...]
+    needles: tuple[str, ...] = ()
+    status: str = "ok"
+
+
+SQUARE = str(blueprint_file("square"))
+AIRPLANE = str(blueprint_file("airplane"))
+
+CASES = [
+    # -- validate: bounded reading, bounded YAML, messages without huge reprs
+    Case("validate-bomb-name", ("validate", "bomb_name.yaml"), ("bomb_name.yaml", "'name'", "alias")),
+    Case("validate-bomb-position", ("validate", "bomb_position.yaml"), ("part 'b'", "'position'", "alias")),
+    Case("validate-recursive-alias", ("validate", "recursive.yaml"), ("'name'", "alias")),
+    Case("validate-too-deep", ("validate", "deep.yaml"), ("deep.yaml",)),
+    Case("validate-dev-zero", ("validate", "/dev/zero"), ("/dev/zero", "device")),
+    Case("validate-huge-file", ("validate", "huge.yaml"), ("huge.yaml", "bytes")),
+    Case("validate-directory", ("validate", "."), ("directory",)),
+    Case("validate-missing", ("validate", "nothing.yaml"), ("nothing.yaml", "no such file")),
+    Case("validate-bigint", ("validate", "bigint.yaml"), ("part type 'cube'", "'supply'", "digits")),
+    Case("validate-bad-date", ("validate", "baddate.yaml"), ("'name'", "line 1")),
+    Case("validate-unprintable-name", ("validate", "tabname.yaml"), ("'name'", "printable")),
+    Case("validate-long-id", ("validate", "longid.yaml"), ("'id'", "200 characters")),
+    Case("validate-supply-over-bound", ("validate", "supply-huge.yaml"), ("'supply'", "1000000")),
+    # -- validate --physical: what the scene or the gripper cannot hold
+    Case("physical-slab", ("validate", "--physical", "slab.yaml"), ("part type 'cube'", "'size'", "154 mm"), "xfail"),
+    Case("physical-tiny", ("validate", "--physical", "tiny.yaml"), ("part type 'cube'", "'grip_width'", "14 mm"), "xfail"),
+    Case("physical-supply", ("validate", "--physical", "supply2000.yaml"), ("'supply'", "999"), "xfail"),
+    Case("physical-airplane", ("validate", "--physical", AIRPLANE), ("'model'", "models/parts"), "xfail"),
+    # -- figure2
+    Case("figure2-runs-huge", ("figure2", "--runs", "99999999999999999999", "--out", "f2"), ("--runs",), "hang"),
+    Case("figure2-runs-zero", ("figure2", "--runs", "0", "--out", "f2"), ("--runs",)),
+    Case("figure2-seed-negative", ("figure2", "--runs", "1", "--seed", "-1", "--out", "f2"), ("--seed",), "xfail"),
+    Case("figure2-out-file", ("figure2", "--runs", "1", "--out", "afile"), ("--out", "afile"), "xfail"),
+    Case("figure2-out-proc", ("figure2", "--runs", "1", "--out", "/proc/x"), ("--out", "/proc/x"), "xfail"),
+    Case("figure2-blueprint-bomb", ("figure2", "--runs", "1", "--blueprint", "bomb_name.yaml", "--out", "f2"),
+         ("bomb_name.yaml", "alias")),
+    # -- render
+    Case("render-robots-huge", ("render", SQUARE, "--robots", "100000", "--out", "a.png"), ("--robots",), "hang"),
+    Case("render-robots-zero", ("render", SQUARE, "--robots", "0", "--out", "a.png"), ("--robots",), "xfail"),
+    Case("render-out-dir", ("render", SQUARE, "--out", "x.png"), ("--out", "x.png", "folder"), "xfail"),
+    Case("render-out-proc", ("render", SQUARE, "--out", "/proc/x.png"), ("--out", "/proc"), "xfail"),
+    Case("render-width-huge", ("render", SQUARE, "--width", "100000", "--out", "a.png"), ("100000",)),
+    Case("render-supply-100000", ("render", "supply100000.yaml", "--out", "a.png"), ("'supply'", "999"), "hang"),
+    Case("render-supply-2000", ("render", "supply2000.yaml", "--out", "a.png"), ("'supply'", "999"), "hang"),
+    Case("render-slab", ("render", "slab.yaml", "--out", "a.png"), ("'size'", "154 mm"), "xfail"),
+    Case("render-tiny", ("render", "tiny.yaml", "--out", "a.png"), ("'grip_width'", "14 mm"), "xfail"),
+    # -- run
+    Case("run-assembly-huge", ("run", SQUARE, "--assembly", "1000000", "--out", "r"), ("--assembly",), "hang"),
+    Case("run-seed-negative", ("run", SQUARE, "--seed", "-1", "--out", "r"), ("--seed",)),
+    Case("run-out-file", ("run", SQUARE, "--out", "afile"), ("--out", "afile"), "hang"),
+    Case("run-out-proc", ("run", SQUARE, "--out", "/proc/x"), ("--out", "/proc/x"), "hang"),
+    Case("run-max-time-huge", ("run", SQUARE, "--max-time", "1e12", "--out", "r"), ("--max-time",), "hang"),
+    Case("run-slab", ("run", "slab.yaml", "--out", "r"), ("'size'", "154 mm"), "xfail"),
+    Case("run-tiny", ("run", "tiny.yaml", "--out", "r"), ("'grip_width'", "14 mm"), "xfail"),
+    # -- handoff
+    Case("handoff-seed-negative", ("handoff", "--seed", "-1"), ("--seed",), "xfail"),
+    Case("handoff-video-dir", ("handoff", "--seed", "0", "--video", "x.mp4"), ("--video", "x.mp4"), "hang"),
+    Case("handoff-video-proc", ("handoff", "--seed", "0", "--video", "/proc/x.mp4"), ("--video",), "hang"),
+    Case("handoff-fps-zero", ("handoff", "--seed", "0", "--video", "v.mp4", "--fps", "0"), ("--fps",), "hang"),
+    Case("handoff-slab", ("handoff", "--seed", "0", "--blueprint", "slab.yaml"), ("'size'", "154 mm"), "xfail"),
+    # -- sweep
+    Case("sweep-baseline-negative", ("sweep", "failures", "--baseline", "-1", "--report-only", "--out", "s"),
+         ("--baseline",), "xfail"),
+    Case("sweep-range-huge", ("sweep", "team", "--assembly", "1..100000000", "--report-only", "--out", "s"),
+         ("--assembly",), "hang"),
+    Case("sweep-trials-huge", ("sweep", "handoff-tolerance", "--trials", "99999999999", "--report-only", "--out", "s"),
+         ("--trials",), "hang"),
+    Case("sweep-out-file", ("sweep", "team", "--report-only", "--out", "afile"), ("--out", "afile"), "xfail"),
+    Case("sweep-seed-negative", ("sweep", "failures", "--seed", "-1", "--report-only", "--out", "s"), ("--seed",)),
+    # -- reproduce
+    Case("reproduce-out-file", ("reproduce", "table1", "--report-only", "--out", "afile"), ("--out", "afile"), "xfail"),
+    Case("reproduce-out-proc", ("reproduce", "table1", "--report-only", "--out", "/proc/x"), ("--out",), "xfail"),
+    Case("reproduce-trials-huge", ("reproduce", "table1", "--trials", "99999999999999", "--report-only", "--out", "r"),
+         ("--trials",), "hang"),
+    Case("reproduce-jobs-huge", ("reproduce", "table1", "--jobs", "100000", "--out", "r"), ("--jobs",), "hang"),
+    # -- demo
+    Case("demo-out-file", ("demo", "--out", "afile"), ("--out", "afile"), "hang"),
+    Case("demo-seed-negative", ("demo", "--seed", "-1", "--out", "d"), ("--seed",), "hang"),
+    # -- view
+    Case("view-robots-huge", ("view", SQUARE, "--robots", "100000"), ("--robots",), "xfail"),
+]
+
+
+def _marks(case: Case) -> list[pytest.MarkDecorator]:
+    if case.status == "xfail":
+        return [pytest.mark.xfail(strict=True, reason="needs the command's wiring (phase 2 of issue 14)")]
+    if case.status == "hang":
+        return [pytest.mark.xfail(run=False, reason="hangs or runs the physics until wired (phase 2)")]
+    return []
+
+
+def youbotsim_cli(*argv: str, env: dict[str, str] | None = None, **kw) -> subprocess.CompletedProcess[str]:  # noqa: ANN003
+    """``python -m youbotsim ARGV`` in the current folder; fails the test on a hang."""
+    full_env = {**os.environ, "PYTHONPATH": SRC, "MUJOCO_GL": "egl", **(env or {})}
+    try:
+        return subprocess.run([sys.executable, "-m", "youbotsim", *argv], capture_output=True,
+                              text=True, timeout=TIMEOUT, env=full_env, **kw)
+    except subprocess.TimeoutExpired:
+        pytest.fail(f"youbotsim {' '.join(argv)[:200]} did not answer within {TIMEOUT:.0f} s")
+
+
+def assert_refused(proc: subprocess.CompletedProcess[str], *needles: str) -> str:
+    """Exit code 2, one stderr line without a traceback, holding every needle; returns the line."""
+    lines = proc.stderr.splitlines()
+    assert "Traceback" not in proc.stderr, proc.stderr[-2000:]
+    assert proc.returncode == 2, (proc.returncode, proc.stderr[-2000:])
+    assert len(lines) == 1, proc.stderr[-2000:]
+    for needle in needles:
+        assert needle in lines[0], (needle, lines[0])
+    assert len(lines[0]) < 600, lines[0][:700]
+    return lines[0]
+
+
+@pytest.fixture
+def bad_files(tmp_path: Path) -> Path:
+    """The test's folder (also the working directory) holding :data:`FILES` and friends."""
+    for name, text in FILES.items():
+        (tmp_path / name).write_text(text)
+    (tmp_path / "supply-huge.yaml").write_text(CUBES.format(s=0.04, supply=2_000_000, z=0.02))
+    with open(tmp_path / "huge.yaml", "wb") as fh:  # sparse: 5 MiB of nothing on disk
+        fh.truncate(5 * 1024 * 1024)
+    for folder in ("x.png", "x.mp4"):
+        (tmp_path / folder).mkdir()
+    return tmp_path
+
+
+@pytest.mark.parametrize("case", [pytest.param(c, id=c.id, marks=_marks(c)) for c in CASES])
+def test_bad_input_is_one_line_and_exit_2(bad_files: Path, case: Case) -> None:
+    before = set(os.listdir(bad_files))
+    proc = youbotsim_cli(*case.argv, cwd=bad_files)
+    assert_refused(proc, *case.needles)
+    left = set(os.listdir(bad_files)) - before
+    assert not left, f"a refused command left {sorted(left)} behind"
+
+
+# ------------------------------------------------------------------------------------------
+# cases that need more than a command line
+# ------------------------------------------------------------------------------------------
+def test_an_endless_pipe_is_read_only_up_to_the_bound(tmp_path: Path) -> None:
+    script = f"yes | {sys.executable} -m youbotsim validate /dev/stdin"
+    proc = subprocess.run(["bash", "-c", script], capture_output=True, text=True, timeout=TIMEOUT,
+                          env={**os.environ, "PYTHONPATH": SRC})
+    assert_refused(proc, "/dev/stdin", "bytes")
+
+
+def test_ctrl_c_stops_a_read_from_a_fifo_without_writer(tmp_path: Path) -> None:
+    fifo = tmp_path / "pipe.yaml"
+    os.mkfifo(fifo)
+    proc = subprocess.Popen([sys.executable, "-m", "youbotsim", "validate", str(fifo)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": SRC})
+    time.sleep(2.0)  # python started and blocks opening the FIFO
+    proc.send_signal(signal.SIGINT)
+    try:
+        _, err = proc.communicate(timeout=TIMEOUT)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        pytest.fail("Ctrl-C did not stop validate reading a FIFO")
+    assert proc.returncode == 130 and "Traceback" not in err and len(err.splitlines()) == 1, err
+
+
+def test_a_pipe_with_a_blueprint_is_read(tmp_path: Path) -> None:
+    text = Path(SQUARE).read_text()
+    proc = subprocess.run([sys.executable, "-m", "youbotsim", "validate", "/dev/stdin"], input=text,
+                          capture_output=True, text=True, timeout=TIMEOUT, env={**os.environ, "PYTHONPATH": SRC})
+    assert proc.returncode == 0 and "4 parts" in proc.stdout, proc.stderr
+
+
+def test_plain_validate_keeps_the_abstract_airplane_valid(tmp_path: Path) -> None:
+    proc = youbotsim_cli("validate", AIRPLANE, cwd=tmp_path)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+
+
+@pytest.mark.xfail(strict=True, reason="validate --physical is wired in phase 2")
+@pytest.mark.parametrize("name", ["square", "tower", "stairs"])
+def test_physical_validate_accepts_the_shipped_physical_blueprints(tmp_path: Path, name: str) -> None:
+    proc = youbotsim_cli("validate", "--physical", str(blueprint_file(name)), cwd=tmp_path)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+
+
+@pytest.mark.xfail(strict=True, reason="handoff --list-params without --seed is wired in phase 2")
+def test_handoff_list_params_needs_no_seed(tmp_path: Path) -> None:
+    proc = youbotsim_cli("handoff", "--list-params", cwd=tmp_path)
+    assert proc.returncode == 0 and "grip_force" in proc.stdout, proc.stderr
+
+
+@pytest.mark.xfail(strict=True, reason="view's display check is wired in phase 2")
+def test_view_with_an_unusable_display_is_one_line_and_leaves_no_log(tmp_path: Path) -> None:
+    proc = youbotsim_cli("view", SQUARE, cwd=tmp_path, env={"DISPLAY": ":99", "WAYLAND_DISPLAY": ""})
+    assert_refused(proc, "display")
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+
+
+@pytest.mark.xfail(strict=True, reason="--executor ray is checked before the progress bar in phase 2")
+def test_ray_executor_without_ray_is_one_line(tmp_path: Path) -> None:
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        pass
+    else:
+        pytest.skip("ray is installed")
+    proc = youbotsim_cli("reproduce", "table1", "--trials", "1", "--executor", "ray", "--out", "r", cwd=tmp_path)
+    assert_refused(proc, "ray")

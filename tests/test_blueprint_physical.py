@@ -1,0 +1,118 @@
+"""Tests of youbotsim.blueprint.physical: its limits refuse what the physics cannot build, in a
+blueprint author's terms, and agree with the numbers youbotsim.physics builds with."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import pytest
+
+from conftest import blueprint_file
+from youbotsim.blueprint import load_blueprint, parse_blueprint
+from youbotsim.blueprint import physical as P
+from youbotsim.errors import BlueprintError, ConfigError
+
+CUBES = """\
+name: cubes
+part_types:
+  cube: {{model: {model}, size: [{sx}, {sy}, 0.04], tau: 20.0, supply: {supply}, grip_width: {grip}}}
+parts:
+  - {{id: a, type: cube, position: [{x}, {y}, 0.02]}}
+"""
+
+
+def cubes(model: str = "cube_blue.xml", sx: float = 0.04, sy: float = 0.04, supply: int = 2,
+          grip: float = 0.04, x: float = 0.0, y: float = 0.0):  # noqa: ANN201 - a Blueprint
+    return parse_blueprint(CUBES.format(model=model, sx=sx, sy=sy, supply=supply, grip=grip, x=x, y=y),
+                           source="cubes.yaml")
+
+
+def refusal(bp, robots: int = 2) -> BlueprintError:  # noqa: ANN001
+    with pytest.raises(BlueprintError) as info:
+        P.check_physical(bp, robots)
+    return info.value
+
+
+@pytest.mark.parametrize("name", ["square", "tower", "stairs"])
+def test_shipped_physical_blueprints_pass(name: str) -> None:
+    P.check_physical(load_blueprint(blueprint_file(name)), robots=4)
+
+
+def test_the_abstract_airplane_is_refused_for_its_missing_models() -> None:
+    err = refusal(load_blueprint(blueprint_file("airplane")))
+    assert (err.kind, err.field) == ("part type", "model") and "models/parts" in err.message
+
+
+@pytest.mark.parametrize(
+    "kwargs, field, needle",
+    [
+        ({"sx": 0.002, "sy": 0.002, "grip": 0.002}, "grip_width", "14 mm"),
+        ({"sx": 0.2, "sy": 0.2, "grip": 0.1}, "grip_width", "84 mm"),
+        ({"sx": 10.0, "sy": 10.0, "grip": 0.04}, "size", "154 mm"),
+        ({"supply": 2000}, "supply", "999"),
+        ({"model": "nothing.xml"}, "model", "no part model"),
+        ({"y": 0.47}, "position", "0.48 m"),
+        ({"x": 0.99}, "position", "1 m"),
+    ],
+)
+def test_refusals_name_the_field_and_the_limit_in_user_terms(kwargs: dict, field: str, needle: str) -> None:
+    err = refusal(cubes(**kwargs))
+    assert err.field == field and needle in err.message
+    assert not re.search(r"\b[A-Z][A-Z0-9]*_[A-Z0-9_]+\b", err.message)  # no CONSTANT_NAMES
+    for internal in ("mount_gap", "TeamConfig", "set_finger", "layout_cache"):
+        assert internal not in err.message
+
+
+def test_part_types_must_share_one_grip_width() -> None:
+    text = CUBES.format(model="cube_blue.xml", sx=0.04, sy=0.04, supply=1, grip=0.04, x=0.0, y=0.0)
+    text = text.replace("parts:", "  red: {model: cube_red.xml, size: [0.04, 0.04, 0.04], tau: 1.0, "
+                                  "supply: 1, grip_width: 0.03}\nparts:")
+    err = refusal(parse_blueprint(text, source="two.yaml"))
+    assert (err.part, err.field) == ("red", "grip_width") and "once" in err.message
+
+
+# ------------------------------------------------------------------------------------------
+# the numbers agree with the physics
+# ------------------------------------------------------------------------------------------
+def test_grip_range_is_the_robot_models() -> None:
+    from youbotsim.physics import robot
+
+    assert P.GRIP_SQUEEZE == robot.MOUNT_GAP_UNDERSIZE
+    lo, hi = P.GRIP_WIDTH_RANGE
+    spec = robot.load_robot_spec()
+    robot.set_grip_width(spec, hi)  # the widest accepted grip builds
+    with pytest.raises(ConfigError):
+        robot.set_grip_width(spec, hi + 1e-4)
+    with pytest.raises(ConfigError):
+        robot.mount_gap_for_grip_width(lo)
+
+
+def test_cache_width_limit_is_the_scenes() -> None:
+    from youbotsim.physics import scene
+
+    asset = scene.default_robot()
+    geometry = scene.measure_robot(asset, 0.04)
+    scene.layout_cache(cubes(sy=P.CACHE_PART_WIDTH_MAX, sx=0.2), scene.TeamConfig(), geometry)
+    with pytest.raises(ConfigError):
+        scene.layout_cache(cubes(sy=P.CACHE_PART_WIDTH_MAX + 1e-3, sx=0.2), scene.TeamConfig(), geometry)
+
+
+def test_material_count_is_the_scenes() -> None:
+    from youbotsim.physics import scene
+
+    bp = cubes(supply=5)
+    built = scene.build_team_scene(bp, scene.TeamConfig(n_robots=3))
+    assert built.model.nmat == P.ARENA_MATERIALS + 3 * P.robot_materials() + 5 * 2
+
+
+def test_a_structure_at_the_footprint_limit_builds() -> None:
+    from youbotsim.physics import scene
+
+    hx, hy = P.STRUCTURE_HALF_EXTENT_MAX
+    r = 0.5 * math.hypot(0.04, 0.04)
+    bp = cubes(y=hy - r - 1e-4)
+    P.check_physical(bp, robots=4)
+    scene.build_team_scene(bp, scene.TeamConfig(n_robots=4))  # render's and view's layout
+    with pytest.raises(BlueprintError):
+        P.check_physical(cubes(y=hy - r + 1e-3), robots=4)
