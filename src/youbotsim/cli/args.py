@@ -1,9 +1,14 @@
-"""Argument types shared by the CLI subcommands."""
+"""Argument types shared by the CLI subcommands: every number a flag takes is bounded
+(:mod:`youbotsim.limits`), and a value out of bounds is one line naming the flag and the range."""
 
 from __future__ import annotations
 
 import argparse
+import math
 from typing import Callable
+
+from youbotsim.errors import ConfigError
+from youbotsim.limits import BOUNDS, Bound
 
 
 def int_at_least(minimum: int) -> Callable[[str], int]:
@@ -19,3 +24,82 @@ def int_at_least(minimum: int) -> Callable[[str], int]:
         return v
 
     return parse
+
+
+def _shown(text: str) -> str:
+    """``text`` quoted for a message, cut to 40 characters."""
+    return repr(text if len(text) <= 40 else text[:37] + "...")
+
+
+def bounded_int(key: str) -> Callable[[str], int]:
+    """An argparse ``type``: an integer within ``BOUNDS[key]`` (e.g. ``"robots_per_role"``)."""
+    bound = BOUNDS[key]
+
+    def parse(text: str) -> int:
+        try:
+            v = int(text) if len(text) < 100 else None
+        except ValueError:
+            v = None
+        if v is None or not bound.low <= v <= bound.high:
+            raise argparse.ArgumentTypeError(
+                f"expected an integer from {bound.text()} ({bound.what}: {bound.reason}), got {_shown(text)}")
+        return v
+
+    return parse
+
+
+def bounded_float(key: str, low_open: bool = True) -> Callable[[str], float]:
+    """An argparse ``type``: a number in ``(low, high]`` of ``BOUNDS[key]`` (``[low, high]``
+    when ``low_open`` is false)."""
+    bound = BOUNDS[key]
+    left = "(" if low_open else "["
+
+    def parse(text: str) -> float:
+        try:
+            v = float(text) if len(text) < 100 else math.nan
+        except ValueError:
+            v = math.nan
+        above = v > bound.low if low_open else v >= bound.low
+        if not (math.isfinite(v) and above and v <= bound.high):
+            raise argparse.ArgumentTypeError(
+                f"expected a number in {left}{bound.text().replace(' to ', ', ')}] ({bound.what}: "
+                f"{bound.reason}), got {_shown(text)}")
+        return v
+
+    return parse
+
+
+def help_with_bound(text: str, key: str) -> str:
+    """A flag's help text with its accepted range appended: ``"... (1 to 16)"``."""
+    return f"{text} ({BOUNDS[key].text()})"
+
+
+def parse_int_range(text: str, flag: str, key: str) -> list[int]:
+    """``"1..4"`` -> [1, 2, 3, 4]; ``"1,3"`` -> [1, 3]; ``"2"`` -> [2]: integers within
+    ``BOUNDS[key]``, checked before the list is built (so ``1..100000000`` costs nothing).
+
+    Raises:
+        ConfigError: anything else, naming ``flag``.
+    """
+    bound: Bound = BOUNDS[key]
+    text = str(text).strip()
+    shape = "expected a range like 1..4 or a list like 1,2,4"
+    if len(text) > 200:
+        raise ConfigError(flag, text[:40] + "...", shape)
+    try:
+        if ".." in text:
+            lo, hi = (int(x) for x in text.split("..", 1))
+            ends = [lo, hi]
+        else:
+            ends = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ConfigError(flag, text, shape) from None
+    if not ends:
+        raise ConfigError(flag, text, shape)
+    if min(ends) < bound.low or max(ends) > bound.high:
+        raise ConfigError(flag, text, f"expected integers from {bound.text()} ({bound.what}), e.g. 1..4")
+    if ".." in text:
+        if ends[1] < ends[0]:
+            raise ConfigError(flag, text, f"the range is empty ({ends[0]} > {ends[1]})")
+        return list(range(ends[0], ends[1] + 1))
+    return ends
