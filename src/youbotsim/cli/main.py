@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import importlib.util
+import os
 import sys
 from typing import NoReturn, Sequence
 
@@ -61,18 +62,60 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: set (to anything) to see the traceback of an internal error instead of its one line
+TRACEBACK_ENV = "YOUBOTSIM_TRACEBACK"
+
+
+def one_line(text: object, width: int = 2000) -> str:
+    """``text`` on one line (whitespace runs as single spaces), cut to ``width`` characters."""
+    flat = " ".join(str(text).split())
+    return flat if len(flat) <= width else flat[: width - 3] + "..."
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``youbotsim`` console script."""
+    """Entry point of the ``youbotsim`` console script.
+
+    Exit codes: what the command returns (0 success, 1 a failed trial); 2 for bad input
+    (a :class:`~youbotsim.errors.YoubotsimError`, a bad flag, a file that cannot be read or
+    written), 130 for Ctrl-C; an internal error is one line too, with exit code 1.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
+    prefix = f"youbotsim {args.command}: error: "
     try:
         return int(args._module.run(args) or 0)
     except YoubotsimError as exc:
-        sys.stderr.write(f"youbotsim {args.command}: error: {exc}\n")
+        sys.stderr.write(prefix + one_line(exc) + "\n")
         return 2
     except KeyboardInterrupt:
         sys.stderr.write("youbotsim: interrupted\n")
         return 130
+    except BrokenPipeError:  # stdout closed early (| head): nothing left to say
+        _silence_stdout()
+        return 1
+    except OSError as exc:  # the disk, not the program: name the file and the reason
+        where = f"{exc.filename}: " if exc.filename else ""
+        sys.stderr.write(prefix + one_line(f"{where}{exc.strerror or exc}") + "\n")
+        return 2
+    except MemoryError:
+        sys.stderr.write(prefix + "out of memory\n")
+        return 2
+    except Exception as exc:  # noqa: BLE001 - the contract is one line, never a traceback
+        if os.environ.get(TRACEBACK_ENV):
+            raise
+        sys.stderr.write(prefix + one_line(
+            f"internal error ({type(exc).__name__}: {exc}); please report it "
+            f"({TRACEBACK_ENV}=1 shows the traceback)") + "\n")
+        return 1
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null so that the interpreter's final flush does not fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
 if __name__ == "__main__":  # pragma: no cover
