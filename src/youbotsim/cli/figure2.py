@@ -11,13 +11,16 @@ import argparse
 from pathlib import Path
 
 from youbotsim import assets
+from youbotsim.cli.args import bounded_int, help_with_bound
 from youbotsim.errors import ConfigError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--runs", type=int, default=10, help="runs per algorithm (default: 10)")
+    p.add_argument("--runs", type=bounded_int("runs"), default=10, metavar="N",
+                   help=help_with_bound("runs per algorithm (default: 10)", "runs"))
     p.add_argument("--out", default="out/figure2", help="output folder (default: out/figure2)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the first run (default: 0)")
+    p.add_argument("--seed", type=bounded_int("seed"), default=0, metavar="S",
+                   help=help_with_bound("seed of the first run (default: 0)", "seed"))
     p.add_argument("--priority", default="direct", help="f of eq. (2): direct or descendants (default: direct)")
     p.add_argument("--blueprint", default=None, help="blueprint file (default: the shipped airplane)")
 
@@ -34,16 +37,21 @@ def run(args: argparse.Namespace) -> int:
     """Run Fig. 2 as the flags say; print the summary and the files written."""
     from youbotsim.blueprint import load_blueprint
     from youbotsim.experiments.figure2 import run_figure2, write_figure2
+    from youbotsim.limits import RUNS_MAX, SEED_MAX
+    from youbotsim.outputs import check_output_dir
     from youbotsim.scheduling.ordering import PRIORITIES
 
     runs = int(args.runs)
-    if runs < 1:
-        raise ConfigError("--runs", None, f"must be >= 1, got {runs}")
+    if not 1 <= runs <= RUNS_MAX:
+        raise ConfigError("--runs", None, f"must be from 1 to {RUNS_MAX}, got {runs}")
     seed = int(getattr(args, "seed", 0) or 0)
+    if not 0 <= seed <= SEED_MAX:
+        raise ConfigError("--seed", None, f"must be from 0 to {SEED_MAX}, got {seed}")
     priority = getattr(args, "priority", "direct") or "direct"
     if priority not in PRIORITIES:
         raise ConfigError("--priority", None, f"must be one of {', '.join(PRIORITIES)}, got {priority!r}")
     bp = load_blueprint(_blueprint_path(getattr(args, "blueprint", None)))
+    check_output_dir(args.out, "--out")  # before the runs: never run them only to lose them
     fig = run_figure2(bp, runs, seed, priority)
     written = write_figure2(fig, args.out)
 

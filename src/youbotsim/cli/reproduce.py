@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import argparse
 
-from youbotsim.cli.args import int_at_least
+from youbotsim.cli.args import bounded_int, help_with_bound, int_at_least
+from youbotsim.errors import ConfigError
 
 _positive_int = int_at_least(1)
 
@@ -28,8 +29,8 @@ NAMES = ("table1", "table2", "table3", "handoffs", "fig6", "all")
 
 def add_executor_arguments(p: argparse.ArgumentParser) -> None:
     """``--jobs``, ``--executor``, ``--ray-address``, ``--force``, ``--quiet`` (shared with sweep)."""
-    p.add_argument("--jobs", type=_positive_int, default=None, metavar="J",
-                   help="trials run at once in local worker processes (default: all cores)")
+    p.add_argument("--jobs", type=bounded_int("jobs"), default=None, metavar="J",
+                   help=help_with_bound("trials run at once in local worker processes (default: all cores)", "jobs"))
     p.add_argument("--executor", choices=("local", "ray"), default="local",
                    help="local process pool (default) or a Ray cluster")
     p.add_argument("--ray-address", default=None, metavar="ADDR",
@@ -38,11 +39,25 @@ def add_executor_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+def check_executor(args: argparse.Namespace) -> None:
+    """``--executor ray`` needs Ray installed: say so before anything starts.
+
+    Raises:
+        ConfigError: Ray is not installed.
+    """
+    import importlib.util
+
+    if getattr(args, "executor", "local") == "ray" and importlib.util.find_spec("ray") is None:
+        raise ConfigError("--executor", "ray", "Ray is not installed (pip install 'ray[default]'); "
+                          "use --executor local")
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("name", choices=NAMES, metavar="NAME", help="one of " + ", ".join(NAMES))
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (records/ and the tables)")
-    p.add_argument("--trials", type=_positive_int, default=None, metavar="N",
-                   help="trials per group instead of the config's number (the first N, same seeds)")
+    p.add_argument("--trials", type=bounded_int("trials"), default=None, metavar="N",
+                   help=help_with_bound("trials per group instead of the config's number (the first N, same seeds)",
+                                        "trials"))
     p.add_argument("--report-only", action="store_true", help="only derive the tables from existing records")
     add_executor_arguments(p)
 
@@ -55,6 +70,7 @@ def run(args: argparse.Namespace) -> int:
     from youbotsim.experiments.config import REPRODUCTIONS, specs_for
     from youbotsim.experiments.pool import run_trials
     from youbotsim.experiments.reports import build_report
+    from youbotsim.outputs import check_output_dir
 
     names = list(REPRODUCTIONS) if args.name == "all" else [args.name]
     out = Path(args.out)
@@ -62,6 +78,9 @@ def run(args: argparse.Namespace) -> int:
     if not command.startswith("youbotsim reproduce " + args.name):
         command = f"youbotsim reproduce {args.name} --out {args.out}" + (f" --trials {args.trials}" if args.trials else "")
     specs = specs_for(names, args.trials)  # validates every config before anything runs
+    if not args.report_only:
+        check_executor(args)
+    check_output_dir(out, "--out")  # records and tables: before any trial runs
     if not args.report_only:
         summary = run_trials(specs, out / "records", jobs=args.jobs, executor=args.executor,
                              ray_address=args.ray_address, progress=not args.quiet, desc=args.name,

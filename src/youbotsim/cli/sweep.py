@@ -28,47 +28,51 @@ import os
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from youbotsim.cli.args import bounded_int, help_with_bound, parse_int_range
 from youbotsim.errors import ConfigError
+from youbotsim.limits import BOUNDS, SIM_TIME_MAX, SWEEP_VALUES_MAX
 
 SWEEPS = ("handoff-tolerance", "team", "failures")
 
 
 def parse_range(text: str, flag: str) -> list[int]:
-    """``"1..4"`` -> [1, 2, 3, 4]; ``"1,3"`` -> [1, 3]; ``"2"`` -> [2] (integers >= 1).
+    """``"1..4"`` -> [1, 2, 3, 4]; ``"1,3"`` -> [1, 3]; ``"2"`` -> [2]: robots per role, from 1
+    to :data:`~youbotsim.limits.ROBOTS_PER_ROLE_MAX`.
 
     Raises:
         ConfigError: anything else.
     """
-    text = str(text).strip()
-    try:
-        if ".." in text:
-            lo, hi = (int(x) for x in text.split("..", 1))
-            values = list(range(lo, hi + 1))
-        else:
-            values = [int(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise ConfigError(flag, text, "expected a range like 1..4 or a list like 1,2,4") from None
-    if not values or min(values) < 1:
-        raise ConfigError(flag, text, "expected integers >= 1, e.g. 1..4")
-    return values
+    return parse_int_range(text, flag, "robots_per_role")
 
 
-def _floats(values: Sequence[str], flag: str) -> list[float]:
+def _floats(values: Sequence[str], flag: str, most: int = SWEEP_VALUES_MAX) -> list[float]:
+    """Finite numbers from ``values`` (each may hold several, comma-separated), at most ``most``."""
     out = []
     for v in values:
         for part in str(v).split(","):
             if not part.strip():
                 continue
+            shown = part if len(part) <= 40 else part[:37] + "..."
             try:
-                f = float(part)
+                f = float(part) if len(part) < 100 else math.nan
             except ValueError:
-                raise ConfigError(flag, part, "expected a number") from None
+                raise ConfigError(flag, shown, "expected a number") from None
             if not math.isfinite(f):
-                raise ConfigError(flag, part, "expected a finite number")
+                raise ConfigError(flag, shown, "expected a finite number")
             out.append(f)
+            if len(out) > most:
+                raise ConfigError(flag, None, f"takes at most {most} values")
     if not out:
         raise ConfigError(flag, None, "needs at least one value")
     return out
+
+
+def _count(value: Any, key: str, flag: str) -> int:
+    """A count from a flag or from ``experiments/sweeps.yaml``, within ``BOUNDS[key]``."""
+    bound = BOUNDS[key]
+    if isinstance(value, bool) or not isinstance(value, int) or not bound.low <= value <= bound.high:
+        raise ConfigError(flag, None, f"must be an integer from {bound.text()} ({bound.what}), got {value!r}")
+    return value
 
 
 def sweep_defaults(folder: str | os.PathLike[str] | None = None) -> tuple[dict[str, Any], tuple[tuple[str, str], ...]]:
@@ -380,20 +384,27 @@ def derive_failures(records: Sequence[Mapping[str, Any]], out: Path, command: st
 
 # ============================================================================ CLI
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    from youbotsim.cli.reproduce import _positive_int, add_executor_arguments
+    from youbotsim.cli.reproduce import add_executor_arguments
 
     p.add_argument("name", choices=SWEEPS, metavar="NAME", help="one of " + ", ".join(SWEEPS))
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (records/ and the tables)")
-    p.add_argument("--trials", type=_positive_int, default=None, metavar="N", help="trials per point")
-    p.add_argument("--seed", type=int, default=None, metavar="S", help="seed of the first trial")
-    p.add_argument("--values", nargs="+", default=None, metavar="V", help="handoff-tolerance: the values [m]")
+    p.add_argument("--trials", type=bounded_int("trials"), default=None, metavar="N",
+                   help=help_with_bound("trials per point", "trials"))
+    p.add_argument("--seed", type=bounded_int("seed"), default=None, metavar="S",
+                   help=help_with_bound("seed of the first trial", "seed"))
+    p.add_argument("--values", nargs="+", default=None, metavar="V",
+                   help=help_with_bound("handoff-tolerance: the values [m]; how many", "sweep_values"))
     p.add_argument("--parameter", default=None, metavar="NAME",
                    help="handoff-tolerance: the skill parameter swept (default handoff_position_tolerance)")
     p.add_argument("--blueprint", default=None, metavar="BP", help="team, failures: blueprint name or path")
-    p.add_argument("--assembly", default=None, metavar="RANGE", help="team: e.g. 1..4; failures: a number")
-    p.add_argument("--delivery", default=None, metavar="RANGE", help="team: e.g. 1..4; failures: a number")
-    p.add_argument("--baseline", type=int, default=None, metavar="N", help="failures: trials without a failure")
-    p.add_argument("--window", default=None, metavar="T0,T1", help="failures: kill times drawn in [T0, T1] s")
+    p.add_argument("--assembly", default=None, metavar="RANGE",
+                   help=help_with_bound("team: e.g. 1..4; failures: a number; robots", "robots_per_role"))
+    p.add_argument("--delivery", default=None, metavar="RANGE",
+                   help=help_with_bound("team: e.g. 1..4; failures: a number; robots", "robots_per_role"))
+    p.add_argument("--baseline", type=bounded_int("baseline"), default=None, metavar="N",
+                   help=help_with_bound("failures: trials without a failure", "baseline"))
+    p.add_argument("--window", default=None, metavar="T0,T1",
+                   help=f"failures: kill times drawn in [T0, T1] s (0 <= T0 < T1 <= {SIM_TIME_MAX:g})")
     p.add_argument("--roles", default=None, metavar="ROLES", help="failures: roles to kill, e.g. delivery,assembly")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", dest="overrides",
                    help="fixed parameter for every trial, after the calibration (e.g. "
@@ -409,10 +420,8 @@ def build_specs(args: argparse.Namespace) -> list[Any]:
     defaults, cal = sweep_defaults()
     cal = tuple(cal) + tuple(parse_set_pairs(getattr(args, "overrides", []) or []).items())
     d = defaults.get(args.name, {}) or {}
-    trials = args.trials or int(d.get("trials", 1))
-    seed = args.seed if args.seed is not None else int(d.get("seed", 0))
-    if seed < 0:
-        raise ConfigError("--seed", None, f"must be >= 0, got {seed}")
+    trials = _count(args.trials or d.get("trials", 1), "trials", "--trials")
+    seed = _count(args.seed if args.seed is not None else d.get("seed", 0), "seed", "--seed")
     if args.name == "handoff-tolerance":
         param = args.parameter or d.get("parameter", "handoff_position_tolerance")
         values = _floats(args.values if args.values is not None else [str(v) for v in d.get("values", [])], "--values")
@@ -421,6 +430,7 @@ def build_specs(args: argparse.Namespace) -> list[Any]:
         bp = _blueprint(args.blueprint or d.get("blueprint", "tower"))
         a = parse_range(args.assembly if args.assembly is not None else ",".join(map(str, d.get("assembly", [1]))), "--assembly")
         dl = parse_range(args.delivery if args.delivery is not None else ",".join(map(str, d.get("delivery", [1]))), "--delivery")
+        _check_physical(bp, max(a) + max(dl))
         specs = team_specs(bp, a, dl, trials, seed, cal)
     else:
         bp = _blueprint(args.blueprint or d.get("blueprint", "tower"))
@@ -428,25 +438,42 @@ def build_specs(args: argparse.Namespace) -> list[Any]:
         n_d = parse_range(str(args.delivery if args.delivery is not None else d.get("delivery", 2)), "--delivery")
         if len(n_a) != 1 or len(n_d) != 1:
             raise ConfigError("--assembly/--delivery", None, "failures takes one team size, e.g. --assembly 2 --delivery 2")
-        window = _floats([args.window], "--window") if args.window else [float(x) for x in d.get("window", [30, 400])]
+        window = _floats([args.window] if args.window else [str(x) for x in d.get("window", [30, 400])], "--window")
+        if len(window) != 2 or not 0 <= window[0] < window[1] <= SIM_TIME_MAX:
+            raise ConfigError("--window", None, f"expected T0,T1 with 0 <= T0 < T1 <= {SIM_TIME_MAX:g} s, got {window}")
         roles = [r.strip() for r in args.roles.split(",")] if args.roles else list(d.get("roles", ["delivery"]))
-        baseline = args.baseline if args.baseline is not None else int(d.get("baseline", 1))
+        baseline = _count(args.baseline if args.baseline is not None else d.get("baseline", 1), "baseline", "--baseline")
+        _check_physical(bp, n_a[0] + n_d[0])
         specs = failure_specs(bp, n_a[0], n_d[0], trials, baseline, window, roles, seed, cal)
     for s in specs[:1]:
         s.trial_config()  # validates the calibration and the team before anything runs
     return specs
 
 
+def _check_physical(blueprint: str, robots: int) -> None:
+    """The sweep's blueprint (repository-relative path) can be built for ``robots`` robots."""
+    from youbotsim.blueprint import check_physical, load_blueprint
+    from youbotsim.experiments.paths import REPO
+
+    path = Path(blueprint)
+    check_physical(load_blueprint(path if path.is_absolute() else REPO / path), robots)
+
+
 def run(args: argparse.Namespace) -> int:
     import shlex
     import sys
 
+    from youbotsim.cli.reproduce import check_executor
     from youbotsim.experiments.pool import run_trials
     from youbotsim.experiments.records import load_records
+    from youbotsim.outputs import check_output_dir
 
     specs = build_specs(args)
     out = Path(args.out)
     records_dir = out / "records"
+    if not args.report_only:
+        check_executor(args)
+    check_output_dir(out, "--out")  # records and tables: before any trial runs
     if not args.report_only:
         summary = run_trials(specs, records_dir, jobs=args.jobs, executor=args.executor, ray_address=args.ray_address,
                              progress=not args.quiet, desc=f"sweep {args.name}", force=args.force)
