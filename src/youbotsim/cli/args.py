@@ -5,10 +5,13 @@ from __future__ import annotations
 
 import argparse
 import math
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 from youbotsim.errors import ConfigError
 from youbotsim.limits import BOUNDS, Bound
+
+if TYPE_CHECKING:
+    from youbotsim.blueprint import Blueprint
 
 
 def int_at_least(minimum: int) -> Callable[[str], int]:
@@ -103,3 +106,23 @@ def parse_int_range(text: str, flag: str, key: str) -> list[int]:
             raise ConfigError(flag, text, f"the range is empty ({ends[0]} > {ends[1]})")
         return list(range(ends[0], ends[1] + 1))
     return ends
+
+
+def physical_blueprint(name_or_path: str, robots: int) -> "Blueprint":
+    """A blueprint (a shipped name or a file) that the physics can build for ``robots`` robots:
+    loaded, validated and checked by :func:`~youbotsim.blueprint.check_physical`, before any
+    scene is built.
+
+    Raises:
+        BlueprintError: an invalid blueprint, or one the scene or the gripper cannot hold.
+    """
+    from youbotsim import assets
+    from youbotsim.blueprint import check_physical, load_blueprint
+
+    try:
+        path = str(assets.find_blueprint(name_or_path))
+    except ConfigError:  # neither: loading the path as given says what is wrong with it
+        path = name_or_path
+    bp = load_blueprint(path)
+    check_physical(bp, robots)
+    return bp

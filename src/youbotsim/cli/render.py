@@ -2,22 +2,26 @@
 
 The still shows the scene at its ``home`` keyframe (robots at their start poses, parts in the
 cache) from the ``overview`` camera; ``--placed`` shows the parts at their blueprint poses
-instead (the finished structure).
+instead (the finished structure). The blueprint is checked as ``validate --physical`` checks it
+and the output file before the scene is built.
 """
 
 from __future__ import annotations
 
 import argparse
 
-from youbotsim.errors import ConfigError
+from youbotsim.cli.args import bounded_int, help_with_bound
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("blueprint", help="blueprint YAML file (e.g. blueprints/tower.yaml)")
-    p.add_argument("--robots", type=int, default=4, help="number of youBots (default: 4)")
+    p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint YAML file")
+    p.add_argument("--robots", type=bounded_int("robots"), default=4, metavar="N",
+                   help=help_with_bound("number of youBots (default: 4)", "robots"))
     p.add_argument("--out", required=True, help="output PNG file")
-    p.add_argument("--width", type=int, default=1280, help="image width [px] (default: 1280)")
-    p.add_argument("--height", type=int, default=720, help="image height [px] (default: 720)")
+    p.add_argument("--width", type=bounded_int("width"), default=1280, metavar="PX",
+                   help=help_with_bound("image width [px] (default: 1280)", "width"))
+    p.add_argument("--height", type=bounded_int("height"), default=720, metavar="PX",
+                   help=help_with_bound("image height [px] (default: 720)", "height"))
     p.add_argument("--shadows", action="store_true", help="draw shadows (slower)")
     p.add_argument(
         "--placed", action="store_true", help="show the parts at their blueprint poses"
@@ -26,12 +30,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from youbotsim.viz import render  # sets MUJOCO_GL before mujoco is imported
-    from youbotsim.blueprint import load_blueprint
+    from youbotsim.cli.args import physical_blueprint
+    from youbotsim.outputs import check_output_file
     from youbotsim.physics.scene import TeamConfig, build_team_scene
 
-    if not str(args.out).lower().endswith(".png"):
-        raise ConfigError("--out", None, f"must name a .png file, got {args.out!r}")
-    blueprint = load_blueprint(args.blueprint)
+    check_output_file(args.out, "--out", ".png")
+    blueprint = physical_blueprint(args.blueprint, args.robots)
     scene = build_team_scene(blueprint, TeamConfig(n_robots=args.robots))
     data = scene.make_data()
     if args.placed:

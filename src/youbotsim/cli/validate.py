@@ -1,4 +1,13 @@
-"""``youbotsim validate FILE``: check a blueprint.
+"""``youbotsim validate BLUEPRINT [--physical]``: check a blueprint (a file, or a shipped name
+such as ``square``).
+
+Plain ``validate`` checks the format, the numbers, the ids, the graphs and the geometry: a
+blueprint for the abstract simulator (the airplane, whose parts have no models) is valid.
+``--physical`` also checks what the physics can hold (:mod:`youbotsim.blueprint.physical`): part
+models present, grip widths within the gripper's range and shared by every type, parts narrow
+enough for the cache, the structure inside the arena, the cache within MuJoCo's material limit
+for a team of ``--robots`` robots; ``run``, ``render``, ``view`` and ``handoff`` run the same
+check before any physics.
 
 Exit 0 with a one-line summary on stdout (name, part count, parts per type, graph sizes), or
 exit 2 with exactly one line on stderr naming the file, the part id and the field at fault.
@@ -10,21 +19,42 @@ from __future__ import annotations
 import argparse
 import sys
 
+from youbotsim.cli.args import bounded_int, help_with_bound
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", metavar="FILE", help="blueprint YAML file (format: blueprints/README.md)")
+    p.add_argument("file", metavar="BLUEPRINT",
+                   help="blueprint YAML file (format: blueprints/README.md) or shipped name (square, tower, ...)")
+    p.add_argument("--physical", action="store_true",
+                   help="also check what the physics can hold (part models, grip widths, cache, arena)")
+    p.add_argument("--robots", type=bounded_int("robots"), default=2, metavar="N",
+                   help=help_with_bound("with --physical: robots in the scene (default: 2)", "robots"))
 
 
 def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
 
+def blueprint_file(name_or_path: str) -> str:
+    """The file of a blueprint given as a path or a shipped name; a name that is neither is
+    returned as it is, so loading it reports what is wrong with that path."""
+    from youbotsim import assets
+    from youbotsim.errors import ConfigError
+
+    try:
+        return str(assets.find_blueprint(name_or_path))
+    except ConfigError:
+        return name_or_path
+
+
 def run(args: argparse.Namespace) -> int:
-    from youbotsim.blueprint import load_blueprint
+    from youbotsim.blueprint import check_physical, load_blueprint
     from youbotsim.errors import BlueprintError
 
     try:
-        bp = load_blueprint(args.file)
+        bp = load_blueprint(blueprint_file(args.file))
+        if getattr(args, "physical", False):
+            check_physical(bp, getattr(args, "robots", 2))
     except BlueprintError as exc:
         sys.stderr.write(f"youbotsim validate: error: {_one_line(str(exc))}\n")
         return 2
@@ -35,8 +65,9 @@ def run(args: argparse.Namespace) -> int:
         )
         return 2
     counts = ", ".join(f"{name} {n}" for name, n in bp.type_counts().items())
+    physical = "; the physics can build it" if getattr(args, "physical", False) else ""
     sys.stdout.write(
         f"{bp.source}: OK: blueprint {bp.name!r}: {len(bp)} parts ({counts}); "
-        f"{len(bp.gp_edges())} G_p edges, {len(bp.gr_edges())} G_r edges\n"
+        f"{len(bp.gp_edges())} G_p edges, {len(bp.gr_edges())} G_r edges{physical}\n"
     )
     return 0

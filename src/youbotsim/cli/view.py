@@ -1,41 +1,71 @@
 """``youbotsim view BLUEPRINT --robots N``: MuJoCo's interactive viewer on a team scene.
 
-Needs a display (``DISPLAY`` or ``WAYLAND_DISPLAY``); without one it prints one line and exits
-with code 2. The scene starts at its ``home`` keyframe and the physics runs with zero controls
-(the robots hold their home pose), so the view is for looking, not for driving a trial.
+Needs a display that opens (``DISPLAY`` or ``WAYLAND_DISPLAY``, tried with GLFW before anything
+is built); without one it prints one line and exits with code 2, leaving no ``MUJOCO_LOG.TXT``
+behind. The scene starts at its ``home`` keyframe and the physics runs with zero controls (the
+robots hold their home pose), so the view is for looking, not for driving a trial.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
-import sys
+from pathlib import Path
+
+from youbotsim.cli.args import bounded_int, help_with_bound
+from youbotsim.errors import ConfigError
+
+#: the file MuJoCo appends its errors to, in the working directory
+MUJOCO_LOG = "MUJOCO_LOG.TXT"
+_HEADLESS = "use 'youbotsim render BLUEPRINT --out FILE.png' for a headless still"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("blueprint", help="blueprint YAML file (e.g. blueprints/tower.yaml)")
-    p.add_argument("--robots", type=int, default=4, help="number of youBots (default: 4)")
+    p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint YAML file")
+    p.add_argument("--robots", type=bounded_int("robots"), default=4, metavar="N",
+                   help=help_with_bound("number of youBots (default: 4)", "robots"))
     p.add_argument(
         "--placed", action="store_true", help="start with the parts at their blueprint poses"
     )
 
 
 def has_display() -> bool:
-    """Whether an X11 or Wayland display is available to open a window on."""
+    """Whether an X11 or Wayland display is named to open a window on."""
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def run(args: argparse.Namespace) -> int:
+def check_display() -> None:
+    """A window can be opened: a display is named and GLFW initialises on it (quietly).
+
+    Raises:
+        ConfigError: no display, GLFW missing, or the display does not open.
+    """
     if not has_display():
-        sys.stderr.write(
-            "youbotsim view: error: no display (DISPLAY and WAYLAND_DISPLAY are unset); "
-            "use 'youbotsim render BLUEPRINT --out FILE.png' for a headless still\n"
-        )
-        return 2
-    from youbotsim.blueprint import load_blueprint
+        raise ConfigError("display", None, f"none (DISPLAY and WAYLAND_DISPLAY are unset); {_HEADLESS}")
+    try:
+        import glfw
+    except Exception as exc:  # noqa: BLE001 - the library or its shared object is missing
+        raise ConfigError("display", None, f"GLFW cannot be loaded ({exc}); {_HEADLESS}") from None
+    before = glfw.ERROR_REPORTING
+    glfw.ERROR_REPORTING = "ignore"  # its warnings would be lines of their own
+    try:
+        ok = glfw.init()
+        if ok:
+            glfw.terminate()
+    finally:
+        glfw.ERROR_REPORTING = before
+    if not ok:
+        named = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+        raise ConfigError("display", named, f"cannot be opened; {_HEADLESS}")
+
+
+def run(args: argparse.Namespace) -> int:
+    from youbotsim.cli.args import physical_blueprint
+
+    check_display()
+    blueprint = physical_blueprint(args.blueprint, args.robots)
     from youbotsim.physics.scene import TeamConfig, build_team_scene
 
-    blueprint = load_blueprint(args.blueprint)
     scene = build_team_scene(blueprint, TeamConfig(n_robots=args.robots))
     data = scene.make_data()
     if args.placed:
@@ -43,5 +73,11 @@ def run(args: argparse.Namespace) -> int:
 
     import mujoco.viewer  # imported here: it needs the display
 
-    mujoco.viewer.launch(scene.model, data)
+    log = Path(MUJOCO_LOG)
+    had_log = log.exists()
+    try:
+        mujoco.viewer.launch(scene.model, data)
+    finally:
+        if not had_log and log.exists():  # MuJoCo's own copy of an error already reported
+            log.unlink()
     return 0
