@@ -20,9 +20,13 @@ from __future__ import annotations
 import argparse
 import math
 
+from youbotsim.cli.args import bounded_float, bounded_int, help_with_bound
+from youbotsim.limits import BOUNDS
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--seed", type=int, required=True, help="the trial's seed")
+    p.add_argument("--seed", type=bounded_int("seed"), default=None, metavar="S",
+                   help=help_with_bound("the trial's seed (required, except with --list-params)", "seed"))
     p.add_argument("--blueprint", default="square",
                    help="scene blueprint: a name in blueprints/ (square, stairs, ...) or a file (default square)")
     p.add_argument("--part-type", default=None, metavar="TYPE",
@@ -30,12 +34,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--video", default=None, help="write an MP4 of the trial to this file")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
                    help="override a skill, localization.* or network.* parameter (repeatable)")
-    p.add_argument("--fps", type=float, default=20.0, help="video frames per simulated second")
+    p.add_argument("--fps", type=bounded_float("fps"), default=20.0,
+                   help=f"video frames per simulated second (default 20; > 0, at most {BOUNDS['fps'].high:g})")
     p.add_argument("--list-params", action="store_true", help="print the parameters and exit")
 
 
 def run(args: argparse.Namespace) -> int:
     from youbotsim.errors import ConfigError
+    from youbotsim.outputs import check_output_file
     from youbotsim.skills.params import apply_overrides, describe, parse_set_pairs
 
     if args.list_params:
@@ -50,6 +56,8 @@ def run(args: argparse.Namespace) -> int:
             for f in fields(obj):
                 print(f"{prefix}{f.name} = {getattr(obj, f.name)!r}")
         return 0
+    if args.seed is None:
+        raise ConfigError("--seed", None, "is required (only --list-params runs without it)")
     pairs = parse_set_pairs(args.sets)
     both = {k: v for k, v in pairs.items() if not k.startswith("receiver.")}
     own = {k[len("receiver."):]: v for k, v in pairs.items() if k.startswith("receiver.")}
@@ -70,15 +78,19 @@ def run(args: argparse.Namespace) -> int:
                 holder["rec"] = VideoRecorder(world.model, args.video, fps=args.fps)
             holder["rec"](world)
 
+    from youbotsim.blueprint import check_physical
     from youbotsim.skills.scenario import check_scenario, run_handoff
 
-    if args.video and not str(args.video).lower().endswith(".mp4"):
-        raise ConfigError("--video", None, f"must name a .mp4 file, got {args.video!r}")
     try:
-        check_scenario(args.blueprint, args.part_type)
+        bp, part_type = check_scenario(args.blueprint, args.part_type)
     except ConfigError as exc:
         flag = "--part-type" if exc.key == "part_type" else "--blueprint"
         raise ConfigError(flag, None, exc.message) from None
+    check_physical(bp, robots=2)  # before any physics: what the scene and the gripper can hold
+    if max(bp.part_types[part_type].supply, bp.type_counts().get(part_type, 0)) < 1:
+        raise ConfigError("--part-type", part_type, "has no part in the cache (supply 0 and no part in the blueprint)")
+    if args.video:
+        check_output_file(args.video, "--video", ".mp4")
     try:
         res = run_handoff(args.seed, params, world_config, on_tick=on_tick,
                           receiver_params=receiver_params, blueprint=args.blueprint,
