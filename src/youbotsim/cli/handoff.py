@@ -28,7 +28,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=bounded_int("seed"), default=None, metavar="S",
                    help=help_with_bound("the trial's seed (required, except with --list-params)", "seed"))
     p.add_argument("--blueprint", default="square",
-                   help="scene blueprint: a name in blueprints/ (square, stairs, ...) or a file (default square)")
+                   help="scene blueprint: a shipped name (square, stairs, ...) or a file (default square)")
     p.add_argument("--part-type", default=None, metavar="TYPE",
                    help="type of the part handed over (default: the blueprint's first part type)")
     p.add_argument("--video", default=None, help="write an MP4 of the trial to this file")
@@ -79,10 +79,12 @@ def run(args: argparse.Namespace) -> int:
             holder["rec"](world)
 
     from youbotsim.blueprint import check_physical
+    from youbotsim.cli.validate import blueprint_file
     from youbotsim.skills.scenario import check_scenario, run_handoff
 
+    blueprint = blueprint_file(args.blueprint)
     try:
-        bp, part_type = check_scenario(args.blueprint, args.part_type)
+        bp, part_type = check_scenario(blueprint, args.part_type)
     except ConfigError as exc:
         flag = "--part-type" if exc.key == "part_type" else "--blueprint"
         raise ConfigError(flag, None, exc.message) from None
@@ -93,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
         check_output_file(args.video, "--video", ".mp4")
     try:
         res = run_handoff(args.seed, params, world_config, on_tick=on_tick,
-                          receiver_params=receiver_params, blueprint=args.blueprint,
+                          receiver_params=receiver_params, blueprint=blueprint,
                           part_type=args.part_type)
     finally:
         if args.video and "rec" in holder:
