@@ -10,10 +10,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from youbotsim.cli.args import bounded_int, help_with_bound
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
-    p.add_argument("--seed", type=int, default=0, help="trial seed (default: 0)")
+    p.add_argument("--seed", type=bounded_int("seed"), default=0, metavar="S",
+                   help=help_with_bound("trial seed (default: 0)", "seed"))
     p.add_argument("--no-video", action="store_true", help="skip the video (faster)")
     p.add_argument("--no-figure2", action="store_true", help="skip the Fig. 2 reproduction")
 
@@ -21,8 +24,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import youbotsim as ys
     from youbotsim.cli import figure2
+    from youbotsim.outputs import check_output_dir, check_output_file
 
     out = Path(args.out)
+    for folder in (out, out / "square", out / "figure2"):  # before the trial: never lose its record
+        check_output_dir(folder, "--out")
+    check_output_file(out / "square" / "record.json", "--out")
+    if not args.no_video:
+        check_output_file(out / "square" / "trial.mp4", "--out", ".mp4")
     print(f"square, 1 assembly + 1 delivery robot, seed {args.seed} (physics; takes a few minutes "
           "with video)", flush=True)
     video = None if args.no_video else out / "square" / "trial.mp4"

@@ -19,27 +19,20 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from youbotsim.cli.args import int_at_least
+from youbotsim.cli.args import bounded_float, bounded_int, help_with_bound
+from youbotsim.limits import SIM_TIME_MAX
 
-_positive_int = int_at_least(1)
-_seed = int_at_least(0)
-
-
-def _positive_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds > 0, got {text!r}") from None
-    if not v > 0 or v == float("inf"):
-        raise argparse.ArgumentTypeError(f"expected a number of seconds > 0, got {text!r}")
-    return v
+_robots = bounded_int("robots_per_role")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint file")
-    p.add_argument("--assembly", type=_positive_int, default=1, metavar="N", help="assembly robots (default 1)")
-    p.add_argument("--delivery", type=_positive_int, default=1, metavar="M", help="delivery robots (default 1)")
-    p.add_argument("--seed", type=_seed, default=0, metavar="S", help="the trial's seed (default 0)")
+    p.add_argument("--assembly", type=_robots, default=1, metavar="N",
+                   help=help_with_bound("assembly robots (default 1)", "robots_per_role"))
+    p.add_argument("--delivery", type=_robots, default=1, metavar="M",
+                   help=help_with_bound("delivery robots (default 1)", "robots_per_role"))
+    p.add_argument("--seed", type=bounded_int("seed"), default=0, metavar="S",
+                   help=help_with_bound("the trial's seed (default 0)", "seed"))
     p.add_argument("--out", required=True, metavar="DIR", help="output folder for record.json (and trial.mp4)")
     p.add_argument("--video", action="store_true", help="also write DIR/trial.mp4 (the whole scene from above, sim time shown)")
     p.add_argument(
@@ -52,18 +45,26 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", dest="overrides",
                    help="skill parameter (for every robot, or assembly.X / delivery.X for one role), "
                         "localization.X, network.X, agent.X or trial.X; repeatable")
-    p.add_argument("--max-time", type=_positive_float, default=None, metavar="S",
-                   help="simulated time limit [s] (default 1800)")
+    p.add_argument("--max-time", type=bounded_float("sim_time"), default=None, metavar="S",
+                   help=f"simulated time limit [s] (default 1800; > 0, at most {SIM_TIME_MAX:g})")
 
 
 def run(args: argparse.Namespace) -> int:
     import sys
 
     import youbotsim as ys
+    from youbotsim.cli.args import physical_blueprint
     from youbotsim.errors import ConfigError
+    from youbotsim.outputs import check_output_dir, check_output_file
     from youbotsim.skills.params import parse_set_pairs
 
     out = Path(args.out)
+    # before the trial is built (it builds the scene): what the physics can hold, where it writes
+    physical_blueprint(args.blueprint, args.assembly + args.delivery)
+    check_output_dir(out, "--out")
+    check_output_file(out / "record.json", "--out")
+    if args.video:
+        check_output_file(out / "trial.mp4", "--out", ".mp4")
     try:
         trial = ys.make(args.blueprint, assembly=args.assembly, delivery=args.delivery, seed=args.seed,
                         supply=args.supply, failures=args.fail, params=parse_set_pairs(args.overrides),
