@@ -58,16 +58,11 @@ FILES: dict[str, str] = {
 
 @dataclass(frozen=True)
 class Case:
-    """One bad input: the command line and the words its one stderr line must hold.
-
-    ``status``: ``"ok"`` passes now, ``"xfail"`` waits for the command's wiring (strict),
-    ``"hang"`` waits for it too but would hang or run the physics for minutes until then (not run).
-    """
+    """One bad input: the command line and the words its one stderr line must hold."""
 
     id: str
     argv: tuple[str, ...]
     needles: tuple[str, ...] = ()
-    status: str = "ok"
 
 
 SQUARE = str(blueprint_file("square"))
@@ -89,71 +84,63 @@ CASES = [
     Case("validate-long-id", ("validate", "longid.yaml"), ("'id'", "200 characters")),
     Case("validate-supply-over-bound", ("validate", "supply-huge.yaml"), ("'supply'", "1000000")),
     # -- validate --physical: what the scene or the gripper cannot hold
-    Case("physical-slab", ("validate", "--physical", "slab.yaml"), ("part type 'cube'", "'size'", "154 mm"), "xfail"),
-    Case("physical-tiny", ("validate", "--physical", "tiny.yaml"), ("part type 'cube'", "'grip_width'", "14 mm"), "xfail"),
-    Case("physical-supply", ("validate", "--physical", "supply2000.yaml"), ("'supply'", "999"), "xfail"),
-    Case("physical-airplane", ("validate", "--physical", AIRPLANE), ("'model'", "models/parts"), "xfail"),
+    Case("physical-slab", ("validate", "--physical", "slab.yaml"), ("part type 'cube'", "'size'", "154 mm")),
+    Case("physical-tiny", ("validate", "--physical", "tiny.yaml"), ("part type 'cube'", "'grip_width'", "14 mm")),
+    Case("physical-supply", ("validate", "--physical", "supply2000.yaml"), ("'supply'", "999")),
+    Case("physical-airplane", ("validate", "--physical", AIRPLANE), ("'model'", "models/parts")),
     # -- figure2
-    Case("figure2-runs-huge", ("figure2", "--runs", "99999999999999999999", "--out", "f2"), ("--runs",), "hang"),
+    Case("figure2-runs-huge", ("figure2", "--runs", "99999999999999999999", "--out", "f2"), ("--runs",)),
     Case("figure2-runs-zero", ("figure2", "--runs", "0", "--out", "f2"), ("--runs",)),
-    Case("figure2-seed-negative", ("figure2", "--runs", "1", "--seed", "-1", "--out", "f2"), ("--seed",), "xfail"),
-    Case("figure2-out-file", ("figure2", "--runs", "1", "--out", "afile"), ("--out", "afile"), "xfail"),
-    Case("figure2-out-proc", ("figure2", "--runs", "1", "--out", "/proc/x"), ("--out", "/proc/x"), "xfail"),
+    Case("figure2-seed-negative", ("figure2", "--runs", "1", "--seed", "-1", "--out", "f2"), ("--seed",)),
+    Case("figure2-out-file", ("figure2", "--runs", "1", "--out", "afile"), ("--out", "afile")),
+    Case("figure2-out-proc", ("figure2", "--runs", "1", "--out", "/proc/x"), ("--out", "/proc/x")),
     Case("figure2-blueprint-bomb", ("figure2", "--runs", "1", "--blueprint", "bomb_name.yaml", "--out", "f2"),
          ("bomb_name.yaml", "alias")),
     # -- render
-    Case("render-robots-huge", ("render", SQUARE, "--robots", "100000", "--out", "a.png"), ("--robots",), "hang"),
-    Case("render-robots-zero", ("render", SQUARE, "--robots", "0", "--out", "a.png"), ("--robots",), "xfail"),
-    Case("render-out-dir", ("render", SQUARE, "--out", "x.png"), ("--out", "x.png", "folder"), "xfail"),
-    Case("render-out-proc", ("render", SQUARE, "--out", "/proc/x.png"), ("--out", "/proc"), "xfail"),
+    Case("render-robots-huge", ("render", SQUARE, "--robots", "100000", "--out", "a.png"), ("--robots",)),
+    Case("render-robots-zero", ("render", SQUARE, "--robots", "0", "--out", "a.png"), ("--robots",)),
+    Case("render-out-dir", ("render", SQUARE, "--out", "x.png"), ("--out", "x.png", "folder")),
+    Case("render-out-proc", ("render", SQUARE, "--out", "/proc/x.png"), ("--out", "/proc")),
     Case("render-width-huge", ("render", SQUARE, "--width", "100000", "--out", "a.png"), ("100000",)),
-    Case("render-supply-100000", ("render", "supply100000.yaml", "--out", "a.png"), ("'supply'", "999"), "hang"),
-    Case("render-supply-2000", ("render", "supply2000.yaml", "--out", "a.png"), ("'supply'", "999"), "hang"),
-    Case("render-slab", ("render", "slab.yaml", "--out", "a.png"), ("'size'", "154 mm"), "xfail"),
-    Case("render-tiny", ("render", "tiny.yaml", "--out", "a.png"), ("'grip_width'", "14 mm"), "xfail"),
+    Case("render-supply-100000", ("render", "supply100000.yaml", "--out", "a.png"), ("'supply'", "999")),
+    Case("render-supply-2000", ("render", "supply2000.yaml", "--out", "a.png"), ("'supply'", "999")),
+    Case("render-slab", ("render", "slab.yaml", "--out", "a.png"), ("'size'", "154 mm")),
+    Case("render-tiny", ("render", "tiny.yaml", "--out", "a.png"), ("'grip_width'", "14 mm")),
     # -- run
-    Case("run-assembly-huge", ("run", SQUARE, "--assembly", "1000000", "--out", "r"), ("--assembly",), "hang"),
+    Case("run-assembly-huge", ("run", SQUARE, "--assembly", "1000000", "--out", "r"), ("--assembly",)),
     Case("run-seed-negative", ("run", SQUARE, "--seed", "-1", "--out", "r"), ("--seed",)),
-    Case("run-out-file", ("run", SQUARE, "--out", "afile"), ("--out", "afile"), "hang"),
-    Case("run-out-proc", ("run", SQUARE, "--out", "/proc/x"), ("--out", "/proc/x"), "hang"),
-    Case("run-max-time-huge", ("run", SQUARE, "--max-time", "1e12", "--out", "r"), ("--max-time",), "hang"),
-    Case("run-slab", ("run", "slab.yaml", "--out", "r"), ("'size'", "154 mm"), "xfail"),
-    Case("run-tiny", ("run", "tiny.yaml", "--out", "r"), ("'grip_width'", "14 mm"), "xfail"),
+    Case("run-out-file", ("run", SQUARE, "--out", "afile"), ("--out", "afile")),
+    Case("run-out-proc", ("run", SQUARE, "--out", "/proc/x"), ("--out", "/proc/x")),
+    Case("run-max-time-huge", ("run", SQUARE, "--max-time", "1e12", "--out", "r"), ("--max-time",)),
+    Case("run-slab", ("run", "slab.yaml", "--out", "r"), ("'size'", "154 mm")),
+    Case("run-tiny", ("run", "tiny.yaml", "--out", "r"), ("'grip_width'", "14 mm")),
     # -- handoff
-    Case("handoff-seed-negative", ("handoff", "--seed", "-1"), ("--seed",), "xfail"),
-    Case("handoff-video-dir", ("handoff", "--seed", "0", "--video", "x.mp4"), ("--video", "x.mp4"), "hang"),
-    Case("handoff-video-proc", ("handoff", "--seed", "0", "--video", "/proc/x.mp4"), ("--video",), "hang"),
-    Case("handoff-fps-zero", ("handoff", "--seed", "0", "--video", "v.mp4", "--fps", "0"), ("--fps",), "hang"),
-    Case("handoff-slab", ("handoff", "--seed", "0", "--blueprint", "slab.yaml"), ("'size'", "154 mm"), "xfail"),
+    Case("handoff-seed-negative", ("handoff", "--seed", "-1"), ("--seed",)),
+    Case("handoff-video-dir", ("handoff", "--seed", "0", "--video", "x.mp4"), ("--video", "x.mp4")),
+    Case("handoff-video-proc", ("handoff", "--seed", "0", "--video", "/proc/x.mp4"), ("--video",)),
+    Case("handoff-fps-zero", ("handoff", "--seed", "0", "--video", "v.mp4", "--fps", "0"), ("--fps",)),
+    Case("handoff-slab", ("handoff", "--seed", "0", "--blueprint", "slab.yaml"), ("'size'", "154 mm")),
     # -- sweep
     Case("sweep-baseline-negative", ("sweep", "failures", "--baseline", "-1", "--report-only", "--out", "s"),
-         ("--baseline",), "xfail"),
+         ("--baseline",)),
     Case("sweep-range-huge", ("sweep", "team", "--assembly", "1..100000000", "--report-only", "--out", "s"),
-         ("--assembly",), "hang"),
+         ("--assembly",)),
     Case("sweep-trials-huge", ("sweep", "handoff-tolerance", "--trials", "99999999999", "--report-only", "--out", "s"),
-         ("--trials",), "hang"),
-    Case("sweep-out-file", ("sweep", "team", "--report-only", "--out", "afile"), ("--out", "afile"), "xfail"),
+         ("--trials",)),
+    Case("sweep-out-file", ("sweep", "team", "--report-only", "--out", "afile"), ("--out", "afile")),
     Case("sweep-seed-negative", ("sweep", "failures", "--seed", "-1", "--report-only", "--out", "s"), ("--seed",)),
     # -- reproduce
-    Case("reproduce-out-file", ("reproduce", "table1", "--report-only", "--out", "afile"), ("--out", "afile"), "xfail"),
-    Case("reproduce-out-proc", ("reproduce", "table1", "--report-only", "--out", "/proc/x"), ("--out",), "xfail"),
+    Case("reproduce-out-file", ("reproduce", "table1", "--report-only", "--out", "afile"), ("--out", "afile")),
+    Case("reproduce-out-proc", ("reproduce", "table1", "--report-only", "--out", "/proc/x"), ("--out",)),
     Case("reproduce-trials-huge", ("reproduce", "table1", "--trials", "99999999999999", "--report-only", "--out", "r"),
-         ("--trials",), "hang"),
-    Case("reproduce-jobs-huge", ("reproduce", "table1", "--jobs", "100000", "--out", "r"), ("--jobs",), "hang"),
+         ("--trials",)),
+    Case("reproduce-jobs-huge", ("reproduce", "table1", "--jobs", "100000", "--out", "r"), ("--jobs",)),
     # -- demo
-    Case("demo-out-file", ("demo", "--out", "afile"), ("--out", "afile"), "hang"),
-    Case("demo-seed-negative", ("demo", "--seed", "-1", "--out", "d"), ("--seed",), "hang"),
+    Case("demo-out-file", ("demo", "--out", "afile"), ("--out", "afile")),
+    Case("demo-seed-negative", ("demo", "--seed", "-1", "--out", "d"), ("--seed",)),
     # -- view
-    Case("view-robots-huge", ("view", SQUARE, "--robots", "100000"), ("--robots",), "xfail"),
+    Case("view-robots-huge", ("view", SQUARE, "--robots", "100000"), ("--robots",)),
 ]
-
-
-def _marks(case: Case) -> list[pytest.MarkDecorator]:
-    if case.status == "xfail":
-        return [pytest.mark.xfail(strict=True, reason="needs the command's wiring (phase 2 of issue 14)")]
-    if case.status == "hang":
-        return [pytest.mark.xfail(run=False, reason="hangs or runs the physics until wired (phase 2)")]
-    return []
 
 
 def youbotsim_cli(*argv: str, env: dict[str, str] | None = None, **kw) -> subprocess.CompletedProcess[str]:  # noqa: ANN003
@@ -191,7 +178,7 @@ def bad_files(tmp_path: Path) -> Path:
     return tmp_path
 
 
-@pytest.mark.parametrize("case", [pytest.param(c, id=c.id, marks=_marks(c)) for c in CASES])
+@pytest.mark.parametrize("case", [pytest.param(c, id=c.id) for c in CASES])
 def test_bad_input_is_one_line_and_exit_2(bad_files: Path, case: Case) -> None:
     before = set(os.listdir(bad_files))
     proc = youbotsim_cli(*case.argv, cwd=bad_files)
@@ -237,27 +224,23 @@ def test_plain_validate_keeps_the_abstract_airplane_valid(tmp_path: Path) -> Non
     assert proc.returncode == 0 and proc.stderr == "", proc.stderr
 
 
-@pytest.mark.xfail(strict=True, reason="validate --physical is wired in phase 2")
 @pytest.mark.parametrize("name", ["square", "tower", "stairs"])
 def test_physical_validate_accepts_the_shipped_physical_blueprints(tmp_path: Path, name: str) -> None:
     proc = youbotsim_cli("validate", "--physical", str(blueprint_file(name)), cwd=tmp_path)
     assert proc.returncode == 0 and proc.stderr == "", proc.stderr
 
 
-@pytest.mark.xfail(strict=True, reason="handoff --list-params without --seed is wired in phase 2")
 def test_handoff_list_params_needs_no_seed(tmp_path: Path) -> None:
     proc = youbotsim_cli("handoff", "--list-params", cwd=tmp_path)
     assert proc.returncode == 0 and "grip_force" in proc.stdout, proc.stderr
 
 
-@pytest.mark.xfail(strict=True, reason="view's display check is wired in phase 2")
 def test_view_with_an_unusable_display_is_one_line_and_leaves_no_log(tmp_path: Path) -> None:
     proc = youbotsim_cli("view", SQUARE, cwd=tmp_path, env={"DISPLAY": ":99", "WAYLAND_DISPLAY": ""})
     assert_refused(proc, "display")
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
 
 
-@pytest.mark.xfail(strict=True, reason="--executor ray is checked before the progress bar in phase 2")
 def test_ray_executor_without_ray_is_one_line(tmp_path: Path) -> None:
     try:
         import ray  # noqa: F401

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING, Callable, Mapping
 
 from youbotsim.errors import ConfigError
 from youbotsim.limits import BOUNDS, Bound
@@ -126,3 +126,31 @@ def physical_blueprint(name_or_path: str, robots: int) -> "Blueprint":
     bp = load_blueprint(path)
     check_physical(bp, robots)
     return bp
+
+
+#: ``--set trial.X`` fields with a bound: the key in :data:`~youbotsim.limits.BOUNDS`
+_TRIAL_BOUNDS = {"trial.max_time": "sim_time", "trial.stall_timeout": "sim_time",
+                 "trial.settle_time": "sim_time", "trial.video_fps": "fps"}
+
+
+def check_trial_overrides(pairs: Mapping[str, str], flag: str = "--set") -> None:
+    """The ``trial.X`` overrides among ``--set`` pairs within their bounds (the simulated time
+    of a trial, the frames of its video), so that ``--set trial.max_time=1e12`` is refused as
+    ``--max-time 1e12`` is. Text that is not a number is left to the trial's own parser.
+
+    Raises:
+        ConfigError: a bounded value out of its range, naming ``flag`` and the key.
+    """
+    for key, text in pairs.items():
+        bound_key = _TRIAL_BOUNDS.get(key)
+        if bound_key is None:
+            continue
+        try:
+            v = float(text)
+        except (TypeError, ValueError):
+            continue
+        bound = BOUNDS[bound_key]
+        if math.isfinite(v) and bound.low < v <= bound.high:
+            continue
+        raise ConfigError(flag, key, f"must be a number in ({bound.text().replace(' to ', ', ')}] "
+                                     f"({bound.what}: {bound.reason}), got {_shown(str(text))}")

@@ -53,12 +53,14 @@ def run(args: argparse.Namespace) -> int:
     import sys
 
     import youbotsim as ys
-    from youbotsim.cli.args import physical_blueprint
+    from youbotsim.cli.args import check_trial_overrides, physical_blueprint
     from youbotsim.errors import ConfigError
     from youbotsim.outputs import check_output_dir, check_output_file
     from youbotsim.skills.params import parse_set_pairs
 
     out = Path(args.out)
+    pairs = parse_set_pairs(args.overrides)
+    check_trial_overrides(pairs)
     # before the trial is built (it builds the scene): what the physics can hold, where it writes
     physical_blueprint(args.blueprint, args.assembly + args.delivery)
     check_output_dir(out, "--out")
@@ -67,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         check_output_file(out / "trial.mp4", "--out", ".mp4")
     try:
         trial = ys.make(args.blueprint, assembly=args.assembly, delivery=args.delivery, seed=args.seed,
-                        supply=args.supply, failures=args.fail, params=parse_set_pairs(args.overrides),
+                        supply=args.supply, failures=args.fail, params=pairs,
                         max_time=args.max_time, video=out / "trial.mp4" if args.video else None)
     except ConfigError as exc:
         if exc.source != "params":

@@ -28,7 +28,7 @@ import os
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from youbotsim.cli.args import bounded_int, help_with_bound, parse_int_range
+from youbotsim.cli.args import bounded_int, check_trial_overrides, help_with_bound, parse_int_range
 from youbotsim.errors import ConfigError
 from youbotsim.limits import BOUNDS, SIM_TIME_MAX, SWEEP_VALUES_MAX
 
@@ -418,7 +418,9 @@ def build_specs(args: argparse.Namespace) -> list[Any]:
     from youbotsim.skills.params import parse_set_pairs
 
     defaults, cal = sweep_defaults()
-    cal = tuple(cal) + tuple(parse_set_pairs(getattr(args, "overrides", []) or []).items())
+    pairs = parse_set_pairs(getattr(args, "overrides", []) or [])
+    check_trial_overrides(pairs)
+    cal = tuple(cal) + tuple(pairs.items())
     d = defaults.get(args.name, {}) or {}
     trials = _count(args.trials or d.get("trials", 1), "trials", "--trials")
     seed = _count(args.seed if args.seed is not None else d.get("seed", 0), "seed", "--seed")
