@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from pathlib import Path
 
 from youbotsim.cli.args import bounded_int, help_with_bound
-from youbotsim.errors import ConfigError
 
 #: the file MuJoCo appends its errors to, in the working directory
 MUJOCO_LOG = "MUJOCO_LOG.TXT"
@@ -34,18 +34,15 @@ def has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def check_display() -> None:
-    """A window can be opened: a display is named and GLFW initialises on it (quietly).
-
-    Raises:
-        ConfigError: no display, GLFW missing, or the display does not open.
-    """
+def display_problem() -> str | None:
+    """Why no window can be opened (no display named, GLFW missing, the display does not open,
+    tried quietly), or ``None`` when one can."""
     if not has_display():
-        raise ConfigError("display", None, f"none (DISPLAY and WAYLAND_DISPLAY are unset); {_HEADLESS}")
+        return f"no display (DISPLAY and WAYLAND_DISPLAY are unset); {_HEADLESS}"
     try:
         import glfw
     except Exception as exc:  # noqa: BLE001 - the library or its shared object is missing
-        raise ConfigError("display", None, f"GLFW cannot be loaded ({exc}); {_HEADLESS}") from None
+        return f"no display: GLFW cannot be loaded ({' '.join(str(exc).split())}); {_HEADLESS}"
     before = glfw.ERROR_REPORTING
     glfw.ERROR_REPORTING = "ignore"  # its warnings would be lines of their own
     try:
@@ -54,15 +51,19 @@ def check_display() -> None:
             glfw.terminate()
     finally:
         glfw.ERROR_REPORTING = before
-    if not ok:
-        named = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
-        raise ConfigError("display", named, f"cannot be opened; {_HEADLESS}")
+    if ok:
+        return None
+    named = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    return f"no usable display: {named!r} cannot be opened; {_HEADLESS}"
 
 
 def run(args: argparse.Namespace) -> int:
     from youbotsim.cli.args import physical_blueprint
 
-    check_display()
+    problem = display_problem()
+    if problem is not None:
+        sys.stderr.write(f"youbotsim view: error: {problem}\n")
+        return 2
     blueprint = physical_blueprint(args.blueprint, args.robots)
     from youbotsim.physics.scene import TeamConfig, build_team_scene
 
