@@ -24,6 +24,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     import youbotsim as ys
     from youbotsim.cli import figure2
+    from youbotsim.cli.progress import run_with_progress
     from youbotsim.outputs import check_output_dir, check_output_file
 
     out = Path(args.out)
@@ -35,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"square, 1 assembly + 1 delivery robot, seed {args.seed} (physics; takes a few minutes "
           "with video)", flush=True)
     video = None if args.no_video else out / "square" / "trial.mp4"
-    record = ys.make("square", assembly=1, delivery=1, seed=args.seed, video=video).run()
+    record = run_with_progress(ys.make("square", assembly=1, delivery=1, seed=args.seed, video=video), "demo square")
     record.write(out / "square" / "record.json")
     ok = "success" if record.success else f"failure: {record.failure}"
     print(f"  {ok}; runtime {record.runtime_s:.1f} s simulated")

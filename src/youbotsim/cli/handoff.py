@@ -23,6 +23,9 @@ import math
 from youbotsim.cli.args import bounded_float, bounded_int, help_with_bound
 from youbotsim.limits import BOUNDS
 
+#: the handoff scenario's simulated time limit [s] (run_handoff's default), for the progress bar
+HANDOFF_MAX_TIME = 150.0
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=bounded_int("seed"), default=None, metavar="S",
@@ -79,6 +82,7 @@ def run(args: argparse.Namespace) -> int:
             holder["rec"](world)
 
     from youbotsim.blueprint import check_physical
+    from youbotsim.cli.progress import SimProgress, world_ticker
     from youbotsim.cli.validate import blueprint_file
     from youbotsim.skills.scenario import check_scenario, run_handoff
 
@@ -93,11 +97,13 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--part-type", part_type, "has no part in the cache (supply 0 and no part in the blueprint)")
     if args.video:
         check_output_file(args.video, "--video", ".mp4")
+    progress = SimProgress(f"handoff {bp.name}", HANDOFF_MAX_TIME)
     try:
-        res = run_handoff(args.seed, params, world_config, on_tick=on_tick,
+        res = run_handoff(args.seed, params, world_config, on_tick=world_ticker(progress, on_tick),
                           receiver_params=receiver_params, blueprint=blueprint,
                           part_type=args.part_type)
     finally:
+        progress.close()
         if args.video and "rec" in holder:
             recorder = holder["rec"]
             recorder.close()

@@ -54,6 +54,7 @@ def run(args: argparse.Namespace) -> int:
 
     import youbotsim as ys
     from youbotsim.cli.args import check_trial_overrides, physical_blueprint
+    from youbotsim.cli.progress import run_with_progress
     from youbotsim.errors import ConfigError
     from youbotsim.outputs import check_output_dir, check_output_file
     from youbotsim.skills.params import parse_set_pairs
@@ -75,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
         if exc.source != "params":
             raise
         raise ConfigError("--set", exc.key, exc.message) from None
-    rec = trial.run()
+    rec = run_with_progress(trial, f"run {trial.blueprint.name}")
     rec.write(out / "record.json")
     util = ", ".join(f"{r.name} ({r.role}) {100 * r.utilization:.1f} %" for r in rec.robots)
     h = rec.handoffs
