@@ -50,6 +50,7 @@ FILES: dict[str, str] = {
     "slab.yaml": CUBES.format(s=0.04, supply=2, z=0.02).replace("[0.04, 0.04, 0.04]", "[10.0, 10.0, 0.04]")
     .replace("grip_width: 0.04", "grip_width: 0.04"),
     "tiny.yaml": CUBES.format(s=0.002, supply=2, z=0.001),
+    "wrongmodel.yaml": CUBES.format(s=0.04, supply=2, z=0.02).replace("cube_blue.xml", "beam.xml"),
     "supply2000.yaml": CUBES.format(s=0.04, supply=2000, z=0.02),
     "supply100000.yaml": CUBES.format(s=0.04, supply=100000, z=0.02),
     "afile": "an existing file\n",
@@ -88,9 +89,13 @@ CASES = [
     Case("physical-tiny", ("validate", "--physical", "tiny.yaml"), ("part type 'cube'", "'grip_width'", "14 mm")),
     Case("physical-supply", ("validate", "--physical", "supply2000.yaml"), ("'supply'", "999")),
     Case("physical-airplane", ("validate", "--physical", AIRPLANE), ("'model'", "models/parts")),
+    Case("physical-wrong-model", ("validate", "--physical", "wrongmodel.yaml"), ("'size'", "collision box")),
+    Case("validate-symlink-loop", ("validate", "loop.yaml"), ("loop.yaml",)),
+    Case("validate-robots-huge", ("validate", "--physical", "--robots", "1000", SQUARE), ("--robots",)),
     # -- figure2
     Case("figure2-runs-huge", ("figure2", "--runs", "99999999999999999999", "--out", "f2"), ("--runs",)),
     Case("figure2-runs-zero", ("figure2", "--runs", "0", "--out", "f2"), ("--runs",)),
+    Case("figure2-seed-huge", ("figure2", "--runs", "1", "--seed", "9" * 30, "--out", "f2"), ("--seed",)),
     Case("figure2-seed-negative", ("figure2", "--runs", "1", "--seed", "-1", "--out", "f2"), ("--seed",)),
     Case("figure2-out-file", ("figure2", "--runs", "1", "--out", "afile"), ("--out", "afile")),
     Case("figure2-out-proc", ("figure2", "--runs", "1", "--out", "/proc/x"), ("--out", "/proc/x")),
@@ -106,6 +111,8 @@ CASES = [
     Case("render-supply-2000", ("render", "supply2000.yaml", "--out", "a.png"), ("'supply'", "999")),
     Case("render-slab", ("render", "slab.yaml", "--out", "a.png"), ("'size'", "154 mm")),
     Case("render-tiny", ("render", "tiny.yaml", "--out", "a.png"), ("'grip_width'", "14 mm")),
+    Case("render-out-suffix", ("render", SQUARE, "--out", "a.jpg"), ("--out", ".png")),
+    Case("render-out-under-file", ("render", SQUARE, "--out", "afile/a.png"), ("--out", "afile")),
     # -- run
     Case("run-assembly-huge", ("run", SQUARE, "--assembly", "1000000", "--out", "r"), ("--assembly",)),
     Case("run-seed-negative", ("run", SQUARE, "--seed", "-1", "--out", "r"), ("--seed",)),
@@ -114,8 +121,14 @@ CASES = [
     Case("run-max-time-huge", ("run", SQUARE, "--max-time", "1e12", "--out", "r"), ("--max-time",)),
     Case("run-slab", ("run", "slab.yaml", "--out", "r"), ("'size'", "154 mm")),
     Case("run-tiny", ("run", "tiny.yaml", "--out", "r"), ("'grip_width'", "14 mm")),
+    Case("run-wrong-model", ("run", "wrongmodel.yaml", "--out", "r"), ("'size'", "collision box")),
+    Case("run-set-max-time", ("run", SQUARE, "--set", "trial.max_time=1e12", "--out", "r"), ("trial.max_time",)),
+    Case("run-video-dir", ("run", SQUARE, "--video", "--out", "vd"), ("--out", "trial.mp4")),
+    Case("run-delivery-zero", ("run", SQUARE, "--delivery", "0", "--out", "r"), ("--delivery",)),
     # -- handoff
     Case("handoff-seed-negative", ("handoff", "--seed", "-1"), ("--seed",)),
+    Case("handoff-no-seed", ("handoff",), ("--seed",)),
+    Case("handoff-video-suffix", ("handoff", "--seed", "0", "--video", "v.avi"), ("--video", ".mp4")),
     Case("handoff-video-dir", ("handoff", "--seed", "0", "--video", "x.mp4"), ("--video", "x.mp4")),
     Case("handoff-video-proc", ("handoff", "--seed", "0", "--video", "/proc/x.mp4"), ("--video",)),
     Case("handoff-fps-zero", ("handoff", "--seed", "0", "--video", "v.mp4", "--fps", "0"), ("--fps",)),
@@ -129,6 +142,12 @@ CASES = [
          ("--trials",)),
     Case("sweep-out-file", ("sweep", "team", "--report-only", "--out", "afile"), ("--out", "afile")),
     Case("sweep-seed-negative", ("sweep", "failures", "--seed", "-1", "--report-only", "--out", "s"), ("--seed",)),
+    Case("sweep-roles-empty", ("sweep", "failures", "--roles", "", "--report-only", "--out", "s"), ("--roles",)),
+    Case("sweep-window-huge", ("sweep", "failures", "--window", "1,1e9", "--report-only", "--out", "s"), ("--window",)),
+    Case("sweep-values-many", ("sweep", "handoff-tolerance", "--values", *["0.001"] * 101, "--report-only",
+                               "--out", "s"), ("--values", "100")),
+    Case("sweep-set-max-time", ("sweep", "team", "--set", "trial.max_time=inf", "--report-only", "--out", "s"),
+         ("trial.max_time",)),
     # -- reproduce
     Case("reproduce-out-file", ("reproduce", "table1", "--report-only", "--out", "afile"), ("--out", "afile")),
     Case("reproduce-out-proc", ("reproduce", "table1", "--report-only", "--out", "/proc/x"), ("--out",)),
@@ -173,8 +192,9 @@ def bad_files(tmp_path: Path) -> Path:
     (tmp_path / "supply-huge.yaml").write_text(CUBES.format(s=0.04, supply=2_000_000, z=0.02))
     with open(tmp_path / "huge.yaml", "wb") as fh:  # sparse: 5 MiB of nothing on disk
         fh.truncate(5 * 1024 * 1024)
-    for folder in ("x.png", "x.mp4"):
-        (tmp_path / folder).mkdir()
+    for folder in ("x.png", "x.mp4", "vd/trial.mp4"):
+        (tmp_path / folder).mkdir(parents=True)
+    os.symlink("loop.yaml", tmp_path / "loop.yaml")
     return tmp_path
 
 
@@ -237,8 +257,12 @@ def test_handoff_list_params_needs_no_seed(tmp_path: Path) -> None:
 
 def test_view_with_an_unusable_display_is_one_line_and_leaves_no_log(tmp_path: Path) -> None:
     proc = youbotsim_cli("view", SQUARE, cwd=tmp_path, env={"DISPLAY": ":99", "WAYLAND_DISPLAY": ""})
-    assert_refused(proc, "display")
+    assert_refused(proc, "display", ":99")
     assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    proc = subprocess.run([sys.executable, "-m", "youbotsim", "view", SQUARE], capture_output=True, text=True,
+                          timeout=TIMEOUT, cwd=tmp_path, env={**env, "PYTHONPATH": SRC})
+    assert_refused(proc, "no display")
 
 
 def test_ray_executor_without_ray_is_one_line(tmp_path: Path) -> None:

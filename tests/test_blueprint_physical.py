@@ -52,6 +52,7 @@ def test_the_abstract_airplane_is_refused_for_its_missing_models() -> None:
         ({"sx": 10.0, "sy": 10.0, "grip": 0.04}, "size", "154 mm"),
         ({"supply": 2000}, "supply", "999"),
         ({"model": "nothing.xml"}, "model", "no part model"),
+        ({"model": "beam.xml"}, "size", "collision box"),
         ({"y": 0.47}, "position", "0.48 m"),
         ({"x": 0.99}, "position", "1 m"),
     ],

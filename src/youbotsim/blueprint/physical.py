@@ -9,13 +9,13 @@ models) stays valid.
 
 The numbers below restate, in the terms a blueprint author uses, what
 :mod:`youbotsim.physics.robot` and :mod:`youbotsim.physics.scene` build (this layer may not
-import them); ``tests/test_blueprint_physical.py`` checks that the two agree.
+import them); ``tests/test_blueprint_physical.py`` checks that the two agree. The part and robot
+models are compiled with MuJoCo (imported only here, so plain validation never loads it).
 """
 
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -43,6 +43,8 @@ SCENE_MATERIALS_MAX = 999
 ARENA_MATERIALS = 4
 #: largest part model file read [bytes]
 MODEL_MAX_BYTES = 1024 * 1024
+#: a part type's ``size`` must be its model's collision box (centred on the part frame) within this [m]
+SIZE_TOLERANCE = 0.002
 
 
 @dataclass(frozen=True)
@@ -84,8 +86,9 @@ def _mm(x: float) -> str:
 
 
 def _check_type(source: str, pt: PartType) -> ModelInfo:
-    """The part model exists and is usable; the gripper and the cache can hold the part."""
-    info = part_model(source, pt)
+    """The part model exists; the gripper and the cache can hold the part; the model is usable
+    and its collision box is the part's ``size``."""
+    model_path(source, pt)
     lo, hi = GRIP_WIDTH_RANGE
     w = pt.grip_width
     if not (math.isfinite(w) and lo < w <= hi + 1e-12):
@@ -103,15 +106,14 @@ def _check_type(source: str, pt: PartType) -> ModelInfo:
             f"{_mm(CACHE_PART_WIDTH_MAX)} across, so that a robot's base stays clear of the row it "
             "picks from (parts lie in the cache with their x along the row)",
         )
-    return info
+    return part_model(source, pt)
 
 
-def part_model(source: str, pt: PartType) -> ModelInfo:
-    """The part model of ``pt`` under ``models/parts/``, read and checked.
+def model_path(source: str, pt: PartType) -> Path:
+    """The file of ``pt``'s part model under ``models/parts/``.
 
     Raises:
-        BlueprintError: no such file, or it is not a part model (a body ``part`` with a site
-            ``grasp_site``), naming the part type and the field ``model``.
+        BlueprintError: no such file, or one over :data:`MODEL_MAX_BYTES`.
     """
     folder = assets.parts_dir()
     path = folder / pt.model
@@ -121,16 +123,63 @@ def part_model(source: str, pt: PartType) -> ModelInfo:
                    f"no part model {pt.model!r} under models/parts/ (the physics needs one; shipped: {shipped})")
     if path.stat().st_size > MODEL_MAX_BYTES:
         raise _err(source, pt.name, "model", f"the part model {pt.model!r} is over {MODEL_MAX_BYTES:,} bytes")
+    return path
+
+
+def part_model(source: str, pt: PartType) -> ModelInfo:
+    """The part model of ``pt`` under ``models/parts/``, compiled and checked: a body ``part``
+    with a site ``grasp_site``, and a collision box of the blueprint's ``size``.
+
+    Raises:
+        BlueprintError: no such file, not a usable part model, or its collision box differs from
+            ``size`` by more than :data:`SIZE_TOLERANCE`, naming the part type and the field.
+    """
+    import mujoco  # here, not at the top: plain validation never needs MuJoCo
+    import numpy as np
+
+    path = model_path(source, pt)
     try:
-        root = ET.fromstring(path.read_bytes())
-    except (ET.ParseError, OSError, ValueError) as exc:
-        raise _err(source, pt.name, "model", f"the part model {pt.model!r} is not readable MJCF ({exc})") from None
-    bodies = [b for b in root.iter("body") if b.get("name") == "part"]
-    if not bodies:
+        m = mujoco.MjModel.from_xml_path(str(path))
+    except Exception as exc:  # noqa: BLE001 - MuJoCo's parser reports any MJCF problem as its own error
+        raise _err(source, pt.name, "model",
+                   f"the part model {pt.model!r} does not compile ({' '.join(str(exc).split())[:200]})") from None
+    if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "part") < 0:
         raise _err(source, pt.name, "model", f"the part model {pt.model!r} has no body named 'part'")
-    if not any(s.get("name") == "grasp_site" for s in bodies[0].iter("site")):
-        raise _err(source, pt.name, "model", f"the part model {pt.model!r} has no site 'grasp_site' on its body")
-    return ModelInfo(path, sum(1 for _ in root.iter("material")))
+    if mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "grasp_site") < 0:
+        raise _err(source, pt.name, "model", f"the part model {pt.model!r} has no site 'grasp_site'")
+    lo, hi = _collision_bounds(m)
+    if lo is None:
+        raise _err(source, pt.name, "model", f"the part model {pt.model!r} has no collision geoms")
+    box = hi - lo
+    if np.any(np.abs(box - np.asarray(pt.size)) > SIZE_TOLERANCE) or np.any(np.abs(lo + hi) / 2 > SIZE_TOLERANCE):
+        raise _err(
+            source, pt.name, "size",
+            f"is {' x '.join(f'{x * 1e3:.4g}' for x in pt.size)} mm but the collision box of its model "
+            f"{pt.model} is {' x '.join(f'{x * 1e3:.4g}' for x in box)} mm"
+            + ("" if np.all(np.abs(lo + hi) / 2 <= SIZE_TOLERANCE) else " and not centred on the part frame")
+            + f" (within {SIZE_TOLERANCE * 1e3:g} mm): the blueprint's geometry must be the model's",
+        )
+    return ModelInfo(path, int(m.nmat))
+
+
+def _collision_bounds(m: object) -> tuple[object, object]:
+    """Axis-aligned bounds (lo, hi) [m] of a model's collision geoms at qpos0 (``None``s if none)."""
+    import mujoco
+    import numpy as np
+
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], dtype=float)
+    for g in range(m.ngeom):
+        if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
+            continue
+        centre, half = m.geom_aabb[g][:3], m.geom_aabb[g][3:]
+        corners = d.geom_xpos[g] + (centre + signs * half) @ d.geom_xmat[g].reshape(3, 3).T
+        lo, hi = np.minimum(lo, corners.min(axis=0)), np.maximum(hi, corners.max(axis=0))
+    if not np.all(np.isfinite(lo)):
+        return None, None
+    return lo, hi
 
 
 def _check_one_grip_width(bp: Blueprint) -> None:
@@ -190,8 +239,9 @@ def _check_materials(bp: Blueprint, models: dict[str, ModelInfo], robots: int) -
 
 def robot_materials() -> int:
     """Materials one youBot adds to a scene (``models/youbot/youbot.xml``)."""
+    import mujoco
+
     try:
-        root = ET.fromstring(assets.youbot_xml().read_bytes())
-    except (ET.ParseError, OSError) as exc:  # an installation problem, not the blueprint's
-        raise BlueprintError(str(assets.youbot_xml()), None, None, f"the robot model is unreadable ({exc})") from None
-    return sum(1 for _ in root.iter("material"))
+        return int(mujoco.MjModel.from_xml_path(str(assets.youbot_xml())).nmat)
+    except Exception as exc:  # noqa: BLE001 - an installation problem, not the blueprint's
+        raise BlueprintError(str(assets.youbot_xml()), None, None, f"the robot model does not compile ({exc})") from None

@@ -443,7 +443,7 @@ def build_specs(args: argparse.Namespace) -> list[Any]:
         window = _floats([args.window] if args.window else [str(x) for x in d.get("window", [30, 400])], "--window")
         if len(window) != 2 or not 0 <= window[0] < window[1] <= SIM_TIME_MAX:
             raise ConfigError("--window", None, f"expected T0,T1 with 0 <= T0 < T1 <= {SIM_TIME_MAX:g} s, got {window}")
-        roles = [r.strip() for r in args.roles.split(",")] if args.roles else list(d.get("roles", ["delivery"]))
+        roles = [r.strip() for r in args.roles.split(",")] if args.roles is not None else list(d.get("roles", ["delivery"]))
         baseline = _count(args.baseline if args.baseline is not None else d.get("baseline", 1), "baseline", "--baseline")
         _check_physical(bp, n_a[0] + n_d[0])
         specs = failure_specs(bp, n_a[0], n_d[0], trials, baseline, window, roles, seed, cal)
