@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 
 from youbotsim.cli.args import bounded_float, bounded_int, help_with_bound
 from youbotsim.limits import BOUNDS
@@ -42,22 +43,56 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--list-params", action="store_true", help="print the parameters and exit")
 
 
-def run(args: argparse.Namespace) -> int:
+def _list_params() -> None:
+    """Print every skill, localization and network parameter with its default."""
+    from dataclasses import fields
+
+    from youbotsim.physics.world import WorldConfig
+    from youbotsim.skills.params import describe
+
+    for name, default, doc in describe():
+        print(f"{name} = {default!r}: {doc}")
+    wc = WorldConfig()
+    for prefix, obj in (("localization.", wc.localization), ("network.", wc.network)):
+        for f in fields(obj):
+            print(f"{prefix}{f.name} = {getattr(obj, f.name)!r}")
+
+
+def _check_scene(args: argparse.Namespace) -> str:
+    """The scenario's blueprint file, checked with its part type, physically, and the video
+    file, before any physics.
+
+    Raises:
+        ConfigError, BlueprintError: naming the flag, or the blueprint's part type and field.
+    """
+    from youbotsim.blueprint import check_physical
+    from youbotsim.cli.validate import blueprint_file
     from youbotsim.errors import ConfigError
     from youbotsim.outputs import check_output_file
-    from youbotsim.skills.params import apply_overrides, describe, parse_set_pairs
+    from youbotsim.skills.scenario import check_scenario
+
+    blueprint = blueprint_file(args.blueprint)
+    try:
+        bp, part_type = check_scenario(blueprint, args.part_type)
+    except ConfigError as exc:
+        flag = "--part-type" if exc.key == "part_type" else "--blueprint"
+        raise ConfigError(flag, None, exc.message) from None
+    check_physical(bp, robots=2)  # what the scene and the gripper can hold
+    if max(bp.part_types[part_type].supply, bp.type_counts().get(part_type, 0)) < 1:
+        raise ConfigError("--part-type", part_type, "has no part in the cache (supply 0 and no part in the blueprint)")
+    if args.video:
+        check_output_file(args.video, "--video", ".mp4")
+    return blueprint
+
+
+def run(args: argparse.Namespace) -> int:
+    from youbotsim.cli.progress import SimProgress, world_ticker
+    from youbotsim.errors import ConfigError
+    from youbotsim.skills.params import apply_overrides, parse_set_pairs
+    from youbotsim.skills.scenario import run_handoff
 
     if args.list_params:
-        for name, default, doc in describe():
-            print(f"{name} = {default!r}: {doc}")
-        from dataclasses import fields
-
-        from youbotsim.physics.world import WorldConfig
-
-        wc = WorldConfig()
-        for prefix, obj in (("localization.", wc.localization), ("network.", wc.network)):
-            for f in fields(obj):
-                print(f"{prefix}{f.name} = {getattr(obj, f.name)!r}")
+        _list_params()
         return 0
     if args.seed is None:
         raise ConfigError("--seed", None, "is required (only --list-params runs without it)")
@@ -69,42 +104,26 @@ def run(args: argparse.Namespace) -> int:
         receiver_params, _ = apply_overrides(own, skills=params)
     except ConfigError as exc:
         raise ConfigError("--set", f"receiver.{exc.key}", exc.message) from None
+    blueprint = _check_scene(args)
     recorder = None
     on_tick = None
+    holder: dict = {}
     if args.video:
-        from youbotsim.viz.video import VideoRecorder  # validates the name before the run
-
-        holder: dict = {}
+        from youbotsim.viz.video import VideoRecorder
 
         def on_tick(world):  # type: ignore[no-untyped-def]
             if "rec" not in holder:
                 holder["rec"] = VideoRecorder(world.model, args.video, fps=args.fps)
             holder["rec"](world)
 
-    from youbotsim.blueprint import check_physical
-    from youbotsim.cli.progress import SimProgress, world_ticker
-    from youbotsim.cli.validate import blueprint_file
-    from youbotsim.skills.scenario import check_scenario, run_handoff
-
-    blueprint = blueprint_file(args.blueprint)
-    try:
-        bp, part_type = check_scenario(blueprint, args.part_type)
-    except ConfigError as exc:
-        flag = "--part-type" if exc.key == "part_type" else "--blueprint"
-        raise ConfigError(flag, None, exc.message) from None
-    check_physical(bp, robots=2)  # before any physics: what the scene and the gripper can hold
-    if max(bp.part_types[part_type].supply, bp.type_counts().get(part_type, 0)) < 1:
-        raise ConfigError("--part-type", part_type, "has no part in the cache (supply 0 and no part in the blueprint)")
-    if args.video:
-        check_output_file(args.video, "--video", ".mp4")
-    progress = SimProgress(f"handoff {bp.name}", HANDOFF_MAX_TIME)
+    progress = SimProgress(f"handoff {Path(blueprint).stem}", HANDOFF_MAX_TIME)
     try:
         res = run_handoff(args.seed, params, world_config, on_tick=world_ticker(progress, on_tick),
                           receiver_params=receiver_params, blueprint=blueprint,
                           part_type=args.part_type)
     finally:
         progress.close()
-        if args.video and "rec" in holder:
+        if "rec" in holder:
             recorder = holder["rec"]
             recorder.close()
     print(f"handoff seed {args.seed}: {'success' if res.success else 'FAILED: ' + str(res.reason)}")
