@@ -72,6 +72,26 @@ def bounded_float(key: str, low_open: bool = True) -> Callable[[str], float]:
     return parse
 
 
+def integer(text: str) -> int:
+    """An argparse ``type``: any integer (its bounds are checked by the command with
+    :func:`check_bound`, so that a value out of range is a ConfigError the command reports)."""
+    try:
+        return int(text) if len(text) < 100 else int("not a short integer")
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {_shown(text)}") from None
+
+
+def check_bound(value: int | float, key: str, flag: str) -> None:
+    """``value`` of ``flag`` within ``BOUNDS[key]``.
+
+    Raises:
+        ConfigError: out of bounds, naming the flag, the range and the reason.
+    """
+    bound = BOUNDS[key]
+    if not bound.low <= value <= bound.high:
+        raise ConfigError(flag, None, f"must be from {bound.text()} ({bound.what}: {bound.reason}), got {value}")
+
+
 def help_with_bound(text: str, key: str) -> str:
     """A flag's help text with its accepted range appended: ``"... (1 to 16)"``."""
     return f"{text} ({BOUNDS[key].text()})"

@@ -10,12 +10,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from youbotsim.cli.args import bounded_int, help_with_bound
+from youbotsim.cli.args import check_bound, help_with_bound, integer
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
-    p.add_argument("--seed", type=bounded_int("seed"), default=0, metavar="S",
+    p.add_argument("--seed", type=integer, default=0, metavar="S",
                    help=help_with_bound("trial seed (default: 0)", "seed"))
     p.add_argument("--no-video", action="store_true", help="skip the video (faster)")
     p.add_argument("--no-figure2", action="store_true", help="skip the Fig. 2 reproduction")
@@ -27,6 +27,7 @@ def run(args: argparse.Namespace) -> int:
     from youbotsim.cli.progress import run_with_progress
     from youbotsim.outputs import check_output_dir, check_output_file
 
+    check_bound(args.seed, "seed", "--seed")
     out = Path(args.out)
     for folder in (out, out / "square", out / "figure2"):  # before the trial: never lose its record
         check_output_dir(folder, "--out")

@@ -11,15 +11,16 @@ import argparse
 from pathlib import Path
 
 from youbotsim import assets
-from youbotsim.cli.args import bounded_int, help_with_bound
+from youbotsim.cli.args import help_with_bound, integer
 from youbotsim.errors import ConfigError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--runs", type=bounded_int("runs"), default=10, metavar="N",
+    # bounds checked in run (ConfigError, exit 2), so that demo's call of run meets them too
+    p.add_argument("--runs", type=integer, default=10, metavar="N",
                    help=help_with_bound("runs per algorithm (default: 10)", "runs"))
     p.add_argument("--out", default="out/figure2", help="output folder (default: out/figure2)")
-    p.add_argument("--seed", type=bounded_int("seed"), default=0, metavar="S",
+    p.add_argument("--seed", type=integer, default=0, metavar="S",
                    help=help_with_bound("seed of the first run (default: 0)", "seed"))
     p.add_argument("--priority", default="direct", help="f of eq. (2): direct or descendants (default: direct)")
     p.add_argument("--blueprint", default=None, help="blueprint file (default: the shipped airplane)")
@@ -43,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
 
     runs = int(args.runs)
     if not 1 <= runs <= RUNS_MAX:
-        raise ConfigError("--runs", None, f"must be from 1 to {RUNS_MAX}, got {runs}")
+        raise ConfigError("--runs", None, f"must be from 1 to {RUNS_MAX} (runs per algorithm), got {runs}")
     seed = int(getattr(args, "seed", 0) or 0)
     if not 0 <= seed <= SEED_MAX:
         raise ConfigError("--seed", None, f"must be from 0 to {SEED_MAX}, got {seed}")

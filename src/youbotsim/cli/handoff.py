@@ -21,7 +21,7 @@ import argparse
 import math
 from pathlib import Path
 
-from youbotsim.cli.args import bounded_float, bounded_int, help_with_bound
+from youbotsim.cli.args import bounded_float, check_bound, help_with_bound, integer
 from youbotsim.limits import BOUNDS
 
 #: the handoff scenario's simulated time limit [s] (run_handoff's default), for the progress bar
@@ -29,7 +29,7 @@ HANDOFF_MAX_TIME = 150.0
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--seed", type=bounded_int("seed"), default=None, metavar="S",
+    p.add_argument("--seed", type=integer, default=None, metavar="S",
                    help=help_with_bound("the trial's seed (required, except with --list-params)", "seed"))
     p.add_argument("--blueprint", default="square",
                    help="scene blueprint: a shipped name (square, stairs, ...) or a file (default square)")
@@ -96,6 +96,7 @@ def run(args: argparse.Namespace) -> int:
         return 0
     if args.seed is None:
         raise ConfigError("--seed", None, "is required (only --list-params runs without it)")
+    check_bound(args.seed, "seed", "--seed")
     pairs = parse_set_pairs(args.sets)
     both = {k: v for k, v in pairs.items() if not k.startswith("receiver.")}
     own = {k[len("receiver."):]: v for k, v in pairs.items() if k.startswith("receiver.")}

@@ -80,10 +80,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     written), 130 for Ctrl-C; an internal error is one line too, with exit code 1.
     """
     parser = build_parser()
-    try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # a bad flag (one line already written) or --help: its code
-        return exc.code if isinstance(exc.code, int) else 2
+    args = parser.parse_args(argv)  # a bad flag: one line and SystemExit(2)
     prefix = f"youbotsim {args.command}: error: "
     try:
         return int(args._module.run(args) or 0)

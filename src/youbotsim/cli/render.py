@@ -10,17 +10,17 @@ from __future__ import annotations
 
 import argparse
 
-from youbotsim.cli.args import bounded_int, help_with_bound
+from youbotsim.cli.args import check_bound, help_with_bound, integer
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint YAML file")
-    p.add_argument("--robots", type=bounded_int("robots"), default=4, metavar="N",
+    p.add_argument("--robots", type=integer, default=4, metavar="N",
                    help=help_with_bound("number of youBots (default: 4)", "robots"))
     p.add_argument("--out", required=True, help="output PNG file")
-    p.add_argument("--width", type=bounded_int("width"), default=1280, metavar="PX",
+    p.add_argument("--width", type=integer, default=1280, metavar="PX",
                    help=help_with_bound("image width [px] (default: 1280)", "width"))
-    p.add_argument("--height", type=bounded_int("height"), default=720, metavar="PX",
+    p.add_argument("--height", type=integer, default=720, metavar="PX",
                    help=help_with_bound("image height [px] (default: 720)", "height"))
     p.add_argument("--shadows", action="store_true", help="draw shadows (slower)")
     p.add_argument(
@@ -34,6 +34,8 @@ def run(args: argparse.Namespace) -> int:
     from youbotsim.outputs import check_output_file
     from youbotsim.physics.scene import TeamConfig, build_team_scene
 
+    for key, flag in (("robots", "--robots"), ("width", "--width"), ("height", "--height")):
+        check_bound(getattr(args, key), key, flag)
     check_output_file(args.out, "--out", ".png")
     blueprint = physical_blueprint(args.blueprint, args.robots)
     scene = build_team_scene(blueprint, TeamConfig(n_robots=args.robots))

@@ -28,7 +28,7 @@ import os
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from youbotsim.cli.args import bounded_int, check_trial_overrides, help_with_bound, parse_int_range
+from youbotsim.cli.args import bounded_int, check_trial_overrides, help_with_bound, integer, parse_int_range
 from youbotsim.errors import ConfigError
 from youbotsim.limits import BOUNDS, SIM_TIME_MAX, SWEEP_VALUES_MAX
 
@@ -390,7 +390,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="output folder (records/ and the tables)")
     p.add_argument("--trials", type=bounded_int("trials"), default=None, metavar="N",
                    help=help_with_bound("trials per point", "trials"))
-    p.add_argument("--seed", type=bounded_int("seed"), default=None, metavar="S",
+    p.add_argument("--seed", type=integer, default=None, metavar="S",
                    help=help_with_bound("seed of the first trial", "seed"))
     p.add_argument("--values", nargs="+", default=None, metavar="V",
                    help=help_with_bound("handoff-tolerance: the values [m]; how many", "sweep_values"))
@@ -401,7 +401,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=help_with_bound("team: e.g. 1..4; failures: a number; robots", "robots_per_role"))
     p.add_argument("--delivery", default=None, metavar="RANGE",
                    help=help_with_bound("team: e.g. 1..4; failures: a number; robots", "robots_per_role"))
-    p.add_argument("--baseline", type=bounded_int("baseline"), default=None, metavar="N",
+    p.add_argument("--baseline", type=integer, default=None, metavar="N",
                    help=help_with_bound("failures: trials without a failure", "baseline"))
     p.add_argument("--window", default=None, metavar="T0,T1",
                    help=f"failures: kill times drawn in [T0, T1] s (0 <= T0 < T1 <= {SIM_TIME_MAX:g})")

@@ -19,7 +19,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from youbotsim.cli.args import bounded_int, help_with_bound
+from youbotsim.cli.args import check_bound, help_with_bound, integer
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -27,7 +27,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="blueprint YAML file (format: blueprints/README.md) or shipped name (square, tower, ...)")
     p.add_argument("--physical", action="store_true",
                    help="also check what the physics can hold (part models, grip widths, cache, arena)")
-    p.add_argument("--robots", type=bounded_int("robots"), default=2, metavar="N",
+    p.add_argument("--robots", type=integer, default=2, metavar="N",
                    help=help_with_bound("with --physical: robots in the scene (default: 2)", "robots"))
 
 
@@ -51,6 +51,7 @@ def run(args: argparse.Namespace) -> int:
     from youbotsim.blueprint import check_physical, load_blueprint
     from youbotsim.errors import BlueprintError
 
+    check_bound(getattr(args, "robots", 2), "robots", "--robots")
     try:
         bp = load_blueprint(blueprint_file(args.file))
         if getattr(args, "physical", False):

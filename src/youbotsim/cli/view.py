@@ -13,7 +13,7 @@ import os
 import sys
 from pathlib import Path
 
-from youbotsim.cli.args import bounded_int, help_with_bound
+from youbotsim.cli.args import check_bound, help_with_bound, integer
 
 #: the file MuJoCo appends its errors to, in the working directory
 MUJOCO_LOG = "MUJOCO_LOG.TXT"
@@ -22,7 +22,7 @@ _HEADLESS = "use 'youbotsim render BLUEPRINT --out FILE.png' for a headless stil
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint YAML file")
-    p.add_argument("--robots", type=bounded_int("robots"), default=4, metavar="N",
+    p.add_argument("--robots", type=integer, default=4, metavar="N",
                    help=help_with_bound("number of youBots (default: 4)", "robots"))
     p.add_argument(
         "--placed", action="store_true", help="start with the parts at their blueprint poses"
@@ -60,6 +60,7 @@ def display_problem() -> str | None:
 def run(args: argparse.Namespace) -> int:
     from youbotsim.cli.args import physical_blueprint
 
+    check_bound(args.robots, "robots", "--robots")
     problem = display_problem()
     if problem is not None:
         sys.stderr.write(f"youbotsim view: error: {problem}\n")
