@@ -82,7 +82,8 @@ def _err(bp_source: str, tname: str, field: str, message: str) -> BlueprintError
 
 
 def _mm(x: float) -> str:
-    return f"{x * 1e3:.4g} mm"
+    """A length [m] as a blueprint author reads it: millimetres, or metres from 1 m on."""
+    return f"{x:.4g} m" if abs(x) >= 1.0 else f"{x * 1e3:.4g} mm"
 
 
 def _check_type(source: str, pt: PartType) -> ModelInfo:

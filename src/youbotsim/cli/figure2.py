@@ -11,7 +11,7 @@ import argparse
 from pathlib import Path
 
 from youbotsim import assets
-from youbotsim.cli.args import help_with_bound, integer
+from youbotsim.cli.args import check_bound, help_with_bound, integer
 from youbotsim.errors import ConfigError
 
 
@@ -38,16 +38,13 @@ def run(args: argparse.Namespace) -> int:
     """Run Fig. 2 as the flags say; print the summary and the files written."""
     from youbotsim.blueprint import load_blueprint
     from youbotsim.experiments.figure2 import run_figure2, write_figure2
-    from youbotsim.limits import RUNS_MAX, SEED_MAX
     from youbotsim.outputs import check_output_dir
     from youbotsim.scheduling.ordering import PRIORITIES
 
     runs = int(args.runs)
-    if not 1 <= runs <= RUNS_MAX:
-        raise ConfigError("--runs", None, f"must be from 1 to {RUNS_MAX} (runs per algorithm), got {runs}")
+    check_bound(runs, "runs", "--runs")
     seed = int(getattr(args, "seed", 0) or 0)
-    if not 0 <= seed <= SEED_MAX:
-        raise ConfigError("--seed", None, f"must be from 0 to {SEED_MAX}, got {seed}")
+    check_bound(seed, "seed", "--seed")
     priority = getattr(args, "priority", "direct") or "direct"
     if priority not in PRIORITIES:
         raise ConfigError("--priority", None, f"must be one of {', '.join(PRIORITIES)}, got {priority!r}")
