@@ -1,9 +1,17 @@
-"""Argument types shared by the CLI subcommands."""
+"""Argument types shared by the CLI subcommands: every number a flag takes is bounded
+(:mod:`youbotsim.limits`), and a value out of bounds is one line naming the flag and the range."""
 
 from __future__ import annotations
 
 import argparse
-from typing import Callable
+import math
+from typing import TYPE_CHECKING, Callable, Mapping
+
+from youbotsim.errors import ConfigError
+from youbotsim.limits import BOUNDS, Bound
+
+if TYPE_CHECKING:
+    from youbotsim.blueprint import Blueprint
 
 
 def int_at_least(minimum: int) -> Callable[[str], int]:
@@ -19,3 +27,150 @@ def int_at_least(minimum: int) -> Callable[[str], int]:
         return v
 
     return parse
+
+
+def _shown(text: str) -> str:
+    """``text`` quoted for a message, cut to 40 characters."""
+    return repr(text if len(text) <= 40 else text[:37] + "...")
+
+
+def bounded_int(key: str) -> Callable[[str], int]:
+    """An argparse ``type``: an integer within ``BOUNDS[key]`` (e.g. ``"robots_per_role"``)."""
+    bound = BOUNDS[key]
+
+    def parse(text: str) -> int:
+        try:
+            v = int(text) if len(text) < 100 else None
+        except ValueError:
+            v = None
+        if v is None or not bound.low <= v <= bound.high:
+            raise argparse.ArgumentTypeError(
+                f"expected an integer from {bound.text()} ({bound.what}: {bound.reason}), got {_shown(text)}")
+        return v
+
+    return parse
+
+
+def bounded_float(key: str, low_open: bool = True) -> Callable[[str], float]:
+    """An argparse ``type``: a number in ``(low, high]`` of ``BOUNDS[key]`` (``[low, high]``
+    when ``low_open`` is false)."""
+    bound = BOUNDS[key]
+    left = "(" if low_open else "["
+
+    def parse(text: str) -> float:
+        try:
+            v = float(text) if len(text) < 100 else math.nan
+        except ValueError:
+            v = math.nan
+        above = v > bound.low if low_open else v >= bound.low
+        if not (math.isfinite(v) and above and v <= bound.high):
+            raise argparse.ArgumentTypeError(
+                f"expected a number in {left}{bound.text().replace(' to ', ', ')}] ({bound.what}: "
+                f"{bound.reason}), got {_shown(text)}")
+        return v
+
+    return parse
+
+
+def integer(text: str) -> int:
+    """An argparse ``type``: any integer (its bounds are checked by the command with
+    :func:`check_bound`, so that a value out of range is a ConfigError the command reports)."""
+    try:
+        return int(text) if len(text) < 100 else int("not a short integer")
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {_shown(text)}") from None
+
+
+def check_bound(value: int | float, key: str, flag: str) -> None:
+    """``value`` of ``flag`` within ``BOUNDS[key]``.
+
+    Raises:
+        ConfigError: out of bounds, naming the flag, the range and the reason.
+    """
+    bound = BOUNDS[key]
+    if not bound.low <= value <= bound.high:
+        raise ConfigError(flag, None, f"must be from {bound.text()} ({bound.what}: {bound.reason}), got {value}")
+
+
+def help_with_bound(text: str, key: str) -> str:
+    """A flag's help text with its accepted range appended: ``"... (1 to 16)"``."""
+    return f"{text} ({BOUNDS[key].text()})"
+
+
+def parse_int_range(text: str, flag: str, key: str) -> list[int]:
+    """``"1..4"`` -> [1, 2, 3, 4]; ``"1,3"`` -> [1, 3]; ``"2"`` -> [2]: integers within
+    ``BOUNDS[key]``, checked before the list is built (so ``1..100000000`` costs nothing).
+
+    Raises:
+        ConfigError: anything else, naming ``flag``.
+    """
+    bound: Bound = BOUNDS[key]
+    text = str(text).strip()
+    shape = "expected a range like 1..4 or a list like 1,2,4"
+    if len(text) > 200:
+        raise ConfigError(flag, text[:40] + "...", shape)
+    try:
+        if ".." in text:
+            lo, hi = (int(x) for x in text.split("..", 1))
+            ends = [lo, hi]
+        else:
+            ends = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ConfigError(flag, text, shape) from None
+    if not ends:
+        raise ConfigError(flag, text, shape)
+    if min(ends) < bound.low or max(ends) > bound.high:
+        raise ConfigError(flag, text, f"expected integers from {bound.text()} ({bound.what}), e.g. 1..4")
+    if ".." in text:
+        if ends[1] < ends[0]:
+            raise ConfigError(flag, text, f"the range is empty ({ends[0]} > {ends[1]})")
+        return list(range(ends[0], ends[1] + 1))
+    return ends
+
+
+def physical_blueprint(name_or_path: str, robots: int) -> "Blueprint":
+    """A blueprint (a shipped name or a file) that the physics can build for ``robots`` robots:
+    loaded, validated and checked by :func:`~youbotsim.blueprint.check_physical`, before any
+    scene is built.
+
+    Raises:
+        BlueprintError: an invalid blueprint, or one the scene or the gripper cannot hold.
+    """
+    from youbotsim import assets
+    from youbotsim.blueprint import check_physical, load_blueprint
+
+    try:
+        path = str(assets.find_blueprint(name_or_path))
+    except ConfigError:  # neither: loading the path as given says what is wrong with it
+        path = name_or_path
+    bp = load_blueprint(path)
+    check_physical(bp, robots)
+    return bp
+
+
+#: ``--set trial.X`` fields with a bound: the key in :data:`~youbotsim.limits.BOUNDS`
+_TRIAL_BOUNDS = {"trial.max_time": "sim_time", "trial.stall_timeout": "sim_time",
+                 "trial.settle_time": "sim_time", "trial.video_fps": "fps"}
+
+
+def check_trial_overrides(pairs: Mapping[str, str], flag: str = "--set") -> None:
+    """The ``trial.X`` overrides among ``--set`` pairs within their bounds (the simulated time
+    of a trial, the frames of its video), so that ``--set trial.max_time=1e12`` is refused as
+    ``--max-time 1e12`` is. Text that is not a number is left to the trial's own parser.
+
+    Raises:
+        ConfigError: a bounded value out of its range, naming ``flag`` and the key.
+    """
+    for key, text in pairs.items():
+        bound_key = _TRIAL_BOUNDS.get(key)
+        if bound_key is None:
+            continue
+        try:
+            v = float(text)
+        except (TypeError, ValueError):
+            continue
+        bound = BOUNDS[bound_key]
+        if math.isfinite(v) and bound.low < v <= bound.high:
+            continue
+        raise ConfigError(flag, key, f"must be a number in ({bound.text().replace(' to ', ', ')}] "
+                                     f"({bound.what}: {bound.reason}), got {_shown(str(text))}")
