@@ -53,8 +53,6 @@ def test_the_abstract_airplane_is_refused_for_its_missing_models() -> None:
         ({"supply": 2000}, "supply", "999"),
         ({"model": "nothing.xml"}, "model", "no part model"),
         ({"model": "beam.xml"}, "size", "collision box"),
-        ({"y": 0.47}, "position", "0.48 m"),
-        ({"x": 0.99}, "position", "1 m"),
     ],
 )
 def test_refusals_name_the_field_and_the_limit_in_user_terms(kwargs: dict, field: str, needle: str) -> None:

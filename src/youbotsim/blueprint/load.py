@@ -194,7 +194,7 @@ def _build_site(raw: Any, source: str, where: str) -> SiteSpec | None:
     if raw is None:
         return None
     if not isinstance(raw, dict):
-        raise BlueprintError(source, None, "site", f"must be a mapping with keys {', '.join(SITE_KEYS)}, got {_describe(raw)}{where}")
+        raise BlueprintError(source, None, "site", f"must be a mapping with keys {', '.join(SITE_KEYS)}, got {describe(raw)}{where}")
     for key in raw:
         if not isinstance(key, str) or key not in SITE_KEYS:
             close = difflib.get_close_matches(str(key), list(SITE_KEYS), n=1, cutoff=0.6)
@@ -212,7 +212,7 @@ def _build_site(raw: Any, source: str, where: str) -> SiteSpec | None:
     if "cache_side" in raw:
         side = raw["cache_side"]
         if not isinstance(side, str) or side not in CACHE_SIDES:
-            raise BlueprintError(source, None, "site.cache_side", f"must be one of {', '.join(CACHE_SIDES)}, got {_describe(side)}{line_note(raw, 'cache_side')}")
+            raise BlueprintError(source, None, "site.cache_side", f"must be one of {', '.join(CACHE_SIDES)}, got {describe(side)}{line_note(raw, 'cache_side')}")
     return SiteSpec(cache_center=center, cache_side=side)  # type: ignore[arg-type]
 
 
