@@ -1,15 +1,16 @@
 """``youbotsim run BLUEPRINT``: one assembly trial of the decentralized team on the physics.
 
-Writes ``DIR/record.json`` (schema: :mod:`youbotsim.trial.record`) and, with ``--video``,
+A thin shell over :func:`youbotsim.make`: ``BLUEPRINT`` is a shipped name (``square``) or a
+file. Writes ``DIR/record.json`` (schema: :mod:`youbotsim.trial.record`) and, with ``--video``,
 ``DIR/trial.mp4``. Prints one line with the outcome. Exit code 0 when the structure was
 completed and stands, 1 when the trial failed, 2 on bad input.
 
 Examples::
 
-    youbotsim run blueprints/square.yaml --assembly 1 --delivery 1 --seed 0 --out out/sq
-    youbotsim run blueprints/tower.yaml --assembly 2 --delivery 2 --fail youbot3@120 --out out/t
-    youbotsim run blueprints/stairs.yaml --supply red_cube:out_after_first_placed,return+180 --out out/st
-    youbotsim run blueprints/square.yaml --set grip_force=2 --set network.latency_s=0.5 --out out/x
+    youbotsim run square --assembly 1 --delivery 1 --seed 0 --out out/sq
+    youbotsim run tower --assembly 2 --delivery 2 --fail youbot3@120 --out out/t
+    youbotsim run stairs --supply red_cube:out_after_first_placed,return+180 --out out/st
+    youbotsim run square --set grip_force=2 --set network.latency_s=0.5 --out out/x
     youbotsim run blueprints/square.yaml --set assembly.arm_speed_scale=0.3 --out out/slow_assembler
 """
 
@@ -18,27 +19,20 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from youbotsim.cli.args import int_at_least
+from youbotsim.cli.args import bounded_float, bounded_int, help_with_bound
+from youbotsim.limits import SIM_TIME_MAX
 
-_positive_int = int_at_least(1)
-_seed = int_at_least(0)
-
-
-def _positive_float(text: str) -> float:
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number of seconds > 0, got {text!r}") from None
-    if not v > 0 or v == float("inf"):
-        raise argparse.ArgumentTypeError(f"expected a number of seconds > 0, got {text!r}")
-    return v
+_robots = bounded_int("robots_per_role")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("blueprint", help="blueprint file (e.g. blueprints/tower.yaml)")
-    p.add_argument("--assembly", type=_positive_int, default=1, metavar="N", help="assembly robots (default 1)")
-    p.add_argument("--delivery", type=_positive_int, default=1, metavar="M", help="delivery robots (default 1)")
-    p.add_argument("--seed", type=_seed, default=0, metavar="S", help="the trial's seed (default 0)")
+    p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint file")
+    p.add_argument("--assembly", type=_robots, default=1, metavar="N",
+                   help=help_with_bound("assembly robots (default 1)", "robots_per_role"))
+    p.add_argument("--delivery", type=_robots, default=1, metavar="M",
+                   help=help_with_bound("delivery robots (default 1)", "robots_per_role"))
+    p.add_argument("--seed", type=bounded_int("seed"), default=0, metavar="S",
+                   help=help_with_bound("the trial's seed (default 0)", "seed"))
     p.add_argument("--out", required=True, metavar="DIR", help="output folder for record.json (and trial.mp4)")
     p.add_argument("--video", action="store_true", help="also write DIR/trial.mp4 (the whole scene from above, sim time shown)")
     p.add_argument(
@@ -51,34 +45,45 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", dest="overrides",
                    help="skill parameter (for every robot, or assembly.X / delivery.X for one role), "
                         "localization.X, network.X, agent.X or trial.X; repeatable")
-    p.add_argument("--max-time", type=_positive_float, default=None, metavar="S",
-                   help="simulated time limit [s] (default 1800)")
+    p.add_argument("--max-time", type=bounded_float("sim_time"), default=None, metavar="S",
+                   help=f"simulated time limit [s] (default 1800; > 0, at most {SIM_TIME_MAX:g})")
 
 
 def run(args: argparse.Namespace) -> int:
     import sys
 
-    from youbotsim.blueprint import load_blueprint
+    import youbotsim as ys
+    from youbotsim.cli.args import check_trial_overrides, physical_blueprint
+    from youbotsim.cli.progress import run_with_progress
+    from youbotsim.errors import ConfigError
+    from youbotsim.outputs import check_output_dir, check_output_file
     from youbotsim.skills.params import parse_set_pairs
-    from youbotsim.trial.runner import TrialConfig, parse_failure, parse_supply, resolve_parameters, run_trial
 
-    bp_path = Path(args.blueprint)
-    blueprint = load_blueprint(bp_path)  # BlueprintError: one line, exit 2
-    names = tuple(f"youbot{i}" for i in range(args.assembly + args.delivery))
-    supply = tuple(r for text in args.supply for r in parse_supply(text, blueprint))
-    failures = tuple(parse_failure(text, names) for text in args.fail)
-    pairs = tuple(parse_set_pairs(args.overrides).items())
-    kwargs = {} if args.max_time is None else {"max_time": float(args.max_time)}
-    config = TrialConfig(str(bp_path), args.assembly, args.delivery, args.seed, supply, failures, pairs, **kwargs)
-    resolve_parameters(config)  # bad --set values: one line, exit 2, before anything runs
     out = Path(args.out)
-    rec = run_trial(config, out, video=args.video)
-    util = ", ".join(f"{r['name']} ({r['role']}) {100 * r['utilization']:.1f} %" for r in rec["robots"])
-    h = rec["handoffs"]
-    status = "success" if rec["success"] else f"failure: {rec['failure']}"
+    pairs = parse_set_pairs(args.overrides)
+    check_trial_overrides(pairs)
+    # before the trial is built (it builds the scene): what the physics can hold, where it writes
+    physical_blueprint(args.blueprint, args.assembly + args.delivery)
+    check_output_dir(out, "--out")
+    check_output_file(out / "record.json", "--out")
+    if args.video:
+        check_output_file(out / "trial.mp4", "--out", ".mp4")
+    try:
+        trial = ys.make(args.blueprint, assembly=args.assembly, delivery=args.delivery, seed=args.seed,
+                        supply=args.supply, failures=args.fail, params=pairs,
+                        max_time=args.max_time, video=out / "trial.mp4" if args.video else None)
+    except ConfigError as exc:
+        if exc.source != "params":
+            raise
+        raise ConfigError("--set", exc.key, exc.message) from None
+    rec = run_with_progress(trial, f"run {trial.blueprint.name}")
+    rec.write(out / "record.json")
+    util = ", ".join(f"{r.name} ({r.role}) {100 * r.utilization:.1f} %" for r in rec.robots)
+    h = rec.handoffs
+    status = "success" if rec.success else f"failure: {rec.failure}"
     sys.stdout.write(
-        f"{blueprint.name} {args.assembly}+{args.delivery} seed {args.seed}: {status}; "
-        f"runtime {rec['runtime_s']:.1f} s; handoffs {h['successes']}/{h['attempts']}; utilization {util}; "
+        f"{trial.blueprint.name} {args.assembly}+{args.delivery} seed {args.seed}: {status}; "
+        f"runtime {rec.runtime_s:.1f} s; handoffs {h.successes}/{h.attempts}; utilization {util}; "
         f"record {out / 'record.json'}\n"
     )
-    return 0 if rec["success"] else 1
+    return 0 if rec.success else 1

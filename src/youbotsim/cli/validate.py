@@ -1,12 +1,17 @@
-"""``youbotsim validate [--reach] FILE``: check a blueprint.
+"""``youbotsim validate BLUEPRINT [--physical]``: check a blueprint (a file, or a shipped name
+such as ``square``).
+
+Plain ``validate`` checks the format, the numbers, the ids, the graphs and the geometry: a
+blueprint for the abstract simulator (the airplane, whose parts have no models) is valid.
+``--physical`` also checks what the physics can hold (:mod:`youbotsim.blueprint.physical`): part
+models present, grip widths within the gripper's range and shared by every type, parts narrow
+enough for the cache, the structure inside the arena, the cache within MuJoCo's material limit
+for a team of ``--robots`` robots; ``run``, ``render``, ``view`` and ``handoff`` run the same
+check before any physics.
 
 Exit 0 with a one-line summary on stdout (name, part count, parts per type, graph sizes), or
 exit 2 with exactly one line on stderr naming the file, the part id and the field at fault.
 Never a traceback: an unexpected internal error is also reported as one line (exit 2).
-
-``--reach`` also runs the check a trial runs at its start, without simulating: every part has
-a placement base pose the assembly robots' arm reaches (:func:`~youbotsim.site.reach.check_reach`)
-and the site plan finds room for the cache (``site:`` section) and the robots' homes.
 """
 
 from __future__ import annotations
@@ -14,29 +19,51 @@ from __future__ import annotations
 import argparse
 import sys
 
+from youbotsim.cli.args import check_bound, help_with_bound, integer
+
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", metavar="FILE", help="blueprint YAML file (format: blueprints/README.md)")
+    p.add_argument("file", metavar="BLUEPRINT",
+                   help="blueprint YAML file (format: blueprints/README.md) or shipped name (square, tower, ...)")
+    p.add_argument("--physical", action="store_true",
+                   help="also check what the physics can hold (part models, grip widths, cache, arena)")
+    p.add_argument("--robots", type=integer, default=2, metavar="N",
+                   help=help_with_bound("with --physical: robots in the scene (default: 2)", "robots"))
     p.add_argument("--reach", action="store_true",
                    help="also check that the robots can place every part (placement stations from "
                         "reachability) and that the site plan has room (cache, homes), as a trial does at its start")
-    p.add_argument("--assembly", type=int, default=1, metavar="N", help="assembly robots for --reach's site plan (default 1)")
-    p.add_argument("--delivery", type=int, default=1, metavar="M", help="delivery robots for --reach's site plan (default 1)")
+    p.add_argument("--assembly", type=integer, default=1, metavar="N",
+                   help=help_with_bound("with --reach: assembly robots of the site plan (default 1)", "robots"))
+    p.add_argument("--delivery", type=integer, default=1, metavar="M",
+                   help=help_with_bound("with --reach: delivery robots of the site plan (default 1)", "robots"))
 
 
 def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
 
-def run(args: argparse.Namespace) -> int:
-    from youbotsim.blueprint import load_blueprint
-    from youbotsim.errors import BlueprintError, YoubotsimError
+def blueprint_file(name_or_path: str) -> str:
+    """The file of a blueprint given as a path or a shipped name; a name that is neither is
+    returned as it is, so loading it reports what is wrong with that path."""
+    from youbotsim import assets
+    from youbotsim.errors import ConfigError
 
     try:
-        bp = load_blueprint(args.file)
-        reach = ""
-        if args.reach:
-            reach = _reach(bp, args)
+        return str(assets.find_blueprint(name_or_path))
+    except ConfigError:
+        return name_or_path
+
+
+def run(args: argparse.Namespace) -> int:
+    from youbotsim.blueprint import check_physical, load_blueprint
+    from youbotsim.errors import BlueprintError, YoubotsimError
+
+    check_bound(getattr(args, "robots", 2), "robots", "--robots")
+    try:
+        bp = load_blueprint(blueprint_file(args.file))
+        if getattr(args, "physical", False):
+            check_physical(bp, getattr(args, "robots", 2))
+        reach = _reach(bp, args) if getattr(args, "reach", False) else ""
     except (BlueprintError, YoubotsimError) as exc:
         sys.stderr.write(f"youbotsim validate: error: {_one_line(str(exc))}\n")
         return 2
@@ -47,26 +74,27 @@ def run(args: argparse.Namespace) -> int:
         )
         return 2
     counts = ", ".join(f"{name} {n}" for name, n in bp.type_counts().items())
+    physical = "; the physics can build it" if getattr(args, "physical", False) else ""
     sys.stdout.write(
         f"{bp.source}: OK: blueprint {bp.name!r}: {len(bp)} parts ({counts}); "
-        f"{len(bp.gp_edges())} G_p edges, {len(bp.gr_edges())} G_r edges{reach}\n"
+        f"{len(bp.gp_edges())} G_p edges, {len(bp.gr_edges())} G_r edges{physical}{reach}\n"
     )
     return 0
 
 
 def _reach(bp: object, args: argparse.Namespace) -> str:
     """Run the trial's start-up check; the summary's suffix (raises on the first problem)."""
-    from youbotsim.errors import ConfigError
     from youbotsim.site.plan import plan_site
     from youbotsim.site.reach import ReachRobot
     from youbotsim.trial.deploy import check_deployable
 
-    if args.assembly < 1 or args.delivery < 1:
-        raise ConfigError("--assembly/--delivery", None, "need at least one robot of each role")
+    na, nd = getattr(args, "assembly", 1), getattr(args, "delivery", 1)
+    check_bound(na, "robots", "--assembly")
+    check_bound(nd, "robots", "--delivery")
     robot = ReachRobot.default()
     check_deployable(bp, str(args.file), robot)  # type: ignore[arg-type]
-    names = [f"youbot{i}" for i in range(args.assembly + args.delivery)]
-    site = plan_site(bp, names[: args.assembly], names[args.assembly:], robot)  # type: ignore[arg-type]
+    names = [f"youbot{i}" for i in range(na + nd)]
+    site = plan_site(bp, names[:na], names[na:], robot)  # type: ignore[arg-type]
     c = site.cache_center
     return (f"; every part reachable; site: {len(site.build_areas)} build area(s), cache at "
             f"({c[0]:.2f}, {c[1]:.2f}) m")
