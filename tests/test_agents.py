@@ -18,6 +18,7 @@ from youbotsim.team.agents import (
     Outcome,
     PartPlaced,
     Place,
+    Result,
     Send,
     SlotReply,
     SlotRequest,
@@ -55,7 +56,7 @@ def test_assembly_agent_full_cycle():
     out = a.start(0.0)
     (travel,) = _starts(out, Travel)
     assert _sends(out, Demand)[0].msg.masses  # demanding mass broadcast at deployment
-    a.on_done(travel.id, Outcome(True), 1.0)
+    a.on_done(travel.id, Outcome(Result.OK), 1.0)
     # A slot request for a type it can use is granted, one for the other type is not.
     other = "y" if part_type == "x" else "x"
     (rep,) = _sends(a.on_message(SlotRequest("del0", 1, other, False), 1.0), SlotReply)
@@ -65,10 +66,10 @@ def test_assembly_agent_full_cycle():
     # Arrival -> handoff -> place the best part of that type -> PartPlaced broadcast.
     out = a.on_message(Arrived("del0", 2), 2.0)
     assert _sends(out, HandoffStart) and (h := _starts(out, Handoff)[0]).role == "take"
-    out = a.on_done(h.id, Outcome(True), 3.0)
+    out = a.on_done(h.id, Outcome(Result.OK), 3.0)
     (place,) = _starts(out, Place)
     assert place.part in cell and a.state.is_placeable(place.part)
-    out = a.on_done(place.id, Outcome(True), 4.0)
+    out = a.on_done(place.id, Outcome(Result.OK), 4.0)
     assert [s.msg.part for s in _sends(out, PartPlaced)] == [place.part]
     assert a.state.is_placed(place.part)
 
@@ -99,13 +100,13 @@ def test_delivery_agent_serves_the_highest_demanding_mass():
     out = d2.on_message(SlotReply("asm1", req.msg.req, True), 0.3)
     (travel,) = _starts(out, Travel)
     assert travel.goal == TEAM.cache_xy
-    (fetch,) = _starts(d2.on_done(travel.id, Outcome(True), 1.0), Fetch)
-    (travel2,) = _starts(d2.on_done(fetch.id, Outcome(True), 1.5), Travel)
+    (fetch,) = _starts(d2.on_done(travel.id, Outcome(Result.OK), 1.0), Fetch)
+    (travel2,) = _starts(d2.on_done(fetch.id, Outcome(Result.OK), 1.5), Travel)
     assert travel2.goal == d2.partition.task_locations["asm1"]
-    (arr,) = _sends(d2.on_done(travel2.id, Outcome(True), 2.0), Arrived)
+    (arr,) = _sends(d2.on_done(travel2.id, Outcome(Result.OK), 2.0), Arrived)
     (give,) = _starts(d2.on_message(HandoffStart("asm1", req.msg.req), 2.1), Handoff)
     assert give.role == "give"
-    d2.on_done(give.id, Outcome(True), 2.6)
+    d2.on_done(give.id, Outcome(Result.OK), 2.6)
     assert d2.holding is None and d2.deliveries == 1
 
 
@@ -115,8 +116,8 @@ def test_failed_fetch_from_an_empty_cache_cancels_the_slot():
     d.start(0.0)
     (req,) = _sends(d.on_message(Demand("asm0", (("x", 2.0),)), 0.1), SlotRequest)
     (travel,) = _starts(d.on_message(SlotReply("asm0", req.msg.req, True), 0.2), Travel)
-    (fetch,) = _starts(d.on_done(travel.id, Outcome(True), 1.0), Fetch)
-    out = d.on_done(fetch.id, Outcome(False), 1.1)
+    (fetch,) = _starts(d.on_done(travel.id, Outcome(Result.OK), 1.0), Fetch)
+    out = d.on_done(fetch.id, Outcome(Result.OUT_OF_STOCK, False), 1.1)
     assert any(type(c.msg).__name__ == "SlotCancel" for c in _sends(out, object))
     assert d.holding is None
 
@@ -165,7 +166,7 @@ def test_a_part_nobody_needs_any_more_goes_back_to_the_cache():
     cfg = AgentConfig(hold_timeout=3.0)
     a = AssemblyAgent("asm0", bp, TEAM, cfg)
     (travel,) = _starts(a.start(0.0), Travel)
-    a.on_done(travel.id, Outcome(True), 1.0)
+    a.on_done(travel.id, Outcome(Result.OK), 1.0)
     cell = sorted(a.partition.cells["asm0"])
     t = bp.part(cell[0]).type
     root = [p for p in cell if a.state.is_placeable(p)][0]
@@ -176,11 +177,11 @@ def test_a_part_nobody_needs_any_more_goes_back_to_the_cache():
     for p in cell:
         if bp.part(p).type == t:
             a.on_message(PartPlaced("asm1", p), 1.5)
-    assert not _starts(a.on_done(h.id, Outcome(True), 2.0), Place)
+    assert not _starts(a.on_done(h.id, Outcome(Result.OK), 2.0), Place)
     assert a.held_type == t and a.state.is_placed(root)
     assert not _starts(a.on_tick(4.0), Travel)  # not yet: hold_timeout is 3
     (back,) = _starts(a.on_tick(5.0), Travel)
     assert back.goal == TEAM.cache_xy
-    (ret,) = _starts(a.on_done(back.id, Outcome(True), 6.0), Return)
-    (home,) = _starts(a.on_done(ret.id, Outcome(True), 6.5), Travel)
+    (ret,) = _starts(a.on_done(back.id, Outcome(Result.OK), 6.0), Return)
+    (home,) = _starts(a.on_done(ret.id, Outcome(Result.OK), 6.5), Travel)
     assert a.held_type is None and home.goal == a.task_location()

@@ -1,10 +1,16 @@
 """A discrete-event simulator of the team without physics (the paper's Section IV simulator).
 
 It runs the unchanged agents of :mod:`youbotsim.team.agents`: activities are timers (travel from
-distance and speed, fetch and handoff from fixed durations, placement from the part's τ and
-the approach distance), messages go through a :class:`~youbotsim.physics.network.Network`. The cache
-announces every change of n(λ) > 0 and repeats the whole status once per heartbeat period. It keeps
-the ground truth the agents never see: robot positions, the cache counts, the placed parts.
+distance and speed, fetch, return and handoff from fixed durations, placement from the part's τ
+and the approach distance), messages go through a :class:`~youbotsim.physics.network.Network`.
+The cache announces every change of n(λ) > 0 and repeats the whole status once per heartbeat
+period. It keeps the ground truth the agents never see: robot positions, the cache counts, the
+placed parts. Every activity and every :class:`~youbotsim.team.protocol.Abort` of the protocol
+is carried out here as in the physics executor (``tests/test_protocol_contract.py``). The
+outcomes are what the abstract robot senses: a placement ends ``OCCUPIED`` when the robot finds
+the pose taken on arrival (its camera-less physics twin learns it from a :class:`PartPlaced`
+message, through an ``Abort`` of its agent), ``UNSUPPORTED`` when a predecessor is missing
+(a violation: recorded, never placed).
 It checks every placement against the blueprint's full G_p and G_r and records a violation
 instead of placing the part if any predecessor is missing.
 
@@ -23,6 +29,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from youbotsim.team.agents import (
+    Abort,
     Activity,
     Agent,
     AgentConfig,
@@ -31,6 +38,7 @@ from youbotsim.team.agents import (
     Handoff,
     Outcome,
     Place,
+    Result,
     Return,
     Send,
     Start,
@@ -215,6 +223,10 @@ class AbstractSim:
         self._seq = 0
         self._tick_at: dict[str, float] = {}
         self._running: dict[str, tuple[float, Activity]] = {}
+        #: (giver, receiver, req) -> whether the part changed hands (the take ended well) or one
+        #: side gave the handoff up (False) while the other still ran
+        self._handed: dict[tuple[str, str, int], bool] = {}
+        self._labels = 0  # parts given out so far (each fetched part gets its own label)
         self.result = SimResult(False, 0.0, [], [], [], {n: 0.0 for n in self.team.names}, {n: [] for n in self.team.names})
 
     # ------------------------------------------------------------ event queue
@@ -235,7 +247,29 @@ class AbstractSim:
                 self.net.send(name, c.to, c.msg, now)
             elif isinstance(c, Start):
                 self._begin(name, c.activity, now)
+            elif isinstance(c, Abort):
+                self._abort(name, c, now)
         self._schedule_tick(name)
+
+    def _abort(self, name: str, cmd: Abort, now: float) -> None:
+        """End the running activity now if it is ``cmd``'s and the part did not change hands:
+        a handoff (atomic at its end here) or a placement (the part is set down at its end)."""
+        run = self._running.get(name)
+        if run is None or run[1].id != cmd.activity_id:
+            return
+        act = run[1]
+        if isinstance(act, Handoff):
+            pair = (name, act.partner, act.req) if act.role == "give" else (act.partner, name, act.req)
+            if self._handed.get(pair):
+                return  # the part already changed hands: the activity runs on
+            self._handed[pair] = False
+            holding = act.role == "give"
+        elif isinstance(act, Place):
+            holding = True
+        else:
+            return
+        kind = f"handoff:{act.role}" if isinstance(act, Handoff) else "place"
+        self._push(now, "done", (name, act.id, cmd.result, holding, kind, "aborted: " + cmd.result.value))
 
     def _schedule_tick(self, name: str) -> None:
         if name in self.dead:
@@ -247,7 +281,7 @@ class AbstractSim:
 
     def _begin(self, name: str, act: Activity, now: float) -> None:
         tm = self.timing
-        ok = True
+        res = Result.OK
         holding: bool | None = None
         detail = ""
         if isinstance(act, Travel):
@@ -258,16 +292,18 @@ class AbstractSim:
             kind = "fetch"
             if self.cache.get(act.part_type, 0) > 0:
                 self._set_cache(act.part_type, self.cache[act.part_type] - 1, now)
+                self._labels += 1
+                detail = f"{act.part_type}_{self._labels:03d}/"
                 dur = self._jit(tm.fetch)
             else:
-                ok, dur = False, 0.1 * tm.fetch
+                res, holding, dur = Result.OUT_OF_STOCK, False, 0.1 * tm.fetch
         elif isinstance(act, Handoff):
             kind = f"handoff:{act.role}"
             dur = tm.handoff
         elif isinstance(act, Return):
             kind = "return"
             self._set_cache(act.part_type, self.cache[act.part_type] + 1, now)
-            dur = self._jit(tm.fetch)
+            dur, holding = self._jit(tm.fetch), False
         elif isinstance(act, Place):
             kind = "place"
             part = self.blueprint.part(act.part)
@@ -276,16 +312,16 @@ class AbstractSim:
             d = math.hypot(part.pose.position[0] - p[0], part.pose.position[1] - p[1])
             if act.part in self.placed:
                 # Another robot placed it: the robot drives there, sees it and comes back.
-                ok, holding, dur, detail = False, True, 2.0 * d / tm.speed + 0.01, "occupied"
+                res, holding, dur = Result.OCCUPIED, True, 2.0 * d / tm.speed + 0.01
             elif missing:
                 self.result.violations.append((now, act.part, name))
-                ok, holding, dur, detail = False, True, 2.0 * d / tm.speed + 0.01, "unsupported"
+                res, holding, dur = Result.UNSUPPORTED, True, 2.0 * d / tm.speed + 0.01
             else:
                 dur = self._jit(tm.tau_scale * self.blueprint.type_of(act.part).tau + 2.0 * d / tm.speed)
         else:  # pragma: no cover - new activity types must be handled here
             raise ConfigError("AbstractSim", type(act).__name__, "unknown activity")
         self._running[name] = (now, act)
-        self._push(now + dur, "done", (name, act.id, ok, holding, kind, detail))
+        self._push(now + dur, "done", (name, act.id, res, holding, kind, detail))
 
     def _set_cache(self, part_type: str, count: int, now: float) -> None:
         before = self.cache[part_type] > 0
@@ -382,33 +418,47 @@ class AbstractSim:
         self.result.activity_log[name].append((t0, t1, kind, detail))
 
     def _on_done(
-        self, now: float, name: str, act_id: int, ok: bool, holding: bool | None, kind: str, what: str
+        self, now: float, name: str, act_id: int, res: Result, holding: bool | None, kind: str, what: str
     ) -> None:
-        if name in self.dead:
-            return
+        run = self._running.get(name)
+        if name in self.dead or run is None or run[1].id != act_id:
+            return  # dead, or the activity was aborted earlier
         t0, act = self._running.pop(name)
-        detail = what
+        detail, part = what, ""
         if isinstance(act, Travel):
             self.pos[name] = act.goal
         elif isinstance(act, Handoff):
-            if act.partner in self.dead:
-                ok = False
-                holding = act.role == "give"
+            res, holding = self._end_handoff(name, act, res, holding)
             detail = act.partner
         elif isinstance(act, Place):
-            if ok and act.part in self.placed:
+            if res is Result.OK and act.part in self.placed:
                 # Two robots with different views of the cells went for the same part; the
                 # second one finds it in place and keeps its own part.
-                ok, holding, what = False, True, "occupied"
+                res, holding = Result.OCCUPIED, True
                 self.result.conflicts.append((now, act.part, name))
-            detail = act.part + (f" ({what})" if what else "")
-            if ok:
+            detail = act.part + ("" if res is Result.OK else f" ({res.value})")
+            if res is Result.OK:
                 self.placed.add(act.part)
                 self.result.placements.append((now, act.part, name))
         elif isinstance(act, Fetch):
-            detail = act.part_type
+            part, detail = what, act.part_type
+        ok = res is Result.OK
         self._log(name, t0, now, kind if ok else kind + ":failed", detail)
-        self._apply(name, self.agents[name].on_done(act_id, Outcome(ok, holding, what), now), now)
+        outcome = Outcome(res, holding, what, part)
+        self._apply(name, self.agents[name].on_done(act_id, outcome, now), now)
+
+    def _end_handoff(self, name: str, act: Handoff, res: Result, holding: bool | None) -> tuple[Result, bool | None]:
+        """A handoff side ended: the part changes hands when the receiver's side ends, if the
+        giver is alive and neither side gave up."""
+        if res is not Result.OK:
+            return res, holding  # aborted
+        pair = (name, act.partner, act.req) if act.role == "give" else (act.partner, name, act.req)
+        state = self._handed.pop(pair, None)
+        if act.partner in self.dead or state is False:
+            return Result.PARTNER_LOST, act.role == "give"
+        if act.role == "take":
+            self._handed[pair] = True  # the giver's side, if still running, ends well
+        return Result.OK, act.role == "take"
 
 
 def run_sim(

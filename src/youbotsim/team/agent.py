@@ -26,18 +26,23 @@ from youbotsim.errors import ConfigError
 from youbotsim.scheduling.ordering import OrderingState
 from youbotsim.scheduling.partition import Partition, partition
 from youbotsim.team.protocol import (
+    Abort,
     Activity,
     Command,
+    Handoff,
     Heartbeat,
     Message,
     Outcome,
     PartPlaced,
-    Placing,
+    Result,
     Send,
     Start,
     SupplyChange,
     SupplyStatus,
 )
+
+#: the delivery protocols (:attr:`AgentConfig.delivery`)
+DELIVERY_MODES = ("on_demand", "fetch_first")
 
 
 @dataclass(frozen=True)
@@ -80,10 +85,15 @@ class AgentConfig:
         hold_timeout: an assembly robot holding a part for which its cell has no target any
             more (another robot placed it) returns the part to the cache after this long.
         lookahead: a delivery robot that sees no positive demanding mass may fetch a part for
-            a target that becomes ready once the parts being placed right now are placed
-            (the paper's delivery robots fetch first and then listen for the demanding mass,
-            Section VI-D); the assembly robot takes it when the target is ready. False: a
-            delivery robot fetches only for a target that is placeable now.
+            a target that becomes ready once the parts being placed right now are placed;
+            the assembly robot takes it when the target is ready. False: a delivery robot
+            fetches only for a target that is placeable now.
+        delivery: ``on_demand``: a delivery robot asks the neediest assembly robot for a
+            slot first and fetches for it; ``fetch_first``: the paper's protocol (Section
+            VI-E): it fetches a part of a type some cell still needs, then listens and asks
+            the assembly robot with the highest demanding mass for that type. Either way a
+            delivery robot holding a part no cell can take for ``hold_timeout`` puts it back
+            into the cache.
     """
 
     supply_aware: bool = True
@@ -93,8 +103,11 @@ class AgentConfig:
     request_timeout: float = 2.0
     hold_timeout: float = 10.0
     lookahead: bool = False
+    delivery: str = "on_demand"
 
     def __post_init__(self) -> None:
+        if self.delivery not in DELIVERY_MODES:
+            raise ConfigError("AgentConfig", "delivery", f"must be one of {', '.join(DELIVERY_MODES)}, got {self.delivery!r}")
         for k in ("heartbeat_period", "failure_timeout", "request_timeout", "hold_timeout"):
             v = getattr(self, k)
             if not (math.isfinite(v) and v > 0):
@@ -130,9 +143,6 @@ class Agent:
         self._next_beat = 0.0
         self._next_id = 0
         self.activity: Activity | None = None
-        self.started = False
-        #: robot -> the part it is placing right now (from Placing messages and heartbeats)
-        self.in_placement: dict[str, str] = {}
 
     # ------------------------------------------------------------ helpers
     def _new_id(self) -> int:
@@ -142,11 +152,6 @@ class Agent:
     def _start(self, act: Activity) -> Start:
         self.activity = act
         return Start(act)
-
-    @property
-    def busy(self) -> bool:
-        """An activity is running."""
-        return self.activity is not None
 
     def alive_assembly(self) -> list[str]:
         """The assembly robots not (yet) declared dead."""
@@ -162,7 +167,6 @@ class Agent:
     # ------------------------------------------------------------ entry points
     def start(self, now: float) -> list[Command]:
         """Called once at deployment."""
-        self.started = True
         for peer in self.team.names:
             if peer != self.name:
                 self._last_seen[peer] = now
@@ -192,32 +196,15 @@ class Agent:
             return revived + self._dispatch(msg, now)
         return self._dispatch(msg, now)
 
-    def _set_placing(self, robot: str, part: str | None) -> bool:
-        """Note what ``robot`` is placing; whether that changed anything."""
-        if part is not None and self.state.is_placed(part):
-            part = None
-        if self.in_placement.get(robot) == part:
-            return False
-        if part is None:
-            self.in_placement.pop(robot, None)
-        else:
-            self.in_placement[robot] = part
-        return True
-
     def _dispatch(self, msg: Message, now: float) -> list[Command]:
         if isinstance(msg, Heartbeat):
-            changed = msg.role == "assembly" and self._set_placing(msg.sender, msg.placing)
             # ``placed`` only grows (append-only per robot): merge the new tail.
             k = self._merged.get(msg.sender, 0)
             if len(msg.placed) <= k:
-                return self._after_state_change(now) if changed else []
+                return []
             self._merged[msg.sender] = len(msg.placed)
             return self._merge_placed(msg.placed[k:], now)
-        if isinstance(msg, Placing):
-            return self._after_state_change(now) if self._set_placing(msg.sender, msg.part) else []
         if isinstance(msg, PartPlaced):
-            if self.in_placement.get(msg.sender) == msg.part:
-                self.in_placement.pop(msg.sender, None)
             return self._merge_placed((msg.part,), now)
         if isinstance(msg, SupplyChange):
             if self.state.available(msg.part_type) == msg.available:
@@ -256,18 +243,19 @@ class Agent:
                 self.state.place(p)
                 self.known.append(p)
                 changed = True
-        if changed:
-            for r in [r for r, q in self.in_placement.items() if self.state.is_placed(q)]:
-                del self.in_placement[r]
         return self._after_state_change(now) if changed else []
 
     def _on_peers_dead(self, peers: list[str], now: float) -> list[Command]:
         self.dead.update(peers)
-        for p in peers:
-            self.in_placement.pop(p, None)
+        out: list[Command] = []
+        act = self.activity
+        if isinstance(act, Handoff) and act.partner in peers:
+            # the partner fell silent: stop waiting for it (the executor keeps a part that
+            # already changed hands)
+            out.append(Abort(act.id, Result.PARTNER_LOST))
         if any(p in self.team.assembly for p in peers):
             self._repartition()
-        return self._after_state_change(now)
+        return out + self._after_state_change(now)
 
     def _on_peer_back(self, peer: str, now: float) -> list[Command]:
         """A peer thought dead is heard again (its heartbeats were only lost): take it back."""

@@ -7,64 +7,14 @@ The code lives in :mod:`~youbotsim.team.protocol` (messages, activities, outcome
 
 from __future__ import annotations
 
-from youbotsim.team.agent import Agent, AgentConfig, Team
+from youbotsim.team import protocol as _protocol
+from youbotsim.team.agent import DELIVERY_MODES, Agent, AgentConfig, Team
 from youbotsim.team.assembly import AssemblyAgent
 from youbotsim.team.delivery import DeliveryAgent
 from youbotsim.team.factory import make_agents
-from youbotsim.team.protocol import (
-    Activity,
-    Arrived,
-    Command,
-    Demand,
-    Fetch,
-    Handoff,
-    HandoffEnd,
-    HandoffStart,
-    Heartbeat,
-    Message,
-    Outcome,
-    PartPlaced,
-    Place,
-    Placing,
-    Return,
-    Send,
-    SlotCancel,
-    SlotReply,
-    SlotRequest,
-    Start,
-    SupplyChange,
-    SupplyStatus,
-    Travel,
-)
+from youbotsim.team.protocol import *  # noqa: F401,F403 - the protocol's names, re-exported
 
-__all__ = [
-    "Activity",
-    "Agent",
-    "AgentConfig",
-    "Arrived",
-    "AssemblyAgent",
-    "Command",
-    "Demand",
-    "DeliveryAgent",
-    "Fetch",
-    "Handoff",
-    "HandoffEnd",
-    "HandoffStart",
-    "Heartbeat",
-    "Message",
-    "Outcome",
-    "PartPlaced",
-    "Place",
-    "Placing",
-    "Return",
-    "Send",
-    "SlotCancel",
-    "SlotReply",
-    "SlotRequest",
-    "Start",
-    "SupplyChange",
-    "SupplyStatus",
-    "Team",
-    "Travel",
-    "make_agents",
-]
+__all__ = sorted(
+    list(_protocol.__all__)
+    + ["Agent", "AgentConfig", "AssemblyAgent", "DELIVERY_MODES", "DeliveryAgent", "Team", "make_agents"]
+)

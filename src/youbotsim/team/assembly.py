@@ -8,11 +8,13 @@ from youbotsim.blueprint import Blueprint
 from youbotsim.errors import ConfigError
 from youbotsim.team.agent import Agent, AgentConfig, Team
 from youbotsim.team.protocol import (
+    Abort,
     Activity,
     Arrived,
     Command,
     Demand,
     Handoff,
+    HandoffAbort,
     HandoffEnd,
     HandoffStart,
     Heartbeat,
@@ -20,7 +22,7 @@ from youbotsim.team.protocol import (
     Outcome,
     PartPlaced,
     Place,
-    Placing,
+    Result,
     Return,
     Send,
     SlotCancel,
@@ -50,6 +52,8 @@ class AssemblyAgent(Agent):
         self._finished: dict[str, tuple[int, bool]] = {}  # delivery -> last (req, ok) handed off
         self._hold_since: float | None = None  # holding a part without a target since
         self.ahead_slots: set[tuple[str, int]] = set()  # granted for parts not ready yet
+        self.labels: dict[tuple[str, int], str] = {}  # (delivery, req) -> its part's label
+        self._aborting: int | None = None  # the activity an Abort was sent for
 
     # ------------------------------------------------------------ public views
     def task_location(self) -> tuple[float, float] | None:
@@ -118,9 +122,6 @@ class AssemblyAgent(Agent):
         self._last_demand = (adv, ahead)
         return [Send(None, Demand(self.name, adv, ahead))]
 
-    def _heartbeat(self) -> Heartbeat:
-        return Heartbeat(self.name, self.role, tuple(self.known), placing=self.placing)
-
     def start(self, now: float) -> list[Command]:
         out = super().start(now)
         loc = self.task_location()
@@ -144,11 +145,16 @@ class AssemblyAgent(Agent):
             # Nothing in the cell needs the part any more: take it back to the cache.
             self._hold_since = None
             self.at_location = False
-            out.append(self._start(Travel(self._new_id(), self.team.cache_xy, "return")))
+            out.append(self._start(Travel(self._new_id(), self.team.cache_xy, "return", part_type=self.held_type)))
         return out
 
     def _after_state_change(self, now: float) -> list[Command]:
         out: list[Command] = []
+        act = self.activity
+        if isinstance(act, Place) and self.state.is_placed(act.part) and self._aborting != act.id:
+            # another robot reports the target placed: this placement would find it taken
+            self._aborting = act.id
+            out.append(Abort(act.id, Result.OCCUPIED))
         if self.held_type is not None and self.placing is None and self.activity is None:
             out.extend(self._place_next(now))
         out.extend(self._demand_msgs())
@@ -194,8 +200,15 @@ class AssemblyAgent(Agent):
             if key in self.queue:
                 self.queue.remove(key)
             return self._demand_msgs()
+        if isinstance(msg, HandoffAbort):
+            act = self.activity
+            if (msg.sender, msg.req) == self.partner and isinstance(act, Handoff):
+                return [Abort(act.id, Result.PARTNER_LOST)]
+            return []
         if isinstance(msg, Arrived):
             key = (msg.sender, msg.req)
+            if msg.part:
+                self.labels[key] = msg.part
             if key == self.partner:  # our HandoffStart was lost: say it again
                 return [Send(msg.sender, HandoffStart(self.name, msg.req))]
             done = self._finished.get(msg.sender)
@@ -221,9 +234,10 @@ class AssemblyAgent(Agent):
         self.ahead_slots.discard(key)
         part_type, _ = self.slots[key]
         self.partner = key
+        label = self.labels.pop(key, "")
         return [
             Send(key[0], HandoffStart(self.name, key[1])),
-            self._start(Handoff(self._new_id(), key[0], part_type, "take")),
+            self._start(Handoff(self._new_id(), key[0], part_type, "take", key[1], label)),
         ]
 
     def _place_next(self, now: float) -> list[Command]:
@@ -241,7 +255,7 @@ class AssemblyAgent(Agent):
             return []
         self._hold_since = None
         self.placing = target
-        return [Send(None, Placing(self.name, target)), self._start(Place(self._new_id(), target))]
+        return [self._start(Place(self._new_id(), target))]
 
     def _done(self, act: Activity, outcome: Outcome, now: float) -> list[Command]:
         out: list[Command] = []
@@ -270,7 +284,6 @@ class AssemblyAgent(Agent):
         elif isinstance(act, Place):
             part = act.part
             self.placing = None
-            out.append(Send(None, Placing(self.name, None)))
             holding = outcome.holding if outcome.holding is not None else False
             if outcome.ok:
                 self.held_type = None
@@ -282,7 +295,7 @@ class AssemblyAgent(Agent):
             elif not holding:
                 self.held_type = None  # the part was lost
             else:
-                if outcome.detail == "occupied" and not self.state.is_placed(part):
+                if outcome.result is Result.OCCUPIED and not self.state.is_placed(part):
                     # The robot saw the part already in place (another robot placed it).
                     self.state.place(part)
                     self.known.append(part)

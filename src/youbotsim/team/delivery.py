@@ -1,4 +1,13 @@
-"""The delivery robot's agent: fetches parts from the cache for the neediest assembly robot."""
+"""The delivery robot's agent: fetches parts from the cache for the neediest assembly robot.
+
+Two protocols (:attr:`~youbotsim.team.agent.AgentConfig.delivery`): ``on_demand`` asks the
+assembly robot with the highest advertised demanding mass for a slot, then fetches a part for
+it; ``fetch_first`` (the paper's, Section VI-E) fetches a part of a type some cell still needs,
+then listens and asks the assembly robot with the highest demanding mass for that type. A
+delivery robot whose part no cell can take puts it back into the cache (:class:`Return`) after
+``hold_timeout`` if nothing of its type is left to place or another type is in demand: so a
+surplus part never blocks a robot for good.
+"""
 
 from __future__ import annotations
 
@@ -14,13 +23,16 @@ from youbotsim.team.protocol import (
     Demand,
     Fetch,
     Handoff,
+    HandoffAbort,
     HandoffEnd,
     HandoffStart,
     Heartbeat,
     Message,
     Outcome,
+    Return,
     Send,
     SlotCancel,
+    Start,
     SlotReply,
     SlotRequest,
     Travel,
@@ -39,20 +51,33 @@ class DeliveryAgent(Agent):
         self.demand: dict[str, dict[str, float]] = {a: {} for a in team.assembly}
         self.ahead: dict[str, dict[str, int]] = {a: {} for a in team.assembly}
         self.denied: set[tuple[str, str]] = set()
-        self.phase = "idle"  # idle | requesting | to_cache | to_robot | waiting | handoff
+        #: idle | requesting | to_cache | to_robot | waiting | handoff | returning
+        self.phase = "idle"
         self.holding: str | None = None
+        self.held_part = ""  #: the label of the part in the gripper (from the fetch)
         self.target: str | None = None
         self.req = 0
         self.req_type: str | None = None
         self._req_deadline = math.inf
+        self._hold_since: float | None = None  # idle with a part no cell can take since
+        self.peers_holding: dict[str, str | None] = {}  # delivery robot -> type it holds
         self.deliveries = 0
+        self.returned = 0
 
     def next_wakeup(self) -> float:
-        return min(self._next_beat, self._req_deadline)
+        hold = math.inf
+        if self._hold_since is not None and self.phase == "idle" and self.activity is None:
+            hold = self._hold_since + self.config.hold_timeout
+        req = self._req_deadline if self.phase in ("requesting", "waiting") else math.inf
+        return min(self._next_beat, req, hold)
+
+    def _start(self, act: Activity) -> Start:
+        self._hold_since = None  # busy again: the hold timer starts anew when idle
+        return super()._start(act)
 
     def _heartbeat(self) -> Heartbeat:
         slot = (self.target, self.req) if self.target is not None and self.phase != "idle" else None
-        return Heartbeat(self.name, self.role, tuple(self.known), slot)
+        return Heartbeat(self.name, self.role, tuple(self.known), slot, self.holding)
 
     def start(self, now: float) -> list[Command]:
         out = super().start(now)
@@ -61,6 +86,15 @@ class DeliveryAgent(Agent):
 
     def on_tick(self, now: float) -> list[Command]:
         out = super().on_tick(now)
+        if (self.phase == "idle" and self.activity is None and self.holding is not None
+                and self._hold_since is not None and now >= self._hold_since + self.config.hold_timeout):
+            self._hold_since = None
+            if self._surplus():
+                self.phase = "returning"
+                out.append(self._start(Travel(self._new_id(), self.team.cache_xy, "return", part_type=self.holding)))
+            else:
+                self._hold_since = now  # still needed later: look again after hold_timeout
+            return out
         if self.phase == "requesting" and now >= self._req_deadline:
             if self.target is not None and self.req_type is not None:
                 self.denied.add((self.target, self.req_type))
@@ -74,9 +108,33 @@ class DeliveryAgent(Agent):
             out.append(Send(self.target, Arrived(self.name, self.req)))
         return out
 
+    def on_message(self, msg: Message, now: float) -> list[Command]:
+        if isinstance(msg, Heartbeat) and msg.role == "delivery":
+            self.peers_holding[msg.sender] = msg.holding
+        return super().on_message(msg, now)
+
     def _after_state_change(self, now: float) -> list[Command]:
         self.denied.clear()
         return self._decide(now) if self.phase == "idle" else []
+
+    def _unplaced(self, part_type: str) -> int:
+        """Parts of ``part_type`` this robot does not know placed."""
+        return sum(1 for p in self.blueprint.parts if p.type == part_type and not self.state.is_placed(p.id))
+
+    def _held_by_peers(self, part_type: str) -> int:
+        """Parts of ``part_type`` in the grippers of the other (live) delivery robots."""
+        return sum(1 for d, t in self.peers_holding.items() if t == part_type and d not in self.dead)
+
+    def _surplus(self) -> bool:
+        """The part in the gripper is better back in the cache: nothing of its type is left to
+        place, or another type in stock is in demand (this robot could fetch that instead)."""
+        t = self.holding
+        if t is None:
+            return False
+        if self._unplaced(t) == 0:
+            return True
+        return any(m > 0.0 and u != t and self.state.available(u)
+                   for a in self.alive_assembly() for u, m in self.demand.get(a, {}).items())
 
     def _on_peers_dead(self, peers: list[str], now: float) -> list[Command]:
         for p in peers:
@@ -125,13 +183,46 @@ class DeliveryAgent(Agent):
             return None if best is None else (best[1], best[2], True)
         return None if best is None else (best[1], best[2], False)
 
+    def _fetch_type(self) -> str | None:
+        """``fetch_first``: the type to fetch without a slot: the one in the highest demand,
+        else the type in stock with the most parts left to place that no other delivery
+        robot holds (None: none)."""
+        best: tuple[float, int, str] | None = None
+        for t in sorted(self.blueprint.part_types):
+            if not self.state.available(t):
+                continue
+            left = self._unplaced(t) - self._held_by_peers(t)
+            if left <= 0:
+                continue
+            m = max((self.demand.get(a, {}).get(t, 0.0) for a in self.alive_assembly()), default=0.0)
+            key = (-m, -left, t)
+            if best is None or key < best:
+                best = key
+        return None if best is None else best[2]
+
     def _decide(self, now: float) -> list[Command]:
         if self.phase != "idle" or self.activity is not None:
             return []
         pick = self._choose()
         if pick is None:
+            if self.holding is not None:
+                if self._hold_since is None:
+                    self._hold_since = now
+                return []
+            if self.config.delivery == "fetch_first":
+                t = self._fetch_type()
+                if t is not None:
+                    self.target, self.req_type = None, t
+                    self.phase = "to_cache"
+                    return [self._start(Travel(self._new_id(), self.team.cache_xy, "cache", part_type=t))]
             return []
+        self._hold_since = None
         a, t, ahead = pick
+        if self.holding is None and self.config.delivery == "fetch_first":
+            # fetch first, then ask the neediest robot for the type in hand
+            self.target, self.req_type = None, t
+            self.phase = "to_cache"
+            return [self._start(Travel(self._new_id(), self.team.cache_xy, "cache", part_type=t))]
         self.req += 1
         self.target, self.req_type = a, t
         self.phase = "requesting"
@@ -142,7 +233,7 @@ class DeliveryAgent(Agent):
         assert self.target is not None
         loc = self.partition.task_locations.get(self.target) or self.team.cache_xy
         self.phase = "to_robot"
-        return [self._start(Travel(self._new_id(), loc, "assembly"))]
+        return [self._start(Travel(self._new_id(), loc, "assembly", partner=self.target))]
 
     def _handle(self, msg: Message, now: float) -> list[Command]:
         if isinstance(msg, Demand):
@@ -157,7 +248,7 @@ class DeliveryAgent(Agent):
                     if self.holding is not None:
                         return self._to_target()
                     self.phase = "to_cache"
-                    return [self._start(Travel(self._new_id(), self.team.cache_xy, "cache"))]
+                    return [self._start(Travel(self._new_id(), self.team.cache_xy, "cache", part_type=self.req_type))]
                 self.denied.add((msg.sender, self.req_type or ""))
                 self.phase = "idle"
                 return self._decide(now)
@@ -173,7 +264,7 @@ class DeliveryAgent(Agent):
             if self.phase == "waiting" and msg.ok:
                 # We never saw HandoffStart but the assembly robot has the part.
                 self._req_deadline = math.inf
-                self.holding = None
+                self.holding, self.held_part = None, ""
                 self.deliveries += 1
                 self.phase = "idle"
                 return self._decide(now)
@@ -182,45 +273,71 @@ class DeliveryAgent(Agent):
             if self.phase == "waiting" and self.holding is not None:
                 self._req_deadline = math.inf
                 self.phase = "handoff"
-                return [self._start(Handoff(self._new_id(), msg.sender, self.holding, "give"))]
+                return [self._start(Handoff(self._new_id(), msg.sender, self.holding, "give", msg.req, self.held_part))]
         return []
 
     def _done(self, act: Activity, outcome: Outcome, now: float) -> list[Command]:
-        if isinstance(act, Travel) and act.purpose == "cache":
-            t = self.req_type
-            if t is None or not self.state.available(t) or self.target in self.dead:
-                self.phase = "idle"
-                out: list[Command] = []
-                if self.target is not None and self.target not in self.dead:
-                    out.append(Send(self.target, SlotCancel(self.name, self.req)))
-                return out + self._decide(now)
-            return [self._start(Fetch(self._new_id(), t))]
-        if isinstance(act, Fetch):
-            if outcome.ok:
-                self.holding = act.part_type
-                if self.target in self.dead:
-                    self.phase = "idle"
-                    return self._decide(now)
-                return self._to_target()
+        if isinstance(act, Travel) and act.purpose == "return":
+            assert self.holding is not None
+            return [self._start(Return(self._new_id(), self.holding))]
+        if isinstance(act, Return):
             self.phase = "idle"
-            out = [Send(self.target, SlotCancel(self.name, self.req))] if self.target not in self.dead else []
-            return out + self._decide(now)
+            if outcome.ok or outcome.holding is False:
+                self.holding, self.held_part = None, ""
+                self.returned += 1
+            else:
+                self._hold_since = now  # still holding it: try again after hold_timeout
+            return self._decide(now)
+        if isinstance(act, Travel) and act.purpose == "cache":
+            return self._at_cache(now)
+        if isinstance(act, Fetch):
+            return self._fetched(act, outcome, now)
         if isinstance(act, Travel) and act.purpose == "assembly":
             if self.target in self.dead or (self.target, self.req_type) in self.denied:
                 self.phase = "idle"
                 return self._decide(now)
             self.phase = "waiting"
             self._req_deadline = now + self.config.request_timeout
-            return [Send(self.target, Arrived(self.name, self.req))]
+            return [Send(self.target, Arrived(self.name, self.req, self.held_part))]
         if isinstance(act, Handoff):
             holding = outcome.holding if outcome.holding is not None else not outcome.ok
+            out: list[Command] = []
             if outcome.ok or not holding:
                 if outcome.ok:
                     self.deliveries += 1
-                self.holding = None
+                self.holding, self.held_part = None, ""
+            elif act.partner not in self.dead:
+                # the part never changed hands: tell the receiver to stop waiting for it
+                out.append(Send(act.partner, HandoffAbort(self.name, act.req)))
             self.phase = "idle"
-            return self._decide(now)
+            return out + self._decide(now)
         return []
+
+    def _at_cache(self, now: float) -> list[Command]:
+        """At the cache: fetch the slot's type (or, without a slot, the chosen type)."""
+        t = self.req_type
+        lost = self.target is not None and self.target in self.dead
+        if t is None or not self.state.available(t) or lost:
+            self.phase = "idle"
+            out: list[Command] = []
+            if self.target is not None and self.target not in self.dead:
+                out.append(Send(self.target, SlotCancel(self.name, self.req)))
+            self.target = None
+            return out + self._decide(now)
+        return [self._start(Fetch(self._new_id(), t))]
+
+    def _fetched(self, act: Fetch, outcome: Outcome, now: float) -> list[Command]:
+        if outcome.ok:
+            self.holding, self.held_part = act.part_type, outcome.part
+            if self.target is None or self.target in self.dead:
+                self.phase = "idle"
+                self.target = None
+                return self._decide(now)
+            return self._to_target()
+        self.phase = "idle"
+        out = [Send(self.target, SlotCancel(self.name, self.req))] if self.target is not None and self.target not in self.dead else []
+        self.target = None
+        return out + self._decide(now)
 
 
 __all__ = ["DeliveryAgent"]

@@ -27,6 +27,7 @@ Protocol (times in the world's unit, seconds in the physics world):
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 from typing import Any, Union
 
@@ -42,7 +43,7 @@ class Heartbeat:
     role: str
     placed: tuple[str, ...] = ()
     slot: tuple[str, int] | None = None  #: a delivery robot's current (assembly robot, req)
-    placing: str | None = None  #: the part an assembly robot is placing right now
+    holding: str | None = None  #: the type of the part in a delivery robot's gripper
 
 
 @dataclass(frozen=True)
@@ -62,14 +63,6 @@ class Demand:
     #: per type, how many more parts of the cell become ready once the parts being placed
     #: right now are placed, net of granted slots (``AgentConfig.lookahead``)
     ahead: tuple[tuple[str, int], ...] = ()
-
-
-@dataclass(frozen=True)
-class Placing:
-    """An assembly robot started placing ``part`` (``None``: it stopped, placed or not)."""
-
-    sender: str
-    part: str | None
 
 
 @dataclass(frozen=True)
@@ -124,15 +117,25 @@ class SlotCancel:
 
 @dataclass(frozen=True)
 class Arrived:
-    """The delivery robot is at the assembly robot's task location with the part."""
+    """The delivery robot is at the assembly robot's task location with the part ``part``
+    (the label of the part in its gripper, e.g. ``beam_03/``; how the receiver names it)."""
+
+    sender: str
+    req: int
+    part: str = ""
+
+
+@dataclass(frozen=True)
+class HandoffStart:
+    """The assembly robot is ready to take the part of slot ``req``."""
 
     sender: str
     req: int
 
 
 @dataclass(frozen=True)
-class HandoffStart:
-    """The assembly robot is ready to take the part of slot ``req``."""
+class HandoffAbort:
+    """The delivery robot gave up the handoff of slot ``req`` before its part changed hands."""
 
     sender: str
     req: int
@@ -148,20 +151,45 @@ class HandoffEnd:
 
 
 Message = Union[
-    SupplyStatus, Heartbeat, Demand, Placing, PartPlaced, SupplyChange,
-    SlotRequest, SlotReply, SlotCancel, Arrived, HandoffStart, HandoffEnd,
+    SupplyStatus, Heartbeat, Demand, PartPlaced, SupplyChange,
+    SlotRequest, SlotReply, SlotCancel, Arrived, HandoffStart, HandoffAbort, HandoffEnd,
 ]
+
+#: every message type of the agents (anything else on the network is for the skills)
+AGENT_MESSAGES: tuple[type, ...] = (
+    SupplyStatus, Heartbeat, Demand, PartPlaced, SupplyChange,
+    SlotRequest, SlotReply, SlotCancel, Arrived, HandoffStart, HandoffAbort, HandoffEnd,
+)
 
 # ============================================================================ activities
 
 
+#: what a :class:`Travel` is for (the physics executor picks the exact pose from it)
+TRAVEL_PURPOSES = ("task_location", "cache", "assembly", "return")
+
+
 @dataclass(frozen=True)
 class Travel:
-    """Drive the base to ``goal`` (x, y) in the build-area frame [m]."""
+    """Drive the base to ``goal`` (x, y) in the build-area frame [m].
+
+    Attributes:
+        purpose: one of :data:`TRAVEL_PURPOSES`: ``task_location`` (an assembly robot's
+            own), ``cache`` (to fetch ``part_type``), ``assembly`` (to wait at assembly
+            robot ``partner`` with the part), ``return`` (to the cache, to put back
+            ``part_type``).
+        part_type: the type to fetch or put back (``cache``, ``return``).
+        partner: the assembly robot to wait at (``assembly``).
+    """
 
     id: int
     goal: tuple[float, float]
-    purpose: str = ""
+    purpose: str = "task_location"
+    part_type: str | None = None
+    partner: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.purpose not in TRAVEL_PURPOSES:
+            raise ValueError(f"Travel purpose {self.purpose!r} is not one of {TRAVEL_PURPOSES}")
 
 
 @dataclass(frozen=True)
@@ -174,12 +202,20 @@ class Fetch:
 
 @dataclass(frozen=True)
 class Handoff:
-    """Hand a part over (``role="give"``, delivery) or take it (``role="take"``, assembly)."""
+    """Hand a part over (``role="give"``, delivery) or take it (``role="take"``, assembly).
+
+    Attributes:
+        req: the slot request the handoff serves.
+        part: the label of the part (the giver's own; the receiver's from
+            :class:`Arrived`, ``""`` if it did not say).
+    """
 
     id: int
     partner: str
     part_type: str
     role: str
+    req: int = 0
+    part: str = ""
 
 
 @dataclass(frozen=True)
@@ -201,20 +237,50 @@ class Return:
 Activity = Union[Travel, Fetch, Handoff, Place, Return]
 
 
+class Result(enum.Enum):
+    """How an activity ended, as the robot itself sensed it (encoders, the fingers' gap, its
+    localization fixes, messages), never from ground truth."""
+
+    OK = "ok"
+    SLIP = "slip"  #: the fingers closed on nothing or the part slid out (the fingers' gap)
+    DROP = "drop"  #: the part left the gripper on the way (the fingers' gap)
+    BLOCKED = "blocked"  #: the base or the arm did not get where it was sent (fixes, encoders)
+    OCCUPIED = "occupied"  #: the target is taken: another robot placed the part (its message)
+    TIMEOUT = "timeout"  #: waited too long for the partner's next message
+    PARTNER_LOST = "partner_lost"  #: the partner fell silent (no heartbeats) or gave up
+    NO_PATH = "no_path"  #: no motion plan reaches the goal (decided before moving)
+    OUT_OF_STOCK = "out_of_stock"  #: the cache has no part of the type (its messages)
+    CACHE_BUSY = "cache_busy"  #: every part left is promised to another robot
+    CACHE_FULL = "cache_full"  #: no free slot of the type to put a part back into
+    NO_PART = "no_part"  #: the activity needs a part in the gripper and there is none
+    UNSUPPORTED = "unsupported"  #: a predecessor of the part is missing (abstract world only)
+    FAILED = "failed"  #: any other failure of a skill
+
+
 @dataclass(frozen=True)
 class Outcome:
-    """Result of an activity as the executor saw it.
+    """Result of an activity as the robot sensed it.
 
     Attributes:
-        ok: the activity achieved its goal.
-        holding: for Handoff/Fetch/Place, whether the robot still holds a part afterwards
-            (None: the default for the outcome, i.e. holding iff a give/place failed).
-        detail: free text for logs.
+        result: how it ended (:class:`Result`); agents branch on this only.
+        holding: for Handoff/Fetch/Place/Return, whether the robot still holds a part
+            afterwards (None: the default for the outcome, i.e. holding iff a give/place failed).
+        detail: free text for logs (never read for a decision).
     """
 
-    ok: bool
+    result: Result
     holding: bool | None = None
     detail: str = ""
+    part: str = ""  #: label of the part now in the gripper (after a Fetch), for the messages
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.result, Result):
+            raise TypeError(f"Outcome.result must be a Result, got {self.result!r}")
+
+    @property
+    def ok(self) -> bool:
+        """The activity achieved its goal."""
+        return self.result is Result.OK
 
 
 # ============================================================================ commands
@@ -235,16 +301,30 @@ class Start:
     activity: Activity
 
 
-Command = Union[Send, Start]
+@dataclass(frozen=True)
+class Abort:
+    """Stop activity ``activity_id`` early with ``result`` (e.g. the partner of a handoff
+    fell silent). The executor honours it only while the part has not changed hands (a
+    receiver that holds nothing, a giver that still holds its part) and reports the outcome
+    through ``Agent.on_done`` as usual; otherwise the activity runs on."""
+
+    activity_id: int
+    result: "Result"
+
+
+Command = Union[Send, Start, Abort]
 
 
 __all__ = [
+    "AGENT_MESSAGES",
+    "Abort",
     "Activity",
     "Arrived",
     "Command",
     "Demand",
     "Fetch",
     "Handoff",
+    "HandoffAbort",
     "HandoffEnd",
     "HandoffStart",
     "Heartbeat",
@@ -252,7 +332,7 @@ __all__ = [
     "Outcome",
     "PartPlaced",
     "Place",
-    "Placing",
+    "Result",
     "Return",
     "Send",
     "SlotCancel",
@@ -261,5 +341,6 @@ __all__ = [
     "Start",
     "SupplyChange",
     "SupplyStatus",
+    "TRAVEL_PURPOSES",
     "Travel",
 ]
