@@ -7,7 +7,7 @@ from pathlib import Path
 
 from _blueprints import make_blueprint
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from conftest import blueprint_file
@@ -48,10 +48,11 @@ def _respects_order(bp, placements) -> bool:
     aware=st.booleans(),
     priority=st.sampled_from(["direct", "descendants"]),
     lookahead=st.booleans(),
+    delivery=st.sampled_from(["on_demand", "fetch_first"]),
     seed=st.integers(0, 1000),
 )
 def test_theorem_1_completes_once_supply_returns_and_respects_both_graphs(
-    bp_seed, n, n_types, n_asm, n_del, outages, aware, priority, lookahead, seed
+    bp_seed, n, n_types, n_asm, n_del, outages, aware, priority, lookahead, delivery, seed
 ):
     bp = _random_bp(bp_seed, n, n_types)
     events = []
@@ -59,7 +60,8 @@ def test_theorem_1_completes_once_supply_returns_and_respects_both_graphs(
         t = f"t{ti % n_types}"
         events += [SupplyEvent(start, t, 0), SupplyEvent(start + length, t, n)]
     r = AbstractSim(
-        bp, n_asm, n_del, seed, config=AgentConfig(supply_aware=aware, priority=priority, lookahead=lookahead), supply_events=events, t_max=5000.0
+        bp, n_asm, n_del, seed, config=AgentConfig(supply_aware=aware, priority=priority, lookahead=lookahead, delivery=delivery),
+        supply_events=events, t_max=5000.0
     ).run()
     assert r.completed, f"stopped at t={r.completion_time} with {len(r.placements)}/{n} parts"
     assert not r.violations
@@ -77,16 +79,26 @@ def test_theorem_1_completes_once_supply_returns_and_respects_both_graphs(
     fail_del=st.lists(st.floats(0, 60), max_size=2),
     aware=st.booleans(),
     lookahead=st.booleans(),
+    delivery=st.sampled_from(["on_demand", "fetch_first"]),
     seed=st.integers(0, 1000),
 )
-def test_failed_robots_do_not_stop_the_build(bp_seed, n, n_asm, n_del, fail_asm, fail_del, aware, lookahead, seed):
+# the deadlock once found here: both delivery robots fetch a t1 part, the blueprint has one; the
+# one whose part is surplus held it with no target anywhere and never fetched the t0 parts (the
+# other delivery robot dies at 3 s): now it puts the part back into the cache
+@example(bp_seed=0, n=3, n_asm=3, n_del=2, fail_asm=[], fail_del=[3.0], aware=False, lookahead=False,
+         delivery="on_demand", seed=1)
+@example(bp_seed=0, n=3, n_asm=3, n_del=2, fail_asm=[], fail_del=[3.0], aware=False, lookahead=False,
+         delivery="fetch_first", seed=1)
+def test_failed_robots_do_not_stop_the_build(bp_seed, n, n_asm, n_del, fail_asm, fail_del, aware, lookahead,
+                                             delivery, seed):
     bp = _random_bp(bp_seed, n, 2)
     failures = {f"asm{i}": t for i, t in enumerate(fail_asm[: n_asm - 1])}
     failures.update({f"del{i}": t for i, t in enumerate(fail_del[: n_del - 1])})
     # A robot that dies holding a part takes it along: the cache has spares.
     spares = [SupplyEvent(0.0, t, pt.supply + 4) for t, pt in bp.part_types.items()]
     r = AbstractSim(
-        bp, n_asm, n_del, seed, config=AgentConfig(supply_aware=aware, lookahead=lookahead), supply_events=spares, failures=failures, t_max=5000.0
+        bp, n_asm, n_del, seed, config=AgentConfig(supply_aware=aware, lookahead=lookahead, delivery=delivery),
+        supply_events=spares, failures=failures, t_max=5000.0
     ).run()
     assert r.completed, f"stopped at t={r.completion_time} with {len(r.placements)}/{n} parts"
     assert not r.violations and _respects_order(bp, r.placements)
@@ -160,16 +172,45 @@ def test_lookahead_fetches_the_next_layer_while_the_first_is_being_placed():
     assert runs[True].completion_time < runs[False].completion_time
 
 
-@pytest.mark.xfail(
-    reason="known deadlock (found by the property test): both delivery robots fetch a t1 part, the "
-           "blueprint has one; the one whose part is surplus holds it with no target anywhere and, as a "
-           "delivery robot has no way to put a part back, never fetches the t0 parts; the other "
-           "delivery robot dies at 3 s. 1 of 3 placed.",
-    strict=True,
-)
 def test_a_surplus_part_in_the_last_delivery_robots_gripper_does_not_stop_the_build():
+    """Once a deadlock (the first ``@example`` above): the delivery robot left holding a part no
+    cell needs puts it back into the cache and fetches the parts still missing."""
     bp = _random_bp(0, 3, 2)
     spares = [SupplyEvent(0.0, t, pt.supply + 4) for t, pt in bp.part_types.items()]
-    r = AbstractSim(bp, 3, 2, 1, config=AgentConfig(supply_aware=False), supply_events=spares,
-                    failures={"del0": 3.0}, t_max=5000.0).run()
+    sim = AbstractSim(bp, 3, 2, 1, config=AgentConfig(supply_aware=False), supply_events=spares,
+                      failures={"del0": 3.0}, t_max=5000.0)
+    r = sim.run()
     assert r.completed, f"stopped at t={r.completion_time} with {len(r.placements)}/3 parts"
+    assert sim.agents["del1"].returned >= 1
+    assert [k for (_t0, _t1, k, _d) in r.activity_log["del1"]].count("return") >= 1
+
+
+_BENCH = Path(__file__).resolve().parents[1] / "experiments" / "benchmarks" / "bench_theorem1.py"
+
+
+@pytest.mark.parametrize("case_seed", [24, 82, 152])
+def test_bench_theorem1_cases_that_once_hung_complete(case_seed):
+    """Cases of ``bench_theorem1.py`` that once never ended (an idle delivery robot's hold timer
+    woke it at a time its own check, off by a rounding, found too early: the simulator spun at one
+    instant); each now completes in order."""
+    import importlib.util
+    import sys
+
+    spec = importlib.util.spec_from_file_location("bench_theorem1", _BENCH)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("bench_theorem1", mod)
+    spec.loader.exec_module(mod)
+    assert mod.run_case(mod.make_case(case_seed)) is None
+
+
+def test_fetch_first_fetches_before_any_slot_and_completes():
+    """``agent.delivery=fetch_first``: the delivery robot's first activity after reaching the
+    cache is a fetch with no slot request before it; the tower still completes in order."""
+    bp = load_blueprint(blueprint_file("tower"))
+    sim = AbstractSim(bp, 2, 2, 0, config=AgentConfig(delivery="fetch_first"))
+    r = sim.run()
+    assert r.completed and not r.violations and _respects_order(bp, r.placements)
+    first = [k for (_t0, _t1, k, _d) in r.activity_log["del0"]][:2]
+    assert first == ["travel:cache", "fetch"]
+    with pytest.raises(Exception):
+        AgentConfig(delivery="whenever")

@@ -36,6 +36,7 @@ class CacheKeeper:
         self.full: dict[str, bool] = {s.part_name: True for s in scene.cache.slots}
         self.available: dict[str, int] = {t: int(available.get(t, 0)) for t in self.slots}
         self.reserved: dict[str, CacheSlot] = {}  # robot -> slot it is heading to
+        self._contents: dict[str, str] = {}  # slot -> label of the part put back into it
 
     def remaining(self, part_type: str) -> int:
         """Parts of ``part_type`` still physically in the cache."""
@@ -96,3 +97,39 @@ class CacheKeeper:
     def picked(self, slot: CacheSlot) -> None:
         """The part of ``slot`` left the cache (the pick got it out)."""
         self.full[slot.part_name] = False
+        self._contents.pop(slot.part_name, None)
+
+    def contents(self, slot: CacheSlot) -> str:
+        """The label of the part lying in ``slot`` (its own, or the one put back into it)."""
+        return self._contents.get(slot.part_name, slot.part_name)
+
+    def reserve_free(
+        self,
+        robot: str,
+        part_type: str,
+        near: Sequence[float] | None,
+        others: Sequence[Sequence[float]] = (),
+    ) -> CacheSlot | None:
+        """Choose (and hold for ``robot``) an empty slot of ``part_type`` to put a part back
+        into, as :meth:`reserve` chooses a full one; ``None`` if every slot is full or held."""
+        mine = self.reserved.get(robot)
+        if mine is not None and mine.type_name == part_type and not self.full[mine.part_name]:
+            return mine
+        taken = {s.part_name for r, s in self.reserved.items() if r != robot}
+        free = [s for s in self.slots.get(part_type, ()) if not self.full[s.part_name] and s.part_name not in taken]
+        if not free:
+            self.reserved.pop(robot, None)
+            return None
+        busy = [s.station for r, s in self.reserved.items() if r != robot] + [tuple(o) for o in others]
+        pool = [s for s in free if all(math.hypot(s.station[0] - o[0], s.station[1] - o[1]) >= CROWDED
+                                       for o in busy)] or free
+        ref = near if near is not None else pool[0].station
+        best = min(pool, key=lambda s: (math.hypot(s.station[0] - ref[0], s.station[1] - ref[1]), s.index))
+        self.reserved[robot] = best
+        return best
+
+    def returned(self, slot: CacheSlot, label: str) -> None:
+        """A robot put the part ``label`` down in ``slot`` (n(λ) + 1: the caller counts it)."""
+        self.full[slot.part_name] = True
+        if label and label != slot.part_name:
+            self._contents[slot.part_name] = label

@@ -20,7 +20,18 @@ agent activity                      skill on the robot
                                     :class:`~youbotsim.skills.handoff.HandoffReceiver`
 ``Place``                           :class:`~youbotsim.skills.place.PlaceAtPose` at the
                                     blueprint pose of the part the agent chose
+``Travel`` to return a part         :class:`Navigate` towards a free cache slot of its type
+``Return``                          :class:`~youbotsim.skills.place.PlaceAtPose` at that
+                                    slot's rest pose (a real placement); the cache counts the
+                                    part again and announces it like any supply change
+``Abort`` (command)                 the running skill fails now, unless the part already
+                                    changed hands (a receiver holding it, a giver without it,
+                                    a placement whose gripper opened)
 ==================================  ===========================================================
+
+Every outcome is a :class:`~youbotsim.team.protocol.Result` decided from what the robot
+senses (:func:`classify`: the failed skill's step and its reason, both from encoders, fingers'
+gap, fixes and messages).
 
 Every message, the agents' and the skills', goes through ``world.network``; the agents share no
 mutable state (each has its own scheduler state, each robot its own
@@ -33,6 +44,7 @@ Where the robots work is :mod:`youbotsim.executor.layout`; the executor plays th
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
@@ -60,6 +72,7 @@ from youbotsim.physics.world import RobotCommand, RobotObservation, World
 from youbotsim.skills.base import Navigate, Radio, RobotContext, Skill, SkillStatus, arena_cost_map
 from youbotsim.skills.handoff import HandoffCell, HandoffGiver, HandoffReceiver, handoff_outcome
 from youbotsim.skills.params import SkillParams
+from youbotsim.skills.place import PlaceAtPose
 from youbotsim.team import agents as A
 
 #: the robot centre keeps this far from the cache island and the structure's parts [m]: more
@@ -72,10 +85,28 @@ PART_CLEARANCE = 0.30
 COST_MAP_MARGIN = 3.6
 
 #: agent message types (everything else on the network is for the skills)
-AGENT_MESSAGES = (
-    A.Heartbeat, A.SupplyStatus, A.Demand, A.Placing, A.PartPlaced, A.SupplyChange, A.SlotRequest,
-    A.SlotReply, A.SlotCancel, A.Arrived, A.HandoffStart, A.HandoffEnd,
+AGENT_MESSAGES = A.AGENT_MESSAGES
+
+#: (words of a failed skill's reason, the result they mean), first match wins
+_REASONS: tuple[tuple[tuple[str, ...], A.Result], ...] = (
+    (("planning", "unreachable", "no handoff cell", "out of reach", "no ik"), A.Result.NO_PATH),
+    (("cache busy",), A.Result.CACHE_BUSY),
+    (("grasp missed", "slip", "closed to", "nothing between"), A.Result.SLIP),
+    (("drop", "lost the part", "fell"), A.Result.DROP),
+    (("within", "timeout", "timed out", "no grasp report", "no location"), A.Result.TIMEOUT),
+    (("navigation", "blocked", "stuck", "did not reach", "did not settle", "no localization"), A.Result.BLOCKED),
 )
+
+
+def classify(reason: str | None) -> A.Result:
+    """The :class:`~youbotsim.team.protocol.Result` of a skill that failed with ``reason``
+    (the skills' reasons name what the robot sensed: the fingers' gap, a missing message, a
+    navigation that gave up)."""
+    low = (reason or "").lower()
+    for words, result in _REASONS:
+        if any(w in low for w in words):
+            return result
+    return A.Result.FAILED
 
 
 @dataclass
@@ -84,6 +115,7 @@ class _Running:
     skill: Skill | None
     record: ActivityRecord
     result: A.Outcome | None = None  #: set when the outcome is known before any skill runs
+    aborted: A.Result | None = None  #: the agent's Abort, honoured
 
 
 class TeamExecutor:
@@ -156,6 +188,10 @@ class TeamExecutor:
         self.placements: dict[str, Placement] = {}
         self.placement_attempts: list[dict[str, Any]] = []
         self._fetching: dict[str, CacheSlot] = {}
+        self._obs: dict[str, RobotObservation] = {}  # robot -> its latest observation
+        self._withheld: dict[str, bool] = {}  # part type -> in an outage (set_available(0))
+        self._returning: dict[str, tuple[CacheSlot, str]] = {}  # robot -> (slot, part label)
+        self._last_partner: dict[str, str] = {}  # delivery robot -> assembly robot of its last Travel
         self._placing: dict[str, tuple[str, str]] = {}  # robot -> (part id, body label)
         self._started = False
         self._next_status = 0.0
@@ -205,7 +241,13 @@ class TeamExecutor:
 
     def set_available(self, part_type: str, count: int) -> None:
         """The cache may now give out ``count`` parts of ``part_type`` (capped by what is
-        physically left); announces a change of n(λ) > 0."""
+        physically left); announces a change of n(λ) > 0. ``count`` 0 is an outage: a part
+        put back meanwhile is not given out until the supply returns."""
+        self._withheld[part_type] = int(count) <= 0
+        self._announce(part_type, count)
+
+    def _announce(self, part_type: str, count: int) -> None:
+        """Set n(λ) to ``count`` (capped by what is left) and announce a change of n(λ) > 0."""
         before = self.cache.available.get(part_type, 0) > 0
         count = max(0, min(int(count), self.cache.remaining(part_type)))
         self.cache.available[part_type] = count
@@ -238,17 +280,16 @@ class TeamExecutor:
 
     def _robot_step(self, name: str, obs: RobotObservation, inbox: Sequence[Envelope]) -> RobotCommand:
         agent = self.agents[name]
+        self._obs[name] = obs
         now = obs.t
         skill_mail: list[Envelope] = []
         for env in inbox:
             if isinstance(env.msg, AGENT_MESSAGES):
-                self._abandoned_take(name, env.msg, now)
                 self._apply(name, agent.on_message(env.msg, now), now)
             else:
                 skill_mail.append(env)
         if now >= agent.next_wakeup():
             self._apply(name, agent.on_tick(now), now)
-        self._partner_dead(name, now)
         run = self.running.get(name)
         if run is None:
             return RobotCommand()
@@ -265,36 +306,25 @@ class TeamExecutor:
             self._finish(name, run, self._outcome(name, run), now)
         return cmd
 
-    def _partner_dead(self, name: str, now: float) -> None:
-        """Stop a handoff whose partner this robot's agent now believes dead (no heartbeats),
-        unless the part already changed hands: a receiver that holds nothing stops waiting
-        for offers, a giver that still holds its part keeps it (its agent takes it elsewhere)."""
+    def _abort(self, name: str, cmd: A.Abort, now: float) -> None:
+        """Honour the agent's :class:`~youbotsim.team.protocol.Abort` of its running activity
+        while the part has not changed hands (see the module doc)."""
         run = self.running.get(name)
-        if run is None or run.skill is None or run.skill.done or not isinstance(run.activity, A.Handoff):
+        if run is None or run.activity.id != cmd.activity_id or run.skill is None or run.skill.done:
             return
-        if run.activity.partner not in self.agents[name].dead:
-            return
+        act = run.activity
         held = self.contexts[name].held is not None
-        if (run.activity.role == "take" and not held) or (run.activity.role == "give" and held):
-            run.skill.fail(now, f"{run.activity.partner} failed (no heartbeats)")
-
-    def _abandoned_take(self, name: str, msg: A.Message, now: float) -> None:
-        """An assembly robot still waiting for the giver's first offer hears that giver
-        report a *new* arrival: the giver gave the handoff up (its side failed before it
-        offered), so the receiver stops waiting (the agents have no abort message; without
-        this the receiver would wait out ``offer_wait_timeout``)."""
-        if not isinstance(msg, A.Arrived):
+        if isinstance(act, A.Handoff):
+            if (act.role == "take") == held:
+                return  # the part already changed hands
+        elif isinstance(act, A.Place):
+            inner = getattr(run.skill, "inner", run.skill)
+            if actions.gripper_opened(inner):
+                return  # the part is down
+        else:
             return
-        run = self.running.get(name)
-        agent = self.agents[name]
-        if run is None or not isinstance(run.activity, A.Handoff) or run.activity.role != "take":
-            return
-        partner = getattr(agent, "partner", None)
-        if partner is None or partner[0] != msg.sender or partner[1] == msg.req:
-            return
-        inner = getattr(run.skill, "inner", run.skill)
-        if run.skill is not None and not run.skill.done and getattr(inner, "offer", 1) is None:
-            run.skill.fail(now, f"{msg.sender} gave the handoff up (it arrived again with request {msg.req})")
+        run.aborted = cmd.result
+        run.skill.fail(now, f"aborted by the agent: {cmd.result.value}")
 
     def _apply(self, name: str, cmds: Sequence[A.Command], now: float) -> None:
         for c in cmds:
@@ -302,6 +332,8 @@ class TeamExecutor:
                 self.world.network.send(name, c.to, c.msg, now)
             elif isinstance(c, A.Start):
                 self._begin(name, c.activity, now)
+            elif isinstance(c, A.Abort):
+                self._abort(name, c, now)
 
     # ------------------------------------------------------------ starting an activity
     def _begin(self, name: str, act: A.Activity, now: float) -> None:
@@ -313,7 +345,7 @@ class TeamExecutor:
         try:
             skill, result = self._start(name, act, rec, now)
         except PlanningError as exc:
-            result = A.Outcome(False, self.contexts[name].held is not None, f"planning: {exc}")
+            result = A.Outcome(A.Result.NO_PATH, self.contexts[name].held is not None, f"planning: {exc}")
         self.activity_log[name].append(rec)
         self.running[name] = _Running(act, skill, rec, result)
 
@@ -336,27 +368,34 @@ class TeamExecutor:
         if isinstance(act, A.Place):
             rec.kind, rec.detail = "place", act.part
             return self._start_place(name, act)
+        if isinstance(act, A.Return):
+            rec.kind, rec.detail = "return", act.part_type
+            return self._start_return(name, act, rec)
         raise PlanningError(f"unknown activity {type(act).__name__}")  # pragma: no cover
 
     def _travel_skill(self, name: str, act: A.Travel) -> tuple[Skill, str]:
         """The navigation for ``act`` and the activity's detail."""
         ctx = self.contexts[name]
-        agent = self.agents[name]
         if act.purpose == "task_location" and name in self.layout.homes:
             return Navigate(ctx, NavGoal(self.layout.homes[name])), "home"
-        if act.purpose == "cache" and isinstance(agent, A.DeliveryAgent):
+        if act.purpose == "cache" and act.part_type is not None:
             others = self._others_xy(name)
-            slot = None
-            if agent.req_type is not None:
-                slot = self.cache.reserve(name, agent.req_type, self._fix_xy(name), others)
+            slot = self.cache.reserve(name, act.part_type, self._fix_xy(name), others)
             if slot is not None:
                 return Navigate(ctx, NavGoal(tuple(slot.station))), f"to {slot.part_name}"
             return actions.SucceedAtOnce(), "no part in the cache"  # the fetch will find it out of stock
-        if act.purpose == "assembly" and isinstance(agent, A.DeliveryAgent):
-            target = agent.target if agent.target in self.layout.cells else self._nearest_home(act.goal)
+        if act.purpose == "return" and act.part_type is not None:
+            slot = self.cache.reserve_free(name, act.part_type, self._fix_xy(name), self._others_xy(name))
+            if slot is not None:
+                return Navigate(ctx, NavGoal(backed_off(slot.station, actions.PLACE_APPROACH))), f"to {slot.part_name}"
+            return actions.SucceedAtOnce(), "no free slot"  # the return will find the cache full
+        if act.purpose == "assembly" and act.partner is not None:
+            target = act.partner if act.partner in self.layout.cells else self._nearest_home(name, act.goal)
+            self._last_partner[name] = target
             return Navigate(ctx, NavGoal(self._wait_pose(name, target))), target
         # anything else: the goal as given, heading kept
-        f = self.world.localization.latest(name, self.t)
+        obs = self._obs.get(name)
+        f = obs.fix if obs is not None else None
         yaw = float(f.base_planar[2]) if f is not None else 0.0
         return Navigate(ctx, NavGoal((float(act.goal[0]), float(act.goal[1]), yaw))), act.purpose
 
@@ -367,7 +406,7 @@ class TeamExecutor:
         if slot is None and self.cache.available.get(act.part_type, 0) > 0:
             return actions.cache_busy(), None
         if slot is None:
-            return None, A.Outcome(False, False, "out of stock")
+            return None, A.Outcome(A.Result.OUT_OF_STOCK, False, "out of stock")
         rec.detail = f"{act.part_type} from {slot.part_name}"
         skill = self._pick_skill(name, slot)
         self._fetching[name] = slot
@@ -375,8 +414,9 @@ class TeamExecutor:
 
     def _pick_skill(self, name: str, slot: CacheSlot) -> Skill:
         """The pick of ``slot``, with a grasp that suits the cell where the part will be
-        presented: a turned one if a failed robot blocks the target's giver station."""
-        target = getattr(self.agents[name], "target", None)
+        presented: a turned one if a failed robot blocks the giver station of the assembly
+        robot this robot last headed for (any cell's grasp suits a part fetched first)."""
+        target = self._last_partner.get(name)
         if target not in self.layout.cells:
             target = sorted(self.layout.cells)[0]
         free = self._free_cells(name, target)
@@ -400,10 +440,9 @@ class TeamExecutor:
 
     def _take_skill(self, name: str, act: A.Handoff, now: float) -> Skill:
         """Take a part from ``act.partner``; opens the handoff's record."""
-        giver_ctx = self.contexts.get(act.partner)
-        # the part's label only (for the receiver's belief and the record); the receiver learns
-        # where the part is from the giver's offers over the network
-        label = giver_ctx.held.part_name if giver_ctx is not None and giver_ctx.held is not None else "unknown/"
+        # the part's label (for the receiver's belief and the record) came in the giver's
+        # Arrived; where the part is, the receiver learns from the giver's offers
+        label = act.part or "unknown/"
         rec = HandoffRecord(act.partner, name, label, now)
         self.handoffs.append(rec)
         self._open_handoff[(name, act.partner)] = rec
@@ -413,23 +452,42 @@ class TeamExecutor:
         """Place the held part at the blueprint pose of ``act.part``, then go home."""
         ctx = self.contexts[name]
         if ctx.held is None:
-            return None, A.Outcome(False, False, "holds no part")
+            return None, A.Outcome(A.Result.NO_PART, False, "holds no part")
         pose = self.blueprint.part(act.part).pose
         body = ctx.held.part_name
         skill = actions.place_skill(ctx, pose, self.layout.homes.get(name))
         self._placing[name] = (act.part, body)
         return skill, None
 
+    def _start_return(self, name: str, act: A.Return, rec: ActivityRecord) -> tuple[Skill | None, A.Outcome | None]:
+        """Put the held part down in a free cache slot of its type: a placement at the slot's
+        rest pose, facing the slot as a pick would."""
+        ctx = self.contexts[name]
+        if ctx.held is None:
+            return None, A.Outcome(A.Result.NO_PART, False, "holds no part")
+        slot = self.cache.reserve_free(name, act.part_type, self._fix_xy(name), self._others_xy(name))
+        if slot is None:
+            return None, A.Outcome(A.Result.CACHE_FULL, True, "no free slot")
+        rec.detail = f"{ctx.held.part_name} into {slot.part_name}"
+        place = PlaceAtPose(ctx, slot.T_world_part, approach_yaw=float(slot.station[2]))
+        self._returning[name] = (slot, ctx.held.part_name)
+        return actions.approach_then_place(ctx, place, None), None
+
     # ------------------------------------------------------------ where to go
-    def _fix_xy(self, name: str) -> tuple[float, float] | None:
-        f = self.world.localization.latest(name, self.t)
+    def _fix_xy(self, name: str, of: str | None = None) -> tuple[float, float] | None:
+        """(x, y) [m] of robot ``of`` (default ``name`` itself) from ``name``'s latest
+        observation: its own fix, or the other robots' fixes it received (never the world's)."""
+        obs = self._obs.get(name)
+        if obs is None:
+            return None
+        f = obs.fix if of is None or of == name else obs.others.get(of)
         if f is None:
             return None
         return float(f.base_planar[0]), float(f.base_planar[1])
 
     def _others_xy(self, name: str) -> list[tuple[float, float]]:
-        """The latest fixes (x, y) [m] of the other robots that have one."""
-        return [xy for r in self.team.names if r != name and (xy := self._fix_xy(r)) is not None]
+        """The latest fixes (x, y) [m] of the other robots that ``name`` received."""
+        return [xy for r in self.team.names if r != name and (xy := self._fix_xy(name, r)) is not None]
 
     def _wait_pose(self, name: str, target: str) -> BasePose:
         """``name``'s waiting pose at ``target``'s cell or, if a robot ``name`` believes dead
@@ -446,9 +504,10 @@ class TeamExecutor:
             candidates.append(backed_off(c.giver_station, WAIT_BACK))
         return next((pose for pose in candidates if self._clear_of(dead, pose)), own)
 
-    def _nearest_home(self, xy: Sequence[float]) -> str:
-        """The assembly robot whose cells' centroid is nearest to ``xy`` (x, y) [m]."""
-        locs = self.agents[self.team.assembly[0]].partition.task_locations
+    def _nearest_home(self, name: str, xy: Sequence[float]) -> str:
+        """The assembly robot whose cells' centroid (in ``name``'s own partition) is nearest to
+        ``xy`` (x, y) [m]."""
+        locs = self.agents[name].partition.task_locations
         best = min(
             self.layout.cells,
             key=lambda a: (math.hypot((locs.get(a) or (1e9, 1e9))[0] - xy[0], (locs.get(a) or (1e9, 1e9))[1] - xy[1]), a),
@@ -465,7 +524,7 @@ class TeamExecutor:
 
     def _dead_xy(self, name: str) -> list[tuple[float, float]]:
         """Last fixes (x, y) [m] of the robots ``name`` believes dead."""
-        return [xy for r in sorted(self.agents[name].dead) if (xy := self._fix_xy(r)) is not None]
+        return [xy for r in sorted(self.agents[name].dead) if (xy := self._fix_xy(name, r)) is not None]
 
     def _clear_of(self, dead: Sequence[tuple[float, float]], pose: Sequence[float]) -> bool:
         """A robot at ``pose`` (x, y, ...) keeps two robot radii plus 0.1 m from every one of
@@ -497,27 +556,47 @@ class TeamExecutor:
         assert skill is not None
         ctx = self.contexts[name]
         ok = skill.status == SkillStatus.SUCCEEDED
+        label = ""
         if isinstance(run.activity, A.Fetch):
-            self._end_fetch(name, skill, ok)
+            label = self._end_fetch(name, skill, ok)
             if not ok:
                 ctx.held = None  # the next pick opens the gripper first
-        return A.Outcome(ok, ctx.held is not None, skill.reason or "")
+        elif isinstance(run.activity, A.Return):
+            self._end_return(name, ok)
+        result = A.Result.OK if ok else (run.aborted or classify(skill.reason))
+        return A.Outcome(result, ctx.held is not None, skill.reason or "", label)
 
-    def _end_fetch(self, name: str, skill: Skill, ok: bool) -> None:
-        """The cache's bookkeeping after ``name``'s pick ended."""
+    def _end_return(self, name: str, ok: bool) -> None:
+        """The cache's bookkeeping after ``name`` put a part back (or failed to)."""
+        slot, label = self._returning.pop(name, (None, ""))
+        self.cache.release(name)
+        if slot is None or not ok:
+            return
+        self.cache.returned(slot, label)
+        if not self._withheld.get(slot.type_name, False):
+            self._announce(slot.type_name, self.cache.available.get(slot.type_name, 0) + 1)
+
+    def _end_fetch(self, name: str, skill: Skill, ok: bool) -> str:
+        """The cache's bookkeeping after ``name``'s pick ended; the label of the part picked
+        (the cache knows which part lies in each slot, also one put back) or ``""``."""
         slot = self._fetching.pop(name, None)
         if slot is None:
-            return
+            return ""
+        label = self.cache.contents(slot) if ok else ""
+        ctx = self.contexts[name]
+        if ok and ctx.held is not None and ctx.held.part_name != label:
+            ctx.held = dataclasses.replace(ctx.held, part_name=label)
         chain = skill.chain
         reached = set() if chain is None else {lab for (lab, *_r) in chain.log} | {chain.phase}
         if ok or reached & TOUCH_PHASES:
             self.cache.picked(slot)  # out, or disturbed by a failed grasp: not given out again
             # the cache cannot give out more than it physically holds: when a disturbed slot
             # empties it, say so (n(λ) = 0) rather than let the delivery robots ask again and again
-            self.set_available(slot.type_name, self.cache.available[slot.type_name])
+            self._announce(slot.type_name, self.cache.available[slot.type_name])
         else:  # failed before the gripper came near the part: it is still in its slot
             self.cache.available[slot.type_name] += 1
         self.cache.release(name)
+        return label
 
     def _finish(self, name: str, run: _Running, outcome: A.Outcome, now: float) -> None:
         self.running.pop(name, None)

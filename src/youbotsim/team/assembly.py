@@ -259,9 +259,11 @@ class AssemblyAgent(Agent):
 
     def _done(self, act: Activity, outcome: Outcome, now: float) -> list[Command]:
         out: list[Command] = []
-        if isinstance(act, Travel) and act.purpose == "return":
-            assert self.held_type is not None
+        if isinstance(act, Travel) and act.purpose == "return" and self.held_type is not None:
             return [self._start(Return(self._new_id(), self.held_type))]
+        if isinstance(act, Travel) and act.purpose == "return":  # nothing to put back any more
+            loc = self.task_location() or self.team.cache_xy
+            return [self._start(Travel(self._new_id(), loc, "task_location"))]
         if isinstance(act, Return):
             if outcome.ok or outcome.holding is False:
                 self.held_type = None

@@ -278,7 +278,9 @@ class DeliveryAgent(Agent):
 
     def _done(self, act: Activity, outcome: Outcome, now: float) -> list[Command]:
         if isinstance(act, Travel) and act.purpose == "return":
-            assert self.holding is not None
+            if self.holding is None:
+                self.phase = "idle"
+                return self._decide(now)
             return [self._start(Return(self._new_id(), self.holding))]
         if isinstance(act, Return):
             self.phase = "idle"

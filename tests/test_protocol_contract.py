@@ -1,0 +1,140 @@
+"""The protocol's contract: every activity kind and every outcome through both executors.
+
+Both the abstract simulator and the physics executor must carry out every activity of
+:mod:`youbotsim.team.protocol` (none answered "unknown activity"), honour an ``Abort`` the same
+way (only while the part has not changed hands) and report a typed
+:class:`~youbotsim.team.protocol.Result`; the agents must take every result of every activity
+without raising.
+"""
+
+from __future__ import annotations
+
+import typing
+
+import pytest
+from conftest import blueprint_file
+
+from youbotsim.blueprint import load_blueprint
+from youbotsim.executor.executor import TeamExecutor, classify
+from youbotsim.physics.scene import TeamConfig, build_team_scene
+from youbotsim.physics.world import World
+from youbotsim.sim.abstract import AbstractSim
+from youbotsim.team import agents as A
+
+ACTIVITY_KINDS = typing.get_args(A.Activity)
+
+
+def _examples(bp) -> list[A.Activity]:
+    """One instance of every activity kind (their data as an agent would fill it)."""
+    t = bp.parts[0].type
+    out = [
+        A.Travel(101, (0.0, -1.0), "task_location"),
+        A.Travel(102, (0.0, -1.0), "cache", part_type=t),
+        A.Travel(103, (0.0, -1.0), "assembly", partner="asm0"),
+        A.Travel(104, (0.0, -1.0), "return", part_type=t),
+        A.Fetch(105, t),
+        A.Handoff(106, "asm0", t, "give", 1, "beam_00/"),
+        A.Handoff(107, "del0", t, "take", 1, "beam_00/"),
+        A.Place(108, bp.parts[0].id),
+        A.Return(109, t),
+    ]
+    assert {type(a) for a in out} == set(ACTIVITY_KINDS)  # a new kind must be added here
+    return out
+
+
+def test_every_activity_kind_has_an_example_and_travel_purposes_are_checked():
+    bp = load_blueprint(blueprint_file("square"))
+    _examples(bp)
+    with pytest.raises(ValueError):
+        A.Travel(1, (0.0, 0.0), "somewhere")
+    with pytest.raises(TypeError):
+        A.Outcome(True)  # type: ignore[arg-type]
+
+
+def test_the_abstract_simulator_carries_out_every_activity():
+    bp = load_blueprint(blueprint_file("square"))
+    sim = AbstractSim(bp, 1, 1, 0)
+    sim.team = A.Team(("asm0",), ("del0",), sim.team.cache_xy)
+    for act in _examples(bp):
+        name = "del0" if isinstance(act, (A.Fetch, A.Return)) or (isinstance(act, A.Handoff) and act.role == "give") else "asm0"
+        sim._begin(name, act, 0.0)
+        assert sim._running[name][1] is act
+        done = [e for e in sim._events if e[2] == "done" and e[3][1] == act.id]
+        assert done and isinstance(done[-1][3][2], A.Result)
+        sim._running.pop(name)
+
+
+def test_the_abstract_simulator_honours_abort_until_the_part_changes_hands():
+    bp = load_blueprint(blueprint_file("square"))
+    sim = AbstractSim(bp, 1, 1, 0)
+    take = A.Handoff(7, "del0", "beam", "take", 3)
+    sim._begin("asm0", take, 0.0)
+    sim._abort("asm0", A.Abort(7, A.Result.PARTNER_LOST), 0.1)
+    ends = [e for e in sim._events if e[2] == "done" and e[3][1] == 7]
+    assert any(e[3][2] is A.Result.PARTNER_LOST and e[3][3] is False for e in ends)
+    # the part changed hands already: the giver's abort is ignored
+    sim._running.clear()
+    sim._handed[("del0", "asm0", 4)] = True
+    give = A.Handoff(8, "asm0", "beam", "give", 4)
+    sim._begin("del0", give, 0.0)
+    n = len(sim._events)
+    sim._abort("del0", A.Abort(8, A.Result.PARTNER_LOST), 0.1)
+    assert len(sim._events) == n
+
+
+@pytest.mark.parametrize("role", ["assembly", "delivery"])
+@pytest.mark.parametrize("result", list(A.Result))
+def test_the_agents_take_every_result_of_every_activity(role, result):
+    bp = load_blueprint(blueprint_file("square"))
+    team = A.Team(("asm0",), ("del0",), (0.0, -2.0))
+    for act in _examples(bp):
+        for holding in (None, True, False):
+            agent = A.make_agents(bp, team)["asm0" if role == "assembly" else "del0"]
+            agent.start(0.0)
+            if role == "delivery":
+                agent.holding = bp.parts[0].type if isinstance(act, (A.Handoff, A.Return)) else None
+            else:
+                agent.held_type = bp.parts[0].type if isinstance(act, (A.Place, A.Return)) else None
+            agent.activity = act
+            cmds = agent.on_done(act.id, A.Outcome(result, holding, "contract"), 1.0)
+            assert all(isinstance(c, (A.Send, A.Start, A.Abort)) for c in cmds)
+
+
+def test_skill_failures_map_to_results():
+    assert classify("navigation: blocked for 20 s") is A.Result.BLOCKED
+    assert classify("grasp missed: the fingers closed to 1.0 mm") is A.Result.SLIP
+    assert classify("no location from youbot1 within 30 s") is A.Result.TIMEOUT
+    assert classify("planning: unreachable") is A.Result.NO_PATH
+    assert classify("cache busy: every part left is reserved") is A.Result.CACHE_BUSY
+    assert classify("something else") is A.Result.FAILED
+
+
+@pytest.fixture(scope="module")
+def square_executor():
+    bp = load_blueprint(blueprint_file("square"))
+    scene = build_team_scene(bp, TeamConfig(n_robots=2))
+    world = World(scene, seed=3)
+    team = A.Team(("youbot0",), ("youbot1",), tuple(scene.cache.center))
+    return bp, world, TeamExecutor(world, bp, team)
+
+
+def test_the_physics_executor_carries_out_every_activity(square_executor):
+    """Every activity kind becomes a skill or an outcome decided at once (a typed Result),
+    never an "unknown activity"."""
+    bp, world, ex = square_executor
+    names = {"asm0": "youbot0", "del0": "youbot1"}
+    for act in _examples(bp):
+        if isinstance(act, A.Handoff):
+            act = A.Handoff(act.id, names[act.partner], act.part_type, act.role, act.req, act.part)
+        elif isinstance(act, A.Travel) and act.partner is not None:
+            act = A.Travel(act.id, act.goal, act.purpose, act.part_type, names[act.partner])
+        robot = "youbot1" if isinstance(act, (A.Fetch, A.Return, A.Travel)) or getattr(act, "role", "") == "give" else "youbot0"
+        ex._begin(robot, act, world.t)
+        run = ex.running.pop(robot)
+        assert run.skill is not None or run.result is not None, act
+        if run.result is not None:
+            assert isinstance(run.result.result, A.Result)
+            assert "unknown activity" not in run.result.detail
+        ex._fetching.pop(robot, None)
+        ex._returning.pop(robot, None)
+        ex.cache.release(robot)
