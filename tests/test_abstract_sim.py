@@ -16,7 +16,7 @@ from youbotsim.team.agents import AgentConfig
 from youbotsim.blueprint import load_blueprint
 from youbotsim.physics.network import BernoulliLoss
 
-SQUARE = Path(__file__).resolve().parents[1] / "blueprints" / "square.yaml"
+SQUARE = blueprint_file("square")
 
 
 def _random_bp(seed: int, n: int, n_types: int):
@@ -214,3 +214,13 @@ def test_fetch_first_fetches_before_any_slot_and_completes():
     assert first == ["travel:cache", "fetch"]
     with pytest.raises(Exception):
         AgentConfig(delivery="whenever")
+
+
+def test_the_abstract_simulator_takes_only_timed_counted_supply_events():
+    from youbotsim.errors import ConfigError
+
+    bp = load_blueprint(SQUARE)
+    for ev in (SupplyEvent.after_first_placed("beam"), SupplyEvent.after_out(10.0, "beam", 2),
+               SupplyEvent.at(5.0, "beam", None)):
+        with pytest.raises(ConfigError, match="timed events"):
+            AbstractSim(bp, 1, 1, 0, supply_events=[ev])

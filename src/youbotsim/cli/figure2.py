@@ -11,13 +11,17 @@ import argparse
 from pathlib import Path
 
 from youbotsim import assets
+from youbotsim.cli.args import check_bound, help_with_bound, integer
 from youbotsim.errors import ConfigError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--runs", type=int, default=10, help="runs per algorithm (default: 10)")
+    # bounds checked in run (ConfigError, exit 2), so that demo's call of run meets them too
+    p.add_argument("--runs", type=integer, default=10, metavar="N",
+                   help=help_with_bound("runs per algorithm (default: 10)", "runs"))
     p.add_argument("--out", default="out/figure2", help="output folder (default: out/figure2)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the first run (default: 0)")
+    p.add_argument("--seed", type=integer, default=0, metavar="S",
+                   help=help_with_bound("seed of the first run (default: 0)", "seed"))
     p.add_argument("--priority", default="direct", help="f of eq. (2): direct or descendants (default: direct)")
     p.add_argument("--blueprint", default=None, help="blueprint file (default: the shipped airplane)")
 
@@ -34,16 +38,18 @@ def run(args: argparse.Namespace) -> int:
     """Run Fig. 2 as the flags say; print the summary and the files written."""
     from youbotsim.blueprint import load_blueprint
     from youbotsim.experiments.figure2 import run_figure2, write_figure2
+    from youbotsim.outputs import check_output_dir
     from youbotsim.scheduling.ordering import PRIORITIES
 
     runs = int(args.runs)
-    if runs < 1:
-        raise ConfigError("--runs", None, f"must be >= 1, got {runs}")
+    check_bound(runs, "runs", "--runs")
     seed = int(getattr(args, "seed", 0) or 0)
+    check_bound(seed, "seed", "--seed")
     priority = getattr(args, "priority", "direct") or "direct"
     if priority not in PRIORITIES:
         raise ConfigError("--priority", None, f"must be one of {', '.join(PRIORITIES)}, got {priority!r}")
     bp = load_blueprint(_blueprint_path(getattr(args, "blueprint", None)))
+    check_output_dir(args.out, "--out")  # before the runs: never run them only to lose them
     fig = run_figure2(bp, runs, seed, priority)
     written = write_figure2(fig, args.out)
 
