@@ -134,6 +134,54 @@ def test_agent_messages_are_told_apart_from_skill_messages():
     assert isinstance(A.Heartbeat("x", "assembly"), AGENT_MESSAGES)
 
 
+def _guard_side_channels(ex) -> list[tuple[str, str, str]]:
+    """Make ``ex`` record (robot, what, key) whenever a robot's control step reads another
+    robot's agent or context, or the world's localization (instead of its observation)."""
+    leaks: list[tuple[str, str, str]] = []
+    current: list[str | None] = [None]
+
+    class Guard(dict):
+        def __init__(self, what, d):
+            super().__init__(d)
+            self.what = what
+
+        def __getitem__(self, k):
+            if current[0] is not None and k != current[0]:
+                leaks.append((current[0], self.what, k))
+            return super().__getitem__(k)
+
+        def get(self, k, default=None):
+            if current[0] is not None and k != current[0]:
+                leaks.append((current[0], self.what, k))
+            return super().get(k, default)
+
+    class Localization:
+        def __init__(self, inner):
+            self.inner = inner
+
+        def __getattr__(self, attr):
+            if current[0] is not None:
+                leaks.append((current[0], "world.localization", attr))
+            return getattr(self.inner, attr)
+
+    ex.agents = Guard("agents", ex.agents)
+    ex.contexts = Guard("contexts", ex.contexts)
+    step = ex._robot_step
+
+    def guarded(name, obs, inbox):
+        current[0] = name
+        loc = ex.world.localization
+        ex.world.localization = Localization(loc)
+        try:
+            return step(name, obs, inbox)
+        finally:
+            ex.world.localization = loc
+            current[0] = None
+
+    ex._robot_step = guarded
+    return leaks
+
+
 def test_executor_deploys_over_the_network_only():
     """Ten simulated seconds of the square 1+1: the assembly robot drives home, the delivery
     robot heads for the cache, and everything the agents said went over the world's network."""
@@ -146,8 +194,11 @@ def test_executor_deploys_over_the_network_only():
     # the agents share no mutable state
     s0, s1 = ex.agents["youbot0"].state, ex.agents["youbot1"].state
     assert s0 is not s1 and ex.contexts["youbot0"] is not ex.contexts["youbot1"]
+    # a robot's controller reads only its own agent and context, and no fixes from the world
+    leaks = _guard_side_channels(ex)
     while world.t < 10.0:
         ex.step()
+    assert not leaks, sorted(set(leaks))[:5]
     log0 = ex.activity_log["youbot0"]
     assert log0[0].kind == "travel:task_location" and log0[0].ok is True
     home = ex.layout.homes["youbot0"]
