@@ -1,8 +1,8 @@
 """The world: the one place that steps the physics.
 
 Agents and skills never touch ``MjData``. Each control period the world hands every robot a
-:class:`RobotObservation` (what a real youBot could know: its own joint encoders and wheel
-odometry, the newest localization fix delivered to it, and the simulated time) and takes back a
+:class:`RobotObservation` (what a real youBot could know: its own joint encoders, the
+newest localization fix delivered to it, and the simulated time) and takes back a
 :class:`RobotCommand` (base velocity in the robot's own frame, arm joint targets, gripper
 opening). It applies the commands to the actuators, steps MuJoCo ``substeps`` times (in runs
 between localization captures, each capture at the substep where it falls due), feeds the
@@ -107,8 +107,6 @@ class RobotObservation:
         q_arm: arm joint encoder readings [rad] (5).
         qd_arm: arm joint velocities [rad/s] (5).
         finger_opening: total finger opening beyond the mount gap, from the finger encoders [m].
-        odometry: base velocity from the wheel encoders, in the robot frame
-            (vx [m/s], vy [m/s], wz [rad/s]).
         fix: newest localization fix delivered to the robot, or ``None`` before the first.
         others: newest delivered fixes of the other robots, by name (the paper's Vicon
             broadcast every robot's pose to every robot, for collision avoidance); a read-only
@@ -120,7 +118,6 @@ class RobotObservation:
     q_arm: FloatArray
     qd_arm: FloatArray
     finger_opening: float
-    odometry: FloatArray
     fix: Fix | None
     others: Mapping[str, Fix] = field(default_factory=dict)
 
@@ -133,10 +130,6 @@ class RobotCommand:
         base_velocity: (vx [m/s], vy [m/s], wz [rad/s]) in the robot's own frame; the wheels
             (here the world) turn it into motion.
         arm_q: arm joint position targets [rad] (5), or ``None`` to hold the last targets.
-        arm_qd: arm joint velocity references [rad/s] (5) of a moving reference (e.g. the
-            ruckig sample's velocity), or ``None``; the servos get it as feed-forward
-            (:func:`youbotsim.physics.robot.arm_ctrl_from_reference`), which removes most of
-            the servos' tracking lag (measured in ``models/youbot/README.md``).
         gripper_opening: total finger opening target [m] (0 = closed on the mount gap,
             0.023 = fully open), or ``None`` to hold. The actuator is force-limited, so
             closing on a part squeezes it with the grip force.
@@ -144,7 +137,6 @@ class RobotCommand:
 
     base_velocity: tuple[float, float, float] = (0.0, 0.0, 0.0)
     arm_q: tuple[float, ...] | None = None
-    arm_qd: tuple[float, ...] | None = None
     gripper_opening: float | None = None
 
 
@@ -254,9 +246,6 @@ class World:
         # per-step bookkeeping without per-step allocations: index arrays per robot, and
         # views of the MjData arrays (fixed buffers for the life of ``self.data``)
         self._arm_act = {r.name: r.arm_ctrl.astype(np.intp) for r in self._robots}
-        self._arm_servo = {
-            r.name: tuple(zip(r.arm_ctrl.tolist(), r.arm_feedforward_time.tolist())) for r in self._robots
-        }
         self._qpos: FloatArray = self.data.qpos
         self._qvel: FloatArray = self.data.qvel
         self._ctrl: FloatArray = self.data.ctrl
@@ -292,11 +281,6 @@ class World:
         r = self._by_name[robot]
         qpos, qvel = self._qpos, self._qvel
         t = float(self.data.time)
-        yaw = float(qpos[r.base_qpos[2]])
-        dx, dy, dz = r.base_dof
-        vx, vy, wz = float(qvel[dx]), float(qvel[dy]), float(qvel[dz])
-        c, s = math.cos(yaw), math.sin(yaw)
-        odom = np.array([c * vx + s * vy, -s * vx + c * vy, wz])
         if self._fixes_t != t:  # every robot's newest fix, once per instant
             fixes = self.localization.latest_all(t)
             old = self._fixes
@@ -317,7 +301,6 @@ class World:
             q_arm=qpos[idx[0]].copy(),  # copies: the observation must not change with the state
             qd_arm=qvel[idx[1]].copy(),
             finger_opening=float(qpos[fa] + qpos[fb]),
-            odometry=odom,
             fix=fixes.get(robot),
             others=others,
         )
@@ -336,11 +319,7 @@ class World:
         ctrl[ay] = s * vx + c * vy
         ctrl[az] = wz
         if cmd.arm_q is not None:
-            if cmd.arm_qd is not None:  # q + feed-forward time x qd, per joint
-                for (a, ff), q, qd in zip(self._arm_servo[robot], cmd.arm_q, cmd.arm_qd, strict=True):
-                    ctrl[a] = float(q) + ff * float(qd)
-            else:
-                ctrl[self._arm_act[robot]] = np.asarray(cmd.arm_q, dtype=float)
+            ctrl[self._arm_act[robot]] = np.asarray(cmd.arm_q, dtype=float)
         if cmd.gripper_opening is not None:
             ctrl[r.gripper_ctrl] = cmd.gripper_opening
 

@@ -7,14 +7,73 @@ The code lives in :mod:`~youbotsim.team.protocol` (messages, activities, outcome
 
 from __future__ import annotations
 
-from youbotsim.team import protocol as _protocol
 from youbotsim.team.agent import DELIVERY_MODES, Agent, AgentConfig, Team
 from youbotsim.team.assembly import AssemblyAgent
 from youbotsim.team.delivery import DeliveryAgent
 from youbotsim.team.factory import make_agents
-from youbotsim.team.protocol import *  # noqa: F401,F403 - the protocol's names, re-exported
-
-__all__ = sorted(
-    list(_protocol.__all__)
-    + ["Agent", "AgentConfig", "AssemblyAgent", "DELIVERY_MODES", "DeliveryAgent", "Team", "make_agents"]
+from youbotsim.team.protocol import (
+    AGENT_MESSAGES,
+    Abort,
+    Activity,
+    Arrived,
+    Command,
+    Demand,
+    Fetch,
+    Handoff,
+    HandoffAbort,
+    HandoffEnd,
+    HandoffStart,
+    Heartbeat,
+    Message,
+    Outcome,
+    PartPlaced,
+    Place,
+    Result,
+    Return,
+    Send,
+    SlotCancel,
+    SlotReply,
+    SlotRequest,
+    Start,
+    SupplyChange,
+    SupplyStatus,
+    TRAVEL_PURPOSES,
+    Travel,
 )
+
+__all__ = [
+    "AGENT_MESSAGES",
+    "Abort",
+    "Activity",
+    "Agent",
+    "AgentConfig",
+    "Arrived",
+    "AssemblyAgent",
+    "Command",
+    "DELIVERY_MODES",
+    "DeliveryAgent",
+    "Demand",
+    "Fetch",
+    "Handoff",
+    "HandoffAbort",
+    "HandoffEnd",
+    "HandoffStart",
+    "Heartbeat",
+    "Message",
+    "Outcome",
+    "PartPlaced",
+    "Place",
+    "Result",
+    "Return",
+    "Send",
+    "SlotCancel",
+    "SlotReply",
+    "SlotRequest",
+    "Start",
+    "SupplyChange",
+    "SupplyStatus",
+    "TRAVEL_PURPOSES",
+    "Team",
+    "Travel",
+    "make_agents",
+]
