@@ -138,3 +138,30 @@ def test_the_physics_executor_carries_out_every_activity(square_executor):
         ex._fetching.pop(robot, None)
         ex._returning.pop(robot, None)
         ex.cache.release(robot)
+
+
+def test_the_physics_executor_honours_abort_until_the_part_changes_hands(square_executor):
+    """A receiver holding nothing stops at an Abort and reports its result; one that holds the
+    part (it changed hands) runs on."""
+    _bp, world, ex = square_executor
+    take = A.Handoff(201, "youbot1", "beam", "take", 5, "beam_00/")
+    ex._begin("youbot0", take, world.t)
+    run = ex.running["youbot0"]
+    ex._abort("youbot0", A.Abort(999, A.Result.PARTNER_LOST), world.t)  # not its activity
+    assert run.aborted is None and not run.skill.done
+    ex._abort("youbot0", A.Abort(201, A.Result.PARTNER_LOST), world.t)
+    assert run.aborted is A.Result.PARTNER_LOST and run.skill.done
+    out = ex._outcome("youbot0", run)
+    assert out.result is A.Result.PARTNER_LOST and out.holding is False
+    ex.running.pop("youbot0")
+    ex._begin("youbot0", A.Handoff(202, "youbot1", "beam", "take", 6, "beam_00/"), world.t)
+    run = ex.running.pop("youbot0")
+    ctx = ex.contexts["youbot0"]
+    ctx.held = object()  # the part is in this robot's gripper now
+    try:
+        ex.running["youbot0"] = run
+        ex._abort("youbot0", A.Abort(202, A.Result.PARTNER_LOST), world.t)
+        assert run.aborted is None and not run.skill.done
+    finally:
+        ctx.held = None
+        ex.running.pop("youbot0", None)
