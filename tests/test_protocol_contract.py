@@ -165,3 +165,36 @@ def test_the_physics_executor_honours_abort_until_the_part_changes_hands(square_
     finally:
         ctx.held = None
         ex.running.pop("youbot0", None)
+
+
+def test_a_delivery_robot_puts_a_part_back_into_a_free_cache_slot():
+    """Return on the physics: after a fetch the delivery robot drives to the emptied slot and
+    places the beam there (a real placement with the place skill); the part rests in the slot
+    and the cache counts it again."""
+    bp = load_blueprint(blueprint_file("square"))
+    scene = build_team_scene(bp, TeamConfig(n_robots=2))
+    world = World(scene, seed=3)
+    team = A.Team(("youbot0",), ("youbot1",), tuple(scene.cache.center))
+    ex = TeamExecutor(world, bp, team)
+    log = ex.activity_log["youbot1"]
+    while world.t < 120 and not any(r.kind == "fetch" and r.ok for r in log):
+        ex.step()
+    label = ex.contexts["youbot1"].held.part_name
+    before = ex.cache.available["beam"]
+    agent = ex.agents["youbot1"]  # from here on the test drives this robot's activities
+    agent.on_tick = lambda now: []
+    agent._decide = lambda now: []
+    agent.activity = None
+    ex.running.pop("youbot1", None)
+    ex.cache.release("youbot1")
+    for act in (A.Travel(900, team.cache_xy, "return", part_type="beam"), A.Return(901, "beam")):
+        ex._begin("youbot1", act, world.t)
+        while "youbot1" in ex.running and world.t < 300:
+            ex.step()
+        assert log[-1].ok, (log[-1].kind, log[-1].reason)
+    assert ex.contexts["youbot1"].held is None
+    assert ex.cache.available["beam"] == before + 1
+    slot = next(s for s in scene.cache.slots if s.part_name == label)
+    assert ex.cache.full[slot.part_name]
+    pos_err, ang_err = world.placement_error(label, slot.T_world_part)
+    assert pos_err < 0.02 and ang_err < 0.1, (pos_err, ang_err)
