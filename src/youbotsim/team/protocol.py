@@ -1,11 +1,16 @@
 """The typed vocabulary between agents and executors: messages, activities, outcomes, commands.
 
 Agents *decide*; executors *act*. Every agent method returns a list of commands:
-:class:`Send` (a message for the network) and :class:`Start` (an activity: :class:`Travel`,
-:class:`Fetch`, :class:`Handoff`, :class:`Place`, :class:`Return`). The world carries out each
-activity (the abstract simulator with a timer, the physics world with a skill state machine) and
-calls ``Agent.on_done`` with its :class:`Outcome`. The world also calls ``Agent.on_message`` for
-every delivered message and ``Agent.on_tick`` at ``Agent.next_wakeup``.
+:class:`Send` (a message for the network), :class:`Start` (an activity: :class:`Travel`,
+:class:`Fetch`, :class:`Handoff`, :class:`Place`, :class:`Return`) and :class:`Abort` (stop the
+running activity early). An activity carries every datum an executor needs (the type to fetch or
+put back, the assembly robot to wait at, the slot request and the part's label of a handoff),
+so an executor never reads an agent's state. Both executors (the abstract simulator with
+timers, the physics world with skill state machines) carry out every activity and call
+``Agent.on_done`` with its :class:`Outcome`, whose :class:`Result` is decided from what the
+robot itself sensed; agents branch on the result only, ``Outcome.detail`` is for logs. The
+world also calls ``Agent.on_message`` for every delivered message and ``Agent.on_tick`` at
+``Agent.next_wakeup``.
 
 Protocol (times in the world's unit, seconds in the physics world):
 
@@ -18,7 +23,10 @@ Protocol (times in the world's unit, seconds in the physics world):
    to another delivery (:class:`SlotReply`).
 3. With a slot, the delivery robot travels to the cache, fetches a part (a fetch from an empty
    cache fails and cancels the slot, :class:`SlotCancel`), travels to the assembly robot's task
-   location and reports :class:`Arrived`.
+   location and reports :class:`Arrived` with the part's label. With ``delivery=fetch_first``
+   (the paper's Section VI-E) it fetches first and asks for a slot with the part in hand. A
+   part no cell can take goes back into the cache (:class:`Return`). A giver whose handoff
+   fails before the part changed hands says so (:class:`HandoffAbort`).
 4. The assembly robot serves arrivals first come, first served when it is idle: it sends
    :class:`HandoffStart`, both run their :class:`Handoff` activity, and the assembly robot then
    places the highest-score part of the delivered type in its cell (:class:`Place`) and
