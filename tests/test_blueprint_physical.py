@@ -53,8 +53,6 @@ def test_the_abstract_airplane_is_refused_for_its_missing_models() -> None:
         ({"supply": 2000}, "supply", "999"),
         ({"model": "nothing.xml"}, "model", "no part model"),
         ({"model": "beam.xml"}, "size", "collision box"),
-        ({"y": 0.47}, "position", "0.48 m"),
-        ({"x": 0.99}, "position", "1 m"),
     ],
 )
 def test_refusals_name_the_field_and_the_limit_in_user_terms(kwargs: dict, field: str, needle: str) -> None:
@@ -107,13 +105,16 @@ def test_material_count_is_the_scenes() -> None:
     assert built.model.nmat == P.ARENA_MATERIALS + 3 * P.robot_materials() + 5 * 2
 
 
-def test_a_structure_at_the_footprint_limit_builds() -> None:
+def test_a_structure_anywhere_builds() -> None:
+    """No bound on where the structure is: the site plan puts the cache, the start rows and the
+    map around it (issue #10: the square moved 1.5 m east and 1 m north)."""
     from youbotsim.physics import scene
+    from youbotsim.skills.params import SkillParams
+    from youbotsim.trial.deploy import deploy, scene_config
 
-    hx, hy = P.STRUCTURE_HALF_EXTENT_MAX
-    r = 0.5 * math.hypot(0.04, 0.04)
-    bp = cubes(y=hy - r - 1e-4)
+    bp = cubes(y=1.5)
     P.check_physical(bp, robots=4)
-    scene.build_team_scene(bp, scene.TeamConfig(n_robots=4))  # render's and view's layout
-    with pytest.raises(BlueprintError):
-        P.check_physical(cubes(y=hy - r + 1e-3), robots=4)
+    names = [f"youbot{i}" for i in range(4)]
+    site = deploy(bp, bp.source, names[:2], names[2:], SkillParams())
+    scene.build_team_scene(bp, scene_config(site, names, None))
+

@@ -44,10 +44,15 @@ import mujoco
 def bare_steps_home(blueprint: str, n_robots: int, n_steps: int) -> float:
     """CPU seconds of ``n_steps`` bare ``mj_step`` calls on the team scene from its home keyframe."""
     import youbotsim as ys
-    from youbotsim.physics.scene import TeamConfig, build_team_scene
-    from youbotsim.trial.layout import CACHE_CENTER
+    from youbotsim.physics.scene import build_team_scene
+    from youbotsim.skills.params import SkillParams
+    from youbotsim.trial.deploy import deploy, scene_config
 
-    scene = build_team_scene(ys.load_blueprint(blueprint), TeamConfig(n_robots=n_robots, cache_center=CACHE_CENTER))
+    bp = ys.load_blueprint(blueprint)
+    names = [f"youbot{i}" for i in range(n_robots)]
+    half = max(1, n_robots // 2)
+    site = deploy(bp, str(blueprint), names[:half], names[half:], SkillParams())
+    scene = build_team_scene(bp, scene_config(site, names, None))
     m, d = scene.model, scene.make_data()
     t0 = time.process_time()
     mujoco.mj_step(m, d, n_steps)  # one call: no Python between the steps

@@ -44,7 +44,7 @@ from youbotsim.blueprint.load import (
     load_blueprint,
     parse_blueprint,
 )
-from youbotsim.blueprint.model import Blueprint, Part, PartType, Pose
+from youbotsim.blueprint.model import Blueprint, Part, PartType, Pose, SiteSpec
 from youbotsim.blueprint.physical import check_physical
 from youbotsim.blueprint.validate import (
     MAX_COORDINATE,
@@ -78,6 +78,7 @@ __all__ = [
     "Part",
     "PartType",
     "Pose",
+    "SiteSpec",
     "box_penetration",
     "candidate_pairs",
     "check_physical",

@@ -32,11 +32,6 @@ GRIP_WIDTH_RANGE = (GRIP_SQUEEZE, GRIP_SQUEEZE + MOUNT_GAP_MAX)
 #: widest part across a cache row (the y extent of its ``size``) [m]: a robot picks from a
 #: station whose base front must stay 20 mm clear of the parts of the row
 CACHE_PART_WIDTH_MAX = 0.154
-#: the structure's footprint (each part's centre plus half its horizontal diagonal) must lie
-#: within this of the build-area centre [m]: along y the robots' starting row begins 0.485 m
-#: north of it; along x the robots' map of the arena ends 1.76 m out, and a robot placing a
-#: part stands up to 0.6 m beyond the structure
-STRUCTURE_HALF_EXTENT_MAX = (1.0, 0.48)
 #: most materials MuJoCo's renderer takes in a scene with a skybox
 SCENE_MATERIALS_MAX = 999
 #: materials of the arena itself (floor grid, build-area marker, cache pad, cache slots)
@@ -73,7 +68,8 @@ def check_physical(bp: Blueprint, robots: int = 2) -> None:
     """
     models = {name: _check_type(bp.source, pt) for name, pt in bp.part_types.items()}
     _check_one_grip_width(bp)
-    _check_footprint(bp)
+    # no bound on where the structure is: the site plan (youbotsim.site) puts the cache, the
+    # robots' homes, start rows and map around the structure wherever it is
     _check_materials(bp, models, robots)
 
 
@@ -194,23 +190,6 @@ def _check_one_grip_width(bp: Blueprint) -> None:
                 bp.source, pt.name, "grip_width",
                 f"is {_mm(pt.grip_width)} but part type {first.name!r} has {_mm(first.grip_width)}; "
                 "the robots' finger mounts are set once per trial, for one grip width",
-            )
-
-
-def _check_footprint(bp: Blueprint) -> None:
-    """Every part's footprint lies within :data:`STRUCTURE_HALF_EXTENT_MAX` of the centre."""
-    hx, hy = STRUCTURE_HALF_EXTENT_MAX
-    for p in bp.parts:
-        sx, sy, _ = bp.part_types[p.type].size
-        r = 0.5 * math.hypot(sx, sy)
-        x, y = abs(p.pose.position[0]) + r, abs(p.pose.position[1]) + r
-        if x > hx or y > hy:
-            axis, reach, limit = ("x", x, hx) if x > hx else ("y", y, hy)
-            raise BlueprintError(
-                bp.source, p.id, "position",
-                f"reaches {reach:.3f} m from the build-area centre along {axis} (its centre plus half "
-                f"its horizontal diagonal); the structure must lie within {hx:g} m along x and "
-                f"{hy:g} m along y, clear of the robots' starting row and inside their map",
             )
 
 

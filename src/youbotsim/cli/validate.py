@@ -29,6 +29,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="also check what the physics can hold (part models, grip widths, cache, arena)")
     p.add_argument("--robots", type=integer, default=2, metavar="N",
                    help=help_with_bound("with --physical: robots in the scene (default: 2)", "robots"))
+    p.add_argument("--reach", action="store_true",
+                   help="also check that the robots can place every part (placement stations from "
+                        "reachability) and that the site plan has room (cache, homes), as a trial does at its start")
+    p.add_argument("--assembly", type=integer, default=1, metavar="N",
+                   help=help_with_bound("with --reach: assembly robots of the site plan (default 1)", "robots"))
+    p.add_argument("--delivery", type=integer, default=1, metavar="M",
+                   help=help_with_bound("with --reach: delivery robots of the site plan (default 1)", "robots"))
 
 
 def _one_line(text: str) -> str:
@@ -49,14 +56,15 @@ def blueprint_file(name_or_path: str) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from youbotsim.blueprint import check_physical, load_blueprint
-    from youbotsim.errors import BlueprintError
+    from youbotsim.errors import BlueprintError, YoubotsimError
 
     check_bound(getattr(args, "robots", 2), "robots", "--robots")
     try:
         bp = load_blueprint(blueprint_file(args.file))
         if getattr(args, "physical", False):
             check_physical(bp, getattr(args, "robots", 2))
-    except BlueprintError as exc:
+        reach = _reach(bp, args) if getattr(args, "reach", False) else ""
+    except (BlueprintError, YoubotsimError) as exc:
         sys.stderr.write(f"youbotsim validate: error: {_one_line(str(exc))}\n")
         return 2
     except Exception as exc:  # noqa: BLE001 - the contract is one line, never a traceback
@@ -69,6 +77,24 @@ def run(args: argparse.Namespace) -> int:
     physical = "; the physics can build it" if getattr(args, "physical", False) else ""
     sys.stdout.write(
         f"{bp.source}: OK: blueprint {bp.name!r}: {len(bp)} parts ({counts}); "
-        f"{len(bp.gp_edges())} G_p edges, {len(bp.gr_edges())} G_r edges{physical}\n"
+        f"{len(bp.gp_edges())} G_p edges, {len(bp.gr_edges())} G_r edges{physical}{reach}\n"
     )
     return 0
+
+
+def _reach(bp: object, args: argparse.Namespace) -> str:
+    """Run the trial's start-up check; the summary's suffix (raises on the first problem)."""
+    from youbotsim.site.plan import plan_site
+    from youbotsim.site.reach import ReachRobot
+    from youbotsim.trial.deploy import check_deployable
+
+    na, nd = getattr(args, "assembly", 1), getattr(args, "delivery", 1)
+    check_bound(na, "robots", "--assembly")
+    check_bound(nd, "robots", "--delivery")
+    robot = ReachRobot.default()
+    check_deployable(bp, str(args.file), robot)  # type: ignore[arg-type]
+    names = [f"youbot{i}" for i in range(na + nd)]
+    site = plan_site(bp, names[:na], names[na:], robot)  # type: ignore[arg-type]
+    c = site.cache_center
+    return (f"; every part reachable; site: {len(site.build_areas)} build area(s), cache at "
+            f"({c[0]:.2f}, {c[1]:.2f}) m")

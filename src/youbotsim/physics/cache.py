@@ -22,6 +22,7 @@ available; physically they are there from the start).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -118,6 +119,16 @@ def slot_counts(blueprint: Blueprint, config: TeamConfig) -> dict[str, int]:
     }
 
 
+def cache_extent(blueprint: Blueprint, config: TeamConfig | None = None) -> tuple[float, float]:
+    """Half extents (x, y) [m] of the cache island :func:`layout_cache` lays out (no part
+    model needed)."""
+    counts = slot_counts(blueprint, config or TeamConfig())
+    types = [blueprint.part_types[n] for n in blueprint.part_types if counts[n] > 0]
+    half_y_max = max((0.5 * t.size[1] for t in types), default=0.0)
+    length = sum((t.size[0] + CACHE_GAP_ALONG) * ((counts[t.name] + 1) // 2) for t in types)
+    return 0.5 * length, half_y_max + 0.5 * CACHE_GAP_ACROSS + half_y_max
+
+
 def part_model_path(type_: PartType) -> Path:
     """The MJCF file of a part type (``models/parts/<type_.model>``); ConfigError if missing."""
     path = PARTS_DIR / type_.model
@@ -126,6 +137,24 @@ def part_model_path(type_: PartType) -> Path:
             "blueprint", f"part_types.{type_.name}.model", f"no part model file {path}"
         )
     return path
+
+
+def grasp_site_offset(type_: PartType) -> np.ndarray:
+    """``grasp_site`` position in the part frame [m], read from the part model (a copy).
+
+    Raises:
+        ConfigError: no model file, or no grasp site in it.
+    """
+    return _grasp_site(str(part_model_path(type_))).copy()
+
+
+@functools.lru_cache(maxsize=64)
+def _grasp_site(path: str) -> np.ndarray:
+    m = mujoco.MjModel.from_xml_path(path)
+    sid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, C.GRASP_SITE)
+    if sid < 0:
+        raise ConfigError(path, C.GRASP_SITE, "the part model has no grasp site")
+    return m.site_pos[sid].copy()
 
 
 def _grasp_offset(type_: PartType) -> np.ndarray:

@@ -30,7 +30,7 @@ from youbotsim.blueprint import Blueprint, load_blueprint
 from youbotsim.errors import ConfigError, PhysicsError
 from youbotsim.team import agents as A
 from youbotsim.trial.config import TrialConfig, resolve_parameters, role_params
-from youbotsim.trial.layout import CACHE_CENTER, plan_extent, start_poses
+from youbotsim.trial.deploy import deploy, scene_config
 from youbotsim.trial.record import TrialRecord
 from youbotsim.trial.record_builder import TrialParameters, build_record, doing, judge_parts
 from youbotsim.trial.schedule import FailureSchedule, SupplySchedule, check_schedule
@@ -99,7 +99,7 @@ class Trial:
     def __init__(self, config: TrialConfig, *, video: SinkFactory | None = None,
                  on_step: Callable[[Any], None] | None = None) -> None:
         from youbotsim.executor.team import TeamExecutor
-        from youbotsim.physics.scene import TeamConfig, build_team_scene
+        from youbotsim.physics.scene import build_team_scene
         from youbotsim.physics.world import World
 
         self._wall0 = time.perf_counter()
@@ -111,15 +111,17 @@ class Trial:
         self.parameters = TrialParameters(config, skills, world_cfg, agent_cfg)
         #: the trial config with its ``trial.X`` overrides applied
         self.config = config
-        scene = build_team_scene(self.blueprint, TeamConfig(
-            n_robots=config.n_robots, grip_force=skills.grip_force, cache_center=CACHE_CENTER,
-            start_poses=start_poses(config.n_assembly, config.n_delivery)))
+        roles = role_params(config, skills)
+        assembly, delivery = names[: config.n_assembly], names[config.n_assembly:]
+        # refuses a part no assembly robot can place (exit 2), then plans the site
+        site = deploy(self.blueprint, self.blueprint_file, assembly, delivery, roles.get("assembly", skills))
+        scene = build_team_scene(self.blueprint, scene_config(site, names, skills.grip_force))
         self.scene = scene
         self.world = World(scene, world_cfg, seed=config.seed)
-        team = A.Team(names[: config.n_assembly], names[config.n_assembly:], tuple(scene.cache.center))
+        team = A.Team(assembly, delivery, tuple(scene.cache.center))
         self.executor = TeamExecutor(self.world, self.blueprint, team, agent_cfg, skills,
-                                     role_params=role_params(config, skills))
-        self._sink = video(scene.model, plan_extent(scene, self.executor.layout), config) if video else None
+                                     role_params=roles, site=site)
+        self._sink = video(scene.model, site.extent(), config) if video else None
         self._on_step = on_step
         self._supply = SupplySchedule(config.supply, self.blueprint)
         self._failures = FailureSchedule(config.failures)

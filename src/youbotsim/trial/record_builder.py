@@ -40,8 +40,11 @@ def doing(ex: Any) -> str:
         if run is None:
             out.append(f"{name}: idle")
         else:
-            phase = run.skill.phase
+            phase = run.skill.phase if run.skill is not None else ""
             out.append(f"{name}: {run.record.kind}" + (f"/{phase}" if phase else ""))
+    gave_up = getattr(ex, "gave_up", {})
+    if gave_up:  # parts whose every placement candidate failed, and why
+        out.append("gave up: " + "; ".join(f"part {p}: {why}" for p, why in sorted(gave_up.items())))
     return ", ".join(out)
 
 

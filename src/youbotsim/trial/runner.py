@@ -3,8 +3,8 @@
 
 The trial's pieces live in their own modules and are importable from here as before:
 :mod:`~youbotsim.trial.config` (``TrialConfig``, parameter resolution),
-:mod:`~youbotsim.trial.schedule` (supply changes, failures), :mod:`~youbotsim.trial.layout`
-(start poses, cache position), :mod:`~youbotsim.trial.loop` (the stepped trial) and
+:mod:`~youbotsim.trial.schedule` (supply changes, failures), :mod:`~youbotsim.trial.deploy`
+(the reachability check and the site plan: cache, start poses, homes), :mod:`~youbotsim.trial.loop` (the stepped trial) and
 :mod:`~youbotsim.trial.record_builder`. A trial with a video is made by
 :func:`youbotsim.make` (``video=PATH``): the video recorder lives in :mod:`youbotsim.viz`,
 above this layer.
@@ -25,21 +25,14 @@ from youbotsim.trial.config import (
     resolve_parameters,
     role_params,
 )
-from youbotsim.trial.layout import (
-    ASSEMBLY_ROW_Y,
-    CACHE_CENTER,
-    DELIVERY_ROW_Y,
-    START_SPACING,
-    plan_extent,
-    start_poses,
-)
+from youbotsim.trial.deploy import check_deployable, deploy, scene_config
 from youbotsim.trial.loop import Trial
 from youbotsim.trial.schedule import Failure, parse_failure
 
 __all__ = [
-    "ASSEMBLY_ROW_Y", "CACHE_CENTER", "DELIVERY_ROW_Y", "Failure", "ROLE_PREFIXES", "START_SPACING",
-    "SupplyEvent", "SupplyTrigger", "TRIAL_SET_KEYS", "Trial", "TrialConfig", "param_text", "parse_failure",
-    "parse_supply", "plan_extent", "resolve_parameters", "role_params", "run_trial", "start_poses",
+    "Failure", "ROLE_PREFIXES", "SupplyEvent", "SupplyTrigger", "TRIAL_SET_KEYS", "Trial", "TrialConfig",
+    "check_deployable", "deploy", "param_text", "parse_failure", "parse_supply", "resolve_parameters",
+    "role_params", "run_trial", "scene_config",
 ]
 
 
