@@ -7,17 +7,20 @@ The code lives in :mod:`~youbotsim.team.protocol` (messages, activities, outcome
 
 from __future__ import annotations
 
-from youbotsim.team.agent import Agent, AgentConfig, Team
+from youbotsim.team.agent import DELIVERY_MODES, Agent, AgentConfig, Team
 from youbotsim.team.assembly import AssemblyAgent
 from youbotsim.team.delivery import DeliveryAgent
 from youbotsim.team.factory import make_agents
 from youbotsim.team.protocol import (
+    AGENT_MESSAGES,
+    Abort,
     Activity,
     Arrived,
     Command,
     Demand,
     Fetch,
     Handoff,
+    HandoffAbort,
     HandoffEnd,
     HandoffStart,
     Heartbeat,
@@ -25,7 +28,7 @@ from youbotsim.team.protocol import (
     Outcome,
     PartPlaced,
     Place,
-    Placing,
+    Result,
     Return,
     Send,
     SlotCancel,
@@ -34,20 +37,25 @@ from youbotsim.team.protocol import (
     Start,
     SupplyChange,
     SupplyStatus,
+    TRAVEL_PURPOSES,
     Travel,
 )
 
 __all__ = [
+    "AGENT_MESSAGES",
+    "Abort",
     "Activity",
     "Agent",
     "AgentConfig",
     "Arrived",
     "AssemblyAgent",
     "Command",
-    "Demand",
+    "DELIVERY_MODES",
     "DeliveryAgent",
+    "Demand",
     "Fetch",
     "Handoff",
+    "HandoffAbort",
     "HandoffEnd",
     "HandoffStart",
     "Heartbeat",
@@ -55,7 +63,7 @@ __all__ = [
     "Outcome",
     "PartPlaced",
     "Place",
-    "Placing",
+    "Result",
     "Return",
     "Send",
     "SlotCancel",
@@ -64,6 +72,7 @@ __all__ = [
     "Start",
     "SupplyChange",
     "SupplyStatus",
+    "TRAVEL_PURPOSES",
     "Team",
     "Travel",
     "make_agents",

@@ -1,11 +1,16 @@
 """The typed vocabulary between agents and executors: messages, activities, outcomes, commands.
 
 Agents *decide*; executors *act*. Every agent method returns a list of commands:
-:class:`Send` (a message for the network) and :class:`Start` (an activity: :class:`Travel`,
-:class:`Fetch`, :class:`Handoff`, :class:`Place`, :class:`Return`). The world carries out each
-activity (the abstract simulator with a timer, the physics world with a skill state machine) and
-calls ``Agent.on_done`` with its :class:`Outcome`. The world also calls ``Agent.on_message`` for
-every delivered message and ``Agent.on_tick`` at ``Agent.next_wakeup``.
+:class:`Send` (a message for the network), :class:`Start` (an activity: :class:`Travel`,
+:class:`Fetch`, :class:`Handoff`, :class:`Place`, :class:`Return`) and :class:`Abort` (stop the
+running activity early). An activity carries every datum an executor needs (the type to fetch or
+put back, the assembly robot to wait at, the slot request and the part's label of a handoff),
+so an executor never reads an agent's state. Both executors (the abstract simulator with
+timers, the physics world with skill state machines) carry out every activity and call
+``Agent.on_done`` with its :class:`Outcome`, whose :class:`Result` is decided from what the
+robot itself sensed; agents branch on the result only, ``Outcome.detail`` is for logs. The
+world also calls ``Agent.on_message`` for every delivered message and ``Agent.on_tick`` at
+``Agent.next_wakeup``.
 
 Protocol (times in the world's unit, seconds in the physics world):
 
@@ -18,7 +23,10 @@ Protocol (times in the world's unit, seconds in the physics world):
    to another delivery (:class:`SlotReply`).
 3. With a slot, the delivery robot travels to the cache, fetches a part (a fetch from an empty
    cache fails and cancels the slot, :class:`SlotCancel`), travels to the assembly robot's task
-   location and reports :class:`Arrived`.
+   location and reports :class:`Arrived` with the part's label. With ``delivery=fetch_first``
+   (the paper's Section VI-E) it fetches first and asks for a slot with the part in hand. A
+   part no cell can take goes back into the cache (:class:`Return`). A giver whose handoff
+   fails before the part changed hands says so (:class:`HandoffAbort`).
 4. The assembly robot serves arrivals first come, first served when it is idle: it sends
    :class:`HandoffStart`, both run their :class:`Handoff` activity, and the assembly robot then
    places the highest-score part of the delivered type in its cell (:class:`Place`) and
@@ -27,6 +35,7 @@ Protocol (times in the world's unit, seconds in the physics world):
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass
 from typing import Any, Union
 
@@ -42,7 +51,7 @@ class Heartbeat:
     role: str
     placed: tuple[str, ...] = ()
     slot: tuple[str, int] | None = None  #: a delivery robot's current (assembly robot, req)
-    placing: str | None = None  #: the part an assembly robot is placing right now
+    holding: str | None = None  #: the type of the part in a delivery robot's gripper
 
 
 @dataclass(frozen=True)
@@ -62,14 +71,6 @@ class Demand:
     #: per type, how many more parts of the cell become ready once the parts being placed
     #: right now are placed, net of granted slots (``AgentConfig.lookahead``)
     ahead: tuple[tuple[str, int], ...] = ()
-
-
-@dataclass(frozen=True)
-class Placing:
-    """An assembly robot started placing ``part`` (``None``: it stopped, placed or not)."""
-
-    sender: str
-    part: str | None
 
 
 @dataclass(frozen=True)
@@ -124,15 +125,25 @@ class SlotCancel:
 
 @dataclass(frozen=True)
 class Arrived:
-    """The delivery robot is at the assembly robot's task location with the part."""
+    """The delivery robot is at the assembly robot's task location with the part ``part``
+    (the label of the part in its gripper, e.g. ``beam_03/``; how the receiver names it)."""
+
+    sender: str
+    req: int
+    part: str = ""
+
+
+@dataclass(frozen=True)
+class HandoffStart:
+    """The assembly robot is ready to take the part of slot ``req``."""
 
     sender: str
     req: int
 
 
 @dataclass(frozen=True)
-class HandoffStart:
-    """The assembly robot is ready to take the part of slot ``req``."""
+class HandoffAbort:
+    """The delivery robot gave up the handoff of slot ``req`` before its part changed hands."""
 
     sender: str
     req: int
@@ -148,20 +159,45 @@ class HandoffEnd:
 
 
 Message = Union[
-    SupplyStatus, Heartbeat, Demand, Placing, PartPlaced, SupplyChange,
-    SlotRequest, SlotReply, SlotCancel, Arrived, HandoffStart, HandoffEnd,
+    SupplyStatus, Heartbeat, Demand, PartPlaced, SupplyChange,
+    SlotRequest, SlotReply, SlotCancel, Arrived, HandoffStart, HandoffAbort, HandoffEnd,
 ]
+
+#: every message type of the agents (anything else on the network is for the skills)
+AGENT_MESSAGES: tuple[type, ...] = (
+    SupplyStatus, Heartbeat, Demand, PartPlaced, SupplyChange,
+    SlotRequest, SlotReply, SlotCancel, Arrived, HandoffStart, HandoffAbort, HandoffEnd,
+)
 
 # ============================================================================ activities
 
 
+#: what a :class:`Travel` is for (the physics executor picks the exact pose from it)
+TRAVEL_PURPOSES = ("task_location", "cache", "assembly", "return")
+
+
 @dataclass(frozen=True)
 class Travel:
-    """Drive the base to ``goal`` (x, y) in the build-area frame [m]."""
+    """Drive the base to ``goal`` (x, y) in the build-area frame [m].
+
+    Attributes:
+        purpose: one of :data:`TRAVEL_PURPOSES`: ``task_location`` (an assembly robot's
+            own), ``cache`` (to fetch ``part_type``), ``assembly`` (to wait at assembly
+            robot ``partner`` with the part), ``return`` (to the cache, to put back
+            ``part_type``).
+        part_type: the type to fetch or put back (``cache``, ``return``).
+        partner: the assembly robot to wait at (``assembly``).
+    """
 
     id: int
     goal: tuple[float, float]
-    purpose: str = ""
+    purpose: str = "task_location"
+    part_type: str | None = None
+    partner: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.purpose not in TRAVEL_PURPOSES:
+            raise ValueError(f"Travel purpose {self.purpose!r} is not one of {TRAVEL_PURPOSES}")
 
 
 @dataclass(frozen=True)
@@ -174,12 +210,20 @@ class Fetch:
 
 @dataclass(frozen=True)
 class Handoff:
-    """Hand a part over (``role="give"``, delivery) or take it (``role="take"``, assembly)."""
+    """Hand a part over (``role="give"``, delivery) or take it (``role="take"``, assembly).
+
+    Attributes:
+        req: the slot request the handoff serves.
+        part: the label of the part (the giver's own; the receiver's from
+            :class:`Arrived`, ``""`` if it did not say).
+    """
 
     id: int
     partner: str
     part_type: str
     role: str
+    req: int = 0
+    part: str = ""
 
 
 @dataclass(frozen=True)
@@ -201,20 +245,50 @@ class Return:
 Activity = Union[Travel, Fetch, Handoff, Place, Return]
 
 
+class Result(enum.Enum):
+    """How an activity ended, as the robot itself sensed it (encoders, the fingers' gap, its
+    localization fixes, messages), never from ground truth."""
+
+    OK = "ok"
+    SLIP = "slip"  #: the fingers closed on nothing or the part slid out (the fingers' gap)
+    DROP = "drop"  #: the part left the gripper on the way (the fingers' gap)
+    BLOCKED = "blocked"  #: the base or the arm did not get where it was sent (fixes, encoders)
+    OCCUPIED = "occupied"  #: the target is taken: another robot placed the part (its message)
+    TIMEOUT = "timeout"  #: waited too long for the partner's next message
+    PARTNER_LOST = "partner_lost"  #: the partner fell silent (no heartbeats) or gave up
+    NO_PATH = "no_path"  #: no motion plan reaches the goal (decided before moving)
+    OUT_OF_STOCK = "out_of_stock"  #: the cache has no part of the type (its messages)
+    CACHE_BUSY = "cache_busy"  #: every part left is promised to another robot
+    CACHE_FULL = "cache_full"  #: no free slot of the type to put a part back into
+    NO_PART = "no_part"  #: the activity needs a part in the gripper and there is none
+    UNSUPPORTED = "unsupported"  #: a predecessor of the part is missing (abstract world only)
+    FAILED = "failed"  #: any other failure of a skill
+
+
 @dataclass(frozen=True)
 class Outcome:
-    """Result of an activity as the executor saw it.
+    """Result of an activity as the robot sensed it.
 
     Attributes:
-        ok: the activity achieved its goal.
-        holding: for Handoff/Fetch/Place, whether the robot still holds a part afterwards
-            (None: the default for the outcome, i.e. holding iff a give/place failed).
-        detail: free text for logs.
+        result: how it ended (:class:`Result`); agents branch on this only.
+        holding: for Handoff/Fetch/Place/Return, whether the robot still holds a part
+            afterwards (None: the default for the outcome, i.e. holding iff a give/place failed).
+        detail: free text for logs (never read for a decision).
     """
 
-    ok: bool
+    result: Result
     holding: bool | None = None
     detail: str = ""
+    part: str = ""  #: label of the part now in the gripper (after a Fetch), for the messages
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.result, Result):
+            raise TypeError(f"Outcome.result must be a Result, got {self.result!r}")
+
+    @property
+    def ok(self) -> bool:
+        """The activity achieved its goal."""
+        return self.result is Result.OK
 
 
 # ============================================================================ commands
@@ -235,16 +309,30 @@ class Start:
     activity: Activity
 
 
-Command = Union[Send, Start]
+@dataclass(frozen=True)
+class Abort:
+    """Stop activity ``activity_id`` early with ``result`` (e.g. the partner of a handoff
+    fell silent). The executor honours it only while the part has not changed hands (a
+    receiver that holds nothing, a giver that still holds its part) and reports the outcome
+    through ``Agent.on_done`` as usual; otherwise the activity runs on."""
+
+    activity_id: int
+    result: "Result"
+
+
+Command = Union[Send, Start, Abort]
 
 
 __all__ = [
+    "AGENT_MESSAGES",
+    "Abort",
     "Activity",
     "Arrived",
     "Command",
     "Demand",
     "Fetch",
     "Handoff",
+    "HandoffAbort",
     "HandoffEnd",
     "HandoffStart",
     "Heartbeat",
@@ -252,7 +340,7 @@ __all__ = [
     "Outcome",
     "PartPlaced",
     "Place",
-    "Placing",
+    "Result",
     "Return",
     "Send",
     "SlotCancel",
@@ -261,5 +349,6 @@ __all__ = [
     "Start",
     "SupplyChange",
     "SupplyStatus",
+    "TRAVEL_PURPOSES",
     "Travel",
 ]
