@@ -334,5 +334,5 @@ def test_failed_candidates_are_not_retried_and_the_part_is_given_up() -> None:
     assert "gave up: part beam" in doing(ex)
     # a placement changes the structure: the stations may be tried again
     ex._placing["youbot0"] = ("beam", "")
-    ex._end_place("youbot0", A.Place(4, "beam"), A.Outcome(True, False), 1.0)
+    ex._end_place("youbot0", A.Place(4, "beam"), A.Outcome(A.Result.OK, False), 1.0)
     assert ex.failed_candidates == {} and "beam" not in ex.gave_up
