@@ -79,8 +79,6 @@ SLOW_CASES = [
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=False, reason="needs the site plan and placement candidates of issue #10 points 1-3 "
-                                        "(branch site); before them placements fail with 'goal lies in an obstacle'")
 @pytest.mark.parametrize("kind,seed,options,n_a,n_d", SLOW_CASES, ids=[c[0] for c in SLOW_CASES])
 def test_generated_blueprints_are_built(tmp_path: Path, kind: str, seed: int, options: dict, n_a: int, n_d: int) -> None:
     from youbotsim.trial.runner import TrialConfig, run_trial
