@@ -34,7 +34,7 @@ from youbotsim.motion.navigation import (
     slew_limit,
     world_to_body_velocity,
 )
-from youbotsim.executor.executor import COST_MAP_MARGIN, PART_CLEARANCE
+from youbotsim.executor.executor import COST_MAP_MARGIN, PART_CLEARANCE, team_cost_map
 from youbotsim.motion.trajectory import BaseLimits
 from youbotsim.physics.scene import TeamConfig, TeamScene, build_team_scene
 
@@ -287,16 +287,8 @@ def tower_scene(tower: Blueprint) -> TeamScene:
 
 
 def _team_map(scene: TeamScene, blueprint: Blueprint, margin: float = COST_MAP_MARGIN) -> CostMap:
-    """The map a team navigates on: :func:`arena_cost_map` plus the executor's keep-outs
-    (``PART_CLEARANCE``) around the cache island and the structure's parts."""
-    cm = arena_cost_map(scene, margin=margin)
-    cm.add_box_obstacle(scene.cache.center, scene.cache.half_extents, inflate=PART_CLEARANCE)
-    for part in blueprint:
-        size = blueprint.type_of(part.id).size
-        yaw = 2.0 * math.atan2(part.pose.quaternion[3], part.pose.quaternion[0])
-        cm.add_box_obstacle(part.pose.position[:2], (0.5 * size[0], 0.5 * size[1]), yaw,
-                            inflate=PART_CLEARANCE)
-    return cm
+    """The map a team navigates on (:func:`youbotsim.executor.executor.team_cost_map`)."""
+    return team_cost_map(scene, blueprint, margin=margin)
 
 
 def test_arena_cost_map_zones_and_keep_out(tower: Blueprint, tower_scene: TeamScene) -> None:

@@ -41,7 +41,7 @@ import numpy as np
 
 from youbotsim import assets
 from youbotsim.blueprint import Blueprint, Pose, load_blueprint
-from youbotsim.executor.executor import COST_MAP_MARGIN, PART_CLEARANCE
+from youbotsim.executor.executor import team_cost_map
 from youbotsim.motion.ik import HOME_ARM, ArmIK, LinearToolMove, base_pose_from_fix, tool_target
 from youbotsim.motion.navigation import (
     ControlStatus,
@@ -50,7 +50,6 @@ from youbotsim.motion.navigation import (
     Navigator,
     NavObservation,
     PrecisionController,
-    arena_cost_map,
     obstacles_from_fixes,
     plan_path,
 )
@@ -73,16 +72,8 @@ def _median_us(fn, repeats: int) -> float:
 
 
 def team_map(scene: TeamScene, blueprint: Blueprint) -> CostMap:
-    """The map the trials navigate on, built as ``executor.executor.TeamExecutor`` builds it:
-    :func:`arena_cost_map` plus keep-outs around the cache island and the structure's parts."""
-    cm = arena_cost_map(scene, margin=COST_MAP_MARGIN)
-    cm.add_box_obstacle(scene.cache.center, scene.cache.half_extents, inflate=PART_CLEARANCE)
-    for part in blueprint:
-        size = blueprint.type_of(part.id).size
-        yaw = 2.0 * math.atan2(part.pose.quaternion[3], part.pose.quaternion[0])
-        cm.add_box_obstacle(part.pose.position[:2], (0.5 * size[0], 0.5 * size[1]), yaw,
-                            inflate=PART_CLEARANCE)
-    return cm
+    """The map the trials navigate on (:func:`youbotsim.executor.executor.team_cost_map`)."""
+    return team_cost_map(scene, blueprint)
 
 
 def drive(n_robots: int, t_max: float, seed: int) -> dict:

@@ -67,7 +67,7 @@ from youbotsim.motion.ik import ArmIK
 from youbotsim.motion.navigation import CostMap, NavGoal
 from youbotsim.motion.planar import angle_distance, backed_off
 from youbotsim.physics.network import Envelope
-from youbotsim.physics.scene import CacheSlot
+from youbotsim.physics.scene import CacheSlot, TeamScene
 from youbotsim.physics.world import RobotCommand, RobotObservation, World
 from youbotsim.skills.base import Navigate, Radio, RobotContext, Skill, SkillStatus, arena_cost_map
 from youbotsim.skills.handoff import HandoffCell, HandoffGiver, HandoffReceiver, handoff_outcome
@@ -121,6 +121,22 @@ class _Running:
     aborted: A.Result | None = None  #: the agent's Abort, honoured
 
 
+
+def team_cost_map(scene: TeamScene, blueprint: Blueprint, margin: float = COST_MAP_MARGIN,
+                  points: Sequence[tuple[float, float]] = ()) -> CostMap:
+    """The map the team navigates on: :func:`arena_cost_map` (free floor ``margin`` [m] around
+    the scene and ``points``) plus keep-outs of :data:`PART_CLEARANCE` around the cache island
+    and the structure's parts (the zones only make them expensive; a path through them pushes
+    parts)."""
+    cm = arena_cost_map(scene, margin=margin, points=points)
+    cm.add_box_obstacle(scene.cache.center, scene.cache.half_extents, inflate=PART_CLEARANCE)
+    for part in blueprint:
+        size = blueprint.type_of(part.id).size
+        yaw = 2.0 * math.atan2(part.pose.quaternion[3], part.pose.quaternion[0])
+        cm.add_box_obstacle(part.pose.position[:2], (0.5 * size[0], 0.5 * size[1]), yaw, inflate=PART_CLEARANCE)
+    return cm
+
+
 class TeamExecutor:
     """Runs the agents' activities as skills on the world's robots (see the module doc).
 
@@ -168,15 +184,7 @@ class TeamExecutor:
                              start_poses=scene.start_poses)
         #: where everything is (homes, cells, waiting poses; placement candidates)
         self.site = site
-        self.cost_map: CostMap = arena_cost_map(scene, margin=COST_MAP_MARGIN, points=site.points())
-        # the parts are obstacles the planner knows: the cache island and the structure's
-        # footprint (the zones only make them expensive; a path through them pushes parts)
-        self.cost_map.add_box_obstacle(scene.cache.center, scene.cache.half_extents, inflate=PART_CLEARANCE)
-        for part in blueprint:
-            size = blueprint.type_of(part.id).size
-            yaw = 2.0 * math.atan2(part.pose.quaternion[3], part.pose.quaternion[0])
-            self.cost_map.add_box_obstacle(part.pose.position[:2], (0.5 * size[0], 0.5 * size[1]), yaw,
-                                           inflate=PART_CLEARANCE)
+        self.cost_map: CostMap = team_cost_map(scene, blueprint, points=site.points())
         self.contexts: dict[str, RobotContext] = {}
         for k, name in enumerate(team.names):
             prio = 10.0 + k if name in team.assembly else float(k)
