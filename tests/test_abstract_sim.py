@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 from conftest import blueprint_file
 from youbotsim.sim.abstract import AbstractSim, SupplyEvent, Timing
+from youbotsim.scheduling.supply import parse_supply
 from youbotsim.team.agents import AgentConfig
 from youbotsim.blueprint import load_blueprint
 from youbotsim.physics.network import BernoulliLoss
@@ -216,11 +217,30 @@ def test_fetch_first_fetches_before_any_slot_and_completes():
         AgentConfig(delivery="whenever")
 
 
-def test_the_abstract_simulator_takes_only_timed_counted_supply_events():
+def test_the_abstract_simulator_refuses_a_timed_return_without_a_count():
     from youbotsim.errors import ConfigError
 
     bp = load_blueprint(SQUARE)
-    for ev in (SupplyEvent.after_first_placed("beam"), SupplyEvent.after_out(10.0, "beam", 2),
-               SupplyEvent.at(5.0, "beam", None)):
-        with pytest.raises(ConfigError, match="timed events"):
-            AbstractSim(bp, 1, 1, 0, supply_events=[ev])
+    with pytest.raises(ConfigError, match="return\\+S"):
+        AbstractSim(bp, 1, 1, 0, supply_events=[SupplyEvent.at(5.0, "beam", None)])
+
+
+@pytest.mark.parametrize("ret", [60.0, 240.0])
+def test_triggered_outage_as_in_a_physics_trial(ret):
+    """Table III's outage in the abstract simulator: the reds run out when the first red is
+    placed and the held-back reds come back ``ret`` s later; no red is placed in between, every
+    blue left is, and the parts held back are the ones that come back (the build completes with
+    the blueprint's supply)."""
+    bp = load_blueprint(blueprint_file("stairs"))
+    ev = parse_supply(f"red_cube:out_after_first_placed,return+{ret:g}", bp)
+    sim = AbstractSim(bp, 1, 1, 0, timing=Timing(speed=0.5, fetch=20.0, handoff=15.0, jitter=0.0), supply_events=ev)
+    r = sim.run()
+    assert r.completed and not r.violations
+    reds = [t for t, p, _ in r.placements if bp.part(p).type == "red_cube"]
+    blues = [t for t, p, _ in r.placements if bp.part(p).type == "blue_cube"]
+    (t_out, rule_out, n_out), (t_back, rule_back, n_back) = sim.supply_log
+    assert (rule_out, n_out) == ("red_cube:out_after_first_placed", 0) and t_out == reds[0]
+    assert rule_back == f"red_cube:return+{ret:g}" and t_back == pytest.approx(t_out + ret) and n_back >= 1
+    assert not [t for t in reds[1:] if t < t_back]
+    if ret == 240.0:  # the blue work left after the first red takes less than 240 s here
+        assert max(blues) < t_back

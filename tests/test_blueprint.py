@@ -123,28 +123,30 @@ def test_log_cabins_follow_the_agreed_geometry(name: str) -> None:
 
 
 def test_stairs_follow_the_agreed_geometry() -> None:
+    # Columns 0.060 m apart (blueprints/README.md, 'Reachability in the stairs'): more than the
+    # palm's reach from a cube's centre along x (0.025 m) plus its clearance (0.010 m) plus the
+    # neighbour's half width (0.020 m), so no cube is in the way of another one's placement.
     bp = load_blueprint(blueprint_file("stairs"))
     assert bp.type_counts() == {"blue_cube": 3, "red_cube": 3}
     columns: dict[float, list[Part]] = {}
     for p in bp:
         columns.setdefault(p.pose.position[0], []).append(p)
-    assert sorted(columns) == [-0.045, 0.0, 0.045]
-    for height, x in zip((1, 2, 3), (-0.045, 0.0, 0.045)):
+    assert sorted(columns) == [-0.06, 0.0, 0.06]
+    for height, x in zip((1, 2, 3), (-0.06, 0.0, 0.06)):
         col = sorted(columns[x], key=lambda p: p.pose.position[2])
         assert len(col) == height
         for k, p in enumerate(col):
             assert math.isclose(p.pose.position[2], 0.020 + 0.040 * k) and p.pose.position[1] == 0.0
             assert p.type == ("red_cube" if k == height - 1 else "blue_cube")
             assert p.depends_on == ((col[k - 1].id,) if k else ())
-    # No G_r edge from a red cube to a blue one: with the reds out every blue stays placeable.
-    for u, v in bp.gr_edges():
-        assert not (bp.type_of(u).name == "red_cube" and bp.type_of(v).name == "blue_cube")
-    # The derived rule: cube (column c, level k) before cube (c +- 1, k + 1).
-    level = {p.id: round((p.pose.position[2] - 0.02) / 0.04) for p in bp}
-    col_of = {p.id: round(p.pose.position[0] / 0.045) for p in bp}
-    expected = {(u.id, v.id) for u in bp for v in bp
-                if abs(col_of[u.id] - col_of[v.id]) == 1 and level[v.id] == level[u.id] + 1}
-    assert set(bp.gr_edges()) == expected
+    # The gap between columns exceeds what the palm rule needs, so G_r is empty: no edge at all,
+    # in particular none from a red cube to a blue one (with the reds out every blue stays
+    # placeable).
+    from youbotsim.generate.reach import PALM_CLEARANCE, default_reach_model
+
+    gap = 0.06 - 0.04
+    assert gap > default_reach_model().palm_half[0] - 0.02 + PALM_CLEARANCE
+    assert bp.gr_edges() == []
 
 
 def test_airplane_meets_the_brief() -> None:

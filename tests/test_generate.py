@@ -1,5 +1,5 @@
 """The blueprint generator: every kind validates, one seed gives one file, G_p is the support
-geometry, G_r follows the reach rule (which reproduces the shipped stairs' edges), every part
+geometry, G_r follows the reach rule (which gives the shipped stairs none and 5 mm-apart columns four edges), every part
 has a free placement station, and the CLI writes files ``youbotsim validate`` accepts."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from youbotsim.blueprint import load_blueprint, parse_blueprint, support_relations
+from youbotsim.blueprint import Pose, load_blueprint, parse_blueprint, support_relations
 from youbotsim.cli.main import main
 from youbotsim.errors import ConfigError
 from youbotsim.generate import KINDS, generate, site_gap, to_yaml
@@ -45,12 +45,18 @@ def test_one_seed_one_file(kind: str) -> None:
     assert to_yaml(generate(kind, 12)) != a
 
 
-def test_reach_rule_reproduces_the_shipped_stairs() -> None:
+def test_reach_rule_on_the_shipped_stairs_and_on_close_columns() -> None:
     shipped = load_blueprint(blueprint_file("stairs"))
     bare = dataclasses.replace(shipped, parts=tuple(dataclasses.replace(p, reach_first=()) for p in shipped.parts))
     derived = palm_edges(bare)
     assert reach_first(bare) == derived  # the stations add nothing to the shipped stairs
     assert {v: sorted(us) for v, us in derived.items()} == {p.id: sorted(p.reach_first) for p in shipped if p.reach_first}
+    assert derived == {}  # columns 20 mm apart: the palm (5 mm beyond a cube's faces) keeps 15 mm
+    # the same stairs with columns 5 mm apart: (c, k) before (c +- 1, k + 1), four edges
+    close = dataclasses.replace(bare, parts=tuple(
+        dataclasses.replace(p, pose=Pose.from_yaw((0.75 * p.pose.position[0], 0.0, p.pose.position[2]), 0.0))
+        for p in bare.parts))
+    assert palm_edges(close) == {"s2_top": ["s1_top", "s3_base0"], "s3_base1": ["s2_base"], "s3_top": ["s2_top"]}
 
 
 def test_log_cabins_need_no_reach_edges_but_stacked_walls_do() -> None:

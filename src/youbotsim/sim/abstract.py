@@ -130,9 +130,11 @@ class AbstractSim:
         seed: seed of the run's generator.
         config: agents' scheduler options.
         timing: durations.
-        supply_events: cache count changes over time: timed events
-            (:meth:`SupplyEvent.at`) with a count; at ``time`` the cache holds ``count`` parts
-            of the type (0: extinguished).
+        supply_events: cache count changes: timed events (:meth:`SupplyEvent.at`) with a
+            count (at ``time`` the cache holds ``count`` parts of the type; 0: extinguished),
+            and the triggered ones of :mod:`youbotsim.scheduling.supply` as in a physics
+            trial: ``out_after_first_placed`` (when the first part of the type is placed) and
+            ``return+S`` (S after the type ran out, the parts held back come back).
         failures: robot name -> time at which it stops dead.
         cache_xy: cache location [m] (default: 1 m beyond the structure's -y edge, centred in x).
         latency: network latency model (default uniform 0.01 ... 0.05).
@@ -190,9 +192,16 @@ class AbstractSim:
         for ev in supply_events:
             if ev.part_type not in blueprint.part_types:
                 raise ConfigError("supply", ev.part_type, "is not a part type of the blueprint")
-            if ev.trigger is not SupplyTrigger.AT_TIME or ev.count is None:
-                raise ConfigError("supply", ev.describe(), "the abstract simulator takes timed events with a count (N@T)")
-        self.supply_events = sorted(supply_events, key=lambda e: e.time)
+            if ev.trigger is SupplyTrigger.AT_TIME and ev.count is None:
+                raise ConfigError("supply", ev.describe(), "a timed event needs a count here (N@T); "
+                                  "'return' is relative to an outage (return+S)")
+        self.supply_events = sorted((e for e in supply_events if e.trigger is SupplyTrigger.AT_TIME), key=lambda e: e.time)
+        #: the triggered events (``FIRST_PLACED``, ``AFTER_OUT``) not fired yet, in the order given
+        self._triggered: list[SupplyEvent] = [e for e in supply_events if e.trigger is not SupplyTrigger.AT_TIME]
+        #: parts of a type held back while it is out of stock (they come back with ``return``)
+        self._withheld: dict[str, int] = {}
+        #: the supply changes as applied: (time, rule, parts available)
+        self.supply_log: list[tuple[float, str, int]] = []
         self.failures = dict(failures or {})
         for r in self.failures:
             if r not in self.agents:
@@ -298,7 +307,10 @@ class AbstractSim:
             dur = tm.handoff
         elif isinstance(act, Return):
             kind = "return"
-            self._set_cache(act.part_type, self.cache[act.part_type] + 1, now)
+            if act.part_type in self._withheld:  # out of stock: the part is held back too
+                self._withheld[act.part_type] += 1
+            else:
+                self._set_cache(act.part_type, self.cache[act.part_type] + 1, now)
             dur, holding = self._jit(tm.fetch), False
         elif isinstance(act, Place):
             kind = "place"
@@ -326,11 +338,40 @@ class AbstractSim:
         if before != after:
             self.net.send(CACHE, None, SupplyChange(CACHE, part_type, after), now)
 
+    def _supply_change(self, ev: SupplyEvent, now: float) -> None:
+        """Apply one supply event at ``now``: ``count`` 0 holds the type's parts back, ``None``
+        gives them back; a type that runs out schedules its ``AFTER_OUT`` events."""
+        t = ev.part_type
+        if ev.count == 0:
+            self._withheld[t] = self._withheld.get(t, 0) + self.cache[t]
+            count = 0
+        elif ev.count is None:
+            count = self.cache[t] + self._withheld.pop(t, 0)
+        else:  # an explicit count replaces whatever was held back
+            self._withheld.pop(t, None)
+            count = ev.count
+        self._set_cache(t, count, now)
+        self.supply_log.append((now, ev.describe(), count))
+        if count == 0:
+            for e in list(self._triggered):
+                if e.trigger is SupplyTrigger.AFTER_OUT and e.part_type == t:
+                    self._triggered.remove(e)
+                    self._push(now + e.time, "supply", (e,))
+
+    def _fire_first_placed(self, part: str, now: float) -> int:
+        """Apply the ``FIRST_PLACED`` events of ``part``'s type; returns how many fired."""
+        t = self.blueprint.part(part).type
+        due = [e for e in self._triggered if e.trigger is SupplyTrigger.FIRST_PLACED and e.part_type == t]
+        for e in due:
+            self._triggered.remove(e)
+            self._supply_change(e, now)
+        return len(due)
+
     # ------------------------------------------------------------ main loop
     def run(self) -> SimResult:
         """Run until every part is placed or ``t_max``."""
         for ev in self.supply_events:
-            self._push(ev.time, "supply", (ev.part_type, ev.count))
+            self._push(ev.time, "supply", (ev,))
         for r, t in sorted(self.failures.items()):
             self._push(t, "fail", (r,))
         self._push(0.0, "sample", ())
@@ -340,7 +381,7 @@ class AbstractSim:
         n = len(self.blueprint)
         now = 0.0
         progress = 0.0
-        pending_supply = len(self.supply_events)
+        pending_supply = len(self.supply_events) + len(self._triggered)
         while True:
             t_net = self.net.next_time()
             t_ev = self._events[0][0] if self._events else math.inf
@@ -367,13 +408,14 @@ class AbstractSim:
                     break
                 if len(self.placed) != before:
                     progress = now
+                    pending_supply -= self._fire_first_placed(self.result.placements[-1][1], now)
             elif kind == "tick":
                 name, t = payload
                 if name not in self.dead and self._tick_at.get(name) == t:
                     self._tick_at.pop(name, None)
                     self._apply(name, self.agents[name].on_tick(now), now)
             elif kind == "supply":
-                self._set_cache(payload[0], int(payload[1]), now)
+                self._supply_change(payload[0], now)
                 pending_supply -= 1
                 progress = now
             elif kind == "status":
