@@ -116,3 +116,24 @@ def test_handoffs_on_the_floor_are_counted_apart(tmp_path: Path) -> None:
     assert rep.rows[0]["ours_n"] == 4  # the square's beams only
     n_floor = sum(len(r["handoffs"]["list"]) for r in recs)
     assert f"of {n_floor} cubes handed over on the floor" in rep.markdown
+
+
+def test_outage_return_sweep_report(tmp_path: Path) -> None:
+    """experiments/outage_return.yaml: a control and four outage groups; per outage group the
+    difference to the control (the fake trial adds exactly 30 s in an outage), Welch's test and
+    the placement orders."""
+    from youbotsim.experiments.outage import is_outage_sweep
+
+    exp, recs = _records(tmp_path, "outage_return", trials=4)
+    assert is_outage_sweep(exp) and not is_outage_sweep(E.load_experiment(E.experiment_path("table3")))
+    rep = R.build_report("outage_return", tmp_path, trials=4, write=True)
+    diffs = {r["group"]: r for r in rep.rows if r["metric"] == "outage_minus_control_s"}
+    assert sorted(diffs) == ["return120", "return180", "return240", "return60"]
+    for r in diffs.values():  # every part placed in trials 0..3 (as Table III counts them): +30 s
+        assert r["ours_mean"] == pytest.approx(30.0) and r["ours_n"] == 4
+        assert r["ours_ci_low"] < 30.0 < r["ours_ci_high"] and r["met"] == "no"  # 30 s > 5 % of 375 s
+    p = {r["group"]: r for r in rep.rows if r["metric"] == "welch_p_runtime_s"}
+    # t = 30 / (12.91 * sqrt(2 / 4)) = 3.29 with 6 degrees of freedom: p = 0.017
+    assert p["return60"]["ours_mean"] == pytest.approx(0.0167, abs=0.002) and p["return60"]["met"] == "no"
+    assert "BBBRRR ×4" in rep.markdown and "return+120" in rep.markdown and "Welch" in rep.markdown
+    assert (tmp_path / "outage_return.md").is_file() and (tmp_path / "outage_return.csv").is_file()

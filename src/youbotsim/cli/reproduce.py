@@ -1,6 +1,7 @@
 """``youbotsim reproduce NAME --out DIR``: the paper's tables and Fig. 6, side by side with ours.
 
-NAME is one of ``table1``, ``table2``, ``table3``, ``handoffs``, ``fig6`` or ``all``. The trials
+NAME is one of ``table1``, ``table2``, ``table3``, ``handoffs``, ``fig6``, ``outage_return``
+(Table III's claim over a range of return times; not part of ``all``) or ``all``. The trials
 of each experiment (``experiments/NAME.yaml``) run in a process pool with a progress bar; each
 trial's record is written to ``DIR/records/<experiment>/<trial>.json`` as it finishes, and a
 run started again does only the missing trials. Then ``DIR/NAME.md`` and ``DIR/NAME.csv`` are
@@ -24,7 +25,7 @@ from youbotsim.errors import ConfigError
 
 _positive_int = int_at_least(1)
 
-NAMES = ("table1", "table2", "table3", "handoffs", "fig6", "all")
+NAMES = ("table1", "table2", "table3", "handoffs", "fig6", "outage_return", "all")
 
 
 def add_executor_arguments(p: argparse.ArgumentParser) -> None:

@@ -518,8 +518,14 @@ def build_report(name: str, out_dir: str | os.PathLike[str], *, trials: int | No
     command = command or f"youbotsim reproduce {name} --out {root}"
     if exp.kind == "trials":
         recs = load_records(records_dir, exp.name, trial_specs(exp, trials))
-        report = (derive_table3(exp, recs, paper, command) if exp.name == "table3" or len(exp.groups) == 2
-                  else derive_team_table(exp, recs, paper, command))
+        from youbotsim.experiments.outage import derive_outage_sweep, is_outage_sweep
+
+        if is_outage_sweep(exp):
+            report = derive_outage_sweep(exp, recs, command)
+        elif exp.name == "table3" or len(exp.groups) == 2:
+            report = derive_table3(exp, recs, paper, command)
+        else:
+            report = derive_team_table(exp, recs, paper, command)
     elif exp.kind == "aggregate":
         by_exp = {}
         for src in exp.of:
