@@ -15,6 +15,7 @@ blueprint: ../blueprints/stairs.yaml
 team: {assembly: 1, delivery: 1}
 calibration: calibration.yaml
 seed: 300
+report: outage_sweep
 groups:
   - {name: control, trials: 10}
   - {name: return60, trials: 10, supply: ["red_cube:out_after_first_placed,return+60"]}

@@ -244,3 +244,15 @@ def test_ray_executor(tmp_path: Path) -> None:
     assert len(s.ran) == 3
     assert json.loads((tmp_path / "exp" / "trial-00.json").read_text())["runtime_s"] == 310.0
     assert "boom" in json.loads((tmp_path / "exp" / "trial-01.json").read_text())["failure"]
+
+
+@pytest.mark.parametrize("extra, field", [("report: sweep\n", "report"),
+                                          ("report: outage_sweep\n", "groups")])
+def test_report_key_is_checked(tmp_path: Path, extra: str, field: str) -> None:
+    """``report`` takes '' or outage_sweep; an outage sweep needs a group named control."""
+    cfg = tmp_path / "x.yaml"
+    cfg.write_text(f"name: x\nblueprint: {blueprint_file('stairs')}\n{extra}"
+                   "groups:\n  - {name: a, trials: 1}\n  - {name: b, trials: 1, supply: ['red_cube:out@10']}\n")
+    with pytest.raises(ConfigError) as exc:
+        E.load_experiment(cfg)
+    assert exc.value.key == field

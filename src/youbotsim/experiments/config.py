@@ -17,6 +17,7 @@ Config format (``kind: trials``, the default)::
     set: {}                           # optional: more `--set` pairs (win over calibration)
     seed: 100                         # trial i of group k gets seed + 1000 k + i
     max_time: 1800                    # optional: simulated time limit per trial [s]
+    report: outage_sweep              # optional: a control group against each other group
     groups:                           # one or more groups of trials
       - {name: trial, trials: 10}
       - {name: outage, trials: 3, supply: ["red_cube:out_after_first_placed,return+180"],
@@ -44,6 +45,8 @@ from youbotsim.experiments.specs import TrialSpec, trial_specs
 #: the reproductions ``youbotsim reproduce`` knows, in the order ``all`` runs them
 REPRODUCTIONS = ("table1", "table2", "table3", "handoffs", "fig6")
 KINDS = ("trials", "aggregate", "activity_chart")
+#: values of a ``trials`` config's ``report`` key ("": by the groups' shape)
+REPORTS = ("", "outage_sweep")
 
 
 @dataclass(frozen=True)
@@ -84,6 +87,9 @@ class Experiment:
         max_time: simulated time limit per trial [s] (None: the trial's default).
         of: the experiments an aggregate or chart is derived from.
         trial: index of the charted trial (``activity_chart``).
+        report: how its table is derived (``trials``): ``""`` by its shape (two groups: Table
+            III's control against outage, else a team table), ``outage_sweep``: a ``control``
+            group against each other group (:mod:`youbotsim.experiments.outage`).
     """
 
     name: str
@@ -101,6 +107,7 @@ class Experiment:
     max_time: float | None = None
     of: tuple[str, ...] = ()
     trial: int = 0
+    report: str = ""
 
     def total_trials(self) -> int:
         """The number of trials over all groups."""
@@ -157,7 +164,8 @@ def _set_pairs(src: str, key: str, v: Any) -> tuple[tuple[str, str], ...]:
 
 
 _TOP_KEYS = {
-    "trials": {"name", "title", "paper", "blueprint", "team", "calibration", "set", "seed", "max_time", "groups", "kind"},
+    "trials": {"name", "title", "paper", "blueprint", "team", "calibration", "set", "seed", "max_time", "groups", "kind",
+               "report"},
     "aggregate": {"name", "title", "paper", "kind", "of"},
     "activity_chart": {"name", "title", "paper", "kind", "of", "trial"},
 }
@@ -247,9 +255,14 @@ def _trials_experiment(p: Path, data: dict[str, Any], name: str, title: str, pap
         calibration = repo_relative(cal_path)
     overrides = overrides + _set_pairs(src, "set", data.get("set"))
     groups = _groups(src, data.get("groups", [{"name": "trial", "trials": 1}]))
+    report = data.get("report", "")
+    if report not in REPORTS:
+        raise ConfigError(src, "report", f"must be one of {', '.join(repr(r) for r in REPORTS)}, got {report!r}")
+    if report == "outage_sweep" and ("control" not in [g.name for g in groups] or len(groups) < 2):
+        raise ConfigError(src, "groups", "an outage_sweep needs a group named 'control' and at least one other")
     return Experiment(name=name, file=src, kind="trials", title=title, paper=paper, blueprint=repo_relative(bp_path),
                       n_assembly=n_a, n_delivery=n_d, seed=seed, overrides=overrides, calibration=calibration,
-                      groups=groups, max_time=None if max_time is None else float(max_time))
+                      groups=groups, max_time=None if max_time is None else float(max_time), report=report)
 
 
 def _groups(src: str, groups_raw: Any) -> tuple[Group, ...]:

@@ -1,6 +1,6 @@
 """The outage sweep: Table III's claim over a range of return times (``experiments/outage_return.yaml``).
 
-An experiment with a ``control`` group and several outage groups (each with its own supply
+An experiment (``report: outage_sweep``) with a ``control`` group and outage groups (each with its own supply
 rules, e.g. ``red_cube:out_after_first_placed,return+120``). For each outage group against the
 control: the runtime difference [s] with its 95 % CI and Welch's unequal-variance t-test, the
 utilizations, how long the reds were out and what the assembly robot placed meanwhile, and the
@@ -21,10 +21,8 @@ from youbotsim.experiments.records import completed, robots_by_role
 
 
 def is_outage_sweep(exp: Experiment) -> bool:
-    """A ``control`` group and at least two other groups, each of which has supply rules."""
-    names = [g.name for g in exp.groups]
-    others = [g for g in exp.groups if g.name != "control"]
-    return "control" in names and len(others) >= 2 and all(g.supply for g in others)
+    """The config asks for this report (``report: outage_sweep``)."""
+    return exp.report == "outage_sweep"
 
 
 def _util(recs: Sequence[Mapping[str, Any]], role: str) -> list[float]:

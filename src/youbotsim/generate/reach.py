@@ -8,7 +8,7 @@ Two rules, both from the robot model:
   than part ``u``'s and whose footprint comes within :data:`PALM_CLEARANCE` of that palm
   blocks ``u`` once placed: ``u`` must go first, a G_r edge ``u -> v`` (``u`` in
   ``v.reach_first``). Edges already implied by G_p and by the edges kept so far are left out
-  (the shipped stairs' four edges come out exactly). Every such edge runs from a lower top to
+  (stairs with columns 5 mm apart get "(c, k) before (c +- 1, k + 1)"; the shipped stairs, 20 mm apart, none). Every such edge runs from a lower top to
   a higher one, as every G_p edge does, so they close no cycle.
 - *Stations* (:func:`station_edges`): the placement candidates of :mod:`youbotsim.site` (the
   IK the place skill executes with, the navigation keep-outs, the base footprint against
