@@ -39,6 +39,18 @@ def test_reproduce_all_writes_every_table(tmp_path: Path, fake_physics: None, ca
     assert (out / "table2.md").is_file()
 
 
+def test_reproduce_outage_return(tmp_path: Path, fake_physics: None, capsys: pytest.CaptureFixture) -> None:
+    """``reproduce outage_return`` runs the sweep (not part of ``all``) and writes its report."""
+    assert "outage_return" not in E.REPRODUCTIONS
+    out = tmp_path / "o"
+    assert main(["reproduce", "outage_return", "--out", str(out), "--trials", "2", "--quiet"]) == 0
+    assert "10 trials run" in capsys.readouterr().out
+    md = (out / "outage_return.md").read_text()
+    assert "return+240" in md and "Welch" in md and "BBBRRR" in md
+    rec = json.loads((out / "records" / "outage_return" / "return120-01.json").read_text())
+    assert rec["spec"]["supply"] == ["red_cube:out_after_first_placed,return+120"]
+
+
 def test_report_only_and_more_trials_reuse(tmp_path: Path, fake_physics: None, capsys: pytest.CaptureFixture) -> None:
     out = tmp_path / "r"
     assert main(["reproduce", "table1", "--out", str(out), "--trials", "1", "--quiet"]) == 0
