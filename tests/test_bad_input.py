@@ -125,6 +125,14 @@ CASES = [
     Case("run-set-max-time", ("run", SQUARE, "--set", "trial.max_time=1e12", "--out", "r"), ("trial.max_time",)),
     Case("run-video-dir", ("run", SQUARE, "--video", "--out", "vd"), ("--out", "trial.mp4")),
     Case("run-delivery-zero", ("run", SQUARE, "--delivery", "0", "--out", "r"), ("--delivery",)),
+    # -- video (from a trial's state log)
+    Case("video-no-log", ("video", ".", "--out", "v.mp4"), ("states.npz", "no state log")),
+    Case("video-not-a-log", ("video", "afile", "--out", "v.mp4"), ("afile",)),
+    Case("video-size", ("video", ".", "--out", "v.mp4", "--size", "1281x7"), ("--size",)),
+    Case("video-size-huge", ("video", ".", "--out", "v.mp4", "--size", "4000x4000"), ("--size",)),
+    Case("video-fps-zero", ("video", ".", "--out", "v.mp4", "--fps", "0"), ("--fps",)),
+    Case("video-jobs-zero", ("video", ".", "--out", "v.mp4", "--jobs", "0"), ("--jobs",)),
+    Case("video-from-negative", ("video", ".", "--out", "v.mp4", "--from", "-3"), ("--from",)),
     # -- handoff
     Case("handoff-seed-negative", ("handoff", "--seed", "-1"), ("--seed",)),
     Case("handoff-no-seed", ("handoff",), ("--seed",)),

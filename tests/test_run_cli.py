@@ -54,7 +54,12 @@ def test_short_run_writes_record_and_video(tmp_path, capsys):
     assert rec["parameters"]["trial"]["video_fps"] == 2.0
     video = out / "trial.mp4"
     assert video.exists() and video.stat().st_size > 1000
-    assert rec["wall"]["video_frames"] == 25  # 0 ... 12 s at 2 frames per simulated second
+    import imageio.v2 as imageio
+
+    reader = imageio.get_reader(str(video))
+    assert sum(1 for _ in reader) == 25  # 0 ... 12 s at 2 frames per simulated second, from the log
+    reader.close()
+    assert (out / "states.npz").stat().st_size > 1000  # the state log it was rendered from
     line = capsys.readouterr().out.strip()
     assert "failure: time limit" in line and len(line.splitlines()) == 1
 

@@ -29,7 +29,7 @@ from youbotsim.blueprint import Blueprint
 from youbotsim.errors import ConfigError
 from youbotsim.scheduling.supply import SupplyEvent, SupplyTrigger, parse_supply
 from youbotsim.trial.config import ParamValue, TrialConfig, resolve_parameters
-from youbotsim.trial.loop import Extent, FrameSink, SinkFactory, Trial
+from youbotsim.trial.loop import Trial
 from youbotsim.trial.record import TrialRecord
 from youbotsim.trial.schedule import Failure, parse_failure
 
@@ -59,6 +59,7 @@ def make(
     max_time: float | None = None,
     video: str | os.PathLike[str] | None = None,
     on_step: Callable[[Any], None] | None = None,
+    log_states: bool = False,
 ) -> Trial:
     """Build a trial, checked and ready to :meth:`~Trial.run` or :meth:`~Trial.step`.
 
@@ -74,7 +75,10 @@ def make(
         params: parameter name -> value (``"grip_force": 8.0``, ``"network.latency_s": 0.5``,
             ``"assembly.arm_speed_scale": 0.3``, ``"trial.stall_timeout": 120.0``, ...).
         max_time: simulated time limit [s] (default 1800).
-        video: write an MP4 of the whole scene from above to this file.
+        video: write an MP4 of the trial to this file when it ends, rendered from its state log
+            (the overview camera, labels and events; :mod:`youbotsim.viz.replay_video`).
+        log_states: keep the trial's state log (``trial.state_log`` once it ended; implied by
+            ``video``); ``trial.state_log.save(path)`` writes it.
         on_step: called with the executor after every control period (until the end or
             the structure's completion).
 
@@ -89,12 +93,12 @@ def make(
     kwargs = {} if max_time is None else {"max_time": _seconds(max_time)}
     config = TrialConfig(bp, assembly, delivery, seed, events, stops, tuple(dict(params or {}).items()), **kwargs)
     resolve_parameters(config, source="params")
-    sink = None
+    on_end = None
     if video is not None:
         if not str(video).lower().endswith(".mp4"):
             raise ConfigError("video", None, f"must name a .mp4 file, got {str(video)!r}")
-        sink = _video(Path(video))
-    return Trial(config, video=sink, on_step=on_step)
+        on_end = _video(Path(video))
+    return Trial(config, on_step=on_step, log_states=log_states or video is not None, on_end=on_end)
 
 
 def _counts_ok(*counts: Any) -> bool:
@@ -115,16 +119,16 @@ def _failure(spec: Failure | str | tuple[str, float], names: tuple[str, ...] | N
     return Failure(*spec)
 
 
-def _video(path: Path) -> SinkFactory:
-    """A factory of the trial's video recorder: the whole team from above
-    (:func:`~youbotsim.viz.render.overhead_camera`), sim time on screen."""
+def _video(path: Path) -> Callable[[Trial], None]:
+    """Renders the ended trial's video from its state log (the trial's ``video_fps``,
+    ``video_speed``, ``video_size``; the overview camera)."""
 
-    def build(model: Any, extent: Extent, config: TrialConfig) -> FrameSink:
-        from youbotsim.viz.render import overhead_camera
-        from youbotsim.viz.video import VideoRecorder
+    def render(trial: Trial) -> None:
+        from youbotsim.viz.replay_video import VideoSpec, render_video
 
-        w, h = config.video_size
-        return VideoRecorder(model, path, config.video_fps, w, h, speed=config.video_speed,
-                             camera=overhead_camera(model, extent, w, h), multisamples=0)
+        assert trial.state_log is not None
+        cfg = trial.config
+        w, h = cfg.video_size
+        render_video(trial.state_log, path, VideoSpec(width=w, height=h, fps=cfg.video_fps, speed=cfg.video_speed))
 
-    return build
+    return render

@@ -29,6 +29,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "view": ("view", "open MuJoCo's interactive viewer on a team scene"),
     "handoff": ("handoff", "run one robot-to-robot handoff on the physics"),
     "run": ("run", "run one assembly trial on the physics"),
+    "video": ("video", "render a video of a recorded trial from its state log"),
     "reproduce": ("reproduce", "reproduce the paper's tables and figures"),
     "sweep": ("sweep", "parameter sweeps the paper could not do"),
 }

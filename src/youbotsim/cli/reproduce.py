@@ -28,7 +28,8 @@ NAMES = ("table1", "table2", "table3", "handoffs", "fig6", "all")
 
 
 def add_executor_arguments(p: argparse.ArgumentParser) -> None:
-    """``--jobs``, ``--executor``, ``--ray-address``, ``--force``, ``--quiet`` (shared with sweep)."""
+    """``--jobs``, ``--executor``, ``--ray-address``, ``--force``, ``--quiet``, ``--no-states``
+    (shared with sweep)."""
     p.add_argument("--jobs", type=bounded_int("jobs"), default=None, metavar="J",
                    help=help_with_bound("trials run at once in local worker processes (default: all cores)", "jobs"))
     p.add_argument("--executor", choices=("local", "ray"), default="local",
@@ -37,6 +38,9 @@ def add_executor_arguments(p: argparse.ArgumentParser) -> None:
                    help="passed to ray.init(address=...) (default: start a local Ray)")
     p.add_argument("--force", action="store_true", help="rerun trials that already have a record")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--no-states", action="store_true",
+                   help="do not keep each trial's state log (records/<experiment>/<trial>.states.npz, about "
+                        "0.5-2 MB a trial, what youbotsim video renders); for large sweeps")
 
 
 def check_executor(args: argparse.Namespace) -> None:
@@ -84,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.report_only:
         summary = run_trials(specs, out / "records", jobs=args.jobs, executor=args.executor,
                              ray_address=args.ray_address, progress=not args.quiet, desc=args.name,
-                             force=args.force)
+                             force=args.force, states=not args.no_states)
         sys.stdout.write(f"{len(summary.ran)} trials run, {len(summary.skipped)} reused, "
                          f"{len(summary.failed)} failed ({len(summary.crashed)} crashed) in {summary.wall_time:.1f} s\n")
     for name in names:

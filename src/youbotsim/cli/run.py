@@ -1,8 +1,10 @@
 """``youbotsim run BLUEPRINT``: one assembly trial of the decentralized team on the physics.
 
 A thin shell over :func:`youbotsim.make`: ``BLUEPRINT`` is a shipped name (``square``) or a
-file. Writes ``DIR/record.json`` (schema: :mod:`youbotsim.trial.record`) and, with ``--video``,
-``DIR/trial.mp4``. Prints one line with the outcome. Exit code 0 when the structure was
+file. Writes ``DIR/record.json`` (schema: :mod:`youbotsim.trial.record`), the state log
+``DIR/states.npz`` (:mod:`youbotsim.trial.statelog`; ``--no-states`` skips it) and, with
+``--video``, ``DIR/trial.mp4`` rendered from that log (as ``youbotsim video DIR`` renders it).
+Prints one line with the outcome. Exit code 0 when the structure was
 completed and stands, 1 when the trial failed, 2 on bad input.
 
 Examples::
@@ -22,6 +24,10 @@ from pathlib import Path
 from youbotsim.cli.args import bounded_float, bounded_int, help_with_bound
 from youbotsim.limits import SIM_TIME_MAX
 
+#: the state log's name in DIR (:data:`youbotsim.trial.statelog.LOG_NAME`; not imported here:
+#: building the command line imports every command module)
+LOG_NAME = "states.npz"
+
 _robots = bounded_int("robots_per_role")
 
 
@@ -34,7 +40,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=bounded_int("seed"), default=0, metavar="S",
                    help=help_with_bound("the trial's seed (default 0)", "seed"))
     p.add_argument("--out", required=True, metavar="DIR", help="output folder for record.json (and trial.mp4)")
-    p.add_argument("--video", action="store_true", help="also write DIR/trial.mp4 (the whole scene from above, sim time shown)")
+    p.add_argument("--video", action="store_true",
+                   help="also write DIR/trial.mp4, rendered from the state log (the overview camera, labels, "
+                        "events; youbotsim video DIR renders other views)")
+    p.add_argument("--no-states", action="store_true",
+                   help="do not write the state log DIR/states.npz (without it no video can be made later)")
     p.add_argument(
         "--supply", action="append", default=[], metavar="TYPE:EVENTS",
         help="supply change, e.g. red_cube:out_after_first_placed,return+180 "
@@ -68,22 +78,36 @@ def run(args: argparse.Namespace) -> int:
     check_output_file(out / "record.json", "--out")
     if args.video:
         check_output_file(out / "trial.mp4", "--out", ".mp4")
+    if not args.no_states:
+        check_output_file(out / LOG_NAME, "--out", ".npz")
     try:
         trial = ys.make(args.blueprint, assembly=args.assembly, delivery=args.delivery, seed=args.seed,
                         supply=args.supply, failures=args.fail, params=pairs,
-                        max_time=args.max_time, video=out / "trial.mp4" if args.video else None)
+                        max_time=args.max_time, log_states=args.video or not args.no_states)
     except ConfigError as exc:
         if exc.source != "params":
             raise
         raise ConfigError("--set", exc.key, exc.message) from None
     rec = run_with_progress(trial, f"run {trial.blueprint.name}")
     rec.write(out / "record.json")
+    states = video = ""
+    if trial.state_log is not None and not args.no_states:
+        trial.state_log.save(out / LOG_NAME)
+        states = f"; states {out / LOG_NAME}"
+    if args.video and trial.state_log is not None:
+        from youbotsim.viz.replay_video import VideoSpec, render_video
+
+        cfg = trial.config
+        res = render_video(trial.state_log, out / "trial.mp4", VideoSpec(
+            width=cfg.video_size[0], height=cfg.video_size[1], fps=cfg.video_fps, speed=cfg.video_speed),
+            progress=True)
+        video = f"; video {res.path} ({res.frames} frames)"
     util = ", ".join(f"{r.name} ({r.role}) {100 * r.utilization:.1f} %" for r in rec.robots)
     h = rec.handoffs
     status = "success" if rec.success else f"failure: {rec.failure}"
     sys.stdout.write(
         f"{trial.blueprint.name} {args.assembly}+{args.delivery} seed {args.seed}: {status}; "
         f"runtime {rec.runtime_s:.1f} s; handoffs {h.successes}/{h.attempts}; utilization {util}; "
-        f"record {out / 'record.json'}\n"
+        f"record {out / 'record.json'}{states}{video}\n"
     )
     return 0 if rec.success else 1

@@ -482,7 +482,8 @@ def run(args: argparse.Namespace) -> int:
     check_output_dir(out, "--out")  # records and tables: before any trial runs
     if not args.report_only:
         summary = run_trials(specs, records_dir, jobs=args.jobs, executor=args.executor, ray_address=args.ray_address,
-                             progress=not args.quiet, desc=f"sweep {args.name}", force=args.force)
+                             progress=not args.quiet, desc=f"sweep {args.name}", force=args.force,
+                             states=not args.no_states)
         sys.stdout.write(f"{len(summary.ran)} trials run, {len(summary.skipped)} reused, "
                          f"{len(summary.failed)} failed ({len(summary.crashed)} crashed) in {summary.wall_time:.1f} s\n")
     records = load_records(records_dir, specs[0].experiment, specs)

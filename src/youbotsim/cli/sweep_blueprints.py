@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     summary, paths = run_blueprint_sweep(
         count, seed, args.out, calibration=cal, big=args.big, max_time=args.max_time or MAX_TIME, jobs=args.jobs,
         executor=args.executor, ray_address=args.ray_address, progress=not args.quiet, force=args.force,
-        report_only=args.report_only, command=command)
+        report_only=args.report_only, command=command, states=not args.no_states)
     if summary is not None:
         sys.stdout.write(f"{len(summary.ran)} trials run, {len(summary.skipped)} reused, "
                          f"{len(summary.failed)} failed ({len(summary.crashed)} crashed) in {summary.wall_time:.1f} s\n")

@@ -186,7 +186,8 @@ def _reason(row: Mapping[str, Any]) -> str:
 def run_blueprint_sweep(count: int, seed: int, out: str | os.PathLike[str], *, calibration: Sequence[tuple[str, str]] = (),
                         big: bool = True, max_time: float | None = MAX_TIME, jobs: int | None = None,
                         executor: str = "local", ray_address: str | None = None, progress: bool = True,
-                        force: bool = False, report_only: bool = False, command: str = "") -> tuple[Any, list[Path]]:
+                        force: bool = False, report_only: bool = False, command: str = "",
+                        states: bool = True) -> tuple[Any, list[Path]]:
     """Generate, run and tabulate (module docstring). Returns (the run summary or None, the table files)."""
     from youbotsim.experiments.pool import run_trials
 
@@ -196,6 +197,6 @@ def run_blueprint_sweep(count: int, seed: int, out: str | os.PathLike[str], *, c
     summary = None
     if not report_only:
         summary = run_trials(specs, records_dir, jobs=jobs, executor=executor, ray_address=ray_address,
-                             progress=progress, desc="sweep blueprints", force=force)
+                             progress=progress, desc="sweep blueprints", force=force, states=states)
     records = load_records(records_dir, EXPERIMENT, specs)
     return summary, derive_blueprints(records, out, command or f"youbotsim sweep blueprints --count {count} --seed {seed}")

@@ -13,6 +13,7 @@ them).
 
 from __future__ import annotations
 
+import functools
 import logging
 import multiprocessing as mp
 import os
@@ -21,6 +22,7 @@ import time
 import traceback
 from collections import deque
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 from youbotsim.errors import ConfigError
@@ -34,10 +36,29 @@ log = logging.getLogger(__name__)
 TrialFn = Callable[[TrialSpec], Mapping[str, Any]]
 
 
-def run_spec(spec: TrialSpec) -> dict[str, Any]:
-    """Run one spec on the physics and return its record (the default trial function)."""
+#: the key under which a trial function returns its state log (the ``.npz`` file's bytes);
+#: :func:`run_trials` writes it beside the record and leaves it out of the record
+STATES_KEY = "_states_npz"
+
+
+def states_path(records_dir: str | os.PathLike[str], spec: TrialSpec) -> Path:
+    """``records_dir/<experiment>/<trial>.states.npz``: the trial's state log."""
+    return record_path(records_dir, spec).with_suffix(".states.npz")
+
+
+def run_spec(spec: TrialSpec, states: bool = False) -> dict[str, Any]:
+    """Run one spec on the physics and return its record (the default trial function); with
+    ``states``, its state log under :data:`STATES_KEY`."""
     if spec.kind == "handoff":
         return run_handoff_spec(spec)
+    if states:
+        from youbotsim.trial.loop import Trial
+
+        trial = Trial(spec.trial_config(), log_states=True)
+        rec = trial.run().to_dict()
+        assert trial.state_log is not None
+        rec[STATES_KEY] = trial.state_log.to_bytes()
+        return rec
     from youbotsim.trial.runner import run_trial
 
     return dict(run_trial(spec.trial_config(), None))
@@ -48,11 +69,16 @@ def _execute(spec: TrialSpec, trial_fn: TrialFn) -> dict[str, Any]:
     from youbotsim.trial.record import to_jsonable
 
     t0 = time.perf_counter()
+    blob = None
     try:
-        rec = to_jsonable(dict(trial_fn(spec)))
+        raw = dict(trial_fn(spec))
+        blob = raw.pop(STATES_KEY, None)
+        rec = to_jsonable(raw)
     except Exception as exc:  # noqa: BLE001 - a crash of one trial must not end the experiment
         rec = crash_record(spec, f"{type(exc).__name__}: {exc}", traceback.format_exc(), time.perf_counter() - t0)
     rec["spec"] = json_roundtrip(spec.to_dict())
+    if blob is not None:
+        rec[STATES_KEY] = blob
     return rec
 
 
@@ -103,6 +129,7 @@ def run_trials(
     progress: bool = True,
     desc: str = "trials",
     force: bool = False,
+    states: bool = True,
 ) -> RunSummary:
     """Run the specs that have no record yet; write each record as it finishes.
 
@@ -117,12 +144,15 @@ def run_trials(
         progress: show a tqdm progress bar (on stderr).
         desc: the bar's label.
         force: run every spec again, even those with a record.
+        states: keep each physics trial's state log beside its record
+            (``<trial>.states.npz``, :func:`states_path`; ``youbotsim video`` renders it), when
+            ``trial_fn`` is the default.
 
     Raises:
         ConfigError: bad arguments, duplicate trial ids, Ray not installed.
     """
     t0 = time.perf_counter()
-    fn = trial_fn or run_spec
+    fn = trial_fn or (functools.partial(run_spec, states=True) if states else run_spec)
     if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
         raise ConfigError("--jobs", None, f"must be an integer >= 1, got {jobs!r}")
     if executor not in ("local", "ray"):
@@ -147,6 +177,9 @@ def run_trials(
             provenance = code_version()
 
             def done(spec: TrialSpec, rec: dict[str, Any]) -> None:
+                blob = rec.pop(STATES_KEY, None)
+                if blob is not None:  # before the record: a record means its log is there too
+                    write_bytes_atomic(states_path(records_dir, spec), blob)
                 rec.setdefault("provenance", provenance)
                 write_json_atomic(record_path(records_dir, spec), rec)
                 tid = f"{spec.experiment}/{spec.trial}"
@@ -244,4 +277,20 @@ def _run_ray(todo: Sequence[TrialSpec], fn: TrialFn, done: Callable[[TrialSpec, 
             done(spec, rec)
 
 
-__all__ = ["RunSummary", "TrialFn", "default_jobs", "run_spec", "run_trials"]
+def write_bytes_atomic(path: Path, data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically (a temporary file in the folder, then a rename)."""
+    import tempfile
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+__all__ = ["RunSummary", "STATES_KEY", "TrialFn", "default_jobs", "run_spec", "run_trials", "states_path"]

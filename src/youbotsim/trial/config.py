@@ -100,7 +100,7 @@ class TrialConfig:
     angle_tolerance: float = 0.1745
     video_fps: float = 5.0
     video_speed: float = 6.0
-    video_size: tuple[int, int] = (768, 432)
+    video_size: tuple[int, int] = (1280, 720)
 
     def __post_init__(self) -> None:
         src = "TrialConfig"

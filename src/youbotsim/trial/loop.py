@@ -34,6 +34,7 @@ from youbotsim.trial.deploy import deploy, scene_config
 from youbotsim.trial.record import TrialRecord
 from youbotsim.trial.record_builder import TrialParameters, build_record, doing, judge_parts
 from youbotsim.trial.schedule import FailureSchedule, SupplySchedule, check_schedule
+from youbotsim.trial.statelog import StateLog, StateLogger
 
 log = logging.getLogger(__name__)
 
@@ -91,13 +92,18 @@ class Trial:
         on_step: called with the :class:`~youbotsim.executor.team.TeamExecutor` after every
             control period until the structure is complete or the trial fails (not during the
             settle period).
+        log_states: keep a state log (:mod:`youbotsim.trial.statelog`: qpos and what each
+            robot does at 20 Hz of simulated time) in :attr:`state_log` once the trial ends;
+            it only reads, so the record is the same with and without it.
+        on_end: called with the trial once it has ended (its record and log are ready).
 
     Raises:
         ConfigError, BlueprintError: bad configuration (before anything runs).
     """
 
     def __init__(self, config: TrialConfig, *, video: SinkFactory | None = None,
-                 on_step: Callable[[Any], None] | None = None) -> None:
+                 on_step: Callable[[Any], None] | None = None, log_states: bool = False,
+                 on_end: Callable[["Trial"], None] | None = None) -> None:
         from youbotsim.executor.team import TeamExecutor
         from youbotsim.physics.scene import build_team_scene
         from youbotsim.physics.world import World
@@ -123,6 +129,12 @@ class Trial:
                                      role_params=roles, site=site)
         self._sink = video(scene.model, site.extent(), config) if video else None
         self._on_step = on_step
+        self._on_end = on_end
+        self._logger = StateLogger(scene, site, self.executor, {
+            "blueprint": self.blueprint.name, "blueprint_file": self.blueprint_file, "seed": config.seed,
+        }) if log_states else None
+        #: the state log, once the trial has ended with ``log_states``
+        self.state_log: StateLog | None = None
         self._supply = SupplySchedule(config.supply, self.blueprint)
         self._failures = FailureSchedule(config.failures)
         self._phase = Phase.RUNNING
@@ -194,6 +206,8 @@ class Trial:
         ex.step()
         if self._sink is not None:
             self._sink(self.world)
+        if self._logger is not None:
+            self._logger.append(self.world)
         if self._on_step is not None:
             self._on_step(ex)
         now = self.world.t
@@ -215,6 +229,8 @@ class Trial:
         self.executor.step()
         if self._sink is not None:
             self._sink(self.world)
+        if self._logger is not None:
+            self._logger.append(self.world)
         if not self.world.t < self._t_end - _EPS:
             self._finish()
 
@@ -265,6 +281,10 @@ class Trial:
         self._record = TrialRecord.from_dict(record)
         log.info("trial %s seed %d: %s in %.1f s simulated (%.1f s wall)", self.blueprint.name, self.config.seed,
                  "success" if success else f"failure ({failure})", runtime, wall)
+        if self._logger is not None:
+            self.state_log = self._logger.finish(world, "success" if success else f"failure: {failure}")
+        if self._on_end is not None:
+            self._on_end(self)
 
     def __enter__(self) -> "Trial":
         return self

@@ -97,6 +97,23 @@ class SceneRenderer:
         r.scene.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = False
         return r.render().copy()
 
+    def project(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pixel coordinates (u right, v down) [px] of world ``points`` (N x 3) [m] in the
+        last frame rendered, and whether each is in front of the camera."""
+        r = self._renderer
+        cam = mujoco.mjv_averageCamera(r.scene.camera[0], r.scene.camera[1])
+        pos, fwd, up = (np.asarray(v, dtype=float) for v in (cam.pos, cam.forward, cam.up))
+        right = np.cross(fwd, up)
+        rel = np.asarray(points, dtype=float).reshape(-1, 3) - pos
+        z = rel @ fwd
+        front = z > 1e-6
+        zs = np.where(front, z, 1.0)
+        x, y = (rel @ right) * cam.frustum_near / zs, (rel @ up) * cam.frustum_near / zs
+        half = cam.frustum_width or 0.5 * (cam.frustum_top - cam.frustum_bottom) * r.width / r.height
+        u = (x - (cam.frustum_center - half)) / (2.0 * half) * r.width
+        v = (cam.frustum_top - y) / (cam.frustum_top - cam.frustum_bottom) * r.height
+        return np.stack([u, v], axis=1), front
+
     def close(self) -> None:
         """Free the GL context."""
         self._renderer.close()

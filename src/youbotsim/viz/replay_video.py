@@ -1,0 +1,314 @@
+"""Videos from a trial's state log: :func:`render_video` (what ``youbotsim video`` and
+``youbotsim run --video`` call).
+
+Frame ``k`` shows the logged sample at or before ``t_from + k / fps`` simulated seconds (the
+log has 20 samples a second; a higher ``fps`` repeats samples). The file plays ``fps * speed``
+frames a second. Every frame is a function of the log alone, so with ``jobs > 1`` contiguous
+chunks of frames are rendered in separate processes (each with its own EGL context), encoded
+separately with the same settings and joined by ffmpeg's concat demuxer without re-encoding.
+
+Cost knobs (CPU renderer): the frame size (pixels drawn), ``fps`` (frames per simulated
+second), ``multisamples`` (anti-aliasing; 0 is the default and about halves a frame's cost),
+``shadows`` (about 5x), the camera (``grid`` renders one view per robot more, ``auto`` one inset
+more while a handoff or a placement runs) and ``jobs``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np  # noqa: E402
+
+from youbotsim.errors import ConfigError  # noqa: E402
+from youbotsim.trial.statelog import StateLog  # noqa: E402
+
+#: slack of the frame-instant arithmetic [s]
+_EPS = 1e-9
+#: the inset of the ``auto`` camera, as a fraction of the frame's width and height
+INSET = 0.42
+#: longest text on a label or an event line [characters]
+TEXT_MAX = 90
+
+
+@dataclass(frozen=True)
+class VideoSpec:
+    """What to render.
+
+    Attributes:
+        width, height: frame size [px] (even, at most the scene's 1920 x 1080 buffer).
+        fps: frames per simulated second.
+        speed: playback speed relative to simulated time.
+        camera: ``overview``, ``auto``, ``grid`` or ``follow:ROBOT``.
+        t_from, t_to: the clip [s of simulated time] (``t_to`` None: the end of the log).
+        multisamples: anti-aliasing samples (0: none, the fastest).
+        shadows: draw shadows (about 5x slower on the CPU).
+        overlay: draw the labels, the clock, the parts count and the events.
+    """
+
+    width: int = 1280
+    height: int = 720
+    fps: float = 5.0
+    speed: float = 6.0
+    camera: str = "overview"
+    t_from: float = 0.0
+    t_to: float | None = None
+    multisamples: int = 0
+    shadows: bool = False
+    overlay: bool = True
+
+
+def check_spec(spec: VideoSpec, log: StateLog) -> VideoSpec:
+    """The spec with ``t_to`` resolved against the log; refuses bad values (one line).
+
+    Raises:
+        ConfigError: naming the flag.
+    """
+    from youbotsim.viz.replay import parse_camera
+
+    if spec.width % 2 or spec.height % 2 or not (16 <= spec.width <= 1920 and 16 <= spec.height <= 1080):
+        raise ConfigError("--size", f"{spec.width}x{spec.height}", "must be even numbers from 16x16 to 1920x1080")
+    if not (spec.fps > 0 and math.isfinite(spec.fps)):
+        raise ConfigError("--fps", None, f"must be > 0, got {spec.fps!r}")
+    if not (spec.speed > 0 and math.isfinite(spec.speed)):
+        raise ConfigError("--speed", None, f"must be > 0, got {spec.speed!r}")
+    parse_camera(spec.camera, log.robots)
+    t_to = log.duration if spec.t_to is None else min(spec.t_to, log.duration)
+    if not 0 <= spec.t_from <= t_to:
+        raise ConfigError("--from", None, f"must be within 0 .. {t_to:.2f} s (the clip ends at {t_to:.2f} s), "
+                                          f"got {spec.t_from!r}")
+    return replace(spec, t_to=t_to)
+
+
+def frame_times(spec: VideoSpec) -> np.ndarray:
+    """Simulated time of every frame [s]."""
+    assert spec.t_to is not None
+    n = int(math.floor((spec.t_to - spec.t_from) * spec.fps + 1e-6)) + 1
+    return spec.t_from + np.arange(n) / spec.fps
+
+
+def _cut(text: str, n: int = TEXT_MAX) -> str:
+    return text if len(text) <= n else text[: n - 3] + "..."
+
+
+class FrameMaker:
+    """Renders the frames of one spec from one log (one EGL context; one per process).
+
+    Args:
+        log: the state log.
+        spec: a checked spec (:func:`check_spec`).
+    """
+
+    def __init__(self, log: StateLog, spec: VideoSpec) -> None:
+        from youbotsim.viz.render import SceneRenderer
+        from youbotsim.viz.replay import Replay, fit_camera, parse_camera
+
+        self.log, self.spec = log, spec
+        self.replay = rp = Replay(log)
+        self.mode, robot = parse_camera(spec.camera, log.robots)
+        self.robot = log.robots.index(robot) if robot else None
+        W, H = spec.width, spec.height
+        self.grid = self._grid_layout() if self.mode == "grid" else None
+        tw, th = (self.grid[2], self.grid[3]) if self.grid else (W, H)
+        lo, hi = rp.site_box(spec.t_from, spec.t_to or log.duration)
+        self.overview = fit_camera(rp.model, lo, hi, tw, th)
+        kw = dict(shadows=spec.shadows, multisamples=spec.multisamples)
+        self.main = SceneRenderer(rp.model, tw, th, camera=self.overview, **kw)
+        self.inset = None
+        if self.mode == "auto":
+            iw, ih = 2 * int(INSET * W / 2), 2 * int(INSET * H / 2)
+            self.inset = SceneRenderer(rp.model, iw, ih, camera=self.overview, **kw)
+        meta = log.meta
+        self._header0 = f"{meta.get('blueprint', '')}  seed {meta.get('seed', '')}"
+
+    def _grid_layout(self) -> tuple[int, int, int, int]:
+        n = 1 + len(self.log.robots)
+        cols = math.ceil(math.sqrt(n))
+        rows = math.ceil(n / cols)
+        return cols, rows, 2 * (self.spec.width // cols // 2), 2 * (self.spec.height // rows // 2)
+
+    def close(self) -> None:
+        self.main.close()
+        if self.inset is not None:
+            self.inset.close()
+
+    def _labels(self, renderer: Any, robots: Sequence[int], i: int, du: int = 0, dv: int = 0
+                ) -> list[tuple[float, float, str, str, str]]:
+        log, rp = self.log, self.replay
+        uv, front = renderer.project(rp.robot_anchors())
+        out = []
+        w, h = renderer._renderer.width, renderer._renderer.height
+        for r in robots:
+            u, v = uv[r]
+            if front[r] and -50 <= u <= w + 50 and -50 <= v <= h + 50:
+                role = log.meta["roles"][r]
+                out.append((u + du, v + dv, f"{log.robots[r]} ({role})", _cut(log.activity_at(i, r), 48), role))
+        return out
+
+    def frame(self, t: float) -> np.ndarray:
+        """The frame at simulated time ``t`` [s] (H x W x 3 uint8)."""
+        from youbotsim.viz.overlay import draw_overlay, recent_events
+
+        rp, log = self.replay, self.log
+        i = rp.set_time(t)
+        everyone = list(range(len(log.robots)))
+        if self.mode == "grid":
+            img, labels = self._grid_frame(t, i)
+        else:
+            self.main.camera = rp.follow_camera(t, [self.robot]) if self.mode == "follow" else self.overview
+            img = self.main.render(rp.data)
+            labels = self._labels(self.main, everyone, i)
+            if self.inset is not None:
+                self._draw_inset(img, t, i)
+        if not self.spec.overlay:
+            return img
+        header = (f"{self._header0}   t = {t:6.1f} s   parts placed {int(log.placed[i])} / "
+                  f"{log.meta.get('n_parts', '?')}")
+        events = [(et, k, _cut(text)) for et, k, text in recent_events(log.events, t)]
+        return draw_overlay(img, header=header, labels=labels, events=events, now=t)
+
+    def _draw_inset(self, img: np.ndarray, t: float, i: int) -> None:
+        focus = self.replay.focus(i)
+        if not focus or self.inset is None:
+            return
+        self.inset.camera = self.replay.follow_camera(t, focus, distance=1.7)
+        sub = self.inset.render(self.replay.data)
+        h, w = sub.shape[:2]
+        H, W = img.shape[:2]
+        y0, x0 = H - h - 8, W - w - 8
+        img[y0 - 3:y0 + h + 3, x0 - 3:x0 + w + 3] = (255, 255, 255)
+        img[y0:y0 + h, x0:x0 + w] = sub
+
+    def _grid_frame(self, t: float, i: int) -> tuple[np.ndarray, list[tuple[float, float, str, str, str]]]:
+        assert self.grid is not None
+        cols, _, tw, th = self.grid
+        rp, log = self.replay, self.log
+        img = np.zeros((self.spec.height, self.spec.width, 3), np.uint8)
+        self.main.camera = self.overview
+        img[:th, :tw] = self.main.render(rp.data)
+        labels = self._labels(self.main, list(range(len(log.robots))), i)
+        for r in range(len(log.robots)):
+            k = r + 1
+            y0, x0 = (k // cols) * th, (k % cols) * tw
+            self.main.camera = rp.follow_camera(t, [r])
+            img[y0:y0 + th, x0:x0 + tw] = self.main.render(rp.data)
+            role = log.meta["roles"][r]
+            labels.append((x0 + tw / 2, y0 + th, f"{log.robots[r]} ({role})", _cut(log.activity_at(i, r), 48), role))
+        return img, labels
+
+
+def _writer(path: Path, spec: VideoSpec) -> Any:
+    import imageio.v2 as imageio
+
+    return imageio.get_writer(str(path), fps=spec.fps * spec.speed, codec="libx264", macro_block_size=2,
+                              quality=7, ffmpeg_log_level="error")
+
+
+def render_frames(log: StateLog, spec: VideoSpec, times: Sequence[float], path: Path,
+                  tick: Callable[[int], None] | None = None) -> int:
+    """Render ``times`` into the MP4 ``path``; returns the frames written."""
+    maker = FrameMaker(log, spec)
+    writer = _writer(path, spec)
+    try:
+        for k, t in enumerate(times):
+            writer.append_data(maker.frame(float(t)))
+            if tick is not None:
+                tick(k + 1)
+    finally:
+        writer.close()
+        maker.close()
+    return len(times)
+
+
+def _chunk_worker(log_path: str, spec: VideoSpec, times: list[float], out: str) -> int:
+    """A worker process: one chunk of frames into its own MP4."""
+    return render_frames(StateLog.load(log_path), spec, times, Path(out))
+
+
+def _concat(parts: Sequence[Path], out: Path) -> None:
+    import imageio_ffmpeg
+
+    listing = out.parent / f".{out.name}.parts.txt"
+    listing.write_text("".join(f"file '{p.resolve()}'\n" for p in parts))
+    try:
+        subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-loglevel", "error", "-f", "concat", "-safe", "0",
+                        "-i", str(listing), "-c", "copy", str(out)], check=True, capture_output=True)
+    except subprocess.CalledProcessError as exc:
+        raise ConfigError(str(out), None, f"ffmpeg could not join the chunks: {exc.stderr.decode()[-300:]}") from None
+    finally:
+        listing.unlink(missing_ok=True)
+
+
+@dataclass
+class VideoResult:
+    """What :func:`render_video` did: the file, frames, wall time [s], frames a wall second."""
+
+    path: Path
+    frames: int
+    wall_s: float
+
+    @property
+    def fps_wall(self) -> float:
+        return self.frames / self.wall_s if self.wall_s > 0 else float("nan")
+
+
+def render_video(log: StateLog | str | os.PathLike[str], out: str | os.PathLike[str], spec: VideoSpec = VideoSpec(),
+                 jobs: int = 1, progress: bool = False) -> VideoResult:
+    """Render a video of a state log (an object, a ``.npz`` or a folder holding ``states.npz``).
+
+    Raises:
+        ConfigError: a bad spec or log (one line naming it).
+    """
+    t0 = time.perf_counter()
+    log_obj = log if isinstance(log, StateLog) else StateLog.load(log)
+    spec = check_spec(spec, log_obj)
+    times = frame_times(spec)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    bar = _bar(len(times), progress)
+    try:
+        if jobs <= 1 or len(times) < 2 * jobs:
+            render_frames(log_obj, spec, times, out, tick=lambda k: bar.update(1) if bar else None)
+        else:
+            _render_parallel(log, log_obj, spec, times, out, jobs, bar)
+    finally:
+        if bar is not None:
+            bar.close()
+    return VideoResult(out, len(times), time.perf_counter() - t0)
+
+
+def _bar(total: int, progress: bool) -> Any:
+    if not progress:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc="video", unit="frame", file=sys.stderr, dynamic_ncols=True)
+
+
+def _render_parallel(log: Any, log_obj: StateLog, spec: VideoSpec, times: np.ndarray, out: Path, jobs: int,
+                     bar: Any) -> None:
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    n_chunks = min(len(times) // 10 or 1, 4 * jobs)  # a few chunks a worker: progress and balance
+    bounds = np.linspace(0, len(times), n_chunks + 1).astype(int)
+    with tempfile.TemporaryDirectory(dir=out.parent, prefix=f".{out.name}.") as tmp:
+        log_path = str(log) if not isinstance(log, StateLog) else str(log_obj.save(Path(tmp) / "states.npz"))
+        parts = [Path(tmp) / f"part{k:04d}.mp4" for k in range(n_chunks)]
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn")) as pool:
+            futures = [pool.submit(_chunk_worker, log_path, spec, times[a:b].tolist(), str(p))
+                       for (a, b), p in zip(zip(bounds[:-1], bounds[1:]), parts)]
+            for f in as_completed(futures):
+                n = f.result()
+                if bar is not None:
+                    bar.update(n)
+        _concat(parts, out)

@@ -1,0 +1,180 @@
+"""The state log beside a trial's record and the videos re-rendered from it (issue #16).
+
+One short trial (the square, 1 + 1, 12 s simulated) is run twice, with and without the log;
+the log must leave the record unchanged, replay to the live trial's poses, and render frames
+with the site in view and the labels drawn. Clips are a few frames.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import blueprint_file
+
+from youbotsim.cli.main import main
+from youbotsim.errors import ConfigError
+from youbotsim.trial.config import TrialConfig
+from youbotsim.trial.loop import Trial
+from youbotsim.trial.statelog import StateLog
+
+SHORT = 12.0
+#: bodies whose poses are compared (a robot's base, its gripper, a part in the cache)
+BODIES = ("youbot1/base_link", "youbot1/gripper_palm_link", "youbot0/base_link")
+
+
+def _config() -> TrialConfig:
+    return TrialConfig(str(blueprint_file("square")), seed=1, max_time=SHORT)
+
+
+@pytest.fixture(scope="module")
+def logged(tmp_path_factory: pytest.TempPathFactory) -> tuple[Trial, dict[float, np.ndarray], Path]:
+    """The trial with its log, the live poses of :data:`BODIES` after every control period,
+    and the folder holding ``states.npz``."""
+    import mujoco
+
+    live: dict[float, np.ndarray] = {}
+    ids: list[int] = []
+
+    def grab(ex) -> None:
+        m, d = ex.world.model, ex.world.data
+        if not ids:
+            ids.extend(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in BODIES)
+        live[float(ex.world.t)] = d.xpos[ids].copy()
+
+    trial = Trial(_config(), log_states=True, on_step=grab)
+    trial.run()
+    out = tmp_path_factory.mktemp("logged")
+    assert trial.state_log is not None
+    trial.state_log.save(out / "states.npz")
+    return trial, live, out
+
+
+def test_the_log_leaves_the_record_unchanged(logged) -> None:
+    trial, _, _ = logged
+    plain = Trial(_config()).run()
+    a, b = trial.record.to_dict(), plain.to_dict()
+    a.pop("wall"), b.pop("wall")
+    assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
+
+
+def test_the_log_has_20_samples_a_second_and_the_overlay_data(logged) -> None:
+    trial, _, out = logged
+    log = StateLog.load(out)
+    assert log.robots == ["youbot0", "youbot1"] and log.meta["roles"] == ["assembly", "delivery"]
+    assert log.t[0] <= 0.05 and log.t[-1] == pytest.approx(trial.world.t)
+    gaps = np.diff(log.t)
+    assert gaps.max() <= 0.05 + trial.world.control_period + 1e-9 and gaps.min() > 0
+    assert len(log.t) == pytest.approx(20 * SHORT, abs=3)
+    assert log.qpos.shape == (len(log.t), trial.world.model.nq)
+    texts = {log.activity_at(i, 1) for i in range(len(log.t))}
+    assert any(t.startswith("fetch") for t in texts), texts  # the delivery robot goes to fetch a beam
+    assert log.events[-1][1] == "end" and "time limit" in log.events[-1][2]
+    assert (out / "states.npz").stat().st_size < 2_000_000
+
+
+def test_the_log_replays_to_the_trials_poses(logged) -> None:
+    from youbotsim.viz.replay import Replay
+    import mujoco
+
+    _, live, out = logged
+    log = StateLog.load(out)
+    rp = Replay(log)
+    ids = [mujoco.mj_name2id(rp.model, mujoco.mjtObj.mjOBJ_BODY, b) for b in BODIES]
+    for i in np.linspace(1, len(log.t) - 2, 5).astype(int):
+        t = float(log.t[i])
+        assert rp.set_time(t) == i
+        want = live[t]
+        assert np.abs(rp.data.xpos[ids] - want).max() < 1e-5
+    moved = np.abs(live[float(log.t[-2])] - live[float(log.t[1])]).max()
+    assert moved > 0.1  # the poses compared are not all the start poses
+
+
+def _frame(out: Path, **kw):
+    from youbotsim.viz.replay_video import FrameMaker, VideoSpec, check_spec
+
+    log = StateLog.load(out)
+    spec = check_spec(VideoSpec(width=640, height=360, **kw), log)
+    maker = FrameMaker(log, spec)
+    return log, maker
+
+
+def test_a_frame_has_the_site_in_view_and_the_labels_drawn(logged) -> None:
+    _, _, out = logged
+    log, maker = _frame(out)
+    bare_log, bare = _frame(out, overlay=False)
+    try:
+        t = 6.0
+        img, plain = maker.frame(t), bare.frame(t)
+        assert img.shape == (360, 640, 3)
+        pts = np.array(log.meta["structure"] + log.meta["cache_slots"])
+        uv, front = maker.main.project(pts)
+        assert front.all()
+        assert ((uv[:, 0] > 0) & (uv[:, 0] < 640) & (uv[:, 1] > 0) & (uv[:, 1] < 360)).all(), uv
+        anchors, front = maker.main.project(maker.replay.robot_anchors())
+        assert front.all()
+        differ = np.any(img != plain, axis=2)
+        assert differ[:30, :200].mean() > 0.05  # the header
+        for u, v in anchors.astype(int):  # each robot's label, just above its anchor
+            box = differ[max(0, v - 20):v, max(0, u - 40):u + 40]
+            assert box.size and box.mean() > 0.05, (u, v)
+        assert differ.mean() < 0.3  # the scene itself is drawn the same
+    finally:
+        maker.close()
+        bare.close()
+
+
+@pytest.mark.parametrize("camera", ["follow:youbot1", "auto", "grid"])
+def test_every_camera_renders(logged, camera: str) -> None:
+    _, _, out = logged
+    _, maker = _frame(out, camera=camera)
+    try:
+        img = maker.frame(8.0)
+        assert img.shape == (360, 640, 3) and img.std() > 5
+    finally:
+        maker.close()
+
+
+def test_bad_camera_and_times_are_refused(logged) -> None:
+    _, _, out = logged
+    with pytest.raises(ConfigError, match="youbot7"):
+        _frame(out, camera="follow:youbot7")
+    with pytest.raises(ConfigError, match="--camera"):
+        _frame(out, camera="sideways")
+    with pytest.raises(ConfigError, match="--from"):
+        _frame(out, t_from=100.0)
+
+
+def _count_frames(path: Path) -> int:
+    import imageio.v2 as imageio
+
+    reader = imageio.get_reader(str(path))
+    try:
+        return sum(1 for _ in reader)
+    finally:
+        reader.close()
+
+
+def test_video_command_writes_the_clip(logged, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    _, _, out = logged
+    mp4 = tmp_path / "clip.mp4"
+    assert main(["video", str(out), "--out", str(mp4), "--from", "2", "--to", "4", "--size", "320x180",
+                 "--fps", "4"]) == 0
+    assert _count_frames(mp4) == 9  # 2.0, 2.25 ... 4.0
+    assert "9 frames" in capsys.readouterr().out
+
+
+def test_video_jobs_join_the_chunks(logged, tmp_path: Path) -> None:
+    _, _, out = logged
+    mp4 = tmp_path / "par.mp4"
+    assert main(["video", str(out), "--out", str(mp4), "--to", "5", "--size", "320x180", "--fps", "5",
+                 "--jobs", "2"]) == 0
+    assert _count_frames(mp4) == 26
+
+
+def test_video_without_a_log_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["video", str(tmp_path), "--out", str(tmp_path / "a.mp4")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "states.npz" in err
