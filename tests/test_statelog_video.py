@@ -21,8 +21,8 @@ from youbotsim.trial.loop import Trial
 from youbotsim.trial.statelog import StateLog
 
 SHORT = 12.0
-#: bodies whose poses are compared (a robot's base, its gripper, a part in the cache)
-BODIES = ("youbot1/base_link", "youbot1/gripper_palm_link", "youbot0/base_link")
+#: bodies whose poses are compared (both robots' bases, a gripper, a beam)
+BODIES = ("youbot1/base_link", "youbot1/gripper_palm_link", "youbot0/base_link", "beam_01/part")
 
 
 def _config() -> TrialConfig:
@@ -35,17 +35,22 @@ def logged(tmp_path_factory: pytest.TempPathFactory) -> tuple[Trial, dict[float,
     and the folder holding ``states.npz``."""
     import mujoco
 
-    live: dict[float, np.ndarray] = {}
-    ids: list[int] = []
+    qpos: dict[float, np.ndarray] = {}
 
     def grab(ex) -> None:
-        m, d = ex.world.model, ex.world.data
-        if not ids:
-            ids.extend(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in BODIES)
-        live[float(ex.world.t)] = d.xpos[ids].copy()
+        qpos[float(ex.world.t)] = ex.world.data.qpos.copy()
 
     trial = Trial(_config(), log_states=True, on_step=grab)
     trial.run()
+    # the live poses: the trial's own model, its qpos after each control period, kinematics
+    m = trial.world.model
+    d = mujoco.MjData(m)
+    ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b) for b in BODIES]
+    live: dict[float, np.ndarray] = {}
+    for t, q in qpos.items():
+        d.qpos[:] = q
+        mujoco.mj_kinematics(m, d)
+        live[t] = np.concatenate([d.xpos[ids], d.xquat[ids]], axis=1)
     out = tmp_path_factory.mktemp("logged")
     assert trial.state_log is not None
     trial.state_log.save(out / "states.npz")
@@ -87,8 +92,9 @@ def test_the_log_replays_to_the_trials_poses(logged) -> None:
         t = float(log.t[i])
         assert rp.set_time(t) == i
         want = live[t]
-        assert np.abs(rp.data.xpos[ids] - want).max() < 1e-5
-    moved = np.abs(live[float(log.t[-2])] - live[float(log.t[1])]).max()
+        got = np.concatenate([rp.data.xpos[ids], rp.data.xquat[ids]], axis=1)
+        assert np.abs(got - want).max() < 1e-5
+    moved = np.abs(live[float(log.t[-2])][:, :3] - live[float(log.t[1])][:, :3]).max()
     assert moved > 0.1  # the poses compared are not all the start poses
 
 

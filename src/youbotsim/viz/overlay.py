@@ -27,25 +27,56 @@ EVENT_COLOURS = {"handoff_ok": (120, 235, 120), "placed": (120, 235, 120), "hand
 _BOX = (0, 0, 0, 150)
 
 
-def _text_box(draw: Any, xy: tuple[float, float], lines: Sequence[tuple[str, tuple[int, int, int]]], font: Any,
-              size: tuple[int, int], anchor_bottom: bool = False, centre: bool = False) -> None:
-    """Lines of coloured text on a translucent box at ``xy`` (top-left; or bottom-centre of
-    the box with ``anchor_bottom`` and ``centre``), kept inside the image ``size``."""
-    pad = max(2, int(font.size) // 4) if hasattr(font, "size") else 3
+def _measure(draw: Any, lines: Sequence[tuple[str, tuple[int, int, int]]], font: Any) -> tuple[int, int, int, int]:
+    """(width, height, line height, padding) of a box holding ``lines`` [px]."""
+    pad = max(2, int(getattr(font, "size", 12)) // 4)
     boxes = [draw.textbbox((0, 0), text, font=font) for text, _ in lines]
     line_h = max(b[3] for b in boxes) + pad // 2
-    w = max(b[2] for b in boxes) + 2 * pad
-    h = line_h * len(lines) + pad
-    x, y = xy
-    if centre:
-        x -= w / 2
-    if anchor_bottom:
-        y -= h
-    x = min(max(0, x), size[0] - w)
-    y = min(max(0, y), size[1] - h)
+    return max(b[2] for b in boxes) + 2 * pad, line_h * len(lines) + pad, line_h, pad
+
+
+def _draw_box(draw: Any, x: float, y: float, lines: Sequence[tuple[str, tuple[int, int, int]]], font: Any,
+              dims: tuple[int, int, int, int]) -> None:
+    w, h, line_h, pad = dims
     draw.rectangle([x, y, x + w, y + h], fill=_BOX)
     for k, (text, colour) in enumerate(lines):
         draw.text((x + pad, y + pad // 2 + k * line_h), text, fill=colour + (255,), font=font)
+
+
+def _text_box(draw: Any, xy: tuple[float, float], lines: Sequence[tuple[str, tuple[int, int, int]]], font: Any,
+              size: tuple[int, int], anchor_bottom: bool = False) -> None:
+    """Lines of coloured text on a translucent box at ``xy`` (its top-left, or its bottom-left
+    with ``anchor_bottom``), kept inside the image ``size``."""
+    dims = _measure(draw, lines, font)
+    w, h = dims[:2]
+    x, y = xy[0], xy[1] - (h if anchor_bottom else 0)
+    _draw_box(draw, min(max(0, x), size[0] - w), min(max(0, y), size[1] - h), lines, font, dims)
+
+
+def _overlaps(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+
+def _draw_labels(draw: Any, labels: Sequence[tuple[float, float, str, str, str]], font: Any,
+                 size: tuple[int, int]) -> None:
+    """Each label centred above its anchor; a label that would cover one already drawn moves
+    up above it (robots side by side at a handoff keep both labels readable)."""
+    placed: list[tuple[float, float, float, float]] = []
+    for u, v, who, what, role in sorted(labels, key=lambda lab: -lab[1]):  # nearest (lowest) first
+        lines = [(who, ROLE_COLOURS.get(role, (230, 230, 230))), (what, (240, 240, 240))]
+        dims = _measure(draw, lines, font)
+        w, h = dims[:2]
+        x = min(max(0.0, u - w / 2), size[0] - w)
+        y = min(max(0.0, v - h), size[1] - h)
+        for _ in range(len(placed) + 1):
+            hit = [p for p in placed if _overlaps((x, y, x + w, y + h), p)]
+            if not hit:
+                break
+            y = min(p[1] for p in hit) - h - 2
+            if y < 0:  # no room above: below the lowest one hit
+                y = min(max(p[3] for p in hit) + 2, size[1] - h)
+        placed.append((x, y, x + w, y + h))
+        _draw_box(draw, x, y, lines, font, dims)
 
 
 def draw_overlay(image: np.ndarray, *, header: str, labels: Sequence[tuple[float, float, str, str, str]],
@@ -66,10 +97,7 @@ def draw_overlay(image: np.ndarray, *, header: str, labels: Sequence[tuple[float
     draw = ImageDraw.Draw(layer)
     big, small = _font(max(12, h // 28)), _font(max(10, h // 48))
     _text_box(draw, (8, 8), [(header, (255, 255, 255))], big, (w, h))
-    for u, v, who, what, role in labels:
-        colour = ROLE_COLOURS.get(role, (230, 230, 230))
-        _text_box(draw, (u, v), [(who, colour), (what, (240, 240, 240))], small, (w, h),
-                  anchor_bottom=True, centre=True)
+    _draw_labels(draw, labels, small, (w, h))
     if events:
         lines = [(f"{t:7.1f} s  {text}", EVENT_COLOURS.get(kind, (255, 255, 255))) for t, kind, text in events]
         _text_box(draw, (8, h - 8), lines, small, (w, h), anchor_bottom=True)

@@ -35,8 +35,11 @@ OVERVIEW_ELEVATION = 60.0
 FOLLOW_DISTANCE, FOLLOW_ELEVATION = 2.4, 35.0
 #: the smoothing window of moving cameras: +- this much simulated time [s]
 SMOOTH_S = 1.0
-#: activity kinds the ``auto`` camera closes in on
+#: activity kinds the ``auto`` camera closes in on (``handoff:give``, ``handoff:take``, ``place``) ...
 FOCUS_KINDS = ("handoff", "place")
+#: ... except in these steps of their skill chains (driving there, waiting, leaving)
+FOCUS_SKIP_STEPS = ("navigate", "to_cell", "wait_offer", "carry_pose", "carry_empty", "home", "done", "retreat",
+                    "withdraw", "park")
 #: margin around what the overview frames [m]; the robots' half-size
 MARGIN_M, ROBOT_HALF_M = 0.3, 0.45
 #: the overview frames the robots' positions between these percentiles of the clip's samples
@@ -181,7 +184,13 @@ class Replay:
 
     def focus(self, i: int) -> list[int]:
         """Robots (indices) handing over or placing a part at sample ``i``."""
-        return [r for r in range(len(self.robots)) if self.log.kind_at(i, r) in FOCUS_KINDS]
+        out = []
+        for r in range(len(self.robots)):
+            if self.log.kind_at(i, r).split(":")[0] in FOCUS_KINDS:
+                step = self.log.activity_at(i, r).rpartition(" / ")[2]
+                if step not in FOCUS_SKIP_STEPS:
+                    out.append(r)
+        return out
 
     def follow_camera(self, t: float, robots: Sequence[int], distance: float = FOLLOW_DISTANCE) -> mujoco.MjvCamera:
         xy = self.smoothed_xy(t, robots)
