@@ -184,3 +184,18 @@ def test_video_without_a_log_is_one_line(tmp_path: Path, capsys: pytest.CaptureF
     assert main(["video", str(tmp_path), "--out", str(tmp_path / "a.mp4")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "states.npz" in err
+
+
+def test_experiments_keep_a_log_per_trial_unless_told_not(tmp_path: Path) -> None:
+    from youbotsim.experiments import pool
+    from youbotsim.experiments.specs import TrialSpec
+
+    spec = TrialSpec(experiment="exp", trial="t0", blueprint=str(blueprint_file("square")), seed=0, max_time=2.0)
+    pool.run_trials([spec], tmp_path / "a", jobs=1, progress=False)
+    rec = json.loads((tmp_path / "a" / "exp" / "t0.json").read_text())
+    assert pool.STATES_KEY not in rec and rec["failure"].startswith("time limit")
+    log = StateLog.load(pool.states_path(tmp_path / "a", spec))
+    assert log.t[-1] == pytest.approx(2.0, abs=0.03) and log.meta["seed"] == 0
+    pool.run_trials([spec], tmp_path / "b", jobs=1, progress=False, states=False)
+    assert (tmp_path / "b" / "exp" / "t0.json").exists()
+    assert not pool.states_path(tmp_path / "b", spec).exists()

@@ -67,10 +67,15 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--out", default=None, help="keep states.npz and record.json here")
     ap.add_argument("--no-compare", action="store_true")
+    ap.add_argument("--log", default=None, help="skip the trial: render from this state log")
     args = ap.parse_args()
+    from youbotsim.trial.statelog import StateLog
     from youbotsim.viz.replay_video import VideoSpec, render_video
 
     out = Path(args.out or tempfile.mkdtemp(prefix="bench_video_"))
+    if args.log:
+        _render(args, StateLog.load(args.log), Path(args.log), out)
+        return
     trial, cpu, in_log = _trial(args, True)
     rec = trial.record  # type: ignore[attr-defined]
     log = trial.state_log  # type: ignore[attr-defined]
@@ -87,13 +92,29 @@ def main() -> None:
         a.pop("wall"), b.pop("wall")
         same = json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)
         print(f"without the log: {cpu0:.1f} s CPU; records identical (apart from wall): {same}")
+    _render(args, log, path, out)
+
+
+def _cpu() -> float:
+    """CPU time of this process and its finished children (the ffmpeg encoder) [s]."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
+def _render(args: argparse.Namespace, log: object, path: Path, out: Path) -> None:
+    from youbotsim.viz.replay_video import VideoSpec, render_video
+
     w, h = (int(v) for v in args.size.split("x"))
-    step = max(log.duration / args.frames, 1e-3)
+    step = max(log.duration / args.frames, 1e-3)  # type: ignore[attr-defined]
     for cam in args.cameras.split(","):
         spec = VideoSpec(width=w, height=h, camera=cam, fps=1.0 / step)
+        if not cam:
+            continue
+        c0 = _cpu()
         res = render_video(path, out / f"bench_{cam.replace(':', '_')}.mp4", spec)
+        cpu = _cpu() - c0
         print(f"render {cam:16s} {w}x{h}, jobs 1: {res.frames} frames in {res.wall_s:.1f} s = "
-              f"{res.fps_wall:.2f} frames/s")
+              f"{res.fps_wall:.2f} frames/s; CPU {cpu / res.frames:.3f} s a frame (this process + ffmpeg)")
     if args.jobs > 1:
         spec = VideoSpec(width=w, height=h, fps=1.0 / step)
         res = render_video(path, out / "bench_jobs.mp4", spec, jobs=args.jobs)

@@ -20,6 +20,7 @@ trial is built: a bad name or value raises :class:`~youbotsim.errors.ConfigError
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping
 
@@ -129,6 +130,7 @@ def _video(path: Path) -> Callable[[Trial], None]:
         assert trial.state_log is not None
         cfg = trial.config
         w, h = cfg.video_size
-        render_video(trial.state_log, path, VideoSpec(width=w, height=h, fps=cfg.video_fps, speed=cfg.video_speed))
+        render_video(trial.state_log, path, VideoSpec(width=w, height=h, fps=cfg.video_fps, speed=cfg.video_speed),
+                     progress=sys.stderr.isatty())
 
     return render

@@ -214,9 +214,11 @@ def _writer(path: Path, spec: VideoSpec) -> Any:
 
 
 def render_frames(log: StateLog, spec: VideoSpec, times: Sequence[float], path: Path,
-                  tick: Callable[[int], None] | None = None) -> int:
-    """Render ``times`` into the MP4 ``path``; returns the frames written."""
-    maker = FrameMaker(log, spec)
+                  tick: Callable[[int], None] | None = None, maker: FrameMaker | None = None) -> int:
+    """Render ``times`` into the MP4 ``path``; returns the frames written (``maker``: reuse
+    one, left open)."""
+    own = maker is None
+    maker = maker or FrameMaker(log, spec)
     writer = _writer(path, spec)
     try:
         for k, t in enumerate(times):
@@ -225,13 +227,29 @@ def render_frames(log: StateLog, spec: VideoSpec, times: Sequence[float], path: 
                 tick(k + 1)
     finally:
         writer.close()
-        maker.close()
+        if own:
+            maker.close()
     return len(times)
 
 
+#: a worker process's frame maker, kept for its next chunk: (log path, spec) -> maker
+_WORKER_MAKER: dict[tuple[str, VideoSpec], FrameMaker] = {}
+
+
+def _worker_init(threads: int) -> None:
+    """A worker process starts: give the CPU rasterizer (Mesa llvmpipe) its share of the cores
+    (unless ``LP_NUM_THREADS`` is set)."""
+    os.environ.setdefault("LP_NUM_THREADS", str(threads))
+
+
 def _chunk_worker(log_path: str, spec: VideoSpec, times: list[float], out: str) -> int:
-    """A worker process: one chunk of frames into its own MP4."""
-    return render_frames(StateLog.load(log_path), spec, times, Path(out))
+    """A worker process: one chunk of frames into its own MP4 (the log, the model and the GL
+    context are loaded once per process)."""
+    key = (log_path, spec)
+    if key not in _WORKER_MAKER:
+        _WORKER_MAKER[key] = FrameMaker(StateLog.load(log_path), spec)
+    maker = _WORKER_MAKER[key]
+    return render_frames(maker.log, spec, times, Path(out), maker=maker)
 
 
 def _concat(parts: Sequence[Path], out: Path) -> None:
@@ -304,7 +322,9 @@ def _render_parallel(log: Any, log_obj: StateLog, spec: VideoSpec, times: np.nda
     with tempfile.TemporaryDirectory(dir=out.parent, prefix=f".{out.name}.") as tmp:
         log_path = str(log) if not isinstance(log, StateLog) else str(log_obj.save(Path(tmp) / "states.npz"))
         parts = [Path(tmp) / f"part{k:04d}.mp4" for k in range(n_chunks)]
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn")) as pool:
+        threads = max(1, (os.cpu_count() or 1) // jobs)
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn"), initializer=_worker_init,
+                                 initargs=(threads,)) as pool:
             futures = [pool.submit(_chunk_worker, log_path, spec, times[a:b].tolist(), str(p))
                        for (a, b), p in zip(zip(bounds[:-1], bounds[1:]), parts)]
             for f in as_completed(futures):
