@@ -179,6 +179,8 @@ def run_trials(
             def done(spec: TrialSpec, rec: dict[str, Any]) -> None:
                 blob = rec.pop(STATES_KEY, None)
                 if blob is not None:  # before the record: a record means its log is there too
+                    from youbotsim.trial.statelog import write_bytes_atomic
+
                     write_bytes_atomic(states_path(records_dir, spec), blob)
                 rec.setdefault("provenance", provenance)
                 write_json_atomic(record_path(records_dir, spec), rec)
@@ -275,22 +277,6 @@ def _run_ray(todo: Sequence[TrialSpec], fn: TrialFn, done: Callable[[TrialSpec, 
                 rec = crash_record(spec, f"Ray task failed: {type(exc).__name__}: {exc}")
                 rec["spec"] = json_roundtrip(spec.to_dict())
             done(spec, rec)
-
-
-def write_bytes_atomic(path: Path, data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically (a temporary file in the folder, then a rename)."""
-    import tempfile
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
 
 
 __all__ = ["RunSummary", "STATES_KEY", "TrialFn", "default_jobs", "run_spec", "run_trials", "states_path"]

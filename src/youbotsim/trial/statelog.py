@@ -122,17 +122,7 @@ class StateLog:
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the log (compressed ``.npz``) atomically; returns the path."""
-        out = Path(path)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as fh:
-                np.savez_compressed(fh, **self.arrays())
-            os.replace(tmp, out)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        return out
+        return write_bytes_atomic(path, self.to_bytes())
 
     def to_bytes(self) -> bytes:
         """The ``.npz`` file's content (for a worker process that sends it to its parent)."""
@@ -171,6 +161,25 @@ class StateLog:
         if not len(log.t):
             raise ConfigError(str(p), "t", "the state log holds no samples")
         return log
+
+
+def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> Path:
+    """Write ``data`` to ``path`` atomically (a temporary file in the folder, fsync, rename),
+    readable by all (0644) like the records; creates the folder. Returns the path."""
+    out = Path(path)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, out)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return out
 
 
 def _model_binary(model: Any) -> bytes:

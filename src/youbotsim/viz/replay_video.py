@@ -168,7 +168,7 @@ class FrameMaker:
             img = self.main.render(rp.data)
             labels = self._labels(self.main, everyone, i)
             if self.inset is not None:
-                self._draw_inset(img, t, i)
+                self._draw_inset(img, t, i, labels)
         if not self.spec.overlay:
             return img
         header = (f"{self._header0}   t = {t:6.1f} s   parts placed {int(log.placed[i])} / "
@@ -176,7 +176,10 @@ class FrameMaker:
         events = [(et, k, _cut(text)) for et, k, text in recent_events(log.events, t)]
         return draw_overlay(img, header=header, labels=labels, events=events, now=t)
 
-    def _draw_inset(self, img: np.ndarray, t: float, i: int) -> None:
+    def _draw_inset(self, img: np.ndarray, t: float, i: int,
+                    labels: list[tuple[float, float, str, str, str]]) -> None:
+        """The close-up in the corner of the frame that hides the fewest robots and parts
+        (the robots it hides lose their labels)."""
         focus = self.replay.focus(i)
         if not focus or self.inset is None:
             return
@@ -184,9 +187,23 @@ class FrameMaker:
         sub = self.inset.render(self.replay.data)
         h, w = sub.shape[:2]
         H, W = img.shape[:2]
-        y0, x0 = H - h - 8, W - w - 8
+        anchors, _ = self.main.project(self.replay.robot_anchors())
+        meta = self.log.meta
+        site = np.concatenate([np.asarray(meta["structure"], float).reshape(-1, 3),
+                               np.asarray(meta["cache_slots"], float).reshape(-1, 3)])
+        pts = np.concatenate([anchors, self.main.project(site)[0]])
+        # bottom right, top right, then the left corners (where the header and the events are)
+        corners = [(H - h - 8, W - w - 8, 0.0), (8, W - w - 8, 0.0), (H - h - 8, 8, 0.5), (8, 8, 0.5)]
+
+        def hidden(c: tuple[int, int, float]) -> float:
+            y0, x0, text = c
+            return text + float(np.sum((pts[:, 0] > x0 - 3) & (pts[:, 0] < x0 + w + 3)
+                                       & (pts[:, 1] > y0 - 3) & (pts[:, 1] < y0 + h + 3)))
+
+        y0, x0, _ = min(corners, key=hidden)  # min keeps the first of equals
         img[y0 - 3:y0 + h + 3, x0 - 3:x0 + w + 3] = (255, 255, 255)
         img[y0:y0 + h, x0:x0 + w] = sub
+        labels[:] = [lab for lab in labels if not (x0 - 3 < lab[0] < x0 + w + 3 and y0 - 3 < lab[1] < y0 + h + 3)]
 
     def _grid_frame(self, t: float, i: int) -> tuple[np.ndarray, list[tuple[float, float, str, str, str]]]:
         assert self.grid is not None
