@@ -132,6 +132,7 @@ CASES = [
     Case("video-size-huge", ("video", ".", "--out", "v.mp4", "--size", "4000x4000"), ("--size",)),
     Case("video-fps-zero", ("video", ".", "--out", "v.mp4", "--fps", "0"), ("--fps",)),
     Case("video-jobs-zero", ("video", ".", "--out", "v.mp4", "--jobs", "0"), ("--jobs",)),
+    Case("view-no-log", ("view", "vd"), ("states.npz", "no state log")),
     Case("video-from-negative", ("video", ".", "--out", "v.mp4", "--from", "-3"), ("--from",)),
     # -- handoff
     Case("handoff-seed-negative", ("handoff", "--seed", "-1"), ("--seed",)),

@@ -199,3 +199,41 @@ def test_experiments_keep_a_log_per_trial_unless_told_not(tmp_path: Path) -> Non
     pool.run_trials([spec], tmp_path / "b", jobs=1, progress=False, states=False)
     assert (tmp_path / "b" / "exp" / "t0.json").exists()
     assert not pool.states_path(tmp_path / "b", spec).exists()
+
+
+def test_the_viewer_playback_clock() -> None:
+    from youbotsim.viz import player as P
+
+    p = P.Player(duration=100.0)
+    assert p.advance(2.0) == 2.0
+    p.key(P.KEY_EQUAL)
+    assert p.advance(1.0) == 4.0 and p.speed == 2.0
+    p.key(P.KEY_SPACE)
+    assert p.advance(5.0) == 4.0 and p.paused
+    p.key(P.KEY_RIGHT)
+    assert p.t == 14.0
+    p.key(P.KEY_LEFT), p.key(P.KEY_LEFT)
+    assert p.t == 0.0
+    p.key(P.KEY_SPACE)
+    assert p.advance(1000.0) == 100.0  # stops at the end
+    p.key(P.KEY_HOME)
+    assert p.t == 0.0
+    for _ in range(20):
+        p.key(P.KEY_MINUS)
+    assert p.speed == P.SPEED_MIN
+
+
+def test_view_of_a_log_without_a_display_is_one_line(logged, monkeypatch: pytest.MonkeyPatch,
+                                                     capsys: pytest.CaptureFixture[str]) -> None:
+    from youbotsim.trial.statelog import StateLog
+    from youbotsim.viz.player import Player, status_text
+
+    _, _, out = logged
+    log = StateLog.load(out)
+    left, right = status_text(log, len(log.t) - 1, Player(log.duration))
+    assert left.splitlines()[3:] == log.robots and "assembly:" in right
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["view", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "display" in err

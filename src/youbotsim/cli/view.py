@@ -1,4 +1,9 @@
-"""``youbotsim view BLUEPRINT --robots N``: MuJoCo's interactive viewer on a team scene.
+"""``youbotsim view BLUEPRINT --robots N``: MuJoCo's interactive viewer on a team scene;
+``youbotsim view DIR``: a recorded trial played back from its state log (``DIR/states.npz``,
+or a ``.states.npz`` file) in the same viewer, without physics: space pauses, ``=`` / ``-``
+double / halve the speed, the right / left arrows jump 10 s, Home goes back to the start
+(:class:`youbotsim.viz.player.Player`); the clock, the parts placed and each robot's activity
+are shown in the viewer's corner.
 
 Needs a display that opens (``DISPLAY`` or ``WAYLAND_DISPLAY``, tried with GLFW before anything
 is built); without one it prints one line and exits with code 2, leaving no ``MUJOCO_LOG.TXT``
@@ -21,7 +26,8 @@ _HEADLESS = "use 'youbotsim render BLUEPRINT --out FILE.png' for a headless stil
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint YAML file")
+    p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint YAML file; or a "
+                                     "trial's folder (holding states.npz) or a .npz state log to play back")
     p.add_argument("--robots", type=integer, default=4, metavar="N",
                    help=help_with_bound("number of youBots (default: 4)", "robots"))
     p.add_argument(
@@ -57,9 +63,15 @@ def display_problem() -> str | None:
     return f"no usable display: {named!r} cannot be opened; {_HEADLESS}"
 
 
+def _is_log(text: str) -> bool:
+    return Path(text).is_dir() or text.lower().endswith(".npz")
+
+
 def run(args: argparse.Namespace) -> int:
     from youbotsim.cli.args import physical_blueprint
 
+    if _is_log(args.blueprint):
+        return _play(args.blueprint)
     check_bound(args.robots, "robots", "--robots")
     problem = display_problem()
     if problem is not None:
@@ -82,4 +94,37 @@ def run(args: argparse.Namespace) -> int:
     finally:
         if not had_log and log.exists():  # MuJoCo's own copy of an error already reported
             log.unlink()
+    return 0
+
+
+def _play(path: str) -> int:
+    """Play a state log back in the viewer (the log is checked before the display)."""
+    import time
+
+    from youbotsim.trial.statelog import StateLog
+    from youbotsim.viz.player import Player, status_text
+    from youbotsim.viz.replay import Replay
+
+    log = StateLog.load(path)
+    problem = display_problem()
+    if problem is not None:
+        sys.stderr.write(f"youbotsim view: error: {problem.replace('BLUEPRINT', 'DIR')}\n")
+        return 2
+    import mujoco
+    import mujoco.viewer  # imported here: it needs the display
+
+    rp = Replay(log)
+    player = Player(log.duration)
+    with mujoco.viewer.launch_passive(rp.model, rp.data, key_callback=player.key) as viewer:
+        last = time.perf_counter()
+        while viewer.is_running():
+            now = time.perf_counter()
+            player.advance(now - last)
+            last = now
+            with viewer.lock():
+                i = rp.set_time(player.t)
+                if hasattr(viewer, "set_texts"):
+                    viewer.set_texts((None, mujoco.mjtGridPos.mjGRID_TOPLEFT, *status_text(log, i, player)))
+            viewer.sync()
+            time.sleep(1.0 / 60.0)
     return 0

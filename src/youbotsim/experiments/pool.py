@@ -46,6 +46,15 @@ def states_path(records_dir: str | os.PathLike[str], spec: TrialSpec) -> Path:
     return record_path(records_dir, spec).with_suffix(".states.npz")
 
 
+def _write_states(records_dir: str | os.PathLike[str], spec: TrialSpec, rec: dict[str, Any]) -> None:
+    """Take the state log out of ``rec`` (if it has one) and write it beside the record."""
+    blob = rec.pop(STATES_KEY, None)
+    if blob is not None:
+        from youbotsim.trial.statelog import write_bytes_atomic
+
+        write_bytes_atomic(states_path(records_dir, spec), blob)
+
+
 def run_spec(spec: TrialSpec, states: bool = False) -> dict[str, Any]:
     """Run one spec on the physics and return its record (the default trial function); with
     ``states``, its state log under :data:`STATES_KEY`."""
@@ -177,11 +186,7 @@ def run_trials(
             provenance = code_version()
 
             def done(spec: TrialSpec, rec: dict[str, Any]) -> None:
-                blob = rec.pop(STATES_KEY, None)
-                if blob is not None:  # before the record: a record means its log is there too
-                    from youbotsim.trial.statelog import write_bytes_atomic
-
-                    write_bytes_atomic(states_path(records_dir, spec), blob)
+                _write_states(records_dir, spec, rec)  # before the record: a record means its log is there
                 rec.setdefault("provenance", provenance)
                 write_json_atomic(record_path(records_dir, spec), rec)
                 tid = f"{spec.experiment}/{spec.trial}"
