@@ -123,8 +123,8 @@ def _play(path: str) -> int:
             last = now
             with viewer.lock():
                 i = rp.set_time(player.t)
-                if hasattr(viewer, "set_texts"):
-                    viewer.set_texts((None, mujoco.mjtGridPos.mjGRID_TOPLEFT, *status_text(log, i, player)))
+            if hasattr(viewer, "set_texts"):  # outside the lock: it may take it itself
+                viewer.set_texts((None, mujoco.mjtGridPos.mjGRID_TOPLEFT, *status_text(log, i, player)))
             viewer.sync()
             time.sleep(1.0 / 60.0)
     return 0

@@ -73,6 +73,16 @@ def run_spec(spec: TrialSpec, states: bool = False) -> dict[str, Any]:
     return dict(run_trial(spec.trial_config(), None))
 
 
+#: the genuine default trial function (see :func:`run_trials`)
+_RUN_SPEC = run_spec
+
+
+def _default_fn(states: bool) -> TrialFn:
+    """:func:`run_spec`, keeping the state log with ``states`` (a ``run_spec`` replaced by a
+    stand-in, as the tests do, is called as it is: without a log)."""
+    return functools.partial(run_spec, states=True) if states and run_spec is _RUN_SPEC else run_spec
+
+
 def _execute(spec: TrialSpec, trial_fn: TrialFn) -> dict[str, Any]:
     """Run ``trial_fn(spec)``; an exception becomes a crash record. Adds ``spec``."""
     from youbotsim.trial.record import to_jsonable
@@ -161,7 +171,7 @@ def run_trials(
         ConfigError: bad arguments, duplicate trial ids, Ray not installed.
     """
     t0 = time.perf_counter()
-    fn = trial_fn or (functools.partial(run_spec, states=True) if states else run_spec)
+    fn = trial_fn or _default_fn(states)
     if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
         raise ConfigError("--jobs", None, f"must be an integer >= 1, got {jobs!r}")
     if executor not in ("local", "ray"):
