@@ -86,6 +86,7 @@ def test_real_physics_square_trial(tmp_path: Path) -> None:
     rec = json.loads((tmp_path / "records" / "table1" / "trial-00.json").read_text())
     assert rec["schema"] == "youbotsim.trial/1" and not rec.get("crashed")
     assert rec["spec"]["seed"] == 100 and rec["runtime_s"] > 0
+    assert (tmp_path / "records" / "table1" / "trial-00.states.npz").stat().st_size > 1000  # its state log
     assert {r["role"] for r in rec["robots"]} == {"assembly", "delivery"}
     md = (tmp_path / "table1.md").read_text()
     assert "trial-00" in md and "6:11" in md
