@@ -192,11 +192,27 @@ class Replay:
                     out.append(r)
         return out
 
-    def follow_camera(self, t: float, robots: Sequence[int], distance: float = FOLLOW_DISTANCE) -> mujoco.MjvCamera:
+    def follow_camera(self, t: float, robots: Sequence[int], distance: float = FOLLOW_DISTANCE,
+                      extra: Sequence[Sequence[float]] = ()) -> mujoco.MjvCamera:
+        """A camera on ``robots`` (smoothed base positions) and the plan-view points ``extra``."""
         xy = self.smoothed_xy(t, robots)
+        if len(extra):
+            xy = np.concatenate([xy, np.asarray(extra, float).reshape(-1, 2)])
         centre = xy.mean(axis=0)
         spread = float(np.max(np.linalg.norm(xy - centre, axis=1))) if len(xy) > 1 else 0.0
         return free_camera((centre[0], centre[1], 0.25), distance + 1.6 * spread, 90.0, FOLLOW_ELEVATION)
+
+    def place_targets(self, i: int, robots: Sequence[int]) -> list[tuple[float, float]]:
+        """Plan-view targets (x, y) [m] of the parts ``robots`` are placing at sample ``i``."""
+        ids = {p: k for k, p in enumerate(self.log.meta["part_ids"])}
+        out = []
+        for r in robots:
+            if self.log.kind_at(i, r) == "place":
+                part = self.log.activity_at(i, r).partition(" / ")[0].split(" ")[-1]
+                if part in ids:
+                    x, y = self.log.meta["structure"][ids[part]][:2]
+                    out.append((float(x), float(y)))
+        return out
 
     def alive(self, i: int) -> list[int]:
         return [r for r in range(len(self.robots)) if self.log.kind_at(i, r) != "dead"]

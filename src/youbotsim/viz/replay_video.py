@@ -36,6 +36,8 @@ from youbotsim.trial.statelog import StateLog  # noqa: E402
 _EPS = 1e-9
 #: the inset of the ``auto`` camera, as a fraction of the frame's width and height
 INSET = 0.42
+#: what the inset may hide, weighed: a robot, a part of the structure, a cache slot
+INSET_WEIGHTS = (3.0, 1.0, 0.25)
 #: longest text on a label or an event line [characters]
 TEXT_MAX = 90
 
@@ -183,22 +185,26 @@ class FrameMaker:
         focus = self.replay.focus(i)
         if not focus or self.inset is None:
             return
-        self.inset.camera = self.replay.follow_camera(t, focus, distance=1.7)
+        self.inset.camera = self.replay.follow_camera(t, focus, distance=1.7,
+                                                      extra=self.replay.place_targets(i, focus))
         sub = self.inset.render(self.replay.data)
         h, w = sub.shape[:2]
         H, W = img.shape[:2]
         anchors, _ = self.main.project(self.replay.robot_anchors())
         meta = self.log.meta
-        site = np.concatenate([np.asarray(meta["structure"], float).reshape(-1, 3),
-                               np.asarray(meta["cache_slots"], float).reshape(-1, 3)])
-        pts = np.concatenate([anchors, self.main.project(site)[0]])
+        structure = np.asarray(meta["structure"], float).reshape(-1, 3)
+        cache = np.asarray(meta["cache_slots"], float).reshape(-1, 3)
+        pts = np.concatenate([anchors, self.main.project(structure)[0], self.main.project(cache)[0]])
+        # what a corner hides: a robot counts most, then a part of the structure, a cache slot least
+        weight = np.concatenate([np.full(len(anchors), INSET_WEIGHTS[0]), np.full(len(structure), INSET_WEIGHTS[1]),
+                                 np.full(len(cache), INSET_WEIGHTS[2])])
         # bottom right, top right, then the left corners (where the header and the events are)
         corners = [(H - h - 8, W - w - 8, 0.0), (8, W - w - 8, 0.0), (H - h - 8, 8, 0.5), (8, 8, 0.5)]
 
         def hidden(c: tuple[int, int, float]) -> float:
             y0, x0, text = c
-            return text + float(np.sum((pts[:, 0] > x0 - 3) & (pts[:, 0] < x0 + w + 3)
-                                       & (pts[:, 1] > y0 - 3) & (pts[:, 1] < y0 + h + 3)))
+            inside = ((pts[:, 0] > x0 - 3) & (pts[:, 0] < x0 + w + 3) & (pts[:, 1] > y0 - 3) & (pts[:, 1] < y0 + h + 3))
+            return text + float(weight[inside].sum())
 
         y0, x0, _ = min(corners, key=hidden)  # min keeps the first of equals
         img[y0 - 3:y0 + h + 3, x0 - 3:x0 + w + 3] = (255, 255, 255)
