@@ -13,6 +13,7 @@ them).
 
 from __future__ import annotations
 
+import functools
 import logging
 import multiprocessing as mp
 import os
@@ -21,6 +22,7 @@ import time
 import traceback
 from collections import deque
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 from youbotsim.errors import ConfigError
@@ -34,13 +36,51 @@ log = logging.getLogger(__name__)
 TrialFn = Callable[[TrialSpec], Mapping[str, Any]]
 
 
-def run_spec(spec: TrialSpec) -> dict[str, Any]:
-    """Run one spec on the physics and return its record (the default trial function)."""
+#: the key under which a trial function returns its state log (the ``.npz`` file's bytes);
+#: :func:`run_trials` writes it beside the record and leaves it out of the record
+STATES_KEY = "_states_npz"
+
+
+def states_path(records_dir: str | os.PathLike[str], spec: TrialSpec) -> Path:
+    """``records_dir/<experiment>/<trial>.states.npz``: the trial's state log."""
+    return record_path(records_dir, spec).with_suffix(".states.npz")
+
+
+def _write_states(records_dir: str | os.PathLike[str], spec: TrialSpec, rec: dict[str, Any]) -> None:
+    """Take the state log out of ``rec`` (if it has one) and write it beside the record."""
+    blob = rec.pop(STATES_KEY, None)
+    if blob is not None:
+        from youbotsim.trial.statelog import write_bytes_atomic
+
+        write_bytes_atomic(states_path(records_dir, spec), blob)
+
+
+def run_spec(spec: TrialSpec, states: bool = False) -> dict[str, Any]:
+    """Run one spec on the physics and return its record (the default trial function); with
+    ``states``, its state log under :data:`STATES_KEY`."""
     if spec.kind == "handoff":
         return run_handoff_spec(spec)
+    if states:
+        from youbotsim.trial.loop import Trial
+
+        trial = Trial(spec.trial_config(), log_states=True)
+        rec = trial.run().to_dict()
+        assert trial.state_log is not None
+        rec[STATES_KEY] = trial.state_log.to_bytes()
+        return rec
     from youbotsim.trial.runner import run_trial
 
     return dict(run_trial(spec.trial_config(), None))
+
+
+#: the genuine default trial function (see :func:`run_trials`)
+_RUN_SPEC = run_spec
+
+
+def _default_fn(states: bool) -> TrialFn:
+    """:func:`run_spec`, keeping the state log with ``states`` (a ``run_spec`` replaced by a
+    stand-in, as the tests do, is called as it is: without a log)."""
+    return functools.partial(run_spec, states=True) if states and run_spec is _RUN_SPEC else run_spec
 
 
 def _execute(spec: TrialSpec, trial_fn: TrialFn) -> dict[str, Any]:
@@ -48,11 +88,16 @@ def _execute(spec: TrialSpec, trial_fn: TrialFn) -> dict[str, Any]:
     from youbotsim.trial.record import to_jsonable
 
     t0 = time.perf_counter()
+    blob = None
     try:
-        rec = to_jsonable(dict(trial_fn(spec)))
+        raw = dict(trial_fn(spec))
+        blob = raw.pop(STATES_KEY, None)
+        rec = to_jsonable(raw)
     except Exception as exc:  # noqa: BLE001 - a crash of one trial must not end the experiment
         rec = crash_record(spec, f"{type(exc).__name__}: {exc}", traceback.format_exc(), time.perf_counter() - t0)
     rec["spec"] = json_roundtrip(spec.to_dict())
+    if blob is not None:
+        rec[STATES_KEY] = blob
     return rec
 
 
@@ -103,6 +148,7 @@ def run_trials(
     progress: bool = True,
     desc: str = "trials",
     force: bool = False,
+    states: bool = True,
 ) -> RunSummary:
     """Run the specs that have no record yet; write each record as it finishes.
 
@@ -117,12 +163,15 @@ def run_trials(
         progress: show a tqdm progress bar (on stderr).
         desc: the bar's label.
         force: run every spec again, even those with a record.
+        states: keep each physics trial's state log beside its record
+            (``<trial>.states.npz``, :func:`states_path`; ``youbotsim video`` renders it), when
+            ``trial_fn`` is the default.
 
     Raises:
         ConfigError: bad arguments, duplicate trial ids, Ray not installed.
     """
     t0 = time.perf_counter()
-    fn = trial_fn or run_spec
+    fn = trial_fn or _default_fn(states)
     if jobs is not None and (not isinstance(jobs, int) or jobs < 1):
         raise ConfigError("--jobs", None, f"must be an integer >= 1, got {jobs!r}")
     if executor not in ("local", "ray"):
@@ -147,6 +196,7 @@ def run_trials(
             provenance = code_version()
 
             def done(spec: TrialSpec, rec: dict[str, Any]) -> None:
+                _write_states(records_dir, spec, rec)  # before the record: a record means its log is there
                 rec.setdefault("provenance", provenance)
                 write_json_atomic(record_path(records_dir, spec), rec)
                 tid = f"{spec.experiment}/{spec.trial}"
@@ -244,4 +294,4 @@ def _run_ray(todo: Sequence[TrialSpec], fn: TrialFn, done: Callable[[TrialSpec, 
             done(spec, rec)
 
 
-__all__ = ["RunSummary", "TrialFn", "default_jobs", "run_spec", "run_trials"]
+__all__ = ["RunSummary", "STATES_KEY", "TrialFn", "default_jobs", "run_spec", "run_trials", "states_path"]
