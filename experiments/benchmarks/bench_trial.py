@@ -22,7 +22,14 @@ CPU time of this process (``time.process_time``, so other developers' load matte
 Usage::
 
     .venv/bin/python experiments/benchmarks/bench_trial.py [--blueprint tower] [--assembly 2]
-        [--delivery 2] [--seed 0] [--profile] [--top 25]
+        [--delivery 2] [--seed 0] [--profile] [--top 25] [--physics timestep=0.004 ...]
+    .venv/bin/python experiments/benchmarks/bench_trial.py --rounds 2 \\
+        --variant before "timestep=0.002" --variant after ""
+
+``--physics FIELD=VALUE`` sets a :class:`~youbotsim.physics.options.PhysicsOptions` default for
+the run; ``--variant LABEL SETTINGS`` runs each variant in its own process, ``--rounds`` times
+in turn (the machine is shared: side by side in one run), and prints one table. The awake
+degrees of freedom (``MjData.nv_awake``) and awake robots are averaged over control periods.
 
 Measured figures are in ``experiments/benchmarks/README.md`` (Speed).
 """
@@ -97,26 +104,37 @@ def _timer_cost(n: int = 200_000) -> float:
     return max(0.0, total - noop.cpu) / n
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--blueprint", default="tower")
-    ap.add_argument("--assembly", type=int, default=2)
-    ap.add_argument("--delivery", type=int, default=2)
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--profile", action="store_true", help="run the trial under cProfile")
-    ap.add_argument("--top", type=int, default=25)
-    ap.add_argument("--snapshot-period", type=float, default=10.0, help="simulated s between state copies")
-    ap.add_argument("--replay-steps", type=int, default=200, help="bare steps from each state copy")
-    args = ap.parse_args()
+def set_physics_defaults(overrides: dict[str, str]) -> None:
+    """Make ``overrides`` (field -> value text) the :class:`PhysicsOptions` defaults in this
+    process: a trial takes the default options, so this is how a benchmark varies them."""
+    from dataclasses import fields
 
+    from youbotsim.physics.options import PhysicsOptions
+
+    fs = fields(PhysicsOptions)
+    defaults = list(PhysicsOptions.__init__.__defaults__)
+    for key, text in overrides.items():
+        i = [f.name for f in fs].index(key)
+        kind = type(defaults[i])
+        defaults[i] = text.lower() in ("1", "true", "on") if kind is bool else kind(text)
+    PhysicsOptions.__init__.__defaults__ = tuple(defaults)
+
+
+def measure(args: argparse.Namespace) -> dict[str, Any]:
+    """Run the trial once and return its figures (see the module doc)."""
     import youbotsim as ys
 
     snapshots: list[mujoco.MjData] = []
     model: list[mujoco.MjModel] = []
     next_snap = [1.0]
+    awake = {"periods": 0, "nv": 0, "robots": 0.0}
 
     def on_step(ex: Any) -> None:
         w = ex.world
+        d = w.data
+        awake["periods"] += 1
+        awake["nv"] += d.nv_awake
+        awake["robots"] += sum(int(d.tree_awake[t]) for t in robot_trees(w))
         if w.t >= next_snap[0]:
             next_snap[0] += args.snapshot_period
             snapshots.append(copy.copy(w.data))
@@ -140,41 +158,124 @@ def main() -> int:
     finally:
         mujoco.mj_step = timed.inner
     cpu -= timer_cost * timed.calls  # the timer's own cost is not the trial's
-    physics = timed.cpu
     sim = rec["runtime_s"]
-    dt = rec["parameters"]["timestep"]
     # the trial ran until runtime_s plus the settle period, or stopped at runtime_s
     sim_total = sim + (rec["parameters"]["trial"]["settle_time"] if rec["success"] else 0.0)
     n_steps = timed.steps
     home = bare_steps_home(args.blueprint, args.assembly + args.delivery, n_steps)
     per_step = bare_steps_replayed(model[0], snapshots, args.replay_steps) if snapshots else float("nan")
-    replayed = per_step * n_steps
-
-    out = sys.stdout
-    out.write(f"trial: {args.blueprint} {args.assembly}+{args.delivery} seed {args.seed}: "
-              f"{'success' if rec['success'] else 'failure: ' + str(rec['failure'])}\n")
-    out.write(f"  simulated {sim_total:.1f} s ({n_steps} physics steps), CPU {cpu:.1f} s, wall {wall:.1f} s"
-              f"{' (under cProfile)' if prof else ''}\n")
-    out.write(f"  real-time factor (CPU): {sim_total / cpu:.1f}x\n")
-    out.write(f"  physics inside the trial (its mj_step calls): CPU {physics:.1f} s = "
-              f"{1e6 * physics / n_steps:.1f} us/step = {sim_total / physics:.1f}x real time\n")
-    out.write(f"  bare mj_step from {len(snapshots)} copies of the trial's states ({args.replay_steps} steps each): "
-              f"{1e6 * per_step:.1f} us/step = {sim_total / replayed:.1f}x real time\n")
-    out.write(f"  bare mj_step from the home keyframe (parts asleep, no contacts), same steps: CPU {home:.1f} s = "
-              f"{1e6 * home / n_steps:.1f} us/step = {sim_total / home:.1f}x real time\n")
-    out.write(f"  trial / in-trial physics: {cpu / physics:.2f} (scheduling + control + sensing add "
-              f"{100 * (cpu / physics - 1):.0f} % to the physics{' under cProfile' if prof else ''}); "
-              f"trial / replayed states: {cpu / replayed:.2f}; trial / home: {cpu / home:.2f}\n")
-    out.write("  utilization: " + ", ".join(f"{r['name']} {100 * r['utilization']:.1f} %" for r in rec["robots"]) + "\n")
-    h = rec["handoffs"]
-    out.write(f"  handoffs: {h['successes']}/{h['attempts']}\n")
+    errs = [p["position_error_m"] for p in rec["parts"] if p["position_error_m"] is not None]
+    out = {
+        "outcome": "success" if rec["success"] else f"failure: {rec['failure']}",
+        "timestep": rec["parameters"]["timestep"], "runtime_s": sim, "sim_total": sim_total,
+        "n_steps": n_steps, "cpu": cpu, "wall": wall, "physics": timed.cpu, "replayed": per_step * n_steps,
+        "per_step_replayed": per_step, "n_snapshots": len(snapshots), "home": home,
+        "err_max_mm": 1e3 * max(errs) if errs else float("nan"),
+        "handoffs": f"{rec['handoffs']['successes']}/{rec['handoffs']['attempts']}",
+        "nv": int(model[0].nv) if model else 0,
+        "nv_awake_mean": awake["nv"] / max(1, awake["periods"]),
+        "robots_awake_mean": awake["robots"] / max(1, awake["periods"]),
+        "utilization": {r["name"]: r["utilization"] for r in rec["robots"]},
+    }
     if prof is not None:
         buf = io.StringIO()
         pstats.Stats(prof, stream=buf).sort_stats("tottime").print_stats(args.top)
-        out.write(buf.getvalue())
-        buf = io.StringIO()
         pstats.Stats(prof, stream=buf).sort_stats("cumulative").print_stats(args.top)
-        out.write(buf.getvalue())
+        out["profile"] = buf.getvalue()
+    return out
+
+
+def robot_trees(world: Any) -> list[int]:
+    """Kinematic tree ids of the world's robots."""
+    m = world.model
+    return [int(m.body_treeid[m.body(p + "base_footprint").id]) for p in world.scene.robot_prefixes]
+
+
+def report(args: argparse.Namespace, f: dict[str, Any], out: Any = sys.stdout) -> None:
+    sim_total, n_steps, cpu, physics = f["sim_total"], f["n_steps"], f["cpu"], f["physics"]
+    out.write(f"trial: {args.blueprint} {args.assembly}+{args.delivery} seed {args.seed}, timestep "
+              f"{f['timestep'] * 1e3:g} ms: {f['outcome']}, largest placement error {f['err_max_mm']:.1f} mm\n")
+    out.write(f"  simulated {sim_total:.1f} s ({n_steps} physics steps), CPU {cpu:.1f} s, wall {f['wall']:.1f} s"
+              f"{' (under cProfile)' if args.profile else ''}\n")
+    out.write(f"  real-time factor (CPU): {sim_total / cpu:.1f}x\n")
+    out.write(f"  physics inside the trial (its mj_step calls): CPU {physics:.1f} s = "
+              f"{1e6 * physics / n_steps:.1f} us/step = {sim_total / physics:.1f}x real time\n")
+    out.write(f"  bare mj_step from {f['n_snapshots']} copies of the trial's states ({args.replay_steps} steps each): "
+              f"{1e6 * f['per_step_replayed']:.1f} us/step = {sim_total / f['replayed']:.1f}x real time\n")
+    out.write(f"  bare mj_step from the home keyframe (parts asleep, no contacts), same steps: CPU {f['home']:.1f} s = "
+              f"{1e6 * f['home'] / n_steps:.1f} us/step = {sim_total / f['home']:.1f}x real time\n")
+    out.write(f"  trial / in-trial physics: {cpu / physics:.2f} (scheduling + control + sensing add "
+              f"{100 * (cpu / physics - 1):.0f} % to the physics{' under cProfile' if args.profile else ''}); "
+              f"trial / replayed states: {cpu / f['replayed']:.2f}; trial / home: {cpu / f['home']:.2f}\n")
+    out.write(f"  awake: {f['nv_awake_mean']:.1f} of {f['nv']} dof, {f['robots_awake_mean']:.2f} robots "
+              "(mean over control periods)\n")
+    out.write("  utilization: " + ", ".join(f"{k} {100 * v:.1f} %" for k, v in f["utilization"].items()) + "\n")
+    out.write(f"  handoffs: {f['handoffs']}\n")
+    if "profile" in f:
+        out.write(f["profile"])
+
+
+def compare(args: argparse.Namespace) -> None:
+    """Run each ``--variant`` in its own process, ``--rounds`` times in turn; print a table."""
+    import json
+    import subprocess
+
+    base = [sys.executable, __file__, "--blueprint", args.blueprint, "--assembly", str(args.assembly),
+            "--delivery", str(args.delivery), "--seed", str(args.seed), "--json-out"]
+    runs: dict[str, list[dict[str, Any]]] = {label: [] for label, _ in args.variant}
+    for _ in range(args.rounds):
+        for label, sets in args.variant:
+            cmd = base + [s for kv in sets.split(",") if kv for s in ("--physics", kv)]
+            p = subprocess.run(cmd, stdout=subprocess.PIPE, text=True, check=True)
+            f = json.loads(p.stdout.strip().splitlines()[-1])
+            runs[label].append(f)
+            sys.stderr.write(f"{label}: RTF {f['sim_total'] / f['cpu']:.1f}x\n")
+    rows = [
+        ("outcome", lambda f: f"{f['outcome']}, {f['runtime_s']:.0f} s, err max {f['err_max_mm']:.1f} mm"),
+        ("trial CPU", lambda f: f"{f['cpu']:.1f} s"),
+        ("real-time factor of the trial", lambda f: f"{f['sim_total'] / f['cpu']:.1f}x"),
+        ("physics inside the trial", lambda f: f"{1e6 * f['physics'] / f['n_steps']:.0f} us/step, "
+                                               f"{f['sim_total'] / f['physics']:.1f}x"),
+        ("bare mj_step from the trial's states", lambda f: f"{1e6 * f['per_step_replayed']:.0f} us/step, "
+                                                           f"{f['sim_total'] / f['replayed']:.1f}x"),
+        ("trial / in-trial physics", lambda f: f"{f['cpu'] / f['physics']:.2f}"),
+        ("awake dof (robots), mean", lambda f: f"{f['nv_awake_mean']:.1f} of {f['nv']} "
+                                               f"({f['robots_awake_mean']:.2f})"),
+    ]
+    print("| | " + " | ".join(runs) + " |")
+    print("|---" * (len(runs) + 1) + "|")
+    for name, cell in rows:
+        print(f"| {name} | " + " | ".join("; ".join(cell(f) for f in fs) for fs in runs.values()) + " |")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--blueprint", default="tower")
+    ap.add_argument("--assembly", type=int, default=2)
+    ap.add_argument("--delivery", type=int, default=2)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--profile", action="store_true", help="run the trial under cProfile")
+    ap.add_argument("--top", type=int, default=25)
+    ap.add_argument("--snapshot-period", type=float, default=10.0, help="simulated s between state copies")
+    ap.add_argument("--replay-steps", type=int, default=200, help="bare steps from each state copy")
+    ap.add_argument("--physics", action="append", default=[], metavar="FIELD=VALUE",
+                    help="a PhysicsOptions default for this run (repeatable), e.g. timestep=0.004")
+    ap.add_argument("--variant", nargs=2, action="append", metavar=("LABEL", "FIELD=VALUE,..."),
+                    help="compare variants side by side, each in its own process ('' = defaults)")
+    ap.add_argument("--rounds", type=int, default=1, help="runs of each --variant, in turn")
+    ap.add_argument("--json-out", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args.variant:
+        compare(args)
+        return 0
+    set_physics_defaults(dict(kv.split("=", 1) for kv in args.physics))
+    f = measure(args)
+    if args.json_out:
+        import json
+
+        print(json.dumps(f))
+    else:
+        report(args, f)
     return 0
 
 

@@ -48,6 +48,10 @@ class PhysicsOptions:
         solref_timeconst: contact solref time constant of the parts' geoms [s] (>= 2 timestep).
         sleep: enable island sleeping (``mjENBL_SLEEP``).
         sleep_tolerance: velocity under which a tree may fall asleep [m/s, rad/s].
+        robot_sleep: with ``sleep``, a robot whose controls have not changed for
+            ``robot_sleep_after`` seconds may fall asleep (MuJoCo keeps actuated trees awake by
+            default); :class:`~youbotsim.physics.world.World` wakes it when they change.
+        robot_sleep_after: quiet time [s] before a robot may fall asleep (> 0).
     """
 
     timestep: float = 0.002
@@ -60,6 +64,8 @@ class PhysicsOptions:
     solref_timeconst: float = 0.01
     sleep: bool = True
     sleep_tolerance: float = 1e-3
+    robot_sleep: bool = False
+    robot_sleep_after: float = 0.2
 
     def __post_init__(self) -> None:
         src = "PhysicsOptions"
@@ -91,6 +97,10 @@ class PhysicsOptions:
             raise ConfigError(src, "sleep", f"must be a bool, got {self.sleep!r}")
         if finite_number(src, "sleep_tolerance", self.sleep_tolerance) <= 0.0:
             raise ConfigError(src, "sleep_tolerance", f"must be > 0, got {self.sleep_tolerance!r}")
+        if not isinstance(self.robot_sleep, bool):
+            raise ConfigError(src, "robot_sleep", f"must be a bool, got {self.robot_sleep!r}")
+        if finite_number(src, "robot_sleep_after", self.robot_sleep_after) <= 0.0:
+            raise ConfigError(src, "robot_sleep_after", f"must be > 0, got {self.robot_sleep_after!r}")
 
     def apply(self, spec: mujoco.MjSpec) -> None:
         """Set these options on ``spec.option`` (``solref_timeconst`` goes on the parts' geoms

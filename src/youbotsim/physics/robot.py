@@ -182,6 +182,27 @@ def set_grip_force(spec: mujoco.MjSpec, grip_force: float, prefix: str = "") -> 
         joint.damping = damping
 
 
+def set_min_timeconst(spec: mujoco.MjSpec, timeconst: float) -> None:
+    """Raise every constraint time constant of ``spec`` below ``timeconst`` [s] to it.
+
+    MuJoCo softens any constraint whose ``solref`` time constant is under two timesteps to two
+    timesteps at run time; the team scene calls this with ``2 x timestep`` so that the model says
+    what the solver does (the finger pads' and the finger coupling's 4 ms become 2 timesteps
+    above a 2 ms step). Covers geoms, equalities and joint and tendon limits; direct
+    (negative) solref values are left alone.
+    """
+    tc = float(timeconst)
+    for g in spec.geoms:
+        if 0.0 < g.solref[0] < tc:
+            g.solref = [tc, g.solref[1]]
+    for e in spec.equalities:
+        if 0.0 < e.solref[0] < tc:
+            e.solref = [tc, e.solref[1]]
+    for el in (*spec.joints, *spec.tendons):
+        if 0.0 < el.solref_limit[0] < tc:
+            el.solref_limit = [tc, el.solref_limit[1]]
+
+
 def set_base_limits(
     spec: mujoco.MjSpec,
     max_speed: float = BASE_MAX_SPEED,

@@ -280,6 +280,10 @@ def _attach_robots(
         child = robot.make_spec(grip_width)
         if config.grip_force is not None:
             youbot.set_grip_force(child, config.grip_force)
+        youbot.set_min_timeconst(child, 2.0 * config.physics.timestep)
+        if config.physics.sleep and config.physics.robot_sleep:
+            # actuated trees never sleep by default; the world wakes a robot whose controls change
+            child.body(C.ROBOT_ROOT_BODY).sleep = mujoco.mjtSleepPolicy.mjSLEEP_ALLOWED
         spec.attach(child, prefix=prefix, frame=frame)
         for name, ref in zip(C.BASE_JOINTS[:2], (x0, y0)):
             spec.joint(prefix + name).ref = ref

@@ -45,6 +45,22 @@ _FATAL_WARNINGS = (
 )
 
 
+#: applied generalized force [N] that holds a robot's tree awake (see ``World._hold_commanded_awake``)
+_NUDGE = 1e-300
+
+
+@dataclass
+class _Sleeper:
+    """A robot whose tree may sleep: its actuators, the dof nudged awake, its quiet time."""
+
+    name: str
+    act: NDArray[np.intp]
+    dof: int
+    quiet_needed: int  #: control periods with unchanged controls before it may sleep
+    last: FloatArray  #: its controls at the last change
+    quiet_periods: int = 0
+
+
 @dataclass(frozen=True)
 class NetworkConfig:
     """The WiFi stand-in.
@@ -251,6 +267,7 @@ class World:
         self._ctrl: FloatArray = self.data.ctrl
         self._warning_number = self.data.warning.number
         self._fatal_counts = tuple((int(k), int(self._warnings0[k])) for k in _FATAL_WARNINGS)
+        self._sleepers = self._robot_sleepers()
         self.localization.sample(self.data.time, self._truth_markers())
 
     # -- time ------------------------------------------------------------------------------
@@ -334,6 +351,8 @@ class World:
         if commands:
             for name, cmd in commands.items():
                 self.apply(name, cmd)
+        if self._sleepers:
+            self._hold_commanded_awake()
         m, d = self.model, self.data
         loc = self.localization
         # The physics advances in runs of substeps, each up to the next localization capture.
@@ -358,6 +377,35 @@ class World:
                 loc.sample(d.time, self._truth_markers())
                 t_due = loc.next_capture_time() - 1e-9
         self.check_physics()
+
+    def _robot_sleepers(self) -> list["_Sleeper"]:
+        """The robots whose tree may sleep (``PhysicsOptions.robot_sleep``), with their state."""
+        m = self.model
+        if not m.opt.enableflags & mujoco.mjtEnableBit.mjENBL_SLEEP:
+            return []
+        quiet = max(1, int(round(self.scene.config.physics.robot_sleep_after / self.control_period)))
+        out = []
+        for r in self._robots:
+            tree = int(m.body_treeid[_id(m, mujoco.mjtObj.mjOBJ_BODY, r.prefix + C.ROBOT_ROOT_BODY)])
+            if m.tree_sleep_policy[tree] != int(mujoco.mjtSleepPolicy.mjSLEEP_ALLOWED):
+                continue
+            act = np.concatenate([r.base_ctrl, r.arm_ctrl, [r.gripper_ctrl]]).astype(np.intp)
+            out.append(_Sleeper(r.name, act, int(r.base_dof[0]), quiet, self._ctrl[act].copy()))
+        return out
+
+    def _hold_commanded_awake(self) -> None:
+        """Keep a robot awake while its controls changed within its quiet time, and wake it
+        (if asleep) when they change: MuJoCo wakes, and keeps awake, a tree with a nonzero
+        applied force (``mj_wake``), and a change of ``ctrl`` alone wakes nothing. The force,
+        1e-300 N on the base's x slide, is far below anything the solver can resolve."""
+        ctrl, qfrc = self._ctrl, self.data.qfrc_applied
+        for s in self._sleepers:
+            c = ctrl[s.act]
+            if not np.array_equal(c, s.last):
+                s.last, s.quiet_periods = c, 0
+            elif s.quiet_periods < s.quiet_needed:
+                s.quiet_periods += 1
+            qfrc[s.dof] = _NUDGE if s.quiet_periods < s.quiet_needed else 0.0
 
     def inbox(self, robot: str) -> list[Envelope]:
         """Take the messages delivered to ``robot`` so far (each message is returned once)."""
@@ -406,6 +454,9 @@ class World:
         self.model.actuator_biasprm[a, 1] = -kp
         for dof, d0 in zip(r.finger_dof, damping0):
             self.model.dof_damping[dof] = d0 * f / f0
+        for s in self._sleepers:  # a model change: the robot must react
+            if s.name == robot:
+                s.quiet_periods = 0
 
     def check_physics(self) -> None:
         """Raise :class:`PhysicsError` if the simulation has blown up."""
