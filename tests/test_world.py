@@ -17,6 +17,7 @@ import pytest
 from youbotsim.blueprint import Pose
 from youbotsim.errors import ConfigError, PhysicsError
 from youbotsim.physics.localization import LocalizationConfig
+from youbotsim.physics.options import PhysicsOptions
 from youbotsim.physics.scene import TeamConfig, TeamScene, build_team_scene
 from youbotsim.physics.world import RobotCommand, World, WorldConfig
 from youbotsim.skills.scenario import square_blueprint
@@ -172,3 +173,30 @@ def test_same_seed_gives_a_bit_identical_run() -> None:
 
     assert np.array_equal(run(4), run(4))
     assert not np.array_equal(run(4), run(5))
+
+
+def _tree(w: World, robot: str) -> int:
+    return int(w.model.body_treeid[w.model.body(w.robot_index(robot).prefix + "base_footprint").id])
+
+
+def test_a_robot_at_rest_sleeps_and_wakes_when_its_command_changes() -> None:
+    sc = build_team_scene(square_blueprint(), TeamConfig(n_robots=2, physics=PhysicsOptions(robot_sleep=True)))
+    asleep, awake = World(sc, seed=0), World(_scene(), seed=0)
+    for w in (asleep, awake):
+        for _ in range(50):  # 1 s with unchanged controls
+            w.step()
+    assert all(asleep.data.tree_asleep[_tree(asleep, r)] >= 0 for r in asleep.robot_names)
+    assert asleep.data.nv_awake < awake.data.nv_awake
+    assert awake.data.tree_asleep[_tree(awake, "youbot0")] < 0  # the default: robots never sleep
+    x0 = [w.truth_base_pose("youbot0") for w in (asleep, awake)]
+    for w in (asleep, awake):
+        w.step({"youbot0": RobotCommand(base_velocity=(0.2, 0.0, 0.0))})
+        assert w.data.tree_asleep[_tree(w, "youbot0")] < 0  # woken by the new command
+        for _ in range(25):
+            w.step()
+    moved = [np.linalg.norm(w.truth_base_pose("youbot0")[:2] - x[:2]) for w, x in zip((asleep, awake), x0)]
+    assert moved[0] > 0.05 and moved[0] == pytest.approx(moved[1], abs=1e-3)
+    assert asleep.data.tree_asleep[_tree(asleep, "youbot1")] >= 0  # the other robot slept on
+    asleep.set_grip_force("youbot1", 5.0)  # a model change wakes the robot too
+    asleep.step()
+    assert asleep.data.tree_asleep[_tree(asleep, "youbot1")] < 0
