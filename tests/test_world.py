@@ -32,7 +32,7 @@ def test_control_period_must_be_a_whole_multiple_of_the_timestep() -> None:
     with pytest.raises(ConfigError, match="control_period"):
         World(_scene(), WorldConfig(control_period=0.005), seed=0)
     w = World(_scene(), WorldConfig(control_period=0.02), seed=0)
-    assert w.substeps == 10 and w.control_period == pytest.approx(0.02)
+    assert w.substeps == round(0.02 / w.model.opt.timestep) and w.control_period == pytest.approx(0.02)
 
 
 def test_observation_holds_own_and_other_fixes_only_after_the_latency() -> None:

@@ -300,10 +300,11 @@ def test_base_top_acceleration(scene_model: mujoco.MjModel) -> None:
     data = _reset_home(m)
     index = R.RobotIndex(m)
     data.ctrl[index.base_ctrl] = (0.8, 0.0, 1.6)
-    _step(m, data, 100)  # 0.2 s: still accelerating
+    n = int(round(0.2 / m.opt.timestep))
+    _step(m, data, n)  # 0.2 s: still accelerating
     v0 = data.qvel[index.base_dof].copy()
-    _step(m, data, 100)
-    acc = (data.qvel[index.base_dof] - v0) / (100 * m.opt.timestep)
+    _step(m, data, n)
+    acc = (data.qvel[index.base_dof] - v0) / (n * m.opt.timestep)
     assert acc[0] == pytest.approx(R.BASE_MAX_ACCELERATION, rel=0.05)
     assert acc[2] == pytest.approx(R.BASE_MAX_YAW_ACCELERATION, rel=0.1)
 

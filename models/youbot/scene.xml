@@ -1,13 +1,13 @@
 <!--
   One youBot on a floor: `python -m mujoco.viewer --mjcf models/youbot/scene.xml`.
   The solver options are the team scene's (youbotsim.physics.options.PhysicsOptions defaults,
-  chosen in ../parts/README.md): 2 ms, elliptic cones, impratio 30, Newton with 100 iterations and
+  chosen in ../parts/README.md): 4 ms, elliptic cones, impratio 30, Newton with 100 iterations and
   50 line-search iterations, island sleeping.
 -->
 <mujoco model="youbot scene">
   <include file="youbot.xml"/>
 
-  <option timestep="0.002" cone="elliptic" impratio="30" integrator="implicitfast"
+  <option timestep="0.004" cone="elliptic" impratio="30" integrator="implicitfast"
           iterations="100" ls_iterations="50" noslip_iterations="0" sleep_tolerance="0.001">
     <flag sleep="enable"/>
   </option>

@@ -54,7 +54,7 @@ class PhysicsOptions:
         robot_sleep_after: quiet time [s] before a robot may fall asleep (> 0).
     """
 
-    timestep: float = 0.002
+    timestep: float = 0.004
     cone: str = "elliptic"
     impratio: float = 30.0
     noslip_iterations: int = 0
