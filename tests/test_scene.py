@@ -83,11 +83,24 @@ def test_team_config_rejects_bad_values(kwargs: dict) -> None:
         dict(integrator="verlet"),
         dict(solref_timeconst=0.003),
         dict(sleep_tolerance=0.0),
+        dict(robot_sleep="yes"),
+        dict(robot_sleep_after=0.0),
     ],
 )
 def test_physics_options_reject_bad_values(kwargs: dict) -> None:
     with pytest.raises(ConfigError):
         PhysicsOptions(**kwargs)
+
+
+@pytest.mark.parametrize("timestep", [0.002, 0.004, 0.005])
+def test_robot_time_constants_are_at_least_two_timesteps(timestep: float) -> None:
+    m = build_team_scene(blueprint("square"), TeamConfig(n_robots=1, physics=PhysicsOptions(timestep=timestep))).model
+    pads = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "youbot0/" + g) for g in C.FINGER_PAD_GEOMS]
+    assert all(m.geom_solref[g][0] == pytest.approx(max(0.004, 2 * timestep)) for g in pads)
+    assert m.eq_solref[0][0] == pytest.approx(max(0.004, 2 * timestep))  # the finger coupling
+    robot = m.body_treeid[m.body("youbot0/" + C.ROBOT_ROOT_BODY).id]
+    assert all(m.geom_solref[g][0] >= 2 * timestep for g in range(m.ngeom)
+               if m.body_treeid[m.geom_bodyid[g]] == robot and m.geom_solref[g][0] > 0)
 
 
 def test_physics_options_reach_the_model() -> None:

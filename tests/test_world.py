@@ -180,14 +180,14 @@ def _tree(w: World, robot: str) -> int:
 
 
 def test_a_robot_at_rest_sleeps_and_wakes_when_its_command_changes() -> None:
-    sc = build_team_scene(square_blueprint(), TeamConfig(n_robots=2, physics=PhysicsOptions(robot_sleep=True)))
-    asleep, awake = World(sc, seed=0), World(_scene(), seed=0)
+    never = TeamConfig(n_robots=2, physics=PhysicsOptions(robot_sleep=False))
+    asleep, awake = World(_scene(), seed=0), World(build_team_scene(square_blueprint(), never), seed=0)
     for w in (asleep, awake):
         for _ in range(50):  # 1 s with unchanged controls
             w.step()
     assert all(asleep.data.tree_asleep[_tree(asleep, r)] >= 0 for r in asleep.robot_names)
     assert asleep.data.nv_awake < awake.data.nv_awake
-    assert awake.data.tree_asleep[_tree(awake, "youbot0")] < 0  # the default: robots never sleep
+    assert awake.data.tree_asleep[_tree(awake, "youbot0")] < 0  # robot_sleep off: MuJoCo's policy
     x0 = [w.truth_base_pose("youbot0") for w in (asleep, awake)]
     for w in (asleep, awake):
         w.step({"youbot0": RobotCommand(base_velocity=(0.2, 0.0, 0.0))})

@@ -64,7 +64,7 @@ class PhysicsOptions:
     solref_timeconst: float = 0.01
     sleep: bool = True
     sleep_tolerance: float = 1e-3
-    robot_sleep: bool = False
+    robot_sleep: bool = True
     robot_sleep_after: float = 0.2
 
     def __post_init__(self) -> None:

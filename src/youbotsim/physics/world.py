@@ -268,6 +268,10 @@ class World:
         self._warning_number = self.data.warning.number
         self._fatal_counts = tuple((int(k), int(self._warnings0[k])) for k in _FATAL_WARNINGS)
         self._sleepers = self._robot_sleepers()
+        self._robot_tree = {
+            r.name: int(self.model.body_treeid[_id(self.model, mujoco.mjtObj.mjOBJ_BODY, r.prefix + C.ROBOT_ROOT_BODY)])
+            for r in self._robots
+        }
         self.localization.sample(self.data.time, self._truth_markers())
 
     # -- time ------------------------------------------------------------------------------
@@ -527,6 +531,8 @@ class World:
                     now.add((na, nb))
         if not now and not self._touching:
             return
+        if self._sleepers:  # two robots asleep against each other still touch (no contacts listed)
+            now |= {p for p in self._touching if self._asleep(p[0]) and self._asleep(p[1])}
         for pair in sorted(now - self._touching):
             self.robot_collisions.append((self.t, pair[0], pair[1]))
         self._touching = now
@@ -587,13 +593,19 @@ class World:
         return bool(np.all(np.abs(self.data.qvel[adr: adr + 6]) < speed))
 
     def parts_touching_fingers(self, robot: str) -> set[str]:
-        """Parts (by name) in contact with both finger pads of ``robot`` (ground truth)."""
+        """Parts (by name) in contact with both finger pads of ``robot`` (ground truth).
+
+        A sleeping robot has no contacts in ``MjData`` (MuJoCo skips sleeping pairs), so for
+        it the pads' signed distance to every part's collision geoms decides (touching: under
+        0.1 mm, i.e. the resting penetration of a held part)."""
         m, d = self.model, self.data
         prefix = self._by_name[robot].prefix
         pads = {
             _id(m, mujoco.mjtObj.mjOBJ_GEOM, prefix + g): side
             for side, g in enumerate(C.FINGER_PAD_GEOMS)
         }
+        if self._asleep(robot):
+            return self._parts_near_pads(pads)
         touching: dict[str, set[int]] = {}
         for i in range(d.ncon):
             con = d.contact[i]
@@ -604,3 +616,22 @@ class World:
                     if name.endswith(C.PART_BODY) and name != C.PART_BODY:
                         touching.setdefault(name[: -len(C.PART_BODY)], set()).add(pads[a])
         return {n for n, sides in touching.items() if len(sides) == 2}
+
+    def _asleep(self, robot: str) -> bool:
+        """Whether ``robot``'s tree sleeps (only with ``PhysicsOptions.robot_sleep``)."""
+        return bool(self._sleepers) and int(self.data.tree_asleep[self._robot_tree[robot]]) >= 0
+
+    def _parts_near_pads(self, pads: Mapping[int, int]) -> set[str]:
+        """Parts within 0.1 mm of both pads (signed geom distance; for a sleeping robot)."""
+        m, d = self.model, self.data
+        out = set()
+        for name in self.scene.part_names:
+            body = self.scene.part_body(name)
+            geoms = [g for g in range(m.body_geomadr[body], m.body_geomadr[body] + m.body_geomnum[body])
+                     if m.geom_contype[g] or m.geom_conaffinity[g]]
+            sides = {side for pad, side in pads.items()
+                     for g in geoms if mujoco.mj_geomDistance(m, d, pad, g, 0.01, None) < 1e-4}
+            if len(sides) == 2:
+                out.add(name)
+        return out
+
