@@ -35,8 +35,8 @@ def blueprint(name: str) -> Blueprint:
 
 
 @lru_cache(maxsize=None)
-def scene(name: str, n_robots: int = 1, sleep: bool = True) -> TeamScene:
-    cfg = TeamConfig(n_robots=n_robots, physics=PhysicsOptions(sleep=sleep))
+def scene(name: str, n_robots: int = 1, sleep: bool = True, robot_sleep: bool = True) -> TeamScene:
+    cfg = TeamConfig(n_robots=n_robots, physics=PhysicsOptions(sleep=sleep, robot_sleep=robot_sleep))
     return build_team_scene(blueprint(name), cfg)
 
 
@@ -414,7 +414,9 @@ def test_a_part_can_be_picked_from_its_slot_by_friction(name: str, part: str) ->
     part comes up in the fingers (friction only) and its neighbours stay in their slots."""
     from youbotsim.physics import robot as youbot
 
-    sc = scene(name, 1, sleep=True)
+    # parts may sleep; the robot may not: this test steps MjData itself, without the World,
+    # which is what wakes a sleeping robot when its controls change
+    sc = scene(name, 1, sleep=True, robot_sleep=False)
     m, d = sc.model, sc.make_data()
     ix = youbot.RobotIndex(m, C.robot_prefix(0))
     slot = sc.cache.slot_of(part)

@@ -51,6 +51,8 @@ class PhysicsOptions:
         robot_sleep: with ``sleep``, a robot whose controls have not changed for
             ``robot_sleep_after`` seconds may fall asleep (MuJoCo keeps actuated trees awake by
             default); :class:`~youbotsim.physics.world.World` wakes it when they change.
+            Code that steps the team scene's ``MjData`` without a ``World`` must wake robots
+            itself (a nonzero ``qfrc_applied`` on the robot) or turn this off.
         robot_sleep_after: quiet time [s] before a robot may fall asleep (> 0).
     """
 
