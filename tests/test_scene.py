@@ -35,8 +35,8 @@ def blueprint(name: str) -> Blueprint:
 
 
 @lru_cache(maxsize=None)
-def scene(name: str, n_robots: int = 1, sleep: bool = True) -> TeamScene:
-    cfg = TeamConfig(n_robots=n_robots, physics=PhysicsOptions(sleep=sleep))
+def scene(name: str, n_robots: int = 1, sleep: bool = True, robot_sleep: bool = True) -> TeamScene:
+    cfg = TeamConfig(n_robots=n_robots, physics=PhysicsOptions(sleep=sleep, robot_sleep=robot_sleep))
     return build_team_scene(blueprint(name), cfg)
 
 
@@ -83,11 +83,24 @@ def test_team_config_rejects_bad_values(kwargs: dict) -> None:
         dict(integrator="verlet"),
         dict(solref_timeconst=0.003),
         dict(sleep_tolerance=0.0),
+        dict(robot_sleep="yes"),
+        dict(robot_sleep_after=0.0),
     ],
 )
 def test_physics_options_reject_bad_values(kwargs: dict) -> None:
     with pytest.raises(ConfigError):
         PhysicsOptions(**kwargs)
+
+
+@pytest.mark.parametrize("timestep", [0.002, 0.004, 0.005])
+def test_robot_time_constants_are_at_least_two_timesteps(timestep: float) -> None:
+    m = build_team_scene(blueprint("square"), TeamConfig(n_robots=1, physics=PhysicsOptions(timestep=timestep))).model
+    pads = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "youbot0/" + g) for g in C.FINGER_PAD_GEOMS]
+    assert all(m.geom_solref[g][0] == pytest.approx(max(0.004, 2 * timestep)) for g in pads)
+    assert m.eq_solref[0][0] == pytest.approx(max(0.004, 2 * timestep))  # the finger coupling
+    robot = m.body_treeid[m.body("youbot0/" + C.ROBOT_ROOT_BODY).id]
+    assert all(m.geom_solref[g][0] >= 2 * timestep for g in range(m.ngeom)
+               if m.body_treeid[m.geom_bodyid[g]] == robot and m.geom_solref[g][0] > 0)
 
 
 def test_physics_options_reach_the_model() -> None:
@@ -401,7 +414,9 @@ def test_a_part_can_be_picked_from_its_slot_by_friction(name: str, part: str) ->
     part comes up in the fingers (friction only) and its neighbours stay in their slots."""
     from youbotsim.physics import robot as youbot
 
-    sc = scene(name, 1, sleep=True)
+    # parts may sleep; the robot may not: this test steps MjData itself, without the World,
+    # which is what wakes a sleeping robot when its controls change
+    sc = scene(name, 1, sleep=True, robot_sleep=False)
     m, d = sc.model, sc.make_data()
     ix = youbot.RobotIndex(m, C.robot_prefix(0))
     slot = sc.cache.slot_of(part)
