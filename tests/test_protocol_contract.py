@@ -9,6 +9,7 @@ without raising.
 
 from __future__ import annotations
 
+import math
 import typing
 
 import pytest
@@ -59,6 +60,9 @@ def test_the_abstract_simulator_carries_out_every_activity():
         name = "del0" if isinstance(act, (A.Fetch, A.Return)) or (isinstance(act, A.Handoff) and act.role == "give") else "asm0"
         sim._begin(name, act, 0.0)
         assert sim._running[name][1] is act
+        for _ in range(2):  # a fetch waits for the cache's answer: the request there, the answer back
+            for env in sim.net.deliver(math.inf):
+                sim._deliver(env, 0.0)
         done = [e for e in sim._events if e[2] == "done" and e[3][1] == act.id]
         assert done and isinstance(done[-1][3][2], A.Result)
         sim._running.pop(name)
@@ -131,13 +135,26 @@ def test_the_physics_executor_carries_out_every_activity(square_executor):
         robot = "youbot1" if isinstance(act, (A.Fetch, A.Return, A.Travel)) or getattr(act, "role", "") == "give" else "youbot0"
         ex._begin(robot, act, world.t)
         run = ex.running.pop(robot)
+        if run.ask is not None:  # it waits for the cache: carry its request there, the answer back
+            _carry_cache_messages(ex, robot)
+            assert ex._resume(robot, run) and run.ask is None
         assert run.skill is not None or run.result is not None, act
         if run.result is not None:
             assert isinstance(run.result.result, A.Result)
             assert "unknown activity" not in run.result.detail
         ex._fetching.pop(robot, None)
         ex._returning.pop(robot, None)
-        ex.cache.release(robot)
+        ex.slots.release(robot)
+
+
+def _carry_cache_messages(ex, robot):
+    """Deliver the messages in flight at once: the cache's requests to the cache, its
+    answers to ``robot``'s side of the dialog (no physics step)."""
+    for env in ex.world.network.deliver(math.inf):
+        if env.to == "cache":
+            for c in ex.cache.receive(env.sender, env.msg, ex.t):
+                if c.to == robot:
+                    ex.clients[robot].receive(c.msg)
 
 
 def test_the_physics_executor_honours_abort_until_the_part_changes_hands(square_executor):
@@ -186,15 +203,19 @@ def test_a_delivery_robot_puts_a_part_back_into_a_free_cache_slot():
     agent._decide = lambda now: []
     agent.activity = None
     ex.running.pop("youbot1", None)
-    ex.cache.release("youbot1")
+    ex.slots.release("youbot1")
     for act in (A.Travel(900, team.cache_xy, "return", part_type="beam"), A.Return(901, "beam")):
         ex._begin("youbot1", act, world.t)
         while "youbot1" in ex.running and world.t < 300:
             ex.step()
         assert log[-1].ok, (log[-1].kind, log[-1].reason)
     assert ex.contexts["youbot1"].held is None
+    t_told = world.t + 1.0  # the cache counts the part once the robot's message reaches it
+    while world.t < t_told and ex.cache.available["beam"] == before:
+        ex.step()
     assert ex.cache.available["beam"] == before + 1
+    assert any(r == "youbot1" and type(m).__name__ == "CacheReturned" and m.ok for r, m in ex.cache.log)
     slot = next(s for s in scene.cache.slots if s.part_name == label)
-    assert ex.cache.full[slot.part_name]
+    assert ex.slots.full[slot.part_name]
     pos_err, ang_err = world.placement_error(label, slot.T_world_part)
     assert pos_err < 0.02 and ang_err < 0.1, (pos_err, ang_err)

@@ -108,21 +108,39 @@ def test_old_module_keeps_the_names():
         assert hasattr(team, name), name
 
 
-def test_cache_keeper_gives_out_parts_and_spreads_robots(tower_scene):
-    keeper = CacheKeeper(tower_scene, {"beam": 3})
-    a = keeper.reserve("d0", "beam", None)
-    b = keeper.reserve("d1", "beam", a.station[:2])
-    assert a is not None and b is not None and a.part_name != b.part_name
-    assert math.dist(a.station[:2], b.station[:2]) >= 0.9  # not side by side
-    assert keeper.reserve("d0", "beam", None) is a  # a reservation holds
-    assert keeper.take("d0", "beam") is a and keeper.available["beam"] == 2
-    keeper.picked(a)
-    keeper.release("d0")
+def test_the_cache_gives_out_parts_and_spreads_robots_by_messages_only(tower_scene):
+    """The cache endpoint answers every request by a message: slots held away from each
+    other, a take counted once even if re-sent, out of stock at n(λ) = 0, a supply change
+    announced when n(λ) > 0 changes."""
+    from youbotsim.team.cache import CacheEndpoint
+    from youbotsim.team.protocol import CachePicked, CacheReply, CacheReserve, CacheTake
+
+    keeper = CacheKeeper(tower_scene)
+    cache = CacheEndpoint({"beam": 3}, keeper)
+
+    def ask(robot, msg):
+        out = cache.receive(robot, msg, 0.0)
+        replies = [s.msg for s in out if s.to == robot and isinstance(s.msg, CacheReply)]
+        assert len(replies) == 1 and replies[0].req == msg.req
+        return replies[0], [s.msg for s in out if s.to is None]
+
+    a, _ = ask("d0", CacheReserve("d0", 1, "beam"))
+    slot_a = keeper.slot(a.slot)
+    b, _ = ask("d1", CacheReserve("d1", 1, "beam", near=slot_a.station[:2]))
+    assert a.result is A.Result.OK and b.result is A.Result.OK and a.slot != b.slot
+    assert math.dist(slot_a.station[:2], keeper.slot(b.slot).station[:2]) >= 0.9  # not side by side
+    assert ask("d0", CacheReserve("d0", 2, "beam"))[0].slot == a.slot  # a reservation holds
+    take = CacheTake("d0", 3, "beam")
+    t, _ = ask("d0", take)
+    assert t.slot == a.slot and t.label == a.slot and cache.available["beam"] == 2
+    assert ask("d0", take)[0] == t and cache.available["beam"] == 2  # a re-sent take counts once
+    ask("d0", CachePicked("d0", 4, a.slot, True))
     assert keeper.remaining("beam") == tower_scene.cache.capacity("beam") - 1
-    keeper.take("d1", "beam")
-    keeper.take("d0", "beam")
-    assert keeper.available["beam"] == 0
-    assert keeper.take("d0", "beam") is None  # out of stock
+    ask("d1", CacheTake("d1", 2, "beam"))
+    last, news = ask("d0", CacheTake("d0", 5, "beam"))
+    assert last.result is A.Result.OK and cache.available["beam"] == 0
+    assert news == [A.SupplyChange("cache", "beam", False)]
+    assert ask("d0", CacheTake("d0", 6, "beam"))[0].result is A.Result.OUT_OF_STOCK
 
 
 def test_agent_messages_are_told_apart_from_skill_messages():

@@ -1,20 +1,22 @@
-"""The part cache's bookkeeping (:class:`CacheKeeper`).
+"""The physical part cache's slots (:class:`CacheKeeper`), the
+:class:`~youbotsim.team.cache.SlotBook` of the cache's network endpoint.
 
-The paper's cache is a consistent, known source location restocked by hand; the executor plays
-it: it knows which slots still hold a part, hands each delivery robot a free slot (away from
-slots other robots are heading to), counts the parts it may give out per type (the supply
-n(λ)) and announces changes (:class:`~youbotsim.team.agents.SupplyChange`) and a periodic
-:class:`~youbotsim.team.agents.SupplyStatus` from the network endpoint :data:`CACHE`.
+The paper's cache is a consistent, known source location restocked by hand. Its endpoint
+(:class:`~youbotsim.team.cache.CacheEndpoint`, at :data:`CACHE` on the world's network)
+counts the parts it may give out per type (the supply n(λ)) and talks to the robots only in
+messages; this keeper is what it knows of its slots: which still hold a part (and which part,
+also one put back), and which are held for which robot (it hands each delivery robot a slot
+away from the slots other robots are heading to and from where the robots stand, as the
+asking robot saw them).
 """
 
 from __future__ import annotations
 
 import math
-from typing import Mapping, Sequence
+from typing import Sequence
 
 from youbotsim.physics.scene import CacheSlot, TeamScene
-
-CACHE = "cache"  #: network endpoint of the part cache
+from youbotsim.team.protocol import CACHE
 
 #: a cache slot is not handed out while another robot stands or heads within this of its
 #: station [m] (two robot disks plus a margin)
@@ -22,25 +24,32 @@ CROWDED = 1.0
 
 
 class CacheKeeper:
-    """The part cache's bookkeeping (the executor plays the cache, see the module doc).
+    """The slots of the part cache (see the module doc).
 
     Args:
         scene: the team scene (its slots).
-        available: part type -> number of parts the cache may give out at the start.
     """
 
-    def __init__(self, scene: TeamScene, available: Mapping[str, int]) -> None:
+    def __init__(self, scene: TeamScene) -> None:
         self.slots: dict[str, list[CacheSlot]] = {}
         for s in scene.cache.slots:
             self.slots.setdefault(s.type_name, []).append(s)
+        self._by_name: dict[str, CacheSlot] = {s.part_name: s for s in scene.cache.slots}
         self.full: dict[str, bool] = {s.part_name: True for s in scene.cache.slots}
-        self.available: dict[str, int] = {t: int(available.get(t, 0)) for t in self.slots}
         self.reserved: dict[str, CacheSlot] = {}  # robot -> slot it is heading to
         self._contents: dict[str, str] = {}  # slot -> label of the part put back into it
 
     def remaining(self, part_type: str) -> int:
         """Parts of ``part_type`` still physically in the cache."""
         return sum(1 for s in self.slots.get(part_type, ()) if self.full[s.part_name])
+
+    def slot(self, name: str) -> CacheSlot:
+        """The slot called ``name``."""
+        return self._by_name[name]
+
+    def holders(self) -> list[str]:
+        """The robots a slot is held for."""
+        return list(self.reserved)
 
     def reserve(
         self,
@@ -51,7 +60,7 @@ class CacheKeeper:
     ) -> CacheSlot | None:
         """Choose (and hold for ``robot``) a full slot of ``part_type``: away from slots other
         robots are heading to and from where the other robots stand (``others``: their (x, y)
-        from their localization fixes [m]), the nearest to ``near`` (x, y) [m] among those."""
+        as the asking robot saw them [m]), the nearest to ``near`` (x, y) [m] among those."""
         mine = self.reserved.get(robot)
         if mine is not None and mine.type_name == part_type and self.full[mine.part_name]:
             return mine
@@ -76,23 +85,6 @@ class CacheKeeper:
     def release(self, robot: str) -> None:
         """``robot`` no longer holds a reserved slot."""
         self.reserved.pop(robot, None)
-
-    def take(
-        self,
-        robot: str,
-        part_type: str,
-        near: Sequence[float] | None = None,
-        others: Sequence[Sequence[float]] = (),
-    ) -> CacheSlot | None:
-        """Give out one part (n(λ) - 1): ``robot``'s reserved slot or another (chosen as by
-        :meth:`reserve`); ``None`` if the type is out of stock."""
-        if self.available.get(part_type, 0) <= 0:
-            return None
-        slot = self.reserve(robot, part_type, near, others)
-        if slot is None:
-            return None
-        self.available[part_type] -= 1
-        return slot
 
     def picked(self, slot: CacheSlot) -> None:
         """The part of ``slot`` left the cache (the pick got it out)."""
@@ -129,7 +121,10 @@ class CacheKeeper:
         return best
 
     def returned(self, slot: CacheSlot, label: str) -> None:
-        """A robot put the part ``label`` down in ``slot`` (n(λ) + 1: the caller counts it)."""
+        """A robot put the part ``label`` down in ``slot``."""
         self.full[slot.part_name] = True
         if label and label != slot.part_name:
             self._contents[slot.part_name] = label
+
+
+__all__ = ["CACHE", "CROWDED", "CacheKeeper"]

@@ -54,6 +54,15 @@ from youbotsim.errors import PlanningError
 from youbotsim.executor import actions
 from youbotsim.executor.actions import TOUCH_PHASES
 from youbotsim.executor.cache import CACHE, CacheKeeper
+from youbotsim.team.cache import CacheClient, CacheEndpoint
+from youbotsim.team.protocol import (
+    CACHE_MESSAGES,
+    CachePicked,
+    CacheReply,
+    CacheReserve,
+    CacheReturned,
+    CacheTake,
+)
 from youbotsim.executor.layout import WAIT_BACK, BasePose, layout_of
 from youbotsim.executor.records import (
     WAIT_PHASES,
@@ -112,6 +121,10 @@ def classify(reason: str | None) -> A.Result:
     return A.Result.FAILED
 
 
+#: what an activity does with the cache's answer: its skill, or its outcome decided at once
+_Then = Callable[[CacheReply], "tuple[Skill | None, A.Outcome | None]"]
+
+
 @dataclass
 class _Running:
     activity: A.Activity
@@ -119,6 +132,8 @@ class _Running:
     record: ActivityRecord
     result: A.Outcome | None = None  #: set when the outcome is known before any skill runs
     aborted: A.Result | None = None  #: the agent's Abort, honoured
+    #: (cache request, what to do with its answer): the activity waits for the cache
+    ask: tuple[int, _Then] | None = None
 
 
 
@@ -202,8 +217,16 @@ class TeamExecutor:
         self.gave_up: dict[str, str] = {}
         if available is None:
             available = {t: min(pt.supply, scene.cache.capacity(t)) for t, pt in blueprint.part_types.items()}
-        self.cache = CacheKeeper(scene, available)
+        #: the cache's slots (what the cache knows of them; no robot reads it)
+        self.slots = CacheKeeper(scene)
+        #: the cache, an endpoint on the network: the robots reach it by messages only
+        self.cache = CacheEndpoint(available, self.slots, status_period=self.agent_config.heartbeat_period,
+                                   failure_timeout=self.agent_config.failure_timeout)
         world.network.register(CACHE)
+        #: each robot's side of its dialog with the cache
+        self.clients: dict[str, CacheClient] = {n: CacheClient(n) for n in team.names}
+        #: the cache's slots as every robot knows them from the start (geometry, not contents)
+        self._slot_at: dict[str, CacheSlot] = {s.part_name: s for s in scene.cache.slots}
         self.dead: set[str] = set()
         self.running: dict[str, _Running] = {}
         self.activity_log: dict[str, list[ActivityRecord]] = {n: [] for n in team.names}
@@ -211,14 +234,12 @@ class TeamExecutor:
         self._open_handoff: dict[tuple[str, str], HandoffRecord] = {}  # (receiver, giver)
         self.placements: dict[str, Placement] = {}
         self.placement_attempts: list[dict[str, Any]] = []
-        self._fetching: dict[str, CacheSlot] = {}
+        self._fetching: dict[str, tuple[CacheSlot, str]] = {}  # robot -> (slot, label the cache gave)
         self._obs: dict[str, RobotObservation] = {}  # robot -> its latest observation
-        self._withheld: dict[str, bool] = {}  # part type -> in an outage (set_available(0))
         self._returning: dict[str, tuple[CacheSlot, str]] = {}  # robot -> (slot, part label)
         self._last_partner: dict[str, str] = {}  # delivery robot -> assembly robot of its last Travel
         self._placing: dict[str, tuple[str, str]] = {}  # robot -> (part id, body label)
         self._started = False
-        self._next_status = 0.0
         #: called with (robot, activity record) whenever an activity ends
         self.on_activity_end: Callable[[str, ActivityRecord], None] | None = None
 
@@ -261,22 +282,18 @@ class TeamExecutor:
             run.record.ok = False
             run.record.reason = "robot failed"
             run.record.kind = "dead-during:" + run.record.kind
-        self.cache.release(robot)
+        # the cache frees the slot it held once the robot's heartbeats stop (CacheEndpoint.tick)
 
     def set_available(self, part_type: str, count: int) -> None:
-        """The cache may now give out ``count`` parts of ``part_type`` (capped by what is
-        physically left); announces a change of n(λ) > 0. ``count`` 0 is an outage: a part
-        put back meanwhile is not given out until the supply returns."""
-        self._withheld[part_type] = int(count) <= 0
-        self._announce(part_type, count)
+        """The cache is restocked by hand: it may now give out ``count`` parts of
+        ``part_type`` (capped by what is physically left) and announces a change of
+        n(λ) > 0. ``count`` 0 is an outage: a part put back meanwhile is not given out until
+        the supply returns."""
+        self._cache_send(self.cache.set_available(part_type, count))
 
-    def _announce(self, part_type: str, count: int) -> None:
-        """Set n(λ) to ``count`` (capped by what is left) and announce a change of n(λ) > 0."""
-        before = self.cache.available.get(part_type, 0) > 0
-        count = max(0, min(int(count), self.cache.remaining(part_type)))
-        self.cache.available[part_type] = count
-        if before != (count > 0):
-            self.world.network.send(CACHE, None, A.SupplyChange(CACHE, part_type, count > 0), self.t)
+    def _cache_send(self, sends: Sequence[A.Send]) -> None:
+        for c in sends:
+            self.world.network.send(CACHE, c.to, c.msg, self.t)
 
     def step(self) -> None:
         """One control period: messages, agent ticks, skills, physics.
@@ -287,13 +304,12 @@ class TeamExecutor:
         if not self._started:
             self.start()
         now = self.t
-        if now >= self._next_status:
-            status = tuple((t, self.cache.available.get(t, 0) > 0) for t in self.blueprint.part_types)
-            self.world.network.send(CACHE, None, A.SupplyStatus(CACHE, status), now)
-            self._next_status = now + self.agent_config.heartbeat_period
+        for env in self.world.inbox(CACHE):
+            self._cache_send(self.cache.receive(env.sender, env.msg, now))
+        if now >= self.cache.next_wakeup():
+            self._cache_send(self.cache.tick(now))
         controllers = {n: self._controller(n) for n in self.alive()}
         self.world.tick(controllers)
-        self.world.inbox(CACHE)  # nobody writes to the cache; keep its inbox empty
 
     # ------------------------------------------------------------ per robot, per period
     def _controller(self, name: str) -> Callable[[RobotObservation, Sequence[Envelope]], RobotCommand]:
@@ -307,15 +323,20 @@ class TeamExecutor:
         self._obs[name] = obs
         now = obs.t
         skill_mail: list[Envelope] = []
+        client = self.clients[name]
         for env in inbox:
             if isinstance(env.msg, AGENT_MESSAGES):
                 self._apply(name, agent.on_message(env.msg, now), now)
+            elif isinstance(env.msg, CACHE_MESSAGES):
+                client.receive(env.msg)
             else:
                 skill_mail.append(env)
+        if now >= client.next_wakeup():
+            self._apply(name, client.due(now), now)
         if now >= agent.next_wakeup():
             self._apply(name, agent.on_tick(now), now)
         run = self.running.get(name)
-        if run is None:
+        if run is None or not self._resume(name, run):
             return RobotCommand()
         if run.result is not None:  # decided at start (e.g. out of stock, unreachable target)
             self._finish(name, run, run.result, now)
@@ -329,6 +350,34 @@ class TeamExecutor:
         if run.skill.done:
             self._finish(name, run, self._outcome(name, run), now)
         return cmd
+
+    def _resume(self, name: str, run: _Running) -> bool:
+        """An activity waiting for the cache's answer goes on once it came: False while it
+        has not."""
+        if run.ask is None:
+            return True
+        req, then = run.ask
+        answer = self.clients[name].answer(req)
+        if answer is None:
+            return False
+        run.ask = None
+        try:
+            run.skill, run.result = then(answer)
+        except PlanningError as exc:
+            run.result = A.Outcome(A.Result.NO_PATH, self.contexts[name].held is not None, f"planning: {exc}")
+        return True
+
+    def _ask(self, name: str, make: Callable[[str, int], Any], then: _Then) -> tuple[int, _Then]:
+        """Send the cache a request (``make(sender, req)``) from ``name``'s radio; the
+        activity waits for the answer (:meth:`_resume`)."""
+        req, send = self.clients[name].request(make, self.t)
+        self._apply(name, [send], self.t)
+        return req, then
+
+    def _tell(self, name: str, make: Callable[[str, int], Any]) -> None:
+        """Send the cache a report (``make(sender, req)``), re-sent until acknowledged."""
+        _req, send = self.clients[name].request(make, self.t)
+        self._apply(name, [send], self.t)
 
     def _abort(self, name: str, cmd: A.Abort, now: float) -> None:
         """Honour the agent's :class:`~youbotsim.team.protocol.Abort` of its running activity
@@ -366,19 +415,26 @@ class TeamExecutor:
         rec = ActivityRecord(name, now, None, type(act).__name__.lower(), "")
         skill: Skill | None = None
         result: A.Outcome | None = None
+        ask: tuple[int, _Then] | None = None
         try:
-            skill, result = self._start(name, act, rec, now)
+            started = self._start(name, act, rec, now)
+            if isinstance(started[0], int):
+                ask = started  # type: ignore[assignment]
+            else:
+                skill, result = started  # type: ignore[assignment]
         except PlanningError as exc:
             result = A.Outcome(A.Result.NO_PATH, self.contexts[name].held is not None, f"planning: {exc}")
         self.activity_log[name].append(rec)
-        self.running[name] = _Running(act, skill, rec, result)
+        self.running[name] = _Running(act, skill, rec, result, ask=ask)
 
     def _start(self, name: str, act: A.Activity, rec: ActivityRecord,
-               now: float) -> tuple[Skill | None, A.Outcome | None]:
-        """The skill for ``act`` or, if it is decided at once, its outcome; sets ``rec``'s kind
-        and detail."""
+               now: float) -> tuple[Skill | None, A.Outcome | None] | tuple[int, _Then]:
+        """The skill for ``act`` or, if it is decided at once, its outcome, or (a request to
+        the cache, what to do with its answer); sets ``rec``'s kind and detail."""
         if isinstance(act, A.Travel):
             rec.kind = f"travel:{act.purpose}"
+            if act.purpose in ("cache", "return") and act.part_type is not None:
+                return self._travel_to_cache(name, act, rec)
             skill, rec.detail = self._travel_skill(name, act)
             return skill, None
         if isinstance(act, A.Fetch):
@@ -397,22 +453,30 @@ class TeamExecutor:
             return self._start_return(name, act, rec)
         raise PlanningError(f"unknown activity {type(act).__name__}")  # pragma: no cover
 
+    def _travel_to_cache(self, name: str, act: A.Travel, rec: ActivityRecord) -> tuple[int, _Then]:
+        """Ask the cache to hold a slot (a full one to fetch from, an empty one to put a part
+        back into), then drive to it; without one, the fetch (return) will find out."""
+        ctx = self.contexts[name]
+        empty = act.purpose == "return"
+        t = str(act.part_type)
+        near, others = self._fix_xy(name), tuple(self._others_xy(name))
+
+        def then(answer: CacheReply) -> tuple[Skill | None, A.Outcome | None]:
+            if answer.result is not A.Result.OK:
+                rec.detail = "no free slot" if empty else "no part in the cache"
+                return actions.SucceedAtOnce(), None
+            slot = self._slot_at[answer.slot]
+            rec.detail = f"to {slot.part_name}"
+            goal = backed_off(slot.station, actions.PLACE_APPROACH) if empty else tuple(slot.station)
+            return Navigate(ctx, NavGoal(goal)), None
+
+        return self._ask(name, lambda s, r: CacheReserve(s, r, t, empty, near, others), then)
+
     def _travel_skill(self, name: str, act: A.Travel) -> tuple[Skill, str]:
         """The navigation for ``act`` and the activity's detail."""
         ctx = self.contexts[name]
         if act.purpose == "task_location" and name in self.layout.homes:
             return Navigate(ctx, NavGoal(self.layout.homes[name])), "home"
-        if act.purpose == "cache" and act.part_type is not None:
-            others = self._others_xy(name)
-            slot = self.cache.reserve(name, act.part_type, self._fix_xy(name), others)
-            if slot is not None:
-                return Navigate(ctx, NavGoal(tuple(slot.station))), f"to {slot.part_name}"
-            return actions.SucceedAtOnce(), "no part in the cache"  # the fetch will find it out of stock
-        if act.purpose == "return" and act.part_type is not None:
-            slot = self.cache.reserve_free(name, act.part_type, self._fix_xy(name), self._others_xy(name))
-            if slot is not None:
-                return Navigate(ctx, NavGoal(backed_off(slot.station, actions.PLACE_APPROACH))), f"to {slot.part_name}"
-            return actions.SucceedAtOnce(), "no free slot"  # the return will find the cache full
         if act.purpose == "assembly" and act.partner is not None:
             target = act.partner if act.partner in self.layout.cells else self._nearest_home(name, act.goal)
             self._last_partner[name] = target
@@ -423,18 +487,22 @@ class TeamExecutor:
         yaw = float(f.base_planar[2]) if f is not None else 0.0
         return Navigate(ctx, NavGoal((float(act.goal[0]), float(act.goal[1]), yaw))), act.purpose
 
-    def _start_fetch(self, name: str, act: A.Fetch, rec: ActivityRecord) -> tuple[Skill | None, A.Outcome | None]:
-        """Take a part of ``act.part_type`` from the cache and pick it up."""
-        others = self._others_xy(name)
-        slot = self.cache.take(name, act.part_type, self._fix_xy(name), others)
-        if slot is None and self.cache.available.get(act.part_type, 0) > 0:
-            return actions.cache_busy(), None
-        if slot is None:
-            return None, A.Outcome(A.Result.OUT_OF_STOCK, False, "out of stock")
-        rec.detail = f"{act.part_type} from {slot.part_name}"
-        skill = self._pick_skill(name, slot)
-        self._fetching[name] = slot
-        return skill, None
+    def _start_fetch(self, name: str, act: A.Fetch, rec: ActivityRecord) -> tuple[int, _Then]:
+        """Ask the cache for a part of ``act.part_type``, then pick it from the slot it names."""
+        near, others = self._fix_xy(name), tuple(self._others_xy(name))
+
+        def then(answer: CacheReply) -> tuple[Skill | None, A.Outcome | None]:
+            if answer.result is A.Result.CACHE_BUSY:
+                return actions.cache_busy(), None
+            if answer.result is not A.Result.OK:
+                return None, A.Outcome(answer.result, False, answer.result.value.replace("_", " "))
+            slot = self._slot_at[answer.slot]
+            rec.detail = f"{act.part_type} from {slot.part_name}"
+            skill = self._pick_skill(name, slot)
+            self._fetching[name] = (slot, answer.label)
+            return skill, None
+
+        return self._ask(name, lambda s, r: CacheTake(s, r, act.part_type, near, others), then)
 
     def _pick_skill(self, name: str, slot: CacheSlot) -> Skill:
         """The pick of ``slot``, with a grasp that suits the cell where the part will be
@@ -492,19 +560,25 @@ class TeamExecutor:
         self._placing[name] = (act.part, body)
         return skill, None
 
-    def _start_return(self, name: str, act: A.Return, rec: ActivityRecord) -> tuple[Skill | None, A.Outcome | None]:
-        """Put the held part down in a free cache slot of its type: a placement at the slot's
-        rest pose, facing the slot as a pick would."""
+    def _start_return(self, name: str, act: A.Return, rec: ActivityRecord
+                      ) -> tuple[Skill | None, A.Outcome | None] | tuple[int, _Then]:
+        """Put the held part down in an empty cache slot of its type (the cache names it): a
+        placement at the slot's rest pose, facing the slot as a pick would."""
         ctx = self.contexts[name]
         if ctx.held is None:
             return None, A.Outcome(A.Result.NO_PART, False, "holds no part")
-        slot = self.cache.reserve_free(name, act.part_type, self._fix_xy(name), self._others_xy(name))
-        if slot is None:
-            return None, A.Outcome(A.Result.CACHE_FULL, True, "no free slot")
-        rec.detail = f"{ctx.held.part_name} into {slot.part_name}"
-        place = PlaceAtPose(ctx, slot.T_world_part, approach_yaw=float(slot.station[2]))
-        self._returning[name] = (slot, ctx.held.part_name)
-        return actions.approach_then_place(ctx, place, None), None
+        near, others = self._fix_xy(name), tuple(self._others_xy(name))
+
+        def then(answer: CacheReply) -> tuple[Skill | None, A.Outcome | None]:
+            if answer.result is not A.Result.OK or ctx.held is None:
+                return None, A.Outcome(A.Result.CACHE_FULL, ctx.held is not None, "no free slot")
+            slot = self._slot_at[answer.slot]
+            rec.detail = f"{ctx.held.part_name} into {slot.part_name}"
+            place = PlaceAtPose(ctx, slot.T_world_part, approach_yaw=float(slot.station[2]))
+            self._returning[name] = (slot, ctx.held.part_name)
+            return actions.approach_then_place(ctx, place, None), None
+
+        return self._ask(name, lambda s, r: CacheReserve(s, r, act.part_type, True, near, others), then)
 
     def _candidate_groups(self, name: str, part: str, failed: Sequence[tuple[tuple[BasePose, ...], str]]
                           ) -> list[list[Any]]:
@@ -630,36 +704,29 @@ class TeamExecutor:
         return A.Outcome(result, ctx.held is not None, skill.reason or "", label)
 
     def _end_return(self, name: str, ok: bool) -> None:
-        """The cache's bookkeeping after ``name`` put a part back (or failed to)."""
+        """Tell the cache that ``name`` put a part back into its slot (or failed to)."""
         slot, label = self._returning.pop(name, (None, ""))
-        self.cache.release(name)
-        if slot is None or not ok:
+        if slot is None:
             return
-        self.cache.returned(slot, label)
-        if not self._withheld.get(slot.type_name, False):
-            self._announce(slot.type_name, self.cache.available.get(slot.type_name, 0) + 1)
+        t = slot.type_name
+        self._tell(name, lambda s, r: CacheReturned(s, r, t, slot.part_name, label, ok))
 
     def _end_fetch(self, name: str, skill: Skill, ok: bool) -> str:
-        """The cache's bookkeeping after ``name``'s pick ended; the label of the part picked
-        (the cache knows which part lies in each slot, also one put back) or ``""``."""
-        slot = self._fetching.pop(name, None)
+        """Tell the cache how ``name``'s pick ended; the label of the part picked (the cache
+        named the part lying in the slot, also one put back) or ``""``."""
+        slot, label = self._fetching.pop(name, (None, ""))
         if slot is None:
             return ""
-        label = self.cache.contents(slot) if ok else ""
         ctx = self.contexts[name]
-        if ok and ctx.held is not None and ctx.held.part_name != label:
+        if ok and label and ctx.held is not None and ctx.held.part_name != label:
             ctx.held = dataclasses.replace(ctx.held, part_name=label)
         chain = skill.chain
         reached = set() if chain is None else {lab for (lab, *_r) in chain.log} | {chain.phase}
-        if ok or reached & TOUCH_PHASES:
-            self.cache.picked(slot)  # out, or disturbed by a failed grasp: not given out again
-            # the cache cannot give out more than it physically holds: when a disturbed slot
-            # empties it, say so (n(λ) = 0) rather than let the delivery robots ask again and again
-            self._announce(slot.type_name, self.cache.available[slot.type_name])
-        else:  # failed before the gripper came near the part: it is still in its slot
-            self.cache.available[slot.type_name] += 1
-        self.cache.release(name)
-        return label
+        # out, or disturbed by a failed grasp (the slot is not given out again); else the part
+        # is still in its slot (the gripper never came near it)
+        out = ok or bool(reached & TOUCH_PHASES)
+        self._tell(name, lambda s, r: CachePicked(s, r, slot.part_name, out))
+        return label if ok else ""
 
     def _finish(self, name: str, run: _Running, outcome: A.Outcome, now: float) -> None:
         self.running.pop(name, None)

@@ -3,8 +3,10 @@
 It runs the unchanged agents of :mod:`youbotsim.team.agents`: activities are timers (travel from
 distance and speed, fetch, return and handoff from fixed durations, placement from the part's τ
 and the approach distance), messages go through a :class:`~youbotsim.physics.network.Network`.
-The cache announces every change of n(λ) > 0 and repeats the whole status once per heartbeat
-period. It keeps the ground truth the agents never see: robot positions, the cache counts, the
+The cache is an endpoint on the network (:class:`~youbotsim.team.cache.CacheEndpoint`, the
+physics executor's without slots): a fetch asks it for a part and waits for its answer, a
+part put back reaches it as a message and counts again; it announces every change of
+n(λ) > 0 and repeats the whole status once per heartbeat period. The world keeps the ground truth the agents never see: robot positions, the cache counts, the
 placed parts. Every activity and every :class:`~youbotsim.team.protocol.Abort` of the protocol
 is carried out here as in the physics executor (``tests/test_protocol_contract.py``). The
 outcomes are what the abstract robot senses: a placement ends ``OCCUPIED`` when the robot finds
@@ -42,19 +44,16 @@ from youbotsim.team.agents import (
     Return,
     Send,
     Start,
-    SupplyChange,
-    SupplyStatus,
     Team,
     Travel,
     make_agents,
 )
 from youbotsim.blueprint import Blueprint
+from youbotsim.team.cache import CacheClient, CacheEndpoint
+from youbotsim.team.protocol import CACHE, CACHE_MESSAGES, CacheReply, CacheReturned, CacheTake
 from youbotsim.errors import ConfigError
 from youbotsim.physics.network import LatencyModel, LossModel, Network, UniformLatency
 from youbotsim.scheduling.supply import SupplyEvent, SupplyTrigger
-
-CACHE = "cache"  #: network endpoint of the part cache (it announces supply changes)
-
 
 @dataclass(frozen=True)
 class Timing:
@@ -186,7 +185,15 @@ class AbstractSim:
         for name in self.team.names:
             self.net.register(name)
         self.net.register(CACHE)
-        self.cache: dict[str, int] = {t: pt.supply for t, pt in blueprint.part_types.items()}
+        cfg = config or AgentConfig()
+        #: the cache (its counts are the ground truth of the parts in it)
+        self.cache_endpoint = CacheEndpoint({t: pt.supply for t, pt in blueprint.part_types.items()},
+                                            status_period=cfg.heartbeat_period,
+                                            failure_timeout=cfg.failure_timeout)
+        #: each robot's side of its dialog with the cache
+        self.clients: dict[str, CacheClient] = {n: CacheClient(n) for n in self.team.names}
+        self._cache_wait: dict[str, tuple[int, int]] = {}  # robot -> (cache request, its Fetch's id)
+        self._poll_at: dict[str, float] = {}
         for ev in supply_events:
             if ev.part_type not in blueprint.part_types:
                 raise ConfigError("supply", ev.part_type, "is not a part type of the blueprint")
@@ -200,7 +207,6 @@ class AbstractSim:
         self.sample_dt = sample_dt
         self.t_max = t_max
         self.stall_timeout = stall_timeout
-        self.status_period = (config or AgentConfig()).heartbeat_period
         # Random deployment: assembly robots anywhere on the site, delivery robots near the cache.
         self.pos: dict[str, tuple[float, float]] = {}
         for a in self.team.assembly:
@@ -222,7 +228,6 @@ class AbstractSim:
         #: (giver, receiver, req) -> whether the part changed hands (the take ended well) or one
         #: side gave the handoff up (False) while the other still ran
         self._handed: dict[tuple[str, str, int], bool] = {}
-        self._labels = 0  # parts given out so far (each fetched part gets its own label)
         self.result = SimResult(False, 0.0, [], [], [], {n: 0.0 for n in self.team.names}, {n: [] for n in self.team.names})
 
     # ------------------------------------------------------------ event queue
@@ -285,20 +290,19 @@ class AbstractSim:
             dur = self._jit(math.hypot(act.goal[0] - p[0], act.goal[1] - p[1]) / tm.speed)
             kind = f"travel:{act.purpose}"
         elif isinstance(act, Fetch):
-            kind = "fetch"
-            if self.cache.get(act.part_type, 0) > 0:
-                self._set_cache(act.part_type, self.cache[act.part_type] - 1, now)
-                self._labels += 1
-                detail = f"{act.part_type}_{self._labels:03d}/"
-                dur = self._jit(tm.fetch)
-            else:
-                res, holding, dur = Result.OUT_OF_STOCK, False, 0.1 * tm.fetch
+            # ask the cache for a part; the pick starts when its answer comes (_cache_answer)
+            p = self.pos[name]
+            req, send = self.clients[name].request(
+                lambda s, r: CacheTake(s, r, act.part_type, (float(p[0]), float(p[1]))), now)
+            self._running[name] = (now, act)
+            self._cache_wait[name] = (req, act.id)
+            self._send(name, [send], now)
+            return
         elif isinstance(act, Handoff):
             kind = f"handoff:{act.role}"
             dur = tm.handoff
         elif isinstance(act, Return):
-            kind = "return"
-            self._set_cache(act.part_type, self.cache[act.part_type] + 1, now)
+            kind = "return"  # the part is set down at the end; then the cache is told
             dur, holding = self._jit(tm.fetch), False
         elif isinstance(act, Place):
             kind = "place"
@@ -319,12 +323,54 @@ class AbstractSim:
         self._running[name] = (now, act)
         self._push(now + dur, "done", (name, act.id, res, holding, kind, detail))
 
-    def _set_cache(self, part_type: str, count: int, now: float) -> None:
-        before = self.cache[part_type] > 0
-        self.cache[part_type] = count
-        after = count > 0
-        if before != after:
-            self.net.send(CACHE, None, SupplyChange(CACHE, part_type, after), now)
+    # ------------------------------------------------------------ the cache
+    @property
+    def cache(self) -> dict[str, int]:
+        """Parts per type in the cache (n(λ), the cache's own count)."""
+        return self.cache_endpoint.available
+
+    def _send(self, name: str, sends: Sequence[Send], now: float) -> None:
+        """``name``'s sends to the cache; its re-sends scheduled."""
+        for c in sends:
+            self.net.send(name, c.to, c.msg, now)
+        t = self.clients[name].next_wakeup()
+        if math.isfinite(t) and t != self._poll_at.get(name):
+            self._poll_at[name] = t
+            self._push(t, "cache_poll", (name, t))
+
+    def _cache_sends(self, sends: Sequence[Send], now: float) -> None:
+        for c in sends:
+            self.net.send(CACHE, c.to, c.msg, now)
+
+    def _cache_answer(self, name: str, msg: object, now: float) -> None:
+        """A message of the cache reached robot ``name``: the answer its fetch waits for
+        starts the pick (or ends the fetch at once: out of stock)."""
+        client = self.clients[name]
+        if not client.receive(msg) or not isinstance(msg, CacheReply):
+            return
+        client.answer(msg.req)
+        wait = self._cache_wait.get(name)
+        run = self._running.get(name)
+        if wait is None or wait[0] != msg.req or run is None or run[1].id != wait[1]:
+            return
+        del self._cache_wait[name]
+        if msg.result is Result.OK:
+            dur = self._jit(self.timing.fetch)
+            self._push(now + dur, "done", (name, wait[1], Result.OK, None, "fetch", msg.label))
+        else:
+            self._push(now + 0.1 * self.timing.fetch, "done", (name, wait[1], msg.result, False, "fetch", ""))
+
+    def _deliver(self, env: object, now: float) -> None:
+        """One delivered message: to the cache, or to a live robot (its agent, or its body
+        for the cache's answers)."""
+        to, msg = env.to, env.msg  # type: ignore[attr-defined]
+        if to == CACHE:
+            self._cache_sends(self.cache_endpoint.receive(env.sender, msg, now), now)  # type: ignore[attr-defined]
+        elif to in self.agents and to not in self.dead:
+            if isinstance(msg, CACHE_MESSAGES):
+                self._cache_answer(to, msg, now)
+            else:
+                self._apply(to, self.agents[to].on_message(msg, now), now)
 
     # ------------------------------------------------------------ main loop
     def run(self) -> SimResult:
@@ -334,7 +380,7 @@ class AbstractSim:
         for r, t in sorted(self.failures.items()):
             self._push(t, "fail", (r,))
         self._push(0.0, "sample", ())
-        self._push(0.0, "status", ())
+        self._push(0.0, "cache", ())
         for name in self.team.names:
             self._apply(name, self.agents[name].start(0.0), 0.0)
         n = len(self.blueprint)
@@ -351,8 +397,7 @@ class AbstractSim:
                 if now > self.t_max:
                     break
                 for env in self.net.deliver(now):
-                    if env.to in self.agents and env.to not in self.dead:
-                        self._apply(env.to, self.agents[env.to].on_message(env.msg, now), now)
+                    self._deliver(env, now)
                 continue
             now, _, kind, payload = heapq.heappop(self._events)
             if now > self.t_max:
@@ -373,13 +418,17 @@ class AbstractSim:
                     self._tick_at.pop(name, None)
                     self._apply(name, self.agents[name].on_tick(now), now)
             elif kind == "supply":
-                self._set_cache(payload[0], int(payload[1]), now)
+                self._cache_sends(self.cache_endpoint.set_available(payload[0], int(payload[1])), now)
                 pending_supply -= 1
                 progress = now
-            elif kind == "status":
-                status = tuple((t, c > 0) for t, c in self.cache.items())
-                self.net.send(CACHE, None, SupplyStatus(CACHE, status), now)
-                self._push(now + self.status_period, "status", ())
+            elif kind == "cache":
+                self._cache_sends(self.cache_endpoint.tick(now), now)
+                self._push(self.cache_endpoint.next_wakeup(), "cache", ())
+            elif kind == "cache_poll":
+                name, t = payload
+                if name not in self.dead and self._poll_at.get(name) == t:
+                    self._poll_at.pop(name, None)
+                    self._send(name, self.clients[name].due(now), now)
             elif kind == "fail":
                 self._kill(payload[0], now)
             elif kind == "sample":
@@ -438,6 +487,11 @@ class AbstractSim:
                 self.result.placements.append((now, act.part, name))
         elif isinstance(act, Fetch):
             part, detail = what, act.part_type
+        elif isinstance(act, Return) and res is Result.OK:
+            # the part is down in the cache: the cache counts it once it hears of it
+            _req, send = self.clients[name].request(
+                lambda s, r: CacheReturned(s, r, act.part_type, "", "", True), now)
+            self._send(name, [send], now)
         ok = res is Result.OK
         self._log(name, t0, now, kind if ok else kind + ":failed", detail)
         outcome = Outcome(res, holding, what, part)

@@ -158,6 +158,97 @@ class HandoffEnd:
     ok: bool
 
 
+# ============================================================================ the cache's messages
+#: network endpoint of the part cache (both executors register it)
+CACHE = "cache"
+
+
+@dataclass(frozen=True)
+class CacheReserve:
+    """A robot asks the cache to hold a slot of ``part_type`` for it: a full one to pick from
+    (``empty=False``) or an empty one to put a part back into (``empty=True``).
+
+    ``near``: the sender's own (x, y) from its latest fix [m]; ``others``: the (x, y) of the
+    other robots from the fixes it received (what the cache knows of where robots stand).
+    """
+
+    sender: str
+    req: int
+    part_type: str
+    empty: bool = False
+    near: tuple[float, float] | None = None
+    others: tuple[tuple[float, float], ...] = ()
+
+
+@dataclass(frozen=True)
+class CacheTake:
+    """A robot at the cache takes one part of ``part_type`` (n(λ) - 1): the slot it holds,
+    or another (``near`` / ``others`` as for :class:`CacheReserve`)."""
+
+    sender: str
+    req: int
+    part_type: str
+    near: tuple[float, float] | None = None
+    others: tuple[tuple[float, float], ...] = ()
+
+
+@dataclass(frozen=True)
+class CachePicked:
+    """The pick from ``slot`` ended: ``out`` if the part left the slot or the gripper came
+    down among the parts (the slot is not given out again); otherwise the part is still
+    there and counts again."""
+
+    sender: str
+    req: int
+    slot: str
+    out: bool
+
+
+@dataclass(frozen=True)
+class CacheReturned:
+    """The robot put the part ``label`` down in ``slot`` (``ok``) or failed to."""
+
+    sender: str
+    req: int
+    part_type: str
+    slot: str
+    label: str
+    ok: bool
+
+
+@dataclass(frozen=True)
+class CacheRelease:
+    """The robot no longer holds a slot."""
+
+    sender: str
+    req: int
+
+
+@dataclass(frozen=True)
+class CacheReply:
+    """The cache's answer to request ``req`` of the robot it is sent to (every request gets
+    one; a report's is an acknowledgement with ``OK``).
+
+    Attributes:
+        result: ``OK``; ``OUT_OF_STOCK`` (n(λ) = 0), ``CACHE_BUSY`` (every part left is
+            held for another robot), ``CACHE_FULL`` (no empty slot to put a part back into).
+        slot: the slot's name (``""``: the cache has no slots, the abstract world).
+        label: the label of the part in the slot (a taken part's; it may be one put back).
+    """
+
+    sender: str
+    req: int
+    result: "Result"
+    slot: str = ""
+    label: str = ""
+
+
+CacheRequest = Union[CacheReserve, CacheTake, CachePicked, CacheReturned, CacheRelease]
+#: what a robot sends the cache (each answered by a :class:`CacheReply`)
+CACHE_REQUESTS: tuple[type, ...] = (CacheReserve, CacheTake, CachePicked, CacheReturned, CacheRelease)
+#: every message between the robots and the cache (a robot's body speaks them, not its agent)
+CACHE_MESSAGES: tuple[type, ...] = CACHE_REQUESTS + (CacheReply,)
+
 Message = Union[
     SupplyStatus, Heartbeat, Demand, PartPlaced, SupplyChange,
     SlotRequest, SlotReply, SlotCancel, Arrived, HandoffStart, HandoffAbort, HandoffEnd,
@@ -325,6 +416,16 @@ Command = Union[Send, Start, Abort]
 
 __all__ = [
     "AGENT_MESSAGES",
+    "CACHE",
+    "CACHE_MESSAGES",
+    "CACHE_REQUESTS",
+    "CachePicked",
+    "CacheRelease",
+    "CacheReply",
+    "CacheRequest",
+    "CacheReserve",
+    "CacheReturned",
+    "CacheTake",
     "Abort",
     "Activity",
     "Arrived",
