@@ -16,7 +16,7 @@ import pytest
 from conftest import blueprint_file
 
 from youbotsim.blueprint import load_blueprint
-from youbotsim.executor.executor import TeamExecutor, classify
+from youbotsim.executor.executor import TeamExecutor
 from youbotsim.physics.scene import TeamConfig, build_team_scene
 from youbotsim.physics.world import World
 from youbotsim.sim.abstract import AbstractSim
@@ -104,13 +104,44 @@ def test_the_agents_take_every_result_of_every_activity(role, result):
             assert all(isinstance(c, (A.Send, A.Start, A.Abort)) for c in cmds)
 
 
-def test_skill_failures_map_to_results():
-    assert classify("navigation: blocked for 20 s") is A.Result.BLOCKED
-    assert classify("grasp missed: the fingers closed to 1.0 mm") is A.Result.SLIP
-    assert classify("no location from youbot1 within 30 s") is A.Result.TIMEOUT
-    assert classify("planning: unreachable") is A.Result.NO_PATH
-    assert classify("cache busy: every part left is reserved") is A.Result.CACHE_BUSY
-    assert classify("something else") is A.Result.FAILED
+def _obs(t):
+    import numpy as np
+    from youbotsim.physics.world import RobotObservation
+
+    return RobotObservation("r", t, np.zeros(5), np.zeros(5), 0.0, None)
+
+
+def _run(skill, t_end=2.0):
+    t = 0.0
+    while not skill.done and t < t_end:
+        skill.step(_obs(t))
+        t += 0.1
+    return skill
+
+
+def test_a_skill_fails_with_the_result_it_sensed_and_every_wrapper_passes_it_on():
+    """Results are set where the failure is sensed (no reason text is parsed): a chain step
+    that finds the fingers closed on nothing (SensedFailure), a wait without the partner's
+    message; a chain, a recovery wrapper and a sequence report their inner skill's result."""
+    from youbotsim.executor.actions import ChainWithRecovery, WaitThenFail, _Then, cache_busy
+    from youbotsim.skills.base import Chain, SensedFailure
+
+    def missed(o):
+        raise SensedFailure("grasp missed: the fingers closed to 1.0 mm", A.Result.SLIP)
+
+    assert _run(Chain([("check_grasp", missed)])).result is A.Result.SLIP
+    waits = WaitThenFail(0.2, "no grasp report", A.Result.TIMEOUT)
+    wrapped = _run(ChainWithRecovery(Chain([("take", lambda o: waits)]), waits))
+    assert wrapped.result is A.Result.TIMEOUT and "no grasp report" in wrapped.reason
+    seq = _run(_Then(WaitThenFail(0.0, "arm did not reach", A.Result.BLOCKED), cache_busy()))
+    assert seq.result is A.Result.BLOCKED
+    assert _run(cache_busy(), 5.0).result is A.Result.CACHE_BUSY
+
+    def unreachable(o):
+        from youbotsim.errors import PlanningError
+        raise PlanningError("out of reach")
+
+    assert _run(Chain([("approach", unreachable)])).result is A.Result.NO_PATH
 
 
 @pytest.fixture(scope="module")

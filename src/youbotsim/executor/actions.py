@@ -38,6 +38,7 @@ from youbotsim.skills.pick import PickFromCache
 from youbotsim.site.reach import PLACE_APPROACH
 from youbotsim.skills.place import PlaceAtPose
 from youbotsim.skills.place_plan import PlacementPlan
+from youbotsim.team.protocol import Result
 
 #: after a pick the robot backs straight out of its station this far before it turns [m]
 PICK_BACK_OFF = 0.3
@@ -68,7 +69,7 @@ def pick_skill(ctx: RobotContext, slot: CacheSlot, cell: HandoffCell, part_size:
 def cache_busy() -> Skill:
     """In stock, but every part left is promised to another robot: wait a little before the
     agent asks again (not a retry every control period)."""
-    return WaitThenFail(CACHE_BUSY_WAIT, "cache busy: every part left is reserved by another robot")
+    return WaitThenFail(CACHE_BUSY_WAIT, "cache busy: every part left is reserved by another robot", Result.CACHE_BUSY)
 
 
 def give_skill(ctx: RobotContext, giver: HandoffGiver, park: BasePose, alternates: Sequence[BasePose]) -> Skill:
@@ -176,10 +177,10 @@ class CandidatePlacement(Skill):
         self.failed.append((self._stations(), reason))
         released = gripper_opened(self.place)
         if released or self.ctx.held is None:
-            self.fail(obs.t, reason)
+            self.fail_as(self.current, obs.t, reason)
             return cmd
         if self._k + 1 >= len(self.groups):
-            self.fail(obs.t, f"every placement candidate failed: {'; '.join(self.reasons)}")
+            self.fail_as(self.current, obs.t, f"every placement candidate failed: {'; '.join(self.reasons)}")
             return cmd
         self._k += 1
         self.place, nxt = self._build(self._k)
@@ -214,14 +215,14 @@ class _Then(Skill):
                 self._t_first = obs.t
             cmd = self.first.step(obs, inbox)
             if self.first.done and self.first.status != SkillStatus.SUCCEEDED:
-                self.fail(obs.t, f"retry carry pose: {self.first.reason}")
+                self.fail_as(self.first, obs.t, f"retry carry pose: {self.first.reason}")
             return cmd
         cmd = self.second.step(obs, inbox)
         if self.second.done and not self.done:
             if self.second.status == SkillStatus.SUCCEEDED:
                 self.succeed(obs.t)
             else:
-                self.fail(obs.t, self.second.reason or "failed")
+                self.fail_as(self.second, obs.t)
         return cmd
 
 
@@ -308,17 +309,18 @@ def holds_after_release(receiver: Skill) -> bool:
 
 # ============================================================================ skill wrappers
 class WaitThenFail(Skill):
-    """Stands still for ``duration`` [s], then fails with ``reason``."""
+    """Stands still for ``duration`` [s], then fails with ``reason`` and ``result``."""
 
-    def __init__(self, duration: float, reason: str) -> None:
+    def __init__(self, duration: float, reason: str, result: Result = Result.FAILED) -> None:
         super().__init__()
         self.duration = float(duration)
         self.why = reason
+        self.why_result = result
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         t0 = self.begin(obs.t)
         if not self.done and obs.t - t0 >= self.duration:
-            self.fail(obs.t, self.why)
+            self.fail(obs.t, self.why, self.why_result)
         return RobotCommand()
 
 
@@ -374,6 +376,7 @@ class ChainWithRecovery(Skill):
         self.recoverable = released or gripper_opened
         self.recovering: Chain | None = None
         self.recovered_from: str | None = None
+        self.recovered_result = Result.FAILED
         self.inner_label = next((lab for lab, _f in chain.steps if lab in ("place", "take")), "")
 
     @property
@@ -400,7 +403,8 @@ class ChainWithRecovery(Skill):
                 if self.recovering.status == SkillStatus.SUCCEEDED:
                     self.succeed(obs.t)
                 else:
-                    self.fail(obs.t, f"{self.recovered_from}; recovery: {self.recovering.reason}")
+                    self.fail(obs.t, f"{self.recovered_from}; recovery: {self.recovering.reason}",
+                              self.recovered_result)
             return cmd
         cmd = self.chain.step(obs, inbox)
         if not self.done and self.chain.done:
@@ -408,9 +412,10 @@ class ChainWithRecovery(Skill):
                 self.succeed(obs.t)
             elif self.recovery_factory is not None and self.recoverable(self.inner):
                 self.recovered_from = self.chain.reason
+                self.recovered_result = self.chain.result or Result.FAILED
                 self.recovering = self.recovery_factory()
             else:
-                self.fail(obs.t, self.chain.reason or "failed")
+                self.fail_as(self.chain, obs.t)
         return cmd
 
 
@@ -457,7 +462,7 @@ class Parked(Skill):
             if self.inner.status == SkillStatus.SUCCEEDED:
                 self.succeed(obs.t)
             else:
-                self.fail(obs.t, self.inner.reason or "failed")
+                self.fail_as(self.inner, obs.t)
         return cmd
 
 
@@ -499,7 +504,7 @@ class RecoverFailedPick(Skill):
                 self.succeed(obs.t)
                 return cmd
             if not reached & TOUCH_PHASES:
-                self.fail(obs.t, self.pick.reason or "failed")
+                self.fail_as(self.pick, obs.t)
                 return cmd
             self.ctx.held = None
             self._recovery = Chain([
@@ -514,5 +519,5 @@ class RecoverFailedPick(Skill):
             reason = self.pick.reason or "failed"
             if self._recovery.status != SkillStatus.SUCCEEDED:
                 reason += f"; recovery: {self._recovery.reason}"
-            self.fail(obs.t, reason)
+            self.fail_as(self.pick, obs.t, reason)
         return cmd

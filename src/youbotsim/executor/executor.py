@@ -30,8 +30,9 @@ agent activity                      skill on the robot
 ==================================  ===========================================================
 
 Every outcome is a :class:`~youbotsim.team.protocol.Result` decided from what the robot
-senses (:func:`classify`: the failed skill's step and its reason, both from encoders, fingers'
-gap, fixes and messages).
+senses: the failed skill's :attr:`~youbotsim.skills.base.Skill.result`, set where the failure
+was sensed (the fingers' gap, encoders, fixes, a missing message) and passed on by every
+wrapper; the cache's answers (out of stock, busy, full) come as messages.
 
 Every message, the agents' and the skills', goes through ``world.network``; the agents share no
 mutable state (each has its own scheduler state, each robot its own
@@ -98,28 +99,6 @@ GIVE_UP_WAIT = 5.0
 
 #: agent message types (everything else on the network is for the skills)
 AGENT_MESSAGES = A.AGENT_MESSAGES
-
-#: (words of a failed skill's reason, the result they mean), first match wins
-_REASONS: tuple[tuple[tuple[str, ...], A.Result], ...] = (
-    (("planning", "unreachable", "no handoff cell", "out of reach", "no ik"), A.Result.NO_PATH),
-    (("cache busy",), A.Result.CACHE_BUSY),
-    (("grasp missed", "slip", "closed to", "nothing between"), A.Result.SLIP),
-    (("drop", "lost the part", "fell"), A.Result.DROP),
-    (("within", "timeout", "timed out", "no grasp report", "no location"), A.Result.TIMEOUT),
-    (("navigation", "blocked", "stuck", "did not reach", "did not settle", "no localization"), A.Result.BLOCKED),
-)
-
-
-def classify(reason: str | None) -> A.Result:
-    """The :class:`~youbotsim.team.protocol.Result` of a skill that failed with ``reason``
-    (the skills' reasons name what the robot sensed: the fingers' gap, a missing message, a
-    navigation that gave up)."""
-    low = (reason or "").lower()
-    for words, result in _REASONS:
-        if any(w in low for w in words):
-            return result
-    return A.Result.FAILED
-
 
 #: what an activity does with the cache's answer: its skill, or its outcome decided at once
 _Then = Callable[[CacheReply], "tuple[Skill | None, A.Outcome | None]"]
@@ -345,7 +324,7 @@ class TeamExecutor:
         try:
             cmd = run.skill.step(obs, skill_mail)
         except PlanningError as exc:  # a skill step that plans outside a Chain
-            run.skill.fail(now, f"planning: {exc}")
+            run.skill.fail(now, f"planning: {exc}", A.Result.NO_PATH)
             cmd = RobotCommand()
         if run.skill.done:
             self._finish(name, run, self._outcome(name, run), now)
@@ -397,7 +376,7 @@ class TeamExecutor:
         else:
             return
         run.aborted = cmd.result
-        run.skill.fail(now, f"aborted by the agent: {cmd.result.value}")
+        run.skill.fail(now, f"aborted by the agent: {cmd.result.value}", cmd.result)
 
     def _apply(self, name: str, cmds: Sequence[A.Command], now: float) -> None:
         for c in cmds:
@@ -554,7 +533,9 @@ class TeamExecutor:
                    f"no placement candidate of {act.part} for the held grasp is clear of the placed parts and "
                    f"the other robots")
             self.gave_up[act.part] = why
-            return actions.WaitThenFail(GIVE_UP_WAIT, f"gave up: {why}"), None
+            # every candidate was tried and failed (blocked), or none is clear (no path)
+            res = A.Result.BLOCKED if failed else A.Result.NO_PATH
+            return actions.WaitThenFail(GIVE_UP_WAIT, f"gave up: {why}", res), None
         self.gave_up.pop(act.part, None)
         skill = actions.CandidatePlacement(ctx, pose, groups, self.layout.homes.get(name), failed)
         self._placing[name] = (act.part, body)
@@ -700,7 +681,7 @@ class TeamExecutor:
                 ctx.held = None  # the next pick opens the gripper first
         elif isinstance(run.activity, A.Return):
             self._end_return(name, ok)
-        result = A.Result.OK if ok else (run.aborted or classify(skill.reason))
+        result = A.Result.OK if ok else (run.aborted or skill.result or A.Result.FAILED)
         return A.Outcome(result, ctx.held is not None, skill.reason or "", label)
 
     def _end_return(self, name: str, ok: bool) -> None:

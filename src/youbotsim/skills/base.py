@@ -5,7 +5,9 @@ A **skill** is a non-blocking state machine. Every control period the world's lo
 odometry, its own newest localization fix and the other robots' fixes) and the network messages
 delivered to it since the last call, and gets back a :class:`~youbotsim.physics.world.RobotCommand`.
 A skill never touches ``MjData``. Its :attr:`Skill.status` is ``RUNNING`` until it ends in
-``SUCCEEDED`` or ``FAILED``; on failure :attr:`Skill.reason` says why. :attr:`Skill.phase` and
+``SUCCEEDED`` or ``FAILED``; on failure :attr:`Skill.reason` says why (for logs) and
+:attr:`Skill.result` how, as a :class:`~youbotsim.team.protocol.Result` decided where the
+failure was sensed (a wrapper passes its inner skill's on). :attr:`Skill.phase` and
 :meth:`Skill.phase_log` name the step it is at and the steps it ran.
 
 Primitives (each a skill of its own):
@@ -56,6 +58,7 @@ from youbotsim.motion.navigation import (
 )
 from youbotsim.physics.network import Envelope, Network
 from youbotsim.physics.robot import GRIPPER_OPEN_CTRL, RobotIndex
+from youbotsim.team.protocol import Result
 from youbotsim.skills.params import SkillParams
 from youbotsim.motion.trajectory import ArmLimits, BaseLimits, JointTrajectory, plan_joint_trajectory
 from youbotsim.physics.world import RobotCommand, RobotObservation
@@ -86,6 +89,8 @@ class Skill(abc.ABC):
     def __init__(self) -> None:
         self.status = SkillStatus.RUNNING
         self.reason: str | None = None
+        #: how it failed (None while running or after a success)
+        self.result: Result | None = None
         self.t_start: float | None = None
         self.t_end: float | None = None
 
@@ -112,17 +117,25 @@ class Skill(abc.ABC):
         self.status = SkillStatus.SUCCEEDED
         self.t_end = t
 
-    def fail(self, t: float, reason: str) -> None:
+    def fail(self, t: float, reason: str, result: Result = Result.FAILED) -> None:
+        """End in failure at ``t`` [s]: ``reason`` for the logs, ``result`` for the agent."""
         self.status = SkillStatus.FAILED
         self.reason = reason
+        self.result = result
         self.t_end = t
 
+    def fail_as(self, child: "Skill", t: float, reason: str | None = None) -> None:
+        """Fail at ``t`` [s] as the failed ``child`` did (its result; its reason unless
+        ``reason`` is given)."""
+        self.fail(t, reason if reason is not None else (child.reason or "failed"), child.result or Result.FAILED)
+
     def end_as(self, child: "Skill", t: float) -> None:
-        """End at ``t`` [s] the way the ended ``child`` did (a failure keeps its reason)."""
+        """End at ``t`` [s] the way the ended ``child`` did (a failure keeps its reason and
+        result)."""
         if child.status == SkillStatus.SUCCEEDED:
             self.succeed(t)
         else:
-            self.fail(t, child.reason or "failed")
+            self.fail_as(child, t)
 
     @abc.abstractmethod
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
@@ -256,7 +269,8 @@ class Navigate(Skill):
         if st == ControlStatus.ARRIVED and not self.done:
             self.succeed(obs.t)
         elif st == ControlStatus.FAILED and not self.done:
-            self.fail(obs.t, f"navigation: {self.navigator.failure}")
+            # the base did not get where it was sent (no path, blocked, no precise fix)
+            self.fail(obs.t, f"navigation: {self.navigator.failure}", Result.BLOCKED)
         if obs.fix is None:
             return RobotCommand()
         v_body = world_to_body_velocity(v_world, obs.fix.base.yaw)  # = base_planar[2]
@@ -304,7 +318,7 @@ class MoveArm(Skill):
                     limits=self.ctx.arm_limits(self.scale), t_start=t,
                 )
             except PlanningError as exc:
-                self.fail(t, f"arm trajectory: {exc}")
+                self.fail(t, f"arm trajectory: {exc}", Result.NO_PATH)
                 return RobotCommand()
         q, qd, _ = self.trajectory.sample(t)
         if not self.done and self.trajectory.done(t):
@@ -312,7 +326,7 @@ class MoveArm(Skill):
             if err <= self.ctx.params.arm_settle_tolerance:
                 self.succeed(t)
             elif t > self.trajectory.t_end + self.ctx.params.arm_settle_timeout:
-                self.fail(t, f"arm did not reach its target (error {err:.3f} rad)")
+                self.fail(t, f"arm did not reach its target (error {err:.3f} rad)", Result.BLOCKED)
         ctrl = q + self.ctx.feedforward * qd
         return RobotCommand(arm_q=tuple(float(v) for v in ctrl))
 
@@ -346,7 +360,7 @@ class Gripper(Skill):
                 self.succeed(t)
             elif t - t0 > 4.0 * settle + 2.0:
                 self.opening = obs.finger_opening
-                self.fail(t, "fingers did not settle")
+                self.fail(t, "fingers did not settle", Result.BLOCKED)
         return RobotCommand(gripper_opening=0.0 if self.close else GRIPPER_OPEN_CTRL)
 
 
@@ -367,6 +381,15 @@ class Wait(Skill):
 
 
 #: a step of a :class:`Chain`: called with the observation when the step starts; returns the
+class SensedFailure(PlanningError):
+    """A step found, from what the robot senses, that it cannot go on (e.g. the fingers
+    closed on nothing); a :class:`Chain` fails with :attr:`result`."""
+
+    def __init__(self, message: str, result: Result) -> None:
+        super().__init__(message)
+        self.result = result
+
+
 #: skill to run, or ``None`` to skip; it may raise PlanningError (the chain then fails).
 StepFactory = Callable[[RobotObservation], "Skill | None"]
 
@@ -405,7 +428,7 @@ class Chain(Skill):
                 try:
                     self.current = factory(obs)
                 except PlanningError as exc:
-                    self.fail(obs.t, f"{label}: {exc}")
+                    self.fail(obs.t, f"{label}: {exc}", getattr(exc, "result", Result.NO_PATH))
                     break
                 if self.current is None:
                     self.k += 1
@@ -417,7 +440,7 @@ class Chain(Skill):
             label = self.steps[self.k][0]
             self.log.append((label, self._t_step, obs.t, self.current.status.value))
             if self.current.status == SkillStatus.FAILED:
-                self.fail(obs.t, f"{label}: {self.current.reason}")
+                self.fail_as(self.current, obs.t, f"{label}: {self.current.reason}")
                 return cmd
             self.current = None
             self.k += 1
@@ -457,7 +480,7 @@ class Parallel(Skill):
         b = self.base.step(obs, inbox)
         for s in (self.arm, self.base):
             if s.status == SkillStatus.FAILED and not self.done:
-                self.fail(obs.t, s.reason or "failed")
+                self.fail_as(s, obs.t)
         if not self.done and self.arm.done and self.base.done:
             self.succeed(obs.t)
         return RobotCommand(base_velocity=b.base_velocity, arm_q=a.arm_q, gripper_opening=a.gripper_opening)
@@ -493,7 +516,7 @@ class Localize(Skill):
                 self.ctx.base_estimate = self.base_pose.copy()
                 self.succeed(obs.t)
             elif obs.t - t0 > 2.0 + self.n * 0.5:
-                self.fail(obs.t, "no localization fixes")
+                self.fail(obs.t, "no localization fixes", Result.BLOCKED)
         return RobotCommand()
 
 

@@ -53,6 +53,7 @@ from youbotsim.skills.base import (
     SkillStatus,
     StepFactory,
 )
+from youbotsim.team.protocol import Result
 from youbotsim.skills.handoff_geometry import HandoffCell, handoff_on_floor, present_part_pose
 from youbotsim.skills.handoff_messages import HandoffGrasped, HandoffOffer, HandoffReleased
 from youbotsim.skills.pick import PickedPart
@@ -110,6 +111,7 @@ class HandoffGiver(ChainSkill):
         self.offers_sent = 0
         self._fallback: Chain | None = None
         self._gave_up: str | None = None
+        self._gave_up_result = Result.TIMEOUT
         #: on the floor: the part's pose where it was released, from the giver's own knowledge
         self.T_world_part_floor: FloatArray | None = None
         self._floor_stamp = math.nan
@@ -297,13 +299,14 @@ class HandoffGiver(ChainSkill):
         if self._fallback is not None:
             cmd = self._fallback.step(obs, inbox)
             if self._fallback.done and not self.done:
-                self.fail(obs.t, self._gave_up or "gave up")
+                self.fail(obs.t, self._gave_up or "gave up", self._gave_up_result)
             return cmd
         cmd = self.chain.step(obs, inbox)
         if not self.done and self.chain.done:
             if self.chain.status == SkillStatus.FAILED and self.chain.phase == "offer":
                 # no grasp report in time: back away, then report the failure
                 self._gave_up = self.chain.reason
+                self._gave_up_result = self.chain.result or Result.TIMEOUT
                 self._fallback = Chain([("retreat", self._retreat)])
             else:
                 self.end_as(self.chain, obs.t)
@@ -327,7 +330,7 @@ class _GiverOffer(Skill):
             self.succeed(obs.t)
             return RobotCommand()
         if obs.t - t0 > p.handoff_timeout:
-            self.fail(obs.t, f"no grasp report from {g.receiver} within {p.handoff_timeout:g} s")
+            self.fail(obs.t, f"no grasp report from {g.receiver} within {p.handoff_timeout:g} s", Result.TIMEOUT)
             return RobotCommand()
         if obs.t - g.t_last_offer >= p.handoff_offer_period - 1e-9:
             offer = g.compute_offer(obs)

@@ -32,6 +32,7 @@ from youbotsim.physics.network import Envelope
 from youbotsim.physics.world import RobotCommand, RobotObservation
 from youbotsim.skills.arm import carry_pose, grasp_tool_pose, inv, solve_tool, translate, vertical_path
 from youbotsim.skills.base import (
+    SensedFailure,
     Chain,
     ChainSkill,
     Gripper,
@@ -44,6 +45,7 @@ from youbotsim.skills.base import (
     Skill,
     StepFactory,
 )
+from youbotsim.team.protocol import Result
 from youbotsim.skills.handoff_geometry import HandoffCell
 from youbotsim.skills.handoff_messages import HandoffGrasped, HandoffOffer, HandoffReleased, offer_difference
 from youbotsim.skills.pick import PickedPart
@@ -234,9 +236,9 @@ class HandoffReceiver(ChainSkill):
         p = self.ctx.params
         if obs.finger_opening < p.grasp_min_opening:
             if self.attempts > p.handoff_retries:
-                raise PlanningError(
+                raise SensedFailure(
                     f"grasp missed {self.attempts} time(s): the fingers closed to "
-                    f"{obs.finger_opening * 1e3:.1f} mm"
+                    f"{obs.finger_opening * 1e3:.1f} mm", Result.SLIP
                 )
             # re-open, rise, and try again on the newest offer
             k = self.chain.k
@@ -321,7 +323,7 @@ class _WaitOffer(Skill):
             self.succeed(obs.t)
         elif obs.t - t0 > self.receiver.ctx.params.offer_wait_timeout:
             self.fail(obs.t, f"no location from {self.receiver.giver} within "
-                             f"{self.receiver.ctx.params.offer_wait_timeout:g} s")
+                             f"{self.receiver.ctx.params.offer_wait_timeout:g} s", Result.TIMEOUT)
         return RobotCommand()
 
 

@@ -30,6 +30,7 @@ from youbotsim.skills.arm import (
     vertical_path,
 )
 from youbotsim.skills.base import (
+    SensedFailure,
     Chain,
     ChainSkill,
     Gripper,
@@ -40,6 +41,7 @@ from youbotsim.skills.base import (
     RobotContext,
     Skill,
 )
+from youbotsim.team.protocol import Result
 from youbotsim.physics.world import RobotObservation
 
 
@@ -139,8 +141,8 @@ class PickFromCache(ChainSkill):
 
     def _check(self, obs: RobotObservation) -> Skill | None:
         if obs.finger_opening < self.ctx.params.grasp_min_opening:
-            raise PlanningError(
-                f"grasp missed: the fingers closed to {obs.finger_opening * 1e3:.1f} mm"
+            raise SensedFailure(
+                f"grasp missed: the fingers closed to {obs.finger_opening * 1e3:.1f} mm", Result.SLIP
             )
         assert self._T_grasp is not None
         self.ctx.held = PickedPart(self.slot.part_name, self.slot.type_name,
