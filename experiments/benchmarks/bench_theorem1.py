@@ -110,6 +110,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--cases", type=int, default=10_000)
     ap.add_argument("--start", type=int, default=0, help="seed of the first case")
     ap.add_argument("--case", type=int, default=None, help="run this one case and describe it")
+    ap.add_argument("--progress", type=int, default=500, help="print a progress line every N cases")
     args = ap.parse_args(argv)
     if args.case is not None:
         case = make_case(args.case)
@@ -118,11 +119,13 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     t0 = time.perf_counter()
     bad: list[tuple[int, str]] = []
-    for seed in range(args.start, args.start + args.cases):
+    for k, seed in enumerate(range(args.start, args.start + args.cases), 1):
         why = run_case(make_case(seed))
         if why is not None:
             bad.append((seed, why))
             print(f"FAIL {make_case(seed).describe()}: {why}", flush=True)
+        if k % args.progress == 0 and k < args.cases:
+            print(f"{k} cases, {len(bad)} failed, {time.perf_counter() - t0:.0f} s", flush=True)
     dt = time.perf_counter() - t0
     incomplete = sum(1 for _, w in bad if w.startswith("incomplete"))
     print(f"{args.cases} cases in {dt:.1f} s ({1e3 * dt / max(1, args.cases):.1f} ms each): "

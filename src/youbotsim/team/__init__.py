@@ -5,6 +5,8 @@
 - :mod:`~youbotsim.team.agent`: :class:`~youbotsim.team.agent.Team`,
   :class:`~youbotsim.team.agent.AgentConfig` and the base agent (heartbeats, failure detection);
 - :mod:`~youbotsim.team.assembly`, :mod:`~youbotsim.team.delivery`: the two roles;
+- :mod:`~youbotsim.team.cache`: the part cache as a network endpoint and a robot's side of
+  its dialog (both executors);
 - :mod:`~youbotsim.team.factory`: ``make_agents``;
 - :mod:`~youbotsim.team.agents`: all of the above in one namespace.
 """

@@ -31,6 +31,18 @@ Protocol (times in the world's unit, seconds in the physics world):
    :class:`HandoffStart`, both run their :class:`Handoff` activity, and the assembly robot then
    places the highest-score part of the delivered type in its cell (:class:`Place`) and
    broadcasts :class:`PartPlaced`.
+
+The cache is an endpoint on the network too (:data:`CACHE`, :mod:`youbotsim.team.cache`), in
+both executors. A robot's body (not its agent: these are not agent messages) carries out the
+activities that need it by messages: a ``Travel`` to the cache asks it to hold a slot
+(:class:`CacheReserve`, with where the robot and the robots it saw stand), a ``Fetch`` takes
+a part (:class:`CacheTake`, n(λ) - 1) and reports how the pick ended (:class:`CachePicked`), a
+``Return`` asks for an empty slot and reports the part put back (:class:`CacheReturned`,
+n(λ) + 1). Each request is answered by a :class:`CacheReply` (its :class:`Result`: ok, out of
+stock, busy, full; the slot and the label of the part in it) and re-sent until answered. The
+cache announces every change of n(λ) > 0 by :class:`SupplyChange`, whatever caused it (a take,
+a part put back, a restock by hand), and repeats :class:`SupplyStatus` every heartbeat period;
+it frees the slot held by a robot whose heartbeats have stopped.
 """
 
 from __future__ import annotations
