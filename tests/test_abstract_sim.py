@@ -224,3 +224,28 @@ def test_the_abstract_simulator_takes_only_timed_counted_supply_events():
                SupplyEvent.at(5.0, "beam", None)):
         with pytest.raises(ConfigError, match="timed events"):
             AbstractSim(bp, 1, 1, 0, supply_events=[ev])
+
+
+def test_the_cache_learns_everything_by_messages_and_counts_each_part_once_under_loss():
+    """The abstract cache is a network endpoint: every fetch is a ``CacheTake`` it answered,
+    every part put back a ``CacheReturned``; with a fifth of all messages lost (requests and
+    answers re-sent), no take is counted twice: the parts in the cache, in place and in
+    grippers add up to the supply. (Seed 1: with re-sent takes counted again, the cache runs
+    dry and the tower stops at 7 of 12.)"""
+    from youbotsim.team.protocol import CacheReturned, CacheTake
+
+    bp = load_blueprint(blueprint_file("tower"))
+    sim = AbstractSim(bp, 2, 2, 1, loss=BernoulliLoss(0.2), t_max=20000.0)
+    r = sim.run()
+    assert r.completed and not r.violations and _respects_order(bp, r.placements)
+    takes = [m for _r, m in sim.cache_endpoint.log if isinstance(m, CacheTake)]
+    fetched = [k for log in r.activity_log.values() for (_t0, _t1, k, _d) in log if k == "fetch"]
+    assert len(takes) >= len(fetched) > 0  # each fetch asked the cache (an out-of-stock take fails)
+    back = [m for _r, m in sim.cache_endpoint.log if isinstance(m, CacheReturned)]
+    returned = sum(a.returned for a in sim.agents.values() if hasattr(a, "returned"))
+    assert len(back) == returned
+    for t, pt in bp.part_types.items():
+        placed = sum(1 for p in r.placements if bp.part(p[1]).type == t)
+        in_hand = sum(1 for a in sim.agents.values()
+                      if getattr(a, "holding", None) == t or getattr(a, "held_type", None) == t)
+        assert sim.cache[t] + placed + in_hand == pt.supply, (t, sim.cache[t], placed, in_hand)

@@ -355,7 +355,7 @@ class TeamExecutor:
 
     def _tell(self, name: str, make: Callable[[str, int], Any]) -> None:
         """Send the cache a report (``make(sender, req)``), re-sent until acknowledged."""
-        _req, send = self.clients[name].request(make, self.t)
+        _req, send = self.clients[name].request(make, self.t, report=True)
         self._apply(name, [send], self.t)
 
     def _abort(self, name: str, cmd: A.Abort, now: float) -> None:

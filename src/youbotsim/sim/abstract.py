@@ -490,7 +490,7 @@ class AbstractSim:
         elif isinstance(act, Return) and res is Result.OK:
             # the part is down in the cache: the cache counts it once it hears of it
             _req, send = self.clients[name].request(
-                lambda s, r: CacheReturned(s, r, act.part_type, "", "", True), now)
+                lambda s, r: CacheReturned(s, r, act.part_type, "", "", True), now, report=True)
             self._send(name, [send], now)
         ok = res is Result.OK
         self._log(name, t0, now, kind if ok else kind + ":failed", detail)

@@ -25,13 +25,13 @@ from typing import Any, Callable, Mapping, Protocol, Sequence
 
 from youbotsim.team.protocol import (
     CACHE,
+    CACHE_REQUESTS,
     CachePicked,
     CacheRelease,
     CacheReply,
     CacheReserve,
     CacheReturned,
     CacheTake,
-    Heartbeat,
     Result,
     Send,
     SupplyChange,
@@ -131,11 +131,9 @@ class CacheEndpoint:
     def receive(self, sender: str, msg: Any, now: float) -> list[Send]:
         """A message delivered to the cache; what it sends in answer."""
         self._last_seen[sender] = now
-        if isinstance(msg, Heartbeat):
-            return []
-        req = getattr(msg, "req", None)
-        if req is None:
-            return []
+        if not isinstance(msg, CACHE_REQUESTS):
+            return []  # heartbeats (they tell it who is alive), broadcasts for the robots
+        req = msg.req
         seen = self._answered.setdefault(sender, {})
         if req in seen:
             return [Send(sender, seen[req])]  # a re-sent request: the same answer
@@ -153,8 +151,8 @@ class CacheEndpoint:
             if self.slots is not None:
                 self.slots.release(sender)
             reply = CacheReply(self.name, req, Result.OK)
-        else:
-            return []
+        else:  # pragma: no cover - a new request type must be handled here
+            raise TypeError(f"unhandled cache request {type(msg).__name__}")
         seen[req] = reply
         if len(seen) > _KEEP:
             del seen[min(seen)]
@@ -242,13 +240,17 @@ class CacheClient:
         self.resend = float(resend)
         self._req = 0
         self._pending: dict[int, tuple[Any, float]] = {}  # req -> (message, next send)
+        self._reports: set[int] = set()  # pending requests whose answer is only an acknowledgement
         self._answers: dict[int, CacheReply] = {}
 
-    def request(self, make: Callable[[str, int], Any], now: float) -> tuple[int, Send]:
-        """Number a new request (``make(sender, req)`` builds it); the send to do now."""
+    def request(self, make: Callable[[str, int], Any], now: float, report: bool = False) -> tuple[int, Send]:
+        """Number a new request (``make(sender, req)`` builds it); the send to do now.
+        ``report``: its answer is an acknowledgement, not kept for :meth:`answer`."""
         self._req += 1
         msg = make(self.name, self._req)
         self._pending[self._req] = (msg, now + self.resend)
+        if report:
+            self._reports.add(self._req)
         return self._req, Send(self.cache, msg)
 
     def receive(self, msg: Any) -> bool:
@@ -256,7 +258,10 @@ class CacheClient:
         if not isinstance(msg, CacheReply) or msg.req not in self._pending:
             return False
         del self._pending[msg.req]
-        self._answers[msg.req] = msg
+        if msg.req in self._reports:
+            self._reports.discard(msg.req)
+        else:
+            self._answers[msg.req] = msg
         return True
 
     def answer(self, req: int) -> CacheReply | None:
