@@ -9,13 +9,14 @@ without raising.
 
 from __future__ import annotations
 
+import math
 import typing
 
 import pytest
 from conftest import blueprint_file
 
 from youbotsim.blueprint import load_blueprint
-from youbotsim.executor.executor import TeamExecutor, classify
+from youbotsim.executor.executor import TeamExecutor
 from youbotsim.physics.scene import TeamConfig, build_team_scene
 from youbotsim.physics.world import World
 from youbotsim.sim.abstract import AbstractSim
@@ -59,6 +60,9 @@ def test_the_abstract_simulator_carries_out_every_activity():
         name = "del0" if isinstance(act, (A.Fetch, A.Return)) or (isinstance(act, A.Handoff) and act.role == "give") else "asm0"
         sim._begin(name, act, 0.0)
         assert sim._running[name][1] is act
+        for _ in range(2):  # a fetch waits for the cache's answer: the request there, the answer back
+            for env in sim.net.deliver(math.inf):
+                sim._deliver(env, 0.0)
         done = [e for e in sim._events if e[2] == "done" and e[3][1] == act.id]
         assert done and isinstance(done[-1][3][2], A.Result)
         sim._running.pop(name)
@@ -100,13 +104,44 @@ def test_the_agents_take_every_result_of_every_activity(role, result):
             assert all(isinstance(c, (A.Send, A.Start, A.Abort)) for c in cmds)
 
 
-def test_skill_failures_map_to_results():
-    assert classify("navigation: blocked for 20 s") is A.Result.BLOCKED
-    assert classify("grasp missed: the fingers closed to 1.0 mm") is A.Result.SLIP
-    assert classify("no location from youbot1 within 30 s") is A.Result.TIMEOUT
-    assert classify("planning: unreachable") is A.Result.NO_PATH
-    assert classify("cache busy: every part left is reserved") is A.Result.CACHE_BUSY
-    assert classify("something else") is A.Result.FAILED
+def _obs(t):
+    import numpy as np
+    from youbotsim.physics.world import RobotObservation
+
+    return RobotObservation("r", t, np.zeros(5), np.zeros(5), 0.0, None)
+
+
+def _run(skill, t_end=2.0):
+    t = 0.0
+    while not skill.done and t < t_end:
+        skill.step(_obs(t))
+        t += 0.1
+    return skill
+
+
+def test_a_skill_fails_with_the_result_it_sensed_and_every_wrapper_passes_it_on():
+    """Results are set where the failure is sensed (no reason text is parsed): a chain step
+    that finds the fingers closed on nothing (SensedFailure), a wait without the partner's
+    message; a chain, a recovery wrapper and a sequence report their inner skill's result."""
+    from youbotsim.executor.actions import ChainWithRecovery, WaitThenFail, _Then, cache_busy
+    from youbotsim.skills.base import Chain, SensedFailure
+
+    def missed(o):
+        raise SensedFailure("grasp missed: the fingers closed to 1.0 mm", A.Result.SLIP)
+
+    assert _run(Chain([("check_grasp", missed)])).result is A.Result.SLIP
+    waits = WaitThenFail(0.2, "no grasp report", A.Result.TIMEOUT)
+    wrapped = _run(ChainWithRecovery(Chain([("take", lambda o: waits)]), waits))
+    assert wrapped.result is A.Result.TIMEOUT and "no grasp report" in wrapped.reason
+    seq = _run(_Then(WaitThenFail(0.0, "arm did not reach", A.Result.BLOCKED), cache_busy()))
+    assert seq.result is A.Result.BLOCKED
+    assert _run(cache_busy(), 5.0).result is A.Result.CACHE_BUSY
+
+    def unreachable(o):
+        from youbotsim.errors import PlanningError
+        raise PlanningError("out of reach")
+
+    assert _run(Chain([("approach", unreachable)])).result is A.Result.NO_PATH
 
 
 @pytest.fixture(scope="module")
@@ -131,13 +166,26 @@ def test_the_physics_executor_carries_out_every_activity(square_executor):
         robot = "youbot1" if isinstance(act, (A.Fetch, A.Return, A.Travel)) or getattr(act, "role", "") == "give" else "youbot0"
         ex._begin(robot, act, world.t)
         run = ex.running.pop(robot)
+        if run.ask is not None:  # it waits for the cache: carry its request there, the answer back
+            _carry_cache_messages(ex, robot)
+            assert ex._resume(robot, run) and run.ask is None
         assert run.skill is not None or run.result is not None, act
         if run.result is not None:
             assert isinstance(run.result.result, A.Result)
             assert "unknown activity" not in run.result.detail
         ex._fetching.pop(robot, None)
         ex._returning.pop(robot, None)
-        ex.cache.release(robot)
+        ex.slots.release(robot)
+
+
+def _carry_cache_messages(ex, robot):
+    """Deliver the messages in flight at once: the cache's requests to the cache, its
+    answers to ``robot``'s side of the dialog (no physics step)."""
+    for env in ex.world.network.deliver(math.inf):
+        if env.to == "cache":
+            for c in ex.cache.receive(env.sender, env.msg, ex.t):
+                if c.to == robot:
+                    ex.clients[robot].receive(c.msg)
 
 
 def test_the_physics_executor_honours_abort_until_the_part_changes_hands(square_executor):
@@ -186,15 +234,19 @@ def test_a_delivery_robot_puts_a_part_back_into_a_free_cache_slot():
     agent._decide = lambda now: []
     agent.activity = None
     ex.running.pop("youbot1", None)
-    ex.cache.release("youbot1")
+    ex.slots.release("youbot1")
     for act in (A.Travel(900, team.cache_xy, "return", part_type="beam"), A.Return(901, "beam")):
         ex._begin("youbot1", act, world.t)
         while "youbot1" in ex.running and world.t < 300:
             ex.step()
         assert log[-1].ok, (log[-1].kind, log[-1].reason)
     assert ex.contexts["youbot1"].held is None
+    t_told = world.t + 1.0  # the cache counts the part once the robot's message reaches it
+    while world.t < t_told and ex.cache.available["beam"] == before:
+        ex.step()
     assert ex.cache.available["beam"] == before + 1
+    assert any(r == "youbot1" and type(m).__name__ == "CacheReturned" and m.ok for r, m in ex.cache.log)
     slot = next(s for s in scene.cache.slots if s.part_name == label)
-    assert ex.cache.full[slot.part_name]
+    assert ex.slots.full[slot.part_name]
     pos_err, ang_err = world.placement_error(label, slot.T_world_part)
     assert pos_err < 0.02 and ang_err < 0.1, (pos_err, ang_err)
