@@ -314,21 +314,21 @@ def test_failed_candidates_are_not_retried_and_the_part_is_given_up() -> None:
     ex = TeamExecutor(world, bp, A.Team(("youbot0",), ("youbot1",), tuple(scene.cache.center)), site=site)
     ctx = ex.contexts["youbot0"]
     ctx.held = HeldPart("beam_00/", "beam", held_grasps(bp, "beam", SkillParams())[0])
-    skill, outcome = ex._start_place("youbot0", A.Place(1, "beam"))
+    skill, outcome = ex._start_place("youbot0", A.Place(1, "beam"), 0.0)
     assert isinstance(skill, CandidatePlacement) and outcome is None
     groups = skill.groups
     assert len(groups) >= 2
     first = tuple(tuple(round(float(v), 6) for v in o.station) for o in groups[0][0])
     # the first candidate's navigation failed: the next attempt starts with the second
     ex.failed_candidates[("youbot0", "beam")].append((first, "navigation: no path"))
-    skill2, _ = ex._start_place("youbot0", A.Place(2, "beam"))
+    skill2, _ = ex._start_place("youbot0", A.Place(2, "beam"), 0.0)
     assert isinstance(skill2, CandidatePlacement) and len(skill2.groups) == len(groups) - 1
     assert skill2.groups[0][0][0].station == groups[1][0][0].station
     # every one failed: given up with the reason, no new placement attempt
     for plans, _a, _r in groups:
         ex.failed_candidates[("youbot0", "beam")].append(
             (tuple(tuple(round(float(v), 6) for v in o.station) for o in plans), "navigation: goal in an obstacle"))
-    skill3, _ = ex._start_place("youbot0", A.Place(3, "beam"))
+    skill3, _ = ex._start_place("youbot0", A.Place(3, "beam"), 0.0)
     assert isinstance(skill3, WaitThenFail) and "gave up" in skill3.why
     assert "beam" in ex.gave_up and "goal in an obstacle" in ex.gave_up["beam"]
     assert "gave up: part beam" in doing(ex)

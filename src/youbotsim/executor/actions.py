@@ -18,7 +18,7 @@ activity                            skill (built here)
 from __future__ import annotations
 
 import math
-from typing import Callable, Sequence
+from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 
@@ -39,10 +39,15 @@ from youbotsim.site.reach import PLACE_APPROACH
 from youbotsim.skills.place import PlaceAtPose
 from youbotsim.skills.place_plan import PlacementPlan
 
+if TYPE_CHECKING:
+    from youbotsim.executor.claims import StationGate
+
 #: after a pick the robot backs straight out of its station this far before it turns [m]
 PICK_BACK_OFF = 0.3
 #: a fetch that finds every part left reserved by other robots waits this long, then fails [s]
 CACHE_BUSY_WAIT = 3.0
+#: a placement waits at most this long for a station another robot claims [s]
+CLAIM_WAIT = 240.0
 #: pick steps from which on the gripper may have touched the part in its slot
 TOUCH_PHASES = frozenset({"descend", "close", "check_grasp", "lift", "carry"})
 
@@ -117,9 +122,15 @@ class CandidatePlacement(Skill):
     one placement station candidate of the site plan (its plans: the part either way round),
     best first. When a group fails before the gripper opened (its navigation found the goal
     blocked or no path, or an arm step failed) while the robot still holds the part, the arm
-    goes back to the carry pose and the next group is tried; ``failed`` (kept by the caller
-    across attempts) gets each failed group's stations and reason, so no attempt tries them
-    again unchanged. Fails with every group's reason when none is left.
+    goes back to the carry pose, the robot drives home and the next group is tried; ``failed``
+    (kept by the caller across attempts) gets each failed group's stations and reason, so no
+    attempt tries them again unchanged. Fails with every group's reason when none is left.
+
+    With a ``gate`` (:class:`~youbotsim.executor.claims.StationGate`, several assembly robots
+    on the site) the robot claims a group's drive points before it drives there and takes the
+    best group no other robot's claim keeps it off; while every group is kept off it stands
+    still (at home) holding a pending claim on its best one (see :mod:`youbotsim.executor.claims`),
+    and fails after ``claim_wait`` [s] naming the robot whose claim kept it off.
 
     Args:
         ctx: the robot's context; it holds the part.
@@ -129,10 +140,13 @@ class CandidatePlacement(Skill):
             the one it backs off to after the release (``None``: ``retreat_distance`` back).
         home: where to go after a placement (``None``: stay).
         failed: the caller's list of (stations, reason) of failed groups (appended to).
+        gate: the robot's claims for this placement (``None``: claim nothing).
+        claim_wait: longest wait for a station another robot claims [s].
     """
 
     def __init__(self, ctx: RobotContext, pose: Pose, groups: Sequence[PlacementGroup],
-                 home: BasePose | None, failed: list[tuple[tuple[BasePose, ...], str]]) -> None:
+                 home: BasePose | None, failed: list[tuple[tuple[BasePose, ...], str]],
+                 gate: "StationGate | None" = None, claim_wait: float = CLAIM_WAIT) -> None:
         super().__init__()
         if not groups:
             raise PlanningError("no placement candidate to try")
@@ -141,34 +155,96 @@ class CandidatePlacement(Skill):
         self.groups = [(list(g[0]), g[1], g[2]) for g in groups]
         self.home = home
         self.failed = failed
+        self.gate = gate
+        self.claim_wait = float(claim_wait)
         self.reasons: list[str] = []
         self._log: list[PhaseEntry] = []
-        self._k = 0
-        self.place, self.current = self._build(0)
+        self._left = list(range(len(self.groups)))  # groups not tried yet, best first
+        self._k = -1
+        self._points = [self._drive_points(g) for g in self.groups]
+        self._between: Skill | None = None  # carry pose and home between two groups
+        self._t_wait = math.nan
+        self.place: PlaceAtPose | None = None
+        self.current: Skill | None = None
         self.chain = None
+        if gate is None:
+            self._go(self._left[0])
 
     @property
     def phase(self) -> str:
-        return self.current.phase
+        if self._between is not None:
+            return "retry_carry"
+        return self.current.phase if self.current is not None else "wait_station"
 
     def phase_log(self) -> list[PhaseEntry]:
-        return sorted(self._log + phase_log_of(self.current), key=lambda e: e[1])
+        now = phase_log_of(self.current) if self.current is not None else []
+        return sorted(self._log + now, key=lambda e: e[1])
+
+    def _drive_points(self, group: PlacementGroup) -> np.ndarray:
+        """Where the robot stands for ``group``: its stations, approach and retreat (x, y)."""
+        plans, approach, retreat = group
+        st = plans[0].station
+        pts = [p.station[:2] for p in plans]
+        pts.append((approach or backed_off(st, PLACE_APPROACH))[:2])
+        pts.append((retreat or backed_off(st, self.ctx.params.retreat_distance))[:2])
+        return np.asarray(pts, dtype=float)
 
     def _stations(self) -> tuple[BasePose, ...]:
         return tuple(tuple(round(float(v), 6) for v in o.station) for o in self.groups[self._k][0])  # type: ignore[misc]
 
-    def _build(self, k: int) -> tuple[PlaceAtPose, Skill]:
+    def _go(self, k: int) -> None:
+        self._left.remove(k)
+        self._k = k
         plans, approach, retreat = self.groups[k]
-        place = PlaceAtPose(self.ctx, self.pose, plans=plans, retreat_pose=retreat)
-        return place, approach_then_place(self.ctx, place, self.home, approach)
+        self.place = PlaceAtPose(self.ctx, self.pose, plans=plans, retreat_pose=retreat)
+        self.current = approach_then_place(self.ctx, self.place, self.home, approach)
+
+    def _choose(self, now: float) -> bool:
+        """Claims (module doc of :mod:`youbotsim.executor.claims`): start the best group no
+        other robot keeps this one off; True when one started."""
+        gate = self.gate
+        assert gate is not None
+        if math.isnan(self._t_wait):
+            self._t_wait = now
+        free = next((k for k in self._left if gate.book.blocker(self._points[k], gate.stamp, now) is None), None)
+        gate.want(self._points[self._left[0] if free is None else free], now)
+        if free is not None and gate.settled(now):
+            gate.activate(now)
+            self._t_wait = math.nan
+            self._go(free)
+            return True
+        if now - self._t_wait > self.claim_wait:
+            who = gate.book.blocker(self._points[self._left[0]], gate.stamp, now)
+            by = f" by {who.sender} (placing {who.part})" if who is not None and who.part else (
+                f" by {who.sender}" if who is not None else "")
+            self.fail(now, f"every placement station kept off for {now - self._t_wait:.0f} s: claimed{by}")
+        return False
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         self.begin(obs.t)
+        now = obs.t
+        if self.gate is not None:
+            self.gate.tick(now)
+        if self._between is not None:
+            cmd = self._between.step(obs, inbox)
+            if self._between.done:
+                self._log += phase_log_of(self._between)
+                self._between = None
+                if self.gate is None:
+                    self._go(self._left[0])
+            return cmd
+        if self.current is None and not self._choose(now):
+            return RobotCommand()
+        assert self.current is not None and self.place is not None
         cmd = self.current.step(obs, inbox)
+        if self.gate is not None and self.current.phase in ("home", "recover_carry"):
+            self.gate.release(now)  # backed off the station, heading home
         if self.done or not self.current.done:
             return cmd
+        if self.gate is not None:
+            self.gate.release(now)
         if self.current.status == SkillStatus.SUCCEEDED:
-            self.succeed(obs.t)
+            self.succeed(now)
             return cmd
         reason = self.current.reason or "failed"
         self._log += phase_log_of(self.current)
@@ -176,52 +252,33 @@ class CandidatePlacement(Skill):
         self.failed.append((self._stations(), reason))
         released = gripper_opened(self.place)
         if released or self.ctx.held is None:
-            self.fail(obs.t, reason)
+            self.fail(now, reason)
             return cmd
-        if self._k + 1 >= len(self.groups):
-            self.fail(obs.t, f"every placement candidate failed: {'; '.join(self.reasons)}")
+        if not self._left:
+            self.fail(now, f"every placement candidate failed: {'; '.join(self.reasons)}")
             return cmd
-        self._k += 1
-        self.place, nxt = self._build(self._k)
+        self.current = None
         carry = MoveArm(self.ctx, [carry_pose(self.ctx.ik, self.ctx.held.T_tool_part, q_ref=obs.q_arm)])
-        self.current = _Then(carry, nxt)
+        steps: list[Step] = [("retry_carry", lambda o: carry)]
+        if self.home is not None:  # wait for the next station away from the structure
+            home = self.home
+            steps.append(("retry_home", lambda o: Navigate(self.ctx, NavGoal(home))))
+        self._between = _Tolerant(Chain(steps))
         return cmd
 
 
-class _Then(Skill):
-    """``first``, then (if it succeeded) ``second``; fails with ``first``'s reason otherwise."""
+class _Tolerant(Skill):
+    """Runs ``chain`` and ends when it ends, whatever its outcome (logged by the chain)."""
 
-    def __init__(self, first: Skill, second: Skill) -> None:
+    def __init__(self, chain: Chain) -> None:
         super().__init__()
-        self.first, self.second = first, second
-        self._t_first = math.nan
-        self.chain = None
-
-    @property
-    def phase(self) -> str:
-        return self.second.phase if self.first.done else "retry_carry"
-
-    def phase_log(self) -> list[PhaseEntry]:
-        out: list[PhaseEntry] = []
-        if self.first.done:
-            out.append(("retry_carry", self._t_first, self._t_first, self.first.status.value))
-        return out + phase_log_of(self.second)
+        self.chain = chain
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         self.begin(obs.t)
-        if not self.first.done:
-            if math.isnan(self._t_first):
-                self._t_first = obs.t
-            cmd = self.first.step(obs, inbox)
-            if self.first.done and self.first.status != SkillStatus.SUCCEEDED:
-                self.fail(obs.t, f"retry carry pose: {self.first.reason}")
-            return cmd
-        cmd = self.second.step(obs, inbox)
-        if self.second.done and not self.done:
-            if self.second.status == SkillStatus.SUCCEEDED:
-                self.succeed(obs.t)
-            else:
-                self.fail(obs.t, self.second.reason or "failed")
+        cmd = self.chain.step(obs, inbox)
+        if self.chain.done and not self.done:
+            self.succeed(obs.t)
         return cmd
 
 

@@ -54,6 +54,7 @@ from youbotsim.errors import PlanningError
 from youbotsim.executor import actions
 from youbotsim.executor.actions import TOUCH_PHASES
 from youbotsim.executor.cache import CACHE, CacheKeeper
+from youbotsim.executor.claims import CLAIM_MESSAGES, ClaimBook, StationGate, claim_clearance
 from youbotsim.executor.layout import WAIT_BACK, BasePose, layout_of
 from youbotsim.executor.records import (
     WAIT_PHASES,
@@ -64,7 +65,7 @@ from youbotsim.executor.records import (
     waiting_time,
 )
 from youbotsim.motion.ik import ArmIK
-from youbotsim.motion.navigation import CostMap, NavGoal
+from youbotsim.motion.navigation import CostMap, NavGoal, NavigatorParams
 from youbotsim.motion.planar import angle_distance, backed_off
 from youbotsim.physics.network import Envelope
 from youbotsim.physics.scene import CacheSlot, TeamScene
@@ -195,6 +196,11 @@ class TeamExecutor:
             )
             world.set_grip_force(name, own.grip_force)
         self.layout = layout_of(site)
+        #: assembly robot -> what it knows of the others' station claims (from its inbox);
+        #: only with several assembly robots (:mod:`youbotsim.executor.claims`)
+        clear = claim_clearance(self.cost_map.robot_radius, NavigatorParams().planner.robot_margin)
+        self.claim_books: dict[str, ClaimBook] = (
+            {a: ClaimBook(a, clear) for a in team.assembly} if len(team.assembly) > 1 else {})
         #: (robot, part) -> stations of the placement candidates that failed, and why (a
         #: goal that failed is not tried again until a new placement changes the structure)
         self.failed_candidates: dict[tuple[str, str], list[tuple[tuple[BasePose, ...], str]]] = {}
@@ -307,8 +313,12 @@ class TeamExecutor:
         self._obs[name] = obs
         now = obs.t
         skill_mail: list[Envelope] = []
+        book = self.claim_books.get(name)
         for env in inbox:
-            if isinstance(env.msg, AGENT_MESSAGES):
+            if isinstance(env.msg, CLAIM_MESSAGES):
+                if book is not None:
+                    book.receive(env.msg, now)
+            elif isinstance(env.msg, AGENT_MESSAGES):
                 self._apply(name, agent.on_message(env.msg, now), now)
             else:
                 skill_mail.append(env)
@@ -391,7 +401,7 @@ class TeamExecutor:
             return self._take_skill(name, act, now), None
         if isinstance(act, A.Place):
             rec.kind, rec.detail = "place", act.part
-            return self._start_place(name, act)
+            return self._start_place(name, act, now)
         if isinstance(act, A.Return):
             rec.kind, rec.detail = "return", act.part_type
             return self._start_return(name, act, rec)
@@ -472,8 +482,9 @@ class TeamExecutor:
         self._open_handoff[(name, act.partner)] = rec
         return actions.receive_skill(self.contexts[name], act.partner, label, act.part_type)
 
-    def _start_place(self, name: str, act: A.Place) -> tuple[Skill | None, A.Outcome | None]:
-        """Place the held part at the blueprint pose of ``act.part``, then go home."""
+    def _start_place(self, name: str, act: A.Place, now: float) -> tuple[Skill | None, A.Outcome | None]:
+        """Place the held part at the blueprint pose of ``act.part``, then go home (claiming
+        the stations first when several assembly robots share the site)."""
         ctx = self.contexts[name]
         if ctx.held is None:
             return None, A.Outcome(A.Result.NO_PART, False, "holds no part")
@@ -488,7 +499,9 @@ class TeamExecutor:
             self.gave_up[act.part] = why
             return actions.WaitThenFail(GIVE_UP_WAIT, f"gave up: {why}"), None
         self.gave_up.pop(act.part, None)
-        skill = actions.CandidatePlacement(ctx, pose, groups, self.layout.homes.get(name), failed)
+        book = self.claim_books.get(name)
+        gate = StationGate(ctx, book, now, act.part) if book is not None else None
+        skill = actions.CandidatePlacement(ctx, pose, groups, self.layout.homes.get(name), failed, gate)
         self._placing[name] = (act.part, body)
         return skill, None
 

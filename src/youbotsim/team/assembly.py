@@ -54,6 +54,9 @@ class AssemblyAgent(Agent):
         self.ahead_slots: set[tuple[str, int]] = set()  # granted for parts not ready yet
         self.labels: dict[tuple[str, int], str] = {}  # (delivery, req) -> its part's label
         self._aborting: int | None = None  # the activity an Abort was sent for
+        #: part -> how many parts this robot knew placed when its placement was given up
+        #: (every candidate failed): not tried, nor asked for, until the structure changes
+        self.given_up: dict[str, int] = {}
 
     # ------------------------------------------------------------ public views
     def task_location(self) -> tuple[float, float] | None:
@@ -69,16 +72,23 @@ class AssemblyAgent(Agent):
         return self.state.available_work(self.name)
 
     def advertised(self) -> dict[str, float]:
-        """Demanding mass per type, net of the parts already promised to granted slots."""
+        """Demanding mass per type, net of the parts already promised to granted slots and of
+        the parts given up (:attr:`given_up`)."""
         out: dict[str, float] = {}
+        stuck = self._stuck()
         for t in self.blueprint.part_types:
             k = self._reserved(t)
-            if k == 0:
+            if k == 0 and not stuck:
                 out[t] = self.state.demanding_mass(self.name, t)
                 continue
-            parts = self.state.placeable_in(self.name, t)
+            parts = [p for p in self.state.placeable_in(self.name, t) if p not in stuck]
             out[t] = math.fsum(self.state.score(p) for p in parts[k:])
         return out
+
+    def _stuck(self) -> set[str]:
+        """The parts given up while the structure is as it was then (:attr:`given_up`)."""
+        n = len(self.known)
+        return {p for p, k in self.given_up.items() if k == n and not self.state.is_placed(p)}
 
     # ------------------------------------------------------------ internals
 
@@ -89,10 +99,12 @@ class AssemblyAgent(Agent):
         return k
 
     def _free_slots(self, part_type: str, holding: bool, ahead: bool = False) -> int:
+        stuck = self._stuck()
         if holding:
-            n = len(self.state.ready_in(self.name, part_type))
+            n = len([p for p in self.state.ready_in(self.name, part_type) if p not in stuck])
         else:
-            n = len(self.state.placeable_in(self.name, part_type)) if self.state.available(part_type) else 0
+            n = len([p for p in self.state.placeable_in(self.name, part_type) if p not in stuck]) \
+                if self.state.available(part_type) else 0
         if ahead:
             n += len(self._next_up(part_type))
         return n - self._reserved(part_type)
@@ -243,9 +255,10 @@ class AssemblyAgent(Agent):
     def _place_next(self, now: float) -> list[Command]:
         t = self.held_type
         assert t is not None
-        target = self.state.best_in(self.name, t)
+        stuck = self._stuck()
+        target = self.state.best_in(self.name, t, exclude=stuck)
         if target is None:
-            ready = self.state.ready_in(self.name, t)
+            ready = [p for p in self.state.ready_in(self.name, t) if p not in stuck]
             target = ready[0] if ready else None
         if target is None:
             # Hold the part until a target becomes ready (e.g. after a reassignment); give it
@@ -301,6 +314,10 @@ class AssemblyAgent(Agent):
                     # The robot saw the part already in place (another robot placed it).
                     self.state.place(part)
                     self.known.append(part)
+                elif outcome.result is not Result.OCCUPIED:
+                    # every candidate failed: not again until the structure changes (a retry
+                    # now would meet the very same goals)
+                    self.given_up[part] = len(self.known)
                 out.extend(self._place_next(now))
         out.extend(self._after_state_change(now))
         return out
