@@ -144,3 +144,23 @@ def test_video_recorder_writes_a_frame_per_frame_instant(square_scene, tmp_path:
             rec(SimpleNamespace(t=t, data=d))
     assert rec.frames == 5 and path.stat().st_size > 0
     assert sum(1 for _ in imageio.get_reader(str(path), format="FFMPEG")) == 5
+
+
+def test_render_and_view_use_the_site_plan_of_run() -> None:
+    """The still and the viewer show the scene ``run`` deploys: the cache where the site plan
+    puts it (not the default scene's) and the robots at their planned start poses."""
+    from youbotsim.cli.args import planned_scene, scene_roles
+    from youbotsim.skills.params import SkillParams
+    from youbotsim.trial.deploy import deploy
+
+    path = str(Path(__file__).parent / "data" / "site" / "two_squares.yaml")
+    args = argparse.Namespace(blueprint=path, robots=4, assembly=None, delivery=None)
+    assert scene_roles(args) == (2, 2)
+    bp, scene = planned_scene(args)
+    site = deploy(bp, path, ["youbot0", "youbot1"], ["youbot2", "youbot3"], SkillParams())
+    assert np.allclose(scene.cache.center, site.cache_center)
+    assert np.allclose(np.asarray(scene.start_poses), [site.start_poses[f"youbot{i}"] for i in range(4)])
+    default = build_team_scene(bp, TeamConfig(n_robots=4))
+    assert not np.allclose(default.cache.center, site.cache_center)
+    args3 = argparse.Namespace(blueprint=path, robots=4, assembly=3, delivery=1)
+    assert scene_roles(args3) == (3, 1)

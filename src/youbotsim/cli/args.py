@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from typing import TYPE_CHECKING, Callable, Mapping
+from typing import TYPE_CHECKING, Any, Callable, Mapping
 
 from youbotsim.errors import ConfigError
 from youbotsim.limits import BOUNDS, Bound
@@ -126,6 +126,36 @@ def parse_int_range(text: str, flag: str, key: str) -> list[int]:
             raise ConfigError(flag, text, f"the range is empty ({ends[0]} > {ends[1]})")
         return list(range(ends[0], ends[1] + 1))
     return ends
+
+
+def scene_roles(args: argparse.Namespace) -> tuple[int, int]:
+    """(assembly, delivery) robots of ``render``/``view``: ``--assembly``/``--delivery`` if
+    given, else ``--robots`` split (:func:`~youbotsim.trial.deploy.split_roles`); each within
+    its bound."""
+    from youbotsim.trial.deploy import split_roles
+
+    for key, flag in (("assembly", "--assembly"), ("delivery", "--delivery")):
+        v = getattr(args, key, None)
+        if v is not None:
+            check_bound(v, "robots_per_role", flag)
+    a, d = split_roles(args.robots, getattr(args, "assembly", None), getattr(args, "delivery", None))
+    check_bound(a + d, "robots", "--robots")
+    return a, d
+
+
+def planned_scene(args: argparse.Namespace) -> tuple["Blueprint", Any]:
+    """The blueprint of ``args.blueprint`` and its team scene as ``run`` would deploy it (the
+    site plan: build areas, cache, start poses), for ``render`` and ``view``.
+
+    Raises:
+        BlueprintError: a blueprint the physics cannot build or a part no station reaches.
+    """
+    from youbotsim.physics.scene import build_team_scene
+    from youbotsim.trial.deploy import planned_config
+
+    a, d = scene_roles(args)
+    blueprint = physical_blueprint(args.blueprint, a + d)
+    return blueprint, build_team_scene(blueprint, planned_config(blueprint, blueprint.source or args.blueprint, a, d))
 
 
 def physical_blueprint(name_or_path: str, robots: int) -> "Blueprint":

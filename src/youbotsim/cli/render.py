@@ -2,8 +2,11 @@
 
 The still shows the scene at its ``home`` keyframe (robots at their start poses, parts in the
 cache) from the ``overview`` camera; ``--placed`` shows the parts at their blueprint poses
-instead (the finished structure). The blueprint is checked as ``validate --physical`` checks it
-and the output file before the scene is built.
+instead (the finished structure). The scene is the one ``run`` deploys (the blueprint's site
+plan: its build areas, the cache where the plan puts it, the robots at their planned start
+poses), with ``--assembly``/``--delivery`` robots (default: ``--robots`` split, half of them,
+rounded up, assembly robots). The blueprint is checked as ``validate --physical --reach``
+checks it and the output file before the scene is built.
 """
 
 from __future__ import annotations
@@ -16,7 +19,12 @@ from youbotsim.cli.args import check_bound, help_with_bound, integer
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint YAML file")
     p.add_argument("--robots", type=integer, default=4, metavar="N",
-                   help=help_with_bound("number of youBots (default: 4)", "robots"))
+                   help=help_with_bound("number of youBots (default: 4, half of them, rounded up, assembly "
+                                        "robots)", "robots"))
+    p.add_argument("--assembly", type=integer, default=None, metavar="A",
+                   help="assembly robots (default: from --robots); the site plan is the one `run` uses")
+    p.add_argument("--delivery", type=integer, default=None, metavar="D",
+                   help="delivery robots (default: from --robots)")
     p.add_argument("--out", required=True, help="output PNG file")
     p.add_argument("--width", type=integer, default=1280, metavar="PX",
                    help=help_with_bound("image width [px] (default: 1280)", "width"))
@@ -30,15 +38,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from youbotsim.viz import render  # sets MUJOCO_GL before mujoco is imported
-    from youbotsim.cli.args import physical_blueprint
+    from youbotsim.cli.args import planned_scene
     from youbotsim.outputs import check_output_file
-    from youbotsim.physics.scene import TeamConfig, build_team_scene
 
     for key, flag in (("robots", "--robots"), ("width", "--width"), ("height", "--height")):
         check_bound(getattr(args, key), key, flag)
     check_output_file(args.out, "--out", ".png")
-    blueprint = physical_blueprint(args.blueprint, args.robots)
-    scene = build_team_scene(blueprint, TeamConfig(n_robots=args.robots))
+    _blueprint, scene = planned_scene(args)
     data = scene.make_data()
     if args.placed:
         scene.place_blueprint(data)

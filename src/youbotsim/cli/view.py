@@ -2,7 +2,7 @@
 
 Needs a display that opens (``DISPLAY`` or ``WAYLAND_DISPLAY``, tried with GLFW before anything
 is built); without one it prints one line and exits with code 2, leaving no ``MUJOCO_LOG.TXT``
-behind. The scene starts at its ``home`` keyframe and the physics runs with zero controls (the
+behind. The scene is the one ``run`` deploys (the site plan, as for ``render``). The scene starts at its ``home`` keyframe and the physics runs with zero controls (the
 robots hold their home pose), so the view is for looking, not for driving a trial.
 """
 
@@ -23,7 +23,12 @@ _HEADLESS = "use 'youbotsim render BLUEPRINT --out FILE.png' for a headless stil
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint YAML file")
     p.add_argument("--robots", type=integer, default=4, metavar="N",
-                   help=help_with_bound("number of youBots (default: 4)", "robots"))
+                   help=help_with_bound("number of youBots (default: 4, half of them, rounded up, assembly "
+                                        "robots)", "robots"))
+    p.add_argument("--assembly", type=integer, default=None, metavar="A",
+                   help="assembly robots (default: from --robots); the site plan is the one `run` uses")
+    p.add_argument("--delivery", type=integer, default=None, metavar="D",
+                   help="delivery robots (default: from --robots)")
     p.add_argument(
         "--placed", action="store_true", help="start with the parts at their blueprint poses"
     )
@@ -58,17 +63,15 @@ def display_problem() -> str | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from youbotsim.cli.args import physical_blueprint
+    from youbotsim.cli.args import planned_scene, scene_roles
 
     check_bound(args.robots, "robots", "--robots")
+    scene_roles(args)  # bad role counts are refused before the display is tried
     problem = display_problem()
     if problem is not None:
         sys.stderr.write(f"youbotsim view: error: {problem}\n")
         return 2
-    blueprint = physical_blueprint(args.blueprint, args.robots)
-    from youbotsim.physics.scene import TeamConfig, build_team_scene
-
-    scene = build_team_scene(blueprint, TeamConfig(n_robots=args.robots))
+    _blueprint, scene = planned_scene(args)
     data = scene.make_data()
     if args.placed:
         scene.place_blueprint(data)

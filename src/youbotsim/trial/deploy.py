@@ -42,6 +42,31 @@ def deploy(blueprint: Blueprint, source: str, assembly: Sequence[str], delivery:
     return plan_site(blueprint, assembly, delivery, robot)
 
 
+def split_roles(n_robots: int, assembly: int | None = None, delivery: int | None = None) -> tuple[int, int]:
+    """(assembly, delivery) robots of a scene of ``n_robots`` when the roles are not given:
+    half of them (rounded up) assembly robots, the rest delivery robots."""
+    if assembly is None and delivery is None:
+        assembly = max(1, (n_robots + 1) // 2)
+        return assembly, n_robots - assembly
+    a = assembly if assembly is not None else max(1, n_robots - int(delivery or 0))
+    d = delivery if delivery is not None else max(0, n_robots - a)
+    return int(a), int(d)
+
+
+def planned_config(blueprint: Blueprint, source: str, n_assembly: int, n_delivery: int,
+                   assembly_params: SkillParams | None = None) -> TeamConfig:
+    """The team scene's configuration as ``run`` deploys it (:func:`deploy`, the robots named
+    ``youbot0 ...``, assembly robots first), for a still or the viewer.
+
+    Raises:
+        BlueprintError: a part no assembly robot can place.
+        ConfigError: no room on the site.
+    """
+    names = [f"youbot{i}" for i in range(n_assembly + n_delivery)]
+    site = deploy(blueprint, source, names[:n_assembly], names[n_assembly:], assembly_params or SkillParams())
+    return scene_config(site, names, None)
+
+
 def scene_config(site: SitePlan, names: Sequence[str], grip_force: float | None) -> TeamConfig:
     """The team scene's configuration from the site plan (robots in ``names`` order)."""
     return TeamConfig(n_robots=len(names), grip_force=grip_force, cache_center=site.cache_center,
