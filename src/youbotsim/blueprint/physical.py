@@ -71,6 +71,22 @@ def check_physical(bp: Blueprint, robots: int = 2) -> None:
     # no bound on where the structure is: the site plan (youbotsim.site) puts the cache, the
     # robots' homes, start rows and map around the structure wherever it is
     _check_materials(bp, models, robots)
+    _check_stable(bp)
+
+
+def _check_stable(bp: Blueprint) -> None:
+    """Refuse the first part whose centre of mass lies outside what it rests on
+    (:func:`~youbotsim.blueprint.stability.unstable_parts`): released, it would topple."""
+    from youbotsim.blueprint.stability import STABILITY_MARGIN, unstable_parts
+
+    bad = unstable_parts(bp)
+    if bad:
+        pid, out = bad[0]
+        where = f"{_mm(out)} outside" if out > 0 else f"only {_mm(-out)} inside"
+        more = f" ({len(bad) - 1} more part(s) too)" if len(bad) > 1 else ""
+        raise BlueprintError(bp.source, pid, "position",
+                             f"would topple: its centre of mass lies {where} the area it rests on "
+                             f"(keep {_mm(STABILITY_MARGIN)} inside){more}")
 
 
 def _err(bp_source: str, tname: str, field: str, message: str) -> BlueprintError:

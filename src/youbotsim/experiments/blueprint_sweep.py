@@ -33,12 +33,15 @@ from youbotsim.experiments.specs import TrialSpec
 
 #: the experiment's name (records folder, table files)
 EXPERIMENT = "sweep-blueprints"
-#: the large structure for 4 + 4 robots: a two-row running-bond cube wall, 7 + 6 + 7 cubes a row
-BIG_OPTIONS: dict[str, Any] = {"length": 7, "height": 3, "bond": "running", "depth": 2}
+#: the large structure for 4 + 4 robots: a two-row running-bond cube wall, 8 + 7 + 6 cubes a
+#: row (42 cubes; the top course loses the end cubes, which would rest on half a cube)
+BIG_OPTIONS: dict[str, Any] = {"length": 8, "height": 3, "bond": "running", "depth": 2}
 BIG_KIND = "wall"
 BIG_TEAM = (4, 4)
-#: simulated time limit of a sweep trial [s] (the stall watchdog ends a stuck one sooner)
+#: simulated time limit of a sweep trial [s] (the stall watchdog ends a stuck one sooner) ...
 MAX_TIME = 1800.0
+#: ... and of the large structure, times this (its robots share few stations)
+BIG_TIME_FACTOR = 2.0
 #: words of a failure reason that mark a planning failure (the rest are physical or time)
 PLANNING_MARKERS = ("obstacle", "no path", "unreachable", "no candidate", "no free", "no station", "cannot be placed")
 
@@ -69,11 +72,12 @@ def blueprint_specs(count: int, seed: int, out: str | os.PathLike[str], calibrat
         jobs.append((f"big-{BIG_KIND}", BIG_KIND, int(seed), dict(BIG_OPTIONS), *BIG_TEAM))
     specs = []
     for i, (tid, kind, gseed, options, n_a, n_d) in enumerate(jobs):
+        limit = max_time * BIG_TIME_FACTOR if max_time is not None and tid.startswith("big-") else max_time
         command = f"youbotsim generate {kind} --seed {gseed}" + "".join(f" --{k} {v}" for k, v in options.items())
         path, n_parts, description = _blueprint_file(folder / f"{tid}.yaml", tid, kind, gseed, options, command)
         specs.append(TrialSpec(
             experiment=EXPERIMENT, trial=tid, blueprint=str(path.resolve()), n_assembly=n_a, n_delivery=n_d,
-            seed=int(seed) + i, overrides=tuple(calibration), group=kind, index=i, max_time=max_time,
+            seed=int(seed) + i, overrides=tuple(calibration), group=kind, index=i, max_time=limit,
             tags=(("kind", kind), ("generator_seed", gseed), ("parts", n_parts), ("description", description)),
         ))
     return specs

@@ -9,7 +9,9 @@ as ``None`` is drawn from the generator (so one seed gives one shape). It return
   beam only. The cell is the beam model's support spacing (``beam.xml``): with one beam
   length, the supports of crossing beams meet only there.
 - :func:`wall`: cube walls, ``length`` columns by ``height`` levels, stacked or in running bond
-  (every upper cube on two below), one or two rows deep; a row is a wall one level high.
+  (every upper cube on two below; a cube whose centre would lie over no support is left out,
+  so a full course above a shifted one loses its end cubes, which would rest on half a cube
+  and topple), one or two rows deep; a row is a wall one level high.
 - :func:`pyramid`: a cube pyramid, ``base`` cubes at the bottom and one fewer per level, each
   cube on two below, one or two rows deep.
 - :func:`stairs`: cube columns of 1, 2, ... ``steps`` cubes.
@@ -25,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -129,13 +131,35 @@ def wall(rng: np.random.Generator, length: int | None = None, height: int | None
     p = c + gap
     pieces = []
     for r, y in enumerate(_rows(depth)):
+        below: list[float] | None = None
         for k in range(height):
             shifted = bond == "running" and k % 2 == 1
             n = length - 1 if shifted else length
-            for i in range(n):
-                x = (i - 0.5 * (length - 1) + (0.5 if shifted else 0.0)) * p
+            xs = [(i - 0.5 * (length - 1) + (0.5 if shifted else 0.0)) * p for i in range(n)]
+            if below is not None:
+                # a cube whose centre lies over no support would topple (an end cube of a
+                # full course on a shifted one rests on half a cube, its centre over the gap)
+                xs = [x for x in xs if _rests_stably(x, below, c)]
+            if not xs:
+                break
+            for i, x in enumerate(xs):
                 pieces.append(Piece(f"r{r}_k{k}_c{i}", _cube_type(k, height - 1), (x, y, 0.5 * c + k * c)))
+            below = xs
     return Shape("wall", tuple(pieces), {"length": length, "height": height, "bond": bond, "depth": depth, "gap": gap})
+
+
+def _rests_stably(x: float, below: Sequence[float], c: float) -> bool:
+    """Whether a cube of edge ``c`` centred at ``x`` (along the wall) on cubes centred at
+    ``below`` has its centre inside the span it rests on, by
+    :data:`~youbotsim.blueprint.stability.STABILITY_MARGIN` (the check
+    ``validate --physical`` makes)."""
+    from youbotsim.blueprint.stability import STABILITY_MARGIN
+
+    spans = [(max(b, x) - 0.5 * c, min(b, x) + 0.5 * c) for b in below if abs(b - x) < c]
+    if not spans:
+        return False
+    lo, hi = min(s[0] for s in spans), max(s[1] for s in spans)
+    return lo + STABILITY_MARGIN <= x <= hi - STABILITY_MARGIN
 
 
 def row(rng: np.random.Generator, length: int | None = None, gap: float | None = None) -> Shape:

@@ -1,0 +1,128 @@
+"""Static stability of each part on its supports: a part whose centre of mass lies outside the
+region it rests on topples as soon as the gripper lets go.
+
+The *support region* of a part is the convex hull of the areas where its bottom meets its
+supports' tops (the overlaps of the footprints, :func:`support_region`), or its own footprint
+on the ground. A part is stable when its centre (the centre of mass of a uniform part) lies
+inside that region by at least :data:`STABILITY_MARGIN` (:func:`unstable_parts`). Each part is
+judged on its supports alone, as it stands the moment it is placed (parts above it come later).
+
+Example: in a cube wall laid in running bond with a gap between the cubes, an end cube of a full
+course above a shorter, shifted course rests on half of one cube: its centre lies over the
+gap, outside its support, and it falls.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+from youbotsim.blueprint.geometry import Box, part_boxes, support_relations
+from youbotsim.blueprint.model import Blueprint
+
+#: a part's centre must lie this far inside its support region [m]
+STABILITY_MARGIN = 0.002
+
+Point = tuple[float, float]
+
+
+def footprint_polygon(box: Box) -> list[Point]:
+    """The box's footprint as 4 corners, counter-clockwise (x, y) [m]."""
+    (ux, uy), a, (vx, vy), b = box.footprint
+    cx, cy = box.centre[0], box.centre[1]
+    pts = [(cx + su * a * ux + sv * b * vx, cy + su * a * uy + sv * b * vy)
+           for su, sv in ((1, 1), (-1, 1), (-1, -1), (1, -1))]
+    return pts if _area(pts) > 0 else pts[::-1]
+
+
+def _area(poly: Sequence[Point]) -> float:
+    return 0.5 * sum(p[0] * q[1] - q[0] * p[1] for p, q in zip(poly, list(poly[1:]) + [poly[0]]))
+
+
+def _clip(subject: list[Point], clip: Sequence[Point]) -> list[Point]:
+    """Sutherland-Hodgman: ``subject`` clipped by the convex counter-clockwise ``clip``."""
+    out = list(subject)
+    for a, b in zip(clip, list(clip[1:]) + [clip[0]]):
+        if not out:
+            break
+        inp, out = out, []
+
+        def side(p: Point) -> float:
+            return (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+
+        for p, q in zip(inp, inp[1:] + inp[:1]):
+            sp, sq = side(p), side(q)
+            if sp >= 0:
+                out.append(p)
+            if (sp >= 0) != (sq >= 0):
+                t = sp / (sp - sq)
+                out.append((p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])))
+    return out
+
+
+def _hull(points: Sequence[Point]) -> list[Point]:
+    """Convex hull, counter-clockwise (monotone chain)."""
+    pts = sorted(set(points))
+    if len(pts) <= 2:
+        return pts
+
+    def cross(o: Point, a: Point, b: Point) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[Point] = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    upper: list[Point] = []
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return lower[:-1] + upper[:-1]
+
+
+def inside_depth(point: Point, hull: Sequence[Point]) -> float:
+    """How far ``point`` lies inside the convex counter-clockwise ``hull`` [m] (negative:
+    outside; ``-inf`` for a hull of fewer than 3 corners)."""
+    if len(hull) < 3:
+        return -math.inf
+    best = math.inf
+    for a, b in zip(hull, list(hull[1:]) + [hull[0]]):
+        ex, ey = b[0] - a[0], b[1] - a[1]
+        n = math.hypot(ex, ey)
+        if n == 0.0:
+            continue
+        best = min(best, (ex * (point[1] - a[1]) - ey * (point[0] - a[0])) / n)
+    return best
+
+
+def support_region(part: Box, supports: Sequence[Box]) -> list[Point]:
+    """The convex hull of the overlaps of ``part``'s footprint with its ``supports``'."""
+    mine = footprint_polygon(part)
+    pts: list[Point] = []
+    for s in supports:
+        pts.extend(_clip(mine, footprint_polygon(s)))
+    return _hull(pts)
+
+
+def unstable_parts(bp: Blueprint) -> list[tuple[str, float]]:
+    """(part id, how far its centre lies outside its support region [m], negative: inside by
+    less than :data:`STABILITY_MARGIN`) of every part that would topple, in file order."""
+    rests_on, on_ground = support_relations(bp)
+    boxes = dict(zip(bp.ids, part_boxes(bp)))
+    out = []
+    for pid in bp.ids:
+        if pid in on_ground:
+            continue
+        supports = [boxes[q] for q in rests_on.get(pid, [])]
+        if not supports:
+            continue  # a part resting on nothing is the geometry check's business
+        b = boxes[pid]
+        depth = inside_depth((b.centre[0], b.centre[1]), support_region(b, supports))
+        if depth < STABILITY_MARGIN:
+            out.append((pid, -depth))
+    return out
+
+
+__all__ = ["STABILITY_MARGIN", "footprint_polygon", "inside_depth", "support_region", "unstable_parts"]
