@@ -210,6 +210,7 @@ class CandidatePlacement(Skill):
         gate.want(self._points[self._left[0] if free is None else free], now)
         if free is not None and gate.settled(now):
             gate.activate(now)
+            self._log.append(("wait_station", self._t_wait, now, "succeeded"))
             self._t_wait = math.nan
             self._go(free)
             return True
@@ -217,6 +218,7 @@ class CandidatePlacement(Skill):
             who = gate.book.blocker(self._points[self._left[0]], gate.stamp, now)
             by = f" by {who.sender} (placing {who.part})" if who is not None and who.part else (
                 f" by {who.sender}" if who is not None else "")
+            self._log.append(("wait_station", self._t_wait, now, "failed"))
             self.fail(now, f"every placement station kept off for {now - self._t_wait:.0f} s: claimed{by}")
         return False
 
