@@ -357,3 +357,39 @@ def test_arena_cost_map_paths_along_a_cache_row_clear_its_parts(tower: Blueprint
         far = (np.linalg.norm(pts - start, axis=1) > 0.3) & (np.linalg.norm(pts - goal, axis=1) > 0.3)
         d = _box_distance(pts[far], cache.center, cache.half_extents)
         assert np.min(d) > geometry.radius, (start, goal, np.min(d))
+
+
+def _still_fix(t: float, xy: tuple[float, float]):
+    from youbotsim.physics.localization import Fix
+
+    pose = Pose((xy[0], xy[1], 0.0), (1.0, 0.0, 0.0, 0.0))
+    return Fix("youbot0", t, t, pose, pose)
+
+
+def test_a_goal_that_waiting_cannot_change_fails_at_once() -> None:
+    """A goal inside a static obstacle is not retried for blocked_timeout: it fails on the
+    first step with the planner's reason."""
+    cm = _map()
+    nav = Navigator(cm, NavGoal((0.0, 0.0, 0.0)), name="youbot0")  # inside the structure
+    nav.step(NavObservation(0.0, _still_fix(0.0, (-2.0, -2.0)), [Obstacle((2.0, 2.0), 0.35, "youbot1")]))
+    assert nav.status == ControlStatus.FAILED and "lies in an obstacle" in (nav.failure or "")
+    assert nav.n_plans == 1
+
+
+def test_a_goal_blocked_by_a_robot_is_planned_again_only_when_it_moved() -> None:
+    cm = _map()
+    goal = (-2.0, 2.0, 0.0)
+    nav = Navigator(cm, NavGoal(goal), name="youbot0")
+    here = (-2.0, 0.5)
+    blocker = Obstacle((-2.0, 2.1), 0.35, "youbot1")
+    t = 0.0
+    for _ in range(50):  # 5 s standing in the goal: one plan only
+        nav.step(NavObservation(t, _still_fix(t, here), [blocker]))
+        t += 0.1
+    assert nav.status == ControlStatus.WAITING and "blocked by youbot1" in (nav.failure or "")
+    assert nav.n_plans == 1
+    moved = Obstacle((-0.8, 2.6), 0.35, "youbot1")  # it left: planned again, on the way
+    for _ in range(20):
+        nav.step(NavObservation(t, _still_fix(t, here), [moved]))
+        t += 0.1
+    assert nav.n_plans == 2 and nav.status == ControlStatus.TRACKING

@@ -269,6 +269,42 @@ class CandidatePlacement(Skill):
         return cmd
 
 
+class NavigateFirst(Skill):
+    """Drive to the first of ``goals`` that works: when the navigation to one fails (blocked
+    for ``nav_blocked_timeout``, no path), the next is tried; none is tried twice. Fails with
+    every goal's reason."""
+
+    def __init__(self, ctx: RobotContext, goals: Sequence[BasePose]) -> None:
+        super().__init__()
+        if not goals:
+            raise PlanningError("no navigation goal to try")
+        self.ctx = ctx
+        self.goals = list(goals)
+        self.reasons: list[str] = []
+        self._k = 0
+        self.current = Navigate(ctx, NavGoal(self.goals[0]))
+
+    @property
+    def phase(self) -> str:
+        return "navigate"
+
+    def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        self.begin(obs.t)
+        cmd = self.current.step(obs, inbox)
+        if self.done or not self.current.done:
+            return cmd
+        if self.current.status == SkillStatus.SUCCEEDED:
+            self.succeed(obs.t)
+            return cmd
+        self.reasons.append(f"to {_fmt(self.goals[self._k])}: {self.current.reason}")
+        self._k += 1
+        if self._k >= len(self.goals):
+            self.fail(obs.t, "; ".join(self.reasons) if len(self.reasons) > 1 else (self.current.reason or "failed"))
+        else:
+            self.current = Navigate(self.ctx, NavGoal(self.goals[self._k]))
+        return cmd
+
+
 class _Tolerant(Skill):
     """Runs ``chain`` and ends when it ends, whatever its outcome (logged by the chain)."""
 
@@ -299,7 +335,11 @@ def after_release_recovery(ctx: RobotContext, place: PlaceAtPose, home: BasePose
         return straight_up(ctx, T_from, place.T_tool_target, (ctx.params.lift_height, 0.06, 0.04, 0.03, 0.02))
 
     def retreat(o: RobotObservation) -> Skill:
-        return Navigate(ctx, NavGoal(place.retreat_goal()))
+        # the placement's own retreat failed (e.g. its goal in another robot's disk): not
+        # again unchanged, a shorter one instead
+        failed = any(lab == "retreat" and st == "failed" for (lab, _t0, _t1, st) in place.phase_log())
+        short = backed_off(place.station, 0.5 * ctx.params.retreat_distance)
+        return NavigateFirst(ctx, [short] if failed else [place.retreat_goal(), short])
 
     # back away before folding the arm: a joint move to the carry pose at the station sweeps
     # the open fingers back through the part just placed

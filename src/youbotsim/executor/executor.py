@@ -426,7 +426,7 @@ class TeamExecutor:
         if act.purpose == "assembly" and act.partner is not None:
             target = act.partner if act.partner in self.layout.cells else self._nearest_home(name, act.goal)
             self._last_partner[name] = target
-            return Navigate(ctx, NavGoal(self._wait_pose(name, target))), target
+            return actions.NavigateFirst(ctx, self._wait_poses(name, target)), target
         # anything else: the goal as given, heading kept
         obs = self._obs.get(name)
         f = obs.fix if obs is not None else None
@@ -579,6 +579,16 @@ class TeamExecutor:
         for c in self._free_cells(name, target):
             candidates.append(backed_off(c.giver_station, WAIT_BACK))
         return next((pose for pose in candidates if self._clear_of(dead, pose)), own)
+
+    def _wait_poses(self, name: str, target: str) -> list[BasePose]:
+        """Where ``name`` may wait at ``target``'s cell, in the order to try: its waiting pose
+        (:meth:`_wait_pose`), then the other delivery robots' there; those another robot
+        stands at now (at the fixes ``name`` has) last. A waiting pose whose navigation
+        failed is not tried again in that travel."""
+        own = self._wait_pose(name, target)
+        poses = [own] + [w for d in self.team.delivery if (w := self.layout.waits[(d, target)]) != own]
+        taken = self._others_xy(name)
+        return sorted(poses, key=lambda p: not self._clear_of(taken, p))
 
     def _nearest_home(self, name: str, xy: Sequence[float]) -> str:
         """The assembly robot whose cells' centroid (in ``name``'s own partition) is nearest to

@@ -2,6 +2,10 @@
 robots, replans under a right-of-way rule, and hands over to the precision controller near the
 goal.
 
+A goal that cannot be planned even without the other robots (it lies in a static obstacle, or
+no path exists on the map) fails at once: waiting would retry it unchanged. One blocked by
+robots is planned again only once they moved, and fails after ``blocked_timeout``.
+
 Known limit: two robots whose goals each lie where the other waits (a head-on swap) wait until
 ``blocked_timeout`` and fail; no robot steps aside.
 """
@@ -156,6 +160,10 @@ class Navigator:
         self._seen: dict[str, list[tuple[float, FloatArray]]] = {}
         self._log = CommandLog()
         self._last_check_key: tuple[object, ...] = ()
+        #: the last plan failed on the static map alone (no robot moving away changes it)
+        self._static_failure = False
+        #: the other robots (name, centre) when the last plan failed (None: it did not)
+        self._failed_among: list[tuple[str, FloatArray]] | None = None
         #: look-ahead instants of the conflict check [s from now] (11 over the horizon)
         self._taus = np.linspace(0.0, self.params.horizon, 11)
 
@@ -177,7 +185,12 @@ class Navigator:
             path = plan_path(self.cost_map, pose[:2], (gx, gy), others, self.params.planner)
         except PlanningError as exc:
             self.failure = str(exc)
+            # without the other robots too? then no robot moving away changes it
+            self._static_failure = not others or not self._plans_alone(pose)
+            self._failed_among = [(o.name, np.asarray(o.center, dtype=float)) for o in others]
             return False
+        self._static_failure = False
+        self._failed_among = None
         self.path = path
         yaw_goal = unwrap_yaw(pose[2], gyaw)
         wps: list[tuple[float, ...]] = [tuple(w) for w in path.waypoints[1:-1]]
@@ -186,6 +199,25 @@ class Navigator:
         self._tracker = TrajectoryTracker(self.trajectory, self.limits, self.params.tracker)
         self.failure = None
         return True
+
+    def _plans_alone(self, pose: FloatArray) -> bool:
+        """Whether a path to the goal exists on the static map (no other robots)."""
+        try:
+            plan_path(self.cost_map, pose[:2], self.goal.base_pose[:2], (), self.params.planner)
+        except PlanningError:
+            return False
+        return True
+
+    def _others_moved(self, others: Sequence[Obstacle]) -> bool:
+        """Whether the other robots moved (or came or went) since the last failed plan."""
+        if self._failed_among is None:
+            return True
+        if len(others) != len(self._failed_among):
+            return True
+        for o, (name, c) in zip(others, self._failed_among):
+            if o.name != name or math.hypot(o.center[0] - c[0], o.center[1] - c[1]) >= self.params.still_distance:
+                return True
+        return False
 
     def _brake(self, dt: float) -> FloatArray:
         self._v = slew_limit(np.zeros(3), self._v, dt, self.limits)
@@ -242,6 +274,9 @@ class Navigator:
         pose = fix.base_planar
         if self.status == ControlStatus.IDLE:
             if not self._plan(t, pose, obs.others):
+                if self._static_failure:  # waiting changes nothing: fail now
+                    self.status = ControlStatus.FAILED
+                    return self._brake(dt)
                 self._wait(t, self.failure or "no path", None, [])
                 return self._brake(dt)
             self.status = ControlStatus.TRACKING
@@ -288,7 +323,13 @@ class Navigator:
                                              self.params.planner) is not None
                 go = moved < self.params.still_distance or not still_on_path
             self._blocker = now
-        if not go or not self._plan(t, pose, others):
+        if not go:
+            return False
+        if self._failed_among is not None and not self._others_moved(others):
+            return False  # the plan that failed would fail again unchanged
+        if not self._plan(t, pose, others):
+            if self._static_failure:
+                self.status = ControlStatus.FAILED
             return False
         self._observe_others(t, others)
         if self._conflict(t, pose, others) is not None:
