@@ -336,3 +336,10 @@ def test_failed_candidates_are_not_retried_and_the_part_is_given_up() -> None:
     ex._placing["youbot0"] = ("beam", "")
     ex._end_place("youbot0", A.Place(4, "beam"), A.Outcome(A.Result.OK, False), 1.0)
     assert ex.failed_candidates == {} and "beam" not in ex.gave_up
+    # a placement whose every candidate failed with the part in hand: the part is given up
+    # with the reason (the agent waits for the structure to change; the watchdog names it)
+    ex._placing["youbot0"] = ("beam", "")
+    ex.placements.clear()
+    ex._end_place("youbot0", A.Place(5, "beam"),
+                  A.Outcome(A.Result.BLOCKED, True, "every placement candidate failed: candidate 1: no path"), 2.0)
+    assert "no path" in ex.gave_up["beam"] and "gave up: part beam" in doing(ex)

@@ -713,7 +713,12 @@ class TeamExecutor:
         if outcome.ok and part not in self.placements:
             self.placements[part] = Placement(part, name, body, now, err)
             self.failed_candidates.clear()  # the structure changed: every station may be tried again
-            self.gave_up.pop(part, None)
+            self.gave_up.clear()
+        elif not outcome.ok and outcome.holding and outcome.result is not A.Result.OCCUPIED \
+                and part not in self.placements:
+            # every candidate failed with the part still in hand: the agent gives it up until
+            # the structure changes; the record (and the watchdog) keep why
+            self.gave_up[part] = outcome.detail or outcome.result.value
 
     def _end_handoff(self, name: str, act: A.Handoff, skill: Skill | None, outcome: A.Outcome, now: float) -> None:
         key = (name, act.partner) if act.role == "take" else (act.partner, name)
