@@ -118,3 +118,28 @@ def test_a_structure_anywhere_builds() -> None:
     site = deploy(bp, bp.source, names[:2], names[2:], SkillParams())
     scene.build_team_scene(bp, scene_config(site, names, None))
 
+
+
+def test_a_part_that_would_topple_is_refused_naming_it(tmp_path) -> None:
+    """A cube resting on the edge of another (its centre 25 mm off, over nothing) is refused
+    by ``validate --physical`` with exit 2, naming the part and the field."""
+    from youbotsim.cli.main import main
+
+    text = """name: overhang
+part_types:
+  cube:
+    model: cube_blue.xml
+    size: [0.04, 0.04, 0.04]
+    tau: 20.0
+    supply: 3
+    grip_width: 0.04
+parts:
+  - {id: base, type: cube, position: [0.0, 0.0, 0.02]}
+  - {id: top, type: cube, position: [0.025, 0.0, 0.06], depends_on: [base]}
+  - {id: ok, type: cube, position: [0.3, 0.0, 0.02]}
+"""
+    path = tmp_path / "overhang.yaml"
+    path.write_text(text)
+    with pytest.raises(BlueprintError, match="'top'.*position.*would topple"):
+        P.check_physical(load_blueprint(path))
+    assert main(["validate", "--physical", str(path)]) == 2

@@ -57,7 +57,7 @@ def test_sweep_runs_resumes_and_tabulates(tmp_path: Path, fake_physics: None, ca
     by_index = {int(r["trial"][2:5]): r for r in rows if r["trial"].startswith("bp")}
     assert by_index[2]["success"] == "False" and by_index[2]["class"] == "physical"  # the fake fails index 2
     md = (tmp_path / "sweep-blueprints.md").read_text()
-    assert "3 of 4 trials succeeded" in md and "| big-wall | wall | 40 | 4+4 |" in md
+    assert "3 of 4 trials succeeded" in md and "| big-wall | wall | 42 | 4+4 |" in md
     assert "big-wall.yaml" in {p.name for p in (tmp_path / "blueprints").iterdir()}
 
 
@@ -88,3 +88,8 @@ def test_generated_blueprints_are_built(tmp_path: Path, kind: str, seed: int, op
     record = run_trial(TrialConfig(str(path), n_a, n_d, seed, max_time=900.0), None)
     assert record["success"], record["failure"]
     assert all(p["placed_at"] is not None and p["standing"] for p in record["parts"])
+
+
+def test_the_big_structure_gets_more_time(tmp_path: Path) -> None:
+    specs = B.blueprint_specs(1, 2, tmp_path)
+    assert specs[-1].max_time == B.MAX_TIME * B.BIG_TIME_FACTOR and specs[0].max_time == B.MAX_TIME

@@ -96,3 +96,17 @@ def test_cli_writes_a_valid_file(tmp_path, capsys) -> None:
     assert main(["generate", "stairs", "--seed", "3", "--steps", "9", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--steps" in err[0]
+
+
+def test_running_bond_walls_leave_out_cubes_that_would_topple() -> None:
+    """A full course on a shifted one would have its end cubes on half a cube, their centres
+    over the gap: the generator leaves them out, and ``validate --physical`` refuses such a
+    part in a blueprint written by hand."""
+    from youbotsim.blueprint import check_physical
+    from youbotsim.blueprint.stability import unstable_parts
+
+    for seed in range(4):
+        bp = generate("wall", seed, {"length": 5, "height": 3, "bond": "running", "depth": 1}).blueprint
+        assert unstable_parts(bp) == []
+        assert len(bp) == 5 + 4 + 3
+        check_physical(bp)
