@@ -46,8 +46,10 @@ if TYPE_CHECKING:
 PICK_BACK_OFF = 0.3
 #: a fetch that finds every part left reserved by other robots waits this long, then fails [s]
 CACHE_BUSY_WAIT = 3.0
-#: a placement waits at most this long for a station another robot claims [s]
+#: a placement waits at most this long for a station another robot claims [s] ...
 CLAIM_WAIT = 240.0
+#: ... at home: a robot farther than this from it drives there first [m]
+HOME_NEAR = 0.15
 #: pick steps from which on the gripper may have touched the part in its slot
 TOUCH_PHASES = frozenset({"descend", "close", "check_grasp", "lift", "carry"})
 
@@ -129,7 +131,8 @@ class CandidatePlacement(Skill):
     With a ``gate`` (:class:`~youbotsim.executor.claims.StationGate`, several assembly robots
     on the site) the robot claims a group's drive points before it drives there and takes the
     best group no other robot's claim keeps it off; while every group is kept off it stands
-    still (at home) holding a pending claim on its best one (see :mod:`youbotsim.executor.claims`),
+    still at home (driving there first if the handoff left it elsewhere) holding a pending
+    claim on its best one (see :mod:`youbotsim.executor.claims`),
     and fails after ``claim_wait`` [s] naming the robot whose claim kept it off.
 
     Args:
@@ -163,7 +166,8 @@ class CandidatePlacement(Skill):
         self._k = -1
         self._points = [self._drive_points(g) for g in self.groups]
         self._between: Skill | None = None  # carry pose and home between two groups
-        self._t_wait = math.nan
+        self._t_wait = self._t_wait_log = math.nan
+        self._homed = False  # went home to wait for a claimed station
         self.place: PlaceAtPose | None = None
         self.current: Skill | None = None
         self.chain = None
@@ -173,7 +177,7 @@ class CandidatePlacement(Skill):
     @property
     def phase(self) -> str:
         if self._between is not None:
-            return "retry_carry"
+            return self._between.phase
         return self.current.phase if self.current is not None else "wait_station"
 
     def phase_log(self) -> list[PhaseEntry]:
@@ -205,12 +209,19 @@ class CandidatePlacement(Skill):
         gate = self.gate
         assert gate is not None
         if math.isnan(self._t_wait):
-            self._t_wait = now
+            self._t_wait = self._t_wait_log = now
         free = next((k for k in self._left if gate.book.blocker(self._points[k], gate.stamp, now) is None), None)
         gate.want(self._points[self._left[0] if free is None else free], now)
+        if free is None and not self._homed and self.home is not None and self._away_from_home():
+            # wait at home, not where the handoff left the robot (a floor handoff ends at the
+            # cell, nearer the structure: in another robot's way)
+            self._homed = True
+            home = self.home
+            self._between = _Tolerant(Chain([("wait_home", lambda o: Navigate(self.ctx, NavGoal(home)))]))
+            return False
         if free is not None and gate.settled(now):
             gate.activate(now)
-            self._log.append(("wait_station", self._t_wait, now, "succeeded"))
+            self._log.append(("wait_station", self._t_wait_log, now, "succeeded"))
             self._t_wait = math.nan
             self._go(free)
             return True
@@ -218,9 +229,16 @@ class CandidatePlacement(Skill):
             who = gate.book.blocker(self._points[self._left[0]], gate.stamp, now)
             by = f" by {who.sender} (placing {who.part})" if who is not None and who.part else (
                 f" by {who.sender}" if who is not None else "")
-            self._log.append(("wait_station", self._t_wait, now, "failed"))
+            self._log.append(("wait_station", self._t_wait_log, now, "failed"))
             self.fail(now, f"every placement station kept off for {now - self._t_wait:.0f} s: claimed{by}")
         return False
+
+    def _away_from_home(self) -> bool:
+        """The robot (its base estimate) stands more than :data:`HOME_NEAR` from its home."""
+        base, home = self.ctx.base_estimate, self.home
+        if base is None or home is None:
+            return False
+        return math.hypot(float(base[0]) - home[0], float(base[1]) - home[1]) > HOME_NEAR
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         self.begin(obs.t)
@@ -232,6 +250,7 @@ class CandidatePlacement(Skill):
             if self._between.done:
                 self._log += phase_log_of(self._between)
                 self._between = None
+                self._t_wait_log = now
                 if self.gate is None:
                     self._go(self._left[0])
             return cmd
