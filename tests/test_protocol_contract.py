@@ -122,8 +122,8 @@ def _run(skill, t_end=2.0):
 def test_a_skill_fails_with_the_result_it_sensed_and_every_wrapper_passes_it_on():
     """Results are set where the failure is sensed (no reason text is parsed): a chain step
     that finds the fingers closed on nothing (SensedFailure), a wait without the partner's
-    message; a chain, a recovery wrapper and a sequence report their inner skill's result."""
-    from youbotsim.executor.actions import ChainWithRecovery, WaitThenFail, _Then, cache_busy
+    message; a chain, a recovery wrapper and a chain of two report their inner skill's result."""
+    from youbotsim.executor.actions import ChainWithRecovery, WaitThenFail, cache_busy
     from youbotsim.skills.base import Chain, SensedFailure
 
     def missed(o):
@@ -133,7 +133,8 @@ def test_a_skill_fails_with_the_result_it_sensed_and_every_wrapper_passes_it_on(
     waits = WaitThenFail(0.2, "no grasp report", A.Result.TIMEOUT)
     wrapped = _run(ChainWithRecovery(Chain([("take", lambda o: waits)]), waits))
     assert wrapped.result is A.Result.TIMEOUT and "no grasp report" in wrapped.reason
-    seq = _run(_Then(WaitThenFail(0.0, "arm did not reach", A.Result.BLOCKED), cache_busy()))
+    seq = _run(Chain([("carry", lambda o: WaitThenFail(0.0, "arm did not reach", A.Result.BLOCKED)),
+                      ("wait", lambda o: cache_busy())]))
     assert seq.result is A.Result.BLOCKED
     assert _run(cache_busy(), 5.0).result is A.Result.CACHE_BUSY
 

@@ -64,6 +64,7 @@ from youbotsim.team.protocol import (
     CacheReturned,
     CacheTake,
 )
+from youbotsim.executor.claims import CLAIM_MESSAGES, ClaimBook, StationGate, claim_clearance
 from youbotsim.executor.layout import WAIT_BACK, BasePose, layout_of
 from youbotsim.executor.records import (
     WAIT_PHASES,
@@ -74,7 +75,7 @@ from youbotsim.executor.records import (
     waiting_time,
 )
 from youbotsim.motion.ik import ArmIK
-from youbotsim.motion.navigation import CostMap, NavGoal
+from youbotsim.motion.navigation import CostMap, NavGoal, NavigatorParams
 from youbotsim.motion.planar import angle_distance, backed_off
 from youbotsim.physics.network import Envelope
 from youbotsim.physics.scene import CacheSlot, TeamScene
@@ -189,6 +190,11 @@ class TeamExecutor:
             )
             world.set_grip_force(name, own.grip_force)
         self.layout = layout_of(site)
+        #: assembly robot -> what it knows of the others' station claims (from its inbox);
+        #: only with several assembly robots (:mod:`youbotsim.executor.claims`)
+        clear = claim_clearance(self.cost_map.robot_radius, NavigatorParams().planner.robot_margin)
+        self.claim_books: dict[str, ClaimBook] = (
+            {a: ClaimBook(a, clear) for a in team.assembly} if len(team.assembly) > 1 else {})
         #: (robot, part) -> stations of the placement candidates that failed, and why (a
         #: goal that failed is not tried again until a new placement changes the structure)
         self.failed_candidates: dict[tuple[str, str], list[tuple[tuple[BasePose, ...], str]]] = {}
@@ -303,8 +309,12 @@ class TeamExecutor:
         now = obs.t
         skill_mail: list[Envelope] = []
         client = self.clients[name]
+        book = self.claim_books.get(name)
         for env in inbox:
-            if isinstance(env.msg, AGENT_MESSAGES):
+            if isinstance(env.msg, CLAIM_MESSAGES):
+                if book is not None:
+                    book.receive(env.msg, now)
+            elif isinstance(env.msg, AGENT_MESSAGES):
                 self._apply(name, agent.on_message(env.msg, now), now)
             elif isinstance(env.msg, CACHE_MESSAGES):
                 client.receive(env.msg)
@@ -426,7 +436,7 @@ class TeamExecutor:
             return self._take_skill(name, act, now), None
         if isinstance(act, A.Place):
             rec.kind, rec.detail = "place", act.part
-            return self._start_place(name, act)
+            return self._start_place(name, act, now)
         if isinstance(act, A.Return):
             rec.kind, rec.detail = "return", act.part_type
             return self._start_return(name, act, rec)
@@ -459,7 +469,7 @@ class TeamExecutor:
         if act.purpose == "assembly" and act.partner is not None:
             target = act.partner if act.partner in self.layout.cells else self._nearest_home(name, act.goal)
             self._last_partner[name] = target
-            return Navigate(ctx, NavGoal(self._wait_pose(name, target))), target
+            return actions.NavigateFirst(ctx, self._wait_poses(name, target)), target
         # anything else: the goal as given, heading kept
         obs = self._obs.get(name)
         f = obs.fix if obs is not None else None
@@ -519,8 +529,9 @@ class TeamExecutor:
         self._open_handoff[(name, act.partner)] = rec
         return actions.receive_skill(self.contexts[name], act.partner, label, act.part_type)
 
-    def _start_place(self, name: str, act: A.Place) -> tuple[Skill | None, A.Outcome | None]:
-        """Place the held part at the blueprint pose of ``act.part``, then go home."""
+    def _start_place(self, name: str, act: A.Place, now: float) -> tuple[Skill | None, A.Outcome | None]:
+        """Place the held part at the blueprint pose of ``act.part``, then go home (claiming
+        the stations first when several assembly robots share the site)."""
         ctx = self.contexts[name]
         if ctx.held is None:
             return None, A.Outcome(A.Result.NO_PART, False, "holds no part")
@@ -537,7 +548,9 @@ class TeamExecutor:
             res = A.Result.BLOCKED if failed else A.Result.NO_PATH
             return actions.WaitThenFail(GIVE_UP_WAIT, f"gave up: {why}", res), None
         self.gave_up.pop(act.part, None)
-        skill = actions.CandidatePlacement(ctx, pose, groups, self.layout.homes.get(name), failed)
+        book = self.claim_books.get(name)
+        gate = StationGate(ctx, book, now, act.part) if book is not None else None
+        skill = actions.CandidatePlacement(ctx, pose, groups, self.layout.homes.get(name), failed, gate)
         self._placing[name] = (act.part, body)
         return skill, None
 
@@ -621,6 +634,16 @@ class TeamExecutor:
         for c in self._free_cells(name, target):
             candidates.append(backed_off(c.giver_station, WAIT_BACK))
         return next((pose for pose in candidates if self._clear_of(dead, pose)), own)
+
+    def _wait_poses(self, name: str, target: str) -> list[BasePose]:
+        """Where ``name`` may wait at ``target``'s cell, in the order to try: its waiting pose
+        (:meth:`_wait_pose`), then the other delivery robots' there; those another robot
+        stands at now (at the fixes ``name`` has) last. A waiting pose whose navigation
+        failed is not tried again in that travel."""
+        own = self._wait_pose(name, target)
+        poses = [own] + [w for d in self.team.delivery if (w := self.layout.waits[(d, target)]) != own]
+        taken = self._others_xy(name)
+        return sorted(poses, key=lambda p: not self._clear_of(taken, p))
 
     def _nearest_home(self, name: str, xy: Sequence[float]) -> str:
         """The assembly robot whose cells' centroid (in ``name``'s own partition) is nearest to
@@ -738,7 +761,12 @@ class TeamExecutor:
         if outcome.ok and part not in self.placements:
             self.placements[part] = Placement(part, name, body, now, err)
             self.failed_candidates.clear()  # the structure changed: every station may be tried again
-            self.gave_up.pop(part, None)
+            self.gave_up.clear()
+        elif not outcome.ok and outcome.holding and outcome.result is not A.Result.OCCUPIED \
+                and part not in self.placements:
+            # every candidate failed with the part still in hand: the agent gives it up until
+            # the structure changes; the record (and the watchdog) keep why
+            self.gave_up[part] = outcome.detail or outcome.result.value
 
     def _end_handoff(self, name: str, act: A.Handoff, skill: Skill | None, outcome: A.Outcome, now: float) -> None:
         key = (name, act.partner) if act.role == "take" else (act.partner, name)
