@@ -37,6 +37,9 @@ from youbotsim.trial.schedule import Failure, parse_failure
 __all__ = ["Failure", "SupplyEvent", "SupplyTrigger", "Trial", "TrialConfig", "TrialRecord", "load_blueprint",
            "make"]
 
+#: most worker processes a trial's video is rendered in (``make(video=...)``, ``run --video``)
+VIDEO_JOBS = 2
+
 
 def load_blueprint(name_or_path: str | os.PathLike[str]) -> Blueprint:
     """Load and validate a blueprint: a shipped name (``"square"``) or a file path.
@@ -122,7 +125,8 @@ def _failure(spec: Failure | str | tuple[str, float], names: tuple[str, ...] | N
 
 def _video(path: Path) -> Callable[[Trial], None]:
     """Renders the ended trial's video from its state log (the trial's ``video_fps``,
-    ``video_speed``, ``video_size``; the overview camera)."""
+    ``video_speed``, ``video_size``; the overview camera), in up to :data:`VIDEO_JOBS`
+    processes (no more than the machine's cores)."""
 
     def render(trial: Trial) -> None:
         from youbotsim.viz.replay_video import VideoSpec, render_video
@@ -130,7 +134,8 @@ def _video(path: Path) -> Callable[[Trial], None]:
         assert trial.state_log is not None
         cfg = trial.config
         w, h = cfg.video_size
+        jobs = max(1, min(VIDEO_JOBS, os.cpu_count() or 1))  # frames come from the log: chunks in parallel
         render_video(trial.state_log, path, VideoSpec(width=w, height=h, fps=cfg.video_fps, speed=cfg.video_speed),
-                     progress=sys.stderr.isatty())
+                     jobs=jobs, progress=sys.stderr.isatty())
 
     return render

@@ -579,12 +579,16 @@ class TeamExecutor:
         """``name``'s placement candidates for ``part`` with the grasp it holds, as groups of
         equal rank (the plans of one group differ only in the way round of the part), best
         first, without those that failed (:attr:`failed_candidates`); the stations keep clear
-        of the other assembly robots' homes and of robots ``name`` believes dead."""
+        of the other assembly robots' homes and of robots ``name`` believes dead. What is
+        placed and who is dead are ``name``'s own beliefs (its agent's state, built from the
+        messages it received), not the executor's ground truth."""
         ctx = self.contexts[name]
         assert ctx.held is not None
-        keep = [h[:2] for a, h in self.layout.homes.items() if a != name and a not in self.dead]
+        agent = self.agents[name]
+        keep = [h[:2] for a, h in self.layout.homes.items() if a != name and a not in agent.dead]
         keep += self._dead_xy(name)
-        cands = placement_candidates(self.blueprint, part, self.site.robot, set(self.placements),
+        placed = {p for p in agent.state.ids if agent.state.is_placed(p)}
+        cands = placement_candidates(self.blueprint, part, self.site.robot, placed,
                                      T_tool_part=ctx.held.T_tool_part, keep_clear=keep,
                                      geometry=self.site.geometry)
         bad = {st for stations, _ in failed for st in stations}
