@@ -30,6 +30,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "handoff": ("handoff", "run one robot-to-robot handoff on the physics"),
     "run": ("run", "run one assembly trial on the physics"),
     "video": ("video", "render a video of a recorded trial from its state log"),
+    "export-rerun": ("export_rerun", "export a recorded trial to a Rerun recording (.rrd) from its state log"),
     "reproduce": ("reproduce", "reproduce the paper's tables and figures"),
     "sweep": ("sweep", "parameter sweeps the paper could not do"),
 }
