@@ -133,6 +133,15 @@ CASES = [
     Case("video-fps-zero", ("video", ".", "--out", "v.mp4", "--fps", "0"), ("--fps",)),
     Case("video-jobs-zero", ("video", ".", "--out", "v.mp4", "--jobs", "0"), ("--jobs",)),
     Case("view-no-log", ("view", "vd"), ("states.npz", "no state log")),
+    # -- export-rerun (from a trial's state log)
+    Case("rerun-no-log", ("export-rerun", ".", "--out", "t.rrd"), ("states.npz", "no state log")),
+    Case("rerun-not-a-log", ("export-rerun", "afile", "--out", "t.rrd"), ("afile",)),
+    Case("rerun-out-suffix", ("export-rerun", ".", "--out", "t.mp4"), ("--out", ".rrd")),
+    Case("rerun-out-proc", ("export-rerun", ".", "--out", "/proc/x.rrd"), ("--out", "/proc")),
+    Case("rerun-out-under-file", ("export-rerun", ".", "--out", "afile/t.rrd"), ("--out", "afile")),
+    Case("rerun-from-negative", ("export-rerun", ".", "--out", "t.rrd", "--from", "-3"), ("--from",)),
+    Case("rerun-to-before-from", ("export-rerun", ".", "--out", "t.rrd", "--from", "9", "--to", "3"), ("--to",)),
+    Case("rerun-to-nan", ("export-rerun", ".", "--out", "t.rrd", "--to", "nan"), ("--to",)),
     Case("video-from-negative", ("video", ".", "--out", "v.mp4", "--from", "-3"), ("--from",)),
     # -- handoff
     Case("handoff-seed-negative", ("handoff", "--seed", "-1"), ("--seed",)),
