@@ -150,34 +150,40 @@ def _window(log: StateLog, t_from: float, t_to: float | None) -> tuple[int, int]
 
 
 def pose_records(log: StateLog, model: Any, paths: list[str], a: int, b: int,
-                 positions: dict[str, list[np.ndarray]] | None = None) -> Iterator[Record]:
+                 positions: dict[str, np.ndarray] | None = None) -> Iterator[Record]:
     """Body world poses over samples ``a`` .. ``b - 1`` (static ones once); fills ``positions``
-    (body path -> position at each sample) when given, for the event markers."""
+    (body path -> its position at each of those samples, (b - a, 3)) when given, for the markers."""
     import mujoco
 
     data = mujoco.MjData(model)
-    moving = [k for k in range(1, model.nbody) if int(model.body_weldid[k]) != 0]
+    moving = np.array([k for k in range(1, model.nbody) if int(model.body_weldid[k]) != 0], int)
     data.qpos[:] = log.qpos[a]
     mujoco.mj_kinematics(model, data)
     for k in range(1, model.nbody):
         if int(model.body_weldid[k]) == 0:
             yield Record(None, paths[k], "transform", {"translation": data.xpos[k].astype(np.float32),
                                                        "quaternion": _xyzw(data.xquat[k])})
-    last_p = np.full((model.nbody, 3), np.inf)
-    last_q = np.zeros((model.nbody, 4))
-    for i in range(a, b):
-        data.qpos[:] = log.qpos[i]
+    n = b - a
+    P, Q = np.empty((n, len(moving), 3)), np.empty((n, len(moving), 4))
+    for j in range(n):
+        data.qpos[:] = log.qpos[a + j]
         mujoco.mj_kinematics(model, data)
-        t = float(log.t[i])
-        for k in moving:
-            p, q = data.xpos[k], data.xquat[k]
-            if positions is not None:
-                positions.setdefault(paths[k], []).append(p.copy())
-            turn = 2.0 * np.arccos(min(1.0, abs(float(np.dot(q, last_q[k])))))
-            if i == a or np.max(np.abs(p - last_p[k])) > POSE_TOL_M or turn > POSE_TOL_RAD:
-                last_p[k], last_q[k] = p, q.copy()
-                yield Record(t, paths[k], "transform", {"translation": p.astype(np.float32),
-                                                        "quaternion": _xyzw(q)})
+        P[j], Q[j] = data.xpos[moving], data.xquat[moving]
+    if positions is not None:
+        positions.update({paths[k]: P[:, c] for c, k in enumerate(moving)})
+    keep = np.zeros((n, len(moving)), bool)
+    if n:
+        keep[0] = True
+        last_p, last_q = P[0].copy(), Q[0].copy()
+    for j in range(1, n):  # vectorized over the bodies: moved since the pose last logged
+        dot = np.minimum(1.0, np.abs(np.einsum("ij,ij->i", Q[j], last_q)))
+        moved = (np.abs(P[j] - last_p).max(axis=1) > POSE_TOL_M) | (2.0 * np.arccos(dot) > POSE_TOL_RAD)
+        keep[j] = moved
+        last_p[moved], last_q[moved] = P[j][moved], Q[j][moved]
+    P32, Q32 = P.astype(np.float32), Q[..., [1, 2, 3, 0]].astype(np.float32)
+    for j, c in zip(*np.nonzero(keep)):
+        yield Record(float(log.t[a + j]), paths[moving[c]], "transform",
+                     {"translation": P32[j, c], "quaternion": Q32[j, c]})
 
 
 def activity_records(log: StateLog, a: int, b: int) -> Iterator[Record]:
@@ -198,7 +204,7 @@ def activity_records(log: StateLog, a: int, b: int) -> Iterator[Record]:
 
 
 def event_records(log: StateLog, t0: float, t1: float,
-                  positions: dict[str, list[np.ndarray]], body_of_part: dict[str, str]) -> Iterator[Record]:
+                  positions: dict[str, np.ndarray], body_of_part: dict[str, str]) -> Iterator[Record]:
     """The events between ``t0`` and ``t1`` as text entries and 3D markers (see the module doc)."""
     targets = dict(zip(log.meta.get("part_ids", []), log.meta.get("structure", [])))
     n_handoff = 0
@@ -244,7 +250,7 @@ def records(log: StateLog, t_from: float = 0.0, t_to: float | None = None) -> li
         raise ConfigError("state log", "qpos", f"{log.qpos.shape[1]} values a sample for a model with nq = {model.nq}")
     a, b = _window(log, t_from, t_to)
     paths = body_paths(model)
-    positions: dict[str, list[np.ndarray]] = {}
+    positions: dict[str, np.ndarray] = {}
     out = [Record(None, "world", "view_coordinates", {"up": "+Z"})]
     out += geom_records(model, paths, log.meta.get("extent"))
     out += pose_records(log, model, paths, a, b, positions)
