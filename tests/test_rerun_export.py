@@ -29,7 +29,7 @@ XML = """
     <geom type="plane" size="0 0 0.05"/>
     <geom type="box" size="0.1 0.1 0.1" pos="2 0 0.1" group="3"/>
     <body name="rob/base" pos="0 0 0.1">
-      <joint name="rob/base_x" type="slide" axis="1 0 0"/>
+      <joint name="rob/base_yaw" type="slide" axis="1 0 0"/>  <!-- the name marks the base -->
       <geom type="cylinder" size="0.05 0.1" material="red"/>
       <body name="rob/arm" pos="0 0 0.2">
         <joint type="hinge" axis="0 0 1"/>
@@ -128,6 +128,8 @@ def test_activities_events_and_markers(log: StateLog) -> None:
     hand = [r for r in recs if r.path == "world/event_markers/handoff/0"]
     assert [r.kind for r in hand] == ["point", "clear"] and hand[1].t == pytest.approx(0.5 + HANDOFF_MARKER_S)
     assert np.allclose(hand[0].data["position"], [1.0, 0.0, 0.05], atol=1e-5)  # the part, then
+    labels = [(r.t, r.data["label"]) for r in recs if r.path == "world/rob/base/label"]  # rides on the base
+    assert labels == [(0.0, "rob (assembly): idle"), (1.0, "rob (assembly): place p0 / lower")]
     scal = [(r.t, r.data["value"]) for r in recs if r.kind == "scalar"]
     assert scal == [(0.0, 0.0), (1.5, 1.0)]
     timed = [r.t for r in recs if r.t is not None]
@@ -144,6 +146,8 @@ def test_a_window_keeps_its_samples_and_events(log: StateLog) -> None:
         records(log, 1.0, 0.5)
     with pytest.raises(ConfigError, match="--from"):
         records(log, 5.0)
+    with pytest.raises(ConfigError, match="--from"):
+        records(log, 5.0, 9.0)
 
 
 def _rerun():
@@ -161,10 +165,12 @@ def test_the_rrd_holds_the_poses_geometry_and_logs(log: StateLog, tmp_path: Path
     out = write_rrd(records(log), tmp_path / "a" / "t.rrd")
     assert out.stat().st_size > 0 and not list(out.parent.glob(".*tmp"))
     chunk_mod = pytest.importorskip("rerun.chunk")  # the reader (rerun-sdk 0.46)
-    chunks = chunk_mod.RrdReader(out).stream().to_chunks()
+    reader = chunk_mod.RrdReader(out)
+    assert len(reader.recordings()) == 1 and len(reader.blueprints()) == 1  # with its default layout
+    chunks = reader.stream().to_chunks()
     ents = {c.entity_path for c in chunks}
     assert {"/world/rob/base", "/world/part0/part/geoms/5", "/robots/rob/activity", "/events",
-            "/world/event_markers/placed/p0"} <= ents
+            "/world/event_markers/placed/p0", "/world/rob/base/label"} <= ents
     rows = []
     for c in chunks:
         if c.entity_path == "/world/rob/base" and not c.is_static:

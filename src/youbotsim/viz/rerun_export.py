@@ -45,6 +45,8 @@ TIMELINE = "sim_time"
 POSE_TOL_M = 1e-5
 #: ... or turned more than this [rad] since the pose last logged
 POSE_TOL_RAD = 1e-4
+#: a robot's label floats this high over its base [m]
+LABEL_HEIGHT_M = 0.7
 #: a handoff's marker stays this long in the 3D view [s]
 HANDOFF_MARKER_S = 10.0
 #: how to install the optional extra
@@ -53,7 +55,7 @@ INSTALL_HINT = "pip install 'youbotsim[rerun]' (or pip install rerun-sdk)"
 EVENT_LEVEL = {"handoff_ok": "INFO", "placed": "INFO", "handoff_failed": "WARN", "activity_failed": "WARN",
                "stopped": "ERROR", "end": "INFO"}
 #: marker colours (RGBA 0-255)
-_GREEN, _RED, _BLUE = (40, 200, 60, 255), (230, 40, 40, 255), (40, 120, 255, 255)
+_GREEN, _RED, _BLUE, _WHITE = (40, 200, 60, 255), (230, 40, 40, 255), (40, 120, 255, 255), (240, 240, 240, 255)
 #: MuJoCo geom types
 _PLANE, _HFIELD, _SPHERE, _CAPSULE, _ELLIPSOID, _CYLINDER, _BOX, _MESH = range(8)
 #: MuJoCo's default geom colour (a material's colour wins over it)
@@ -141,11 +143,11 @@ def _plane_half(size: np.ndarray, extent: Any) -> np.ndarray:
 
 
 def _window(log: StateLog, t_from: float, t_to: float | None) -> tuple[int, int]:
+    if t_from > log.duration:
+        raise ConfigError("--from", None, f"{t_from:g} s is after the end of the trial ({log.duration:.1f} s)")
     t_to = log.duration if t_to is None else t_to
     if t_to < t_from:
         raise ConfigError("--to", None, f"must not be before --from ({t_from:g} s), got {t_to:g}")
-    if t_from > log.duration:
-        raise ConfigError("--from", None, f"{t_from:g} s is after the end of the trial ({log.duration:.1f} s)")
     return log.index_at(t_from), log.index_at(t_to) + 1
 
 
@@ -186,8 +188,24 @@ def pose_records(log: StateLog, model: Any, paths: list[str], a: int, b: int,
                      {"translation": P32[j, c], "quaternion": Q32[j, c]})
 
 
-def activity_records(log: StateLog, a: int, b: int) -> Iterator[Record]:
-    """Each robot's activity when it changes, and the parts placed (samples ``a`` .. ``b - 1``)."""
+def robot_bases(model: Any, robots: list[str], paths: list[str]) -> dict[int, str]:
+    """Robot index -> entity path of the body its ``<name>/base_yaw`` joint moves (robots
+    without that joint get no label in the 3D view)."""
+    import mujoco
+
+    out = {}
+    for r, name in enumerate(robots):
+        j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"{name}/base_yaw")
+        if j >= 0:
+            out[r] = paths[int(model.jnt_bodyid[j])]
+    return out
+
+
+def activity_records(log: StateLog, a: int, b: int, bases: dict[int, str] | None = None) -> Iterator[Record]:
+    """Each robot's activity when it changes (a text log, and a label :data:`LABEL_HEIGHT_M` over
+    its base in the 3D view when ``bases`` names it), and the parts placed (samples ``a`` .. ``b - 1``)."""
+    bases = bases or {}
+    roles = log.meta.get("roles", [""] * len(log.robots))
     last: dict[int, str] = {}
     placed = None
     for i in range(a, b):
@@ -198,6 +216,10 @@ def activity_records(log: StateLog, a: int, b: int) -> Iterator[Record]:
                 last[r] = text
                 level = "ERROR" if log.kind_at(i, r) == "dead" else "INFO"
                 yield Record(t, f"robots/{path_part(name)}/activity", "text", {"text": text, "level": level})
+                if r in bases:
+                    yield Record(t, f"{bases[r]}/label", "point", {
+                        "position": np.array([0.0, 0.0, LABEL_HEIGHT_M], np.float32), "radius": 0.01,
+                        "label": f"{name} ({roles[r]}): {text}", "rgba": _RED if level == "ERROR" else _WHITE})
         if placed != int(log.placed[i]):
             placed = int(log.placed[i])
             yield Record(t, "stats/parts_placed", "scalar", {"value": float(placed)})
@@ -254,7 +276,7 @@ def records(log: StateLog, t_from: float = 0.0, t_to: float | None = None) -> li
     out = [Record(None, "world", "view_coordinates", {"up": "+Z"})]
     out += geom_records(model, paths, log.meta.get("extent"))
     out += pose_records(log, model, paths, a, b, positions)
-    out += activity_records(log, a, b)
+    out += activity_records(log, a, b, robot_bases(model, log.robots, paths))
     out += event_records(log, float(log.t[a]), float(log.t[b - 1]), positions, _part_bodies(log, paths))
     static = [r for r in out if r.t is None]
     timed = sorted((r for r in out if r.t is not None), key=lambda r: r.t)  # stable: kinds keep their order
@@ -288,7 +310,7 @@ def _archetype(rr: Any, rec: Record) -> Any:
     if rec.kind == "text":
         return rr.TextLog(d["text"], level=getattr(rr.TextLogLevel, d["level"]))
     if rec.kind == "point":
-        return rr.Points3D([d["position"]], labels=[d["label"]], colors=[d["rgba"]], radii=[0.04])
+        return rr.Points3D([d["position"]], labels=[d["label"]], colors=[d["rgba"]], radii=[d.get("radius", 0.04)])
     if rec.kind == "scalar":
         return rr.Scalars(d["value"])
     if rec.kind == "clear":
@@ -305,7 +327,7 @@ def write_rrd(recs: list[Record], out: str | os.PathLike[str], name: str = "youb
     os.close(fd)
     try:
         rec_stream = rr.RecordingStream(name, recording_id=f"{name}-{time.time_ns()}")
-        rec_stream.save(tmp)
+        rec_stream.save(tmp, default_blueprint=_layout(rr))
         _send(rr, rec_stream, recs)
         rec_stream.flush()
         rec_stream.disconnect()
@@ -315,6 +337,18 @@ def write_rrd(recs: list[Record], out: str | os.PathLike[str], name: str = "youb
         Path(tmp).unlink(missing_ok=True)
         raise
     return out
+
+
+def _layout(rr: Any) -> Any:
+    """The viewer's default layout: the 3D scene, beside the events, the activities and the count."""
+    import rerun.blueprint as rrb
+
+    return rrb.Blueprint(rrb.Horizontal(
+        rrb.Spatial3DView(origin="world", name="scene"),
+        rrb.Vertical(rrb.TextLogView(origin="events", name="events"),
+                     rrb.TextLogView(origin="robots", name="activities"),
+                     rrb.TimeSeriesView(origin="stats", name="parts placed")),
+        column_shares=[3, 2]))
 
 
 def _send(rr: Any, stream: Any, recs: list[Record]) -> None:
