@@ -203,3 +203,28 @@ def test_without_rerun_the_command_says_how_to_install_it(log: StateLog, tmp_pat
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "pip install" in lines[0] and "rerun" in lines[0], proc.stderr
     assert not (tmp_path / "x.rrd").exists()
+
+
+def test_the_real_team_scene_exports_every_robot(tmp_path: Path) -> None:
+    """The shipped youBot model: one sample at home, then youbot0 turns its base by 0.3 rad."""
+    from youbotsim import assets
+    from youbotsim.blueprint import load_blueprint
+    from youbotsim.physics.scene import TeamConfig, build_team_scene
+
+    scene = build_team_scene(load_blueprint(assets.blueprint_path("square")), TeamConfig(n_robots=2))
+    model, data = scene.model, scene.make_data()
+    q = np.repeat(np.asarray(data.qpos, np.float32)[None], 3, axis=0)
+    q[2, model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "youbot0/base_yaw")]] += 0.3
+    log = StateLog(t=np.array([0.0, 0.05, 0.1]), qpos=q, activity=np.zeros((3, 2), np.int32),
+                   kind=np.zeros((3, 2), np.int32), placed=np.zeros(3, np.int32), strings=["idle"], events=[],
+                   meta={"robots": ["youbot0", "youbot1"], "roles": ["assembly", "delivery"]},
+                   model_mjb=_model_binary(model))
+    recs = records(log)
+    visible = sum(1 for g in range(model.ngeom) if model.geom_group[g] <= 2 and model.geom_rgba[g][3] > 0)
+    assert len([r for r in recs if "/geoms/" in r.path]) == visible
+    labels = {r.path for r in recs if r.path.endswith("/label")}
+    assert labels == {"world/youbot0/base_footprint/label", "world/youbot1/base_footprint/label"}
+    moved_at_end = {r.path for r in recs if r.kind == "transform" and r.t == pytest.approx(0.1)}
+    assert "world/youbot0/base_footprint" in moved_at_end and "world/youbot0/arm_link_0" in moved_at_end
+    assert not [p for p in moved_at_end if p.startswith("world/youbot1")]  # youbot1 stood still
+    assert not [r for r in recs if r.kind == "transform" and r.t == pytest.approx(0.05)]  # nothing moved
