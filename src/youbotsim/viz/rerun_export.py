@@ -66,7 +66,8 @@ _DEFAULT_RGBA = (0.5, 0.5, 0.5, 1.0)
 class Record:
     """One thing to log: at time ``t`` [s] (``None``: static), on ``path``, of ``kind``
     (``transform``, ``box``, ``sphere``, ``ellipsoid``, ``capsule``, ``cylinder``, ``mesh``,
-    ``text``, ``point``, ``scalar``, ``clear``, ``view_coordinates``), with ``data`` (numpy arrays, numbers, strings)."""
+    ``text``, ``point``, ``scalar``, ``clear``, ``view_coordinates``), with ``data`` (numpy arrays,
+    numbers, strings)."""
 
     t: float | None
     path: str
