@@ -165,6 +165,7 @@ def test_the_rrd_holds_the_poses_geometry_and_logs(log: StateLog, tmp_path: Path
     out = write_rrd(records(log), tmp_path / "a" / "t.rrd")
     assert out.stat().st_size > 0 and not list(out.parent.glob(".*tmp"))
     chunk_mod = pytest.importorskip("rerun.chunk")  # the reader (rerun-sdk 0.46)
+    pa = pytest.importorskip("pyarrow")  # a dependency of rerun-sdk
     reader = chunk_mod.RrdReader(out)
     assert len(reader.recordings()) == 1 and len(reader.blueprints()) == 1  # with its default layout
     chunks = reader.stream().to_chunks()
@@ -174,11 +175,12 @@ def test_the_rrd_holds_the_poses_geometry_and_logs(log: StateLog, tmp_path: Path
     rows = []
     for c in chunks:
         if c.entity_path == "/world/rob/base" and not c.is_static:
-            d = c.to_record_batch().to_pydict()
-            rows += zip(d["sim_time"], d["Transform3D:translation"])
-    rows.sort()
+            rb = c.to_record_batch()  # durations in ns (not all of them whole microseconds)
+            ns = rb.column("sim_time").cast(pa.int64()).to_numpy()
+            rows += zip((ns / 1e9).tolist(), rb.column("Transform3D:translation").to_pylist())
+    rows.sort(key=lambda row: row[0])
     assert len(rows) == len(log.t)
-    assert rows[20][0].total_seconds() == pytest.approx(1.0)
+    assert rows[20][0] == pytest.approx(1.0)
     np.testing.assert_allclose(rows[20][1][0], [0.5, 0.0, 0.1], atol=1e-5)
 
 
