@@ -182,10 +182,20 @@ def test_the_rrd_holds_the_poses_geometry_and_logs(log: StateLog, tmp_path: Path
     assert len(rows) == len(log.t)
     assert rows[20][0] == pytest.approx(1.0)
     np.testing.assert_allclose(rows[20][1][0], [0.5, 0.0, 0.1], atol=1e-5)
-    viewer = Path(sys.executable).with_name("rerun")  # the viewer's own loader, when installed beside
-    if viewer.exists():
-        proc = subprocess.run([str(viewer), "rrd", "verify", str(out)], capture_output=True, text=True, timeout=120)
-        assert proc.returncode == 0 and "verified without error" in proc.stdout + proc.stderr, proc.stderr
+
+
+@pytest.mark.slow
+def test_the_rrd_passes_the_viewers_own_check(log: StateLog, tmp_path: Path) -> None:
+    """``rerun rrd verify`` (the viewer's loader; its first start took 12 s here) accepts the file."""
+    _rerun()
+    from youbotsim.viz.rerun_export import write_rrd
+
+    viewer = Path(sys.executable).with_name("rerun")
+    if not viewer.exists():
+        pytest.skip("no rerun binary beside python")
+    out = write_rrd(records(log), tmp_path / "t.rrd")
+    proc = subprocess.run([str(viewer), "rrd", "verify", str(out)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0 and "verified without error" in proc.stdout + proc.stderr, proc.stderr
 
 
 def test_export_rerun_command_writes_the_file(log: StateLog, tmp_path: Path,
