@@ -204,3 +204,14 @@ def check_trial_overrides(pairs: Mapping[str, str], flag: str = "--set") -> None
             continue
         raise ConfigError(flag, key, f"must be a number in ({bound.text().replace(' to ', ', ')}] "
                                      f"({bound.what}: {bound.reason}), got {_shown(str(text))}")
+
+
+def add_scene_team_arguments(p: argparse.ArgumentParser) -> None:
+    """``--robots`` / ``--assembly`` / ``--delivery`` of the scene commands (``render``, ``view``)."""
+    p.add_argument("--robots", type=integer, default=4, metavar="N",
+                   help=help_with_bound("number of youBots (default: 4, half of them, rounded up, assembly "
+                                        "robots)", "robots"))
+    p.add_argument("--assembly", type=integer, default=None, metavar="A",
+                   help="assembly robots (default: from --robots); the site plan is the one `run` uses")
+    p.add_argument("--delivery", type=integer, default=None, metavar="D",
+                   help="delivery robots (default: from --robots)")

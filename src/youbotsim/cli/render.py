@@ -13,18 +13,12 @@ from __future__ import annotations
 
 import argparse
 
-from youbotsim.cli.args import check_bound, help_with_bound, integer
+from youbotsim.cli.args import add_scene_team_arguments, check_bound, help_with_bound, integer
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint YAML file")
-    p.add_argument("--robots", type=integer, default=4, metavar="N",
-                   help=help_with_bound("number of youBots (default: 4, half of them, rounded up, assembly "
-                                        "robots)", "robots"))
-    p.add_argument("--assembly", type=integer, default=None, metavar="A",
-                   help="assembly robots (default: from --robots); the site plan is the one `run` uses")
-    p.add_argument("--delivery", type=integer, default=None, metavar="D",
-                   help="delivery robots (default: from --robots)")
+    add_scene_team_arguments(p)
     p.add_argument("--out", required=True, help="output PNG file")
     p.add_argument("--width", type=integer, default=1280, metavar="PX",
                    help=help_with_bound("image width [px] (default: 1280)", "width"))

@@ -18,7 +18,7 @@ import os
 import sys
 from pathlib import Path
 
-from youbotsim.cli.args import check_bound, help_with_bound, integer
+from youbotsim.cli.args import add_scene_team_arguments, check_bound
 
 #: the file MuJoCo appends its errors to, in the working directory
 MUJOCO_LOG = "MUJOCO_LOG.TXT"
@@ -28,13 +28,7 @@ _HEADLESS = "use 'youbotsim render BLUEPRINT --out FILE.png' for a headless stil
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint YAML file; or a "
                                      "trial's folder (holding states.npz) or a .npz state log to play back")
-    p.add_argument("--robots", type=integer, default=4, metavar="N",
-                   help=help_with_bound("number of youBots (default: 4, half of them, rounded up, assembly "
-                                        "robots)", "robots"))
-    p.add_argument("--assembly", type=integer, default=None, metavar="A",
-                   help="assembly robots (default: from --robots); the site plan is the one `run` uses")
-    p.add_argument("--delivery", type=integer, default=None, metavar="D",
-                   help="delivery robots (default: from --robots)")
+    add_scene_team_arguments(p)
     p.add_argument(
         "--placed", action="store_true", help="start with the parts at their blueprint poses"
     )

@@ -32,6 +32,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from youbotsim.errors import ConfigError
+from youbotsim.trial.record import write_bytes_atomic
 
 #: samples per simulated second
 DEFAULT_RATE = 20.0
@@ -161,25 +162,6 @@ class StateLog:
         if not len(log.t):
             raise ConfigError(str(p), "t", "the state log holds no samples")
         return log
-
-
-def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically (a temporary file in the folder, fsync, rename),
-    readable by all (0644) like the records; creates the folder. Returns the path."""
-    out = Path(path)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return out
 
 
 def _model_binary(model: Any) -> bytes:
