@@ -143,6 +143,78 @@ def test_the_cache_gives_out_parts_and_spreads_robots_by_messages_only(tower_sce
     assert ask("d0", CacheTake("d0", 6, "beam"))[0].result is A.Result.OUT_OF_STOCK
 
 
+def test_the_cache_never_names_a_slot_whose_station_a_robot_stands_at(tower_scene):
+    """A station inside another robot's disk is an unreachable navigation goal: the keeper
+    hands out no such slot, not even the one it held for the asking robot, and answers busy
+    (not out of stock) while every full slot is blocked."""
+    from youbotsim.team.cache import CacheEndpoint
+    from youbotsim.team.protocol import CacheReply, CacheReserve, CacheTake
+
+    keeper = CacheKeeper(tower_scene)
+    cache = CacheEndpoint({"beam": tower_scene.cache.capacity("beam")}, keeper)
+    stations = [s.station[:2] for s in keeper.slots["beam"]]
+
+    def ask(robot, msg):
+        return next(s.msg for s in cache.receive(robot, msg, 0.0) if isinstance(s.msg, CacheReply))
+
+    held = keeper.slot(ask("d0", CacheReserve("d0", 1, "beam")).slot)
+    blocker = held.station[:2]  # another robot now stands at that station
+    again = ask("d0", CacheReserve("d0", 2, "beam", others=(blocker,)))
+    assert again.result is A.Result.OK and again.slot != held.part_name
+    assert math.dist(keeper.slot(again.slot).station[:2], blocker) >= keeper.blocked_within
+    # robots standing at every station: nothing to hand out, but the parts are there
+    busy = ask("d0", CacheTake("d0", 3, "beam", others=tuple(stations)))
+    assert busy.result is A.Result.CACHE_BUSY
+    assert ask("d0", CacheReserve("d0", 4, "beam", others=tuple(stations))).result is A.Result.CACHE_BUSY
+
+
+def test_a_pick_kept_off_its_station_steps_aside_and_one_that_got_there_backs_off(monkeypatch):
+    """After a pick whose drive to the station failed, the robot drives to the aside pose
+    (out of the cache's stations), not 0.3 m behind the station it never reached; a pick
+    that failed at the station backs straight out as before."""
+    from types import SimpleNamespace
+
+    from youbotsim.executor import actions
+    from youbotsim.physics.world import RobotCommand
+    from youbotsim.skills.base import Chain, Skill, SkillStatus
+
+    goals = []
+
+    class FakeNavigate(Skill):  # records where the robot is sent, arrives at once
+        def __init__(self, ctx, goal):
+            super().__init__()
+            goals.append(tuple(goal.base_pose))
+
+        def step(self, obs, inbox=()):
+            self.begin(obs.t)
+            self.succeed(obs.t)
+            return RobotCommand()
+
+    class FailedPick(Skill):
+        def __init__(self, log):
+            super().__init__()
+            self.chain = Chain([])
+            self.chain.log.extend(log)
+
+        def step(self, obs, inbox=()):
+            self.begin(obs.t)
+            self.fail(obs.t, "navigation goal lies in an obstacle (blocked by d1)")
+            return RobotCommand()
+
+    monkeypatch.setattr(actions, "Navigate", FakeNavigate)
+    back, aside = (0.0, 0.0, 0.0), [(5.0, 5.0, 0.0), (6.0, 5.0, 0.0)]
+    cases = ((FailedPick([("open", 0, 1, "succeeded"), ("navigate", 1, 31, "failed")]), aside[0], "step_aside"),
+             (FailedPick([("navigate", 1, 9, "succeeded"), ("localize", 9, 10, "failed")]), back, "back_off"))
+    for inner, want, label in cases:
+        goals.clear()
+        p = actions.Parked(None, inner, back, label="back_off",  # type: ignore[arg-type]
+                           failed_park=lambda s: () if actions.reached_station(s) else aside)
+        for t in (0.0, 0.02, 0.04):
+            p.step(SimpleNamespace(t=t))
+        assert goals == [want] and p.status is SkillStatus.FAILED and p.reason.startswith("navigation goal")
+        assert inner.chain.log[-1][0] == label
+
+
 def test_agent_messages_are_told_apart_from_skill_messages():
     from youbotsim.skills.handoff import HandoffGrasped, HandoffOffer, HandoffReleased
 

@@ -59,10 +59,14 @@ Step = tuple[str, Callable[[RobotObservation], Skill | None]]
 
 
 # ============================================================================ per activity
-def pick_skill(ctx: RobotContext, slot: CacheSlot, cell: HandoffCell, part_size: Sequence[float]) -> Skill:
+def pick_skill(ctx: RobotContext, slot: CacheSlot, cell: HandoffCell, part_size: Sequence[float],
+               aside: Sequence[BasePose] = ()) -> Skill:
     """Pick the part of ``slot`` (of box size ``part_size`` [m]) with a grasp that can be
     presented at ``cell``, then back straight out of the station: at the station the base's
-    corners are about 1 cm from the row, so turning there sweeps the parts."""
+    corners are about 1 cm from the row, so turning there sweeps the parts. A pick that never
+    reached its station (the drive there failed: another robot stood in the way) drives to the
+    first reachable of ``aside`` instead, away from the cache's stations, so that two robots
+    kept off each other's stations do not stay there for good."""
     if part_size[0] < 4.0 * ctx.params.handoff_grasp_offset:
         # too short for two grippers side by side (cubes): grasp at the grasp site
         pick = PickFromCache(ctx, slot)
@@ -70,13 +74,27 @@ def pick_skill(ctx: RobotContext, slot: CacheSlot, cell: HandoffCell, part_size:
         p_grasp, flip = giver_grasp_plan(ctx, slot, cell)
         pick = PickFromCache(ctx, slot, p_part_grasp=p_grasp, flip=flip)
     back = backed_off(slot.station, PICK_BACK_OFF)
-    return Parked(ctx, RecoverFailedPick(ctx, pick), back, label="back_off")
+    return Parked(ctx, RecoverFailedPick(ctx, pick), back, label="back_off",
+                  failed_park=lambda inner: () if reached_station(inner) else aside)
 
 
-def cache_busy() -> Skill:
-    """In stock, but every part left is promised to another robot: wait a little before the
-    agent asks again (not a retry every control period)."""
-    return WaitThenFail(CACHE_BUSY_WAIT, "cache busy: every part left is reserved by another robot", Result.CACHE_BUSY)
+def reached_station(skill: Skill) -> bool:
+    """Whether a pick's drive to its station succeeded (from its step log)."""
+    chain = skill.chain
+    return chain is not None and any(lab == "navigate" and st == SkillStatus.SUCCEEDED.value
+                                     for (lab, _t0, _t1, st) in chain.log)
+
+
+def cache_busy(ctx: RobotContext | None = None, aside: Sequence[BasePose] = ()) -> Skill:
+    """In stock, but every part left is promised to another robot or has a robot standing at
+    its station: wait a little before the agent asks again (not a retry every control
+    period). With ``aside`` (the robot stands among the cache's stations), it then drives to
+    the first reachable of those poses, so that it does not keep the stations blocked."""
+    wait = WaitThenFail(CACHE_BUSY_WAIT, "cache busy: every part left is reserved by another robot "
+                        "or has a robot at its station", Result.CACHE_BUSY)
+    if ctx is None or not aside:
+        return wait
+    return Parked(ctx, wait, aside[0], label="step_aside", alternates=aside[1:])
 
 
 def give_skill(ctx: RobotContext, giver: HandoffGiver, park: BasePose, alternates: Sequence[BasePose]) -> Skill:
@@ -542,16 +560,21 @@ class Parked(Skill):
     outcome. An idle delivery robot left at a giver station would block the next one; one
     leaving a pick station must back out before it turns. If ``park`` stays blocked, it tries
     ``alternates`` in turn (a robot stuck next to a giver station blocks the others queueing
-    there). ``chain`` is the inner skill's chain, with a ``label`` step appended to its log."""
+    there). ``failed_park``, given the inner skill when it failed, may name other poses to
+    park at instead (the first, then the rest in turn; none: ``park`` as usual), with the
+    step labelled ``step_aside``. ``chain`` is the inner skill's chain, with the park step
+    appended to its log."""
 
     def __init__(self, ctx: RobotContext, inner: Skill, park: BasePose, label: str = "park",
-                 alternates: Sequence[BasePose] = ()) -> None:
+                 alternates: Sequence[BasePose] = (),
+                 failed_park: Callable[[Skill], Sequence[BasePose]] | None = None) -> None:
         super().__init__()
         self.ctx = ctx
         self.inner = inner
         self.park_pose = park
         self.label = label
         self.alternates = list(alternates)
+        self.failed_park = failed_park
         self.chain = inner.chain
         self._park: Navigate | None = None
         self._t_park = 0.0
@@ -566,6 +589,10 @@ class Parked(Skill):
             cmd = self.inner.step(obs, inbox)
             if not self.inner.done:
                 return cmd
+            if self.failed_park is not None and self.inner.status != SkillStatus.SUCCEEDED:
+                instead = list(self.failed_park(self.inner))
+                if instead:
+                    self.park_pose, self.alternates, self.label = instead[0], instead[1:], "step_aside"
             self._park = Navigate(self.ctx, NavGoal(self.park_pose))
             self._t_park = obs.t
             return cmd

@@ -19,8 +19,11 @@ from youbotsim.physics.scene import CacheSlot, TeamScene
 from youbotsim.team.protocol import CACHE
 
 #: a cache slot is not handed out while another robot stands or heads within this of its
-#: station [m] (two robot disks plus a margin)
+#: station [m] (two robot disks plus a margin), if any other slot is free ...
 CROWDED = 1.0
+#: ... and never while another robot stands within two robot radii plus this of it: the
+#: navigator's goal would lie in that robot's disk (its lethal margin, 0.05 m, plus 0.05 m)
+BLOCKED_MARGIN = 0.1
 
 
 class CacheKeeper:
@@ -38,6 +41,13 @@ class CacheKeeper:
         self.full: dict[str, bool] = {s.part_name: True for s in scene.cache.slots}
         self.reserved: dict[str, CacheSlot] = {}  # robot -> slot it is heading to
         self._contents: dict[str, str] = {}  # slot -> label of the part put back into it
+        #: a station closer than this to another robot's centre lies in its disk [m]
+        self.blocked_within = 2.0 * scene.robot_geometry.radius + BLOCKED_MARGIN
+
+    def _blocked(self, s: CacheSlot, others: Sequence[Sequence[float]]) -> bool:
+        """Another robot stands (at the asking robot's latest fix of it) where a robot at
+        ``s``'s station would overlap it: a goal there cannot be reached until it leaves."""
+        return any(math.hypot(s.station[0] - o[0], s.station[1] - o[1]) < self.blocked_within for o in others)
 
     def remaining(self, part_type: str) -> int:
         """Parts of ``part_type`` still physically in the cache."""
@@ -60,12 +70,17 @@ class CacheKeeper:
     ) -> CacheSlot | None:
         """Choose (and hold for ``robot``) a full slot of ``part_type``: away from slots other
         robots are heading to and from where the other robots stand (``others``: their (x, y)
-        as the asking robot saw them [m]), the nearest to ``near`` (x, y) [m] among those."""
+        as the asking robot saw them [m]), the nearest to ``near`` (x, y) [m] among those.
+        ``None`` if every full slot is held for another robot or has a robot standing at its
+        station (:meth:`_blocked`): the robot asks again later (the slot held for it is kept
+        only while nobody stands there)."""
         mine = self.reserved.get(robot)
-        if mine is not None and mine.type_name == part_type and self.full[mine.part_name]:
+        if (mine is not None and mine.type_name == part_type and self.full[mine.part_name]
+                and not self._blocked(mine, others)):
             return mine
         taken = {s.part_name for r, s in self.reserved.items() if r != robot}
-        free = [s for s in self.slots.get(part_type, ()) if self.full[s.part_name] and s.part_name not in taken]
+        free = [s for s in self.slots.get(part_type, ()) if self.full[s.part_name] and s.part_name not in taken
+                and not self._blocked(s, others)]
         if not free:
             self.reserved.pop(robot, None)
             return None
@@ -103,12 +118,15 @@ class CacheKeeper:
         others: Sequence[Sequence[float]] = (),
     ) -> CacheSlot | None:
         """Choose (and hold for ``robot``) an empty slot of ``part_type`` to put a part back
-        into, as :meth:`reserve` chooses a full one; ``None`` if every slot is full or held."""
+        into, as :meth:`reserve` chooses a full one; ``None`` if every slot is full, held or
+        blocked by a robot standing at its station."""
         mine = self.reserved.get(robot)
-        if mine is not None and mine.type_name == part_type and not self.full[mine.part_name]:
+        if (mine is not None and mine.type_name == part_type and not self.full[mine.part_name]
+                and not self._blocked(mine, others)):
             return mine
         taken = {s.part_name for r, s in self.reserved.items() if r != robot}
-        free = [s for s in self.slots.get(part_type, ()) if not self.full[s.part_name] and s.part_name not in taken]
+        free = [s for s in self.slots.get(part_type, ()) if not self.full[s.part_name] and s.part_name not in taken
+                and not self._blocked(s, others)]
         if not free:
             self.reserved.pop(robot, None)
             return None
@@ -127,4 +145,4 @@ class CacheKeeper:
             self._contents[slot.part_name] = label
 
 
-__all__ = ["CACHE", "CROWDED", "CacheKeeper"]
+__all__ = ["BLOCKED_MARGIN", "CACHE", "CROWDED", "CacheKeeper"]

@@ -482,7 +482,8 @@ class TeamExecutor:
 
         def then(answer: CacheReply) -> tuple[Skill | None, A.Outcome | None]:
             if answer.result is A.Result.CACHE_BUSY:
-                return actions.cache_busy(), None
+                aside = self._aside_poses(name) if self._among_cache_stations(name) else ()
+                return actions.cache_busy(self.contexts[name], aside), None
             if answer.result is not A.Result.OK:
                 return None, A.Outcome(answer.result, False, answer.result.value.replace("_", " "))
             slot = self._slot_at[answer.slot]
@@ -503,7 +504,25 @@ class TeamExecutor:
         free = self._free_cells(name, target)
         cell = free[0] if free else self.layout.cells[target]
         size = self.blueprint.part_types[slot.type_name].size
-        return actions.pick_skill(self.contexts[name], slot, cell, size)
+        return actions.pick_skill(self.contexts[name], slot, cell, size, aside=self._aside_poses(name))
+
+    def _aside_poses(self, name: str) -> list[BasePose]:
+        """Where delivery robot ``name`` gets out of the way of the cache's stations when it
+        cannot get at its own (:meth:`_wait_poses` at the cell of the assembly robot it last
+        headed for): the site plan keeps waiting poses clear of the cache."""
+        target = self._last_partner.get(name)
+        if target not in self.layout.cells:
+            target = sorted(self.layout.cells)[0]
+        return self._wait_poses(name, target)
+
+    def _among_cache_stations(self, name: str) -> bool:
+        """Whether ``name`` (at its latest fix) stands where it keeps a cache station blocked
+        (:attr:`CacheKeeper.blocked_within` of one)."""
+        xy = self._fix_xy(name)
+        if xy is None:
+            return False
+        r = self.slots.blocked_within
+        return any(math.hypot(s.station[0] - xy[0], s.station[1] - xy[1]) < r for s in self.world.scene.cache.slots)
 
     def _give_skill(self, name: str, act: A.Handoff, now: float) -> Skill:
         """Hand the held part to ``act.partner`` at a free cell, then park at a waiting pose."""

@@ -172,8 +172,9 @@ class CacheEndpoint:
                 return CacheReply(self.name, msg.req, Result.CACHE_FULL)
         else:
             slot = self.slots.reserve(robot, msg.part_type, msg.near, msg.others)
-            if slot is None:
-                return CacheReply(self.name, msg.req, Result.OUT_OF_STOCK)
+            if slot is None:  # in stock, but every part held for others or blocked by a robot
+                busy = self.available.get(msg.part_type, 0) > 0
+                return CacheReply(self.name, msg.req, Result.CACHE_BUSY if busy else Result.OUT_OF_STOCK)
         return CacheReply(self.name, msg.req, Result.OK, slot.part_name, self.slots.contents(slot))
 
     def _take(self, robot: str, msg: CacheTake, out: list[Send]) -> CacheReply:
