@@ -237,3 +237,11 @@ def test_view_of_a_log_without_a_display_is_one_line(logged, monkeypatch: pytest
     assert main(["view", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "display" in err
+
+
+def test_labels_read_part_names_without_the_mjcf_prefix_slash():
+    from youbotsim.viz.replay_video import _cut
+
+    assert _cut("fetch beam from beam_00/ / localize") == "fetch beam from beam_00 / localize"
+    assert _cut("handoff:take youbot2 / close") == "handoff:take youbot2 / close"
+    assert _cut("x" * 60, 48).endswith("...") and len(_cut("x" * 60, 48)) == 48

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -98,7 +99,14 @@ def frame_times(spec: VideoSpec) -> np.ndarray:
     return spec.t_from + np.arange(n) / spec.fps
 
 
+#: a part name's trailing "/" (the MJCF attach prefix) before a space or the end
+_PREFIX_SLASH = re.compile(r"(?<=\S)/(?=\s|$)")
+
+
 def _cut(text: str, n: int = TEXT_MAX) -> str:
+    """``text`` without the MJCF prefix slash of part names (``beam_00/`` reads ``beam_00``),
+    shortened to ``n`` characters."""
+    text = _PREFIX_SLASH.sub("", text)
     return text if len(text) <= n else text[: n - 3] + "..."
 
 
