@@ -246,6 +246,24 @@ def test_ray_executor(tmp_path: Path) -> None:
     assert "boom" in json.loads((tmp_path / "exp" / "trial-01.json").read_text())["failure"]
 
 
+@pytest.mark.slow
+def test_ray_records_are_the_local_ones(tmp_path: Path) -> None:
+    """The same spec through a local Ray instance and through the local pool gives the same
+    record, every key but the wall clock's and the provenance (a trial on the physics)."""
+    ray = pytest.importorskip("ray", reason="ray is not installed (optional: pip install 'ray[default]')")
+    exp = E.load_experiment(E.experiment_path("table1"))
+    spec = E.trial_specs(exp, 1)[0]
+    try:
+        E.run_trials([spec], tmp_path / "ray", executor="ray", progress=False, states=False)
+    finally:
+        ray.shutdown()
+    E.run_trials([spec], tmp_path / "local", jobs=1, progress=False, states=False)
+    recs = [json.loads(next((tmp_path / d).rglob("*.json")).read_text()) for d in ("ray", "local")]
+    for r in recs:
+        r.pop("wall", None), r.pop("provenance", None)
+    assert recs[0]["success"] and recs[0] == recs[1]
+
+
 @pytest.mark.parametrize("extra, field", [("report: sweep\n", "report"),
                                           ("report: outage_sweep\n", "groups")])
 def test_report_key_is_checked(tmp_path: Path, extra: str, field: str) -> None:
