@@ -24,7 +24,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-big", dest="big", action="store_false",
                    help="blueprints: leave out the 40-part structure for 4 + 4 robots")
     p.add_argument("--max-time", dest="max_time", type=float, default=None, metavar="S",
-                   help="blueprints: simulated time limit per trial [s] (default 1800)")
+                   help="blueprints: simulated time limit per trial [s] (default 1800; twice that for the "
+                        "40-part structure; at least 150 s per part per assembly robot)")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -8,6 +8,7 @@
    generator seed, so every kind appears) and a team of 1-3 assembly and 1-3 delivery robots
    for each; the files go to ``DIR/blueprints/`` (kept: a failure can be rerun from its file).
    With ``big``, one more: a structure of :data:`BIG_OPTIONS` (40 cubes) for 4 + 4 robots.
+   Each trial's simulated time limit grows with its work (:func:`time_limit`).
 2. :func:`~youbotsim.experiments.pool.run_trials` runs them (one record per trial in
    ``DIR/records/sweep-blueprints/``, written atomically as each finishes; a rerun skips the
    trials that have a record; progress bar).
@@ -40,8 +41,23 @@ BIG_KIND = "wall"
 BIG_TEAM = (4, 4)
 #: simulated time limit of a sweep trial [s] (the stall watchdog ends a stuck one sooner) ...
 MAX_TIME = 1800.0
-#: ... and of the large structure, times this (its robots share few stations)
+#: ... and of the large structure, times this (its robots share few stations) ...
 BIG_TIME_FACTOR = 2.0
+#: ... or, if more, this much per part an assembly robot has to place [s]: the limit only
+#: bounds a slow trial (a stuck one is ended by the watchdog), so it grows with the work. At
+#: the calibrated speeds one assembly robot places a part every 80-100 s (the 26-part site of
+#: the session-6 sweep for 1 + 3: one every 83 s, the robot 97 % busy, 21 placed at 1800 s)
+SECONDS_PER_PART = 150.0
+
+
+def time_limit(max_time: float | None, n_parts: int, n_assembly: int, big: bool = False) -> float | None:
+    """A sweep trial's simulated time limit [s]: ``max_time`` (times :data:`BIG_TIME_FACTOR`
+    for the large structure) or :data:`SECONDS_PER_PART` per part per assembly robot, the
+    larger; ``None`` (no limit) stays ``None``."""
+    if max_time is None:
+        return None
+    floor = max_time * BIG_TIME_FACTOR if big else max_time
+    return max(floor, SECONDS_PER_PART * n_parts / max(1, n_assembly))
 #: words of a failure reason that mark a planning failure (the rest are physical or time)
 PLANNING_MARKERS = ("obstacle", "no path", "unreachable", "no candidate", "no free", "no station", "cannot be placed")
 
@@ -72,9 +88,9 @@ def blueprint_specs(count: int, seed: int, out: str | os.PathLike[str], calibrat
         jobs.append((f"big-{BIG_KIND}", BIG_KIND, int(seed), dict(BIG_OPTIONS), *BIG_TEAM))
     specs = []
     for i, (tid, kind, gseed, options, n_a, n_d) in enumerate(jobs):
-        limit = max_time * BIG_TIME_FACTOR if max_time is not None and tid.startswith("big-") else max_time
         command = f"youbotsim generate {kind} --seed {gseed}" + "".join(f" --{k} {v}" for k, v in options.items())
         path, n_parts, description = _blueprint_file(folder / f"{tid}.yaml", tid, kind, gseed, options, command)
+        limit = time_limit(max_time, n_parts, n_a, big=tid.startswith("big-"))
         specs.append(TrialSpec(
             experiment=EXPERIMENT, trial=tid, blueprint=str(path.resolve()), n_assembly=n_a, n_delivery=n_d,
             seed=int(seed) + i, overrides=tuple(calibration), group=kind, index=i, max_time=limit,
