@@ -200,6 +200,26 @@ def test_keep_clear_drops_stations_near_other_robots(robot: ReachRobot) -> None:
     assert all(math.hypot(c.station[0] - s[0], c.station[1] - s[1]) >= 2 * robot.radius + 0.1 for c in fewer)
 
 
+def test_a_candidate_whose_approach_crowds_another_robot_goes_last(robot: ReachRobot) -> None:
+    """A station clear of another robot's home whose approach pose is not (the robot waiting
+    there would block the drive in) is kept but ranked after the candidates whose drive points
+    all keep clear (the 42-cube wall's 60 s blocked approaches, session 6)."""
+    from youbotsim.motion.planar import backed_off
+    from youbotsim.site.reach import PLACE_APPROACH
+
+    bp = load_blueprint(FIXTURES / "one_beam.yaml")
+    cands = placement_candidates(bp, "beam", robot)
+    first = cands[0]
+    clear = 2 * robot.radius + 0.1
+    behind = backed_off(first.station, clear + 0.01)  # clear of the station, not of its approach
+    approach = first.approach or backed_off(first.station, PLACE_APPROACH)
+    assert math.dist(approach[:2], behind[:2]) < clear
+    ranked = placement_candidates(bp, "beam", robot, keep_clear=[behind[:2]])
+    stations = [c.station for c in ranked]
+    assert first.station in stations and stations[0] != first.station
+    assert math.hypot(ranked[0].station[0] - behind[0], ranked[0].station[1] - behind[1]) >= clear
+
+
 @pytest.mark.parametrize("path,na,nd", CASES[:8], ids=lambda v: getattr(v, "stem", str(v)))
 def test_every_part_of_the_cases_is_reachable(path: Path, na: int, nd: int, robot: ReachRobot) -> None:
     assert check_reach(load_blueprint(path), robot) == []

@@ -377,7 +377,9 @@ def placement_candidates(
             may leave, :func:`held_grasps`).
         keep_clear: (x, y) of other robots' stations [m] ...
         keep_clear_distance: ... from which a station keeps this far [m] (default: two robot
-            radii plus 0.1 m).
+            radii plus 0.1 m); a candidate whose approach or retreat pose comes closer is
+            kept, ranked after every one whose drive points all keep clear (a robot waiting
+            at such a station would block the drive in or out).
         geometry: the blueprint's :class:`SiteGeometry` (computed if not given).
 
     Raises:
@@ -403,7 +405,13 @@ def placement_candidates(
                 continue
             seen.add(key)
             out.append(Candidate(part_id, plan, cost, g, approach, retreat))
-    out.sort(key=lambda c: (c.cost, c.plan.high))
+    backs = (PLACE_APPROACH, robot.params.retreat_distance)
+
+    def crowded(c: Candidate) -> bool:
+        pts = [c.approach or backed_off(c.station, backs[0]), c.retreat or backed_off(c.station, backs[1])]
+        return any(math.hypot(q[0] - k[0], q[1] - k[1]) < clear for q in pts for k in keep_clear)
+
+    out.sort(key=lambda c: (crowded(c), c.cost, c.plan.high))
     return out
 
 
