@@ -128,13 +128,17 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
     model: list[mujoco.MjModel] = []
     next_snap = [1.0]
     awake = {"periods": 0, "nv": 0, "robots": 0.0}
+    trees: list[list[int]] = []  # the robots' tree ids, looked up once (not per period)
 
     def on_step(ex: Any) -> None:
         w = ex.world
         d = w.data
+        if not trees:
+            trees.append(robot_trees(w))
         awake["periods"] += 1
         awake["nv"] += d.nv_awake
-        awake["robots"] += sum(int(d.tree_awake[t]) for t in robot_trees(w))
+        tree_awake = d.tree_awake
+        awake["robots"] += sum(int(tree_awake[t]) for t in trees[0])
         if w.t >= next_snap[0]:
             next_snap[0] += args.snapshot_period
             snapshots.append(copy.copy(w.data))

@@ -236,6 +236,7 @@ class Localization:
         self._t_first = float(t_first)
         self._k_next = 0
         self.n_captures = 0  #: number of captures taken so far (frames, not per robot)
+        self._next_arrival = math.inf  #: earliest arrival of a pending fix [s]
 
     @property
     def robots(self) -> tuple[str, ...]:
@@ -286,8 +287,16 @@ class Localization:
                 delay += float(self._rng.exponential(cfg.latency_jitter_s))
             lost = cfg.dropout_probability > 0.0 and self._rng.random() < cfg.dropout_probability
             if not lost:
-                self._channels[name].pending.append(Fix(name, float(t), float(t) + delay, base, arm))
+                fix = Fix(name, float(t), float(t) + delay, base, arm)
+                self._channels[name].pending.append(fix)
+                if fix.arrival < self._next_arrival:
+                    self._next_arrival = fix.arrival
         return True
+
+    def next_arrival(self) -> float:
+        """Simulated time [s] at which the earliest pending fix is delivered (inf: none
+        pending): before it, :meth:`latest` and :meth:`latest_all` return what they last did."""
+        return self._next_arrival
 
     def _noisy(self, pose: Pose, z: FloatArray) -> Pose:
         """``pose`` with noise from six standard normal draws ``z`` (position, then rotation
@@ -322,7 +331,10 @@ class Localization:
                         channel.latest = fix
                 else:
                     keep.append(fix)
-            channel.pending = keep
+            if len(keep) != len(channel.pending):
+                channel.pending = keep
+                self._next_arrival = min((f.arrival for c in self._channels.values() for f in c.pending),
+                                         default=math.inf)
         return channel.latest
 
     def latest_all(self, t: float) -> dict[str, Fix]:

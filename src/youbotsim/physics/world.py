@@ -54,11 +54,12 @@ class _Sleeper:
     """A robot whose tree may sleep: its actuators, the dof nudged awake, its quiet time."""
 
     name: str
-    act: NDArray[np.intp]
+    act: list[int]  #: its actuator ids
     dof: int
     quiet_needed: int  #: control periods with unchanged controls before it may sleep
-    last: FloatArray  #: its controls at the last change
+    last: list[float]  #: its controls at the last change
     quiet_periods: int = 0
+    nudged: bool = False  #: its dof holds the nudge now
 
 
 @dataclass(frozen=True)
@@ -240,6 +241,10 @@ class World:
         self._arm_index = {
             r.name: (_as_slice(r.arm_qpos.tolist()), _as_slice(r.arm_dof.tolist())) for r in self._robots
         }
+        #: per robot: (arm qpos index, arm dof index, finger qpos a, finger qpos b) for observe
+        self._obs_index = {
+            r.name: (*self._arm_index[r.name], int(r.finger_qpos[0]), int(r.finger_qpos[1])) for r in self._robots
+        }
         self._fixes: dict[str, Fix] = {}
         self._fixes_t = math.nan
         #: per robot: the other robots' newest fixes (read-only; rebuilt when a fix arrives)
@@ -299,32 +304,26 @@ class World:
 
     def observe(self, robot: str) -> RobotObservation:
         """The observation of ``robot`` at the current time."""
-        r = self._by_name[robot]
-        qpos, qvel = self._qpos, self._qvel
         t = float(self.data.time)
         if self._fixes_t != t:  # every robot's newest fix, once per instant
-            fixes = self.localization.latest_all(t)
-            old = self._fixes
-            if len(fixes) != len(old) or any(fixes.get(n) is not f for n, f in old.items()):
-                self._fixes = fixes  # a new fix arrived (10 Hz): the others' views change
-                self._others_of = {}
+            # (before the earliest pending fix arrives, the newest fixes are the same ones)
+            if t >= self.localization.next_arrival():
+                fixes = self.localization.latest_all(t)
+                old = self._fixes
+                if len(fixes) != len(old) or any(fixes.get(n) is not f for n, f in old.items()):
+                    self._fixes = fixes  # a new fix arrived (10 Hz): the others' views change
+                    self._others_of = {}
             self._fixes_t = t
         fixes = self._fixes
         others = self._others_of.get(robot)
         if others is None:
             others = MappingProxyType({n: f for n, f in fixes.items() if n != robot})
             self._others_of[robot] = others
-        idx = self._arm_index[robot]
-        fa, fb = r.finger_qpos
-        return RobotObservation(
-            robot=robot,
-            t=t,
-            q_arm=qpos[idx[0]].copy(),  # copies: the observation must not change with the state
-            qd_arm=qvel[idx[1]].copy(),
-            finger_opening=float(qpos[fa] + qpos[fb]),
-            fix=fixes.get(robot),
-            others=others,
-        )
+        q_idx, qd_idx, fa, fb = self._obs_index[robot]
+        qpos = self._qpos
+        # copies: the observation must not change with the state
+        return RobotObservation(robot, t, qpos[q_idx].copy(), self._qvel[qd_idx].copy(),
+                                float(qpos[fa] + qpos[fb]), fixes.get(robot), others)
 
     def apply(self, robot: str, cmd: RobotCommand) -> None:
         """Set the actuators of ``robot`` from ``cmd`` (ignored for a dead robot)."""
@@ -393,8 +392,9 @@ class World:
             tree = int(m.body_treeid[_id(m, mujoco.mjtObj.mjOBJ_BODY, r.prefix + C.ROBOT_ROOT_BODY)])
             if m.tree_sleep_policy[tree] != int(mujoco.mjtSleepPolicy.mjSLEEP_ALLOWED):
                 continue
-            act = np.concatenate([r.base_ctrl, r.arm_ctrl, [r.gripper_ctrl]]).astype(np.intp)
-            out.append(_Sleeper(r.name, act, int(r.base_dof[0]), quiet, self._ctrl[act].copy()))
+            act = [int(a) for a in (*r.base_ctrl, *r.arm_ctrl, r.gripper_ctrl)]
+            ctrl = self._ctrl.tolist()
+            out.append(_Sleeper(r.name, act, int(r.base_dof[0]), quiet, [ctrl[a] for a in act]))
         return out
 
     def _hold_commanded_awake(self) -> None:
@@ -402,14 +402,17 @@ class World:
         (if asleep) when they change: MuJoCo wakes, and keeps awake, a tree with a nonzero
         applied force (``mj_wake``), and a change of ``ctrl`` alone wakes nothing. The force,
         1e-300 N on the base's x slide, is far below anything the solver can resolve."""
-        ctrl, qfrc = self._ctrl, self.data.qfrc_applied
+        ctrl, qfrc = self._ctrl.tolist(), self.data.qfrc_applied
         for s in self._sleepers:
-            c = ctrl[s.act]
-            if not np.array_equal(c, s.last):
+            c = [ctrl[a] for a in s.act]  # floats: == as np.array_equal (no NaN in ctrl)
+            if c != s.last:
                 s.last, s.quiet_periods = c, 0
             elif s.quiet_periods < s.quiet_needed:
                 s.quiet_periods += 1
-            qfrc[s.dof] = _NUDGE if s.quiet_periods < s.quiet_needed else 0.0
+            nudge = s.quiet_periods < s.quiet_needed
+            if nudge or s.nudged:  # writes only what changes (nothing else writes it)
+                qfrc[s.dof] = _NUDGE if nudge else 0.0
+                s.nudged = nudge
 
     def inbox(self, robot: str) -> list[Envelope]:
         """Take the messages delivered to ``robot`` so far (each message is returned once)."""

@@ -233,39 +233,63 @@ def _astar(
     hl = h.ravel().tolist()
     s_idx = (start[0] - i0) * ny + (start[1] - j0)
     g_idx = (goal[0] - i0) * ny + (goal[1] - j0)
-    moves = [(-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0),
-             (-1, -1, _SQRT2), (-1, 1, _SQRT2), (1, -1, _SQRT2), (1, 1, _SQRT2)]
-    g_cost = {s_idx: 0.0}
-    parent = {s_idx: -1}
-    closed = set()
+    # Flat arrays instead of dicts and sets; the neighbours of a cell are tried without a
+    # loop over move tuples. The heap holds (f, g, cell) tuples, so the order of expansion
+    # (and so the path) depends only on the costs, not on the order of the pushes.
+    n = nx * ny
+    g_cost = [math.inf] * n
+    g_cost[s_idx] = 0.0
+    parent = [-1] * n
+    closed = bytearray(n)
+    k_o = 1.0 * res * 0.5  # step * res * 0.5 of an orthogonal move (the edge model below)
+    k_d = _SQRT2 * res * 0.5  # and of a diagonal one
+    last_i, last_j = nx - 1, ny - 1
+    pop, push = heapq.heappop, heapq.heappush
     heap = [(hl[s_idx], 0.0, s_idx)]
     expansions = 0
     while heap:
-        _, g, idx = heapq.heappop(heap)
-        if idx in closed:
+        _, g, idx = pop(heap)
+        if closed[idx]:
             continue
-        closed.add(idx)
+        closed[idx] = 1
         if idx == g_idx:
             break
         expansions += 1
         if expansions > max_expansions:
             raise PlanningError(f"path planning gave up after {expansions} expansions")
         i, j = divmod(idx, ny)
-        for di, dj, step in moves:
-            ni, nj = i + di, j + dj
-            if ni < 0 or nj < 0 or ni >= nx or nj >= ny:
+        up, down = idx - ny, idx + ny
+        ok_n = i > 0 and ok[up]
+        ok_s = i < last_i and ok[down]
+        ok_w = j > 0 and ok[idx - 1]
+        ok_e = j < last_j and ok[idx + 1]
+        cand = []
+        if ok_n:
+            cand.append((up, k_o))
+            if ok_w and ok[up - 1]:  # diagonals only past two free orthogonal cells
+                cand.append((up - 1, k_d))
+            if ok_e and ok[up + 1]:
+                cand.append((up + 1, k_d))
+        if ok_s:
+            cand.append((down, k_o))
+            if ok_w and ok[down - 1]:
+                cand.append((down - 1, k_d))
+            if ok_e and ok[down + 1]:
+                cand.append((down + 1, k_d))
+        if ok_w:
+            cand.append((idx - 1, k_o))
+        if ok_e:
+            cand.append((idx + 1, k_o))
+        sci = sc[idx]
+        for nidx, k in cand:
+            if closed[nidx]:
                 continue
-            nidx = ni * ny + nj
-            if not ok[nidx] or nidx in closed:
-                continue
-            if di and dj and not (ok[i * ny + nj] and ok[ni * ny + j]):
-                continue  # no corner cutting
-            ng = g + step * res * 0.5 * (sc[idx] + sc[nidx])
-            if ng < g_cost.get(nidx, math.inf):
+            ng = g + k * (sci + sc[nidx])
+            if ng < g_cost[nidx]:
                 g_cost[nidx] = ng
                 parent[nidx] = idx
-                heapq.heappush(heap, (ng + hl[nidx], ng, nidx))
-    if g_idx not in closed:
+                push(heap, (ng + hl[nidx], ng, nidx))
+    if not closed[g_idx]:
         return None, math.inf, expansions
     chain = []
     idx = g_idx
