@@ -132,6 +132,10 @@ def team_cost_map(scene: TeamScene, blueprint: Blueprint, margin: float = COST_M
     return cm
 
 
+#: the command of a robot that does nothing this period (base stopped, arm and gripper held)
+_STILL = RobotCommand()
+
+
 class TeamExecutor:
     """Runs the agents' activities as skills on the world's robots (see the module doc).
 
@@ -293,8 +297,30 @@ class TeamExecutor:
             self._cache_send(self.cache.receive(env.sender, env.msg, now))
         if now >= self.cache.next_wakeup():
             self._cache_send(self.cache.tick(now))
-        controllers = {n: self._controller(n) for n in self.alive()}
-        self.world.tick(controllers)
+        # World.tick for the robots alive, except that a robot with nothing to do this period
+        # (:meth:`_idle`) is not observed and holds still: what its step would have returned
+        world = self.world
+        commands: dict[str, RobotCommand] = {}
+        for name in self.alive():
+            if world.is_dead(name):
+                continue
+            inbox = world.inbox(name)
+            if not inbox and self._idle(name, now):
+                commands[name] = _STILL
+            else:
+                commands[name] = self._robot_step(name, world.observe(name), inbox)
+        world.step(commands)
+        world.record_collisions()
+
+    def _idle(self, name: str, now: float) -> bool:
+        """Whether ``name``'s step at ``now`` [s], given an empty inbox, would only return
+        :data:`_STILL`: no timer of its agent or its cache dialog is due, and it runs no
+        activity or one that still waits for the cache's answer. Its observation is then not
+        needed (an agent reads its own observation only within its own step)."""
+        if now >= self.clients[name].next_wakeup() or now >= self.agents[name].next_wakeup():
+            return False
+        run = self.running.get(name)
+        return run is None or (run.ask is not None and not self.clients[name].has_answer(run.ask[0]))
 
     # ------------------------------------------------------------ per robot, per period
     def _controller(self, name: str) -> Callable[[RobotObservation, Sequence[Envelope]], RobotCommand]:
@@ -304,6 +330,8 @@ class TeamExecutor:
         return ctrl
 
     def _robot_step(self, name: str, obs: RobotObservation, inbox: Sequence[Envelope]) -> RobotCommand:
+        """One control period of robot ``name``: its mail, its agent's and cache dialog's
+        timers, and a step of the activity it runs; the command for its motors."""
         agent = self.agents[name]
         self._obs[name] = obs
         now = obs.t

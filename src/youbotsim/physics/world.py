@@ -438,7 +438,7 @@ class World:
                 continue
             commands[name] = ctrl(self.observe(name), self.inbox(name))
         self.step(commands)
-        self._record_collisions()
+        self.record_collisions()
         return commands
 
     def set_grip_force(self, robot: str, grip_force: float) -> None:
@@ -518,7 +518,9 @@ class World:
                 owner[g] = roots[b]
         return owner
 
-    def _record_collisions(self) -> None:
+    def record_collisions(self) -> None:
+        """Add the robot-robot contact episodes that began at this instant to
+        :attr:`robot_collisions` (:meth:`tick` does it after every period)."""
         d = self.data
         now: set[tuple[str, str]] = set()
         n = d.ncon

@@ -35,7 +35,8 @@ import abc
 import enum
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from types import MappingProxyType
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -252,9 +253,14 @@ class Navigate(Skill):
         # the other robots as obstacles, rebuilt only when a new fix of one arrives (10 Hz)
         self._others_fixes: tuple[Fix, ...] = ()
         self._others: list[Obstacle] = []
+        self._others_of: Mapping[str, Fix] | None = None  #: the mapping they were built from
 
     def _obstacles(self, obs: RobotObservation) -> list[Obstacle]:
-        fixes = tuple(obs.others.values())
+        others = obs.others
+        if others is self._others_of and type(others) is MappingProxyType:
+            return self._others  # the world's read-only view, unchanged until a fix arrives
+        self._others_of = others
+        fixes = tuple(others.values())
         if len(fixes) != len(self._others_fixes) or any(
                 a is not b for a, b in zip(fixes, self._others_fixes)):
             self._others_fixes = fixes
@@ -328,7 +334,7 @@ class MoveArm(Skill):
             elif t > self.trajectory.t_end + self.ctx.params.arm_settle_timeout:
                 self.fail(t, f"arm did not reach its target (error {err:.3f} rad)", Result.BLOCKED)
         ctrl = q + self.ctx.feedforward * qd
-        return RobotCommand(arm_q=tuple(float(v) for v in ctrl))
+        return RobotCommand(arm_q=tuple(ctrl.tolist()))
 
 
 class Gripper(Skill):

@@ -276,6 +276,10 @@ class CacheClient:
         """The answer to ``req`` if it came (collected: it is forgotten)."""
         return self._answers.pop(req, None)
 
+    def has_answer(self, req: int) -> bool:
+        """Whether the answer to ``req`` came (without collecting it)."""
+        return req in self._answers
+
     def forget(self, req: int) -> None:
         """Stop waiting for ``req`` (the activity it served ended)."""
         self._answers.pop(req, None)
@@ -291,7 +295,9 @@ class CacheClient:
 
     def next_wakeup(self) -> float:
         """When the next re-send is due (inf: none pending)."""
-        return min((t for _m, t in self._pending.values()), default=math.inf)
+        if not self._pending:
+            return math.inf
+        return min(t for _m, t in self._pending.values())
 
 
 __all__ = ["CacheClient", "CacheEndpoint", "RESEND", "SlotBook"]
