@@ -131,6 +131,12 @@ class Segment:
         p, v, a = self._trajectory.at_time(tau)
         return np.asarray(p, dtype=float), np.asarray(v, dtype=float), np.asarray(a, dtype=float)
 
+    def velocity(self, t: float) -> list[float]:
+        """Velocity at simulated time ``t`` [s]: :meth:`sample`'s ``v`` as floats, without
+        building arrays."""
+        tau = min(max(float(t) - self.t_start, 0.0), self.duration)
+        return self._trajectory.at_time(tau)[1]
+
     def first_position(self, t: float) -> float:
         """Position of the first DOF at simulated time ``t`` [s]: :meth:`sample`'s ``p[0]``
         without building arrays."""
@@ -416,6 +422,12 @@ class _BaseLeg:
         acc = np.array([u[0] * a[0], u[1] * a[0], a[1]])
         return pose, vel, acc
 
+    def velocity(self, t: float) -> tuple[float, float, float]:
+        """:meth:`sample`'s velocity as floats (the same products)."""
+        v = self.segment.velocity(t)
+        u = self.unit
+        return float(u[0] * v[0]), float(u[1] * v[0]), float(v[1])
+
 
 class BaseTrajectory:
     """A chain of straight base legs on the simulation clock, in the world frame.
@@ -470,6 +482,13 @@ class BaseTrajectory:
         if not self._legs:
             out[:] = self._pose_start[:2]
         return out
+
+    def velocity(self, t: float) -> tuple[float, float, float]:
+        """:meth:`sample`'s world-frame velocity at simulated time ``t`` [s], as floats."""
+        for leg in self._legs:
+            if t <= leg.segment.t_end:
+                return leg.velocity(t)
+        return (0.0, 0.0, 0.0)
 
     def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Reference pose, world-frame velocity and acceleration at simulated time ``t`` [s]."""

@@ -302,14 +302,33 @@ class Localization:
         """``pose`` with noise from six standard normal draws ``z`` (position, then rotation
         vector)."""
         cfg = self.config
-        p = np.asarray(pose.position, dtype=float)
-        dp = z[0:3] * cfg.position_noise_m
+        # the arithmetic of ``p + z[0:3] * noise`` and of quat_from_rotvec and
+        # _quat_multiply_floats, on floats (the same operations in the same order, so the
+        # same bits); the norms stay numpy dots, as they were
+        pn = cfg.position_noise_m
+        zx, zy, zz = z[0:3].tolist()
+        px, py, pz = pose.position
+        position = (px + zx * pn, py + zy * pn, pz + zz * pn)
         dr = z[3:6] * cfg.orientation_noise_rad
-        qn = _quat_multiply_floats(quat_from_rotvec(dr), pose.quaternion)
+        angle = math.sqrt(dr.dot(dr))
+        if angle < 1e-12:
+            q1 = quat_from_rotvec(dr).tolist()
+        else:
+            s = math.sin(0.5 * angle) / angle
+            rx, ry, rz = dr.tolist()
+            q1 = [math.cos(0.5 * angle), s * rx, s * ry, s * rz]
+        w1, x1, y1, z1 = q1
+        w2, x2, y2, z2 = pose.quaternion
+        qn = np.array([
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ])
         qn /= math.sqrt(qn.dot(qn))  # np.linalg.norm(qn): the same sqrt of the same dot
         if qn[0] < 0.0:
             qn = -qn
-        return Pose(tuple((p + dp).tolist()), tuple(qn.tolist()))  # type: ignore[arg-type]
+        return Pose(position, tuple(qn.tolist()))  # type: ignore[arg-type]
 
     def latest(self, robot: str, t: float) -> Fix | None:
         """The newest fix of ``robot`` delivered by simulated time ``t`` [s], or ``None``.

@@ -182,12 +182,16 @@ def _site_pose(data: mujoco.MjData, site: int) -> Pose:
     return _site_pose_of(data.site_xpos, data.site_xmat, site)
 
 
-def _site_pose_of(site_xpos: FloatArray, site_xmat: FloatArray, site: int) -> Pose:
-    q = np.empty(4)
+def _site_pose_of(site_xpos: FloatArray, site_xmat: FloatArray, site: int,
+                  q: FloatArray | None = None) -> Pose:
+    """The world pose of a site (quaternion with w >= 0); ``q``: a scratch array of 4."""
+    if q is None:
+        q = np.empty(4)
     mujoco.mju_mat2Quat(q, site_xmat[site])
-    if q[0] < 0.0:
-        q = -q
-    return Pose(tuple(site_xpos[site].tolist()), tuple(q.tolist()))  # type: ignore[arg-type]
+    w, x, y, z = q.tolist()
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    return Pose(tuple(site_xpos[site].tolist()), (w, x, y, z))  # type: ignore[arg-type]
 
 
 class World:
@@ -272,6 +276,7 @@ class World:
         self._ctrl: FloatArray = self.data.ctrl
         self._warning_number = self.data.warning.number
         self._fatal_counts = tuple((int(k), int(self._warnings0[k])) for k in _FATAL_WARNINGS)
+        self._quat = np.empty(4)  # scratch for the marker quaternions
         self._sleepers = self._robot_sleepers()
         self._robot_tree = {
             r.name: int(self.model.body_treeid[_id(self.model, mujoco.mjtObj.mjOBJ_BODY, r.prefix + C.ROBOT_ROOT_BODY)])
@@ -481,10 +486,10 @@ class World:
 
     # -- ground truth: for the world, the metrics and the tests only ------------------------
     def _truth_markers(self) -> dict[str, MarkerTruth]:
-        xpos, xmat = self.data.site_xpos, self.data.site_xmat
+        xpos, xmat, q = self.data.site_xpos, self.data.site_xmat, self._quat
         return {
-            r.name: MarkerTruth(base=_site_pose_of(xpos, xmat, r.base_marker_site),
-                                arm=_site_pose_of(xpos, xmat, r.arm_marker_site))
+            r.name: MarkerTruth(base=_site_pose_of(xpos, xmat, r.base_marker_site, q),
+                                arm=_site_pose_of(xpos, xmat, r.arm_marker_site, q))
             for r in self._robots
         }
 

@@ -51,20 +51,19 @@ class TrajectoryTracker:
         # the reference at the newest fix's capture time: the same for every control period
         # until the next fix (10 Hz fixes, 50 Hz control)
         self._ref_stamp: float | None = None
-        self._ref_at_stamp: FloatArray | None = None
+        self._ref_at_stamp: list[float] | None = None
 
     def command(self, t: float, base_pose: ArrayLike | None, stamp: float | None) -> FloatArray:
         """Velocity command at time ``t`` [s] given the base fix ``base_pose`` (x, y, yaw) of
         capture time ``stamp`` [s] (``None``: feed-forward only)."""
-        _, v_ref, _ = self.trajectory.sample(t)
-        v = v_ref.copy()
+        vx, vy, wz = self.trajectory.velocity(t)
         if base_pose is not None and stamp is not None:
             if stamp != self._ref_stamp or self._ref_at_stamp is None:
-                self._ref_at_stamp = self.trajectory.sample(stamp)[0]
+                self._ref_at_stamp = self.trajectory.sample(stamp)[0].tolist()
                 self._ref_stamp = stamp
-            p_ref = self._ref_at_stamp
-            pose = np.asarray(base_pose, dtype=float)
-            v[0] += self.params.position_gain * (p_ref[0] - pose[0])
-            v[1] += self.params.position_gain * (p_ref[1] - pose[1])
-            v[2] += self.params.yaw_gain * wrap_angle(p_ref[2] - pose[2])
-        return saturate_velocity(v, self.limits)
+            rx, ry, ryaw = self._ref_at_stamp
+            pose = np.asarray(base_pose, dtype=float).tolist()
+            vx += self.params.position_gain * (rx - pose[0])
+            vy += self.params.position_gain * (ry - pose[1])
+            wz += self.params.yaw_gain * wrap_angle(ryaw - pose[2])
+        return saturate_velocity((vx, vy, wz), self.limits)

@@ -23,9 +23,21 @@ FloatArray = NDArray[np.float64]
 
 def world_to_body_velocity(v_world: ArrayLike, yaw: float) -> FloatArray:
     """Rotate a world-frame planar velocity (vx, vy, wz) into the base frame of heading ``yaw``."""
-    v = np.asarray(v_world, dtype=float)
+    vx, vy, wz = _floats3(v_world)
     c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2]])
+    return np.array([c * vx + s * vy, -s * vx + c * vy, wz])
+
+
+def _floats3(v: ArrayLike) -> list[float]:
+    """The three components of ``v`` as Python floats (the same values as ``np.asarray(v,
+    dtype=float)``; scalar float arithmetic on them gives the same bits as numpy's)."""
+    if isinstance(v, np.ndarray):
+        out = v.astype(float, copy=False).tolist()
+    else:
+        out = [float(x) for x in v]
+    if len(out) != 3:
+        raise ValueError(f"expected a planar velocity (vx, vy, wz), got {len(out)} values")
+    return out
 
 
 def body_to_world_velocity(v_body: ArrayLike, yaw: float) -> FloatArray:
@@ -38,12 +50,13 @@ def body_to_world_velocity(v_body: ArrayLike, yaw: float) -> FloatArray:
 def saturate_velocity(v_world: ArrayLike, limits: BaseLimits) -> FloatArray:
     """Scale the linear part down to ``max_linear_velocity`` (keeping its direction) and clip
     the yaw rate to ``max_angular_velocity``."""
-    v = np.array(v_world, dtype=float)
-    speed = math.hypot(v[0], v[1])
+    vx, vy, wz = _floats3(v_world)
+    speed = math.hypot(vx, vy)
     if speed > limits.max_linear_velocity:
-        v[:2] *= limits.max_linear_velocity / speed
-    v[2] = min(max(v[2], -limits.max_angular_velocity), limits.max_angular_velocity)
-    return v
+        k = limits.max_linear_velocity / speed
+        vx, vy = vx * k, vy * k
+    wz = min(max(wz, -limits.max_angular_velocity), limits.max_angular_velocity)
+    return np.array([vx, vy, wz])
 
 
 def slew_limit(
@@ -51,18 +64,19 @@ def slew_limit(
 ) -> FloatArray:
     """Limit the change of a velocity command over ``dt`` [s] to the base accelerations
     (times ``factor``): linear change by norm, yaw-rate change by magnitude."""
-    v = np.array(v_new, dtype=float)
-    old = np.asarray(v_old, dtype=float)
+    ox, oy, ow = _floats3(v_old)
     if dt <= 0.0:
-        return old.copy()
-    dv = v[:2] - old[:2]
+        return np.array([ox, oy, ow])
+    vx, vy, wz = _floats3(v_new)
+    dx, dy = vx - ox, vy - oy
     max_dv = limits.max_linear_acceleration * factor * dt
-    n = math.hypot(dv[0], dv[1])
+    n = math.hypot(dx, dy)
     if n > max_dv:
-        v[:2] = old[:2] + dv * (max_dv / n)
+        k = max_dv / n
+        vx, vy = ox + dx * k, oy + dy * k
     max_dw = limits.max_angular_acceleration * factor * dt
-    v[2] = old[2] + min(max(v[2] - old[2], -max_dw), max_dw)
-    return v
+    wz = ow + min(max(wz - ow, -max_dw), max_dw)
+    return np.array([vx, vy, wz])
 
 
 @dataclass
