@@ -25,6 +25,8 @@ Usage::
         [--delivery 2] [--seed 0] [--profile] [--top 25] [--physics timestep=0.004 ...]
     .venv/bin/python experiments/benchmarks/bench_trial.py --rounds 2 \\
         --variant before "timestep=0.002" --variant after ""
+    .venv/bin/python experiments/benchmarks/bench_trial.py --rounds 2 \\
+        --variant main "src=/path/to/main/src" --variant branch "src=src"
 
 ``--physics FIELD=VALUE`` sets a :class:`~youbotsim.physics.options.PhysicsOptions` default for
 the run; ``--variant LABEL SETTINGS`` runs each variant in its own process, ``--rounds`` times
@@ -39,7 +41,10 @@ from __future__ import annotations
 import argparse
 import copy
 import cProfile
+import hashlib
 import io
+import json
+import os
 import pstats
 import sys
 import time
@@ -169,6 +174,10 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
     home = bare_steps_home(args.blueprint, args.assembly + args.delivery, n_steps)
     per_step = bare_steps_replayed(model[0], snapshots, args.replay_steps) if snapshots else float("nan")
     errs = [p["position_error_m"] for p in rec["parts"] if p["position_error_m"] is not None]
+    # the record without its timing and the blueprint's path: equal digests, the same outcome bit for bit
+    same = {k: v for k, v in rec.items() if k != "wall"}
+    same["blueprint"] = {k: v for k, v in rec["blueprint"].items() if k != "file"}
+    digest = hashlib.sha256(json.dumps(same, sort_keys=True).encode()).hexdigest()[:12]
     out = {
         "outcome": "success" if rec["success"] else f"failure: {rec['failure']}",
         "timestep": rec["parameters"]["timestep"], "runtime_s": sim, "sim_total": sim_total,
@@ -180,6 +189,7 @@ def measure(args: argparse.Namespace) -> dict[str, Any]:
         "nv_awake_mean": awake["nv"] / max(1, awake["periods"]),
         "robots_awake_mean": awake["robots"] / max(1, awake["periods"]),
         "utilization": {r["name"]: r["utilization"] for r in rec["robots"]},
+        "record_digest": digest,
     }
     if prof is not None:
         buf = io.StringIO()
@@ -215,13 +225,13 @@ def report(args: argparse.Namespace, f: dict[str, Any], out: Any = sys.stdout) -
               "(mean over control periods)\n")
     out.write("  utilization: " + ", ".join(f"{k} {100 * v:.1f} %" for k, v in f["utilization"].items()) + "\n")
     out.write(f"  handoffs: {f['handoffs']}\n")
+    out.write(f"  record digest (without wall, blueprint path): {f['record_digest']}\n")
     if "profile" in f:
         out.write(f["profile"])
 
 
 def compare(args: argparse.Namespace) -> None:
     """Run each ``--variant`` in its own process, ``--rounds`` times in turn; print a table."""
-    import json
     import subprocess
 
     base = [sys.executable, __file__, "--blueprint", args.blueprint, "--assembly", str(args.assembly),
@@ -229,8 +239,14 @@ def compare(args: argparse.Namespace) -> None:
     runs: dict[str, list[dict[str, Any]]] = {label: [] for label, _ in args.variant}
     for _ in range(args.rounds):
         for label, sets in args.variant:
-            cmd = base + [s for kv in sets.split(",") if kv for s in ("--physics", kv)]
-            p = subprocess.run(cmd, stdout=subprocess.PIPE, text=True, check=True)
+            kvs = [kv for kv in sets.split(",") if kv]
+            # ``src=DIR``: the variant imports youbotsim from DIR (another checkout's src/)
+            src = [kv.split("=", 1)[1] for kv in kvs if kv.startswith("src=")]
+            env = dict(os.environ)
+            if src:
+                env["PYTHONPATH"] = os.pathsep.join([os.path.abspath(src[-1])] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
+            cmd = base + [s for kv in kvs if not kv.startswith("src=") for s in ("--physics", kv)]
+            p = subprocess.run(cmd, stdout=subprocess.PIPE, text=True, check=True, env=env)
             f = json.loads(p.stdout.strip().splitlines()[-1])
             runs[label].append(f)
             sys.stderr.write(f"{label}: RTF {f['sim_total'] / f['cpu']:.1f}x\n")
@@ -243,8 +259,10 @@ def compare(args: argparse.Namespace) -> None:
         ("bare mj_step from the trial's states", lambda f: f"{1e6 * f['per_step_replayed']:.0f} us/step, "
                                                            f"{f['sim_total'] / f['replayed']:.1f}x"),
         ("trial / in-trial physics", lambda f: f"{f['cpu'] / f['physics']:.2f}"),
+        ("overhead (trial - in-trial physics)", lambda f: f"{f['cpu'] - f['physics']:.1f} s"),
         ("awake dof (robots), mean", lambda f: f"{f['nv_awake_mean']:.1f} of {f['nv']} "
                                                f"({f['robots_awake_mean']:.2f})"),
+        ("record digest (without wall, blueprint path)", lambda f: f.get("record_digest", "-")),
     ]
     print("| | " + " | ".join(runs) + " |")
     print("|---" * (len(runs) + 1) + "|")
@@ -265,7 +283,8 @@ def main() -> int:
     ap.add_argument("--physics", action="append", default=[], metavar="FIELD=VALUE",
                     help="a PhysicsOptions default for this run (repeatable), e.g. timestep=0.004")
     ap.add_argument("--variant", nargs=2, action="append", metavar=("LABEL", "FIELD=VALUE,..."),
-                    help="compare variants side by side, each in its own process ('' = defaults)")
+                    help="compare variants side by side, each in its own process ('' = defaults; "
+                         "src=DIR imports youbotsim from DIR, e.g. another checkout's src)")
     ap.add_argument("--rounds", type=int, default=1, help="runs of each --variant, in turn")
     ap.add_argument("--json-out", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -275,8 +294,6 @@ def main() -> int:
     set_physics_defaults(dict(kv.split("=", 1) for kv in args.physics))
     f = measure(args)
     if args.json_out:
-        import json
-
         print(json.dumps(f))
     else:
         report(args, f)

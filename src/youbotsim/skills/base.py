@@ -97,7 +97,7 @@ class Skill(abc.ABC):
 
     @property
     def done(self) -> bool:
-        return self.status != SkillStatus.RUNNING
+        return self.status is not SkillStatus.RUNNING
 
     @property
     def phase(self) -> str:
