@@ -270,7 +270,7 @@ class World:
         self._warnings0 = self.data.warning.number.copy()
         # per-step bookkeeping without per-step allocations: index arrays per robot, and
         # views of the MjData arrays (fixed buffers for the life of ``self.data``)
-        self._arm_act = {r.name: r.arm_ctrl.astype(np.intp) for r in self._robots}
+        self._arm_act = {r.name: _as_slice(r.arm_ctrl.tolist()) for r in self._robots}
         self._qpos: FloatArray = self.data.qpos
         self._qvel: FloatArray = self.data.qvel
         self._ctrl: FloatArray = self.data.ctrl
@@ -344,7 +344,7 @@ class World:
         ctrl[ay] = s * vx + c * vy
         ctrl[az] = wz
         if cmd.arm_q is not None:
-            ctrl[self._arm_act[robot]] = np.asarray(cmd.arm_q, dtype=float)
+            ctrl[self._arm_act[robot]] = cmd.arm_q
         if cmd.gripper_opening is not None:
             ctrl[r.gripper_ctrl] = cmd.gripper_opening
 
@@ -475,13 +475,15 @@ class World:
         # The warning counters are the real check: MuJoCo counts mjWARN_BADQPOS/BADQVEL for
         # a NaN or huge (> mjMAXVAL) state and mjWARN_BADQACC for a bad acceleration (and then
         # resets the state, so the state alone may look fine afterwards).
-        w = self._warning_number
+        w = self._warning_number.tolist()
         for kind, n0 in self._fatal_counts:
             if w[kind] > n0:
                 raise PhysicsError(f"MuJoCo warning {mujoco.mjtWarning(kind).name}", self.t)
         # One sum each is NaN/Inf exactly when an entry is (entries stay below mjMAXVAL = 1e10,
-        # or MuJoCo warns): cheaper than an elementwise isfinite on every control period.
-        if not math.isfinite(float(self._qpos.sum()) + float(self._qvel.sum())):
+        # or MuJoCo warns): cheaper than an elementwise isfinite on every control period
+        # (``np.add.reduce`` is what ``ndarray.sum`` runs, without its Python wrapper).
+        add = np.add.reduce
+        if not math.isfinite(float(add(self._qpos)) + float(add(self._qvel))):
             raise PhysicsError("non-finite state", self.t)
 
     # -- ground truth: for the world, the metrics and the tests only ------------------------

@@ -381,14 +381,22 @@ class Navigator:
         own = self.trajectory.positions(t + taus)
         own += (pose[:2] - own[0])[None, :]
         res = self.cost_map.resolution
+        # the numpy expressions below, element by element on floats (the same operations:
+        # ``np.linalg.norm(axis=1)`` of a pair is the sqrt of the sum of the two squares)
+        own_l = own.tolist()
+        tau_l = taus.tolist()
         for o in others:
-            c = np.asarray(o.center, dtype=float)
-            v = self._velocity_of(o)
-            pred = c[None, :] + taus[:, None] * v[None, :]
-            d = np.linalg.norm(own - pred, axis=1)
+            cx, cy = float(o.center[0]), float(o.center[1])
+            vx, vy = self._velocity_of(o).tolist()
             r = o.radius + self.cost_map.robot_radius + self.params.planner.robot_margin - res
-            if (d < min(r, d[0] - res)).any():
-                return o
+            limit = None
+            for (ox, oy), tau in zip(own_l, tau_l):
+                dx, dy = ox - (cx + tau * vx), oy - (cy + tau * vy)
+                d = math.sqrt(dx * dx + dy * dy)
+                if limit is None:
+                    limit = min(r, d - res)
+                if d < limit:
+                    return o
         return None
 
     def _remaining_path(self, t: float, pose: FloatArray) -> list[FloatArray]:
