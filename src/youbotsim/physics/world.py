@@ -54,7 +54,7 @@ class _Sleeper:
     """A robot whose tree may sleep: its actuators, the dof nudged awake, its quiet time."""
 
     name: str
-    act: list[int]  #: its actuator ids
+    act: slice | list[int]  #: its actuator ids (a slice when consecutive)
     dof: int
     quiet_needed: int  #: control periods with unchanged controls before it may sleep
     last: list[float]  #: its controls at the last change
@@ -397,9 +397,10 @@ class World:
             tree = int(m.body_treeid[_id(m, mujoco.mjtObj.mjOBJ_BODY, r.prefix + C.ROBOT_ROOT_BODY)])
             if m.tree_sleep_policy[tree] != int(mujoco.mjtSleepPolicy.mjSLEEP_ALLOWED):
                 continue
-            act = [int(a) for a in (*r.base_ctrl, *r.arm_ctrl, r.gripper_ctrl)]
+            ids = [int(a) for a in (*r.base_ctrl, *r.arm_ctrl, r.gripper_ctrl)]
+            act = slice(ids[0], ids[-1] + 1) if ids == list(range(ids[0], ids[-1] + 1)) else ids
             ctrl = self._ctrl.tolist()
-            out.append(_Sleeper(r.name, act, int(r.base_dof[0]), quiet, [ctrl[a] for a in act]))
+            out.append(_Sleeper(r.name, act, int(r.base_dof[0]), quiet, [ctrl[a] for a in ids]))
         return out
 
     def _hold_commanded_awake(self) -> None:
@@ -409,7 +410,8 @@ class World:
         1e-300 N on the base's x slide, is far below anything the solver can resolve."""
         ctrl, qfrc = self._ctrl.tolist(), self.data.qfrc_applied
         for s in self._sleepers:
-            c = [ctrl[a] for a in s.act]  # floats: == as np.array_equal (no NaN in ctrl)
+            # floats: == as np.array_equal (no NaN in ctrl)
+            c = ctrl[s.act.start:s.act.stop] if isinstance(s.act, slice) else [ctrl[a] for a in s.act]
             if c != s.last:
                 s.last, s.quiet_periods = c, 0
             elif s.quiet_periods < s.quiet_needed:
