@@ -169,3 +169,26 @@ def test_fix_helpers() -> None:
     np.testing.assert_allclose(fix.base_planar, [1.0, 2.0, 0.6])
     np.testing.assert_allclose(fix.arm_xy, [1.5, 2.5])
     assert fix.age(1.2) == pytest.approx(0.2)
+
+
+def test_next_arrival_is_the_earliest_pending_fix() -> None:
+    """``next_arrival`` is when the earliest fix still pending arrives (inf when none is):
+    before it, ``latest_all`` returns the fixes it returned last (the world skips the
+    lookup then)."""
+    cfg = LocalizationConfig(latency_s=0.03, latency_jitter_s=0.02)
+    loc = Localization(["r0", "r1"], cfg, np.random.default_rng(5))
+    assert loc.next_arrival() == math.inf
+    seen: dict[str, Fix] = {}
+    t = 0.0
+    for _ in range(600):
+        if loc.due(t):
+            loc.sample(t, _truth(t))
+        pending = [f.arrival for c in loc._channels.values() for f in c.pending]  # noqa: SLF001
+        assert loc.next_arrival() == min(pending, default=math.inf)
+        before = loc.next_arrival()
+        now = loc.latest_all(t)
+        if t < before:  # nothing could arrive since the last call
+            assert now == seen
+        seen = now
+        t = round(t + DT, 9)
+    assert seen  # fixes did arrive

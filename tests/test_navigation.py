@@ -393,3 +393,104 @@ def test_a_goal_blocked_by_a_robot_is_planned_again_only_when_it_moved() -> None
         nav.step(NavObservation(t, _still_fix(t, here), [moved]))
         t += 0.1
     assert nav.n_plans == 2 and nav.status == ControlStatus.TRACKING
+
+
+def _astar_reference(step_cost, passable, start, goal, h):
+    """The planner's A* written plainly (dicts, a set, a loop over the moves): the search
+    ``planner._astar`` must reproduce expansion for expansion."""
+    import heapq
+
+    nx, ny = passable.shape
+    res = 0.05
+    moves = [(-1, 0, 1.0), (1, 0, 1.0), (0, -1, 1.0), (0, 1, 1.0),
+             (-1, -1, math.sqrt(2.0)), (-1, 1, math.sqrt(2.0)), (1, -1, math.sqrt(2.0)), (1, 1, math.sqrt(2.0))]
+    g_cost, parent, closed = {start: 0.0}, {start: None}, set()
+    heap = [(h[start], 0.0, start[0] * ny + start[1], start)]
+    expansions = 0
+    while heap:
+        _, g, _, c = heapq.heappop(heap)
+        if c in closed:
+            continue
+        closed.add(c)
+        if c == goal:
+            break
+        expansions += 1
+        i, j = c
+        for di, dj, step in moves:
+            n = (i + di, j + dj)
+            if not (0 <= n[0] < nx and 0 <= n[1] < ny) or not passable[n] or n in closed:
+                continue
+            if di and dj and not (passable[i, j + dj] and passable[i + di, j]):
+                continue
+            ng = g + step * res * 0.5 * (step_cost[c] + step_cost[n])
+            if ng < g_cost.get(n, math.inf):
+                g_cost[n], parent[n] = ng, c
+                heapq.heappush(heap, (ng + h[n], ng, n[0] * ny + n[1], n))
+    if goal not in closed:
+        return None, math.inf, expansions
+    chain, c = [], goal
+    while c is not None:
+        chain.append(c)
+        c = parent[c]
+    return chain[::-1], g_cost[goal], expansions
+
+
+def test_astar_is_the_plain_search_expansion_for_expansion() -> None:
+    """The flat-list A* of the planner finds the same cells, cost and number of expansions as
+    the plain search on random maps (obstacles, costly cells, a zone; weighted heuristic)."""
+    from youbotsim.motion.navigation import planner
+
+    rng = np.random.default_rng(3)
+    for case in range(40):
+        cm = CostMap((-1.5, 1.5), (-1.5, 1.5), resolution=0.05)
+        if case % 2:
+            cm.add_zone(Zone("z", (0.3, -0.2), (0.4, 0.3), cost=30.0))
+        cost = cm.cost + (rng.random(cm.shape) < 0.2) * rng.integers(0, 20, cm.shape)
+        lethal = cm.lethal | (rng.random(cm.shape) < 0.25)
+        passable = ~lethal
+        free = np.argwhere(passable)
+        start, goal = (tuple(int(v) for v in free[rng.integers(len(free))]) for _ in range(2))
+        window = (slice(0, cm.nx), slice(0, cm.ny))
+        goal_xy = cm.center_of(goal)
+        weight = 1.5 if case % 3 else 1.0
+        h = weight * planner._heuristic(cm, goal, goal_xy, cost, passable, window)  # noqa: SLF001
+        want = _astar_reference(cost, passable, start, goal, h)
+        got = planner._astar(cm, cost, passable, start, goal, goal_xy, window, 10**6, weight)  # noqa: SLF001
+        assert got[0] == want[0] and got[1] == want[1] and got[2] == want[2], case
+
+
+def _slew_reference(v_new, v_old, dt, limits, factor=1.0):
+    """``slew_limit`` as it was written on numpy arrays."""
+    v = np.array(v_new, dtype=float)
+    old = np.asarray(v_old, dtype=float)
+    if dt <= 0.0:
+        return old.copy()
+    dv = v[:2] - old[:2]
+    max_dv = limits.max_linear_acceleration * factor * dt
+    n = math.hypot(dv[0], dv[1])
+    if n > max_dv:
+        v[:2] = old[:2] + dv * (max_dv / n)
+    max_dw = limits.max_angular_acceleration * factor * dt
+    v[2] = old[2] + min(max(v[2] - old[2], -max_dw), max_dw)
+    return v
+
+
+def test_velocity_helpers_give_the_bits_of_their_numpy_forms() -> None:
+    """Saturation, slew limit and the frame rotation work on floats now: the same operations
+    in the same order, so bit for bit what the numpy versions gave (a trial's record depends
+    on it)."""
+    limits = BaseLimits()
+    rng = np.random.default_rng(9)
+    for _ in range(2000):
+        v, old = rng.normal(0.0, 0.6, 3), rng.normal(0.0, 0.6, 3)
+        dt = float(rng.choice([0.0, 0.02, 0.004, 0.1]))
+        assert slew_limit(v, old, dt, limits, 1.5).tolist() == _slew_reference(v, old, dt, limits, 1.5).tolist()
+        w = np.array(v, dtype=float)
+        speed = math.hypot(w[0], w[1])
+        if speed > limits.max_linear_velocity:
+            w[:2] *= limits.max_linear_velocity / speed
+        w[2] = min(max(w[2], -limits.max_angular_velocity), limits.max_angular_velocity)
+        assert saturate_velocity(v, limits).tolist() == w.tolist()
+        yaw = float(rng.uniform(-math.pi, math.pi))
+        c, s = math.cos(yaw), math.sin(yaw)
+        assert world_to_body_velocity(v, yaw).tolist() == [c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2]]

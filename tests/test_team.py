@@ -314,3 +314,32 @@ def test_delivery_robots_start_clear_of_the_layout_and_the_cache(tower, tower_sc
     spots += [w[:2] for w in lay.waits.values()] + [s.station[:2] for s in trial_scene.cache.slots]
     for p in trial_scene.start_poses[n_asm:]:
         assert all(math.dist(p[:2], q) >= clear for q in spots), p
+
+
+def test_a_robot_with_nothing_to_do_is_skipped_exactly():
+    """A robot with no mail, no timer due and no activity (or one waiting for the cache) is
+    neither observed nor stepped (:meth:`TeamExecutor._idle`): the same states bit for bit
+    and the same activity log as when every robot is stepped every period."""
+    bp = load_blueprint(blueprint_file("square"))
+
+    def run(skip: bool):
+        scene = build_team_scene(bp, TeamConfig(n_robots=2))
+        world = World(scene, seed=1)
+        ex = TeamExecutor(world, bp, A.Team(("youbot0",), ("youbot1",), tuple(scene.cache.center)))
+        idle = ex._idle  # noqa: SLF001
+        skipped = [0]
+
+        def counted(name, now):
+            out = idle(name, now)
+            skipped[0] += out
+            return out and skip
+
+        ex._idle = counted  # noqa: SLF001
+        while world.t < 12.0:
+            ex.step()
+        log = {n: [(r.kind, r.t0, r.t1, r.ok) for r in recs] for n, recs in ex.activity_log.items()}
+        return world.data.qpos.tobytes(), world.data.qvel.tobytes(), log, skipped[0]
+
+    a, b = run(skip=True), run(skip=False)
+    assert a[3] > 50  # robots did wait (and were skipped) in these 12 s
+    assert a[:3] == b[:3]
