@@ -131,6 +131,12 @@ class Segment:
         p, v, a = self._trajectory.at_time(tau)
         return np.asarray(p, dtype=float), np.asarray(v, dtype=float), np.asarray(a, dtype=float)
 
+    def position_velocity(self, t: float) -> tuple[list[float], list[float]]:
+        """:meth:`sample`'s position and velocity as float lists, without building arrays."""
+        tau = min(max(float(t) - self.t_start, 0.0), self.duration)
+        p, v, _ = self._trajectory.at_time(tau)
+        return [float(x) for x in p], [float(x) for x in v]
+
     def velocity(self, t: float) -> list[float]:
         """Velocity at simulated time ``t`` [s]: :meth:`sample`'s ``v`` as floats, without
         building arrays."""
@@ -321,6 +327,17 @@ class JointTrajectory:
     def done(self, t: float) -> bool:
         """Whether the motion has ended at simulated time ``t`` [s]."""
         return float(t) >= self.t_end
+
+    def position_velocity(self, t: float) -> tuple[list[float], list[float]]:
+        """:meth:`sample`'s positions and velocities at ``t`` [s], as float lists."""
+        if not self.segments:
+            return self._q_start.tolist(), [0.0] * len(self._q_start)
+        if t <= self.segments[0].t_start:
+            return self.segments[0].position_velocity(t)
+        for seg in self.segments:
+            if t <= seg.t_end:
+                return seg.position_velocity(t)
+        return self._q_end.tolist(), [0.0] * len(self._q_end)
 
     def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Joint positions [rad], velocities [rad/s] and accelerations [rad/s^2] at ``t`` [s]."""

@@ -186,9 +186,15 @@ def extrapolate_planar(
         The extrapolated planar pose. Only what the robot itself knows is used.
     """
     x, y, yaw = (float(v) for v in np.asarray(pose, dtype=float)[:3])
-    items = list(commands)
+    return np.array(extrapolate_floats(x, y, yaw, stamp, t, list(commands)))
+
+
+def extrapolate_floats(x: float, y: float, yaw: float, stamp: float, t: float,
+                       items: Sequence[tuple[float, ArrayLike]]) -> tuple[float, float, float]:
+    """:func:`extrapolate_planar` of the pose (``x``, ``y``, ``yaw``) on floats, with the
+    commands as a sequence; returns the extrapolated (x, y, yaw)."""
     if t <= stamp or not items:
-        return np.array([x, y, yaw])
+        return x, y, yaw
     for k, (tk, vk) in enumerate(items):
         t_next = items[k + 1][0] if k + 1 < len(items) else t
         lo = max(tk, stamp)
@@ -198,7 +204,7 @@ def extrapolate_planar(
             x += float(vk[0]) * dt
             y += float(vk[1]) * dt
             yaw += float(vk[2]) * dt
-    return np.array([x, y, yaw])
+    return x, y, yaw
 
 
 @dataclass

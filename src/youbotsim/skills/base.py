@@ -326,15 +326,16 @@ class MoveArm(Skill):
             except PlanningError as exc:
                 self.fail(t, f"arm trajectory: {exc}", Result.NO_PATH)
                 return RobotCommand()
-        q, qd, _ = self.trajectory.sample(t)
+        q, qd = self.trajectory.position_velocity(t)
         if not self.done and self.trajectory.done(t):
             err = float(np.max(np.abs(obs.q_arm - self.q_goal)))
             if err <= self.ctx.params.arm_settle_tolerance:
                 self.succeed(t)
             elif t > self.trajectory.t_end + self.ctx.params.arm_settle_timeout:
                 self.fail(t, f"arm did not reach its target (error {err:.3f} rad)", Result.BLOCKED)
-        ctrl = q + self.ctx.feedforward * qd
-        return RobotCommand(arm_q=tuple(ctrl.tolist()))
+        # q + feedforward * qd, element by element on floats (the same bits as on arrays)
+        ff = self.ctx.feedforward.tolist()
+        return RobotCommand(arm_q=tuple(a + f * b for a, f, b in zip(q, ff, qd)))
 
 
 class Gripper(Skill):

@@ -23,7 +23,7 @@ from youbotsim.motion.navigation.velocity import (
 )
 from youbotsim.motion.planar import wrap_angle
 from youbotsim.motion.trajectory import BaseLimits
-from youbotsim.physics.localization import Fix, extrapolate_planar
+from youbotsim.physics.localization import Fix, extrapolate_floats
 
 FloatArray = NDArray[np.float64]
 
@@ -93,6 +93,7 @@ class PrecisionController:
         v_initial: ArrayLike | None = None,
     ) -> None:
         self.target = np.asarray(arm_target_xy, dtype=float)[:2].copy()
+        self._target_xy = (float(self.target[0]), float(self.target[1]))
         self.yaw_target = float(yaw_target)
         self.t_start = float(t_start)
         self.limits = limits
@@ -131,11 +132,12 @@ class PrecisionController:
         if fix is None:
             v_des = np.zeros(3)
         else:
-            est = np.array([fix.arm.position[0], fix.arm.position[1], fix.base.yaw])
+            # the estimate and the error on floats (the same operations as on arrays)
+            ex, ey, eyaw = float(fix.arm.position[0]), float(fix.arm.position[1]), fix.base.yaw
             if self.params.extrapolate:
-                est = extrapolate_planar(est, fix.stamp, t, self._log.since(fix.stamp))
-            e = np.array([self.target[0] - est[0], self.target[1] - est[1],
-                          wrap_angle(self.yaw_target - est[2])])
+                ex, ey, eyaw = extrapolate_floats(ex, ey, eyaw, fix.stamp, t, self._log.since(fix.stamp))
+            tx, ty = self._target_xy
+            e = (tx - ex, ty - ey, wrap_angle(self.yaw_target - eyaw))
             self.error_xy = float(math.hypot(e[0], e[1]))
             self.error_yaw = abs(float(e[2]))
             if fix.stamp != self._last_stamp:
@@ -152,9 +154,8 @@ class PrecisionController:
                     self._v = slew_limit(np.zeros(3), self._v, dt, self.limits)
                     self._log.add(t, self._v)
                     return self._v.copy()
-            v_des = np.array([self.params.position_gain * e[0], self.params.position_gain * e[1],
-                              self.params.yaw_gain * e[2]])
-            v_des = saturate_velocity(v_des, self._creep)
+            v_des = saturate_velocity((self.params.position_gain * e[0], self.params.position_gain * e[1],
+                                       self.params.yaw_gain * e[2]), self._creep)
         self._v = slew_limit(v_des, self._v, dt, self.limits)
         self._log.add(t, self._v)
         return self._v.copy()
