@@ -244,7 +244,8 @@ def compare(args: argparse.Namespace) -> None:
             src = [kv.split("=", 1)[1] for kv in kvs if kv.startswith("src=")]
             env = dict(os.environ)
             if src:
-                env["PYTHONPATH"] = os.pathsep.join([os.path.abspath(src[-1])] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
+                rest = [d for d in env.get("PYTHONPATH", "").split(os.pathsep) if d]
+                env["PYTHONPATH"] = os.pathsep.join([os.path.abspath(src[-1])] + rest)
             cmd = base + [s for kv in kvs if not kv.startswith("src=") for s in ("--physics", kv)]
             p = subprocess.run(cmd, stdout=subprocess.PIPE, text=True, check=True, env=env)
             f = json.loads(p.stdout.strip().splitlines()[-1])
