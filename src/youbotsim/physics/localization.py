@@ -186,9 +186,15 @@ def extrapolate_planar(
         The extrapolated planar pose. Only what the robot itself knows is used.
     """
     x, y, yaw = (float(v) for v in np.asarray(pose, dtype=float)[:3])
-    items = list(commands)
+    return np.array(extrapolate_floats(x, y, yaw, stamp, t, list(commands)))
+
+
+def extrapolate_floats(x: float, y: float, yaw: float, stamp: float, t: float,
+                       items: Sequence[tuple[float, ArrayLike]]) -> tuple[float, float, float]:
+    """:func:`extrapolate_planar` of the pose (``x``, ``y``, ``yaw``) on floats, with the
+    commands as a sequence; returns the extrapolated (x, y, yaw)."""
     if t <= stamp or not items:
-        return np.array([x, y, yaw])
+        return x, y, yaw
     for k, (tk, vk) in enumerate(items):
         t_next = items[k + 1][0] if k + 1 < len(items) else t
         lo = max(tk, stamp)
@@ -198,7 +204,7 @@ def extrapolate_planar(
             x += float(vk[0]) * dt
             y += float(vk[1]) * dt
             yaw += float(vk[2]) * dt
-    return np.array([x, y, yaw])
+    return x, y, yaw
 
 
 @dataclass
@@ -236,6 +242,7 @@ class Localization:
         self._t_first = float(t_first)
         self._k_next = 0
         self.n_captures = 0  #: number of captures taken so far (frames, not per robot)
+        self._next_arrival = math.inf  #: earliest arrival of a pending fix [s]
 
     @property
     def robots(self) -> tuple[str, ...]:
@@ -286,21 +293,48 @@ class Localization:
                 delay += float(self._rng.exponential(cfg.latency_jitter_s))
             lost = cfg.dropout_probability > 0.0 and self._rng.random() < cfg.dropout_probability
             if not lost:
-                self._channels[name].pending.append(Fix(name, float(t), float(t) + delay, base, arm))
+                fix = Fix(name, float(t), float(t) + delay, base, arm)
+                self._channels[name].pending.append(fix)
+                if fix.arrival < self._next_arrival:
+                    self._next_arrival = fix.arrival
         return True
+
+    def next_arrival(self) -> float:
+        """Simulated time [s] at which the earliest pending fix is delivered (inf: none
+        pending): before it, :meth:`latest` and :meth:`latest_all` return what they last did."""
+        return self._next_arrival
 
     def _noisy(self, pose: Pose, z: FloatArray) -> Pose:
         """``pose`` with noise from six standard normal draws ``z`` (position, then rotation
         vector)."""
         cfg = self.config
-        p = np.asarray(pose.position, dtype=float)
-        dp = z[0:3] * cfg.position_noise_m
+        # the arithmetic of ``p + z[0:3] * noise`` and of quat_from_rotvec and
+        # _quat_multiply_floats, on floats (the same operations in the same order, so the
+        # same bits); the norms stay numpy dots, as they were
+        pn = cfg.position_noise_m
+        zx, zy, zz = z[0:3].tolist()
+        px, py, pz = pose.position
+        position = (px + zx * pn, py + zy * pn, pz + zz * pn)
         dr = z[3:6] * cfg.orientation_noise_rad
-        qn = _quat_multiply_floats(quat_from_rotvec(dr), pose.quaternion)
+        angle = math.sqrt(dr.dot(dr))
+        if angle < 1e-12:
+            q1 = quat_from_rotvec(dr).tolist()
+        else:
+            s = math.sin(0.5 * angle) / angle
+            rx, ry, rz = dr.tolist()
+            q1 = [math.cos(0.5 * angle), s * rx, s * ry, s * rz]
+        w1, x1, y1, z1 = q1
+        w2, x2, y2, z2 = pose.quaternion
+        qn = np.array([
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ])
         qn /= math.sqrt(qn.dot(qn))  # np.linalg.norm(qn): the same sqrt of the same dot
         if qn[0] < 0.0:
             qn = -qn
-        return Pose(tuple((p + dp).tolist()), tuple(qn.tolist()))  # type: ignore[arg-type]
+        return Pose(position, tuple(qn.tolist()))  # type: ignore[arg-type]
 
     def latest(self, robot: str, t: float) -> Fix | None:
         """The newest fix of ``robot`` delivered by simulated time ``t`` [s], or ``None``.
@@ -322,7 +356,10 @@ class Localization:
                         channel.latest = fix
                 else:
                     keep.append(fix)
-            channel.pending = keep
+            if len(keep) != len(channel.pending):
+                channel.pending = keep
+                self._next_arrival = min((f.arrival for c in self._channels.values() for f in c.pending),
+                                         default=math.inf)
         return channel.latest
 
     def latest_all(self, t: float) -> dict[str, Fix]:

@@ -54,11 +54,12 @@ class _Sleeper:
     """A robot whose tree may sleep: its actuators, the dof nudged awake, its quiet time."""
 
     name: str
-    act: NDArray[np.intp]
+    act: slice | list[int]  #: its actuator ids (a slice when consecutive)
     dof: int
     quiet_needed: int  #: control periods with unchanged controls before it may sleep
-    last: FloatArray  #: its controls at the last change
+    last: list[float]  #: its controls at the last change
     quiet_periods: int = 0
+    nudged: bool = False  #: its dof holds the nudge now
 
 
 @dataclass(frozen=True)
@@ -181,12 +182,16 @@ def _site_pose(data: mujoco.MjData, site: int) -> Pose:
     return _site_pose_of(data.site_xpos, data.site_xmat, site)
 
 
-def _site_pose_of(site_xpos: FloatArray, site_xmat: FloatArray, site: int) -> Pose:
-    q = np.empty(4)
+def _site_pose_of(site_xpos: FloatArray, site_xmat: FloatArray, site: int,
+                  q: FloatArray | None = None) -> Pose:
+    """The world pose of a site (quaternion with w >= 0); ``q``: a scratch array of 4."""
+    if q is None:
+        q = np.empty(4)
     mujoco.mju_mat2Quat(q, site_xmat[site])
-    if q[0] < 0.0:
-        q = -q
-    return Pose(tuple(site_xpos[site].tolist()), tuple(q.tolist()))  # type: ignore[arg-type]
+    w, x, y, z = q.tolist()
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    return Pose(tuple(site_xpos[site].tolist()), (w, x, y, z))  # type: ignore[arg-type]
 
 
 class World:
@@ -240,6 +245,10 @@ class World:
         self._arm_index = {
             r.name: (_as_slice(r.arm_qpos.tolist()), _as_slice(r.arm_dof.tolist())) for r in self._robots
         }
+        #: per robot: (arm qpos index, arm dof index, finger qpos a, finger qpos b) for observe
+        self._obs_index = {
+            r.name: (*self._arm_index[r.name], int(r.finger_qpos[0]), int(r.finger_qpos[1])) for r in self._robots
+        }
         self._fixes: dict[str, Fix] = {}
         self._fixes_t = math.nan
         #: per robot: the other robots' newest fixes (read-only; rebuilt when a fix arrives)
@@ -261,12 +270,13 @@ class World:
         self._warnings0 = self.data.warning.number.copy()
         # per-step bookkeeping without per-step allocations: index arrays per robot, and
         # views of the MjData arrays (fixed buffers for the life of ``self.data``)
-        self._arm_act = {r.name: r.arm_ctrl.astype(np.intp) for r in self._robots}
+        self._arm_act = {r.name: _as_slice(r.arm_ctrl.tolist()) for r in self._robots}
         self._qpos: FloatArray = self.data.qpos
         self._qvel: FloatArray = self.data.qvel
         self._ctrl: FloatArray = self.data.ctrl
         self._warning_number = self.data.warning.number
         self._fatal_counts = tuple((int(k), int(self._warnings0[k])) for k in _FATAL_WARNINGS)
+        self._quat = np.empty(4)  # scratch for the marker quaternions
         self._sleepers = self._robot_sleepers()
         self._robot_tree = {
             r.name: int(self.model.body_treeid[_id(self.model, mujoco.mjtObj.mjOBJ_BODY, r.prefix + C.ROBOT_ROOT_BODY)])
@@ -299,32 +309,26 @@ class World:
 
     def observe(self, robot: str) -> RobotObservation:
         """The observation of ``robot`` at the current time."""
-        r = self._by_name[robot]
-        qpos, qvel = self._qpos, self._qvel
         t = float(self.data.time)
         if self._fixes_t != t:  # every robot's newest fix, once per instant
-            fixes = self.localization.latest_all(t)
-            old = self._fixes
-            if len(fixes) != len(old) or any(fixes.get(n) is not f for n, f in old.items()):
-                self._fixes = fixes  # a new fix arrived (10 Hz): the others' views change
-                self._others_of = {}
+            # (before the earliest pending fix arrives, the newest fixes are the same ones)
+            if t >= self.localization.next_arrival():
+                fixes = self.localization.latest_all(t)
+                old = self._fixes
+                if len(fixes) != len(old) or any(fixes.get(n) is not f for n, f in old.items()):
+                    self._fixes = fixes  # a new fix arrived (10 Hz): the others' views change
+                    self._others_of = {}
             self._fixes_t = t
         fixes = self._fixes
         others = self._others_of.get(robot)
         if others is None:
             others = MappingProxyType({n: f for n, f in fixes.items() if n != robot})
             self._others_of[robot] = others
-        idx = self._arm_index[robot]
-        fa, fb = r.finger_qpos
-        return RobotObservation(
-            robot=robot,
-            t=t,
-            q_arm=qpos[idx[0]].copy(),  # copies: the observation must not change with the state
-            qd_arm=qvel[idx[1]].copy(),
-            finger_opening=float(qpos[fa] + qpos[fb]),
-            fix=fixes.get(robot),
-            others=others,
-        )
+        q_idx, qd_idx, fa, fb = self._obs_index[robot]
+        qpos = self._qpos
+        # copies: the observation must not change with the state
+        return RobotObservation(robot, t, qpos[q_idx].copy(), self._qvel[qd_idx].copy(),
+                                float(qpos[fa] + qpos[fb]), fixes.get(robot), others)
 
     def apply(self, robot: str, cmd: RobotCommand) -> None:
         """Set the actuators of ``robot`` from ``cmd`` (ignored for a dead robot)."""
@@ -340,7 +344,7 @@ class World:
         ctrl[ay] = s * vx + c * vy
         ctrl[az] = wz
         if cmd.arm_q is not None:
-            ctrl[self._arm_act[robot]] = np.asarray(cmd.arm_q, dtype=float)
+            ctrl[self._arm_act[robot]] = cmd.arm_q
         if cmd.gripper_opening is not None:
             ctrl[r.gripper_ctrl] = cmd.gripper_opening
 
@@ -393,8 +397,10 @@ class World:
             tree = int(m.body_treeid[_id(m, mujoco.mjtObj.mjOBJ_BODY, r.prefix + C.ROBOT_ROOT_BODY)])
             if m.tree_sleep_policy[tree] != int(mujoco.mjtSleepPolicy.mjSLEEP_ALLOWED):
                 continue
-            act = np.concatenate([r.base_ctrl, r.arm_ctrl, [r.gripper_ctrl]]).astype(np.intp)
-            out.append(_Sleeper(r.name, act, int(r.base_dof[0]), quiet, self._ctrl[act].copy()))
+            ids = [int(a) for a in (*r.base_ctrl, *r.arm_ctrl, r.gripper_ctrl)]
+            act = slice(ids[0], ids[-1] + 1) if ids == list(range(ids[0], ids[-1] + 1)) else ids
+            ctrl = self._ctrl.tolist()
+            out.append(_Sleeper(r.name, act, int(r.base_dof[0]), quiet, [ctrl[a] for a in ids]))
         return out
 
     def _hold_commanded_awake(self) -> None:
@@ -402,14 +408,18 @@ class World:
         (if asleep) when they change: MuJoCo wakes, and keeps awake, a tree with a nonzero
         applied force (``mj_wake``), and a change of ``ctrl`` alone wakes nothing. The force,
         1e-300 N on the base's x slide, is far below anything the solver can resolve."""
-        ctrl, qfrc = self._ctrl, self.data.qfrc_applied
+        ctrl, qfrc = self._ctrl.tolist(), self.data.qfrc_applied
         for s in self._sleepers:
-            c = ctrl[s.act]
-            if not np.array_equal(c, s.last):
+            # floats: == as np.array_equal (no NaN in ctrl)
+            c = ctrl[s.act.start:s.act.stop] if isinstance(s.act, slice) else [ctrl[a] for a in s.act]
+            if c != s.last:
                 s.last, s.quiet_periods = c, 0
             elif s.quiet_periods < s.quiet_needed:
                 s.quiet_periods += 1
-            qfrc[s.dof] = _NUDGE if s.quiet_periods < s.quiet_needed else 0.0
+            nudge = s.quiet_periods < s.quiet_needed
+            if nudge or s.nudged:  # writes only what changes (nothing else writes it)
+                qfrc[s.dof] = _NUDGE if nudge else 0.0
+                s.nudged = nudge
 
     def inbox(self, robot: str) -> list[Envelope]:
         """Take the messages delivered to ``robot`` so far (each message is returned once)."""
@@ -435,7 +445,7 @@ class World:
                 continue
             commands[name] = ctrl(self.observe(name), self.inbox(name))
         self.step(commands)
-        self._record_collisions()
+        self.record_collisions()
         return commands
 
     def set_grip_force(self, robot: str, grip_force: float) -> None:
@@ -467,21 +477,23 @@ class World:
         # The warning counters are the real check: MuJoCo counts mjWARN_BADQPOS/BADQVEL for
         # a NaN or huge (> mjMAXVAL) state and mjWARN_BADQACC for a bad acceleration (and then
         # resets the state, so the state alone may look fine afterwards).
-        w = self._warning_number
+        w = self._warning_number.tolist()
         for kind, n0 in self._fatal_counts:
             if w[kind] > n0:
                 raise PhysicsError(f"MuJoCo warning {mujoco.mjtWarning(kind).name}", self.t)
         # One sum each is NaN/Inf exactly when an entry is (entries stay below mjMAXVAL = 1e10,
-        # or MuJoCo warns): cheaper than an elementwise isfinite on every control period.
-        if not math.isfinite(float(self._qpos.sum()) + float(self._qvel.sum())):
+        # or MuJoCo warns): cheaper than an elementwise isfinite on every control period
+        # (``np.add.reduce`` is what ``ndarray.sum`` runs, without its Python wrapper).
+        add = np.add.reduce
+        if not math.isfinite(float(add(self._qpos)) + float(add(self._qvel))):
             raise PhysicsError("non-finite state", self.t)
 
     # -- ground truth: for the world, the metrics and the tests only ------------------------
     def _truth_markers(self) -> dict[str, MarkerTruth]:
-        xpos, xmat = self.data.site_xpos, self.data.site_xmat
+        xpos, xmat, q = self.data.site_xpos, self.data.site_xmat, self._quat
         return {
-            r.name: MarkerTruth(base=_site_pose_of(xpos, xmat, r.base_marker_site),
-                                arm=_site_pose_of(xpos, xmat, r.arm_marker_site))
+            r.name: MarkerTruth(base=_site_pose_of(xpos, xmat, r.base_marker_site, q),
+                                arm=_site_pose_of(xpos, xmat, r.arm_marker_site, q))
             for r in self._robots
         }
 
@@ -515,7 +527,9 @@ class World:
                 owner[g] = roots[b]
         return owner
 
-    def _record_collisions(self) -> None:
+    def record_collisions(self) -> None:
+        """Add the robot-robot contact episodes that began at this instant to
+        :attr:`robot_collisions` (:meth:`tick` does it after every period)."""
         d = self.data
         now: set[tuple[str, str]] = set()
         n = d.ncon
