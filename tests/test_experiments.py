@@ -126,6 +126,87 @@ def test_calibration_is_applied_first(tmp_path: Path) -> None:
         E.load_experiment(p)
 
 
+PER_PROTOCOL = """fitted_on: table1
+default: fetch_first
+protocols:
+  fetch_first: {set: {base_speed: 0.4}}
+  on_demand: {set: {base_speed: 0.3, grip_force: 8}}
+"""
+
+
+def test_calibration_per_protocol(tmp_path: Path) -> None:
+    """One calibration per delivery protocol: the default's unless another is asked for (by
+    the caller or by the config's own ``set: agent.delivery``), ``agent.delivery`` first."""
+    (tmp_path / "cal.yaml").write_text(PER_PROTOCOL)
+    bp = blueprint_file("square")
+    p = _write(tmp_path, GOOD.format(bp=bp) + "calibration: cal.yaml\nset: {grip_force: 9}\n")
+    exp = E.load_experiment(p)
+    assert exp.protocol == "fetch_first"
+    assert exp.overrides == (("agent.delivery", "fetch_first"), ("base_speed", "0.4"), ("grip_force", "9"))
+    exp = E.load_experiment(p, protocol="on_demand")
+    assert exp.protocol == "on_demand"
+    assert exp.overrides == (("agent.delivery", "on_demand"), ("base_speed", "0.3"), ("grip_force", "8"),
+                             ("grip_force", "9"))
+    from youbotsim.trial.config import resolve_parameters
+
+    assert resolve_parameters(E.trial_specs(exp)[0].trial_config())[2].delivery == "on_demand"
+    own = _write(tmp_path, GOOD.format(bp=bp).replace("name: exp", "name: own") + "calibration: cal.yaml\nset: {agent.delivery: on_demand}\n", "own")
+    assert E.load_experiment(own).overrides == (("agent.delivery", "on_demand"), ("base_speed", "0.3"),
+                                                ("grip_force", "8"))
+    with pytest.raises(ConfigError, match="agent.delivery.*fetch_first"):  # the config and the caller disagree
+        E.load_experiment(own, protocol="fetch_first")
+    with pytest.raises(ConfigError, match="--protocol"):
+        E.load_experiment(p, protocol="teleport")
+    # a single-set calibration: the asked protocol is put first, the pairs unchanged
+    (tmp_path / "single.yaml").write_text("set: {base_speed: 0.4}\n")
+    one = _write(tmp_path, GOOD.format(bp=bp).replace("name: exp", "name: one") + "calibration: single.yaml\n", "one")
+    assert E.load_experiment(one).overrides == (("base_speed", "0.4"),) and E.load_experiment(one).protocol is None
+    assert E.load_experiment(one, protocol="on_demand").overrides == (("agent.delivery", "on_demand"),
+                                                                      ("base_speed", "0.4"))
+    assert E.calibration_protocols(tmp_path / "cal.yaml") == ("fetch_first", ("fetch_first", "on_demand"))
+    assert E.calibration_protocols(tmp_path / "single.yaml") == (None, ())
+
+
+@pytest.mark.parametrize("text, field", [
+    (PER_PROTOCOL.replace("default: fetch_first", "default: on_foot"), "default"),
+    (PER_PROTOCOL.replace("default: fetch_first\n", ""), "default"),
+    (PER_PROTOCOL.replace("  on_demand:", "  by_carrier_pigeon:"), "protocols.by_carrier_pigeon"),
+    (PER_PROTOCOL.replace("{set: {base_speed: 0.4}}", "{set: {base_speed: 0.4}, speed: 3}"), "protocols.fetch_first.speed"),
+    (PER_PROTOCOL.replace("{base_speed: 0.4}", "{agent.delivery: on_demand}"), "protocols.fetch_first.set.agent.delivery"),
+    (PER_PROTOCOL + "set: {base_speed: 0.4}\n", "set"),
+    (PER_PROTOCOL.replace("{set: {base_speed: 0.4}}", "[0.4]"), "protocols.fetch_first"),
+    ("fitted_on: table1\ndefault: on_demand\nprotocols: {}\n", "protocols"),
+    ("default: on_demand\nset: {base_speed: 0.4}\n", "default"),
+    (PER_PROTOCOL.replace("{base_speed: 0.4}", "{base_speed: 7}"), "base_speed"),  # out of range: checked per trial
+])
+def test_bad_calibration_names_file_and_field(tmp_path: Path, text: str, field: str) -> None:
+    (tmp_path / "cal.yaml").write_text(text)
+    p = _write(tmp_path, GOOD.format(bp=blueprint_file("square")) + "calibration: cal.yaml\n")
+    with pytest.raises(ConfigError) as exc:
+        E.load_experiment(p)
+    assert field in str(exc.value) and len(str(exc.value).splitlines()) == 1
+
+
+def test_protocol_of_a_group_is_refused_with_a_per_protocol_calibration(tmp_path: Path) -> None:
+    (tmp_path / "cal.yaml").write_text(PER_PROTOCOL)
+    body = GOOD.format(bp=blueprint_file("square")).replace("{name: a, trials: 2}",
+                                                            "{name: a, trials: 2, set: {agent.delivery: on_demand}}")
+    p = _write(tmp_path, body + "calibration: cal.yaml\n")
+    with pytest.raises(ConfigError, match=r"groups\[0\]\.set\.agent\.delivery"):
+        E.load_experiment(p)
+
+
+def test_shipped_calibration_has_one_per_protocol() -> None:
+    cal = E.EXPERIMENTS_DIR / "calibration.yaml"
+    default, fitted = E.calibration_protocols(cal)
+    assert set(fitted) == {"fetch_first", "on_demand"} and default in fitted
+    for name in fitted:
+        pairs = E.load_calibration(cal, name)
+        assert pairs[0] == ("agent.delivery", name) and len(pairs) > 1
+        t1 = E.load_experiment(E.experiment_path("table1"), protocol=name)
+        assert t1.protocol == name and t1.overrides[: len(pairs)] == pairs
+
+
 def test_unknown_experiment() -> None:
     with pytest.raises(ConfigError, match="table1"):
         E.experiment_path("table9")

@@ -61,6 +61,32 @@ def test_report_only_and_more_trials_reuse(tmp_path: Path, fake_physics: None, c
     assert "from 3 trial records" in (out / "table1.md").read_text()
 
 
+def test_protocol_flag_runs_that_protocols_calibration(tmp_path: Path, fake_physics: None,
+                                                       capsys: pytest.CaptureFixture) -> None:
+    """``--protocol P``: every trial sets ``agent.delivery=P`` and P's calibration, the tables
+    say so; the same folder with the other protocol reruns the trials (their spec differs)."""
+    cal = E.EXPERIMENTS_DIR / "calibration.yaml"
+    default, fitted = E.calibration_protocols(cal)
+    for name in fitted:
+        out = tmp_path / name
+        assert main(["reproduce", "table1", "--out", str(out), "--trials", "1", "--quiet", "--protocol", name]) == 0
+        rec = json.loads((out / "records" / "table1" / "trial-00.json").read_text())
+        assert [tuple(kv) for kv in rec["spec"]["overrides"]] == list(E.load_calibration(cal, name))
+        md = (out / "table1.md").read_text()
+        assert f"Delivery protocol `{name}`" in md and "--protocol " + name in md
+    out = tmp_path / "default"
+    assert main(["reproduce", "table1", "--out", str(out), "--trials", "1", "--quiet"]) == 0
+    assert f"Delivery protocol `{default}`" in (out / "table1.md").read_text()
+    from youbotsim.cli.reproduce import DELIVERY_PROTOCOLS
+    from youbotsim.team.agent import DELIVERY_MODES
+
+    assert sorted(DELIVERY_PROTOCOLS) == sorted(DELIVERY_MODES) == sorted(fitted)
+    other = next(n for n in fitted if n != default)
+    capsys.readouterr()
+    assert main(["reproduce", "table1", "--out", str(out), "--trials", "1", "--quiet", "--protocol", other]) == 0
+    assert "1 trials run, 0 reused" in capsys.readouterr().out
+
+
 def test_fig6_without_records_is_a_clear_error(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     assert main(["reproduce", "fig6", "--out", str(tmp_path), "--report-only"]) == 2
     err = capsys.readouterr().err
@@ -72,6 +98,7 @@ def test_fig6_without_records_is_a_clear_error(tmp_path: Path, capsys: pytest.Ca
     ["reproduce", "table1", "--out", "x", "--trials", "0"],
     ["reproduce", "table1", "--out", "x", "--jobs", "two"],
     ["reproduce", "table1", "--out", "x", "--executor", "slurm"],
+    ["reproduce", "table1", "--out", "x", "--protocol", "teleport"],
     ["reproduce", "table1"],
 ])
 def test_bad_flags_exit_2(argv: list[str], capsys: pytest.CaptureFixture) -> None:

@@ -47,6 +47,22 @@ def test_sweep_fixed_set_pairs(tmp_path: Path, fake_physics: None) -> None:
                  "--set", "localization.bogus=1"]) == 2
 
 
+def test_sweep_runs_the_calibration_of_its_protocol(tmp_path: Path, fake_physics: None) -> None:
+    """``--set agent.delivery=P`` picks P's calibration (one per protocol, fitted on Table I)."""
+    cal = E.EXPERIMENTS_DIR / "calibration.yaml"
+    default, fitted = E.calibration_protocols(cal)
+    for name in fitted:
+        out = tmp_path / name
+        assert main(["sweep", "team", "--assembly", "1", "--delivery", "1", "--blueprint", "square", "--trials", "1",
+                     "--out", str(out), "--set", f"agent.delivery={name}", "--quiet"]) == 0
+        rec = E.load_records(out / "records", "sweep-team")[0]
+        pairs = [tuple(kv) for kv in rec["spec"]["overrides"]]
+        assert pairs[: len(E.load_calibration(cal, name))] == list(E.load_calibration(cal, name))
+    assert S.sweep_defaults()[1] == E.load_calibration(cal, default)
+    assert main(["sweep", "team", "--assembly", "1", "--delivery", "1", "--blueprint", "square", "--out",
+                 str(tmp_path / "x"), "--set", "agent.delivery=teleport"]) == 2
+
+
 def test_team_sweep(tmp_path: Path, fake_physics: None) -> None:
     assert main(["sweep", "team", "--assembly", "1..2", "--delivery", "1,3", "--blueprint", "square",
                  "--trials", "2", "--out", str(tmp_path), "--quiet"]) == 0

@@ -273,9 +273,9 @@ def test_tower_one_plus_three_with_the_calibration_completes(repo_root):
     # (seed 8000 stalled at 5 of 12 before); the calibration's per-role speeds end to end
     from youbotsim.experiments.runner import load_calibration
 
-    cal = load_calibration(repo_root / "experiments" / "calibration.yaml")
+    cal = load_calibration(repo_root / "experiments" / "calibration.yaml", "on_demand")
     rec = run_trial(TrialConfig(TOWER, 1, 3, seed=8000, overrides=cal))
     _check_complete(rec, 12)
-    assert rec["parameters"]["overrides"]["delivery.base_speed"] == "0.8"
-    assert rec["parameters"]["role_skills"]["delivery"]["base_speed"] == 0.8
-    assert rec["parameters"]["role_skills"]["assembly"]["arm_speed_scale"] == 0.15
+    assert rec["parameters"]["overrides"]["delivery.base_speed"] == dict(cal)["delivery.base_speed"]
+    assert rec["parameters"]["role_skills"]["delivery"]["base_speed"] == float(dict(cal)["delivery.base_speed"])
+    assert rec["parameters"]["role_skills"]["assembly"]["arm_speed_scale"] == float(dict(cal)["assembly.arm_speed_scale"])

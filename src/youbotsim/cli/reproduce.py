@@ -8,11 +8,17 @@ run started again does only the missing trials. Then ``DIR/NAME.md`` and ``DIR/N
 derived from the records (``fig6`` also writes ``DIR/fig6.png``). ``--report-only`` rebuilds
 the tables without running anything.
 
+``--protocol P`` runs the delivery protocol P (``agent.delivery``) with P's own calibration
+(``experiments/calibration.yaml`` holds one per protocol, each fitted on Table I alone); without
+it, the file's ``default``. The records carry the protocol in their spec, so give each protocol
+its own ``--out`` (a run into a folder made with the other protocol reruns every trial).
+
 Examples::
 
     youbotsim reproduce table1 --out out/repro
     youbotsim reproduce all --out out/repro --jobs 2
     youbotsim reproduce table3 --out out/repro --trials 1
+    youbotsim reproduce table2 --out out/repro-on_demand --protocol on_demand
     youbotsim reproduce table2 --out out/repro --executor ray --ray-address auto
 """
 
@@ -25,6 +31,8 @@ from youbotsim.errors import ConfigError
 
 _positive_int = int_at_least(1)
 
+#: the delivery protocols (``youbotsim.team.agent.DELIVERY_MODES``, not imported: the CLI starts light)
+DELIVERY_PROTOCOLS = ("fetch_first", "on_demand")
 NAMES = ("table1", "table2", "table3", "handoffs", "fig6", "outage_return", "all")
 
 
@@ -63,6 +71,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--trials", type=bounded_int("trials"), default=None, metavar="N",
                    help=help_with_bound("trials per group instead of the config's number (the first N, same seeds)",
                                         "trials"))
+    p.add_argument("--protocol", choices=DELIVERY_PROTOCOLS, default=None,
+                   help="delivery protocol (agent.delivery), run with its own calibration fitted on Table I "
+                        "(default: the default of experiments/calibration.yaml)")
     p.add_argument("--report-only", action="store_true", help="only derive the tables from existing records")
     add_executor_arguments(p)
 
@@ -81,8 +92,9 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out)
     command = "youbotsim reproduce " + " ".join(shlex.quote(a) for a in sys.argv[2:]) if len(sys.argv) > 2 else ""
     if not command.startswith("youbotsim reproduce " + args.name):
-        command = f"youbotsim reproduce {args.name} --out {args.out}" + (f" --trials {args.trials}" if args.trials else "")
-    specs = specs_for(names, args.trials)  # validates every config before anything runs
+        command = (f"youbotsim reproduce {args.name} --out {args.out}" + (f" --trials {args.trials}" if args.trials else "")
+                   + (f" --protocol {args.protocol}" if args.protocol else ""))
+    specs = specs_for(names, args.trials, protocol=args.protocol)  # validates every config before anything runs
     if not args.report_only:
         check_executor(args)
     check_output_dir(out, "--out")  # records and tables: before any trial runs
@@ -93,7 +105,7 @@ def run(args: argparse.Namespace) -> int:
         sys.stdout.write(f"{len(summary.ran)} trials run, {len(summary.skipped)} reused, "
                          f"{len(summary.failed)} failed ({len(summary.crashed)} crashed) in {summary.wall_time:.1f} s\n")
     for name in names:
-        report = build_report(name, out, trials=args.trials, command=command)
+        report = build_report(name, out, trials=args.trials, command=command, protocol=args.protocol)
         met = [r["metric"] + (f" ({r['group']})" if r.get("group") else "") for r in report.rows
                if r.get("met") == "yes" and r.get("group") != "paper"]
         missed = [r["metric"] + (f" ({r['group']})" if r.get("group") else "") for r in report.rows if r.get("met") == "no"]

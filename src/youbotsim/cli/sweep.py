@@ -76,8 +76,10 @@ def _count(value: Any, key: str, flag: str) -> int:
     return value
 
 
-def sweep_defaults(folder: str | os.PathLike[str] | None = None) -> tuple[dict[str, Any], tuple[tuple[str, str], ...]]:
-    """``experiments/sweeps.yaml``: (defaults per sweep, the calibration's ``set`` pairs)."""
+def sweep_defaults(folder: str | os.PathLike[str] | None = None,
+                   protocol: str | None = None) -> tuple[dict[str, Any], tuple[tuple[str, str], ...]]:
+    """``experiments/sweeps.yaml``: (defaults per sweep, the calibration's ``set`` pairs for
+    the delivery ``protocol``; None: the calibration file's default)."""
     from youbotsim.experiments.config import load_calibration, read_yaml
     from youbotsim.experiments.paths import EXPERIMENTS_DIR
 
@@ -89,7 +91,7 @@ def sweep_defaults(folder: str | os.PathLike[str] | None = None) -> tuple[dict[s
         raise ConfigError(str(path), bad[0], f"unknown key; known: calibration, {', '.join(SWEEPS)}")
     cal: tuple[tuple[str, str], ...] = ()
     if data.get("calibration"):
-        cal = load_calibration(d / str(data["calibration"]))
+        cal = load_calibration(d / str(data["calibration"]), protocol)
     for k in SWEEPS:
         if not isinstance(data.get(k, {}), dict):
             raise ConfigError(str(path), k, "must be a mapping")
@@ -409,7 +411,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--roles", default=None, metavar="ROLES", help="failures: roles to kill, e.g. delivery,assembly")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", dest="overrides",
                    help="fixed parameter for every trial, after the calibration (e.g. "
-                        "localization.position_noise_m=0.005); repeatable")
+                        "localization.position_noise_m=0.005; agent.delivery=P also picks P's calibration); "
+                        "repeatable")
     p.add_argument("--report-only", action="store_true", help="only derive the table from existing records")
     add_executor_arguments(p)
     sweep_blueprints.add_arguments(p)
@@ -419,9 +422,9 @@ def build_specs(args: argparse.Namespace) -> list[Any]:
     """The sweep's specs from the flags and ``experiments/sweeps.yaml``."""
     from youbotsim.skills.params import parse_set_pairs
 
-    defaults, cal = sweep_defaults()
     pairs = parse_set_pairs(getattr(args, "overrides", []) or [])
     check_trial_overrides(pairs)
+    defaults, cal = sweep_defaults(protocol=pairs.get("agent.delivery"))  # that protocol's calibration
     cal = tuple(cal) + tuple(pairs.items())
     d = defaults.get(args.name, {}) or {}
     trials = _count(args.trials or d.get("trials", 1), "trials", "--trials")

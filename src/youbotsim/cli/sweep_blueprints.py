@@ -32,8 +32,9 @@ def run(args: argparse.Namespace) -> int:
     from youbotsim.experiments.blueprint_sweep import MAX_TIME, run_blueprint_sweep
     from youbotsim.skills.params import parse_set_pairs
 
-    _, cal = sweep_defaults()
-    cal = tuple(cal) + tuple(parse_set_pairs(getattr(args, "overrides", []) or []).items())
+    pairs = parse_set_pairs(getattr(args, "overrides", []) or [])
+    _, cal = sweep_defaults(protocol=pairs.get("agent.delivery"))  # that protocol's calibration
+    cal = tuple(cal) + tuple(pairs.items())
     count = DEFAULT_COUNT if args.count is None else args.count
     seed = DEFAULT_SEED if args.seed is None else args.seed
     command = ("youbotsim sweep " + " ".join(shlex.quote(a) for a in sys.argv[2:])) if sys.argv[1:2] == ["sweep"] \

@@ -13,7 +13,7 @@ Config format (``kind: trials``, the default)::
     paper: table1_square              # key in experiments/paper_results.yaml
     blueprint: ../blueprints/square.yaml   # relative to the config file
     team: {assembly: 1, delivery: 1}
-    calibration: calibration.yaml     # optional: file with `set:` pairs applied to every trial
+    calibration: calibration.yaml     # optional: the parameters fitted on Table I (below)
     set: {}                           # optional: more `--set` pairs (win over calibration)
     seed: 100                         # trial i of group k gets seed + 1000 k + i
     max_time: 1800                    # optional: simulated time limit per trial [s]
@@ -22,6 +22,19 @@ Config format (``kind: trials``, the default)::
       - {name: trial, trials: 10}
       - {name: outage, trials: 3, supply: ["red_cube:out_after_first_placed,return+180"],
          fail: ["youbot1@120"], set: {...}}
+
+A calibration file holds either one ``set:`` mapping, applied to every trial, or one
+calibration per delivery protocol (``agent.delivery``), each fitted on Table I on its own::
+
+    fitted_on: table1
+    default: fetch_first              # the protocol used unless one is asked for
+    protocols:
+      fetch_first: {set: {...}}
+      on_demand: {set: {...}}
+
+An experiment then runs with the protocol named by its top-level ``set: {agent.delivery: P}``,
+else the one asked for (``youbotsim reproduce --protocol P``), else the file's ``default``, and
+with that protocol's ``set`` pairs, ``agent.delivery=P`` first (:func:`load_calibration`).
 
 ``kind: aggregate`` (``of: [table1, ...]``) runs nothing of its own: it is derived from the
 other experiments' records (the handoffs of Section X). ``kind: activity_chart`` (``of:
@@ -47,6 +60,8 @@ REPRODUCTIONS = ("table1", "table2", "table3", "handoffs", "fig6")
 KINDS = ("trials", "aggregate", "activity_chart")
 #: values of a ``trials`` config's ``report`` key ("": by the groups' shape)
 REPORTS = ("", "outage_sweep")
+#: the ``--set`` name of the delivery protocol, the key of a per-protocol calibration
+PROTOCOL_KEY = "agent.delivery"
 
 
 @dataclass(frozen=True)
@@ -83,6 +98,8 @@ class Experiment:
         seed: seed of the first trial; trial i gets ``seed + i``.
         overrides: ``--set`` pairs of every trial (the calibration's first).
         calibration: the calibration file (or None).
+        protocol: the delivery protocol (``agent.delivery``) the trials set, with its
+            calibration where the file has one per protocol (None: not set, the agents' default).
         groups: the groups of trials.
         max_time: simulated time limit per trial [s] (None: the trial's default).
         of: the experiments an aggregate or chart is derived from.
@@ -103,6 +120,7 @@ class Experiment:
     seed: int = 0
     overrides: tuple[tuple[str, str], ...] = ()
     calibration: str | None = None
+    protocol: str | None = None
     groups: tuple[Group, ...] = ()
     max_time: float | None = None
     of: tuple[str, ...] = ()
@@ -171,13 +189,16 @@ _TOP_KEYS = {
 }
 
 
-def load_experiment(path: str | os.PathLike[str], *, validate_parameters: bool = True) -> Experiment:
+def load_experiment(path: str | os.PathLike[str], *, validate_parameters: bool = True,
+                    protocol: str | None = None) -> Experiment:
     """Load and validate one experiment config.
 
     Args:
         path: the YAML file.
         validate_parameters: also check every ``set`` pair, supply and failure against the
             skill parameters and the blueprint (imports the trial machinery, no MuJoCo).
+        protocol: the delivery protocol whose calibration to apply (None: the one the config
+            sets, else the calibration file's ``default``).
 
     Raises:
         ConfigError: naming the file and the field at fault.
@@ -202,7 +223,7 @@ def load_experiment(path: str | os.PathLike[str], *, validate_parameters: bool =
         raise ConfigError(src, "paper", f"must be a key of paper_results.yaml, got {paper!r}")
     if kind != "trials":
         return _derived_experiment(src, data, name, kind, title, paper)
-    exp = _trials_experiment(p, data, name, title, paper)
+    exp = _trials_experiment(p, data, name, title, paper, protocol)
     if validate_parameters:
         for spec in trial_specs(exp, max_per_group=1):
             try:
@@ -226,7 +247,8 @@ def _derived_experiment(src: str, data: dict[str, Any], name: str, kind: str, ti
     return Experiment(name=name, file=src, kind=kind, title=title, paper=paper, of=of, trial=trial)
 
 
-def _trials_experiment(p: Path, data: dict[str, Any], name: str, title: str, paper: str | None) -> Experiment:
+def _trials_experiment(p: Path, data: dict[str, Any], name: str, title: str, paper: str | None,
+                       protocol: str | None = None) -> Experiment:
     """A ``trials`` experiment: blueprint, team, seed, time limit, overrides and groups checked."""
     src = str(p)
     bp = data.get("blueprint")
@@ -246,15 +268,33 @@ def _trials_experiment(p: Path, data: dict[str, Any], name: str, title: str, pap
                                      and math.isfinite(max_time) and max_time > 0):
         raise ConfigError(src, "max_time", f"must be a positive number of seconds, got {max_time!r}")
     overrides: tuple[tuple[str, str], ...] = ()
+    own = _set_pairs(src, "set", data.get("set"))
+    asked = dict(own).get(PROTOCOL_KEY)
+    if asked is not None:
+        _check_protocol(src, asked, f"set.{PROTOCOL_KEY}")
+        if protocol is not None and asked != protocol:
+            raise ConfigError(src, f"set.{PROTOCOL_KEY}", f"is {asked!r}, but the protocol {protocol!r} was asked for")
+    elif protocol is not None:
+        _check_protocol("--protocol", protocol)
+        asked = protocol
+    groups = _groups(src, data.get("groups", [{"name": "trial", "trials": 1}]))
     calibration = data.get("calibration")
     if calibration is not None:
         if not isinstance(calibration, str):
             raise ConfigError(src, "calibration", f"must be the path of a calibration file, got {calibration!r}")
         cal_path = (p.parent / calibration).resolve()
-        overrides = load_calibration(cal_path)
+        overrides = load_calibration(cal_path, asked)
         calibration = repo_relative(cal_path)
-    overrides = overrides + _set_pairs(src, "set", data.get("set"))
-    groups = _groups(src, data.get("groups", [{"name": "trial", "trials": 1}]))
+        if calibration_protocols(cal_path)[1]:
+            for i, g in enumerate(groups):
+                if PROTOCOL_KEY in dict(g.overrides):
+                    raise ConfigError(src, f"groups[{i}].set.{PROTOCOL_KEY}",
+                                      f"the calibration {calibration} is per protocol: set the protocol for the "
+                                      "whole experiment (top-level set) so its calibration matches")
+    elif asked is not None:
+        overrides = ((PROTOCOL_KEY, asked),)
+    overrides = overrides + tuple(kv for kv in own if kv[0] != PROTOCOL_KEY or PROTOCOL_KEY not in dict(overrides))
+    used = dict(overrides).get(PROTOCOL_KEY)
     report = data.get("report", "")
     if report not in REPORTS:
         raise ConfigError(src, "report", f"must be one of {', '.join(repr(r) for r in REPORTS)}, got {report!r}")
@@ -262,7 +302,7 @@ def _trials_experiment(p: Path, data: dict[str, Any], name: str, title: str, pap
         raise ConfigError(src, "groups", "an outage_sweep needs a group named 'control' and at least one other")
     return Experiment(name=name, file=src, kind="trials", title=title, paper=paper, blueprint=repo_relative(bp_path),
                       n_assembly=n_a, n_delivery=n_d, seed=seed, overrides=overrides, calibration=calibration,
-                      groups=groups, max_time=None if max_time is None else float(max_time), report=report)
+                      protocol=used, groups=groups, max_time=None if max_time is None else float(max_time), report=report)
 
 
 def _groups(src: str, groups_raw: Any) -> tuple[Group, ...]:
@@ -292,18 +332,79 @@ def _groups(src: str, groups_raw: Any) -> tuple[Group, ...]:
     return tuple(groups)
 
 
-def load_calibration(path: str | os.PathLike[str]) -> tuple[tuple[str, str], ...]:
+def load_calibration(path: str | os.PathLike[str], protocol: str | None = None) -> tuple[tuple[str, str], ...]:
     """The ``set:`` pairs of a calibration file (the parameters fitted on Table I).
+
+    Args:
+        path: the file (format: the module doc).
+        protocol: for a file with one calibration per delivery protocol, the protocol's
+            (None: the file's ``default``); the pairs then start with ``agent.delivery=P``.
+            For a file with one ``set:``, ``agent.delivery=P`` is put first when given.
 
     Raises:
         ConfigError: naming the file and the field.
     """
     p = Path(path)
+    src = str(p)
     data = read_yaml(p)
-    bad = sorted(set(data) - {"set", "fitted_on", "notes"})
+    bad = sorted(set(data) - {"set", "fitted_on", "notes", "default", "protocols"})
     if bad:
-        raise ConfigError(str(p), bad[0], "unknown key; known: set, fitted_on, notes")
-    return _set_pairs(str(p), "set", data.get("set"))
+        raise ConfigError(src, bad[0], "unknown key; known: set, fitted_on, notes, default, protocols")
+    if "protocols" not in data:
+        if "default" in data:
+            raise ConfigError(src, "default", "names a protocol of 'protocols:', which this file has not")
+        pairs = _set_pairs(src, "set", data.get("set"))
+        if protocol is None:
+            return pairs
+        _check_protocol("protocol", protocol)
+        return ((PROTOCOL_KEY, protocol),) + tuple(kv for kv in pairs if kv[0] != PROTOCOL_KEY)
+    if "set" in data:
+        raise ConfigError(src, "set", "use either one 'set:' or one calibration per protocol ('protocols:'), not both")
+    sections = data["protocols"]
+    if not isinstance(sections, dict) or not sections:
+        raise ConfigError(src, "protocols", f"must map delivery protocols to {{set: ...}}, got {sections!r}")
+    fitted: dict[str, tuple[tuple[str, str], ...]] = {}
+    for name, sec in sections.items():
+        _check_protocol(src, name, f"protocols.{name}")
+        if not isinstance(sec, dict):
+            raise ConfigError(src, f"protocols.{name}", f"must be a mapping with 'set:', got {sec!r}")
+        extra = sorted(set(sec) - {"set", "notes"})
+        if extra:
+            raise ConfigError(src, f"protocols.{name}.{extra[0]}", "unknown key; known: set, notes")
+        pairs = _set_pairs(src, f"protocols.{name}.set", sec.get("set"))
+        if PROTOCOL_KEY in dict(pairs):
+            raise ConfigError(src, f"protocols.{name}.set.{PROTOCOL_KEY}", "is given by the section's name")
+        fitted[name] = pairs
+    default = data.get("default")
+    if default not in fitted:
+        raise ConfigError(src, "default", f"must be one of the fitted protocols {', '.join(fitted)}, got {default!r}")
+    chosen = default if protocol is None else protocol
+    if chosen not in fitted:
+        _check_protocol("protocol", chosen)
+        raise ConfigError(src, f"protocols.{chosen}", f"no calibration fitted for this protocol; fitted: {', '.join(fitted)}")
+    return ((PROTOCOL_KEY, chosen),) + fitted[chosen]
+
+
+def calibration_protocols(path: str | os.PathLike[str]) -> tuple[str | None, tuple[str, ...]]:
+    """(the default protocol, the fitted protocols) of a calibration file; (None, ()) for a
+    file with one ``set:``.
+
+    Raises:
+        ConfigError: as :func:`load_calibration`.
+    """
+    load_calibration(path)
+    data = read_yaml(Path(path))
+    if "protocols" not in data:
+        return None, ()
+    return str(data["default"]), tuple(data["protocols"])
+
+
+def _check_protocol(src: str, name: Any, key: str | None = None) -> None:
+    """``name`` must be a delivery protocol (:data:`~youbotsim.team.agent.DELIVERY_MODES`)."""
+    from youbotsim.team.agent import DELIVERY_MODES
+
+    if name not in DELIVERY_MODES:
+        raise ConfigError(src, key, f"must be a delivery protocol ({', '.join(DELIVERY_MODES)}), got {name!r}")
 
 
 def experiment_path(name: str, folder: str | os.PathLike[str] | None = None) -> Path:
@@ -326,8 +427,9 @@ def load_paper_results(path: str | os.PathLike[str] | None = None) -> dict[str, 
 
 
 def specs_for(names: Iterable[str], trials: int | None = None,
-              folder: str | os.PathLike[str] | None = None) -> list[TrialSpec]:
-    """The specs of the named experiments (aggregates and charts expand to their sources)."""
+              folder: str | os.PathLike[str] | None = None, protocol: str | None = None) -> list[TrialSpec]:
+    """The specs of the named experiments (aggregates and charts expand to their sources),
+    with ``protocol``'s calibration (None: each config's own, else the file's default)."""
     out: list[TrialSpec] = []
     seen: set[tuple[str, str]] = set()
 
@@ -338,13 +440,13 @@ def specs_for(names: Iterable[str], trials: int | None = None,
                 out.append(s)
 
     for name in names:
-        exp = load_experiment(experiment_path(name, folder))
+        exp = load_experiment(experiment_path(name, folder), protocol=protocol)
         if exp.kind == "trials":
             add(trial_specs(exp, trials))
         elif exp.kind == "aggregate":
-            add(specs_for(exp.of, trials, folder))
+            add(specs_for(exp.of, trials, folder, protocol))
         else:
-            src = load_experiment(experiment_path(exp.of[0], folder))
+            src = load_experiment(experiment_path(exp.of[0], folder), protocol=protocol)
             specs = trial_specs(src)
             if exp.trial >= len(specs):
                 raise ConfigError(exp.file, "trial", f"{exp.of[0]} has only {len(specs)} trials, got index {exp.trial}")
@@ -356,7 +458,9 @@ __all__ = [
     "Experiment",
     "Group",
     "KINDS",
+    "PROTOCOL_KEY",
     "REPRODUCTIONS",
+    "calibration_protocols",
     "experiment_path",
     "load_calibration",
     "load_experiment",

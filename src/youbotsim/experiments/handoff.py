@@ -14,7 +14,9 @@ HANDOFF_SCHEMA = "youbotsim.handoff/1"
 def handoff_parameters(overrides: Sequence[tuple[str, str]]) -> tuple[Any, Any, Any]:
     """``(giver's skill params, world config, receiver's skill params)`` of an isolated
     handoff from ``--set`` pairs: the giver is a delivery robot, the receiver an assembly
-    robot, so ``delivery.X`` / ``assembly.X`` (e.g. the calibration's) apply to each.
+    robot, so ``delivery.X`` / ``assembly.X`` (e.g. the calibration's) apply to each. The
+    scenario has no agents: ``agent.X`` pairs (the calibration's ``agent.delivery``, which
+    chose whose calibration applies) do not enter it.
 
     Raises:
         ConfigError: an unknown name or a bad value (the message names the key).
@@ -22,9 +24,10 @@ def handoff_parameters(overrides: Sequence[tuple[str, str]]) -> tuple[Any, Any, 
     from youbotsim.skills.params import apply_overrides
     from youbotsim.trial.runner import ROLE_PREFIXES, TrialConfig, role_params
 
+    overrides = tuple((k, v) for k, v in overrides if not k.startswith("agent."))
     plain = {k: v for k, v in overrides if not k.startswith(ROLE_PREFIXES)}
     params, world_config = apply_overrides(plain)
-    roles = role_params(TrialConfig("handoff", overrides=tuple(overrides)), params)
+    roles = role_params(TrialConfig("handoff", overrides=overrides), params)
     return roles.get("delivery", params), world_config, roles.get("assembly", params)
 
 

@@ -205,9 +205,12 @@ def _paper_list(v: Any, index: int | None) -> list[float]:
 def _header(exp: Experiment, records: Sequence[Mapping[str, Any]], command: str) -> list[str]:
     lines = [f"# {exp.title}", "", f"Made by `{command}` from {len(records)} trial records "
              f"(`records/{exp.name}/`); blueprint `{exp.blueprint}`, team {exp.n_assembly} + {exp.n_delivery}."]
+    if exp.protocol:
+        lines.append(f"Delivery protocol `{exp.protocol}`.")
     if exp.calibration:
         sets = ", ".join(f"`{k}={v}`" for k, v in exp.overrides) or "none"
-        lines.append(f"Calibration `{exp.calibration}` (fitted on Table I only): {sets}.")
+        which = f" for `{exp.protocol}`" if exp.protocol else ""
+        lines.append(f"Calibration `{exp.calibration}`{which} (fitted on Table I only): {sets}.")
     versions = sorted({f"{(r.get('provenance') or {}).get('commit')}"
                        + (" + uncommitted changes" if (r.get("provenance") or {}).get("modified") else "")
                        for r in records if r.get("provenance")})
@@ -495,13 +498,16 @@ def derive_fig6(exp: Experiment, record: Mapping[str, Any], paper: Mapping[str, 
 
 # ============================================================================ dispatch
 def build_report(name: str, out_dir: str | os.PathLike[str], *, trials: int | None = None, command: str = "",
-                 folder: str | os.PathLike[str] | None = None, write: bool = True) -> Report:
+                 folder: str | os.PathLike[str] | None = None, write: bool = True,
+                 protocol: str | None = None) -> Report:
     """Derive experiment ``name``'s table from the records under ``out_dir/records`` and write
     ``out_dir/NAME.md`` and ``out_dir/NAME.csv`` (and the PNG of a chart).
 
     Args:
         trials: the ``--trials`` the records were made with (selects the same specs).
         folder: the folder of the experiment configs (default ``experiments/``).
+        protocol: the delivery protocol the records were made with (None: the calibration's
+            default; see :func:`~youbotsim.experiments.config.load_experiment`).
 
     Raises:
         ConfigError: an unknown experiment, or a chart whose trial has no record yet.
@@ -512,7 +518,7 @@ def build_report(name: str, out_dir: str | os.PathLike[str], *, trials: int | No
 
     root = Path(out_dir)
     records_dir = root / "records"
-    exp = load_experiment(experiment_path(name, folder))
+    exp = load_experiment(experiment_path(name, folder), protocol=protocol)
     paper_all = load_paper_results(Path(folder) / "paper_results.yaml" if folder is not None else None)
     paper = paper_all.get(exp.paper, {}) if exp.paper else {}
     command = command or f"youbotsim reproduce {name} --out {root}"
@@ -529,11 +535,11 @@ def build_report(name: str, out_dir: str | os.PathLike[str], *, trials: int | No
     elif exp.kind == "aggregate":
         by_exp = {}
         for src in exp.of:
-            sexp = load_experiment(experiment_path(src, folder))
+            sexp = load_experiment(experiment_path(src, folder), protocol=protocol)
             by_exp[src] = load_records(records_dir, src, trial_specs(sexp, trials))
         report = derive_handoffs(exp, by_exp, paper, command)
     else:
-        sexp = load_experiment(experiment_path(exp.of[0], folder))
+        sexp = load_experiment(experiment_path(exp.of[0], folder), protocol=protocol)
         spec = trial_specs(sexp)[exp.trial]
         recs = load_records(records_dir, sexp.name, [spec])
         if not recs or recs[0].get("crashed"):
