@@ -93,14 +93,17 @@ def test_generated_blueprints_are_built(tmp_path: Path, kind: str, seed: int, op
 def test_the_big_structure_gets_more_time(tmp_path: Path) -> None:
     specs = B.blueprint_specs(1, 2, tmp_path)
     assert specs[-1].max_time == B.MAX_TIME * B.BIG_TIME_FACTOR
-    n_parts, n_a = dict(specs[0].tags)["parts"], specs[0].n_assembly
-    assert specs[0].max_time == max(B.MAX_TIME, B.SECONDS_PER_PART * n_parts / n_a)
+    n_parts, n_bottleneck = dict(specs[0].tags)["parts"], min(specs[0].n_assembly, specs[0].n_delivery)
+    assert specs[0].max_time == max(B.MAX_TIME, B.SECONDS_PER_PART * n_parts / n_bottleneck)
 
 
 def test_the_time_limit_grows_with_the_parts_per_assembly_robot() -> None:
     """A slow trial is not cut short by a limit meant for small structures: 26 parts for one
-    assembly robot get 3900 s, 26 for three get the floor; no limit stays no limit."""
+    assembly robot get 3900 s, 26 for three get the floor unless one delivery robot serves
+    them; no limit stays no limit."""
     assert B.time_limit(1800.0, 26, 1) == 3900.0
     assert B.time_limit(1800.0, 26, 3) == 1800.0
+    assert B.time_limit(1800.0, 26, 3, 1) == 3900.0 and B.time_limit(1800.0, 26, 1, 3) == 3900.0
+    assert B.time_limit(1800.0, 26, 3, 3) == 1800.0
     assert B.time_limit(1800.0, 42, 4, big=True) == 3600.0
     assert B.time_limit(None, 26, 1) is None

@@ -25,7 +25,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="blueprints: leave out the 40-part structure for 4 + 4 robots")
     p.add_argument("--max-time", dest="max_time", type=float, default=None, metavar="S",
                    help="blueprints: simulated time limit per trial [s] (default 1800; twice that for the "
-                        "40-part structure; at least 150 s per part per assembly robot)")
+                        "40-part structure; at least 150 s per part per robot of the scarcer role)")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -43,21 +43,26 @@ BIG_TEAM = (4, 4)
 MAX_TIME = 1800.0
 #: ... and of the large structure, times this (its robots share few stations) ...
 BIG_TIME_FACTOR = 2.0
-#: ... or, if more, this much per part an assembly robot has to place [s]: the limit only
-#: bounds a slow trial (a stuck one is ended by the watchdog), so it grows with the work. At
-#: the calibrated speeds one assembly robot places a part every 80-100 s (the 26-part site of
-#: the session-6 sweep for 1 + 3: one every 83 s, the robot 97 % busy, 21 placed at 1800 s)
+#: ... or, if more, this much per part for each robot of the scarcer role [s]: the limit only
+#: bounds a slow trial (a stuck one is ended by the watchdog), so it grows with the work. Every
+#: part passes one delivery robot (fetch, handoff) and one assembly robot (placement); at the
+#: calibrated speeds either takes 80-100 s a part (session 6: a 26-part site for 1 + 3, one
+#: every 83 s, the assembly robot 97 % busy; a 25-part site for 3 + 1, one every 86 s, the
+#: delivery robot 97 % busy; both cut at 1800 s)
 SECONDS_PER_PART = 150.0
 
 
-def time_limit(max_time: float | None, n_parts: int, n_assembly: int, big: bool = False) -> float | None:
+def time_limit(max_time: float | None, n_parts: int, n_assembly: int, n_delivery: int | None = None,
+               big: bool = False) -> float | None:
     """A sweep trial's simulated time limit [s]: ``max_time`` (times :data:`BIG_TIME_FACTOR`
-    for the large structure) or :data:`SECONDS_PER_PART` per part per assembly robot, the
-    larger; ``None`` (no limit) stays ``None``."""
+    for the large structure) or :data:`SECONDS_PER_PART` per part per robot of the scarcer
+    role (``n_delivery`` None: the assembly robots), the larger; ``None`` (no limit) stays
+    ``None``."""
     if max_time is None:
         return None
     floor = max_time * BIG_TIME_FACTOR if big else max_time
-    return max(floor, SECONDS_PER_PART * n_parts / max(1, n_assembly))
+    robots = n_assembly if n_delivery is None else min(n_assembly, n_delivery)
+    return max(floor, SECONDS_PER_PART * n_parts / max(1, robots))
 #: words of a failure reason that mark a planning failure (the rest are physical or time)
 PLANNING_MARKERS = ("obstacle", "no path", "unreachable", "no candidate", "no free", "no station", "cannot be placed")
 
@@ -90,7 +95,7 @@ def blueprint_specs(count: int, seed: int, out: str | os.PathLike[str], calibrat
     for i, (tid, kind, gseed, options, n_a, n_d) in enumerate(jobs):
         command = f"youbotsim generate {kind} --seed {gseed}" + "".join(f" --{k} {v}" for k, v in options.items())
         path, n_parts, description = _blueprint_file(folder / f"{tid}.yaml", tid, kind, gseed, options, command)
-        limit = time_limit(max_time, n_parts, n_a, big=tid.startswith("big-"))
+        limit = time_limit(max_time, n_parts, n_a, n_d, big=tid.startswith("big-"))
         specs.append(TrialSpec(
             experiment=EXPERIMENT, trial=tid, blueprint=str(path.resolve()), n_assembly=n_a, n_delivery=n_d,
             seed=int(seed) + i, overrides=tuple(calibration), group=kind, index=i, max_time=limit,
