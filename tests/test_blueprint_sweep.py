@@ -42,6 +42,7 @@ def test_failure_classes() -> None:
     assert B.failure_class("navigation goal (-0.4, 0.0) m lies in an obstacle") == "planning"
     assert B.failure_class("placement of beam_01/ unreachable: usual way: ...") == "planning"
     assert B.failure_class("structure not standing: a out of tolerance") == "physical"
+    assert B.failure_class("time limit of 1800 s reached (20 of 25 placed; youbot0: idle)") == "time"
 
 
 def test_sweep_runs_resumes_and_tabulates(tmp_path: Path, fake_physics: None, capsys: pytest.CaptureFixture) -> None:

@@ -14,7 +14,8 @@
    trials that have a record; progress bar).
 3. :func:`derive_blueprints` makes the table (``DIR/sweep-blueprints.md`` and ``.csv``) from the
    records alone: kind, parts, team, success, runtime, real-time factor and the failure reason,
-   each failure classed as *planning* (:data:`PLANNING_MARKERS`) or *physical*.
+   each failure classed as *planning* (:data:`PLANNING_MARKERS`), *time* (the time limit
+   reached, no planning failure named) or *physical*.
 """
 
 from __future__ import annotations
@@ -127,11 +128,14 @@ def _blueprint_file(path: Path, name: str, kind: str, gseed: int, options: Mappi
 
 
 def failure_class(reason: str | None) -> str:
-    """``planning``, ``physical`` or empty (no failure) for a record's failure reason."""
+    """``planning``, ``time`` (the time limit ended a trial that was still at work),
+    ``physical`` or empty (no failure) for a record's failure reason."""
     if not reason:
         return ""
     text = reason.lower()
-    return "planning" if any(m in text for m in PLANNING_MARKERS) else "physical"
+    if any(m in text for m in PLANNING_MARKERS):
+        return "planning"
+    return "time" if text.startswith("time limit") else "physical"
 
 
 def _rows(records: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
@@ -185,7 +189,8 @@ def derive_blueprints(records: Sequence[Mapping[str, Any]], out: str | os.PathLi
     md = [
         "# Sweep: generated blueprints", "", f"Made by `{command}`.", "",
         f"{ok} of {n} trials succeeded ({100.0 * ok / n:.0f} %), {done} placed every part; "
-        f"{planning} failed for a planning reason, {sum(1 for r in rows if r['class'] == 'physical')} for another."
+        f"{planning} failed for a planning reason, {sum(1 for r in rows if r['class'] == 'time')} at the time limit, "
+        f"{sum(1 for r in rows if r['class'] == 'physical')} for another."
         if n else "No records yet.", "",
         _md_table(["trial", "kind", "parts", "team", "success", "placed", "runtime [s]", "CPU [s]", "x real time",
                    "failure"],
