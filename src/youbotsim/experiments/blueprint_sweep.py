@@ -198,7 +198,7 @@ def derive_blueprints(records: Sequence[Mapping[str, Any]], out: str | os.PathLi
                     f"{r['placed']}/{r['parts']}", _f(r["runtime_s"]), _f(r["cpu_s"]), _f(r["real_time_factor"]),
                     _reason(r)] for r in rows]),
         "", "Team: assembly + delivery robots. Failure: the trial's reason, and for a stall the first failed step;",
-        "classed *planning* when it names an obstacle, a missing path or an unreachable pose.", "",
+        "classed *planning* when it names an obstacle, a missing path or an unreachable pose, *time* when the time limit ended it.", "",
     ]
     return [write_text_atomic(out / f"{EXPERIMENT}.md", "\n".join(md)), csv_path]
 
