@@ -343,3 +343,22 @@ def test_a_robot_with_nothing_to_do_is_skipped_exactly():
     a, b = run(skip=True), run(skip=False)
     assert a[3] > 50  # robots did wait (and were skipped) in these 12 s
     assert a[:3] == b[:3]
+
+
+def test_waiting_for_a_busy_cache_is_waiting_not_work():
+    """A fetch told 'busy' stands still for CACHE_BUSY_WAIT as the step ``wait_cache``, which
+    utilization counts as waiting, and fails with CACHE_BUSY (the agent asks again)."""
+    from types import SimpleNamespace
+
+    from youbotsim.executor import actions
+    from youbotsim.executor.records import waiting_time
+    from youbotsim.skills.base import SkillStatus
+
+    skill = actions.cache_busy()
+    t = 0.0
+    while not skill.done:
+        skill.step(SimpleNamespace(t=t))
+        t += 0.02
+    assert skill.status is SkillStatus.FAILED and skill.result is A.Result.CACHE_BUSY
+    assert [e[0] for e in skill.phase_log()] == ["wait_cache"]
+    assert waiting_time(skill.phase_log()) == pytest.approx(actions.CACHE_BUSY_WAIT, abs=0.03)

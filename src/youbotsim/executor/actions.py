@@ -89,12 +89,15 @@ def cache_busy(ctx: RobotContext | None = None, aside: Sequence[BasePose] = ()) 
     """In stock, but every part left is promised to another robot or has a robot standing at
     its station: wait a little before the agent asks again (not a retry every control
     period). With ``aside`` (the robot stands among the cache's stations), it then drives to
-    the first reachable of those poses, so that it does not keep the stations blocked."""
-    wait = WaitThenFail(CACHE_BUSY_WAIT, "cache busy: every part left is reserved by another robot "
-                        "or has a robot at its station", Result.CACHE_BUSY)
+    the first reachable of those poses, so that it does not keep the stations blocked.
+    The wait is the step ``wait_cache``: waiting, not busy (:data:`~youbotsim.executor.records.WAIT_PHASES`)."""
+    why = "cache busy: every part left is reserved by another robot or has a robot at its station"
+    wait = Chain([("wait_cache", lambda o: WaitThenFail(CACHE_BUSY_WAIT, why, Result.CACHE_BUSY))])
     if ctx is None or not aside:
         return wait
-    return Parked(ctx, wait, aside[0], label="step_aside", alternates=aside[1:])
+    parked = Parked(ctx, wait, aside[0], label="step_aside", alternates=aside[1:])
+    parked.chain = wait  # the step aside is logged after the wait
+    return parked
 
 
 def give_skill(ctx: RobotContext, giver: HandoffGiver, park: BasePose, alternates: Sequence[BasePose]) -> Skill:

@@ -17,7 +17,7 @@ if TYPE_CHECKING:
 PhaseEntry = tuple[str, float, float, str]
 
 #: skill-chain steps that are waiting for another robot, not work
-WAIT_PHASES = ("wait_offer", "wait_station")
+WAIT_PHASES = ("wait_offer", "wait_station", "wait_cache")
 
 
 @dataclass
