@@ -125,3 +125,17 @@ def test_given_up_placement_waits_for_the_structure_to_change() -> None:
     agent.activity = None
     agent._merge_placed((other,), 3.0)
     assert target not in agent._stuck()
+
+
+def test_a_waiting_robot_learns_when_it_stands_in_a_claim_it_must_respect() -> None:
+    """A robot standing within the clearance of an active claim's points (or an older
+    pending one's) is in the way and must move; a younger pending claim does not move it."""
+    bus = _Bus()
+    a, b = bus.gate("youbot0", 5.0), bus.gate("youbot1", 2.0)
+    a.want(A_PTS, 0.0)
+    assert b.book.in_the_way(NEAR[0], b.stamp, 0.1) == []  # a is pending and younger than b
+    a.activate(0.2)
+    ways = b.book.in_the_way(NEAR[0], b.stamp, 0.3)
+    assert len(ways) == 1 and np.allclose(ways[0], A_PTS)
+    assert b.book.in_the_way(FAR[0], b.stamp, 0.3) == []
+    assert b.book.in_the_way(NEAR[0], b.stamp, 0.3 + CLAIM_TTL + 0.1) == []  # lapsed

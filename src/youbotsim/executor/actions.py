@@ -51,6 +51,11 @@ CACHE_BUSY_WAIT = 3.0
 CLAIM_WAIT = 240.0
 #: ... at home: a robot farther than this from it drives there first [m]
 HOME_NEAR = 0.15
+#: a robot waiting for a station that stands in a claim's way steps forward (away from the
+#: structure: homes face outward) by the first of these that clears the claim [m] ...
+YIELD_STEPS = (0.3, 0.6, 0.9)
+#: ... at most this many times in one placement
+YIELD_MAX = 3
 #: pick steps from which on the gripper may have touched the part in its slot
 TOUCH_PHASES = frozenset({"descend", "close", "check_grasp", "lift", "carry"})
 
@@ -190,6 +195,7 @@ class CandidatePlacement(Skill):
         self._between: Skill | None = None  # carry pose and home between two groups
         self._t_wait = self._t_wait_log = math.nan
         self._homed = False  # went home to wait for a claimed station
+        self._yields = 0  # stepped out of another robot's claimed drive points
         self.place: PlaceAtPose | None = None
         self.current: Skill | None = None
         self.chain = None
@@ -234,6 +240,8 @@ class CandidatePlacement(Skill):
             self._t_wait = self._t_wait_log = now
         free = next((k for k in self._left if gate.book.blocker(self._points[k], gate.stamp, now) is None), None)
         gate.want(self._points[self._left[0] if free is None else free], now)
+        if free is None and self._yield(now):
+            return False
         if free is None and not self._homed and self.home is not None and self._away_from_home():
             # wait at home, not where the handoff left the robot (a floor handoff ends at the
             # cell, nearer the structure: in another robot's way)
@@ -253,6 +261,27 @@ class CandidatePlacement(Skill):
                 f" by {who.sender}" if who is not None else "")
             self._log.append(("wait_station", self._t_wait_log, now, "failed"))
             self.fail(now, f"every placement station kept off for {now - self._t_wait:.0f} s: claimed{by}", Result.BLOCKED)
+        return False
+
+    def _yield(self, now: float) -> bool:
+        """While waiting: if the robot stands in the way of a claim it must keep off, step
+        forward (its heading; at home that is away from the structure) by the first of
+        :data:`YIELD_STEPS` that clears every such claim's points. True when it goes."""
+        gate, base = self.gate, self.ctx.base_estimate
+        if gate is None or base is None or self._yields >= YIELD_MAX:
+            return False
+        here = (float(base[0]), float(base[1]))
+        ways = gate.book.in_the_way(here, gate.stamp, now)
+        if not ways:
+            return False
+        yaw = float(base[2])
+        for d in YIELD_STEPS:
+            goal = (here[0] + d * math.cos(yaw), here[1] + d * math.sin(yaw), yaw)
+            if all(float(np.min(np.hypot(p[:, 0] - goal[0], p[:, 1] - goal[1]))) >= gate.book.clearance for p in ways):
+                self._yields += 1
+                self._homed = True  # wait where it stepped to, not back at home in the way
+                self._between = _Tolerant(Chain([("yield", lambda o, g=goal: Navigate(self.ctx, NavGoal(g)))]))
+                return True
         return False
 
     def _away_from_home(self) -> bool:

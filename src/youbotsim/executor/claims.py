@@ -23,6 +23,10 @@ pose), and it keeps off every point another robot claims:
   (active). If every candidate conflicts it waits at home with a pending claim on its best
   one, so a later robot cannot overtake it. An active claim is released when the robot has
   backed off its station and heads home.
+- A waiting robot that stands where a claim it must keep off has a drive point (its home lies
+  near another robot's approach pose, say) steps forward, away from the structure, until it
+  clears those points (:meth:`ClaimBook.in_the_way`): a robot standing still blocks the other
+  robot's goal whatever the order of their claims.
 
 No cycle of waiting can form: an active robot waits for no claim, and a pending robot waits
 only for active claims or for pending ones older than its own. Every robot learns the claims
@@ -138,6 +142,21 @@ class ClaimBook:
             if _min_distance(points, p) < self.clearance:
                 return c
         return None
+
+
+    def in_the_way(self, xy: Sequence[float], stamp: float, now: float) -> list[np.ndarray]:
+        """The points (n x 2 each) of the live claims this robot must keep off (active ones,
+        and pending ones with an earlier ``(stamp, name)`` than ``stamp``) that a robot
+        standing at ``xy`` (x, y) [m] blocks: it would have to move for them."""
+        mine = (float(stamp), self.name)
+        here = np.asarray(xy, dtype=float).reshape(1, 2)
+        out = []
+        for c, p, t in self._claims.values():
+            if now - t > CLAIM_TTL or (not c.active and (c.stamp, c.sender) > mine):
+                continue
+            if _min_distance(here, p) < self.clearance:
+                out.append(p)
+        return out
 
 
 class StationGate:
