@@ -196,6 +196,7 @@ class CandidatePlacement(Skill):
         self._t_wait = self._t_wait_log = math.nan
         self._homed = False  # went home to wait for a claimed station
         self._yields = 0  # stepped out of another robot's claimed drive points
+        self._where: tuple[float, float, float] | None = None  # the latest localization fix
         self.place: PlaceAtPose | None = None
         self.current: Skill | None = None
         self.chain = None
@@ -267,7 +268,7 @@ class CandidatePlacement(Skill):
         """While waiting: if the robot stands in the way of a claim it must keep off, step
         forward (its heading; at home that is away from the structure) by the first of
         :data:`YIELD_STEPS` that clears every such claim's points. True when it goes."""
-        gate, base = self.gate, self.ctx.base_estimate
+        gate, base = self.gate, self._position()
         if gate is None or base is None or self._yields >= YIELD_MAX:
             return False
         here = (float(base[0]), float(base[1]))
@@ -284,9 +285,15 @@ class CandidatePlacement(Skill):
                 return True
         return False
 
+    def _position(self) -> Sequence[float] | None:
+        """Where the robot stands (x, y, yaw): its latest localization fix, else its base
+        estimate. The estimate alone goes stale: a handoff's receiver moves its base after its
+        last estimate (the floor handoff's carry), and a waiting robot runs no localization."""
+        return self._where if self._where is not None else self.ctx.base_estimate
+
     def _away_from_home(self) -> bool:
-        """The robot (its base estimate) stands more than :data:`HOME_NEAR` from its home."""
-        base, home = self.ctx.base_estimate, self.home
+        """The robot (:meth:`_position`) stands more than :data:`HOME_NEAR` from its home."""
+        base, home = self._position(), self.home
         if base is None or home is None:
             return False
         return math.hypot(float(base[0]) - home[0], float(base[1]) - home[1]) > HOME_NEAR
@@ -294,6 +301,9 @@ class CandidatePlacement(Skill):
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         self.begin(obs.t)
         now = obs.t
+        if obs.fix is not None:
+            f = obs.fix.base_planar
+            self._where = (float(f[0]), float(f[1]), float(f[2]))
         if self.gate is not None:
             self.gate.tick(now)
         if self._between is not None:
