@@ -44,9 +44,10 @@ class CacheKeeper:
         #: a station closer than this to another robot's centre lies in its disk [m]
         self.blocked_within = 2.0 * scene.robot_geometry.radius + BLOCKED_MARGIN
 
-    def _blocked(self, s: CacheSlot, others: Sequence[Sequence[float]]) -> bool:
-        """Another robot stands (at the asking robot's latest fix of it) where a robot at
-        ``s``'s station would overlap it: a goal there cannot be reached until it leaves."""
+    def blocked(self, s: CacheSlot, others: Sequence[Sequence[float]]) -> bool:
+        """A robot standing at one of ``others`` (x, y) [m] (another robot, at the asking
+        robot's latest fix of it) would overlap a robot at ``s``'s station: a goal there
+        cannot be reached until it leaves."""
         return any(math.hypot(s.station[0] - o[0], s.station[1] - o[1]) < self.blocked_within for o in others)
 
     def remaining(self, part_type: str) -> int:
@@ -72,30 +73,11 @@ class CacheKeeper:
         robots are heading to and from where the other robots stand (``others``: their (x, y)
         as the asking robot saw them [m]), the nearest to ``near`` (x, y) [m] among those.
         ``None`` if every full slot is held for another robot or has a robot standing at its
-        station (:meth:`_blocked`): the robot asks again later (the slot held for it is kept
+        station (:meth:`blocked`): the robot asks again later (the slot held for it is kept
         only while nobody stands there)."""
-        mine = self.reserved.get(robot)
-        if (mine is not None and mine.type_name == part_type and self.full[mine.part_name]
-                and not self._blocked(mine, others)):
-            return mine
-        taken = {s.part_name for r, s in self.reserved.items() if r != robot}
-        free = [s for s in self.slots.get(part_type, ()) if self.full[s.part_name] and s.part_name not in taken
-                and not self._blocked(s, others)]
-        if not free:
-            self.reserved.pop(robot, None)
-            return None
-        busy = [s.station for r, s in self.reserved.items() if r != robot] + [tuple(o) for o in others]
-
-        def crowded(s: CacheSlot, r: float = CROWDED) -> bool:
-            return any(math.hypot(s.station[0] - o[0], s.station[1] - o[1]) < r for o in busy)
-
         # away from the others if possible; else at least not where one stands (a robot that
         # failed there would block the station for good)
-        pool = [s for s in free if not crowded(s)] or [s for s in free if not crowded(s, 0.9)] or free
-        ref = near if near is not None else pool[0].station
-        best = min(pool, key=lambda s: (math.hypot(s.station[0] - ref[0], s.station[1] - ref[1]), s.index))
-        self.reserved[robot] = best
-        return best
+        return self._hold(robot, part_type, near, others, full=True, radii=(CROWDED, 0.9))
 
     def release(self, robot: str) -> None:
         """``robot`` no longer holds a reserved slot."""
@@ -120,19 +102,31 @@ class CacheKeeper:
         """Choose (and hold for ``robot``) an empty slot of ``part_type`` to put a part back
         into, as :meth:`reserve` chooses a full one; ``None`` if every slot is full, held or
         blocked by a robot standing at its station."""
+        return self._hold(robot, part_type, near, others, full=False, radii=(CROWDED,))
+
+    def _hold(self, robot: str, part_type: str, near: Sequence[float] | None, others: Sequence[Sequence[float]],
+              full: bool, radii: Sequence[float]) -> CacheSlot | None:
+        """Hold for ``robot`` a slot of ``part_type`` that is ``full`` (or empty), not held
+        for another robot and not :meth:`blocked`: the one held for it already if it still
+        qualifies, else the nearest to ``near`` among the first non-empty pool of those
+        farther than each of ``radii`` [m] in turn from the others' slots and positions (all
+        of them if none is)."""
         mine = self.reserved.get(robot)
-        if (mine is not None and mine.type_name == part_type and not self.full[mine.part_name]
-                and not self._blocked(mine, others)):
+        if (mine is not None and mine.type_name == part_type and self.full[mine.part_name] == full
+                and not self.blocked(mine, others)):
             return mine
         taken = {s.part_name for r, s in self.reserved.items() if r != robot}
-        free = [s for s in self.slots.get(part_type, ()) if not self.full[s.part_name] and s.part_name not in taken
-                and not self._blocked(s, others)]
+        free = [s for s in self.slots.get(part_type, ()) if self.full[s.part_name] == full
+                and s.part_name not in taken and not self.blocked(s, others)]
         if not free:
             self.reserved.pop(robot, None)
             return None
         busy = [s.station for r, s in self.reserved.items() if r != robot] + [tuple(o) for o in others]
-        pool = [s for s in free if all(math.hypot(s.station[0] - o[0], s.station[1] - o[1]) >= CROWDED
-                                       for o in busy)] or free
+
+        def clear(s: CacheSlot, r: float) -> bool:
+            return all(math.hypot(s.station[0] - o[0], s.station[1] - o[1]) >= r for o in busy)
+
+        pool = next((p for p in ([s for s in free if clear(s, r)] for r in radii) if p), free)
         ref = near if near is not None else pool[0].station
         best = min(pool, key=lambda s: (math.hypot(s.station[0] - ref[0], s.station[1] - ref[1]), s.index))
         self.reserved[robot] = best

@@ -526,9 +526,7 @@ class TeamExecutor:
         """The pick of ``slot``, with a grasp that suits the cell where the part will be
         presented: a turned one if a failed robot blocks the giver station of the assembly
         robot this robot last headed for (any cell's grasp suits a part fetched first)."""
-        target = self._last_partner.get(name)
-        if target not in self.layout.cells:
-            target = sorted(self.layout.cells)[0]
+        target = self._partner_cell(name)
         free = self._free_cells(name, target)
         cell = free[0] if free else self.layout.cells[target]
         size = self.blueprint.part_types[slot.type_name].size
@@ -538,19 +536,19 @@ class TeamExecutor:
         """Where delivery robot ``name`` gets out of the way of the cache's stations when it
         cannot get at its own (:meth:`_wait_poses` at the cell of the assembly robot it last
         headed for): the site plan keeps waiting poses clear of the cache."""
+        return self._wait_poses(name, self._partner_cell(name))
+
+    def _partner_cell(self, name: str) -> str:
+        """The assembly robot whose cell delivery robot ``name`` last headed for (the first
+        cell's before its first such travel)."""
         target = self._last_partner.get(name)
-        if target not in self.layout.cells:
-            target = sorted(self.layout.cells)[0]
-        return self._wait_poses(name, target)
+        return target if target in self.layout.cells else sorted(self.layout.cells)[0]
 
     def _among_cache_stations(self, name: str) -> bool:
         """Whether ``name`` (at its latest fix) stands where it keeps a cache station blocked
-        (:attr:`CacheKeeper.blocked_within` of one)."""
+        (:meth:`CacheKeeper.blocked`)."""
         xy = self._fix_xy(name)
-        if xy is None:
-            return False
-        r = self.slots.blocked_within
-        return any(math.hypot(s.station[0] - xy[0], s.station[1] - xy[1]) < r for s in self.world.scene.cache.slots)
+        return xy is not None and any(self.slots.blocked(s, (xy,)) for s in self.world.scene.cache.slots)
 
     def _give_skill(self, name: str, act: A.Handoff, now: float) -> Skill:
         """Hand the held part to ``act.partner`` at a free cell, then park at a waiting pose."""
