@@ -35,10 +35,12 @@ from youbotsim.skills.arm import carry_pose, translate, vertical_path
 from youbotsim.skills.base import Chain, Gripper, MoveArm, Navigate, RobotContext, Skill, SkillStatus
 from youbotsim.skills.handoff import HandoffCell, HandoffGiver, HandoffReceiver, giver_grasp_plan
 from youbotsim.skills.pick import PickFromCache
-from youbotsim.site.reach import PLACE_APPROACH
+from youbotsim.site.reach import PLACE_APPROACH, approach_and_retreat
 from youbotsim.skills.place import PlaceAtPose
 from youbotsim.skills.place_plan import PlacementPlan
 from youbotsim.team.protocol import Result
+
+from youbotsim.executor.claims import min_distance
 
 if TYPE_CHECKING:
     from youbotsim.executor.claims import StationGate
@@ -218,8 +220,7 @@ class CandidatePlacement(Skill):
         plans, approach, retreat = group
         st = plans[0].station
         pts = [p.station[:2] for p in plans]
-        pts.append((approach or backed_off(st, PLACE_APPROACH))[:2])
-        pts.append((retreat or backed_off(st, self.ctx.params.retreat_distance))[:2])
+        pts += [q[:2] for q in approach_and_retreat(st, approach, retreat, self.ctx.params.retreat_distance)]
         return np.asarray(pts, dtype=float)
 
     def _stations(self) -> tuple[BasePose, ...]:
@@ -278,7 +279,7 @@ class CandidatePlacement(Skill):
         yaw = float(base[2])
         for d in YIELD_STEPS:
             goal = (here[0] + d * math.cos(yaw), here[1] + d * math.sin(yaw), yaw)
-            if all(float(np.min(np.hypot(p[:, 0] - goal[0], p[:, 1] - goal[1]))) >= gate.book.clearance for p in ways):
+            if all(min_distance(np.array([goal[:2]]), p) >= gate.book.clearance for p in ways):
                 self._yields += 1
                 self._homed = True  # wait where it stepped to, not back at home in the way
                 self._between = _Tolerant(Chain([("yield", lambda o, g=goal: Navigate(self.ctx, NavGoal(g)))]))

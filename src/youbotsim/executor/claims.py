@@ -86,7 +86,8 @@ def claim_clearance(robot_radius: float, robot_margin: float) -> float:
     return 2.0 * robot_radius + robot_margin + CLAIM_EXTRA
 
 
-def _min_distance(a: np.ndarray, b: np.ndarray) -> float:
+def min_distance(a: np.ndarray, b: np.ndarray) -> float:
+    """Least distance between a point of ``a`` and one of ``b`` (n x 2 each) [m]."""
     if not len(a) or not len(b):
         return math.inf
     return float(np.min(np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)))
@@ -139,7 +140,7 @@ class ClaimBook:
                 continue
             if not c.active and (c.stamp, c.sender) > mine:
                 continue
-            if _min_distance(points, p) < self.clearance:
+            if min_distance(points, p) < self.clearance:
                 return c
         return None
 
@@ -154,7 +155,7 @@ class ClaimBook:
         for c, p, t in self._claims.values():
             if now - t > CLAIM_TTL or (not c.active and (c.stamp, c.sender) > mine):
                 continue
-            if _min_distance(here, p) < self.clearance:
+            if min_distance(here, p) < self.clearance:
                 out.append(p)
         return out
 
@@ -222,5 +223,5 @@ class StationGate:
 
 __all__ = [
     "CLAIM_EXTRA", "CLAIM_MESSAGES", "CLAIM_REFRESH", "CLAIM_SETTLE", "CLAIM_TTL", "ClaimBook",
-    "StationClaim", "StationGate", "StationRelease", "claim_clearance",
+    "StationClaim", "StationGate", "StationRelease", "claim_clearance", "min_distance",
 ]

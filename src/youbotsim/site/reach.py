@@ -294,6 +294,15 @@ def turn_free(points: np.ndarray, rects: Sequence[Rect], robot: ReachRobot) -> b
     return bool(np.all(points_rects_distance(points, rects) >= robot.radius + TURN_MARGIN))
 
 
+def approach_and_retreat(station: Sequence[float], approach: Sequence[float] | None,
+                         retreat: Sequence[float] | None, retreat_distance: float
+                         ) -> tuple[Sequence[float], Sequence[float]]:
+    """A placement's approach and retreat poses: the given ones (:func:`drive_in`'s turning
+    points), or :data:`PLACE_APPROACH` and ``retreat_distance`` [m] straight back from
+    ``station``."""
+    return (approach or backed_off(station, PLACE_APPROACH), retreat or backed_off(station, retreat_distance))
+
+
 def drive_in(station: Sequence[float], robot: ReachRobot, geo: SiteGeometry
              ) -> tuple[tuple[tuple[float, float, float] | None, tuple[float, float, float] | None], float] | None:
     """How the robot gets to ``station`` and away: ((approach, retreat), extra cost), ``None``
@@ -405,10 +414,8 @@ def placement_candidates(
                 continue
             seen.add(key)
             out.append(Candidate(part_id, plan, cost, g, approach, retreat))
-    backs = (PLACE_APPROACH, robot.params.retreat_distance)
-
     def crowded(c: Candidate) -> bool:
-        pts = [c.approach or backed_off(c.station, backs[0]), c.retreat or backed_off(c.station, backs[1])]
+        pts = approach_and_retreat(c.station, c.approach, c.retreat, robot.params.retreat_distance)
         return any(math.hypot(q[0] - k[0], q[1] - k[1]) < clear for q in pts for k in keep_clear)
 
     out.sort(key=lambda c: (crowded(c), c.cost, c.plan.high))
