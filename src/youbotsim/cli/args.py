@@ -215,3 +215,28 @@ def add_scene_team_arguments(p: argparse.ArgumentParser) -> None:
                    help="assembly robots (default: from --robots); the site plan is the one `run` uses")
     p.add_argument("--delivery", type=integer, default=None, metavar="D",
                    help="delivery robots (default: from --robots)")
+
+
+def add_state_log_arguments(p: argparse.ArgumentParser, out_metavar: str, out_help: str,
+                            span: str = "") -> None:
+    """The arguments of a command that reads a recorded trial's state log: the log (``DIR``),
+    ``--out`` and the time span ``--from`` / ``--to`` [s of simulated time] (``span``: what
+    the span is of, e.g. ``" of the clip"``, for the help). Check the span with
+    :func:`check_time_span`."""
+    seconds = bounded_float("sim_time", low_open=False)
+    p.add_argument("log", metavar="DIR", help="a trial's folder (holding states.npz) or a .states.npz file")
+    p.add_argument("--out", required=True, metavar=out_metavar, help=out_help)
+    p.add_argument("--from", dest="t_from", type=seconds, default=0.0, metavar="S",
+                   help=f"start{span} [s of simulated time] (default 0)")
+    p.add_argument("--to", dest="t_to", type=seconds, default=None, metavar="S",
+                   help=f"end{span} [s] (default: the end of the trial)")
+
+
+def check_time_span(args: argparse.Namespace) -> None:
+    """``--to`` is not before ``--from``.
+
+    Raises:
+        ConfigError: it is.
+    """
+    if args.t_to is not None and args.t_to < args.t_from:
+        raise ConfigError("--to", None, f"must not be before --from ({args.t_from:g} s), got {args.t_to:g}")

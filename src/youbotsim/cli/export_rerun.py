@@ -18,32 +18,21 @@ from __future__ import annotations
 
 import argparse
 
-from youbotsim.cli.args import bounded_float
-
-
-def _seconds(text: str) -> float:
-    return bounded_float("sim_time", low_open=False)(text)
+from youbotsim.cli.args import add_state_log_arguments, check_time_span
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("log", metavar="DIR", help="a trial's folder (holding states.npz) or a .states.npz file")
-    p.add_argument("--out", required=True, metavar="FILE.rrd", help="the Rerun recording to write")
-    p.add_argument("--from", dest="t_from", type=_seconds, default=0.0, metavar="S",
-                   help="start [s of simulated time] (default 0)")
-    p.add_argument("--to", dest="t_to", type=_seconds, default=None, metavar="S",
-                   help="end [s] (default: the end of the trial)")
+    add_state_log_arguments(p, "FILE.rrd", "the Rerun recording to write")
 
 
 def run(args: argparse.Namespace) -> int:
     import time
 
-    from youbotsim.errors import ConfigError
     from youbotsim.outputs import check_output_file
     from youbotsim.trial.statelog import StateLog
     from youbotsim.viz.rerun_export import import_rerun, records, write_rrd
 
-    if args.t_to is not None and args.t_to < args.t_from:
-        raise ConfigError("--to", None, f"must not be before --from ({args.t_from:g} s), got {args.t_to:g}")
+    check_time_span(args)
     check_output_file(args.out, "--out", ".rrd")
     log = StateLog.load(args.log)
     import_rerun()  # the inputs first, then the extra

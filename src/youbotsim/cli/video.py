@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 import re
 
-from youbotsim.cli.args import bounded_float, bounded_int, help_with_bound
+from youbotsim.cli.args import add_state_log_arguments, bounded_float, bounded_int, check_time_span, help_with_bound
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -28,17 +28,8 @@ def _size(text: str) -> tuple[int, int]:
     return w, h
 
 
-def _seconds(text: str) -> float:
-    return bounded_float("sim_time", low_open=False)(text)
-
-
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("log", metavar="DIR", help="a trial's folder (holding states.npz) or a .states.npz file")
-    p.add_argument("--out", required=True, metavar="FILE.mp4", help="the video to write")
-    p.add_argument("--from", dest="t_from", type=_seconds, default=0.0, metavar="S",
-                   help="start of the clip [s of simulated time] (default 0)")
-    p.add_argument("--to", dest="t_to", type=_seconds, default=None, metavar="S",
-                   help="end of the clip [s] (default: the end of the trial)")
+    add_state_log_arguments(p, "FILE.mp4", "the video to write", span=" of the clip")
     p.add_argument("--camera", default="overview", metavar="VIEW",
                    help="overview (the whole site, default), auto (overview + a close-up of the running "
                         "handoff or placement), follow:ROBOT (e.g. follow:youbot2), grid (overview + each robot)")
@@ -58,15 +49,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from youbotsim.errors import ConfigError
     from youbotsim.outputs import check_output_file
     from youbotsim.trial.statelog import StateLog
     from youbotsim.viz.replay_video import VideoSpec, check_spec, render_video
 
     log = StateLog.load(args.log)
     check_output_file(args.out, "--out", ".mp4")
-    if args.t_to is not None and args.t_to < args.t_from:
-        raise ConfigError("--to", None, f"must not be before --from ({args.t_from:g} s), got {args.t_to:g}")
+    check_time_span(args)
     w, h = args.size
     spec = check_spec(VideoSpec(width=w, height=h, fps=args.fps, speed=args.speed, camera=args.camera,
                                 t_from=args.t_from, t_to=args.t_to, multisamples=args.msaa,
