@@ -345,8 +345,11 @@ def load_calibration(path: str | os.PathLike[str], protocol: str | None = None) 
         ConfigError: naming the file and the field.
     """
     p = Path(path)
-    src = str(p)
-    data = read_yaml(p)
+    return _calibration_pairs(str(p), read_yaml(p), protocol)
+
+
+def _calibration_pairs(src: str, data: dict[str, Any], protocol: str | None) -> tuple[tuple[str, str], ...]:
+    """:func:`load_calibration` of the file ``src`` read as ``data``."""
     bad = sorted(set(data) - {"set", "fitted_on", "notes", "default", "protocols"})
     if bad:
         raise ConfigError(src, bad[0], "unknown key; known: set, fitted_on, notes, default, protocols")
@@ -392,8 +395,8 @@ def calibration_protocols(path: str | os.PathLike[str]) -> tuple[str | None, tup
     Raises:
         ConfigError: as :func:`load_calibration`.
     """
-    load_calibration(path)
     data = read_yaml(Path(path))
+    _calibration_pairs(str(Path(path)), data, None)  # checked as load_calibration checks it
     if "protocols" not in data:
         return None, ()
     return str(data["default"]), tuple(data["protocols"])
