@@ -271,6 +271,13 @@ class World:
         # per-step bookkeeping without per-step allocations: index arrays per robot, and
         # views of the MjData arrays (fixed buffers for the life of ``self.data``)
         self._arm_act = {r.name: _as_slice(r.arm_ctrl.tolist()) for r in self._robots}
+        #: per robot, for apply: (yaw qpos address, base x/y/yaw actuators, arm actuators,
+        #: gripper actuator) as Python ints and a slice (numpy integers index more slowly)
+        self._apply_index = {
+            r.name: (int(r.base_qpos[2]), *(int(a) for a in r.base_ctrl), self._arm_act[r.name],
+                     int(r.gripper_ctrl))
+            for r in self._robots
+        }
         self._qpos: FloatArray = self.data.qpos
         self._qvel: FloatArray = self.data.qvel
         self._ctrl: FloatArray = self.data.ctrl
@@ -334,19 +341,18 @@ class World:
         """Set the actuators of ``robot`` from ``cmd`` (ignored for a dead robot)."""
         if robot in self._dead:
             return
-        r = self._by_name[robot]
+        yaw_adr, ax, ay, az, arm, grip = self._apply_index[robot]
         ctrl = self._ctrl
-        yaw = float(self._qpos[r.base_qpos[2]])
+        yaw = float(self._qpos[yaw_adr])
         vx, vy, wz = cmd.base_velocity
         c, s = math.cos(yaw), math.sin(yaw)
-        ax, ay, az = r.base_ctrl
         ctrl[ax] = c * vx - s * vy
         ctrl[ay] = s * vx + c * vy
         ctrl[az] = wz
         if cmd.arm_q is not None:
-            ctrl[self._arm_act[robot]] = cmd.arm_q
+            ctrl[arm] = cmd.arm_q
         if cmd.gripper_opening is not None:
-            ctrl[r.gripper_ctrl] = cmd.gripper_opening
+            ctrl[grip] = cmd.gripper_opening
 
     # -- stepping --------------------------------------------------------------------------
     def step(self, commands: Mapping[str, RobotCommand] | None = None) -> None:

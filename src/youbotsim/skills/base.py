@@ -89,15 +89,14 @@ class Skill(abc.ABC):
 
     def __init__(self) -> None:
         self.status = SkillStatus.RUNNING
+        #: ``status is not RUNNING``, kept as a plain attribute (read several times a period
+        #: by every skill chain; only :meth:`succeed` and :meth:`fail` change the status)
+        self.done = False
         self.reason: str | None = None
         #: how it failed (None while running or after a success)
         self.result: Result | None = None
         self.t_start: float | None = None
         self.t_end: float | None = None
-
-    @property
-    def done(self) -> bool:
-        return self.status is not SkillStatus.RUNNING
 
     @property
     def phase(self) -> str:
@@ -116,11 +115,13 @@ class Skill(abc.ABC):
 
     def succeed(self, t: float) -> None:
         self.status = SkillStatus.SUCCEEDED
+        self.done = True
         self.t_end = t
 
     def fail(self, t: float, reason: str, result: Result = Result.FAILED) -> None:
         """End in failure at ``t`` [s]: ``reason`` for the logs, ``result`` for the agent."""
         self.status = SkillStatus.FAILED
+        self.done = True
         self.reason = reason
         self.result = result
         self.t_end = t
