@@ -245,13 +245,16 @@ class Navigator:
     def step_body(self, obs: NavObservation) -> FloatArray:
         """:meth:`step`, with the command rotated into the robot's own frame, as
         ``world.RobotCommand.base_velocity`` takes it (:func:`body_command`)."""
-        return body_command(self.step(obs), obs.fix, obs.t, self._log)
+        v = self._step(obs)
+        # the commands since the fix, for the yaw's dead reckoning: kept only by this entry
+        # point (a caller of :meth:`step` rotates the command itself, and a log it never
+        # reads would grow by one entry a period)
+        self._log.add(obs.t, v)
+        return body_command(v, obs.fix, obs.t, self._log)
 
     def step(self, obs: NavObservation) -> FloatArray:
         """World-frame velocity command (vx [m/s], vy [m/s], wz [rad/s]) for time ``obs.t``."""
-        v = self._step(obs)
-        self._log.add(obs.t, v)
-        return v
+        return self._step(obs)
 
     def _step(self, obs: NavObservation) -> FloatArray:
         t = float(obs.t)
