@@ -1,0 +1,113 @@
+"""Other readings of "busy" than the one the tables use, from a trial record alone (issue #12
+point 4: what the paper's utilizations could have counted).
+
+The tables count a robot busy while one of its activities runs, less the waiting steps inside
+it (:data:`youbotsim.executor.records.WAIT_PHASES`); a delivery robot holding a part with no
+activity running is idle. This module splits each robot's runtime of a finished record into
+
+- ``busy``: what the tables count (the record's ``busy_s``);
+- ``waits``: the waiting steps inside activities (``wait_s`` of the activity log);
+- ``at_cell``: idle with a part in hand after its travel to an assembly robot's cell ended and
+  before the next activity (the handoff) started: the delivery robot at the cell, part in
+  hand, waiting for the receiver (the paper's giver broadcasts the part's location on arrival,
+  Section VI-C);
+- ``holding``: idle with a part in hand anywhere else (a fetched part with no slot yet);
+- ``empty``: idle with nothing in hand.
+
+so that a reading "busy plus some of these" can be checked on every table at once (Table I
+must not be broken by a reading that mends Tables II and III). Nothing here changes a record
+or the tables' figures.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
+
+__all__ = ["RobotTime", "robot_times", "READINGS", "utilization"]
+
+
+@dataclass(frozen=True)
+class RobotTime:
+    """How one robot spent a trial's runtime [s] (the fields add up to ``runtime``)."""
+
+    robot: str
+    role: str
+    runtime: float
+    busy: float
+    waits: float
+    at_cell: float
+    holding: float
+    empty: float
+
+    def share(self, *parts: str) -> float:
+        """The share [%] of the runtime in ``busy`` plus the named other fields."""
+        s = self.busy + sum(getattr(self, p) for p in parts)
+        return 100.0 * s / self.runtime if self.runtime > 0 else 0.0
+
+
+#: readings of "busy": name -> the fields added to the tables' ``busy``
+READINGS: dict[str, tuple[str, ...]] = {
+    "as counted": (),
+    "+ waits in activities": ("waits",),
+    "+ at the cell, part in hand": ("at_cell",),
+    "+ at the cell + waits": ("at_cell", "waits"),
+    "+ any holding": ("at_cell", "holding"),
+}
+
+
+def _holds_after(kind: str, ok: bool | None, holding: bool) -> bool:
+    """Whether a delivery robot holds a part after an activity of ``kind`` ended with ``ok``."""
+    if kind == "fetch":
+        return bool(ok) or holding
+    if kind in ("handoff:give", "return"):
+        return holding and not ok
+    return holding
+
+
+def robot_times(record: Mapping[str, Any]) -> list[RobotTime]:
+    """Split every robot's runtime of ``record`` (a ``youbotsim run`` record); clipped at the
+    runtime, as the tables' busy time is."""
+    end = float(record["runtime_s"])
+    roles = {r["name"]: r for r in record["robots"]}
+    out: list[RobotTime] = []
+    for name, acts in record["activity_log"].items():
+        info = roles[name]
+        delivery = info["role"] == "delivery"
+        waits = at_cell = holding_s = empty = 0.0
+        holding = False
+        prev_end, prev_kind = 0.0, ""
+        for a in sorted(acts, key=lambda a: a["t0"]):
+            t0 = min(float(a["t0"]), end)
+            t1 = min(float(a["t1"]) if a["t1"] is not None else end, end)
+            gap = max(0.0, t0 - prev_end)
+            if delivery and holding and prev_kind == "travel:assembly":
+                at_cell += gap
+            elif delivery and holding:
+                holding_s += gap
+            else:
+                empty += gap
+            waits += min(float(a.get("wait_s", 0.0)), max(0.0, t1 - t0))
+            if delivery:
+                holding = _holds_after(a["kind"], a.get("ok"), holding)
+            prev_end, prev_kind = max(prev_end, t1), a["kind"]
+        tail = max(0.0, end - prev_end)
+        if delivery and holding and prev_kind == "travel:assembly":
+            at_cell += tail
+        elif delivery and holding:
+            holding_s += tail
+        else:
+            empty += tail
+        out.append(RobotTime(name, info["role"], end, float(info["busy_s"]), waits, at_cell, holding_s, empty))
+    return out
+
+
+def utilization(records: Sequence[Mapping[str, Any]], role: str, parts: Sequence[str] = ()) -> list[float]:
+    """Per robot and trial, the share [%] of ``role``'s robots under the reading ``busy`` +
+    ``parts``, over the records that completed."""
+    vals: list[float] = []
+    for rec in records:
+        if not rec.get("success"):
+            continue
+        vals.extend(t.share(*parts) for t in robot_times(rec) if t.role == role)
+    return vals

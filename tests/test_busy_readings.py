@@ -1,0 +1,61 @@
+"""youbotsim.experiments.busy_readings: a record's runtime split into busy, waits, part in hand
+at the cell, holding elsewhere and empty-handed idle."""
+
+from __future__ import annotations
+
+import pytest
+
+from youbotsim.experiments.busy_readings import READINGS, robot_times, utilization
+
+
+def _act(t0, t1, kind, ok=True, wait=0.0):
+    return {"t0": t0, "t1": t1, "kind": kind, "detail": "", "ok": ok, "wait_s": wait, "phases": []}
+
+
+def _record(success=True):
+    # delivery: fetch 0-10, holds idle 10-15 (no slot), travels 15-20, waits at the cell 20-30,
+    # gives 30-40, idle empty 40-50, fetches 50-60 (a failed pick: nothing in hand), idle to 100
+    delivery = [
+        _act(0, 10, "fetch"),
+        _act(15, 20, "travel:assembly"),
+        _act(30, 40, "handoff:give"),
+        _act(50, 60, "fetch", ok=False),
+    ]
+    # assembly: takes 25-45 (5 s of it waiting for the offer), places 45-100
+    assembly = [_act(25, 45, "handoff:take", wait=5.0), _act(45, 100, "place")]
+    return {
+        "runtime_s": 100.0,
+        "success": success,
+        "robots": [
+            {"name": "a", "role": "assembly", "busy_s": 70.0},
+            {"name": "d", "role": "delivery", "busy_s": 35.0},
+        ],
+        "activity_log": {"a": assembly, "d": delivery},
+    }
+
+
+def test_split_adds_up_and_names_each_wait():
+    times = {t.robot: t for t in robot_times(_record())}
+    d, a = times["d"], times["a"]
+    assert (d.at_cell, d.holding, d.waits) == pytest.approx((10.0, 5.0, 0.0))
+    assert d.empty == pytest.approx(10.0 + 40.0)
+    assert a.waits == pytest.approx(5.0) and a.empty == pytest.approx(25.0)
+    for t in (a, d):
+        assert t.busy + t.waits + t.at_cell + t.holding + t.empty == pytest.approx(t.runtime)
+
+
+def test_readings_add_their_fields():
+    d = {t.robot: t for t in robot_times(_record())}["d"]
+    assert d.share(*READINGS["as counted"]) == pytest.approx(35.0)
+    assert d.share(*READINGS["+ at the cell, part in hand"]) == pytest.approx(45.0)
+    assert d.share(*READINGS["+ any holding"]) == pytest.approx(50.0)
+
+
+def test_clipped_at_the_runtime_and_failed_trials_left_out():
+    rec = _record()
+    rec["activity_log"]["d"].append(_act(90, 130, "travel:cache"))
+    rec["robots"][1]["busy_s"] = 45.0
+    d = {t.robot: t for t in robot_times(rec)}["d"]
+    assert d.empty == pytest.approx(10.0 + 30.0)
+    assert d.busy + d.waits + d.at_cell + d.holding + d.empty == pytest.approx(100.0)
+    assert utilization([rec, _record(success=False)], "delivery") == pytest.approx([45.0])
