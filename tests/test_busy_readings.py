@@ -59,3 +59,17 @@ def test_clipped_at_the_runtime_and_failed_trials_left_out():
     assert d.empty == pytest.approx(10.0 + 30.0)
     assert d.busy + d.waits + d.at_cell + d.holding + d.empty == pytest.approx(100.0)
     assert utilization([rec, _record(success=False)], "delivery") == pytest.approx([45.0])
+
+
+def test_side_run_table_puts_the_paper_beside_ours():
+    from youbotsim.experiments.busy_readings import side_run_table
+    from youbotsim.experiments.config import load_paper_results
+
+    text = side_run_table("table1", {"trial": [_record(), _record(success=False)]}, load_paper_results(),
+                          readings=("as counted", "+ at the cell, part in hand"))
+    rows = [line for line in text.splitlines() if line.startswith("| trial") or line.startswith("| |")]
+    assert len(rows) == 2
+    assert "| trial | 1/2 | 100.0" in rows[0] and "| 371.0 |" in rows[0]
+    # the mean of the paper's ten trials (its Avg row says 86.1)
+    assert rows[0].endswith("| assembly | 86.0 | 70.0 | 70.0 |")
+    assert rows[1].endswith("| delivery | 64.7 | 35.0 | 45.0 |")

@@ -24,7 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
-__all__ = ["RobotTime", "robot_times", "READINGS", "utilization"]
+__all__ = ["PAPER_GROUPS", "READINGS", "RobotTime", "robot_times", "side_run_table", "utilization"]
 
 
 @dataclass(frozen=True)
@@ -111,3 +111,57 @@ def utilization(records: Sequence[Mapping[str, Any]], role: str, parts: Sequence
             continue
         vals.extend(t.share(*parts) for t in robot_times(rec) if t.role == role)
     return vals
+
+
+#: paper_results.yaml key and group names of each table: ours -> the paper's
+PAPER_GROUPS: dict[str, tuple[str, dict[str, str]]] = {
+    "table1": ("table1_square", {"trial": "trials"}),
+    "table2": ("table2_tower", {"trial": "trials"}),
+    "table3": ("table3_stairs", {"control": "control", "outage": "experiment"}),
+}
+
+
+def _paper_figures(trials: Sequence[Mapping[str, Any]]) -> dict[str, float]:
+    from youbotsim.experiments.stats import parse_mss
+
+    def pooled(key: str) -> list[float]:
+        out: list[float] = []
+        for t in trials:
+            v = t[key]
+            out.extend(v if isinstance(v, list) else [v])
+        return out
+
+    rt = [parse_mss(t["runtime"]) for t in trials]
+    a, d = pooled("assembly_util"), pooled("delivery_util")
+    return {"runtime": sum(rt) / len(rt), "assembly": sum(a) / len(a), "delivery": sum(d) / len(d)}
+
+
+def side_run_table(table: str, groups: Mapping[str, Sequence[Mapping[str, Any]]],
+                   paper: Mapping[str, Any], readings: Sequence[str] = tuple(READINGS)) -> str:
+    """A markdown table of a side run: per group, the runtime and every reading of both roles'
+    utilizations, the paper's beside ours (means over the completed trials, runtime ± its 95 %
+    half-width).
+
+    Args:
+        table: ``table1``, ``table2`` or ``table3`` (which of the paper's figures to compare).
+        groups: group name -> its records.
+        paper: the loaded ``paper_results.yaml``.
+        readings: keys of :data:`READINGS` to list.
+    """
+    from youbotsim.experiments.stats import summarize
+
+    key, names = PAPER_GROUPS[table]
+    lines = ["| group | n | runtime [s] | paper [s] | vs paper | role | paper % | "
+             + " | ".join(readings) + " |",
+             "|---" * (7 + len(readings)) + "|"]
+    for g, recs in groups.items():
+        done = [r for r in recs if r.get("success")]
+        figs = _paper_figures(paper[key][names.get(g, g)])
+        rt = summarize([r["runtime_s"] for r in done])
+        for role in ("assembly", "delivery"):
+            cells = [f"{summarize(utilization(done, role, READINGS[k])).mean:.1f}" for k in readings]
+            head = (f"| {g} | {len(done)}/{len(recs)} | {rt.mean:.1f} ± {rt.half_width:.1f} | "
+                    f"{figs['runtime']:.1f} | {100 * (rt.mean / figs['runtime'] - 1):+.1f} % |"
+                    if role == "assembly" else "| | | | | |")
+            lines.append(f"{head} {role} | {figs[role]:.1f} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"

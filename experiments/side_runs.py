@@ -1,0 +1,65 @@
+"""Side runs for issue #12 point 4: one of the paper's tables with extra ``--set`` pairs on top
+of the default calibration, never a change of either. Prints (and with ``--md`` writes) the
+runtime and every reading of "busy" (youbotsim.experiments.busy_readings) beside the paper's.
+
+    python experiments/side_runs.py base table3 --jobs 1 --out out/side --md experiments/results/side_runs/base-table3.md
+    python experiments/side_runs.py slow-delivery table3 --set delivery.base_speed=0.5 --jobs 1 --out out/side
+    python experiments/side_runs.py base table1 --report-only --out out/repro   # records of a reproduce run
+
+Records go to OUT/records/side-TAG-TABLE/ (or, with --report-only and no tag records, the
+table's own records under OUT/records/TABLE/, e.g. a `youbotsim reproduce` output).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import sys
+from pathlib import Path
+
+from youbotsim.experiments import runner as E
+from youbotsim.experiments.busy_readings import side_run_table
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("tag", help="name of the side run (its records' experiment is side-TAG-TABLE)")
+    p.add_argument("table", choices=("table1", "table2", "table3"))
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="extra pairs after the calibration's (win over it)")
+    p.add_argument("--trials", type=int, default=None, help="trials per group (default: the config's)")
+    p.add_argument("--groups", nargs="+", default=None, help="only these groups (table3: control outage)")
+    p.add_argument("--jobs", type=int, default=1)
+    p.add_argument("--out", default="out/side")
+    p.add_argument("--report-only", action="store_true")
+    p.add_argument("--md", default=None, help="also write the table to this file")
+    args = p.parse_args(argv)
+    extra = tuple(tuple(s.split("=", 1)) for s in args.set)
+    if any(len(kv) != 2 for kv in extra):
+        p.error("--set takes NAME=VALUE")
+    exp = E.load_experiment(E.experiment_path(args.table))
+    name = f"side-{args.tag}-{args.table}"
+    specs = [dataclasses.replace(s, experiment=name, overrides=s.overrides + extra)
+             for s in E.trial_specs(exp, args.trials) if args.groups is None or s.group in args.groups]
+    records = Path(args.out) / "records"
+    if not args.report_only:
+        E.run_trials(specs, records, jobs=args.jobs, desc=name, states=False)
+    recs = E.load_records(records, name) or E.load_records(records, args.table)
+    groups: dict[str, list] = {}
+    for r in recs:
+        g = r["spec"]["group"]
+        if args.groups is None or g in args.groups:
+            groups.setdefault(g, []).append(r)
+    commits = sorted({str(r.get("provenance", {}).get("commit")) for r in recs})
+    head = (f"Side run `{args.tag}` on {args.table}: calibration `{exp.protocol}` + "
+            + (", ".join(f"`{k}={v}`" for k, v in extra) or "nothing") + f"; code {', '.join(commits)}\n\n")
+    text = head + side_run_table(args.table, groups, E.load_paper_results())
+    sys.stdout.write(text)
+    if args.md:
+        Path(args.md).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.md).write_text(text, encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
