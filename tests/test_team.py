@@ -362,3 +362,35 @@ def test_waiting_for_a_busy_cache_is_waiting_not_work():
     assert skill.status is SkillStatus.FAILED and skill.result is A.Result.CACHE_BUSY
     assert [e[0] for e in skill.phase_log()] == ["wait_cache"]
     assert waiting_time(skill.phase_log()) == pytest.approx(actions.CACHE_BUSY_WAIT, abs=0.03)
+
+
+def test_a_one_at_a_time_cache_serves_one_robot_until_its_pick_ends(tower_scene):
+    """``agent.cache_one_at_a_time`` (a side-run option): while one robot holds a slot, every
+    other robot is told the cache is busy; once the holder's pick ended, the next one gets a
+    slot. Off (the default), two robots hold slots at once."""
+    from youbotsim.team.cache import CacheEndpoint
+    from youbotsim.team.protocol import CachePicked, CacheReply, CacheReserve, CacheTake
+    from youbotsim.trial.config import TrialConfig, resolve_parameters
+
+    assert A.AgentConfig().cache_one_at_a_time is False
+    cfg = TrialConfig(blueprint_file("tower"), overrides=(("agent.cache_one_at_a_time", "true"),))
+    assert resolve_parameters(cfg)[2].cache_one_at_a_time is True
+    keeper = CacheKeeper(tower_scene, one_at_a_time=True)
+    cache = CacheEndpoint({"beam": 4}, keeper)
+
+    def ask(robot, msg):
+        return next(s.msg for s in cache.receive(robot, msg, 0.0) if isinstance(s.msg, CacheReply))
+
+    a = ask("d0", CacheReserve("d0", 1, "beam"))
+    assert a.result is A.Result.OK
+    assert ask("d1", CacheReserve("d1", 1, "beam")).result is A.Result.CACHE_BUSY
+    assert ask("d0", CacheReserve("d0", 2, "beam")).slot == a.slot  # the holder keeps its slot
+    t = ask("d0", CacheTake("d0", 3, "beam"))
+    assert t.slot == a.slot
+    assert ask("d1", CacheTake("d1", 2, "beam")).result is A.Result.CACHE_BUSY
+    ask("d0", CachePicked("d0", 4, a.slot, True))
+    assert ask("d1", CacheTake("d1", 3, "beam")).result is A.Result.OK
+    free = CacheEndpoint({"beam": 4}, CacheKeeper(tower_scene))
+    replies = [next(s.msg for s in free.receive(r, CacheReserve(r, 1, "beam"), 0.0) if isinstance(s.msg, CacheReply))
+               for r in ("d0", "d1")]
+    assert all(r.result is A.Result.OK for r in replies)

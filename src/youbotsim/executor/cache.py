@@ -31,9 +31,13 @@ class CacheKeeper:
 
     Args:
         scene: the team scene (its slots).
+        one_at_a_time: hand out a slot only while no other robot holds one, so the robots
+            take turns at the cache as at one source location (a side-run option, issue #12
+            point 4; default off: every free slot away from the others may be handed out).
     """
 
-    def __init__(self, scene: TeamScene) -> None:
+    def __init__(self, scene: TeamScene, one_at_a_time: bool = False) -> None:
+        self.one_at_a_time = bool(one_at_a_time)
         self.slots: dict[str, list[CacheSlot]] = {}
         for s in scene.cache.slots:
             self.slots.setdefault(s.type_name, []).append(s)
@@ -111,6 +115,9 @@ class CacheKeeper:
         qualifies, else the nearest to ``near`` among the first non-empty pool of those
         farther than each of ``radii`` [m] in turn from the others' slots and positions (all
         of them if none is)."""
+        if self.one_at_a_time and any(r != robot for r in self.reserved):
+            self.reserved.pop(robot, None)
+            return None
         mine = self.reserved.get(robot)
         if (mine is not None and mine.type_name == part_type and self.full[mine.part_name] == full
                 and not self.blocked(mine, others)):

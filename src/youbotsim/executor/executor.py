@@ -207,7 +207,7 @@ class TeamExecutor:
         if available is None:
             available = {t: min(pt.supply, scene.cache.capacity(t)) for t, pt in blueprint.part_types.items()}
         #: the cache's slots (what the cache knows of them; no robot reads it)
-        self.slots = CacheKeeper(scene)
+        self.slots = CacheKeeper(scene, one_at_a_time=self.agent_config.cache_one_at_a_time)
         #: the cache, an endpoint on the network: the robots reach it by messages only
         self.cache = CacheEndpoint(available, self.slots, status_period=self.agent_config.heartbeat_period,
                                    failure_timeout=self.agent_config.failure_timeout)

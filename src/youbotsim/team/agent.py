@@ -94,6 +94,10 @@ class AgentConfig:
             the assembly robot with the highest demanding mass for that type. Either way a
             delivery robot holding a part no cell can take for ``hold_timeout`` puts it back
             into the cache.
+        cache_one_at_a_time: the cache hands a slot to one robot at a time (held from the
+            reservation to the end of the pick), as one source location would: the others
+            wait (``wait_cache``) for their turn. Off by default; a side run of issue #12
+            point 4 (the paper's robots "relied on consistent part source location").
     """
 
     supply_aware: bool = True
@@ -104,6 +108,7 @@ class AgentConfig:
     hold_timeout: float = 10.0
     lookahead: bool = False
     delivery: str = "on_demand"
+    cache_one_at_a_time: bool = False
 
     def __post_init__(self) -> None:
         if self.delivery not in DELIVERY_MODES:
