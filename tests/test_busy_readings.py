@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from youbotsim.experiments.busy_readings import READINGS, robot_times, utilization
+from youbotsim.experiments.busy_readings import READINGS, TO_LAST_TASK, robot_times, utilization
 
 
 def _act(t0, t1, kind, ok=True, wait=0.0):
@@ -49,6 +49,8 @@ def test_readings_add_their_fields():
     assert d.share(*READINGS["as counted"]) == pytest.approx(35.0)
     assert d.share(*READINGS["+ at the cell, part in hand"]) == pytest.approx(45.0)
     assert d.share(*READINGS["+ any holding"]) == pytest.approx(50.0)
+    assert d.tail == pytest.approx(40.0) and d.share_to_last_task() == pytest.approx(100.0 * 35.0 / 60.0)
+    assert utilization([_record()], "assembly", TO_LAST_TASK) == pytest.approx([70.0])
 
 
 def test_clipped_at_the_runtime_and_failed_trials_left_out():

@@ -12,7 +12,11 @@ activity running is idle. This module splits each robot's runtime of a finished 
   hand, waiting for the receiver (the paper's giver broadcasts the part's location on arrival,
   Section VI-C);
 - ``holding``: idle with a part in hand anywhere else (a fetched part with no slot yet);
-- ``empty``: idle with nothing in hand.
+- ``empty``: idle with nothing in hand;
+
+and ``tail``, the idle time after the robot's last activity ended (a part of ``empty`` or
+``holding``, not a field of the sum): a reading that stops a robot's log at its last task
+(:meth:`RobotTime.share_to_last_task`) leaves it out of the denominator.
 
 so that a reading "busy plus some of these" can be checked on every table at once (Table I
 must not be broken by a reading that mends Tables II and III). Nothing here changes a record
@@ -24,7 +28,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
-__all__ = ["PAPER_GROUPS", "READINGS", "RobotTime", "robot_times", "side_run_table", "utilization"]
+__all__ = ["PAPER_GROUPS", "READINGS", "TO_LAST_TASK", "RobotTime", "robot_times", "side_run_table", "utilization"]
 
 
 @dataclass(frozen=True)
@@ -39,6 +43,12 @@ class RobotTime:
     at_cell: float
     holding: float
     empty: float
+    tail: float = 0.0
+
+    def share_to_last_task(self) -> float:
+        """The tables' busy share [%] of the runtime less the idle ``tail`` after the last activity."""
+        span = self.runtime - self.tail
+        return 100.0 * self.busy / span if span > 0 else 0.0
 
     def share(self, *parts: str) -> float:
         """The share [%] of the runtime in ``busy`` plus the named other fields."""
@@ -98,18 +108,24 @@ def robot_times(record: Mapping[str, Any]) -> list[RobotTime]:
             holding_s += tail
         else:
             empty += tail
-        out.append(RobotTime(name, info["role"], end, float(info["busy_s"]), waits, at_cell, holding_s, empty))
+        out.append(RobotTime(name, info["role"], end, float(info["busy_s"]), waits, at_cell, holding_s, empty, tail))
     return out
 
 
-def utilization(records: Sequence[Mapping[str, Any]], role: str, parts: Sequence[str] = ()) -> list[float]:
+#: the reading that stops each robot's log at the end of its last activity
+TO_LAST_TASK = "busy until its last task"
+
+
+def utilization(records: Sequence[Mapping[str, Any]], role: str, parts: Sequence[str] | str = ()) -> list[float]:
     """Per robot and trial, the share [%] of ``role``'s robots under the reading ``busy`` +
-    ``parts``, over the records that completed."""
+    ``parts`` (or :data:`TO_LAST_TASK`), over the records that completed."""
     vals: list[float] = []
     for rec in records:
         if not rec.get("success"):
             continue
-        vals.extend(t.share(*parts) for t in robot_times(rec) if t.role == role)
+        for t in robot_times(rec):
+            if t.role == role:
+                vals.append(t.share_to_last_task() if parts == TO_LAST_TASK else t.share(*parts))
     return vals
 
 
@@ -137,7 +153,7 @@ def _paper_figures(trials: Sequence[Mapping[str, Any]]) -> dict[str, float]:
 
 
 def side_run_table(table: str, groups: Mapping[str, Sequence[Mapping[str, Any]]],
-                   paper: Mapping[str, Any], readings: Sequence[str] = tuple(READINGS)) -> str:
+                   paper: Mapping[str, Any], readings: Sequence[str] = (*READINGS, TO_LAST_TASK)) -> str:
     """A markdown table of a side run: per group, the runtime and every reading of both roles'
     utilizations, the paper's beside ours (means over the completed trials, runtime ± its 95 %
     half-width).
@@ -146,7 +162,7 @@ def side_run_table(table: str, groups: Mapping[str, Sequence[Mapping[str, Any]]]
         table: ``table1``, ``table2`` or ``table3`` (which of the paper's figures to compare).
         groups: group name -> its records.
         paper: the loaded ``paper_results.yaml``.
-        readings: keys of :data:`READINGS` to list.
+        readings: keys of :data:`READINGS` (or :data:`TO_LAST_TASK`) to list.
     """
     from youbotsim.experiments.stats import summarize
 
@@ -159,7 +175,7 @@ def side_run_table(table: str, groups: Mapping[str, Sequence[Mapping[str, Any]]]
         figs = _paper_figures(paper[key][names.get(g, g)])
         rt = summarize([r["runtime_s"] for r in done])
         for role in ("assembly", "delivery"):
-            cells = [f"{summarize(utilization(done, role, READINGS[k])).mean:.1f}" for k in readings]
+            cells = [f"{summarize(utilization(done, role, READINGS.get(k, k))).mean:.1f}" for k in readings]
             head = (f"| {g} | {len(done)}/{len(recs)} | {rt.mean:.1f} ± {rt.half_width:.1f} | "
                     f"{figs['runtime']:.1f} | {100 * (rt.mean / figs['runtime'] - 1):+.1f} % |"
                     if role == "assembly" else "| | | | | |")
