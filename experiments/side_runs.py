@@ -5,6 +5,7 @@ runtime and every reading of "busy" (youbotsim.experiments.busy_readings) beside
     python experiments/side_runs.py base table3 --jobs 1 --out out/side --md experiments/results/side_runs/base-table3.md
     python experiments/side_runs.py slow-delivery table3 --set delivery.base_speed=0.5 --jobs 1 --out out/side
     python experiments/side_runs.py base table1 --report-only --out out/repro   # records of a reproduce run
+    python experiments/side_runs.py ahead table2 --protocol on_demand --set agent.lookahead=true --jobs 1 --out out/side
 
 Records go to OUT/records/side-TAG-TABLE/ (or, with --report-only and no tag records, the
 table's own records under OUT/records/TABLE/, e.g. a `youbotsim reproduce` output).
@@ -27,6 +28,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("table", choices=("table1", "table2", "table3"))
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help="extra pairs after the calibration's (win over it)")
+    p.add_argument("--protocol", choices=("fetch_first", "on_demand"), default=None,
+                   help="delivery protocol, with its own calibration (default: calibration.yaml's default)")
     p.add_argument("--trials", type=int, default=None, help="trials per group (default: the config's)")
     p.add_argument("--groups", nargs="+", default=None, help="only these groups (table3: control outage)")
     p.add_argument("--jobs", type=int, default=1)
@@ -37,7 +40,7 @@ def main(argv: list[str] | None = None) -> int:
     extra = tuple(tuple(s.split("=", 1)) for s in args.set)
     if any(len(kv) != 2 for kv in extra):
         p.error("--set takes NAME=VALUE")
-    exp = E.load_experiment(E.experiment_path(args.table))
+    exp = E.load_experiment(E.experiment_path(args.table), protocol=args.protocol)
     name = f"side-{args.tag}-{args.table}"
     specs = [dataclasses.replace(s, experiment=name, overrides=s.overrides + extra)
              for s in E.trial_specs(exp, args.trials) if args.groups is None or s.group in args.groups]
