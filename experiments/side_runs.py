@@ -54,7 +54,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.groups is None or g in args.groups:
             groups.setdefault(g, []).append(r)
     commits = sorted({str(r.get("provenance", {}).get("commit")) for r in recs})
-    head = (f"Side run `{args.tag}` on {args.table}: calibration `{exp.protocol}` + "
+    protocols = sorted({str(dict(map(tuple, r["spec"]["overrides"])).get("agent.delivery")) for r in recs})
+    head = (f"Side run `{args.tag}` on {args.table}: calibration `{', '.join(protocols)}` + "
             + (", ".join(f"`{k}={v}`" for k, v in extra) or "nothing") + f"; code {', '.join(commits)}\n\n")
     text = head + side_run_table(args.table, groups, E.load_paper_results())
     sys.stdout.write(text)
