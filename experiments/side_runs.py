@@ -30,6 +30,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="extra pairs after the calibration's (win over it)")
     p.add_argument("--protocol", choices=("fetch_first", "on_demand"), default=None,
                    help="delivery protocol, with its own calibration (default: calibration.yaml's default)")
+    p.add_argument("--blueprint", default=None, help="another blueprint file instead of the table's (e.g. a copy with one change)")
     p.add_argument("--trials", type=int, default=None, help="trials per group (default: the config's)")
     p.add_argument("--groups", nargs="+", default=None, help="only these groups (table3: control outage)")
     p.add_argument("--jobs", type=int, default=1)
@@ -42,7 +43,8 @@ def main(argv: list[str] | None = None) -> int:
         p.error("--set takes NAME=VALUE")
     exp = E.load_experiment(E.experiment_path(args.table), protocol=args.protocol)
     name = f"side-{args.tag}-{args.table}"
-    specs = [dataclasses.replace(s, experiment=name, overrides=s.overrides + extra)
+    bp = {} if args.blueprint is None else {"blueprint": E.repo_relative(Path(args.blueprint).resolve())}
+    specs = [dataclasses.replace(s, experiment=name, overrides=s.overrides + extra, **bp)
              for s in E.trial_specs(exp, args.trials) if args.groups is None or s.group in args.groups]
     records = Path(args.out) / "records"
     if not args.report_only:
@@ -56,7 +58,8 @@ def main(argv: list[str] | None = None) -> int:
     commits = sorted({str(r.get("provenance", {}).get("commit")) for r in recs})
     protocols = sorted({str(dict(map(tuple, r["spec"]["overrides"])).get("agent.delivery")) for r in recs})
     head = (f"Side run `{args.tag}` on {args.table}: calibration `{', '.join(protocols)}` + "
-            + (", ".join(f"`{k}={v}`" for k, v in extra) or "nothing") + f"; code {', '.join(commits)}\n\n")
+            + (", ".join(f"`{k}={v}`" for k, v in extra) or "nothing")
+            + "".join(sorted({f"; blueprint `{r['spec']['blueprint']}`" for r in recs})) + f"; code {', '.join(commits)}\n\n")
     text = head + side_run_table(args.table, groups, E.load_paper_results())
     sys.stdout.write(text)
     if args.md:
