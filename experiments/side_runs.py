@@ -57,8 +57,12 @@ def main(argv: list[str] | None = None) -> int:
             groups.setdefault(g, []).append(r)
     commits = sorted({str(r.get("provenance", {}).get("commit")) for r in recs})
     protocols = sorted({str(dict(map(tuple, r["spec"]["overrides"])).get("agent.delivery")) for r in recs})
+    # the pairs the records have beyond their protocol's calibration (what the side run added)
+    cal = {tuple(kv) for kv in E.load_experiment(E.experiment_path(args.table), protocol=protocols[0]).overrides} \
+        if len(protocols) == 1 and protocols[0] in ("fetch_first", "on_demand") else set()
+    added = sorted({tuple(kv) for r in recs for kv in r["spec"]["overrides"]} - cal)
     head = (f"Side run `{args.tag}` on {args.table}: calibration `{', '.join(protocols)}` + "
-            + (", ".join(f"`{k}={v}`" for k, v in extra) or "nothing")
+            + (", ".join(f"`{k}={v}`" for k, v in added) or "nothing")
             + "".join(sorted({f"; blueprint `{r['spec']['blueprint']}`" for r in recs})) + f"; code {', '.join(commits)}\n\n")
     text = head + side_run_table(args.table, groups, E.load_paper_results())
     sys.stdout.write(text)
