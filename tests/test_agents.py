@@ -185,3 +185,21 @@ def test_a_part_nobody_needs_any_more_goes_back_to_the_cache():
     (ret,) = _starts(a.on_done(back.id, Outcome(Result.OK), 6.0), Return)
     (home,) = _starts(a.on_done(ret.id, Outcome(Result.OK), 6.5), Travel)
     assert a.held_type is None and home.goal == a.task_location()
+
+
+def test_a_delivery_robot_that_hears_no_assembly_robot_keeps_the_cells():
+    """Every assembly robot silent (dead, or its heartbeats lost to the network): nobody can
+    take the cells over, so they stay as they were (no error), and a robot heard again is
+    taken back."""
+    bp = _bp()
+    cfg = AgentConfig(heartbeat_period=1.0, failure_timeout=3.0)
+    d = DeliveryAgent("del0", bp, TEAM, cfg)
+    d.start(0.0)
+    before = {r: set(ps) for r, ps in d.partition.cells.items()}
+    for t in (1.0, 2.0, 3.0, 4.0, 5.0):
+        d.on_tick(t)
+    assert d.dead == {"asm0", "asm1"}
+    assert {r: set(ps) for r, ps in d.partition.cells.items()} == before
+    d.on_message(Heartbeat("asm1", "assembly"), 6.0)
+    assert d.dead == {"asm0"}
+    assert set(d.partition.cells["asm1"]) == set(bp.ids)

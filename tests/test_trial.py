@@ -279,3 +279,15 @@ def test_tower_one_plus_three_with_the_calibration_completes(repo_root):
     assert rec["parameters"]["overrides"]["delivery.base_speed"] == dict(cal)["delivery.base_speed"]
     assert rec["parameters"]["role_skills"]["delivery"]["base_speed"] == float(dict(cal)["delivery.base_speed"])
     assert rec["parameters"]["role_skills"]["assembly"]["arm_speed_scale"] == float(dict(cal)["assembly.arm_speed_scale"])
+
+
+@pytest.mark.slow
+def test_a_lossy_network_ends_in_a_record_not_a_crash():
+    # 20 % of the messages lost: the giver's word of which part it brings can be lost, and
+    # the receiver then learns the part's name from the giver's offers (each carries it);
+    # before, it placed a part it called "unknown/" and the record's ground truth raised
+    rec = run_trial(TrialConfig(SQUARE, 1, 1, seed=0, overrides=(("network.loss", 0.2),)))
+    assert rec["messages"]["lost"] > 0
+    _check_complete(rec, 4)
+    assert rec["handoffs"]["successes"] == rec["handoffs"]["attempts"] == 4
+    assert all(h["part"].startswith("beam_") for h in rec["handoffs"]["list"])

@@ -17,6 +17,7 @@ Never a traceback: an unexpected internal error is also reported as one line (ex
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 from youbotsim.cli.args import check_bound, help_with_bound, integer
@@ -63,6 +64,9 @@ def run(args: argparse.Namespace) -> int:
         bp = load_blueprint(blueprint_file(args.file))
         if getattr(args, "physical", False):
             check_physical(bp, getattr(args, "robots", 2))
+            from youbotsim.trial.schedule import check_supply
+
+            check_supply(bp, str(args.file), (), math.inf)  # the cache must hold every part
         reach = _reach(bp, args) if getattr(args, "reach", False) else ""
     except (BlueprintError, YoubotsimError) as exc:
         sys.stderr.write(f"youbotsim validate: error: {_one_line(str(exc))}\n")

@@ -82,6 +82,7 @@ from youbotsim.physics.scene import CacheSlot, TeamScene
 from youbotsim.physics.world import RobotCommand, RobotObservation, World
 from youbotsim.skills.base import Navigate, Radio, RobotContext, Skill, SkillStatus, arena_cost_map
 from youbotsim.skills.handoff import HandoffCell, HandoffGiver, HandoffReceiver, handoff_outcome
+from youbotsim.skills.handoff_messages import UNKNOWN_PART
 from youbotsim.skills.params import SkillParams
 from youbotsim.skills.place import PlaceAtPose
 from youbotsim.site.plan import SitePlan, plan_site
@@ -208,6 +209,7 @@ class TeamExecutor:
             available = {t: min(pt.supply, scene.cache.capacity(t)) for t, pt in blueprint.part_types.items()}
         #: the cache's slots (what the cache knows of them; no robot reads it)
         self.slots = CacheKeeper(scene, one_at_a_time=self.agent_config.cache_one_at_a_time)
+        self._scene_parts = frozenset(scene.part_names)  #: the scene's part bodies (for the record)
         #: the cache, an endpoint on the network: the robots reach it by messages only
         self.cache = CacheEndpoint(available, self.slots, status_period=self.agent_config.heartbeat_period,
                                    failure_timeout=self.agent_config.failure_timeout)
@@ -568,7 +570,7 @@ class TeamExecutor:
         """Take a part from ``act.partner``; opens the handoff's record."""
         # the part's label (for the receiver's belief and the record) came in the giver's
         # Arrived; where the part is, the receiver learns from the giver's offers
-        label = act.part or "unknown/"
+        label = act.part or UNKNOWN_PART  # the receiver learns it from the giver's offers
         rec = HandoffRecord(act.partner, name, label, now)
         self.handoffs.append(rec)
         self._open_handoff[(name, act.partner)] = rec
@@ -802,7 +804,9 @@ class TeamExecutor:
     def _end_place(self, name: str, act: A.Place, outcome: A.Outcome, now: float) -> None:
         """Record the placement attempt with its ground-truth error."""
         part, body = self._placing.pop(name, (act.part, ""))
-        err = self.world.placement_error(body, self.blueprint.part(part).pose) if body else (math.nan, math.nan)
+        # the robot's own label of what it held: ground truth only for a part of the scene
+        known = bool(body) and body in self._scene_parts
+        err = self.world.placement_error(body, self.blueprint.part(part).pose) if known else (math.nan, math.nan)
         self.placement_attempts.append(
             {"part": part, "robot": name, "body": body, "t": now, "ok": outcome.ok,
              "position_error": err[0], "angle_error": err[1]}
@@ -831,8 +835,10 @@ class TeamExecutor:
             if isinstance(inner, HandoffReceiver):
                 rec.attempts, rec.retargets = inner.attempts, inner.retargets
                 rec.on_floor = inner.on_floor
+                if rec.part == UNKNOWN_PART:  # named in an offer after the take began
+                    rec.part = inner.part_name
             truth = handoff_outcome(self.world, rec.part, rec.giver, rec.receiver) if rec.part.endswith("/") \
-                and rec.part != "unknown/" else None
+                and rec.part != UNKNOWN_PART else None
             rec.success = bool(truth.success) if truth is not None else False
             rec.truth_reason = truth.reason if truth is not None else "no part was offered"
         if rec.giver_ok is not None and rec.receiver_ok is not None:

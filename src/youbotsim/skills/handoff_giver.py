@@ -281,14 +281,15 @@ class HandoffGiver(ChainSkill):
                 return None
             self.seq += 1
             return HandoffOffer(self.ctx.name, self.seq, self._floor_stamp, self.T_world_part_floor.copy(),
-                                self.p_part_grasp_receiver, on_floor=True)
+                                self.p_part_grasp_receiver, on_floor=True, part=self.held.part_name)
         fix = obs.fix
         if fix is None or self.held is None:
             return None
         T_world_tool = self.ctx.ik.tool_pose(obs.q_arm, fix.base_planar)
         T_world_part = T_world_tool @ self.held.T_tool_part
         self.seq += 1
-        return HandoffOffer(self.ctx.name, self.seq, fix.stamp, T_world_part, self.p_part_grasp_receiver)
+        return HandoffOffer(self.ctx.name, self.seq, fix.stamp, T_world_part, self.p_part_grasp_receiver,
+                            part=self.held.part_name)
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         self.begin(obs.t)

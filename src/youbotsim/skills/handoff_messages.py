@@ -18,6 +18,11 @@ from youbotsim.skills.arm import planar_yaw
 FloatArray = NDArray[np.float64]
 
 
+#: the receiver's label of a part whose name has not reached it (yet): the giver's word of
+#: it (its Arrived, every offer) was lost on the network
+UNKNOWN_PART = "unknown/"
+
+
 @dataclass(frozen=True)
 class HandoffOffer:
     """Giver -> receiver: where the part is and where to grasp it, as the giver computes it.
@@ -30,6 +35,8 @@ class HandoffOffer:
         p_part_grasp: where the receiver should grasp, in the part frame [m].
         on_floor: the part rests on the floor (a floor handoff: ``stamp`` is then the time
             of the release, and the pose is the one computed then).
+        part: the part's name as the giver knows it (``""``: not given); every offer carries
+            it, so a receiver whose word of the part was lost learns it from any offer.
     """
 
     giver: str
@@ -38,6 +45,7 @@ class HandoffOffer:
     T_world_part: FloatArray
     p_part_grasp: tuple[float, float, float]
     on_floor: bool = False
+    part: str = ""
 
 
 @dataclass(frozen=True)

@@ -47,7 +47,13 @@ from youbotsim.skills.base import (
 )
 from youbotsim.team.protocol import Result
 from youbotsim.skills.handoff_geometry import HandoffCell
-from youbotsim.skills.handoff_messages import HandoffGrasped, HandoffOffer, HandoffReleased, offer_difference
+from youbotsim.skills.handoff_messages import (
+    UNKNOWN_PART,
+    HandoffGrasped,
+    HandoffOffer,
+    HandoffReleased,
+    offer_difference,
+)
 from youbotsim.skills.pick import PickedPart
 
 FloatArray = NDArray[np.float64]
@@ -305,6 +311,8 @@ class HandoffReceiver(ChainSkill):
             if isinstance(m, HandoffOffer) and m.giver == self.giver:
                 if self.offer is None or m.seq > self.offer.seq:
                     self.offer = m
+                if m.part and self.part_name == UNKNOWN_PART:  # its name was lost on the way
+                    self.part_name = m.part
             elif isinstance(m, HandoffReleased) and m.giver == self.giver:
                 self.released = True
         return super().step(obs, inbox)

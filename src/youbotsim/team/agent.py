@@ -271,6 +271,11 @@ class Agent:
 
     def _repartition(self) -> None:
         dead_asm = sorted(p for p in self.dead if p in self.team.assembly)
+        if len(dead_asm) == len(self.team.assembly):
+            # every assembly robot fell silent (dead, or its heartbeats lost): nobody to take
+            # the cells over; they stay as they were, and one heard again takes its cell back
+            # (_on_peer_back). The executor ends a trial whose assembly robots all failed.
+            return
         self.partition = self.base_partition.without(dead_asm) if dead_asm else self.base_partition
         self.state.set_cells(self.partition.cell_of())
 

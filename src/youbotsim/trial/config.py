@@ -176,7 +176,34 @@ def resolve_parameters(config: TrialConfig, source: str = "--set") -> tuple[Any,
     agent_keys = tuple(f.name for f in dataclasses.fields(A.AgentConfig))
     agent_cfg = _replace_numbers(A.AgentConfig(), agent, "agent.", agent_keys, source)
     config = _replace_numbers(config, trial, "trial.", TRIAL_SET_KEYS, source)
+    check_timeouts(agent_cfg, world, source)
     return skills, world, agent_cfg, config
+
+
+def check_timeouts(agent: A.AgentConfig, world: Any, source: str = "--set") -> None:
+    """Refuse agent timeouts that the network's latency makes impossible to meet.
+
+    With one-way latencies up to ``L = network.latency_s + network.jitter_s``, an answer comes
+    back at the earliest ``2 L`` after its request, and a heartbeat is heard up to ``L`` late:
+    a ``request_timeout`` not longer than ``2 L`` gives every request up before its answer can
+    arrive (the team never gets a slot and stalls), and a ``failure_timeout`` not longer than
+    ``heartbeat_period + L`` declares live robots dead.
+
+    Raises:
+        ConfigError: naming the agent field and the network fields it conflicts with.
+    """
+    net = world.network
+    worst = float(net.latency_s) + float(net.jitter_s)
+    if agent.request_timeout <= 2.0 * worst:
+        raise ConfigError(source, "agent.request_timeout",
+                          f"{agent.request_timeout:g} s is not longer than a message round trip of up to "
+                          f"{2.0 * worst:g} s (2 x (network.latency_s + network.jitter_s)): every request "
+                          "would be given up before its answer arrives; raise it or lower the latency")
+    if agent.failure_timeout <= agent.heartbeat_period + worst:
+        raise ConfigError(source, "agent.failure_timeout",
+                          f"{agent.failure_timeout:g} s is not longer than agent.heartbeat_period + the network's "
+                          f"largest latency ({agent.heartbeat_period + worst:g} s): live robots would be "
+                          "declared dead; raise it or lower the latency")
 
 
 def role_params(config: TrialConfig, skills: Any, source: str = "--set") -> dict[str, Any]:

@@ -33,7 +33,7 @@ from youbotsim.trial.config import TrialConfig, resolve_parameters, role_params
 from youbotsim.trial.deploy import deploy, scene_config
 from youbotsim.trial.record import TrialRecord
 from youbotsim.trial.record_builder import TrialParameters, build_record, doing, judge_parts
-from youbotsim.trial.schedule import FailureSchedule, SupplySchedule, check_schedule
+from youbotsim.trial.schedule import FailureSchedule, SupplySchedule, check_schedule, check_supply
 from youbotsim.trial.statelog import StateLog, StateLogger
 
 log = logging.getLogger(__name__)
@@ -114,6 +114,7 @@ class Trial:
         skills, world_cfg, agent_cfg, config = resolve_parameters(config)
         names = config.robot_names()
         check_schedule(self.blueprint, names, config.supply, config.failures)
+        check_supply(self.blueprint, self.blueprint_file, config.supply, config.max_time, config.n_delivery)
         self.parameters = TrialParameters(config, skills, world_cfg, agent_cfg)
         #: the trial config with its ``trial.X`` overrides applied
         self.config = config

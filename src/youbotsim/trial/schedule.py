@@ -16,10 +16,10 @@ from dataclasses import dataclass
 from typing import Any, Iterable, Sequence
 
 from youbotsim.blueprint import Blueprint
-from youbotsim.errors import ConfigError
+from youbotsim.errors import BlueprintError, ConfigError
 from youbotsim.scheduling.supply import SupplyEvent, SupplyTrigger, parse_supply
 
-__all__ = ["Failure", "FailureSchedule", "SupplyEvent", "SupplySchedule", "check_schedule",
+__all__ = ["Failure", "FailureSchedule", "SupplyEvent", "SupplySchedule", "check_schedule", "check_supply",
            "parse_failure", "parse_supply"]
 
 #: slack of the clock comparisons [s]
@@ -86,6 +86,59 @@ def check_schedule(blueprint: Blueprint, robot_names: Sequence[str], supply: Ite
     for f in failures:
         if f.robot not in robot_names:
             raise ConfigError("failures", f.robot, f"is not a robot of the team ({', '.join(robot_names)})")
+
+
+def check_supply(blueprint: Blueprint, source: str, supply: Iterable[SupplyEvent], max_time: float,
+                 n_delivery: int = 1) -> None:
+    """Refuse a supply that cannot give out the structure's parts, before anything runs.
+
+    The cache holds the blueprint's ``supply`` of each type, real parts: a type with fewer
+    than the structure needs cannot be built. A supply change cannot conjure parts either,
+    so its schedule is refused where it makes the rest unobtainable: a type out from time 0
+    for good, out after its first placement for good while more parts of it are needed than
+    the delivery robots can already hold, a return that restores nothing (the type is not
+    out by then), or a return only at or after the trial's time limit.
+
+    Raises:
+        BlueprintError: a type whose supply is short (field ``supply``).
+        ConfigError: a supply change that makes the structure unbuildable (named).
+    """
+    events = list(supply)
+    counts = blueprint.type_counts()
+    for t, n in counts.items():
+        pt = blueprint.part_types[t]
+        if n and pt.supply < n:
+            short = [p.id for p in blueprint.parts if p.type == t][pt.supply]
+            raise BlueprintError(source, t, "supply",
+                                 f"{pt.supply} is less than the {n} parts of this type the structure needs "
+                                 f"(from {short} on, none can be supplied)", kind="part type")
+    for t, n in counts.items():
+        evs = [e for e in events if e.part_type == t]
+        if not evs or not n:
+            continue
+        in_time = [e for e in evs if e.restocks and (e.trigger is SupplyTrigger.FIRST_PLACED or e.time < max_time)]
+        outs_at = sorted(e.time for e in evs if e.trigger is SupplyTrigger.AT_TIME and not e.restocks)
+        back_at = sorted(e.time for e in in_time if e.trigger is SupplyTrigger.AT_TIME)
+        back_after_out = any(e.trigger is SupplyTrigger.AFTER_OUT for e in in_time)
+        first_out = any(e.trigger is SupplyTrigger.FIRST_PLACED and not e.restocks for e in evs)
+        late = [e for e in evs if e.restocks and e.trigger is not SupplyTrigger.FIRST_PLACED and e.time >= max_time]
+        if late and not in_time:
+            raise ConfigError("supply", late[0].describe(),
+                              f"comes at or after the trial's time limit ({max_time:g} s): the type stays out")
+        for e in evs:  # a return at a time when the type cannot have run out yet
+            if (e.trigger is SupplyTrigger.AT_TIME and e.count is None and not first_out
+                    and not any(o < e.time for o in outs_at)):
+                raise ConfigError("supply", e.describe(), f"restores nothing: {t} has not run out by then "
+                                  "(a return must come after an out)")
+        if back_after_out:
+            continue
+        if outs_at and outs_at[0] <= 0.0 and not back_at:
+            raise ConfigError("supply", f"{t}:out@{outs_at[0]:g}",
+                              f"runs {t} out from the start for good: none of its {n} parts can be supplied")
+        if first_out and not back_at and n > 1 + int(n_delivery):
+            raise ConfigError("supply", f"{t}:out_after_first_placed",
+                              f"runs {t} out for good after its first placement, with {n} parts of it to "
+                              "place: add a return (e.g. return+180)")
 
 
 class SupplySchedule:
