@@ -355,3 +355,46 @@ def test_report_key_is_checked(tmp_path: Path, extra: str, field: str) -> None:
     with pytest.raises(ConfigError) as exc:
         E.load_experiment(cfg)
     assert exc.value.key == field
+
+
+_SLEEPER = """
+import os, sys, time
+from pathlib import Path
+sys.path.insert(0, {tests!r})
+from youbotsim.experiments import runner as E
+
+def sleepy(spec):
+    Path({folder!r}, "worker.pid").write_text(str(os.getpid()))
+    time.sleep(60)
+    return {{}}
+
+spec = E.TrialSpec(experiment="exp", trial="trial-00", seed=1, index=0, group="trial")
+E.run_trials([spec], {folder!r}, jobs=1, trial_fn=sleepy, progress=False)
+"""
+
+
+def test_sigterm_stops_the_workers_too(tmp_path: Path) -> None:
+    """A killed experiment leaves no worker behind (it used to be re-parented and run on)."""
+    import subprocess
+    import sys
+
+    script = _SLEEPER.format(tests=str(Path(__file__).parent), folder=str(tmp_path))
+    p = subprocess.Popen([sys.executable, "-c", script])
+    pid_file = tmp_path / "worker.pid"
+    t_end = time.monotonic() + 60.0
+    while not pid_file.exists() and time.monotonic() < t_end:
+        time.sleep(0.1)
+    worker = int(pid_file.read_text())
+    p.send_signal(signal.SIGTERM)
+    assert p.wait(timeout=30) != 0
+    t_end = time.monotonic() + 10.0
+    while time.monotonic() < t_end:
+        try:
+            os.kill(worker, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        os.kill(worker, signal.SIGKILL)
+        pytest.fail("the worker outlived its experiment")
+    assert not list(tmp_path.glob("exp/*.json"))  # no record of the interrupted trial

@@ -18,6 +18,7 @@ import logging
 import multiprocessing as mp
 import os
 import signal
+import threading
 import time
 import traceback
 from collections import deque
@@ -228,6 +229,10 @@ def _run_local(todo: Sequence[TrialSpec], fn: TrialFn, done: Callable[[TrialSpec
     # the largest teams first (longest trials): a shorter tail when the pool drains
     pending = deque(sorted(todo, key=lambda s: -(s.n_assembly + s.n_delivery)))
     running: dict[Any, tuple[Any, TrialSpec, float]] = {}
+    # SIGTERM (a scheduler's or a user's kill) ends the run like Ctrl-C: the workers are
+    # stopped below, none is left orphaned (the default action would kill this process at
+    # once, past the cleanup); a worker inherits the handler and stops without a record
+    prev = signal.signal(signal.SIGTERM, _interrupt) if threading.current_thread() is threading.main_thread() else None
     try:
         while pending or running:
             while pending and len(running) < jobs:
@@ -260,7 +265,17 @@ def _run_local(todo: Sequence[TrialSpec], fn: TrialFn, done: Callable[[TrialSpec
             if proc.is_alive():
                 proc.terminate()
             proc.join(timeout=5)
+            if proc.is_alive():
+                proc.kill()
+                proc.join(timeout=5)
             conn.close()
+        if prev is not None:
+            signal.signal(signal.SIGTERM, prev)
+
+
+def _interrupt(signum: int, frame: Any) -> None:  # noqa: ARG001 - a signal handler's signature
+    """SIGTERM as Ctrl-C (:func:`_run_local`)."""
+    raise KeyboardInterrupt
 
 
 def _ray_task(spec_dict: dict[str, Any], fn: TrialFn) -> dict[str, Any]:
