@@ -14,6 +14,7 @@ from typing import Sequence
 from youbotsim.blueprint import Blueprint
 from youbotsim.errors import BlueprintError
 from youbotsim.physics.team_config import TeamConfig
+from youbotsim.site.fingers import finger_problems
 from youbotsim.site.plan import SitePlan, plan_site
 from youbotsim.site.reach import ReachRobot, check_reach
 from youbotsim.skills.params import SkillParams
@@ -24,7 +25,9 @@ def check_deployable(blueprint: Blueprint, source: str, robot: ReachRobot) -> No
 
     Raises:
         BlueprintError: field ``reach_first`` when the part's stations are all blocked by parts
-            that may come first, ``position`` when no station reaches it.
+            that may come first, or its fingers would strike a part that may come first
+            (:mod:`youbotsim.site.fingers`); ``position`` when no station reaches it, or it and
+            a neighbour block each other's fingers in either order.
     """
     problems = check_reach(blueprint, robot)
     if problems:
@@ -32,6 +35,12 @@ def check_deployable(blueprint: Blueprint, source: str, robot: ReachRobot) -> No
         field = "reach_first" if "reach_first" in p.reason else "position"
         more = f" ({len(problems) - 1} more part(s) too)" if len(problems) > 1 else ""
         raise BlueprintError(source, p.part_id, field, f"cannot be placed: {p.reason}{more}")
+    fingers = finger_problems(blueprint, robot.params)
+    if fingers:
+        f = fingers[0]
+        more = f" ({len({g.part for g in fingers}) - 1} more part(s) too)" if len({g.part for g in fingers}) > 1 else ""
+        raise BlueprintError(source, f.part, "position" if f.mutual else "reach_first",
+                             f"cannot be placed: {f.reason}{more}")
 
 
 def deploy(blueprint: Blueprint, source: str, assembly: Sequence[str], delivery: Sequence[str],

@@ -1,0 +1,68 @@
+"""The fingers' room (site/fingers.py): parts whose closed fingers would strike a neighbour."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from conftest import blueprint_file
+
+from youbotsim.blueprint import load_blueprint
+from youbotsim.errors import BlueprintError
+from youbotsim.site.fingers import FINGER_DEPTH, finger_problems
+from youbotsim.site.reach import ReachRobot
+from youbotsim.trial.deploy import check_deployable
+
+HEAD = """name: t
+part_types:
+  blue_cube: {model: cube_blue.xml, size: [0.04, 0.04, 0.04], tau: 20.0, supply: 4, grip_width: 0.04}
+parts:
+"""
+
+
+def _bp(tmp_path: Path, parts: str):
+    f = tmp_path / "bp.yaml"
+    f.write_text(HEAD + parts)
+    return load_blueprint(f), str(f)
+
+
+def test_cubes_touching_across_the_fingers_block_each_other(tmp_path: Path) -> None:
+    bp, f = _bp(tmp_path, "  - {id: a, type: blue_cube, position: [0, 0, 0.02]}\n"
+                          "  - {id: b, type: blue_cube, position: [0, 0.04, 0.02]}\n")
+    probs = finger_problems(bp)
+    assert {(p.part, p.blocker, p.mutual) for p in probs} == {("a", "b", True), ("b", "a", True)}
+    with pytest.raises(BlueprintError) as e:
+        check_deployable(bp, f, ReachRobot.default())
+    assert e.value.field == "position" and "fingers would strike" in str(e.value) and f in str(e.value)
+
+
+def test_cubes_touching_along_the_fingers_are_fine(tmp_path: Path) -> None:
+    bp, _ = _bp(tmp_path, "  - {id: a, type: blue_cube, position: [0, 0, 0.02]}\n"
+                          "  - {id: b, type: blue_cube, position: [0.04, 0, 0.02]}\n"
+                          "  - {id: c, type: blue_cube, position: [0, 0, 0.06], depends_on: [a]}\n")
+    assert finger_problems(bp) == []  # side by side along x, and stacked
+
+
+@pytest.mark.parametrize("gap, blocked", [(FINGER_DEPTH + 0.002, False), (FINGER_DEPTH - 0.003, True)])
+def test_the_gap_the_fingers_need(tmp_path: Path, gap: float, blocked: bool) -> None:
+    bp, _ = _bp(tmp_path, "  - {id: a, type: blue_cube, position: [0, 0, 0.02]}\n"
+                          f"  - {{id: b, type: blue_cube, position: [0, {0.04 + gap}, 0.02]}}\n")
+    assert bool(finger_problems(bp)) == blocked
+
+
+def test_a_neighbour_that_must_come_after_is_no_problem(tmp_path: Path) -> None:
+    # b overhangs a's finger side from above (on c); a's fingers reach b, b's do not reach a
+    parts = ("  - {id: a, type: blue_cube, position: [0, 0, 0.02]}\n"
+             "  - {id: c, type: blue_cube, position: [0, 0.065, 0.02]}\n"
+             "  - {id: b, type: blue_cube, position: [0, 0.05, 0.06], depends_on: [c]}\n")
+    bp, _ = _bp(tmp_path, parts)
+    probs = finger_problems(bp)
+    assert [(p.part, p.blocker, p.mutual) for p in probs] == [("a", "b", False)]
+    assert "reach_first of b" in probs[0].reason
+    bp2, _ = _bp(tmp_path, parts.replace("depends_on: [c]", "depends_on: [c], reach_first: [a]"))
+    assert finger_problems(bp2) == []
+
+
+@pytest.mark.parametrize("name", ["square", "tower", "stairs"])
+def test_the_shipped_blueprints_have_room(name: str) -> None:
+    assert finger_problems(load_blueprint(blueprint_file(name))) == []
