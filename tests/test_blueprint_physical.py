@@ -143,3 +143,26 @@ parts:
     with pytest.raises(BlueprintError, match="'top'.*position.*would topple"):
         P.check_physical(load_blueprint(path))
     assert main(["validate", "--physical", str(path)]) == 2
+
+
+def test_a_part_heavier_than_the_arms_payload_is_refused(tmp_path, monkeypatch) -> None:
+    from youbotsim import assets
+    from youbotsim.blueprint import check_physical, load_blueprint
+    from youbotsim.blueprint import physical as P
+
+    parts = tmp_path / "parts"
+    parts.mkdir()
+    src = (assets.parts_dir() / "cube_blue.xml").read_text()
+    (parts / "cube_blue.xml").write_text(src)
+    heavy = src.replace('density="30"', 'density="200000"')
+    assert heavy != src
+    (parts / "heavy.xml").write_text(heavy)
+    monkeypatch.setattr(P.assets, "parts_dir", lambda: parts)
+    bp_file = tmp_path / "heavy.yaml"
+    bp_file.write_text("name: heavy\npart_types:\n  c: {model: heavy.xml, size: [0.04, 0.04, 0.04], tau: 20.0, "
+                       "supply: 1, grip_width: 0.04}\nparts:\n  - {id: a, type: c, position: [0, 0, 0.02]}\n")
+    with pytest.raises(BlueprintError) as e:
+        check_physical(load_blueprint(bp_file))
+    assert e.value.field == "model" and "payload" in str(e.value) and "12.8 kg" in str(e.value)
+    bp_file.write_text(bp_file.read_text().replace("heavy.xml", "cube_blue.xml"))
+    check_physical(load_blueprint(bp_file))  # the foam cube (1.9 g) is fine

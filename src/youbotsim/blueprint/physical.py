@@ -40,6 +40,9 @@ ARENA_MATERIALS = 4
 MODEL_MAX_BYTES = 1024 * 1024
 #: a part type's ``size`` must be its model's collision box (centred on the part frame) within this [m]
 SIZE_TOLERANCE = 0.002
+#: the youBot arm's payload [kg] (shared/reference/youbot.md, source MAN): a heavier part is
+#: not one the team can lift
+ARM_PAYLOAD = 0.5
 
 
 @dataclass(frozen=True)
@@ -163,6 +166,11 @@ def part_model(source: str, pt: PartType) -> ModelInfo:
     lo, hi = _collision_bounds(m)
     if lo is None:
         raise _err(source, pt.name, "model", f"the part model {pt.model!r} has no collision geoms")
+    mass = float(m.body_mass[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "part")])
+    if not math.isfinite(mass) or mass > ARM_PAYLOAD:
+        raise _err(source, pt.name, "model",
+                   f"the part model {pt.model!r} weighs {mass:.3g} kg, more than the youBot arm's payload "
+                   f"of {ARM_PAYLOAD:g} kg")
     box = hi - lo
     if np.any(np.abs(box - np.asarray(pt.size)) > SIZE_TOLERANCE) or np.any(np.abs(lo + hi) / 2 > SIZE_TOLERANCE):
         raise _err(
