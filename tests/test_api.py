@@ -174,7 +174,10 @@ def test_typed_failures_and_supply_reach_the_trial():
     assert rec.failure == "every delivery robot failed"
     assert rec.robots[1].failed_at == pytest.approx(5.0, abs=0.05)
     assert rec.parameters["fail"] == [["youbot1", 5.0]]
-    rec = ys.make("square", seed=0, supply=[ys.SupplyEvent.at(0.0, "beam", 0)],
-                  params={"trial.stall_timeout": 10.0}, max_time=SHORT).run()
-    assert rec.failure.startswith("stalled") and rec.supply_log[0]["available"] == 0
-    assert rec.parameters["supply"] == ["beam:out@0"]
+    rec = ys.make("square", seed=0, supply=[ys.SupplyEvent.at(0.0, "beam", 0), ys.SupplyEvent.at(20.0, "beam", None)],
+                  max_time=SHORT).run()
+    assert rec.supply_log[0]["available"] == 0 and rec.supply_log[1]["available"] > 0
+    assert rec.parameters["supply"] == ["beam:out@0", "beam:return@20"]
+    # out from the start for good: refused before anything runs (it could only stall)
+    with pytest.raises(ys.ConfigError, match="from the start for good"):
+        ys.make("square", seed=0, supply=[ys.SupplyEvent.at(0.0, "beam", 0)], max_time=SHORT)

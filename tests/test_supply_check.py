@@ -29,6 +29,7 @@ def test_a_short_supply_names_the_type_and_the_first_part_it_cannot_supply():
     ("beam:out@0", "from the start for good"),
     ("beam:out@50,return@20", "restores nothing"),
     ("beam:return@100", "restores nothing"),
+    ("beam:2@0", "and never more"),
 ])
 def test_a_schedule_that_leaves_the_type_out_is_refused(text, what):
     bp = _bp()
@@ -46,7 +47,8 @@ def test_a_return_after_the_time_limit_and_an_outage_without_return_are_refused(
 
 
 @pytest.mark.parametrize("text", ["beam:out_after_first_placed,return+180", "beam:out@100,return@200",
-                                  "beam:out@100,return+60", "beam:2@0"])
+                                  "beam:out@100,return+60", "beam:2@0,return@100",
+                                  "beam:3@0"])
 def test_schedules_that_can_be_met_pass(text):
     bp = _bp()
     check_supply(bp, "bp.yaml", parse_supply(text, bp), 1800.0)

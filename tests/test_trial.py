@@ -178,10 +178,16 @@ def test_same_seed_same_record():
     assert a["failure"].startswith("time limit")  # a short run: a recorded failure, not a hang
 
 
-def test_stall_watchdog_ends_a_trial_without_supply():
-    # no beams in stock at all: nothing can be placed; the watchdog ends it as a failure
-    rec = run_trial(TrialConfig(SQUARE, 1, 1, seed=0, supply=(SupplyEvent.at(0.0, "beam", 0),),
-                                stall_timeout=20.0))
+def test_stall_watchdog_ends_a_trial_without_supply(monkeypatch):
+    # no beams in stock at all: refused up front (nothing could be placed) ...
+    cfg = TrialConfig(SQUARE, 1, 1, seed=0, supply=(SupplyEvent.at(0.0, "beam", 0),), stall_timeout=20.0)
+    with pytest.raises(ConfigError, match="from the start for good"):
+        run_trial(cfg)
+    # ... and past that check, the watchdog ends it as a failure: the watchdog's own test
+    import youbotsim.trial.loop as loop
+
+    monkeypatch.setattr(loop, "check_supply", lambda *a, **k: None)
+    rec = run_trial(cfg)
     assert not rec["success"] and rec["failure"].startswith("stalled")
     assert rec["runtime_s"] < 25.0
 

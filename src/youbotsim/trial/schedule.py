@@ -125,16 +125,23 @@ def check_supply(blueprint: Blueprint, source: str, supply: Iterable[SupplyEvent
         if late and not in_time:
             raise ConfigError("supply", late[0].describe(),
                               f"comes at or after the trial's time limit ({max_time:g} s): the type stays out")
-        for e in evs:  # a return at a time when the type cannot have run out yet
+        limited_at = [e.time for e in evs if e.trigger is SupplyTrigger.AT_TIME and e.count is not None]
+        for e in evs:  # a return at a time when the type cannot have run out (or been capped) yet
             if (e.trigger is SupplyTrigger.AT_TIME and e.count is None and not first_out
-                    and not any(o < e.time for o in outs_at)):
+                    and not any(o < e.time for o in limited_at)):
                 raise ConfigError("supply", e.describe(), f"restores nothing: {t} has not run out by then "
-                                  "(a return must come after an out)")
+                                  "(a return must come after an out or a limit)")
         if back_after_out:
             continue
         if outs_at and outs_at[0] <= 0.0 and not back_at:
             raise ConfigError("supply", f"{t}:out@{outs_at[0]:g}",
                               f"runs {t} out from the start for good: none of its {n} parts can be supplied")
+        capped = [e for e in evs if e.trigger is SupplyTrigger.AT_TIME and e.time <= 0.0 and e.count]
+        if capped and capped[-1].count is not None and capped[-1].count < n and not any(
+                e.time > 0.0 and (e.count is None or e.count >= n) for e in in_time
+                if e.trigger is SupplyTrigger.AT_TIME):
+            raise ConfigError("supply", capped[-1].describe(),
+                              f"gives out {capped[-1].count} of the {n} {t} parts from the start, and never more")
         if first_out and not back_at and n > 1 + int(n_delivery):
             raise ConfigError("supply", f"{t}:out_after_first_placed",
                               f"runs {t} out for good after its first placement, with {n} parts of it to "
