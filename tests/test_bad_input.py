@@ -177,6 +177,42 @@ CASES = [
     Case("demo-seed-negative", ("demo", "--seed", "-1", "--out", "d"), ("--seed",)),
     # -- view
     Case("view-robots-huge", ("view", SQUARE, "--robots", "100000"), ("--robots",)),
+    # -- generate: the bounds of the other commands, a name that can be a blueprint's, the --out named
+    Case("generate-seed-negative", ("generate", "cabin", "--seed", "-1", "--out", "g.yaml"), ("--seed",)),
+    Case("generate-seed-huge", ("generate", "cabin", "--seed", "9" * 20, "--out", "g.yaml"), ("--seed", "4294967295")),
+    Case("generate-offset-nan", ("generate", "cabin", "--seed", "0", "--offset", "nan,0", "--out", "g.yaml"),
+         ("--offset",)),
+    Case("generate-yaw-nan", ("generate", "cabin", "--seed", "0", "--yaw", "nan", "--out", "g.yaml"), ("--yaw",)),
+    Case("generate-yaw-inf", ("generate", "cabin", "--seed", "0", "--yaw", "inf", "--out", "g.yaml"), ("--yaw",)),
+    Case("generate-name-newline", ("generate", "cabin", "--seed", "0", "--name", "a\nb", "--out", "g.yaml"),
+         ("--name", "printable")),
+    Case("generate-out-dir", ("generate", "cabin", "--seed", "0", "--out", "adir.yaml"), ("--out", "'adir.yaml'", "folder")),
+    Case("generate-out-empty", ("generate", "cabin", "--seed", "0", "--out", ""), ("--out", "empty")),
+    # -- sweep blueprints
+    Case("sweep-blueprints-count-huge", ("sweep", "blueprints", "--count", "100000", "--report-only", "--out", "s"),
+         ("--count", "1000")),
+    Case("sweep-blueprints-count-zero", ("sweep", "blueprints", "--count", "0", "--report-only", "--out", "s"),
+         ("--count",)),
+    *(Case(f"sweep-blueprints-max-time-{v}", ("sweep", "blueprints", "--max-time", v, "--report-only", "--out", "s"),
+           ("--max-time",)) for v in ("-5", "0", "1e9", "nan")),
+    Case("sweep-blueprints-seed-huge", ("sweep", "blueprints", "--seed", "9" * 12, "--report-only", "--out", "s"),
+         ("--seed",)),
+    Case("sweep-blueprints-out-file", ("sweep", "blueprints", "--report-only", "--out", "afile"), ("--out", "afile")),
+    # -- an empty path is refused, never read as the current folder
+    Case("run-out-empty", ("run", SQUARE, "--out", ""), ("--out", "empty")),
+    Case("run-blueprint-empty", ("run", "", "--out", "r"), ("blueprint", "empty")),
+    Case("sweep-out-empty", ("sweep", "team", "--report-only", "--out", ""), ("--out", "empty")),
+    Case("sweep-blueprints-out-empty", ("sweep", "blueprints", "--report-only", "--out", ""), ("--out", "empty")),
+    Case("reproduce-out-empty", ("reproduce", "table1", "--report-only", "--out", ""), ("--out", "empty")),
+    Case("demo-out-empty", ("demo", "--out", ""), ("--out", "empty")),
+    Case("figure2-out-empty", ("figure2", "--runs", "1", "--out", ""), ("--out", "empty")),
+    Case("render-out-empty", ("render", SQUARE, "--out", ""), ("--out", "empty")),
+    Case("video-log-empty", ("video", "", "--out", "v.mp4"), ("DIR", "empty")),
+    Case("video-out-empty", ("video", "vd", "--out", ""), ("--out", "empty")),
+    Case("rerun-log-empty", ("export-rerun", "", "--out", "t.rrd"), ("DIR", "empty")),
+    Case("handoff-video-empty", ("handoff", "--seed", "0", "--video", ""), ("--video", "empty")),
+    Case("view-empty", ("view", ""), ("empty",)),
+    Case("validate-empty", ("validate", ""), ("BLUEPRINT", "empty")),
 ]
 
 
@@ -210,7 +246,7 @@ def bad_files(tmp_path: Path) -> Path:
     (tmp_path / "supply-huge.yaml").write_text(CUBES.format(s=0.04, supply=2_000_000, z=0.02))
     with open(tmp_path / "huge.yaml", "wb") as fh:  # sparse: 5 MiB of nothing on disk
         fh.truncate(5 * 1024 * 1024)
-    for folder in ("x.png", "x.mp4", "vd/trial.mp4"):
+    for folder in ("x.png", "x.mp4", "vd/trial.mp4", "adir.yaml"):
         (tmp_path / folder).mkdir(parents=True)
     os.symlink("loop.yaml", tmp_path / "loop.yaml")
     return tmp_path

@@ -116,3 +116,46 @@ def test_running_bond_walls_leave_out_cubes_that_would_topple() -> None:
         assert unstable_parts(bp) == []
         assert len(bp) == 5 + 4 + 3
         check_physical(bp)
+
+
+@pytest.mark.parametrize("name", ["x: [1", "a # b", "- dash", "'quoted'", 'say "hi"', "true", "12", "@at"])
+def test_a_name_yaml_would_misread_is_written_quoted(tmp_path, capsys, name: str) -> None:
+    out = tmp_path / "n.yaml"
+    assert main(["generate", "cabin", "--seed", "0", "--name", name, "--out", str(out)]) == 0
+    assert load_blueprint(out).name == name
+    assert f"blueprint {name!r}" in capsys.readouterr().out
+
+
+def test_a_shipped_style_name_stays_plain() -> None:
+    assert "\nname: cabin-3\n" in to_yaml(generate("cabin", 3))
+
+
+@pytest.mark.parametrize("name", ["a\nb", "tab\there", "", "   ", "x" * 201])
+def test_a_name_that_cannot_be_a_blueprint_name_is_refused_up_front(tmp_path, capsys, name: str) -> None:
+    out = tmp_path / "n.yaml"
+    assert main(["generate", "cabin", "--seed", "0", "--name", name, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--name" in err[0], err
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+    with pytest.raises(ConfigError, match="--name"):
+        generate("cabin", 0, name=name)
+
+
+@pytest.mark.parametrize("seed", [-1, 2**32, 1.5, True])
+def test_generate_refuses_a_seed_out_of_bounds(seed) -> None:
+    with pytest.raises(ConfigError, match="--seed"):
+        generate("cabin", seed)
+
+
+@pytest.mark.parametrize("offset", [(math.nan, 0.0), (0.0, math.inf), (1.0,), "ab"])
+def test_generate_refuses_an_offset_that_is_not_two_finite_numbers(offset) -> None:
+    with pytest.raises(ConfigError, match="--offset"):
+        generate("cabin", 0, {"offset": offset})
+
+
+@pytest.mark.parametrize("flag", ["--offset", "--offset="])
+def test_a_negative_offset_is_taken_with_or_without_equals(tmp_path, flag: str) -> None:
+    out = tmp_path / "s.yaml"
+    argv = [flag + "-2,1.5"] if flag.endswith("=") else [flag, "-2,1.5"]
+    assert main(["generate", "stairs", "--seed", "0", *argv, "--out", str(out)]) == 0
+    assert "(-2.000, 1.500) m" in load_blueprint(out).description

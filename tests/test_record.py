@@ -17,6 +17,7 @@ from youbotsim.trial.record import (
     load_record,
     to_jsonable,
     write_record,
+    write_text_atomic,
 )
 
 
@@ -81,3 +82,12 @@ def test_typed_record_gives_back_the_same_dict(tmp_path):
     write_record(tmp_path / "r.json", d)
     assert TrialRecord.load(tmp_path / "r.json") == rec
     assert TrialRecord.from_json(rec.to_json()) == rec
+
+
+def test_an_atomic_write_onto_a_folder_names_the_folder_not_the_temporary(tmp_path):
+    target = tmp_path / "adir.yaml"
+    target.mkdir()
+    with pytest.raises(OSError) as info:
+        write_text_atomic(target, "x")
+    assert info.value.filename == str(target)
+    assert list(target.iterdir()) == [] and sorted(p.name for p in tmp_path.iterdir()) == ["adir.yaml"]

@@ -38,6 +38,9 @@ RUNS_MAX = 1000
 #: most trials per group or point (``reproduce --trials``, ``sweep --trials``, ``--baseline``);
 #: one physics trial takes minutes
 TRIALS_MAX = 1000
+#: most generated blueprints of ``sweep blueprints --count`` (each is generated, written and
+#: run as one physics trial of minutes, so 1000 is already days of simulation)
+BLUEPRINTS_MAX = 1000
 #: most values of a swept parameter (``sweep handoff-tolerance --values``)
 SWEEP_VALUES_MAX = 100
 #: largest seed: seeds are 32-bit unsigned integers, as numpy's legacy seeding and most tools
@@ -86,6 +89,8 @@ BOUNDS: dict[str, Bound] = {
     "runs": Bound("runs per algorithm", 1, RUNS_MAX, "one abstract run takes up to a second"),
     "trials": Bound("trials per group", 1, TRIALS_MAX, "one physics trial takes minutes"),
     "baseline": Bound("baseline trials", 0, TRIALS_MAX, "one physics trial takes minutes"),
+    "blueprints": Bound("generated blueprints of a sweep", 1, BLUEPRINTS_MAX,
+                        "each is a physics trial of minutes"),
     "sweep_values": Bound("values of a swept parameter", 1, SWEEP_VALUES_MAX,
                           "each value is a group of trials"),
     "seed": Bound("seed", 0, SEED_MAX, "seeds are 32-bit unsigned integers"),

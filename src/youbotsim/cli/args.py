@@ -81,6 +81,16 @@ def integer(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected an integer, got {_shown(text)}") from None
 
 
+def path_text(text: str) -> str:
+    """An argparse ``type`` for a file or folder argument: the text as given, refusing an empty
+    one (``Path("")`` is the current folder, so ``--out ''`` would write there)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r} is empty; give a path")
+    if "\x00" in text:
+        raise argparse.ArgumentTypeError("contains a NUL byte")
+    return text
+
+
 def check_bound(value: int | float, key: str, flag: str) -> None:
     """``value`` of ``flag`` within ``BOUNDS[key]``.
 
@@ -224,7 +234,7 @@ def add_state_log_arguments(p: argparse.ArgumentParser, out_metavar: str, out_he
     the span is of, e.g. ``" of the clip"``, for the help). Check the span with
     :func:`check_time_span`."""
     seconds = bounded_float("sim_time", low_open=False)
-    p.add_argument("log", metavar="DIR", help="a trial's folder (holding states.npz) or a .states.npz file")
+    p.add_argument("log", metavar="DIR", type=path_text, help="a trial's folder (holding states.npz) or a .states.npz file")
     p.add_argument("--out", required=True, metavar=out_metavar, help=out_help)
     p.add_argument("--from", dest="t_from", type=seconds, default=0.0, metavar="S",
                    help=f"start{span} [s of simulated time] (default 0)")

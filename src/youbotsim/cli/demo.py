@@ -28,7 +28,7 @@ def run(args: argparse.Namespace) -> int:
     from youbotsim.outputs import check_output_dir, check_output_file
 
     check_bound(args.seed, "seed", "--seed")
-    out = Path(args.out)
+    out = check_output_dir(args.out, "--out")  # an empty --out is refused, not read as "."
     for folder in (out, out / "square", out / "figure2"):  # before the trial: never lose its record
         check_output_dir(folder, "--out")
     check_output_file(out / "square" / "record.json", "--out")

@@ -14,10 +14,13 @@ Examples::
 from __future__ import annotations
 
 import argparse
+import math
+import re
 import shlex
 import sys
 from pathlib import Path
 
+from youbotsim.cli.args import bounded_int, help_with_bound
 from youbotsim.errors import ConfigError
 
 KIND_NAMES = ("cabin", "wall", "row", "pyramid", "stairs", "mixed", "site")
@@ -25,19 +28,42 @@ KIND_NAMES = ("cabin", "wall", "row", "pyramid", "stairs", "mixed", "site")
 
 def _offset(text: str) -> tuple[float, float]:
     try:
-        x, y = (float(v) for v in text.split(","))
+        x, y = (float(v) for v in text.split(",")) if len(text) < 100 else (math.nan, math.nan)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected X,Y in metres, got {text!r}") from None
+        x = y = math.nan
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise argparse.ArgumentTypeError(f"expected X,Y: two finite numbers in metres, got {text[:40]!r}")
     return (x, y)
 
 
+def _finite(text: str) -> float:
+    try:
+        v = float(text) if len(text) < 100 else math.nan
+    except ValueError:
+        v = math.nan
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text[:40]!r}")
+    return v
+
+
+#: what argparse takes for a negative number rather than a flag: its own pattern (``-2``,
+#: ``-.5``) and a negative X,Y pair, so that ``--offset -2,1.5`` is read as the offset
+_NEGATIVE_VALUE = re.compile(r"^-\d+$|^-\d*\.\d+$|^-[\d.eE+-]+,[\d.eE+-]+$")
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
+    # argparse keeps the pattern on the parser (no public setting); without it, it stops at
+    # ``-2,1.5`` with "expected one argument", and ``--offset=-2,1.5`` is the only way in
+    p._negative_number_matcher = _NEGATIVE_VALUE  # type: ignore[attr-defined]
     p.add_argument("kind", choices=KIND_NAMES, metavar="KIND", help="one of " + ", ".join(KIND_NAMES))
-    p.add_argument("--seed", type=int, required=True, metavar="S", help="seed of every random choice")
+    p.add_argument("--seed", type=bounded_int("seed"), required=True, metavar="S",
+                   help=help_with_bound("seed of every random choice", "seed"))
     p.add_argument("--out", required=True, metavar="FILE", help="blueprint file to write (.yaml)")
-    p.add_argument("--name", default=None, help="blueprint name (default KIND-SEED)")
-    p.add_argument("--yaw", type=float, default=None, metavar="RAD", help="turn the structure [rad]")
-    p.add_argument("--offset", type=_offset, default=None, metavar="X,Y", help="shift the structure [m]")
+    p.add_argument("--name", default=None,
+                   help="blueprint name (default KIND-SEED; one line of printable text, at most 200 characters)")
+    p.add_argument("--yaw", type=_finite, default=None, metavar="RAD", help="turn the structure [rad] (within 2 pi)")
+    p.add_argument("--offset", type=_offset, default=None, metavar="X,Y",
+                   help="shift the structure [m], e.g. --offset -2,1.5")
     p.add_argument("--spares", type=int, default=None, metavar="N", help="extra parts per type in the cache (default 1)")
     g = p.add_argument_group("shape (drawn when left out)")
     g.add_argument("--layers", type=int, default=None, help="cabin, mixed: log-cabin layers")
@@ -61,21 +87,24 @@ OPTION_NAMES = ("yaw", "offset", "spares", "layers", "single_top", "length", "he
 
 
 def run(args: argparse.Namespace) -> int:
-    from youbotsim.blueprint import load_blueprint
+    from youbotsim.blueprint import parse_blueprint
     from youbotsim.generate import generate, to_yaml
+    from youbotsim.outputs import check_output_file
     from youbotsim.trial.record import write_text_atomic
 
     options = {k: getattr(args, k) for k in OPTION_NAMES if getattr(args, k, None) is not None}
     if args.kinds:
         options["kinds"] = tuple(k.strip() for k in args.kinds.split(",") if k.strip())
-    out = Path(args.out)
+    out = check_output_file(args.out, "--out")
     if out.suffix not in (".yaml", ".yml"):
         raise ConfigError("--out", str(out), "must end in .yaml or .yml")
     gen = generate(args.kind, args.seed, options, name=args.name)
     argv = sys.argv[1:] if sys.argv[1:2] == ["generate"] else ["generate", args.kind, "--seed", str(args.seed)]
     command = "youbotsim " + " ".join(shlex.quote(a) for a in argv if a != str(args.out) and a != "--out")
-    write_text_atomic(out, to_yaml(gen, command))
-    bp = load_blueprint(out)
+    command = "".join(c if c.isprintable() else " " for c in command)  # one comment line, whatever it held
+    text = to_yaml(gen, command)
+    bp = parse_blueprint(text, source=str(out))  # read back before writing: never a broken file on disk
+    write_text_atomic(out, text)
     counts = ", ".join(f"{name} {n}" for name, n in bp.type_counts().items())
     sys.stdout.write(f"{out}: blueprint {bp.name!r}: {len(bp)} parts ({counts}); "
                      f"{len(bp.gp_edges())} G_p edges, {len(bp.gr_edges())} G_r edges\n")

@@ -21,7 +21,7 @@ import argparse
 import math
 from pathlib import Path
 
-from youbotsim.cli.args import bounded_float, check_bound, help_with_bound, integer
+from youbotsim.cli.args import bounded_float, check_bound, help_with_bound, integer, path_text
 from youbotsim.limits import BOUNDS
 
 #: the handoff scenario's simulated time limit [s] (run_handoff's default), for the progress bar
@@ -35,7 +35,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="scene blueprint: a shipped name (square, stairs, ...) or a file (default square)")
     p.add_argument("--part-type", default=None, metavar="TYPE",
                    help="type of the part handed over (default: the blueprint's first part type)")
-    p.add_argument("--video", default=None, help="write an MP4 of the trial to this file")
+    p.add_argument("--video", type=path_text, default=None, help="write an MP4 of the trial to this file")
     p.add_argument("--set", dest="sets", action="append", default=[], metavar="NAME=VALUE",
                    help="override a skill, localization.* or network.* parameter (repeatable)")
     p.add_argument("--fps", type=bounded_float("fps"), default=20.0,

@@ -97,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
     specs = specs_for(names, args.trials, protocol=args.protocol)  # validates every config before anything runs
     if not args.report_only:
         check_executor(args)
-    check_output_dir(out, "--out")  # records and tables: before any trial runs
+    check_output_dir(args.out, "--out")  # records and tables: before any trial runs
     if not args.report_only:
         summary = run_trials(specs, out / "records", jobs=args.jobs, executor=args.executor,
                              ray_address=args.ray_address, progress=not args.quiet, desc=args.name,

@@ -21,7 +21,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from youbotsim.cli.args import bounded_float, bounded_int, help_with_bound
+from youbotsim.cli.args import bounded_float, bounded_int, help_with_bound, path_text
 from youbotsim.limits import SIM_TIME_MAX
 
 #: the state log's name in DIR (:data:`youbotsim.trial.statelog.LOG_NAME`; not imported here:
@@ -32,7 +32,7 @@ _robots = bounded_int("robots_per_role")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint file")
+    p.add_argument("blueprint", type=path_text, help="shipped blueprint name (square, tower, ...) or blueprint file")
     p.add_argument("--assembly", type=_robots, default=1, metavar="N",
                    help=help_with_bound("assembly robots (default 1)", "robots_per_role"))
     p.add_argument("--delivery", type=_robots, default=1, metavar="M",
@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
     check_trial_overrides(pairs)
     # before the trial is built (it builds the scene): what the physics can hold, where it writes
     physical_blueprint(args.blueprint, args.assembly + args.delivery)
-    check_output_dir(out, "--out")
+    check_output_dir(args.out, "--out")  # the text given: an empty --out is refused, not read as "."
     check_output_file(out / "record.json", "--out")
     if args.video:
         check_output_file(out / "trial.mp4", "--out", ".mp4")

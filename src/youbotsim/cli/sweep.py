@@ -482,7 +482,7 @@ def run(args: argparse.Namespace) -> int:
     records_dir = out / "records"
     if not args.report_only:
         check_executor(args)
-    check_output_dir(out, "--out")  # records and tables: before any trial runs
+    check_output_dir(args.out, "--out")  # records and tables: before any trial runs
     if not args.report_only:
         summary = run_trials(specs, records_dir, jobs=args.jobs, executor=args.executor, ray_address=args.ray_address,
                              progress=not args.quiet, desc=f"sweep {args.name}", force=args.force,

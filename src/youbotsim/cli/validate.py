@@ -19,11 +19,11 @@ from __future__ import annotations
 import argparse
 import sys
 
-from youbotsim.cli.args import check_bound, help_with_bound, integer
+from youbotsim.cli.args import check_bound, help_with_bound, integer, path_text
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", metavar="BLUEPRINT",
+    p.add_argument("file", metavar="BLUEPRINT", type=path_text,
                    help="blueprint YAML file (format: blueprints/README.md) or shipped name (square, tower, ...)")
     p.add_argument("--physical", action="store_true",
                    help="also check what the physics can hold (part models, grip widths, cache, arena)")

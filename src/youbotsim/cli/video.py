@@ -53,8 +53,8 @@ def run(args: argparse.Namespace) -> int:
     from youbotsim.trial.statelog import StateLog
     from youbotsim.viz.replay_video import VideoSpec, check_spec, render_video
 
-    log = StateLog.load(args.log)
     check_output_file(args.out, "--out", ".mp4")
+    log = StateLog.load(args.log)
     check_time_span(args)
     w, h = args.size
     spec = check_spec(VideoSpec(width=w, height=h, fps=args.fps, speed=args.speed, camera=args.camera,

@@ -18,7 +18,7 @@ import os
 import sys
 from pathlib import Path
 
-from youbotsim.cli.args import add_scene_team_arguments, check_bound
+from youbotsim.cli.args import add_scene_team_arguments, check_bound, path_text
 
 #: the file MuJoCo appends its errors to, in the working directory
 MUJOCO_LOG = "MUJOCO_LOG.TXT"
@@ -26,7 +26,7 @@ _HEADLESS = "use 'youbotsim render BLUEPRINT --out FILE.png' for a headless stil
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint YAML file; or a "
+    p.add_argument("blueprint", type=path_text, help="shipped blueprint name (square, tower, ...) or blueprint YAML file; or a "
                                      "trial's folder (holding states.npz) or a .npz state log to play back")
     add_scene_team_arguments(p)
     p.add_argument(

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 import os
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -32,6 +33,7 @@ from youbotsim.errors import ConfigError
 from youbotsim.experiments.records import completed, load_records, write_text_atomic
 from youbotsim.experiments.reports import _f, _md_table
 from youbotsim.experiments.specs import TrialSpec
+from youbotsim.limits import BOUNDS
 
 #: the experiment's name (records folder, table files)
 EXPERIMENT = "sweep-blueprints"
@@ -73,14 +75,12 @@ def blueprint_specs(count: int, seed: int, out: str | os.PathLike[str], calibrat
     """Write the sweep's blueprints to ``out/blueprints/`` and return one spec per trial.
 
     Raises:
-        ConfigError: ``count`` < 1 or ``seed`` < 0.
+        ConfigError: ``count``, ``seed`` or ``max_time`` out of its bound
+            (:data:`~youbotsim.limits.BOUNDS`).
     """
     from youbotsim.generate import PHYSICS_KINDS as KINDS
 
-    if count < 1:
-        raise ConfigError("--count", None, f"must be >= 1, got {count}")
-    if seed < 0:
-        raise ConfigError("--seed", None, f"must be >= 0, got {seed}")
+    _check_counts(count, seed, max_time)
     rng = np.random.default_rng(seed)
     order = [KINDS[int(k)] for k in rng.permutation(len(KINDS))]
     folder = Path(out) / "blueprints"
@@ -103,6 +103,23 @@ def blueprint_specs(count: int, seed: int, out: str | os.PathLike[str], calibrat
             tags=(("kind", kind), ("generator_seed", gseed), ("parts", n_parts), ("description", description)),
         ))
     return specs
+
+
+def _check_counts(count: Any, seed: Any, max_time: Any) -> None:
+    """``count`` and ``seed`` integers within their bounds, ``max_time`` ``None`` or a number of
+    seconds in (0, SIM_TIME_MAX], each named by its flag."""
+    for value, key, flag in ((count, "blueprints", "--count"), (seed, "seed", "--seed")):
+        bound = BOUNDS[key]
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not bound.low <= value <= bound.high:
+            raise ConfigError(flag, None, f"must be an integer from {bound.text()} ({bound.what}: {bound.reason}), "
+                                          f"got {value!r:.40}")
+    if max_time is None:
+        return
+    bound = BOUNDS["sim_time"]
+    ok = not isinstance(max_time, bool) and isinstance(max_time, (int, float, np.floating))
+    if not (ok and math.isfinite(max_time) and bound.low < max_time <= bound.high):
+        raise ConfigError("--max-time", None, f"must be a number of seconds in (0, {bound.high:g}] ({bound.what}: "
+                                              f"{bound.reason}), got {max_time!r:.40}")
 
 
 def _blueprint_file(path: Path, name: str, kind: str, gseed: int, options: Mapping[str, Any],

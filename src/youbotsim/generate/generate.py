@@ -30,6 +30,7 @@ from youbotsim.errors import ConfigError
 from youbotsim.generate.parts import PART_TYPES, Piece
 from youbotsim.generate.reach import ReachModel, default_reach_model, reach_first
 from youbotsim.generate.shapes import BUILDERS, KIND_TYPES, Shape
+from youbotsim.limits import NAME_MAX_CHARS, SEED_MAX
 
 #: every kind :func:`generate` makes
 KINDS = tuple(BUILDERS) + ("site",)
@@ -109,6 +110,28 @@ def _shape(kind: str, rng: np.random.Generator, options: Mapping[str, Any]) -> S
     builder = BUILDERS[kind]
     names = set(inspect.signature(builder).parameters) - {"rng"}
     return builder(rng, **{k: v for k, v in options.items() if k in names and v is not None})
+
+
+def _check_name(name: Any) -> None:
+    """``name`` can be a blueprint's name (as :func:`~youbotsim.blueprint.load_blueprint` reads
+    it back): one line of printable text, not blank, at most ``NAME_MAX_CHARS`` characters."""
+    if not isinstance(name, str) or not name.strip():
+        raise ConfigError("--name", None, f"must be a non-empty string, got {name!r:.60}")
+    if len(name) > NAME_MAX_CHARS or not name.isprintable():
+        raise ConfigError("--name", None, f"must be one line of printable text of at most {NAME_MAX_CHARS} "
+                                          f"characters, got {name!r:.60}")
+
+
+def _check_offset(offset: Any) -> None:
+    """``offset`` is ``None`` or two finite numbers (x, y) [m]."""
+    if offset is None:
+        return
+    try:
+        ok = len(offset) == 2 and all(math.isfinite(float(v)) for v in offset)
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise ConfigError("--offset", None, f"must be two finite numbers X,Y [m], got {offset!r:.60}")
 
 
 def _yaw(rng: np.random.Generator, yaw: float | None) -> float:
@@ -198,7 +221,12 @@ def generate(kind: str, seed: int, options: Mapping[str, Any] | None = None, *, 
     """
     if kind not in KINDS:
         raise ConfigError("generate", kind, f"unknown kind; expected one of {', '.join(KINDS)}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= SEED_MAX:
+        raise ConfigError("--seed", None, f"must be an integer from 0 to {SEED_MAX}, got {seed!r}")
+    if name is not None:
+        _check_name(name)
     options = dict(options or {})
+    _check_offset(options.get("offset"))
     model = model or default_reach_model()
     rng = np.random.default_rng(int(seed))
     structures = _structures(kind, rng, options, model)
@@ -228,7 +256,7 @@ def to_yaml(gen: Generated, command: str = "") -> str:
     bp = gen.blueprint
     lines = [f"# Generated blueprint: {bp.name}." + (f" Made by `{command}`." if command else ""),
              "# G_p: what each part rests on (blueprint geometry); G_r: youbotsim.generate.reach.",
-             f"name: {bp.name}", f"description: {_quote(bp.description)}", "", "part_types:"]
+             f"name: {_yaml_text(bp.name)}", f"description: {_quote(bp.description)}", "", "part_types:"]
     for t in bp.part_types.values():
         lines += [f"  {t.name}:", f"    model: {t.model}", f"    size: [{', '.join(_num(v) for v in t.size)}]",
                   f"    tau: {_num(t.tau)}", f"    supply: {t.supply}", f"    grip_width: {_num(t.grip_width)}",
@@ -243,6 +271,18 @@ def to_yaml(gen: Generated, command: str = "") -> str:
             item += f", reach_first: [{', '.join(p.reach_first)}]"
         lines.append(item + "}")
     return "\n".join(lines) + "\n"
+
+
+def _yaml_text(text: str) -> str:
+    """``text`` as a YAML scalar: as it is when YAML reads it back as that string (the shipped
+    style, ``name: cabin-3``), else double-quoted (``name: "x: [1"``)."""
+    import yaml
+
+    try:
+        plain = yaml.safe_load(f"k: {text}") == {"k": text}
+    except yaml.YAMLError:
+        plain = False
+    return text if plain else _quote(text)
 
 
 def _quote(text: str) -> str:

@@ -97,11 +97,13 @@ def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> Path:
             os.fsync(f.fileno())
         os.chmod(tmp, 0o644)  # mkstemp makes it private; records and tables are for everyone
         os.replace(tmp, out)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except OSError:
             pass
+        if isinstance(exc, OSError) and exc.errno is not None:  # name the file asked for, not the temporary
+            raise OSError(exc.errno, exc.strerror, str(out)) from exc
         raise
     return out
 
