@@ -155,7 +155,7 @@ def test_the_record_is_typed_and_round_trips(short_record, tmp_path):
     assert set(rec.utilization) == {"youbot0", "youbot1"}
     assert rec.handoffs.attempts >= rec.handoffs.successes
     d = rec.to_dict()
-    assert list(d)[:3] == ["schema", "blueprint", "seed"] and list(d)[-1] == "wall"
+    assert list(d)[:3] == ["schema", "blueprint", "seed"] and list(d)[-2:] == ["wall", "provenance"]
     assert TrialRecord.from_dict(d).to_dict() == d
     text = rec.to_json()
     again = TrialRecord.from_json(text)

@@ -245,7 +245,7 @@ def test_runner_writes_records_and_resumes(tmp_path: Path) -> None:
     rec = json.loads((tmp_path / "exp" / "trial-01.json").read_text())
     assert rec["spec"]["seed"] == 11 and rec["runtime_s"] == 311.0
     assert rec["pid"] != os.getpid()  # ran in a worker process
-    assert set(rec["provenance"]) == {"commit", "modified"}
+    assert set(rec["provenance"]) == {"commit", "modified", "mujoco"}
     # "interrupted" after two trials: the rerun does only the missing ones
     s2 = E.run_trials(specs, tmp_path, jobs=2, trial_fn=fake_trial, progress=False)
     assert sorted(s2.ran) == ["exp/trial-02", "exp/trial-03"] and len(s2.skipped) == 2

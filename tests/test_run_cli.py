@@ -68,3 +68,13 @@ def test_a_bad_set_value_names_the_flag(capsys):
     assert main(["run", "square", "--out", "X", "--set", "grip_force=strong"]) == 2
     err = capsys.readouterr().err
     assert "--set" in err and "grip_force" in err
+
+
+def test_no_states_removes_an_earlier_trials_state_log(tmp_path, capsys):
+    out = tmp_path / "trial"
+    assert main(["run", "square", "--seed", "0", "--out", str(out), "--max-time", "2"]) == 1
+    assert (out / "states.npz").is_file()
+    assert main(["run", "square", "--seed", "1", "--out", str(out), "--max-time", "2", "--no-states"]) == 1
+    assert not (out / "states.npz").exists()  # no video of the seed-0 trial beside the seed-1 record
+    assert json.loads((out / "record.json").read_text())["seed"] == 1
+    assert "states.npz" not in capsys.readouterr().out.splitlines()[-1]

@@ -237,6 +237,7 @@ def test_view_of_a_log_without_a_display_is_one_line(logged, monkeypatch: pytest
     assert main(["view", str(out)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "display" in err
+    assert "youbotsim video DIR --out FILE.mp4" in err and "render" not in err  # render takes no log
 
 
 def test_labels_read_part_names_without_the_mjcf_prefix_slash():
@@ -245,3 +246,52 @@ def test_labels_read_part_names_without_the_mjcf_prefix_slash():
     assert _cut("fetch beam from beam_00/ / localize") == "fetch beam from beam_00 / localize"
     assert _cut("handoff:take youbot2 / close") == "handoff:take youbot2 / close"
     assert _cut("x" * 60, 48).endswith("...") and len(_cut("x" * 60, 48)) == 48
+
+
+def test_the_log_and_the_record_name_the_mujoco_version(logged) -> None:
+    import mujoco
+
+    trial, _, out = logged
+    assert StateLog.load(out).meta["mujoco"] == mujoco.__version__
+    assert trial.record.to_dict()["provenance"] == {"mujoco": mujoco.__version__}
+
+
+def _altered_log(out: Path, folder: Path, mjb: bytes | None = None, version: str | None = None) -> Path:
+    import dataclasses
+
+    log = StateLog.load(out)
+    meta = dict(log.meta)
+    if version is not None:
+        meta["mujoco"] = version
+    path = folder / "states.npz"
+    dataclasses.replace(log, meta=meta, model_mjb=log.model_mjb if mjb is None else mjb).save(path)
+    return path
+
+
+@pytest.mark.parametrize("command, suffix", [("video", ".mp4"), ("export-rerun", ".rrd")])
+def test_a_log_of_another_mujoco_version_is_one_line_naming_both(logged, tmp_path: Path, command: str, suffix: str,
+                                                                 capsys: pytest.CaptureFixture[str],
+                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    import mujoco
+
+    _, _, out = logged
+    monkeypatch.chdir(tmp_path)
+    good = StateLog.load(out).model_mjb
+    path = _altered_log(out, tmp_path, mjb=b"\0\0\0\0" + good[4:], version="2.9.9")  # another header
+    assert main([command, str(tmp_path), "--out", str(tmp_path / f"x{suffix}")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(path) in err[0], err
+    assert "MuJoCo 2.9.9" in err[0] and f"MuJoCo {mujoco.__version__}" in err[0] and "internal" not in err[0]
+    assert not (tmp_path / f"x{suffix}").exists()
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()  # MuJoCo's warning went into the line
+
+
+def test_a_damaged_model_in_the_log_is_one_line(logged, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    _, _, out = logged
+    good = StateLog.load(out).model_mjb
+    path = _altered_log(out, tmp_path, mjb=good[: len(good) // 2])
+    assert main(["video", str(path), "--out", str(tmp_path / "x.mp4")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(path) in err[0] and "damaged" in err[0], err
+    with pytest.raises(ConfigError, match="damaged"):
+        StateLog.load(path)

@@ -44,7 +44,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="also write DIR/trial.mp4, rendered from the state log (the overview camera, labels, "
                         "events; youbotsim video DIR renders other views)")
     p.add_argument("--no-states", action="store_true",
-                   help="do not write the state log DIR/states.npz (without it no video can be made later)")
+                   help="do not write the state log DIR/states.npz (without it no video can be made later); "
+                        "an earlier trial's DIR/states.npz is removed")
     p.add_argument(
         "--supply", action="append", default=[], metavar="TYPE:EVENTS",
         help="supply change, e.g. red_cube:out_after_first_placed,return+180 "
@@ -89,6 +90,8 @@ def run(args: argparse.Namespace) -> int:
             raise
         raise ConfigError("--set", exc.key, exc.message) from None
     rec = run_with_progress(trial, f"run {trial.blueprint.name}")
+    if args.no_states:  # a state log of an earlier trial must not sit beside this record
+        (out / LOG_NAME).unlink(missing_ok=True)
     rec.write(out / "record.json")
     states = video = ""
     if trial.state_log is not None and not args.no_states:

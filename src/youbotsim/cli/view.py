@@ -23,6 +23,8 @@ from youbotsim.cli.args import add_scene_team_arguments, check_bound, path_text
 #: the file MuJoCo appends its errors to, in the working directory
 MUJOCO_LOG = "MUJOCO_LOG.TXT"
 _HEADLESS = "use 'youbotsim render BLUEPRINT --out FILE.png' for a headless still"
+#: the same for a recorded trial (``render`` takes a blueprint, not a state log)
+_HEADLESS_LOG = "use 'youbotsim video DIR --out FILE.mp4' for a headless video of the trial"
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -39,15 +41,15 @@ def has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def display_problem() -> str | None:
+def display_problem(hint: str = _HEADLESS) -> str | None:
     """Why no window can be opened (no display named, GLFW missing, the display does not open,
-    tried quietly), or ``None`` when one can."""
+    tried quietly), ending in ``hint`` (what to do instead), or ``None`` when one can."""
     if not has_display():
-        return f"no display (DISPLAY and WAYLAND_DISPLAY are unset); {_HEADLESS}"
+        return f"no display (DISPLAY and WAYLAND_DISPLAY are unset); {hint}"
     try:
         import glfw
     except Exception as exc:  # noqa: BLE001 - the library or its shared object is missing
-        return f"no display: GLFW cannot be loaded ({' '.join(str(exc).split())}); {_HEADLESS}"
+        return f"no display: GLFW cannot be loaded ({' '.join(str(exc).split())}); {hint}"
     before = glfw.ERROR_REPORTING
     glfw.ERROR_REPORTING = "ignore"  # its warnings would be lines of their own
     try:
@@ -59,7 +61,7 @@ def display_problem() -> str | None:
     if ok:
         return None
     named = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
-    return f"no usable display: {named!r} cannot be opened; {_HEADLESS}"
+    return f"no usable display: {named!r} cannot be opened; {hint}"
 
 
 def _is_log(text: str) -> bool:
@@ -103,9 +105,9 @@ def _play(path: str) -> int:
     from youbotsim.viz.replay import Replay
 
     log = StateLog.load(path)
-    problem = display_problem()
+    problem = display_problem(_HEADLESS_LOG)
     if problem is not None:
-        sys.stderr.write(f"youbotsim view: error: {problem.replace('BLUEPRINT', 'DIR')}\n")
+        sys.stderr.write(f"youbotsim view: error: {problem}\n")
         return 2
     import mujoco
     import mujoco.viewer  # imported here: it needs the display

@@ -197,7 +197,8 @@ def run_trials(
 
             def done(spec: TrialSpec, rec: dict[str, Any]) -> None:
                 _write_states(records_dir, spec, rec)  # before the record: a record means its log is there
-                rec.setdefault("provenance", provenance)
+                # the worker's own MuJoCo version (a Ray worker may run another one) over the parent's
+                rec["provenance"] = {**provenance, **(rec.pop("provenance", None) or {})}  # last key, as before
                 write_json_atomic(record_path(records_dir, spec), rec)
                 tid = f"{spec.experiment}/{spec.trial}"
                 summary.ran.append(tid)

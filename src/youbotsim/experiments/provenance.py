@@ -1,4 +1,5 @@
-"""The code version a record was made with (its ``provenance``)."""
+"""The code version a record was made with (its ``provenance``): the git commit, whether the
+working tree differs from it, and the MuJoCo version."""
 
 from __future__ import annotations
 
@@ -10,7 +11,8 @@ from youbotsim.experiments.paths import REPO
 
 def code_version() -> dict[str, Any]:
     """The git commit of :data:`~youbotsim.experiments.paths.REPO` and whether the working tree
-    differs from it (records carry it as ``provenance``: they are keyed by spec, not by code)."""
+    differs from it, and the MuJoCo version (records carry it as ``provenance``: they are keyed
+    by spec, not by code)."""
 
     def git(*args: str) -> str | None:
         try:
@@ -21,7 +23,17 @@ def code_version() -> dict[str, Any]:
 
     commit = git("rev-parse", "--short", "HEAD")
     status = git("status", "--porcelain", "--untracked-files=no", "--", "src", "models", "blueprints")
-    return {"commit": commit, "modified": None if status is None else bool(status)}
+    return {"commit": commit, "modified": None if status is None else bool(status), "mujoco": mujoco_version()}
 
 
-__all__ = ["code_version"]
+def mujoco_version() -> str | None:
+    """``mujoco.__version__`` (the physics a record was made with: another MuJoCo version can
+    move a trial's numbers), or ``None`` without MuJoCo."""
+    try:
+        import mujoco
+    except ImportError:
+        return None
+    return str(mujoco.__version__)
+
+
+__all__ = ["code_version", "mujoco_version"]

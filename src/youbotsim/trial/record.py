@@ -24,6 +24,9 @@ A record is plain JSON (a dict). Top-level keys (:data:`REQUIRED_KEYS`):
   killed); ``collisions`` (robot-robot contacts); ``messages`` (network counters).
 - ``wall``: wall-clock figures (time, real-time factor). They differ from run to run, so
   :func:`comparable` drops them: the rest is bit-identical for a seed.
+- ``provenance``: ``mujoco``, the MuJoCo version the trial ran on (another version can move
+  the numbers); an experiment's records add the code's ``commit`` and ``modified``
+  (:mod:`youbotsim.experiments.provenance`). Not required: older records lack it.
 
 Floats are written with ``repr`` precision; NaN and infinities are written as null.
 """

@@ -7,6 +7,8 @@ import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
+import mujoco
+
 from youbotsim.blueprint import Blueprint
 from youbotsim.trial.config import TRIAL_SET_KEYS, TrialConfig
 from youbotsim.trial.record import SCHEMA
@@ -160,4 +162,5 @@ def build_record(p: TrialParameters, blueprint: Blueprint, blueprint_file: str, 
         "collisions": [list(c) for c in world.robot_collisions],
         "messages": {"sent": st.sent, "delivered": st.delivered, "lost": st.lost, "dropped_down": st.dropped_down},
         "wall": wall,
+        "provenance": {"mujoco": mujoco.__version__},  # another MuJoCo version can move the numbers
     }

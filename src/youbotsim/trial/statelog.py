@@ -59,8 +59,10 @@ class StateLog:
         events: (t [s], kind, text, robots, part) tuples, in time order; ``kind`` is one of
             ``handoff_ok``, ``handoff_failed``, ``placed``, ``activity_failed``, ``stopped``,
             ``end``.
-        meta: blueprint, seed, robots, roles, parts, rate, the site's framing.
+        meta: blueprint, seed, robots, roles, parts, rate, the site's framing, the MuJoCo
+            version that wrote it (``mujoco``; absent in older logs).
         model_mjb: the compiled model as MuJoCo's binary file.
+        source: the file it was loaded from (``""`` for a log in memory), for messages.
     """
 
     t: np.ndarray
@@ -72,6 +74,7 @@ class StateLog:
     events: list[tuple[float, str, str, str, str]]
     meta: dict[str, Any]
     model_mjb: bytes = field(repr=False)
+    source: str = field(default="", repr=False, compare=False)
 
     @property
     def robots(self) -> list[str]:
@@ -93,13 +96,36 @@ class StateLog:
         return self.strings[int(self.kind[i, robot])]
 
     def model(self) -> Any:
-        """The compiled model (``mujoco.MjModel``) from the stored binary."""
+        """The compiled model (``mujoco.MjModel``) from the stored binary.
+
+        Raises:
+            ConfigError: MuJoCo cannot load it (a binary of another MuJoCo version, or a
+                damaged one), naming the log's file and both versions when they differ.
+        """
         import mujoco
 
-        with tempfile.TemporaryDirectory() as tmp:
-            path = Path(tmp) / "model.mjb"
-            path.write_bytes(self.model_mjb)
-            return mujoco.MjModel.from_binary_path(str(path))
+        heard: list[str] = []
+        before = mujoco.get_mju_user_warning()
+        # MuJoCo's own handler would print the cause and write MUJOCO_LOG.TXT: keep it for the message
+        mujoco.set_mju_user_warning(lambda text: heard.append(" ".join(str(text).split())))
+        try:
+            with tempfile.TemporaryDirectory() as tmp:
+                path = Path(tmp) / "model.mjb"
+                path.write_bytes(self.model_mjb)
+                return mujoco.MjModel.from_binary_path(str(path))
+        except (ValueError, RuntimeError) as exc:
+            saved = self.meta.get("mujoco")
+            if saved and saved != mujoco.__version__:
+                why = f"it was saved by MuJoCo {saved} and this is MuJoCo {mujoco.__version__}"
+            else:
+                why = ("it was saved by another MuJoCo version (older logs do not say which; this is "
+                       f"MuJoCo {mujoco.__version__}) or it is damaged") if not saved else "it is damaged"
+            cause = "; ".join(heard[:2]) or " ".join(str(exc).split())
+            raise ConfigError(self.source or "state log", "model_mjb",
+                              f"MuJoCo cannot load the model stored in the log: {why} ({cause}); "
+                              "rerun the trial to record it again") from None
+        finally:
+            mujoco.set_mju_user_warning(before)
 
     # ------------------------------------------------------------------ files
     def arrays(self) -> dict[str, np.ndarray]:
@@ -154,13 +180,14 @@ class StateLog:
                                   z["ev_robots"].tolist(), z["ev_part"].tolist()))
                 log = cls(t=z["t"], qpos=np.ascontiguousarray(z["qpos_T"].T), activity=z["activity"],
                           kind=z["kind"], placed=z["placed"], strings=z["strings"].tolist(), events=events,
-                          meta=json.loads(str(z["meta"])), model_mjb=z["model_mjb"].tobytes())
+                          meta=json.loads(str(z["meta"])), model_mjb=z["model_mjb"].tobytes(), source=str(p))
         except ConfigError:
             raise
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
             raise ConfigError(str(p), None, f"not a youbotsim state log ({type(exc).__name__}: {exc})") from None
         if not len(log.t):
             raise ConfigError(str(p), "t", "the state log holds no samples")
+        log.model()  # a few ms: a model MuJoCo cannot load is refused here, not in the renderer
         return log
 
 
@@ -217,7 +244,9 @@ class StateLogger:
         self._mjb = _model_binary(scene.model)
         roles = {n: ex.agents[n].role for n in self._names}
         (x0, y0), (x1, y1) = site.extent()
-        self.meta = dict(meta, robots=self._names, roles=[roles[n] for n in self._names], rate=self.rate,
+        import mujoco
+
+        self.meta = dict(meta, mujoco=mujoco.__version__, robots=self._names, roles=[roles[n] for n in self._names], rate=self.rate,
                          n_parts=len(ex.blueprint), extent=[[x0, y0], [x1, y1]],
                          cache_center=list(site.cache_center), cache_half=list(site.cache_half),
                          structure=[list(map(float, p.pose.position)) for p in ex.blueprint],
