@@ -178,3 +178,41 @@ def test_typed_failures_and_supply_reach_the_trial():
                   params={"trial.stall_timeout": 10.0}, max_time=SHORT).run()
     assert rec.failure.startswith("stalled") and rec.supply_log[0]["available"] == 0
     assert rec.parameters["supply"] == ["beam:out@0"]
+
+
+@pytest.mark.parametrize("blueprint, kwargs, needle", [
+    ("square", {"video": "/proc/nonexist/x.mp4"}, "video"),
+    ("square", {"on_step": 5}, "on_step"),
+    ("square", {"supply": None}, "supply"),
+    ("square", {"supply": "beam:out@5"}, "put it in a list"),
+    ("square", {"params": "grip_force=3"}, "params"),
+    ("square", {"params": [("grip_force", 3.0)]}, "params"),
+    ("square", {"failures": [("youbot0",)]}, "failures"),
+    ("square", {"failures": [3]}, "failures"),
+    ("square", {"failures": None}, "failures"),
+    (None, {}, "blueprint"),
+    (5, {}, "blueprint"),
+    ("square", {"assembly": 17}, "assembly"),
+    ("square", {"delivery": 17}, "delivery"),
+    ("square", {"seed": 2**32}, "seed"),
+    ("square", {"seed": 2**70}, "seed"),
+    ("square", {"max_time": 1e12}, "max_time"),
+])
+def test_make_refuses_bad_arguments_up_front_naming_them(blueprint, kwargs, needle):
+    with pytest.raises(ConfigError, match=needle):
+        ys.make(blueprint, **kwargs)
+
+
+def test_make_takes_the_bounds_themselves():
+    trial = ys.make("square", assembly=16, delivery=1, seed=2**32 - 1, max_time=86400.0)
+    assert trial.config.n_assembly == 16 and trial.config.seed == 2**32 - 1
+
+
+@pytest.mark.parametrize("content, needle", [(bytes(range(256)), "UTF-8"), (b"\xff\xfe{}", "UTF-8"),
+                                             (b"[1, 2]", "JSON list"), (b"7", "JSON int"), (b"{", "cannot read")])
+def test_loading_a_file_that_is_not_a_record_is_a_config_error(tmp_path, content, needle):
+    path = tmp_path / "record.json"
+    path.write_bytes(content)
+    with pytest.raises(ConfigError, match=needle) as info:
+        TrialRecord.load(path)
+    assert str(path) in str(info.value)

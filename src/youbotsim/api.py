@@ -28,6 +28,8 @@ from youbotsim import assets
 from youbotsim import blueprint as _blueprint
 from youbotsim.blueprint import Blueprint
 from youbotsim.errors import ConfigError
+from youbotsim.limits import BOUNDS, ROBOTS_PER_ROLE_MAX, SEED_MAX, SIM_TIME_MAX
+from youbotsim.outputs import check_output_file
 from youbotsim.scheduling.supply import SupplyEvent, SupplyTrigger, parse_supply
 from youbotsim.trial.config import ParamValue, TrialConfig, resolve_parameters
 from youbotsim.trial.loop import Trial
@@ -90,6 +92,16 @@ def make(
         ConfigError: a bad argument or parameter (named).
         BlueprintError: an invalid blueprint.
     """
+    if not isinstance(blueprint, (Blueprint, str, os.PathLike)):
+        raise ConfigError("make", "blueprint", f"must be a shipped name, a file path or a Blueprint, got {_shown(blueprint)}")
+    _check_arguments(assembly, delivery, seed, params, on_step)
+    supply = _sequence(supply, "supply", "SupplyEvent objects or --supply texts")
+    failures = _sequence(failures, "failures", "Failure objects, (robot, time) pairs or --fail texts")
+    video_path = None
+    if video is not None:
+        if not isinstance(video, (str, os.PathLike)) or not str(video).lower().endswith(".mp4"):
+            raise ConfigError("video", None, f"must name a .mp4 file, got {_shown(video)}")
+        video_path = check_output_file(video, "video", ".mp4")  # where it goes exists before the trial runs
     bp = blueprint if isinstance(blueprint, Blueprint) else load_blueprint(blueprint)
     names = tuple(f"youbot{i}" for i in range(assembly + delivery)) if _counts_ok(assembly, delivery) else None
     events = tuple(e for s in supply for e in (parse_supply(s, bp) if isinstance(s, str) else (s,)))
@@ -97,12 +109,40 @@ def make(
     kwargs = {} if max_time is None else {"max_time": _seconds(max_time)}
     config = TrialConfig(bp, assembly, delivery, seed, events, stops, tuple(dict(params or {}).items()), **kwargs)
     resolve_parameters(config, source="params")
-    on_end = None
-    if video is not None:
-        if not str(video).lower().endswith(".mp4"):
-            raise ConfigError("video", None, f"must name a .mp4 file, got {str(video)!r}")
-        on_end = _video(Path(video))
+    on_end = None if video_path is None else _video(video_path)
     return Trial(config, on_step=on_step, log_states=log_states or video is not None, on_end=on_end)
+
+
+def _shown(value: Any) -> str:
+    """``value`` for a message: its repr cut to 60 characters, with its type."""
+    text = repr(value)
+    return f"{text if len(text) <= 60 else text[:57] + '...'} ({type(value).__name__})"
+
+
+def _check_arguments(assembly: Any, delivery: Any, seed: Any, params: Any, on_step: Any) -> None:
+    """The bounds the command line states (:data:`~youbotsim.limits.BOUNDS`) and the types
+    :class:`~youbotsim.trial.config.TrialConfig` does not check (it checks the rest)."""
+    for key, value in (("assembly", assembly), ("delivery", delivery)):
+        if _counts_ok(value) and value > ROBOTS_PER_ROLE_MAX:
+            bound = BOUNDS["robots_per_role"]
+            raise ConfigError("make", key, f"must be from {bound.text()} ({bound.what}: {bound.reason}), got {value}")
+    if _counts_ok(seed) and seed > SEED_MAX:
+        raise ConfigError("make", "seed", f"must be from 0 to {SEED_MAX} (seeds are 32-bit unsigned integers), "
+                                          f"got {seed}")
+    if params is not None and not isinstance(params, Mapping):
+        raise ConfigError("make", "params", f"must be a mapping of parameter name to value such as "
+                                            f"{{'grip_force': 3.0}}, got {_shown(params)}")
+    if on_step is not None and not callable(on_step):
+        raise ConfigError("make", "on_step", f"must be a function of the executor, or None, got {_shown(on_step)}")
+
+
+def _sequence(items: Any, key: str, what: str) -> tuple[Any, ...]:
+    """``items`` as a tuple: a list, tuple or other iterable of ``what``, not one text (which
+    would be taken letter by letter) and not ``None``."""
+    if items is None or isinstance(items, (str, bytes)) or not isinstance(items, Iterable):
+        hint = " (one text: put it in a list)" if isinstance(items, str) else ""
+        raise ConfigError("make", key, f"must be a list of {what}{hint}, got {_shown(items)}")
+    return tuple(items)
 
 
 def _counts_ok(*counts: Any) -> bool:
@@ -112,15 +152,20 @@ def _counts_ok(*counts: Any) -> bool:
 def _seconds(value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ConfigError("make", "max_time", f"must be a number of seconds, got {value!r}")
+    if value > SIM_TIME_MAX:  # NaN, zero and negatives: TrialConfig says so
+        raise ConfigError("make", "max_time", f"must be at most {SIM_TIME_MAX:g} s (one simulated day), got {value!r}")
     return float(value)
 
 
-def _failure(spec: Failure | str | tuple[str, float], names: tuple[str, ...] | None) -> Failure:
+def _failure(spec: Any, names: tuple[str, ...] | None) -> Failure:
     if isinstance(spec, Failure):
         return spec
     if isinstance(spec, str):
         return parse_failure(spec, names)
-    return Failure(*spec)
+    if isinstance(spec, (tuple, list)) and len(spec) == 2:
+        return Failure(*spec)
+    raise ConfigError("make", "failures", f"each failure must be a Failure, a (robot, time) pair or a text such as "
+                                          f"'youbot3@150', got {_shown(spec)}")
 
 
 def _video(path: Path) -> Callable[[Trial], None]:

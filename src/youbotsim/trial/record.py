@@ -129,8 +129,12 @@ def load_record(path: str | os.PathLike[str]) -> dict[str, Any]:
     p = Path(path)
     try:
         rec = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise ConfigError(str(p), None, f"cannot read the record: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(str(p), None, f"is not a record: not UTF-8 text (invalid byte at offset {exc.start})") from None
+    except (OSError, json.JSONDecodeError, RecursionError) as exc:
+        raise ConfigError(str(p), None, f"cannot read the record: {' '.join(str(exc).split())}") from None
+    if not isinstance(rec, dict):
+        raise ConfigError(str(p), None, f"is not a record: a JSON {type(rec).__name__}, not an object")
     check_record(rec)
     return rec
 
