@@ -132,6 +132,7 @@ CASES = [
     Case("video-size-huge", ("video", ".", "--out", "v.mp4", "--size", "4000x4000"), ("--size",)),
     Case("video-fps-zero", ("video", ".", "--out", "v.mp4", "--fps", "0"), ("--fps",)),
     Case("video-jobs-zero", ("video", ".", "--out", "v.mp4", "--jobs", "0"), ("--jobs",)),
+    Case("video-speed-zero", ("video", ".", "--out", "v.mp4", "--speed", "0"), ("--speed", "playback speed")),
     Case("view-no-log", ("view", "vd"), ("states.npz", "no state log")),
     # -- export-rerun (from a trial's state log)
     Case("rerun-no-log", ("export-rerun", ".", "--out", "t.rrd"), ("states.npz", "no state log")),

@@ -52,6 +52,8 @@ JOBS_MAX = 64
 SIM_TIME_MAX = 86400.0
 #: frames per simulated second of a video (``handoff --fps``)
 FPS_MAX = 120.0
+#: fastest playback of a video relative to simulated time (``video --speed``)
+SPEED_MAX = 120.0
 #: largest still (``render --width/--height``) [px]: the team scene's offscreen buffer
 IMAGE_MAX = (1920, 1080)
 
@@ -97,6 +99,8 @@ BOUNDS: dict[str, Bound] = {
     "jobs": Bound("worker processes", 1, JOBS_MAX, "more workers than cores only wait"),
     "sim_time": Bound("simulated time [s]", 0, SIM_TIME_MAX, "one simulated day"),
     "fps": Bound("video frames per simulated second", 0, FPS_MAX, "a video plays at most 120 fps"),
+    "speed": Bound("playback speed [x simulated time]", 0, SPEED_MAX,
+                   "the file plays fps x speed frames a second"),
     "width": Bound("image width [px]", 1, IMAGE_MAX[0], "the team scene's offscreen buffer"),
     "height": Bound("image height [px]", 1, IMAGE_MAX[1], "the team scene's offscreen buffer"),
     "blueprint_bytes": Bound("blueprint file size [bytes]", 0, BLUEPRINT_MAX_BYTES,
