@@ -214,6 +214,10 @@ CASES = [
     Case("handoff-video-empty", ("handoff", "--seed", "0", "--video", ""), ("--video", "empty")),
     Case("view-empty", ("view", ""), ("empty",)),
     Case("validate-empty", ("validate", ""), ("BLUEPRINT", "empty")),
+    Case("handoff-blueprint-empty", ("handoff", "--seed", "0", "--blueprint", ""), ("--blueprint", "empty")),
+    Case("figure2-blueprint-empty", ("figure2", "--runs", "1", "--blueprint", "", "--out", "f2"), ("--blueprint", "empty")),
+    Case("sweep-blueprint-empty", ("sweep", "team", "--blueprint", "", "--report-only", "--out", "s"),
+         ("--blueprint", "empty")),
 ]
 
 

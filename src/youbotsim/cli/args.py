@@ -234,7 +234,8 @@ def add_state_log_arguments(p: argparse.ArgumentParser, out_metavar: str, out_he
     the span is of, e.g. ``" of the clip"``, for the help). Check the span with
     :func:`check_time_span`."""
     seconds = bounded_float("sim_time", low_open=False)
-    p.add_argument("log", metavar="DIR", type=path_text, help="a trial's folder (holding states.npz) or a .states.npz file")
+    p.add_argument("log", metavar="DIR", type=path_text,
+                   help="a trial's folder (holding states.npz) or a .states.npz file")
     p.add_argument("--out", required=True, metavar=out_metavar, help=out_help)
     p.add_argument("--from", dest="t_from", type=seconds, default=0.0, metavar="S",
                    help=f"start{span} [s of simulated time] (default 0)")

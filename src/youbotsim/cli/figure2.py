@@ -11,7 +11,7 @@ import argparse
 from pathlib import Path
 
 from youbotsim import assets
-from youbotsim.cli.args import check_bound, help_with_bound, integer
+from youbotsim.cli.args import check_bound, help_with_bound, integer, path_text
 from youbotsim.errors import ConfigError
 
 
@@ -23,7 +23,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=integer, default=0, metavar="S",
                    help=help_with_bound("seed of the first run (default: 0)", "seed"))
     p.add_argument("--priority", default="direct", help="f of eq. (2): direct or descendants (default: direct)")
-    p.add_argument("--blueprint", default=None, help="blueprint file (default: the shipped airplane)")
+    p.add_argument("--blueprint", type=path_text, default=None, help="blueprint file (default: the shipped airplane)")
 
 
 def _blueprint_path(arg: str | None) -> Path:

@@ -31,7 +31,7 @@ HANDOFF_MAX_TIME = 150.0
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=integer, default=None, metavar="S",
                    help=help_with_bound("the trial's seed (required, except with --list-params)", "seed"))
-    p.add_argument("--blueprint", default="square",
+    p.add_argument("--blueprint", type=path_text, default="square",
                    help="scene blueprint: a shipped name (square, stairs, ...) or a file (default square)")
     p.add_argument("--part-type", default=None, metavar="TYPE",
                    help="type of the part handed over (default: the blueprint's first part type)")

@@ -17,7 +17,8 @@ from youbotsim.cli.args import add_scene_team_arguments, check_bound, help_with_
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("blueprint", type=path_text, help="shipped blueprint name (square, tower, ...) or blueprint YAML file")
+    p.add_argument("blueprint", type=path_text,
+                   help="shipped blueprint name (square, tower, ...) or blueprint YAML file")
     add_scene_team_arguments(p)
     p.add_argument("--out", required=True, help="output PNG file")
     p.add_argument("--width", type=integer, default=1280, metavar="PX",

@@ -29,7 +29,8 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from youbotsim.cli import sweep_blueprints
-from youbotsim.cli.args import bounded_int, check_trial_overrides, help_with_bound, integer, parse_int_range
+from youbotsim.cli.args import (bounded_int, check_trial_overrides, help_with_bound, integer, parse_int_range,
+                                path_text)
 from youbotsim.errors import ConfigError
 from youbotsim.limits import BOUNDS, SIM_TIME_MAX, SWEEP_VALUES_MAX
 
@@ -399,7 +400,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help=help_with_bound("handoff-tolerance: the values [m]; how many", "sweep_values"))
     p.add_argument("--parameter", default=None, metavar="NAME",
                    help="handoff-tolerance: the skill parameter swept (default handoff_position_tolerance)")
-    p.add_argument("--blueprint", default=None, metavar="BP", help="team, failures: blueprint name or path")
+    p.add_argument("--blueprint", type=path_text, default=None, metavar="BP", help="team, failures: blueprint name or path")
     p.add_argument("--assembly", default=None, metavar="RANGE",
                    help=help_with_bound("team: e.g. 1..4; failures: a number; robots", "robots_per_role"))
     p.add_argument("--delivery", default=None, metavar="RANGE",
