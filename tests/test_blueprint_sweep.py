@@ -62,10 +62,28 @@ def test_sweep_runs_resumes_and_tabulates(tmp_path: Path, fake_physics: None, ca
     assert "big-wall.yaml" in {p.name for p in (tmp_path / "blueprints").iterdir()}
 
 
-def test_bad_count_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    assert main(["sweep", "blueprints", "--count", "0", "--out", str(tmp_path)]) == 2
+@pytest.mark.parametrize("flag, value", [("--count", "0"), ("--count", "100000"), ("--max-time", "0"),
+                                         ("--max-time", "-5"), ("--max-time", "1e9"), ("--max-time", "nan")])
+def test_bad_count_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture, flag: str, value: str) -> None:
+    with pytest.raises(SystemExit) as info:  # argparse: the bound is in the flag's type
+        main(["sweep", "blueprints", flag, value, "--out", str(tmp_path)])
+    assert info.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "--count" in err[0]
+    assert len(err) == 1 and flag in err[0]
+    assert list(tmp_path.iterdir()) == []  # nothing generated
+
+
+@pytest.mark.parametrize("kwargs, flag", [({"count": 1001}, "--count"), ({"count": 0}, "--count"),
+                                          ({"seed": 2**32}, "--seed"), ({"max_time": 0.0}, "--max-time"),
+                                          ({"max_time": float("nan")}, "--max-time"), ({"max_time": 1e9}, "--max-time")])
+def test_the_sweep_api_has_the_same_bounds(tmp_path: Path, kwargs: dict, flag: str) -> None:
+    from youbotsim.errors import ConfigError
+    from youbotsim.experiments.blueprint_sweep import blueprint_specs
+
+    args = {"count": 1, "seed": 0, **kwargs}
+    with pytest.raises(ConfigError, match=flag):
+        blueprint_specs(args.pop("count"), args.pop("seed"), tmp_path, **args)
+    assert list(tmp_path.iterdir()) == []
 
 
 #: (kind, seed, options, assembly, delivery) of the slow test: one turned and offset, one with
