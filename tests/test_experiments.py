@@ -13,6 +13,7 @@ import pytest
 from conftest import blueprint_file
 
 from youbotsim.experiments import runner as E
+from youbotsim.experiments.pool import states_path
 from youbotsim.errors import ConfigError
 
 
@@ -237,6 +238,15 @@ def test_spec_roundtrip_and_specs_for() -> None:
 
 
 # ---------------------------------------------------------------- runner
+def test_a_rerun_without_state_logs_removes_the_earlier_ones(tmp_path: Path) -> None:
+    spec = _specs(1)[0]
+    E.run_trials([spec], tmp_path, jobs=1, trial_fn=fake_trial, progress=False)
+    old = states_path(tmp_path, spec)
+    old.write_bytes(b"an earlier trial's log")
+    E.run_trials([spec], tmp_path, jobs=1, trial_fn=fake_trial, progress=False, force=True, states=False)
+    assert (tmp_path / "exp" / "trial-00.json").exists() and not old.exists()
+
+
 def test_runner_writes_records_and_resumes(tmp_path: Path) -> None:
     specs = _specs(4)
     s1 = E.run_trials(specs[:2], tmp_path, jobs=2, trial_fn=fake_trial, progress=False)

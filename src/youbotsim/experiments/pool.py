@@ -47,12 +47,15 @@ def states_path(records_dir: str | os.PathLike[str], spec: TrialSpec) -> Path:
 
 
 def _write_states(records_dir: str | os.PathLike[str], spec: TrialSpec, rec: dict[str, Any]) -> None:
-    """Take the state log out of ``rec`` (if it has one) and write it beside the record."""
+    """Take the state log out of ``rec`` (if it has one) and write it beside the record; without
+    one, remove an earlier run's log there (it would show another trial than the record)."""
     blob = rec.pop(STATES_KEY, None)
     if blob is not None:
         from youbotsim.trial.statelog import write_bytes_atomic
 
         write_bytes_atomic(states_path(records_dir, spec), blob)
+    else:
+        states_path(records_dir, spec).unlink(missing_ok=True)
 
 
 def run_spec(spec: TrialSpec, states: bool = False) -> dict[str, Any]:
