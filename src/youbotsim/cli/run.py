@@ -79,8 +79,7 @@ def run(args: argparse.Namespace) -> int:
     check_output_file(out / "record.json", "--out")
     if args.video:
         check_output_file(out / "trial.mp4", "--out", ".mp4")
-    if not args.no_states:
-        check_output_file(out / LOG_NAME, "--out", ".npz")
+    check_output_file(out / LOG_NAME, "--out", ".npz")  # written, or (--no-states) an earlier one removed
     try:
         trial = ys.make(args.blueprint, assembly=args.assembly, delivery=args.delivery, seed=args.seed,
                         supply=args.supply, failures=args.fail, params=pairs,
