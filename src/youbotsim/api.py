@@ -71,18 +71,19 @@ def make(
 
     Args:
         blueprint: a shipped name, a blueprint file or a loaded blueprint.
-        assembly: assembly robots (``youbot0 ...``).
-        delivery: delivery robots (after the assembly robots).
-        seed: the trial's seed.
+        assembly: assembly robots (``youbot0 ...``), 1 to 16 (the command line's bound).
+        delivery: delivery robots (after the assembly robots), 1 to 16.
+        seed: the trial's seed, 0 to 2^32 - 1.
         supply: supply changes: :class:`SupplyEvent` objects or ``--supply`` text
             (``"red_cube:out_after_first_placed,return+180"``).
         failures: :class:`Failure` objects, ``(robot, time)`` pairs or ``--fail`` text
             (``"youbot3@150"``).
-        params: parameter name -> value (``"grip_force": 8.0``, ``"network.latency_s": 0.5``,
+        params: a mapping, parameter name -> value (``"grip_force": 8.0``, ``"network.latency_s": 0.5``,
             ``"assembly.arm_speed_scale": 0.3``, ``"trial.stall_timeout": 120.0``, ...).
-        max_time: simulated time limit [s] (default 1800).
+        max_time: simulated time limit [s] (default 1800; at most 86 400).
         video: write an MP4 of the trial to this file when it ends, rendered from its state log
-            (the overview camera, labels and events; :mod:`youbotsim.viz.replay_video`).
+            (the overview camera, labels and events; :mod:`youbotsim.viz.replay_video`); its
+            folder must exist or be creatable, checked here.
         log_states: keep the trial's state log (``trial.state_log`` once it ended; implied by
             ``video``); ``trial.state_log.save(path)`` writes it.
         on_step: called with the executor after every control period (until the end or
