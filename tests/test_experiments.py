@@ -13,6 +13,7 @@ import pytest
 from conftest import blueprint_file
 
 from youbotsim.experiments import runner as E
+from youbotsim.experiments.pool import states_path
 from youbotsim.errors import ConfigError
 
 
@@ -237,6 +238,15 @@ def test_spec_roundtrip_and_specs_for() -> None:
 
 
 # ---------------------------------------------------------------- runner
+def test_a_rerun_without_state_logs_removes_the_earlier_ones(tmp_path: Path) -> None:
+    spec = _specs(1)[0]
+    E.run_trials([spec], tmp_path, jobs=1, trial_fn=fake_trial, progress=False)
+    old = states_path(tmp_path, spec)
+    old.write_bytes(b"an earlier trial's log")
+    E.run_trials([spec], tmp_path, jobs=1, trial_fn=fake_trial, progress=False, force=True, states=False)
+    assert (tmp_path / "exp" / "trial-00.json").exists() and not old.exists()
+
+
 def test_runner_writes_records_and_resumes(tmp_path: Path) -> None:
     specs = _specs(4)
     s1 = E.run_trials(specs[:2], tmp_path, jobs=2, trial_fn=fake_trial, progress=False)
@@ -245,7 +255,7 @@ def test_runner_writes_records_and_resumes(tmp_path: Path) -> None:
     rec = json.loads((tmp_path / "exp" / "trial-01.json").read_text())
     assert rec["spec"]["seed"] == 11 and rec["runtime_s"] == 311.0
     assert rec["pid"] != os.getpid()  # ran in a worker process
-    assert set(rec["provenance"]) == {"commit", "modified"}
+    assert set(rec["provenance"]) == {"commit", "modified", "mujoco"}
     # "interrupted" after two trials: the rerun does only the missing ones
     s2 = E.run_trials(specs, tmp_path, jobs=2, trial_fn=fake_trial, progress=False)
     assert sorted(s2.ran) == ["exp/trial-02", "exp/trial-03"] and len(s2.skipped) == 2

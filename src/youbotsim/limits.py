@@ -38,6 +38,9 @@ RUNS_MAX = 1000
 #: most trials per group or point (``reproduce --trials``, ``sweep --trials``, ``--baseline``);
 #: one physics trial takes minutes
 TRIALS_MAX = 1000
+#: most generated blueprints of ``sweep blueprints --count`` (each is generated, written and
+#: run as one physics trial of minutes, so 1000 is already days of simulation)
+BLUEPRINTS_MAX = 1000
 #: most values of a swept parameter (``sweep handoff-tolerance --values``)
 SWEEP_VALUES_MAX = 100
 #: largest seed: seeds are 32-bit unsigned integers, as numpy's legacy seeding and most tools
@@ -49,6 +52,8 @@ JOBS_MAX = 64
 SIM_TIME_MAX = 86400.0
 #: frames per simulated second of a video (``handoff --fps``)
 FPS_MAX = 120.0
+#: fastest playback of a video relative to simulated time (``video --speed``)
+SPEED_MAX = 120.0
 #: largest still (``render --width/--height``) [px]: the team scene's offscreen buffer
 IMAGE_MAX = (1920, 1080)
 
@@ -86,12 +91,16 @@ BOUNDS: dict[str, Bound] = {
     "runs": Bound("runs per algorithm", 1, RUNS_MAX, "one abstract run takes up to a second"),
     "trials": Bound("trials per group", 1, TRIALS_MAX, "one physics trial takes minutes"),
     "baseline": Bound("baseline trials", 0, TRIALS_MAX, "one physics trial takes minutes"),
+    "blueprints": Bound("generated blueprints of a sweep", 1, BLUEPRINTS_MAX,
+                        "each is a physics trial of minutes"),
     "sweep_values": Bound("values of a swept parameter", 1, SWEEP_VALUES_MAX,
                           "each value is a group of trials"),
     "seed": Bound("seed", 0, SEED_MAX, "seeds are 32-bit unsigned integers"),
     "jobs": Bound("worker processes", 1, JOBS_MAX, "more workers than cores only wait"),
     "sim_time": Bound("simulated time [s]", 0, SIM_TIME_MAX, "one simulated day"),
     "fps": Bound("video frames per simulated second", 0, FPS_MAX, "a video plays at most 120 fps"),
+    "speed": Bound("playback speed [x simulated time]", 0, SPEED_MAX,
+                   "the file plays fps x speed frames a second"),
     "width": Bound("image width [px]", 1, IMAGE_MAX[0], "the team scene's offscreen buffer"),
     "height": Bound("image height [px]", 1, IMAGE_MAX[1], "the team scene's offscreen buffer"),
     "blueprint_bytes": Bound("blueprint file size [bytes]", 0, BLUEPRINT_MAX_BYTES,

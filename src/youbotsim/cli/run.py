@@ -21,7 +21,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from youbotsim.cli.args import bounded_float, bounded_int, help_with_bound
+from youbotsim.cli.args import bounded_float, bounded_int, help_with_bound, path_text
 from youbotsim.limits import SIM_TIME_MAX
 
 #: the state log's name in DIR (:data:`youbotsim.trial.statelog.LOG_NAME`; not imported here:
@@ -32,7 +32,7 @@ _robots = bounded_int("robots_per_role")
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("blueprint", help="shipped blueprint name (square, tower, ...) or blueprint file")
+    p.add_argument("blueprint", type=path_text, help="shipped blueprint name (square, tower, ...) or blueprint file")
     p.add_argument("--assembly", type=_robots, default=1, metavar="N",
                    help=help_with_bound("assembly robots (default 1)", "robots_per_role"))
     p.add_argument("--delivery", type=_robots, default=1, metavar="M",
@@ -44,7 +44,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="also write DIR/trial.mp4, rendered from the state log (the overview camera, labels, "
                         "events; youbotsim video DIR renders other views)")
     p.add_argument("--no-states", action="store_true",
-                   help="do not write the state log DIR/states.npz (without it no video can be made later)")
+                   help="do not write the state log DIR/states.npz (without it no video can be made later); "
+                        "an earlier trial's DIR/states.npz is removed")
     p.add_argument(
         "--supply", action="append", default=[], metavar="TYPE:EVENTS",
         help="supply change, e.g. red_cube:out_after_first_placed,return+180 "
@@ -74,12 +75,11 @@ def run(args: argparse.Namespace) -> int:
     check_trial_overrides(pairs)
     # before the trial is built (it builds the scene): what the physics can hold, where it writes
     physical_blueprint(args.blueprint, args.assembly + args.delivery)
-    check_output_dir(out, "--out")
+    check_output_dir(args.out, "--out")  # the text given: an empty --out is refused, not read as "."
     check_output_file(out / "record.json", "--out")
     if args.video:
         check_output_file(out / "trial.mp4", "--out", ".mp4")
-    if not args.no_states:
-        check_output_file(out / LOG_NAME, "--out", ".npz")
+    check_output_file(out / LOG_NAME, "--out", ".npz")  # written, or (--no-states) an earlier one removed
     try:
         trial = ys.make(args.blueprint, assembly=args.assembly, delivery=args.delivery, seed=args.seed,
                         supply=args.supply, failures=args.fail, params=pairs,
@@ -89,6 +89,8 @@ def run(args: argparse.Namespace) -> int:
             raise
         raise ConfigError("--set", exc.key, exc.message) from None
     rec = run_with_progress(trial, f"run {trial.blueprint.name}")
+    if args.no_states:  # a state log of an earlier trial must not sit beside this record
+        (out / LOG_NAME).unlink(missing_ok=True)
     rec.write(out / "record.json")
     states = video = ""
     if trial.state_log is not None and not args.no_states:

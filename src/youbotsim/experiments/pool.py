@@ -48,12 +48,15 @@ def states_path(records_dir: str | os.PathLike[str], spec: TrialSpec) -> Path:
 
 
 def _write_states(records_dir: str | os.PathLike[str], spec: TrialSpec, rec: dict[str, Any]) -> None:
-    """Take the state log out of ``rec`` (if it has one) and write it beside the record."""
+    """Take the state log out of ``rec`` (if it has one) and write it beside the record; without
+    one, remove an earlier run's log there (it would show another trial than the record)."""
     blob = rec.pop(STATES_KEY, None)
     if blob is not None:
         from youbotsim.trial.statelog import write_bytes_atomic
 
         write_bytes_atomic(states_path(records_dir, spec), blob)
+    else:
+        states_path(records_dir, spec).unlink(missing_ok=True)
 
 
 def run_spec(spec: TrialSpec, states: bool = False) -> dict[str, Any]:
@@ -198,7 +201,8 @@ def run_trials(
 
             def done(spec: TrialSpec, rec: dict[str, Any]) -> None:
                 _write_states(records_dir, spec, rec)  # before the record: a record means its log is there
-                rec.setdefault("provenance", provenance)
+                # the worker's own MuJoCo version (a Ray worker may run another one) over the parent's
+                rec["provenance"] = {**provenance, **(rec.pop("provenance", None) or {})}  # last key, as before
                 write_json_atomic(record_path(records_dir, spec), rec)
                 tid = f"{spec.experiment}/{spec.trial}"
                 summary.ran.append(tid)

@@ -24,6 +24,9 @@ A record is plain JSON (a dict). Top-level keys (:data:`REQUIRED_KEYS`):
   killed); ``collisions`` (robot-robot contacts); ``messages`` (network counters).
 - ``wall``: wall-clock figures (time, real-time factor). They differ from run to run, so
   :func:`comparable` drops them: the rest is bit-identical for a seed.
+- ``provenance``: ``mujoco``, the MuJoCo version the trial ran on (another version can move
+  the numbers); an experiment's records add the code's ``commit`` and ``modified``
+  (:mod:`youbotsim.experiments.provenance`). Not required: older records lack it.
 
 Floats are written with ``repr`` precision; NaN and infinities are written as null.
 """
@@ -97,11 +100,13 @@ def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> Path:
             os.fsync(f.fileno())
         os.chmod(tmp, 0o644)  # mkstemp makes it private; records and tables are for everyone
         os.replace(tmp, out)
-    except BaseException:
+    except BaseException as exc:
         try:
             os.unlink(tmp)
         except OSError:
             pass
+        if isinstance(exc, OSError) and exc.errno is not None:  # name the file asked for, not the temporary
+            raise OSError(exc.errno, exc.strerror, str(out)) from exc
         raise
     return out
 
@@ -124,8 +129,12 @@ def load_record(path: str | os.PathLike[str]) -> dict[str, Any]:
     p = Path(path)
     try:
         rec = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise ConfigError(str(p), None, f"cannot read the record: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(str(p), None, f"is not a record: not UTF-8 text (invalid byte at offset {exc.start})") from None
+    except (OSError, json.JSONDecodeError, RecursionError) as exc:
+        raise ConfigError(str(p), None, f"cannot read the record: {' '.join(str(exc).split())}") from None
+    if not isinstance(rec, dict):
+        raise ConfigError(str(p), None, f"is not a record: a JSON {type(rec).__name__}, not an object")
     check_record(rec)
     return rec
 
