@@ -31,6 +31,19 @@ def repo_root() -> Path:
     return REPO
 
 
+def experiment_script(name: str):  # noqa: ANN201 - a module
+    """The script ``experiments/NAME.py`` imported as a module (registered as ``NAME``)."""
+    import importlib.util
+    import sys
+
+    path = REPO / "experiments" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault(name, mod)
+    spec.loader.exec_module(mod)
+    return mod
+
+
 @pytest.fixture(scope="session")
 def blueprints_dir() -> Path:
     """The folder of the shipped blueprints."""

@@ -3,31 +3,23 @@ calibration's, and the report of their records (no trial is run here)."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
-from pathlib import Path
 
 import pytest
+from conftest import REPO, experiment_script
 
 from youbotsim.experiments import runner as E
-
-_SCRIPT = Path(__file__).resolve().parents[1] / "experiments" / "side_runs.py"
 
 
 @pytest.fixture(scope="module")
 def sr():
-    spec = importlib.util.spec_from_file_location("side_runs", _SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("side_runs", mod)
-    spec.loader.exec_module(mod)
-    return mod
+    return experiment_script("side_runs")
 
 
 def test_specs_keep_the_seeds_and_put_the_extra_pairs_last(sr):
     base = E.trial_specs(E.load_experiment(E.experiment_path("table3")))
     specs = sr.side_specs("table3", "x", [("delivery.base_speed", "0.5")], groups=["control"],
-                          blueprint=str(_SCRIPT.parents[0] / "side_runs" / "tower_no_spares.yaml"))
+                          blueprint=str(REPO / "experiments" / "side_runs" / "tower_no_spares.yaml"))
     assert [s.seed for s in specs] == [s.seed for s in base if s.group == "control"]
     assert all(s.experiment == "side-x-table3" for s in specs)
     assert specs[0].overrides == base[0].overrides + (("delivery.base_speed", "0.5"),)

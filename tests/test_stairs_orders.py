@@ -3,27 +3,17 @@ checked with experiments/stairs_orders.py: the unchanged agents in the abstract 
 
 from __future__ import annotations
 
-import importlib.util
 import itertools
-import sys
-from pathlib import Path
 
 import pytest
 
-from conftest import blueprint_file
+from conftest import blueprint_file, experiment_script
 from youbotsim.blueprint import load_blueprint
 from youbotsim.team.agents import AgentConfig
 
-_SCRIPT = Path(__file__).resolve().parents[1] / "experiments" / "stairs_orders.py"
-
-
 @pytest.fixture(scope="module")
 def so():
-    spec = importlib.util.spec_from_file_location("stairs_orders", _SCRIPT)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("stairs_orders", mod)
-    spec.loader.exec_module(mod)
-    return mod
+    return experiment_script("stairs_orders")
 
 
 def test_candidate_edges_run_between_columns_from_lower_to_higher(so) -> None:

@@ -30,6 +30,27 @@ import numpy as np
 from youbotsim.skills.scenario import run_handoff
 
 
+def bare_steps(m: mujoco.MjModel, snaps: list[mujoco.MjData], steps: int) -> tuple[list[float], ...]:
+    """Each snapshot copied and stepped ``steps`` times with no Python between: (CPU seconds
+    per step, ncon, nefc, solver iterations, awake dof), one entry per snapshot."""
+    cost: list[float] = []
+    ncon: list[float] = []
+    nefc: list[float] = []
+    iters: list[float] = []
+    awake: list[float] = []
+    for d0 in snaps:
+        d = copy.copy(d0)
+        t0 = time.process_time()
+        for _ in range(steps):
+            mujoco.mj_step(m, d)
+        cost.append((time.process_time() - t0) / steps)
+        ncon.append(d.ncon)
+        nefc.append(d.nefc)
+        iters.append(int(d.solver_niter[0]))
+        awake.append(d.nv_awake)
+    return cost, ncon, nefc, iters, awake
+
+
 def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seed", type=int, default=0)
@@ -58,17 +79,7 @@ def main() -> int:
     print(f"| pad contacts | snapshots | ncon | nefc | solver iterations | awake dof of {m.nv} | us per step |")
     print("|---|---|---|---|---|---|---|")
     for n in sorted(groups):
-        cost, ncon, nefc, iters, awake = [], [], [], [], []
-        for d0 in groups[n][: args.per_group]:
-            d = copy.copy(d0)
-            t0 = time.process_time()
-            for _ in range(args.steps):
-                mujoco.mj_step(m, d)
-            cost.append((time.process_time() - t0) / args.steps)
-            ncon.append(d.ncon)
-            nefc.append(d.nefc)
-            iters.append(int(d.solver_niter[0]))
-            awake.append(d.nv_awake)
+        cost, ncon, nefc, iters, awake = bare_steps(m, groups[n][: args.per_group], args.steps)
         print(f"| {n} | {len(groups[n])} | {np.mean(ncon):.0f} | {np.mean(nefc):.0f} | {np.mean(iters):.1f} | "
               f"{np.mean(awake):.0f} | {1e6 * np.median(cost):.0f} |")
     return 0
@@ -108,16 +119,8 @@ def tower(args: argparse.Namespace) -> int:
           + " | ".join(f"{s} (timed)" for s in shown[1:]) + " |")
     print("|---" * (6 + len(shown) - 1) + "|")
     for n in sorted(groups):
-        cost, ncon, nefc, awake = [], [], [], []
-        for d0 in groups[n][: args.per_group]:  # the cost, without the timer callback
-            d = copy.copy(d0)
-            t0 = time.process_time()
-            for _ in range(args.steps):
-                mujoco.mj_step(m, d)
-            cost.append((time.process_time() - t0) / args.steps)
-            ncon.append(d.ncon)
-            nefc.append(d.nefc)
-            awake.append(d.nv_awake)
+        # the cost, without the timer callback
+        cost, ncon, nefc, _iters, awake = bare_steps(m, groups[n][: args.per_group], args.steps)
         acc = np.zeros(len(stages))
         steps = 0
         mujoco.set_mjcb_time(lambda: time.process_time() * 1e6)

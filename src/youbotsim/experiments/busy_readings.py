@@ -66,6 +66,15 @@ READINGS: dict[str, tuple[str, ...]] = {
 }
 
 
+def _idle_kind(delivery: bool, holding: bool, prev_kind: str) -> str:
+    """Where a robot's idle stretch goes: a delivery robot holding a part after travelling to
+    an assembly robot waits ``at_cell``, one holding it elsewhere is ``holding``, the rest
+    ``empty``."""
+    if delivery and holding:
+        return "at_cell" if prev_kind == "travel:assembly" else "holding"
+    return "empty"
+
+
 def _holds_after(kind: str, ok: bool | None, holding: bool) -> bool:
     """Whether a delivery robot holds a part after an activity of ``kind`` ended with ``ok``."""
     if kind == "fetch":
@@ -84,30 +93,21 @@ def robot_times(record: Mapping[str, Any]) -> list[RobotTime]:
     for name, acts in record["activity_log"].items():
         info = roles[name]
         delivery = info["role"] == "delivery"
-        waits = at_cell = holding_s = empty = 0.0
+        waits = 0.0
         holding = False
         prev_end, prev_kind = 0.0, ""
+        idle = {"at_cell": 0.0, "holding": 0.0, "empty": 0.0}
         for a in sorted(acts, key=lambda a: a["t0"]):
             t0 = min(float(a["t0"]), end)
             t1 = min(float(a["t1"]) if a["t1"] is not None else end, end)
-            gap = max(0.0, t0 - prev_end)
-            if delivery and holding and prev_kind == "travel:assembly":
-                at_cell += gap
-            elif delivery and holding:
-                holding_s += gap
-            else:
-                empty += gap
+            idle[_idle_kind(delivery, holding, prev_kind)] += max(0.0, t0 - prev_end)
             waits += min(float(a.get("wait_s", 0.0)), max(0.0, t1 - t0))
             if delivery:
                 holding = _holds_after(a["kind"], a.get("ok"), holding)
             prev_end, prev_kind = max(prev_end, t1), a["kind"]
         tail = max(0.0, end - prev_end)
-        if delivery and holding and prev_kind == "travel:assembly":
-            at_cell += tail
-        elif delivery and holding:
-            holding_s += tail
-        else:
-            empty += tail
+        idle[_idle_kind(delivery, holding, prev_kind)] += tail
+        at_cell, holding_s, empty = idle["at_cell"], idle["holding"], idle["empty"]
         out.append(RobotTime(name, info["role"], end, float(info["busy_s"]), waits, at_cell, holding_s, empty, tail))
     return out
 
