@@ -78,3 +78,11 @@ def test_no_states_removes_an_earlier_trials_state_log(tmp_path, capsys):
     assert not (out / "states.npz").exists()  # no video of the seed-0 trial beside the seed-1 record
     assert json.loads((out / "record.json").read_text())["seed"] == 1
     assert "states.npz" not in capsys.readouterr().out.splitlines()[-1]
+
+
+def test_a_run_without_video_removes_an_earlier_trials_video(tmp_path):
+    out = tmp_path / "trial"
+    out.mkdir()
+    (out / "trial.mp4").write_bytes(b"an earlier trial's video")
+    assert main(["run", "square", "--seed", "1", "--out", str(out), "--max-time", "2", "--no-states"]) == 1
+    assert not (out / "trial.mp4").exists()  # no video of another trial beside this record

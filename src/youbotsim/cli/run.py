@@ -42,7 +42,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", required=True, metavar="DIR", help="output folder for record.json (and trial.mp4)")
     p.add_argument("--video", action="store_true",
                    help="also write DIR/trial.mp4, rendered from the state log (the overview camera, labels, "
-                        "events; youbotsim video DIR renders other views)")
+                        "events; youbotsim video DIR renders other views); without it an earlier trial's "
+                        "DIR/trial.mp4 is removed")
     p.add_argument("--no-states", action="store_true",
                    help="do not write the state log DIR/states.npz (without it no video can be made later); "
                         "an earlier trial's DIR/states.npz is removed")
@@ -77,8 +78,7 @@ def run(args: argparse.Namespace) -> int:
     physical_blueprint(args.blueprint, args.assembly + args.delivery)
     check_output_dir(args.out, "--out")  # the text given: an empty --out is refused, not read as "."
     check_output_file(out / "record.json", "--out")
-    if args.video:
-        check_output_file(out / "trial.mp4", "--out", ".mp4")
+    check_output_file(out / "trial.mp4", "--out", ".mp4")  # written, or (no --video) an earlier one removed
     check_output_file(out / LOG_NAME, "--out", ".npz")  # written, or (--no-states) an earlier one removed
     try:
         trial = ys.make(args.blueprint, assembly=args.assembly, delivery=args.delivery, seed=args.seed,
@@ -91,6 +91,8 @@ def run(args: argparse.Namespace) -> int:
     rec = run_with_progress(trial, f"run {trial.blueprint.name}")
     if args.no_states:  # a state log of an earlier trial must not sit beside this record
         (out / LOG_NAME).unlink(missing_ok=True)
+    if not args.video:  # nor its video
+        (out / "trial.mp4").unlink(missing_ok=True)
     rec.write(out / "record.json")
     states = video = ""
     if trial.state_log is not None and not args.no_states:
