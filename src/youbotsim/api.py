@@ -28,7 +28,7 @@ from youbotsim import assets
 from youbotsim import blueprint as _blueprint
 from youbotsim.blueprint import Blueprint
 from youbotsim.errors import ConfigError
-from youbotsim.limits import BOUNDS, ROBOTS_PER_ROLE_MAX, SEED_MAX, SIM_TIME_MAX
+from youbotsim.limits import SIM_TIME_MAX, check_bound
 from youbotsim.outputs import check_output_file
 from youbotsim.scheduling.supply import SupplyEvent, SupplyTrigger, parse_supply
 from youbotsim.trial.config import ParamValue, TrialConfig, resolve_parameters
@@ -124,12 +124,10 @@ def _check_arguments(assembly: Any, delivery: Any, seed: Any, params: Any, on_st
     """The bounds the command line states (:data:`~youbotsim.limits.BOUNDS`) and the types
     :class:`~youbotsim.trial.config.TrialConfig` does not check (it checks the rest)."""
     for key, value in (("assembly", assembly), ("delivery", delivery)):
-        if _counts_ok(value) and value > ROBOTS_PER_ROLE_MAX:
-            bound = BOUNDS["robots_per_role"]
-            raise ConfigError("make", key, f"must be from {bound.text()} ({bound.what}: {bound.reason}), got {value}")
-    if _counts_ok(seed) and seed > SEED_MAX:
-        raise ConfigError("make", "seed", f"must be from 0 to {SEED_MAX} (seeds are 32-bit unsigned integers), "
-                                          f"got {seed}")
+        if _counts_ok(value):  # other types: TrialConfig says so
+            check_bound(value, "robots_per_role", "make", key)
+    if _counts_ok(seed):
+        check_bound(seed, "seed", "make", "seed")
     if params is not None and not isinstance(params, Mapping):
         raise ConfigError("make", "params", f"must be a mapping of parameter name to value such as "
                                             f"{{'grip_force': 3.0}}, got {_shown(params)}")

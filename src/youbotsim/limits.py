@@ -9,7 +9,9 @@ physically hold (part sizes, grip widths, cache capacity) is checked per bluepri
 
 from __future__ import annotations
 
+import numbers
 from dataclasses import dataclass
+from typing import Any
 
 # --- blueprint files -------------------------------------------------------------------------
 #: largest blueprint file read [bytes]: ~65 000 parts in the shipped style; read in chunks
@@ -108,3 +110,21 @@ BOUNDS: dict[str, Bound] = {
     "supply": Bound("initial supply of a part type", 0, SUPPLY_MAX,
                     "the physics holds far fewer (validate --physical)"),
 }
+
+
+def check_bound(value: Any, key: str, source: str, field: str | None = None, integer: bool = False) -> None:
+    """``value`` within ``BOUNDS[key]`` (and an integer, with ``integer``), for every layer
+    that takes user input: the command line's flags, the Python API, the generators.
+
+    Raises:
+        ConfigError: out of bounds or not a number, naming ``source`` (and ``field``), the
+            range and the reason.
+    """
+    from youbotsim.errors import ConfigError
+
+    bound = BOUNDS[key]
+    kind = numbers.Integral if integer else numbers.Real
+    if isinstance(value, bool) or not isinstance(value, kind) or not bound.low <= value <= bound.high:
+        what = "an integer " if integer else ""
+        raise ConfigError(source, field, f"must be {what}from {bound.text()} ({bound.what}: {bound.reason}), "
+                                         f"got {value!r:.40}")

@@ -8,6 +8,7 @@ import math
 from typing import TYPE_CHECKING, Any, Callable, Mapping
 
 from youbotsim.errors import ConfigError
+from youbotsim import limits
 from youbotsim.limits import BOUNDS, Bound
 
 if TYPE_CHECKING:
@@ -97,9 +98,7 @@ def check_bound(value: int | float, key: str, flag: str) -> None:
     Raises:
         ConfigError: out of bounds, naming the flag, the range and the reason.
     """
-    bound = BOUNDS[key]
-    if not bound.low <= value <= bound.high:
-        raise ConfigError(flag, None, f"must be from {bound.text()} ({bound.what}: {bound.reason}), got {value}")
+    limits.check_bound(value, key, flag)
 
 
 def help_with_bound(text: str, key: str) -> str:

@@ -33,7 +33,7 @@ from youbotsim.errors import ConfigError
 from youbotsim.experiments.records import completed, load_records, write_text_atomic
 from youbotsim.experiments.reports import _f, _md_table
 from youbotsim.experiments.specs import TrialSpec
-from youbotsim.limits import BOUNDS
+from youbotsim.limits import BOUNDS, check_bound
 
 #: the experiment's name (records folder, table files)
 EXPERIMENT = "sweep-blueprints"
@@ -108,11 +108,8 @@ def blueprint_specs(count: int, seed: int, out: str | os.PathLike[str], calibrat
 def _check_counts(count: Any, seed: Any, max_time: Any) -> None:
     """``count`` and ``seed`` integers within their bounds, ``max_time`` ``None`` or a number of
     seconds in (0, SIM_TIME_MAX], each named by its flag."""
-    for value, key, flag in ((count, "blueprints", "--count"), (seed, "seed", "--seed")):
-        bound = BOUNDS[key]
-        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not bound.low <= value <= bound.high:
-            raise ConfigError(flag, None, f"must be an integer from {bound.text()} ({bound.what}: {bound.reason}), "
-                                          f"got {value!r:.40}")
+    check_bound(count, "blueprints", "--count", integer=True)
+    check_bound(seed, "seed", "--seed", integer=True)
     if max_time is None:
         return
     bound = BOUNDS["sim_time"]

@@ -30,7 +30,7 @@ from youbotsim.errors import ConfigError
 from youbotsim.generate.parts import PART_TYPES, Piece
 from youbotsim.generate.reach import ReachModel, default_reach_model, reach_first
 from youbotsim.generate.shapes import BUILDERS, KIND_TYPES, Shape
-from youbotsim.limits import NAME_MAX_CHARS, SEED_MAX
+from youbotsim.limits import NAME_MAX_CHARS, check_bound
 
 #: every kind :func:`generate` makes
 KINDS = tuple(BUILDERS) + ("site",)
@@ -221,8 +221,7 @@ def generate(kind: str, seed: int, options: Mapping[str, Any] | None = None, *, 
     """
     if kind not in KINDS:
         raise ConfigError("generate", kind, f"unknown kind; expected one of {', '.join(KINDS)}")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= SEED_MAX:
-        raise ConfigError("--seed", None, f"must be an integer from 0 to {SEED_MAX}, got {seed!r}")
+    check_bound(seed, "seed", "--seed", integer=True)
     if name is not None:
         _check_name(name)
     options = dict(options or {})
