@@ -106,7 +106,7 @@ def finger_problems(blueprint: Blueprint, params: SkillParams | None = None) -> 
     their fingers' way (see the module doc), mutual blocks first."""
     params = params or SkillParams()
     after = descendants(blueprint)
-    grasps: dict[str, list[np.ndarray]] = {}
+    grasps: dict[str, list[np.ndarray] | None] = {}  # per type: its distinct grasp points (None: no model)
     slabs: dict[str, list[list[tuple[np.ndarray, np.ndarray, np.ndarray]]]] = {}
     boxes: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     for p in blueprint.parts:
@@ -117,16 +117,18 @@ def finger_problems(blueprint: Blueprint, params: SkillParams | None = None) -> 
             continue
         if p.type not in grasps:
             try:
-                # the grasp points in the part frame (T_tool_part's inverse carries them)
-                grasps[p.type] = [np.linalg.inv(G)[:3, 3] for G in held_grasps(blueprint, p.type, params)]
+                # the grasp points in the part frame (T_tool_part's inverse carries them; the
+                # flipped tool grasps at the same point)
+                points = {tuple(np.round(np.linalg.inv(G)[:3, 3], 9)) for G in held_grasps(blueprint, p.type, params)}
+                grasps[p.type] = [np.array(g) for g in sorted(points)]
             except ConfigError:
-                continue  # no part model: the reachability check names it
-        points = {tuple(np.round(g, 9)) for g in grasps[p.type]}
-        slabs[p.id] = _slabs(blueprint, p.id, [np.array(g) for g in sorted(points)])
+                grasps[p.type] = None  # no part model: the reachability check names it
+        if grasps[p.type] is not None:
+            slabs[p.id] = _slabs(blueprint, p.id, grasps[p.type])
     blocks: dict[str, set[str]] = {}
     for pid, per_grasp in slabs.items():
         c0 = boxes[pid][0]
-        reach = max(float(np.linalg.norm(boxes[pid][2])), 0.0) + 0.1
+        reach = float(np.linalg.norm(boxes[pid][2])) + 0.1  # the part's half-diagonal and the fingers
         for q, (c, R, h) in boxes.items():
             if q == pid or float(np.linalg.norm(c - c0)) > reach + float(np.linalg.norm(h)):
                 continue

@@ -33,14 +33,17 @@ def check_deployable(blueprint: Blueprint, source: str, robot: ReachRobot) -> No
     if problems:
         p = problems[0]
         field = "reach_first" if "reach_first" in p.reason else "position"
-        more = f" ({len(problems) - 1} more part(s) too)" if len(problems) > 1 else ""
-        raise BlueprintError(source, p.part_id, field, f"cannot be placed: {p.reason}{more}")
+        _refuse(source, p.part_id, field, p.reason, len(problems))
     fingers = finger_problems(blueprint, robot.params)
     if fingers:
         f = fingers[0]
-        more = f" ({len({g.part for g in fingers}) - 1} more part(s) too)" if len({g.part for g in fingers}) > 1 else ""
-        raise BlueprintError(source, f.part, "position" if f.mutual else "reach_first",
-                             f"cannot be placed: {f.reason}{more}")
+        _refuse(source, f.part, "position" if f.mutual else "reach_first", f.reason, len({g.part for g in fingers}))
+
+
+def _refuse(source: str, part: str, field: str, reason: str, n_parts: int) -> None:
+    """The first of ``n_parts`` parts that cannot be placed, as one error."""
+    more = f" ({n_parts - 1} more part(s) too)" if n_parts > 1 else ""
+    raise BlueprintError(source, part, field, f"cannot be placed: {reason}{more}")
 
 
 def deploy(blueprint: Blueprint, source: str, assembly: Sequence[str], delivery: Sequence[str],
