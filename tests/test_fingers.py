@@ -66,3 +66,26 @@ def test_a_neighbour_that_must_come_after_is_no_problem(tmp_path: Path) -> None:
 @pytest.mark.parametrize("name", ["square", "tower", "stairs"])
 def test_the_shipped_blueprints_have_room(name: str) -> None:
     assert finger_problems(load_blueprint(blueprint_file(name))) == []
+
+
+def test_the_finger_slab_is_the_robot_models() -> None:
+    """site/fingers.py restates the fingers' collision boxes of models/youbot/youbot.xml."""
+    import mujoco
+
+    from youbotsim.physics import robot as R
+    from youbotsim.site import fingers as F
+
+    m = R.load_robot_spec().compile()
+
+    def geom(name: str):
+        g = m.geom(name)
+        return g.pos.copy(), g.size.copy()
+
+    pad_pos, pad_size = geom("finger_pad_l")
+    box_pos, box_size = geom("finger_l_collision")
+    assert int(m.geom("finger_pad_l").type[0]) == int(mujoco.mjtGeom.mjGEOM_BOX)
+    assert 2 * pad_size[1] + 2 * box_size[1] == pytest.approx(F.FINGER_DEPTH)
+    assert pad_size[0] == pytest.approx(F.FINGER_HALF_WIDTH) and box_size[0] == pytest.approx(F.FINGER_HALF_WIDTH)
+    pinch = pad_pos[2]  # the pads' centre is the tool point
+    assert box_pos[2] + box_size[2] - pinch == pytest.approx(F.FINGERTIP_BELOW)
+    assert pinch - (box_pos[2] - box_size[2]) == pytest.approx(F.FINGER_ROOT_ABOVE)
