@@ -494,3 +494,41 @@ def test_velocity_helpers_give_the_bits_of_their_numpy_forms() -> None:
         yaw = float(rng.uniform(-math.pi, math.pi))
         c, s = math.cos(yaw), math.sin(yaw)
         assert world_to_body_velocity(v, yaw).tolist() == [c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2]]
+
+
+def test_float_controller_arithmetic_matches_the_array_forms_bit_for_bit() -> None:
+    """The controllers' per-period ``*3`` functions on floats give exactly the bits of the
+    array computations they replaced (numpy's elementwise IEEE operations)."""
+    from youbotsim.motion.navigation.velocity import saturate3, slew3, world_to_body3
+
+    rng = np.random.default_rng(7)
+    lim = BaseLimits()
+    for _ in range(2000):
+        v = rng.normal(0.0, 0.6, 3)
+        old = rng.normal(0.0, 0.6, 3)
+        yaw, dt, factor = float(rng.uniform(-4, 4)), float(rng.choice([0.0, 0.02, 0.5])), 1.5
+        # world -> body, as an array expression
+        c, s = math.cos(yaw), math.sin(yaw)
+        ref = np.array([c * v[0] + s * v[1], -s * v[0] + c * v[1], v[2]])
+        assert np.array_equal(np.array(world_to_body3(*v.tolist(), yaw)), ref)
+        # saturation
+        speed = math.hypot(v[0], v[1])  # as the array forms did
+        ref = v.copy()
+        if speed > lim.max_linear_velocity:
+            ref[:2] *= lim.max_linear_velocity / speed
+        ref[2] = np.clip(ref[2], -lim.max_angular_velocity, lim.max_angular_velocity)
+        assert np.array_equal(np.array(saturate3(*v.tolist(), lim)), ref)
+        # slew limit
+        ref = v.copy()
+        if dt > 0.0:
+            d = v[:2] - old[:2]
+            max_dv = lim.max_linear_acceleration * factor * dt
+            n = math.hypot(d[0], d[1])
+            if n > max_dv:
+                ref[:2] = old[:2] + d * (max_dv / n)
+            max_dw = lim.max_angular_acceleration * factor * dt
+            ref[2] = old[2] + np.clip(v[2] - old[2], -max_dw, max_dw)
+        else:
+            ref = old.copy()
+        got = slew3(*v.tolist(), tuple(old.tolist()), dt, lim, factor)
+        assert np.array_equal(np.array(got), ref)

@@ -12,6 +12,7 @@ edge ``(u, v)`` means *u must be placed before v*.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Iterator, Mapping, Sequence
@@ -35,9 +36,10 @@ class Pose:
         h = 0.5 * yaw
         return Pose(tuple(float(c) for c in position), (math.cos(h), 0.0, 0.0, math.sin(h)))
 
-    @property
+    @functools.cached_property
     def yaw(self) -> float:
-        """Rotation about the vertical axis [rad] (exact for yaw-only quaternions)."""
+        """Rotation about the vertical axis [rad] (exact for yaw-only quaternions); computed
+        once per pose (the controllers read a fix's yaw every control period)."""
         w, x, y, z = self.quaternion
         return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 

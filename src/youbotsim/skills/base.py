@@ -50,12 +50,11 @@ from youbotsim.motion.navigation import (
     NavGoal,
     Navigator,
     NavigatorParams,
-    NavObservation,
     Obstacle,
     PrecisionParams,
     arena_cost_map,  # re-exported: the skills' users build their maps with it
     obstacles_from_fixes,
-    world_to_body_velocity,
+    world_to_body3,
 )
 from youbotsim.physics.network import Envelope, Network
 from youbotsim.physics.robot import GRIPPER_OPEN_CTRL, RobotIndex
@@ -271,17 +270,17 @@ class Navigate(Skill):
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         self.begin(obs.t)
         others = self._obstacles(obs) if self.avoid else []
-        v_world = self.navigator.step(NavObservation(obs.t, obs.fix, others))
+        fix = obs.fix
+        vx, vy, wz = self.navigator.step3(obs.t, fix, others)
         st = self.navigator.status
-        if st == ControlStatus.ARRIVED and not self.done:
+        if st is ControlStatus.ARRIVED and not self.done:
             self.succeed(obs.t)
-        elif st == ControlStatus.FAILED and not self.done:
+        elif st is ControlStatus.FAILED and not self.done:
             # the base did not get where it was sent (no path, blocked, no precise fix)
             self.fail(obs.t, f"navigation: {self.navigator.failure}", Result.BLOCKED)
-        if obs.fix is None:
+        if fix is None:
             return RobotCommand()
-        v_body = world_to_body_velocity(v_world, obs.fix.base.yaw)  # = base_planar[2]
-        return RobotCommand(base_velocity=(float(v_body[0]), float(v_body[1]), float(v_body[2])))
+        return RobotCommand(base_velocity=world_to_body3(vx, vy, wz, fix.base.yaw))  # yaw = base_planar[2]
 
 
 class MoveArm(Skill):

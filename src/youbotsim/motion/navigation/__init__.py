@@ -62,6 +62,7 @@ from youbotsim.motion.navigation.velocity import (
     body_to_world_velocity,
     saturate_velocity,
     slew_limit,
+    world_to_body3,
     world_to_body_velocity,
 )
 
@@ -97,5 +98,6 @@ __all__ = [
     "simplify_path",
     "slew_limit",
     "truncate_polyline",
+    "world_to_body3",
     "world_to_body_velocity",
 ]

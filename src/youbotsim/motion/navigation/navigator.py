@@ -35,7 +35,7 @@ from youbotsim.motion.navigation.precision import (
     PrecisionParams,
 )
 from youbotsim.motion.navigation.tracker import TrackerParams, TrajectoryTracker
-from youbotsim.motion.navigation.velocity import CommandLog, body_command, slew_limit
+from youbotsim.motion.navigation.velocity import CommandLog, Velocity3, body_command, slew3
 from youbotsim.motion.trajectory import BaseLimits, BaseTrajectory, plan_base_trajectory, unwrap_yaw
 from youbotsim.physics.localization import Fix
 
@@ -151,7 +151,7 @@ class Navigator:
         self.n_plans = 0
         self._tracker: TrajectoryTracker | None = None
         self._fine: PrecisionController | None = None
-        self._v = np.zeros(3)
+        self._v: Velocity3 = (0.0, 0.0, 0.0)  #: the command in force (vx, vy, wz), floats
         self._t_last: float | None = None
         self._t_blocked: float | None = None
         self._t_last_check = -math.inf
@@ -219,9 +219,9 @@ class Navigator:
                 return True
         return False
 
-    def _brake(self, dt: float) -> FloatArray:
-        self._v = slew_limit(np.zeros(3), self._v, dt, self.limits)
-        return self._v.copy()
+    def _brake(self, dt: float) -> Velocity3:
+        self._v = slew3(0.0, 0.0, 0.0, self._v, dt, self.limits)
+        return self._v
 
     def _start_fine(self, t: float) -> None:
         g = self.goal
@@ -245,7 +245,7 @@ class Navigator:
     def step_body(self, obs: NavObservation) -> FloatArray:
         """:meth:`step`, with the command rotated into the robot's own frame, as
         ``world.RobotCommand.base_velocity`` takes it (:func:`body_command`)."""
-        v = self._step(obs)
+        v = self._step(obs.t, obs.fix, obs.others)
         # the commands since the fix, for the yaw's dead reckoning: kept only by this entry
         # point (a caller of :meth:`step` rotates the command itself, and a log it never
         # reads would grow by one entry a period)
@@ -254,37 +254,44 @@ class Navigator:
 
     def step(self, obs: NavObservation) -> FloatArray:
         """World-frame velocity command (vx [m/s], vy [m/s], wz [rad/s]) for time ``obs.t``."""
-        return self._step(obs)
+        return np.array(self._step(obs.t, obs.fix, obs.others))
 
-    def _step(self, obs: NavObservation) -> FloatArray:
-        t = float(obs.t)
+    def step3(self, t: float, fix: Fix | None, others: Sequence[Obstacle] = ()) -> Velocity3:
+        """:meth:`step` on floats, without building a :class:`NavObservation`."""
+        return self._step(t, fix, others)
+
+    def _step(self, t: float, fix: Fix | None, others: Sequence[Obstacle]) -> Velocity3:
+        t = float(t)
         dt = 0.0 if self._t_last is None else t - self._t_last
         self._t_last = t
-        fix = obs.fix
-        if self.status in (ControlStatus.ARRIVED, ControlStatus.FAILED):
+        status = self.status
+        if status is ControlStatus.ARRIVED or status is ControlStatus.FAILED:
             return self._brake(dt)
-        if self.status == ControlStatus.FINE:
+        if status is ControlStatus.FINE:
             assert self._fine is not None
-            self._v = self._fine.step(t, fix)
+            self._v = self._fine.step3(t, fix)
             if self._fine.status in (ControlStatus.ARRIVED, ControlStatus.FAILED):
                 self.status = self._fine.status
                 if self.status == ControlStatus.FAILED:
                     self.failure = (f"precision positioning timed out with error "
                                     f"{self._fine.error_xy * 1000:.1f} mm")
-            return self._v.copy()
+            return self._v
         if fix is None:
             return self._brake(dt)
-        pose = fix.base_planar
-        if self.status == ControlStatus.IDLE:
-            if not self._plan(t, pose, obs.others):
+        p = fix.base.position
+        # the fix's planar pose as floats (the values of ``fix.base_planar``); its array only
+        # where numpy needs it (planning, the conflict check)
+        px, py, pyaw = float(p[0]), float(p[1]), fix.base.yaw
+        if status is ControlStatus.IDLE:
+            if not self._plan(t, fix.base_planar, others):
                 if self._static_failure:  # waiting changes nothing: fail now
                     self.status = ControlStatus.FAILED
                     return self._brake(dt)
                 self._wait(t, self.failure or "no path", None, [])
                 return self._brake(dt)
             self.status = ControlStatus.TRACKING
-        if self.status == ControlStatus.WAITING:
-            if not self._resume(t, pose, obs.others):
+        if self.status is ControlStatus.WAITING:
+            if not self._resume(t, fix.base_planar, others):
                 assert self._t_blocked is not None
                 if t - self._t_blocked > self.params.blocked_timeout:
                     self.status = ControlStatus.FAILED
@@ -293,22 +300,23 @@ class Navigator:
         # TRACKING
         assert self._tracker is not None and self.trajectory is not None
         gx, gy, _ = self.goal.base_pose
-        if math.hypot(gx - pose[0], gy - pose[1]) < self.params.fine_distance or \
+        if math.hypot(gx - px, gy - py) < self.params.fine_distance or \
                 self.trajectory.done(fix.stamp):
             self._start_fine(t)
             assert self._fine is not None
-            self._v = self._fine.step(t, fix)
-            return self._v.copy()
-        if obs.others and self._others_changed(t, obs.others, fix.stamp):
-            self._observe_others(t, obs.others)
-            blocker = self._conflict(t, pose, obs.others)
+            self._v = self._fine.step3(t, fix)
+            return self._v
+        if others and self._others_changed(t, others, fix.stamp):
+            self._observe_others(t, others)
+            pose = fix.base_planar
+            blocker = self._conflict(t, pose, others)
             if blocker is not None:
                 ahead = truncate_polyline(self._remaining_path(t, pose), self.params.lookahead)
                 self._wait(t, f"path blocked by {blocker.name}", blocker, ahead)
                 return self._brake(dt)
-        v = self._tracker.command(t, pose, fix.stamp)
-        self._v = slew_limit(v, self._v, dt, self.limits, factor=1.5)
-        return self._v.copy()
+        v = self._tracker.command3(t, (px, py, pyaw), fix.stamp)
+        self._v = slew3(*v, self._v, dt, self.limits, 1.5)
+        return self._v
 
     def _resume(self, t: float, pose: FloatArray, others: Sequence[Obstacle]) -> bool:
         """In WAITING: decide whether to replan now; True when tracking again."""

@@ -15,11 +15,14 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from youbotsim.blueprint.model import Pose
 from youbotsim.motion.navigation.velocity import (
     CommandLog,
+    Velocity3,
+    _floats3,
     body_command,
-    saturate_velocity,
-    slew_limit,
+    saturate3,
+    slew3,
 )
 from youbotsim.motion.planar import wrap_angle
 from youbotsim.motion.trajectory import BaseLimits
@@ -99,7 +102,8 @@ class PrecisionController:
         self.limits = limits
         self.params = params
         self.status = ControlStatus.FINE
-        self._v = np.zeros(3) if v_initial is None else np.asarray(v_initial, dtype=float).copy()
+        #: the command in force (vx, vy, wz) as floats
+        self._v: Velocity3 = (0.0, 0.0, 0.0) if v_initial is None else tuple(_floats3(v_initial))  # type: ignore[assignment]
         self._t_last: float | None = None
         self._log = CommandLog()
         self._good = 0
@@ -118,22 +122,27 @@ class PrecisionController:
 
     def step(self, t: float, fix: Fix | None) -> FloatArray:
         """World-frame velocity command at time ``t`` [s] given the latest delivered fix."""
+        return np.array(self.step3(t, fix))
+
+    def _marker(self, fix: Fix) -> Pose:
+        """The marker this controller servoes on: the arm's."""
+        return fix.arm
+
+    def step3(self, t: float, fix: Fix | None) -> Velocity3:
+        """:meth:`step` on floats."""
         dt = 0.0 if self._t_last is None else float(t) - self._t_last
         self._t_last = float(t)
         if self.status in (ControlStatus.ARRIVED, ControlStatus.FAILED):
-            self._v = slew_limit(np.zeros(3), self._v, dt, self.limits)
-            self._log.add(t, self._v)
-            return self._v.copy()
+            return self._stop(t, dt)
         if t - self.t_start > self.params.timeout_s:
             self.status = ControlStatus.FAILED
-            self._v = slew_limit(np.zeros(3), self._v, dt, self.limits)
-            self._log.add(t, self._v)
-            return self._v.copy()
+            return self._stop(t, dt)
         if fix is None:
-            v_des = np.zeros(3)
+            v_des: Velocity3 = (0.0, 0.0, 0.0)
         else:
+            marker = self._marker(fix)
             # the estimate and the error on floats (the same operations as on arrays)
-            ex, ey, eyaw = float(fix.arm.position[0]), float(fix.arm.position[1]), fix.base.yaw
+            ex, ey, eyaw = float(marker.position[0]), float(marker.position[1]), fix.base.yaw
             if self.params.extrapolate:
                 ex, ey, eyaw = extrapolate_floats(ex, ey, eyaw, fix.stamp, t, self._log.since(fix.stamp))
             tx, ty = self._target_xy
@@ -142,8 +151,7 @@ class PrecisionController:
             self.error_yaw = abs(float(e[2]))
             if fix.stamp != self._last_stamp:
                 self._last_stamp = fix.stamp
-                raw = math.hypot(self.target[0] - fix.arm.position[0],
-                                 self.target[1] - fix.arm.position[1])
+                raw = math.hypot(tx - marker.position[0], ty - marker.position[1])
                 raw_yaw = abs(wrap_angle(self.yaw_target - fix.base.yaw))
                 if raw <= self.params.position_tolerance and raw_yaw <= self.params.yaw_tolerance:
                     self._good += 1
@@ -151,23 +159,24 @@ class PrecisionController:
                     self._good = 0
                 if self._good >= self.params.settle_fixes:
                     self.status = ControlStatus.ARRIVED
-                    self._v = slew_limit(np.zeros(3), self._v, dt, self.limits)
-                    self._log.add(t, self._v)
-                    return self._v.copy()
-            v_des = saturate_velocity((self.params.position_gain * e[0], self.params.position_gain * e[1],
-                                       self.params.yaw_gain * e[2]), self._creep)
-        self._v = slew_limit(v_des, self._v, dt, self.limits)
+                    return self._stop(t, dt)
+            v_des = saturate3(self.params.position_gain * e[0], self.params.position_gain * e[1],
+                              self.params.yaw_gain * e[2], self._creep)
+        self._v = slew3(*v_des, self._v, dt, self.limits)
         self._log.add(t, self._v)
-        return self._v.copy()
+        return self._v
+
+    def _stop(self, t: float, dt: float) -> Velocity3:
+        """Brake towards standstill (slew-limited); the command."""
+        self._v = slew3(0.0, 0.0, 0.0, self._v, dt, self.limits)
+        self._log.add(t, self._v)
+        return self._v
 
 
 class BaseFixPrecisionController(PrecisionController):
     """Precision control on the base fix instead of the arm fix (for a goal without an arm
     target): ``arm_target_xy`` is then the base position target (x, y) [m]."""
 
-    def step(self, t: float, fix: Fix | None) -> FloatArray:
-        """World-frame velocity command at time ``t`` [s], servoing on the fix's base marker."""
-        if fix is None:
-            return super().step(t, None)
-        swapped = Fix(fix.robot, fix.stamp, fix.arrival, fix.base, fix.base)
-        return super().step(t, swapped)
+    def _marker(self, fix: Fix) -> Pose:
+        """The marker this controller servoes on: the base's."""
+        return fix.base

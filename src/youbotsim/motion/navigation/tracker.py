@@ -7,11 +7,12 @@ capture time*.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from youbotsim.motion.navigation.velocity import saturate_velocity
+from youbotsim.motion.navigation.velocity import Velocity3, saturate3
 from youbotsim.motion.planar import wrap_angle
 from youbotsim.motion.trajectory import BaseLimits, BaseTrajectory
 
@@ -56,14 +57,19 @@ class TrajectoryTracker:
     def command(self, t: float, base_pose: ArrayLike | None, stamp: float | None) -> FloatArray:
         """Velocity command at time ``t`` [s] given the base fix ``base_pose`` (x, y, yaw) of
         capture time ``stamp`` [s] (``None``: feed-forward only)."""
+        if base_pose is None or stamp is None:
+            return np.array(self.command3(t, None, stamp))
+        return np.array(self.command3(t, np.asarray(base_pose, dtype=float).tolist(), stamp))
+
+    def command3(self, t: float, pose: Sequence[float] | None, stamp: float | None) -> Velocity3:
+        """:meth:`command` on floats: ``pose`` is the fix's (x, y, yaw) as floats."""
         vx, vy, wz = self.trajectory.velocity(t)
-        if base_pose is not None and stamp is not None:
+        if pose is not None and stamp is not None:
             if stamp != self._ref_stamp or self._ref_at_stamp is None:
                 self._ref_at_stamp = self.trajectory.sample(stamp)[0].tolist()
                 self._ref_stamp = stamp
             rx, ry, ryaw = self._ref_at_stamp
-            pose = np.asarray(base_pose, dtype=float).tolist()
             vx += self.params.position_gain * (rx - pose[0])
             vy += self.params.position_gain * (ry - pose[1])
             wz += self.params.yaw_gain * wrap_angle(ryaw - pose[2])
-        return saturate_velocity((vx, vy, wz), self.limits)
+        return saturate3(vx, vy, wz, self.limits)

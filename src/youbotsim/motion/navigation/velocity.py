@@ -23,9 +23,47 @@ FloatArray = NDArray[np.float64]
 
 def world_to_body_velocity(v_world: ArrayLike, yaw: float) -> FloatArray:
     """Rotate a world-frame planar velocity (vx, vy, wz) into the base frame of heading ``yaw``."""
-    vx, vy, wz = _floats3(v_world)
+    return np.array(world_to_body3(*_floats3(v_world), yaw))
+
+
+# The controllers' per-period arithmetic on Python floats: the ``*3`` functions take and
+# return the three components as floats (the same IEEE operations, in the same order, as the
+# array forms above and below, which wrap them), so a control period builds no arrays.
+
+Velocity3 = tuple[float, float, float]
+
+
+def world_to_body3(vx: float, vy: float, wz: float, yaw: float) -> Velocity3:
+    """:func:`world_to_body_velocity` on floats."""
     c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([c * vx + s * vy, -s * vx + c * vy, wz])
+    return (c * vx + s * vy, -s * vx + c * vy, wz)
+
+
+def saturate3(vx: float, vy: float, wz: float, limits: BaseLimits) -> Velocity3:
+    """:func:`saturate_velocity` on floats."""
+    speed = math.hypot(vx, vy)
+    if speed > limits.max_linear_velocity:
+        k = limits.max_linear_velocity / speed
+        vx, vy = vx * k, vy * k
+    wz = min(max(wz, -limits.max_angular_velocity), limits.max_angular_velocity)
+    return (vx, vy, wz)
+
+
+def slew3(vx: float, vy: float, wz: float, old: Velocity3, dt: float, limits: BaseLimits,
+          factor: float = 1.0) -> Velocity3:
+    """:func:`slew_limit` on floats: the command (``vx``, ``vy``, ``wz``) after ``old``."""
+    ox, oy, ow = old
+    if dt <= 0.0:
+        return old
+    dx, dy = vx - ox, vy - oy
+    max_dv = limits.max_linear_acceleration * factor * dt
+    n = math.hypot(dx, dy)
+    if n > max_dv:
+        k = max_dv / n
+        vx, vy = ox + dx * k, oy + dy * k
+    max_dw = limits.max_angular_acceleration * factor * dt
+    wz = ow + min(max(wz - ow, -max_dw), max_dw)
+    return (vx, vy, wz)
 
 
 def _floats3(v: ArrayLike) -> list[float]:
@@ -50,13 +88,7 @@ def body_to_world_velocity(v_body: ArrayLike, yaw: float) -> FloatArray:
 def saturate_velocity(v_world: ArrayLike, limits: BaseLimits) -> FloatArray:
     """Scale the linear part down to ``max_linear_velocity`` (keeping its direction) and clip
     the yaw rate to ``max_angular_velocity``."""
-    vx, vy, wz = _floats3(v_world)
-    speed = math.hypot(vx, vy)
-    if speed > limits.max_linear_velocity:
-        k = limits.max_linear_velocity / speed
-        vx, vy = vx * k, vy * k
-    wz = min(max(wz, -limits.max_angular_velocity), limits.max_angular_velocity)
-    return np.array([vx, vy, wz])
+    return np.array(saturate3(*_floats3(v_world), limits))
 
 
 def slew_limit(
@@ -67,16 +99,7 @@ def slew_limit(
     ox, oy, ow = _floats3(v_old)
     if dt <= 0.0:
         return np.array([ox, oy, ow])
-    vx, vy, wz = _floats3(v_new)
-    dx, dy = vx - ox, vy - oy
-    max_dv = limits.max_linear_acceleration * factor * dt
-    n = math.hypot(dx, dy)
-    if n > max_dv:
-        k = max_dv / n
-        vx, vy = ox + dx * k, oy + dy * k
-    max_dw = limits.max_angular_acceleration * factor * dt
-    wz = ow + min(max(wz - ow, -max_dw), max_dw)
-    return np.array([vx, vy, wz])
+    return np.array(slew3(*_floats3(v_new), (ox, oy, ow), dt, limits, factor))
 
 
 @dataclass
@@ -87,11 +110,11 @@ class CommandLog:
     the last fix used are dropped as the log is queried.
     """
 
-    items: list[tuple[float, FloatArray]] = field(default_factory=list)
+    items: list[tuple[float, Velocity3]] = field(default_factory=list)
 
     def add(self, t: float, v: ArrayLike) -> None:
-        """Record that ``v`` (vx, vy, wz) is commanded from time ``t`` [s] on."""
-        self.items.append((float(t), np.asarray(v, dtype=float).copy()))
+        """Record that ``v`` (vx, vy, wz) is commanded from time ``t`` [s] on (kept as floats)."""
+        self.items.append((float(t), v if type(v) is tuple else tuple(_floats3(v))))
 
     def since(self, stamp: float) -> list[tuple[float, FloatArray]]:
         """Commands in force from ``stamp`` [s] on (the one active at ``stamp`` first)."""
