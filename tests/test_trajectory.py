@@ -143,3 +143,11 @@ def test_base_positions_match_sample() -> None:
     ts = np.linspace(0.0, traj.t_end + 1.0, 57)
     expected = np.array([traj.sample(t)[0][:2] for t in ts])
     np.testing.assert_allclose(traj.positions(ts), expected, atol=1e-12)
+
+
+def test_base_positions_floats_are_the_array_positions_bit_for_bit() -> None:
+    """The conflict check's float positions are :meth:`positions` exactly (also with no legs)."""
+    for traj in (plan_base_trajectory((0.0, 0.0, 0.0), [(1.0, 0.5), (1.5, -0.5, 1.0)], t_start=2.0),
+                 plan_base_trajectory((1.0, 2.0, 0.5), [(1.0, 2.0, 0.5 + 2 * math.pi)])):
+        ts = np.linspace(0.0, traj.t_end + 1.0, 57)
+        assert np.array_equal(np.array(traj.positions_floats(ts.tolist())), traj.positions(ts))

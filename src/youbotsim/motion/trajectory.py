@@ -430,6 +430,9 @@ class _BaseLeg:
         self.xy0 = xy0
         self.unit = unit
         self.segment = segment
+        #: ``xy0`` and ``unit`` as float pairs (for the float forms of the base trajectory)
+        self.xy0_floats: tuple[float, float] = (float(xy0[0]), float(xy0[1]))
+        self.unit_floats: tuple[float, float] = (float(unit[0]), float(unit[1]))
 
     def sample(self, t: float) -> tuple[FloatArray, FloatArray, FloatArray]:
         p, v, a = self.segment.sample(t)
@@ -498,6 +501,29 @@ class BaseTrajectory:
             out[n, 1] = leg.xy0[1] + leg.unit[1] * s_len
         if not self._legs:
             out[:] = self._pose_start[:2]
+        return out
+
+    def positions_floats(self, ts: Sequence[float]) -> list[tuple[float, float]]:
+        """:meth:`positions` as a list of (x, y) float pairs (the same operations, without
+        the array)."""
+        out: list[tuple[float, float]] = []
+        legs = self._legs
+        if not legs:
+            x, y = self._pose_start[:2].tolist()
+            return [(x, y)] * len(ts)
+        k, n_legs = 0, len(legs)
+        end = tuple(self._pose_end[:2].tolist())
+        for t in ts:
+            while k < n_legs and t > legs[k].segment.t_end:
+                k += 1
+            if k >= n_legs:
+                out.append(end)  # type: ignore[arg-type]
+                continue
+            leg = legs[k]
+            s_len = leg.segment.first_position(t)
+            x0, y0 = leg.xy0_floats
+            ux, uy = leg.unit_floats
+            out.append((x0 + ux * s_len, y0 + uy * s_len))
         return out
 
     def velocity(self, t: float) -> tuple[float, float, float]:

@@ -166,6 +166,7 @@ class Navigator:
         self._failed_among: list[tuple[str, FloatArray]] | None = None
         #: look-ahead instants of the conflict check [s from now] (11 over the horizon)
         self._taus = np.linspace(0.0, self.params.horizon, 11)
+        self._tau_list: list[float] = self._taus.tolist()
 
     @property
     def fine_controller(self) -> PrecisionController | None:
@@ -372,13 +373,20 @@ class Navigator:
             while len(hist) > 2 and hist[1][0] <= stamp - self.params.velocity_window:
                 hist.pop(0)
 
-    def _velocity_of(self, o: Obstacle) -> FloatArray:
+    def _velocity_floats(self, o: Obstacle) -> tuple[float, float]:
+        """Another robot's planar velocity as floats: given, or estimated from its positions
+        over the velocity window (zero with too short a history)."""
         if o.velocity is not None:
-            return np.asarray(o.velocity, dtype=float)
+            vx, vy = np.asarray(o.velocity, dtype=float).tolist()
+            return vx, vy
         hist = self._seen.get(o.name, [])
         if len(hist) < 2 or hist[-1][0] - hist[0][0] < 0.5 * self.params.velocity_window:
-            return np.zeros(2)
-        return (hist[-1][1] - hist[0][1]) / (hist[-1][0] - hist[0][0])
+            return 0.0, 0.0
+        (t0, c0), (t1, c1) = hist[0], hist[-1]
+        dt = t1 - t0
+        x0, y0 = c0.tolist()
+        x1, y1 = c1.tolist()
+        return (x1 - x0) / dt, (y1 - y0) / dt
 
     def _conflict(self, t: float, pose: FloatArray, others: Sequence[Obstacle]) -> Obstacle | None:
         """The first robot this one would come too close to within the horizon, if any.
@@ -388,17 +396,18 @@ class Navigator:
         a robot one is already too close to is never a conflict.
         """
         assert self.trajectory is not None
-        taus = self._taus
-        own = self.trajectory.positions(t + taus)
-        own += (pose[:2] - own[0])[None, :]
+        # on floats, the same operations as the array forms (``t + taus``, the positions, the
+        # offset to the fix, ``np.linalg.norm(axis=1)`` of a pair as the sqrt of the sum of
+        # the two squares)
+        tau_l = self._tau_list
+        own = self.trajectory.positions_floats([t + tau for tau in tau_l])
+        px, py = float(pose[0]), float(pose[1])
+        dx0, dy0 = px - own[0][0], py - own[0][1]
+        own_l = [(x + dx0, y + dy0) for x, y in own]
         res = self.cost_map.resolution
-        # the numpy expressions below, element by element on floats (the same operations:
-        # ``np.linalg.norm(axis=1)`` of a pair is the sqrt of the sum of the two squares)
-        own_l = own.tolist()
-        tau_l = taus.tolist()
         for o in others:
             cx, cy = float(o.center[0]), float(o.center[1])
-            vx, vy = self._velocity_of(o).tolist()
+            vx, vy = self._velocity_floats(o)
             r = o.radius + self.cost_map.robot_radius + self.params.planner.robot_margin - res
             limit = None
             for (ox, oy), tau in zip(own_l, tau_l):
