@@ -20,6 +20,8 @@ Parts not upright (turned about x or y) are held otherwise and are left out.
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -68,6 +70,9 @@ def _boxes_overlap(c1: np.ndarray, R1: np.ndarray, h1: np.ndarray,
     """Whether two oriented boxes (centre, rotation with the box axes as columns, half
     extents) overlap by more than ``slack`` along every separating axis (SAT)."""
     d = c2 - c1
+    reach = math.sqrt(float(h1 @ h1)) + math.sqrt(float(h2 @ h2))  # the boxes' bounding spheres
+    if slack >= 0.0 and float(d @ d) > reach * reach:
+        return False  # apart: some axis below separates them by more than 0 >= -slack
     axes = [R1[:, i] for i in range(3)] + [R2[:, i] for i in range(3)]
     for i in range(3):
         for j in range(3):
