@@ -238,11 +238,12 @@ class Trial:
     def _stop_reason(self, now: float) -> str | None:
         """Why the trial stops at ``now`` [s] without the structure, or ``None``."""
         ex, cfg = self.executor, self.config
-        if not [a for a in ex.team.assembly if a not in ex.dead]:
-            return "every assembly robot failed"
-        if not [d for d in ex.team.delivery if d not in ex.dead]:
-            return "every delivery robot failed"
-        if not self._supply.restock_pending() and now - self._last_progress > cfg.stall_timeout:
+        if ex.dead:  # (checked every control period: nothing to look at while no robot failed)
+            if all(a in ex.dead for a in ex.team.assembly):
+                return "every assembly robot failed"
+            if all(d in ex.dead for d in ex.team.delivery):
+                return "every delivery robot failed"
+        if now - self._last_progress > cfg.stall_timeout and not self._supply.restock_pending():
             return f"stalled: no part placed for {cfg.stall_timeout:g} s ({self._progress()})"
         if now >= cfg.max_time:
             return f"time limit of {cfg.max_time:g} s reached ({self._progress()})"
