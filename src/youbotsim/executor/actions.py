@@ -302,9 +302,9 @@ class CandidatePlacement(Skill):
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         self.begin(obs.t)
         now = obs.t
-        if obs.fix is not None:
-            f = obs.fix.base_planar
-            self._where = (float(f[0]), float(f[1]), float(f[2]))
+        if obs.fix is not None:  # the values of ``fix.base_planar``, without its array
+            b = obs.fix.base
+            self._where = (float(b.position[0]), float(b.position[1]), b.yaw)
         if self.gate is not None:
             self.gate.tick(now)
         if self._between is not None:

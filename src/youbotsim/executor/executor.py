@@ -665,7 +665,7 @@ class TeamExecutor:
         f = obs.fix if of is None or of == name else obs.others.get(of)
         if f is None:
             return None
-        return float(f.base_planar[0]), float(f.base_planar[1])
+        return float(f.base.position[0]), float(f.base.position[1])
 
     def _others_xy(self, name: str) -> list[tuple[float, float]]:
         """The latest fixes (x, y) [m] of the other robots that ``name`` received."""
