@@ -23,6 +23,7 @@ from youbotsim.motion.navigation import (
     Navigator,
     NavObservation,
     Obstacle,
+    PlannerParams,
     PrecisionController,
     PrecisionParams,
     Zone,
@@ -140,6 +141,45 @@ def test_dynamic_costs_do_not_change_static_map() -> None:
     assert lethal.sum() > before[1].sum() and cost.sum() > before[0].sum()
     np.testing.assert_array_equal(cm.cost, before[0])
     np.testing.assert_array_equal(cm.lethal, before[1])
+
+
+def _dynamic_costs_reference(cm: CostMap, obstacles, params: PlannerParams = PlannerParams()):
+    """``dynamic_costs`` as it was written: every disk over the whole map."""
+    cost, lethal = cm.cost.copy(), cm.lethal.copy()
+    for obs in obstacles:
+        d = np.hypot(cm.cx - obs.center[0], cm.cy - obs.center[1])
+        r_lethal = obs.radius + cm.robot_radius + params.robot_margin
+        lethal |= d <= r_lethal
+        ring = (d > r_lethal) & (d <= r_lethal + params.clearance_ring)
+        cost[ring] += params.clearance_cost
+    return cost, lethal
+
+
+def test_dynamic_costs_on_disk_boxes_equal_the_whole_map_computation() -> None:
+    """Each disk computed on its bounding box gives the grids of the whole-map computation,
+    bit for bit: random disks inside, across the edges and corners, off the map, overlapping
+    (their rings add), tiny, larger than the map, and on an odd grid."""
+    rng = np.random.default_rng(11)
+    maps = [_map(), CostMap((-1.03, 2.11), (0.4, 1.77), resolution=0.07, robot_radius=0.3)]
+    for case in range(300):
+        cm = maps[case % 2]
+        x0, y0 = cm.x_min, cm.y_min
+        x1, y1 = x0 + cm.nx * cm.resolution, y0 + cm.ny * cm.resolution
+        obstacles = []
+        for _ in range(int(rng.integers(0, 5))):
+            cx = float(rng.uniform(x0 - 1.5, x1 + 1.5))
+            cy = float(rng.uniform(y0 - 1.5, y1 + 1.5))
+            if rng.random() < 0.3:  # right on an edge or a corner
+                cx = float(rng.choice([x0, x1, cx]))
+                cy = float(rng.choice([y0, y1, cy]))
+            radius = float(rng.choice([0.0, 0.01, rng.uniform(0.0, 1.0), 5.0]))
+            obstacles.append(Obstacle((cx, cy), radius))
+        params = PlannerParams(robot_margin=float(rng.choice([0.0, 0.05])),
+                               clearance_ring=float(rng.choice([0.0, 0.25, 0.6])))
+        got = dynamic_costs(cm, obstacles, params)
+        want = _dynamic_costs_reference(cm, obstacles, params)
+        assert got[0].tobytes() == want[0].tobytes(), case
+        assert got[1].tobytes() == want[1].tobytes(), case
 
 
 def test_velocity_helpers() -> None:

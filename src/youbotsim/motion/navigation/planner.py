@@ -76,16 +76,44 @@ class Path:
 def dynamic_costs(
     cost_map: CostMap, obstacles: Sequence[Obstacle], params: PlannerParams = PlannerParams()
 ) -> tuple[FloatArray, NDArray[np.bool_]]:
-    """The cost and lethal grids with other robots added as inflated disks."""
+    """The cost and lethal grids with other robots added as inflated disks.
+
+    Each disk is computed on the cells of its bounding box only (grown by a cell): the cells
+    outside lie farther than its ring, so the grids are those of the whole-map computation,
+    cell for cell.
+    """
     cost = cost_map.cost.copy()
     lethal = cost_map.lethal.copy()
     for obs in obstacles:
-        d = np.hypot(cost_map.cx - obs.center[0], cost_map.cy - obs.center[1])
         r_lethal = obs.radius + cost_map.robot_radius + params.robot_margin
-        lethal |= d <= r_lethal
-        ring = (d > r_lethal) & (d <= r_lethal + params.clearance_ring)
-        cost[ring] += params.clearance_cost
+        r_ring = r_lethal + params.clearance_ring
+        box = _disk_box(cost_map, obs.center, r_ring)
+        if box is None:
+            continue
+        bi, bj = box
+        d = np.hypot(cost_map.cx[bi, bj] - obs.center[0], cost_map.cy[bi, bj] - obs.center[1])
+        lethal[bi, bj] |= d <= r_lethal
+        ring = (d > r_lethal) & (d <= r_ring)
+        cost[bi, bj][ring] += params.clearance_cost
     return cost, lethal
+
+
+def _disk_box(
+    cost_map: CostMap, center: Sequence[float], radius: float
+) -> tuple[slice, slice] | None:
+    """The cells (i, j slices) whose centres may lie within ``radius`` [m] of ``center``, one
+    cell more on each side; ``None``: none of the map's; the whole map if a bound is not
+    finite."""
+    r = cost_map.resolution
+    lo_x, hi_x = (center[0] - radius - cost_map.x_min) / r, (center[0] + radius - cost_map.x_min) / r
+    lo_y, hi_y = (center[1] - radius - cost_map.y_min) / r, (center[1] + radius - cost_map.y_min) / r
+    if not all(math.isfinite(v) for v in (lo_x, hi_x, lo_y, hi_y)):
+        return slice(0, cost_map.nx), slice(0, cost_map.ny)
+    i0, i1 = max(math.floor(lo_x) - 1, 0), min(math.ceil(hi_x) + 2, cost_map.nx)
+    j0, j1 = max(math.floor(lo_y) - 1, 0), min(math.ceil(hi_y) + 2, cost_map.ny)
+    if i0 >= i1 or j0 >= j1:
+        return None
+    return slice(i0, i1), slice(j0, j1)
 
 
 def _segment_samples(cost_map: CostMap, a: FloatArray, b: FloatArray) -> tuple[
