@@ -499,6 +499,35 @@ def test_astar_is_the_plain_search_expansion_for_expansion() -> None:
         assert got[0] == want[0] and got[1] == want[1] and got[2] == want[2], case
 
 
+def test_astar_in_a_window_and_from_a_blocked_start_is_the_plain_search() -> None:
+    """In a window of the map (its border acts as a wall), and from a start or towards a goal
+    inside an obstacle, the planner's A* is still the plain search on the window's cells."""
+    from youbotsim.motion.navigation import planner
+
+    rng = np.random.default_rng(4)
+    for case in range(80):
+        cm = CostMap((-1.5, 1.5), (-1.5, 1.5), resolution=0.05)
+        if case % 2:
+            cm.add_zone(Zone("z", (0.3, -0.2), (0.4, 0.3), cost=30.0))
+        cost = cm.cost + (rng.random(cm.shape) < 0.2) * rng.integers(0, 20, cm.shape)
+        passable = ~(cm.lethal | (rng.random(cm.shape) < 0.2))
+        i0, j0 = (int(v) for v in rng.integers(0, 20, 2))
+        i1, j1 = (int(v) for v in rng.integers(35, cm.nx + 1, 2))
+        window = (slice(i0, i1), slice(j0, j1))
+        free, walls = np.argwhere(passable[window]), np.argwhere(~passable[window])
+        # a quarter of the starts and a tenth of the goals inside an obstacle
+        start, goal = (tuple(int(v) + o for v, o in zip(c[rng.integers(len(c))], (i0, j0)))
+                       for c in (walls if case % 4 == 0 else free, walls if case % 10 == 5 else free))
+        goal_xy = cm.center_of(goal)
+        weight = 1.5 if case % 3 else 1.0
+        h = weight * planner._heuristic(cm, goal, goal_xy, cost, passable, window)  # noqa: SLF001
+        want = _astar_reference(cost[window], passable[window], (start[0] - i0, start[1] - j0),
+                                (goal[0] - i0, goal[1] - j0), h)
+        got = planner._astar(cm, cost, passable, start, goal, goal_xy, window, 10**6, weight)  # noqa: SLF001
+        want_cells = None if want[0] is None else [(a + i0, b + j0) for a, b in want[0]]
+        assert got[0] == want_cells and got[1] == want[1] and got[2] == want[2], case
+
+
 def _slew_reference(v_new, v_old, dt, limits, factor=1.0):
     """``slew_limit`` as it was written on numpy arrays."""
     v = np.array(v_new, dtype=float)

@@ -217,12 +217,11 @@ def _heuristic(
     wi, wj = window
     sub_ok = passable[wi, wj]
     min_cost = float(np.min(step_cost[wi, wj][sub_ok])) if np.any(sub_ok) else 1.0
-    ii, jj = np.meshgrid(np.arange(wi.start, wi.stop), np.arange(wj.start, wj.stop),
-                         indexing="ij")
-    dx = np.abs(ii - goal[0])
-    dy = np.abs(jj - goal[1])
+    # rows and columns broadcast: the values of the whole-window grids, cell for cell
+    dx = np.abs(np.arange(wi.start, wi.stop) - goal[0])[:, None]
+    dy = np.abs(np.arange(wj.start, wj.stop) - goal[1])[None, :]
     h = res * min_cost * (np.maximum(dx, dy) + (_SQRT2 - 1.0) * np.minimum(dx, dy))
-    euclid = np.hypot(cost_map.cx[wi, wj] - goal_xy[0], cost_map.cy[wi, wj] - goal_xy[1])
+    euclid = None
     for zone in cost_map.zones:
         c, s = math.cos(zone.yaw), math.sin(zone.yaw)
         ddx, ddy = goal_xy[0] - zone.center[0], goal_xy[1] - zone.center[1]
@@ -230,6 +229,9 @@ def _heuristic(
         d_border = min(zone.half_extents[0] - abs(u), zone.half_extents[1] - abs(v))
         if d_border <= 0.0:
             continue
+        if euclid is None:  # cx varies along i only, cy along j only
+            euclid = np.hypot(cost_map.cx[wi, wj.start:wj.start + 1] - goal_xy[0],
+                              cost_map.cy[wi.start:wi.start + 1, wj] - goal_xy[1])
         # one cell of slack for the discretisation of the border
         h += zone.cost * np.maximum(np.minimum(euclid, d_border) - res, 0.0)
     return h
@@ -255,75 +257,120 @@ def _astar(
     i0, j0 = wi.start, wj.start
     nx, ny = wi.stop - wi.start, wj.stop - wj.start
     res = cost_map.resolution
-    sc = step_cost[wi, wj].ravel().tolist()
-    ok = passable[wi, wj].ravel().tolist()
     h = weight * _heuristic(cost_map, goal, goal_xy, step_cost, passable, window)
-    hl = h.ravel().tolist()
-    s_idx = (start[0] - i0) * ny + (start[1] - j0)
-    g_idx = (goal[0] - i0) * ny + (goal[1] - j0)
-    # Flat arrays instead of dicts and sets; the neighbours of a cell are tried without a
-    # loop over move tuples. The heap holds (f, g, cell) tuples, so the order of expansion
-    # (and so the path) depends only on the costs, not on the order of the pushes.
-    n = nx * ny
+    # Flat lists over the window padded by a ring of blocked cells (no bounds checks). A cell's
+    # state: 0 open, 1 closed, 2 blocked, 3 blocked and closed (a start inside an obstacle);
+    # below 2: passable. Cell (i, j) of the window is index (i + 1) * w + j + 1, in the same
+    # order as (i, j), and the heap holds (f, g, cell) tuples, so the order of expansion (and
+    # so the path) depends only on the costs, not on the order of the pushes.
+    w = ny + 2
+    pad = np.zeros((nx + 2, w))
+    pad[1:-1, 1:-1] = step_cost[wi, wj]
+    sc = pad.ravel().tolist()
+    pad[1:-1, 1:-1] = h
+    hl = pad.ravel().tolist()
+    blocked = np.full((nx + 2, w), 2, dtype=np.int8)
+    blocked[1:-1, 1:-1] = np.where(passable[wi, wj], 0, 2)
+    st = blocked.ravel().tolist()
+    s_idx = (start[0] - i0 + 1) * w + (start[1] - j0 + 1)
+    g_idx = (goal[0] - i0 + 1) * w + (goal[1] - j0 + 1)
+    n = (nx + 2) * w
     g_cost = [math.inf] * n
     g_cost[s_idx] = 0.0
     parent = [-1] * n
-    closed = bytearray(n)
     k_o = 1.0 * res * 0.5  # step * res * 0.5 of an orthogonal move (the edge model below)
     k_d = _SQRT2 * res * 0.5  # and of a diagonal one
-    last_i, last_j = nx - 1, ny - 1
     pop, push = heapq.heappop, heapq.heappush
     heap = [(hl[s_idx], 0.0, s_idx)]
     expansions = 0
     while heap:
         _, g, idx = pop(heap)
-        if closed[idx]:
+        if st[idx] & 1:
             continue
-        closed[idx] = 1
+        st[idx] += 1
         if idx == g_idx:
             break
         expansions += 1
         if expansions > max_expansions:
             raise PlanningError(f"path planning gave up after {expansions} expansions")
-        i, j = divmod(idx, ny)
-        up, down = idx - ny, idx + ny
-        ok_n = i > 0 and ok[up]
-        ok_s = i < last_i and ok[down]
-        ok_w = j > 0 and ok[idx - 1]
-        ok_e = j < last_j and ok[idx + 1]
-        cand = []
-        if ok_n:
-            cand.append((up, k_o))
-            if ok_w and ok[up - 1]:  # diagonals only past two free orthogonal cells
-                cand.append((up - 1, k_d))
-            if ok_e and ok[up + 1]:
-                cand.append((up + 1, k_d))
-        if ok_s:
-            cand.append((down, k_o))
-            if ok_w and ok[down - 1]:
-                cand.append((down - 1, k_d))
-            if ok_e and ok[down + 1]:
-                cand.append((down + 1, k_d))
-        if ok_w:
-            cand.append((idx - 1, k_o))
-        if ok_e:
-            cand.append((idx + 1, k_o))
         sci = sc[idx]
-        for nidx, k in cand:
-            if closed[nidx]:
-                continue
-            ng = g + k * (sci + sc[nidx])
-            if ng < g_cost[nidx]:
-                g_cost[nidx] = ng
-                parent[nidx] = idx
-                push(heap, (ng + hl[nidx], ng, nidx))
-    if not closed[g_idx]:
+        # Each neighbour written out (a loop over candidates costs more than the search):
+        # orthogonal moves to passable cells, diagonals only past two passable orthogonal
+        # cells; an open cell gets a cheaper cost and parent.
+        up, down = idx - w, idx + w
+        ok_w = st[idx - 1] < 2
+        ok_e = st[idx + 1] < 2
+        s = st[up]
+        if s < 2:
+            if s == 0:
+                ng = g + k_o * (sci + sc[up])
+                if ng < g_cost[up]:
+                    g_cost[up] = ng
+                    parent[up] = idx
+                    push(heap, (ng + hl[up], ng, up))
+            if ok_w:
+                m = up - 1
+                if st[m] == 0:
+                    ng = g + k_d * (sci + sc[m])
+                    if ng < g_cost[m]:
+                        g_cost[m] = ng
+                        parent[m] = idx
+                        push(heap, (ng + hl[m], ng, m))
+            if ok_e:
+                m = up + 1
+                if st[m] == 0:
+                    ng = g + k_d * (sci + sc[m])
+                    if ng < g_cost[m]:
+                        g_cost[m] = ng
+                        parent[m] = idx
+                        push(heap, (ng + hl[m], ng, m))
+        s = st[down]
+        if s < 2:
+            if s == 0:
+                ng = g + k_o * (sci + sc[down])
+                if ng < g_cost[down]:
+                    g_cost[down] = ng
+                    parent[down] = idx
+                    push(heap, (ng + hl[down], ng, down))
+            if ok_w:
+                m = down - 1
+                if st[m] == 0:
+                    ng = g + k_d * (sci + sc[m])
+                    if ng < g_cost[m]:
+                        g_cost[m] = ng
+                        parent[m] = idx
+                        push(heap, (ng + hl[m], ng, m))
+            if ok_e:
+                m = down + 1
+                if st[m] == 0:
+                    ng = g + k_d * (sci + sc[m])
+                    if ng < g_cost[m]:
+                        g_cost[m] = ng
+                        parent[m] = idx
+                        push(heap, (ng + hl[m], ng, m))
+        if ok_w:
+            m = idx - 1
+            if st[m] == 0:
+                ng = g + k_o * (sci + sc[m])
+                if ng < g_cost[m]:
+                    g_cost[m] = ng
+                    parent[m] = idx
+                    push(heap, (ng + hl[m], ng, m))
+        if ok_e:
+            m = idx + 1
+            if st[m] == 0:
+                ng = g + k_o * (sci + sc[m])
+                if ng < g_cost[m]:
+                    g_cost[m] = ng
+                    parent[m] = idx
+                    push(heap, (ng + hl[m], ng, m))
+    if not st[g_idx] & 1:
         return None, math.inf, expansions
     chain = []
     idx = g_idx
     while idx != -1:
-        a, b = divmod(idx, ny)
-        chain.append((a + i0, b + j0))
+        a, b = divmod(idx, w)
+        chain.append((a - 1 + i0, b - 1 + j0))
         idx = parent[idx]
     chain.reverse()
     return chain, g_cost[g_idx], expansions
