@@ -528,6 +528,92 @@ def test_astar_in_a_window_and_from_a_blocked_start_is_the_plain_search() -> Non
         assert got[0] == want_cells and got[1] == want[1] and got[2] == want[2], case
 
 
+def _simplify_reference(cm: CostMap, points, cost, lethal):
+    """``simplify_path`` as it was written: numpy on one candidate segment at a time."""
+
+    def samples(a, b):
+        n = max(1, int(math.ceil(float(np.linalg.norm(b - a)) / (0.25 * cm.resolution))))
+        s = np.arange(n + 1) * (1.0 / n)
+        r = cm.resolution
+        i = ((a[0] - cm.x_min) / r + ((b[0] - a[0]) / r) * s).astype(np.intp)
+        j = ((a[1] - cm.y_min) / r + ((b[1] - a[1]) / r) * s).astype(np.intp)
+        return np.clip(i, 0, cm.nx - 1), np.clip(j, 0, cm.ny - 1)
+
+    def seg_cost(a, b):
+        si, sj = samples(a, b)
+        c = cost[si, sj]
+        length = float(np.linalg.norm(b - a))
+        return float(0.5 * (c[:-1] + c[1:]).sum()) * length / (c.size - 1)
+
+    dense = np.array([np.asarray(p, dtype=float)[:2] for p in points])
+    if len(dense) <= 2:
+        return list(dense)
+    ci = np.clip(np.floor((dense[:, 0] - cm.x_min) / cm.resolution).astype(int), 0, cm.nx - 1)
+    cj = np.clip(np.floor((dense[:, 1] - cm.y_min) / cm.resolution).astype(int), 0, cm.ny - 1)
+    c = cost[ci, cj]
+    steps = np.linalg.norm(np.diff(dense, axis=0), axis=1) * 0.5 * (c[:-1] + c[1:])
+    cum_dense = np.concatenate([[0.0], np.cumsum(steps)])
+    d = np.diff(dense, axis=0)
+    keep = [0]
+    for k in range(1, len(dense) - 1):
+        cross = d[k - 1, 0] * d[k, 1] - d[k - 1, 1] * d[k, 0]
+        if abs(cross) > 1e-12 or float(d[k - 1] @ d[k]) <= 0.0:
+            keep.append(k)
+    keep.append(len(dense) - 1)
+    pts = [dense[k] for k in keep]
+    cells = [(int(ci[k]), int(cj[k])) for k in keep]
+    cum = cum_dense[keep]
+    out, i = [pts[0]], 0
+    while i < len(pts) - 1:
+        best = i + 1
+        for j in range(len(pts) - 1, i + 1, -1):
+            si, sj = samples(pts[i], pts[j])
+            bad = lethal[si, sj]
+            if np.any(bad):
+                ends = ((si == cells[i][0]) & (sj == cells[i][1])) | ((si == cells[j][0]) & (sj == cells[j][1]))
+                if np.any(bad & ~ends):
+                    continue
+            if seg_cost(pts[i], pts[j]) > (cum[j] - cum[i]) * (1 + 1e-6) + 0.25 * cm.resolution:
+                continue
+            best = j
+            break
+        out.append(pts[best])
+        i = best
+    return out
+
+
+def test_simplify_path_gives_the_waypoints_of_the_segment_by_segment_search() -> None:
+    """The shortcuts tried all at once from each kept point give the waypoints of the plain
+    segment-by-segment search, bit for bit: A* paths on random maps (walls, costly cells, a
+    zone) from and to random points of their cells, and random walks with turns back, repeated
+    points and points off the map; as a list of points or as one array."""
+    from youbotsim.motion.navigation import planner
+
+    rng = np.random.default_rng(5)
+    for case in range(60):
+        cm = CostMap((-1.5, 1.5), (-1.5, 1.5), resolution=0.05)
+        cm.add_zone(Zone("z", (0.3, -0.2), (0.4, 0.3), cost=30.0))
+        cost = cm.cost + (rng.random(cm.shape) < 0.1) * rng.integers(0, 60, cm.shape)
+        lethal = cm.lethal | (rng.random(cm.shape) < float(rng.choice([0.0, 0.05, 0.2])))
+        if case % 3:
+            free = np.argwhere(~lethal)
+            start, goal = (tuple(int(v) for v in free[rng.integers(len(free))]) for _ in range(2))
+            window = (slice(0, cm.nx), slice(0, cm.ny))
+            chain = planner._astar(cm, cost, ~lethal, start, goal, cm.center_of(goal), window,  # noqa: SLF001
+                                   10**6, 1.5)[0]
+            if chain is None:
+                continue
+            jitter = lambda c: cm.center_of(c) + rng.uniform(-0.025, 0.025, 2)  # noqa: E731
+            points = [jitter(chain[0])] + [cm.center_of(c) for c in chain[1:-1]] + [jitter(chain[-1])]
+        else:
+            steps = rng.choice([-0.05, 0.0, 0.05], size=(int(rng.integers(1, 60)), 2))
+            points = list(rng.uniform(-1.8, 1.8, 2) + np.concatenate([[[0.0, 0.0]], np.cumsum(steps, axis=0)]))
+        want = _simplify_reference(cm, points, cost, lethal)
+        for given in (points, np.array(points)):
+            got = planner.simplify_path(cm, given, cost, lethal)
+            assert [p.tolist() for p in got] == [p.tolist() for p in want], case
+
+
 def _slew_reference(v_new, v_old, dt, limits, factor=1.0):
     """``slew_limit`` as it was written on numpy arrays."""
     v = np.array(v_new, dtype=float)

@@ -116,29 +116,6 @@ def _disk_box(
     return slice(i0, i1), slice(j0, j1)
 
 
-def _segment_samples(cost_map: CostMap, a: FloatArray, b: FloatArray) -> tuple[
-        NDArray[np.intp], NDArray[np.intp]]:
-    """Cell indices (i, j) of points sampled every quarter cell along the segment a-b."""
-    n = max(1, int(math.ceil(float(np.linalg.norm(b - a)) / (0.25 * cost_map.resolution))))
-    s = np.arange(n + 1) * (1.0 / n)
-    r = cost_map.resolution
-    i = ((a[0] - cost_map.x_min) / r + ((b[0] - a[0]) / r) * s).astype(np.intp)
-    j = ((a[1] - cost_map.y_min) / r + ((b[1] - a[1]) / r) * s).astype(np.intp)
-    np.minimum(np.maximum(i, 0, out=i), cost_map.nx - 1, out=i)
-    np.minimum(np.maximum(j, 0, out=j), cost_map.ny - 1, out=j)
-    return i, j
-
-
-def _segment_cost(cost_map: CostMap, a: FloatArray, b: FloatArray, cost: FloatArray) -> float:
-    """Cost of the straight segment a-b: cell cost integrated over its length."""
-    si, sj = _segment_samples(cost_map, a, b)
-    c = cost[si, sj]
-    length = float(np.linalg.norm(b - a))
-    if c.size == 1:
-        return float(c[0]) * length
-    return float(0.5 * (c[:-1] + c[1:]).sum()) * length / (c.size - 1)
-
-
 def simplify_path(
     cost_map: CostMap,
     points: Sequence[Sequence[float]],
@@ -152,7 +129,10 @@ def simplify_path(
     of path it replaces (so a path that kept out of a zone is not shortcut through it, and one
     whose goal is in a zone still enters it late).
     """
-    dense = np.array([np.asarray(p, dtype=float)[:2] for p in points])
+    if isinstance(points, np.ndarray) and points.ndim == 2:
+        dense = points[:, :2].astype(float)
+    else:
+        dense = np.array([np.asarray(p, dtype=float)[:2] for p in points])
     if len(dense) <= 2:
         return list(dense)
     # Path cost so far at every dense point (the A* edge model: length x mean cell cost).
@@ -163,38 +143,83 @@ def simplify_path(
     c = cost[ci, cj]
     steps = np.linalg.norm(np.diff(dense, axis=0), axis=1) * 0.5 * (c[:-1] + c[1:])
     cum_dense = np.concatenate([[0.0], np.cumsum(steps)])
-    # Only direction changes can be waypoints.
+    # Only direction changes can be waypoints: a turn, or else a step that does not go on
+    # forwards (the dot product as ``@`` gives it, for the few collinear steps only).
     d = np.diff(dense, axis=0)
+    turn = np.abs(d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]) > 1e-12
     keep = [0]
     for k in range(1, len(dense) - 1):
-        cross = d[k - 1, 0] * d[k, 1] - d[k - 1, 1] * d[k, 0]
-        if abs(cross) > 1e-12 or float(d[k - 1] @ d[k]) <= 0.0:
+        if turn[k - 1] or float(d[k - 1] @ d[k]) <= 0.0:
             keep.append(k)
     keep.append(len(dense) - 1)
-    pts = [dense[k] for k in keep]
-    cells = [(int(ci[k]), int(cj[k])) for k in keep]
+    pts = dense[keep]
+    cells = (ci[keep], cj[keep])
     cum = cum_dense[keep]
     slack = 0.25 * cost_map.resolution
     out = [pts[0]]
     i = 0
     while i < len(pts) - 1:
-        best = i + 1
-        for j in range(len(pts) - 1, i + 1, -1):
-            si, sj = _segment_samples(cost_map, pts[i], pts[j])
-            bad = lethal[si, sj]
-            if np.any(bad):
-                ends = ((si == cells[i][0]) & (sj == cells[i][1])) | (
-                    (si == cells[j][0]) & (sj == cells[j][1]))
-                if np.any(bad & ~ends):
-                    continue
-            if _segment_cost(cost_map, pts[i], pts[j], cost) > \
-                    (cum[j] - cum[i]) * (1 + 1e-6) + slack:
-                continue
-            best = j
-            break
+        best = _farthest_shortcut(cost_map, pts, cells, cum, i, cost, lethal, slack)
         out.append(pts[best])
         i = best
     return out
+
+
+def _farthest_shortcut(
+    cost_map: CostMap,
+    pts: FloatArray,
+    cells: tuple[NDArray[np.intp], NDArray[np.intp]],
+    cum: FloatArray,
+    i: int,
+    cost: FloatArray,
+    lethal: NDArray[np.bool_],
+    slack: float,
+) -> int:
+    """The farthest point ``j > i + 1`` of ``pts`` that :func:`simplify_path` may jump to
+    from point ``i``, else ``i + 1``.
+
+    The segments to all candidates are sampled at once, every quarter cell (a segment of
+    length ``L`` at ``s = k / n``, ``k = 0..n``, ``n = ceil(L / (r / 4))``, its length by
+    ``np.linalg.norm``), each sample with the operations the one-segment-at-a-time search
+    did, so the same cells. The lethal test runs on all of them in one go; the cost test
+    (cell cost integrated over the length: the trapezoid sum of the samples) from the
+    farthest segment that passes it down to the first that is cheap enough.
+    """
+    first = i + 2
+    if first >= len(pts):
+        return i + 1
+    r = cost_map.resolution
+    a = pts[i]
+    diff = pts[first:] - a
+    lengths = [float(np.linalg.norm(v)) for v in diff]
+    q = 0.25 * r
+    ns = [max(1, int(math.ceil(length / q))) for length in lengths]
+    counts = np.array(ns) + 1  # samples per segment
+    seg = np.repeat(np.arange(len(ns)), counts)
+    ends = np.cumsum(counts)
+    starts = ends - counts
+    s = (np.arange(int(ends[-1])) - starts[seg]) * np.array([1.0 / n for n in ns])[seg]
+    si = ((a[0] - cost_map.x_min) / r + (diff[:, 0] / r)[seg] * s).astype(np.intp)
+    sj = ((a[1] - cost_map.y_min) / r + (diff[:, 1] / r)[seg] * s).astype(np.intp)
+    np.minimum(np.maximum(si, 0, out=si), cost_map.nx - 1, out=si)
+    np.minimum(np.maximum(sj, 0, out=sj), cost_map.ny - 1, out=sj)
+    bad = lethal[si, sj]
+    if bad.any():
+        ci, cj = cells
+        at_ends = ((si == ci[i]) & (sj == cj[i])) | ((si == ci[first:][seg]) & (sj == cj[first:][seg]))
+        blocked = np.logical_or.reduceat(bad & ~at_ends, starts).tolist()
+    else:
+        blocked = [False] * len(ns)
+    c_all = cost[si, sj]
+    for k in range(len(ns) - 1, -1, -1):
+        if blocked[k]:
+            continue
+        c = c_all[starts[k]:ends[k]]
+        seg_cost = float(0.5 * (c[:-1] + c[1:]).sum()) * lengths[k] / (c.size - 1)
+        if seg_cost > (cum[first + k] - cum[i]) * (1 + 1e-6) + slack:
+            continue
+        return first + k
+    return i + 1
 
 
 def _heuristic(
@@ -435,9 +460,13 @@ def plan_path(
             f"({goal_xy[0]:.3f}, {goal_xy[1]:.3f}) m"
         )
     chain = found
-    pts = [np.asarray(start_xy, dtype=float)[:2]]
-    pts += [cost_map.center_of(c) for c in chain[1:-1]]
-    pts.append(np.asarray(goal_xy, dtype=float)[:2])
+    # the exact start and goal, and the centres of the cells between
+    pts = np.empty((max(len(chain), 2), 2))
+    pts[0] = np.asarray(start_xy, dtype=float)[:2]
+    inner = np.array(chain[1:-1], dtype=np.intp).reshape(-1, 2)
+    pts[1:-1, 0] = cost_map.cx[inner[:, 0], inner[:, 1]]
+    pts[1:-1, 1] = cost_map.cy[inner[:, 0], inner[:, 1]]
+    pts[-1] = np.asarray(goal_xy, dtype=float)[:2]
     lethal_for_los = lethal if not lethal[start] else np.zeros_like(lethal)
     simple = simplify_path(cost_map, pts, step_cost, lethal_for_los)
     return Path(
