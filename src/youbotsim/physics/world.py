@@ -45,6 +45,8 @@ _FATAL_WARNINGS = (
 )
 
 
+_sum = mujoco.mju_sum  #: the sum of a contiguous float vector
+
 #: applied generalized force [N] that holds a robot's tree awake (see ``World._hold_commanded_awake``)
 _NUDGE = 1e-300
 
@@ -488,10 +490,10 @@ class World:
             if w[kind] > n0:
                 raise PhysicsError(f"MuJoCo warning {mujoco.mjtWarning(kind).name}", self.t)
         # One sum each is NaN/Inf exactly when an entry is (entries stay below mjMAXVAL = 1e10,
-        # or MuJoCo warns): cheaper than an elementwise isfinite on every control period
-        # (``np.add.reduce`` is what ``ndarray.sum`` runs, without its Python wrapper).
-        add = np.add.reduce
-        if not math.isfinite(float(add(self._qpos)) + float(add(self._qvel))):
+        # or MuJoCo warns, so no sum of finite entries overflows, in whatever order it adds):
+        # cheaper than an elementwise isfinite on every control period (``mju_sum`` costs
+        # half of ``np.add.reduce``, a numpy reduction's set-up).
+        if not math.isfinite(_sum(self._qpos) + _sum(self._qvel)):
             raise PhysicsError("non-finite state", self.t)
 
     # -- ground truth: for the world, the metrics and the tests only ------------------------
