@@ -255,8 +255,8 @@ class World:
         self._fixes_t = math.nan
         #: per robot: the other robots' newest fixes (read-only; rebuilt when a fix arrives)
         self._others_of: dict[str, Mapping[str, Fix]] = {}
-        self._robot_of_geom = self._geom_owners()
-        self._is_robot_geom = self._robot_of_geom >= 0
+        #: per geom: index of its robot, or -1 (Python ints, for record_collisions)
+        self._owner_of_geom: list[int] = self._geom_owners().tolist()
         self._floor_geom = _id(self.model, mujoco.mjtObj.mjOBJ_GEOM, C.FLOOR_GEOM)
         #: robot-robot contacts seen at control steps, one entry per contact episode (when it
         #: began): (time [s], robot a, robot b); ground truth
@@ -540,17 +540,17 @@ class World:
         :attr:`robot_collisions` (:meth:`tick` does it after every period)."""
         d = self.data
         now: set[tuple[str, str]] = set()
-        n = d.ncon
-        if n:
-            geom = d.contact.geom[:n]
-            is_robot = self._is_robot_geom[geom]  # (n, 2)
-            if (is_robot[:, 0] & is_robot[:, 1]).any():  # else no contact is robot-robot
-                own = self._robot_of_geom[geom]  # owning robot or -1
-                g1, g2 = own[:, 0], own[:, 1]
-                hit = (g1 >= 0) & (g2 >= 0) & (g1 != g2)
-                for a, b in zip(g1[hit], g2[hit]):
-                    na, nb = sorted((self._robots[a].name, self._robots[b].name))
-                    now.add((na, nb))
+        if d.ncon:
+            # a loop over the contacts' geom pairs as Python ints: cheaper than numpy's
+            # indexing and reductions for the tens of contacts a period has
+            owner = self._owner_of_geom
+            for g1, g2 in d.contact.geom.tolist():  # (ncon, 2)
+                a = owner[g1]
+                if a >= 0:
+                    b = owner[g2]
+                    if b >= 0 and a != b:
+                        na, nb = sorted((self._robots[a].name, self._robots[b].name))
+                        now.add((na, nb))
         if not now and not self._touching:
             return
         if self._sleepers:  # two robots asleep against each other still touch (no contacts listed)
