@@ -48,6 +48,9 @@ def test_observation_holds_own_and_other_fixes_only_after_the_latency() -> None:
     truth = w.truth_base_pose("youbot0")
     assert np.allclose(o.fix.base_planar[:2], truth[:2], atol=0.01)  # mm noise, not exact
     assert o.q_arm.shape == (5,) and 0.0 <= o.finger_opening <= 0.0231
+    q, qd = o.q_arm.copy(), o.qd_arm.copy()
+    w.step({"youbot0": RobotCommand(arm_q=(0.5,) * 5)})
+    assert np.array_equal(o.q_arm, q) and np.array_equal(o.qd_arm, qd)  # copies, not views
 
 
 def test_tick_delivers_messages_to_the_named_robot_after_the_latency() -> None:

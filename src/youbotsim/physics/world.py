@@ -244,12 +244,12 @@ class World:
             for name in self.robot_names:
                 self.network.register(name)
         self._inbox: dict[str, list[Envelope]] = {name: [] for name in self.robot_names}
-        self._arm_index = {
-            r.name: (_as_slice(r.arm_qpos.tolist()), _as_slice(r.arm_dof.tolist())) for r in self._robots
-        }
-        #: per robot: (arm qpos index, arm dof index, finger qpos a, finger qpos b) for observe
+        #: per robot: (arm qpos index, arm dof index, finger qpos a, finger qpos b) for observe;
+        #: index arrays, as indexing with one copies in one step (cheaper than a slice's copy)
         self._obs_index = {
-            r.name: (*self._arm_index[r.name], int(r.finger_qpos[0]), int(r.finger_qpos[1])) for r in self._robots
+            r.name: (np.array(r.arm_qpos, dtype=np.intp), np.array(r.arm_dof, dtype=np.intp),
+                     int(r.finger_qpos[0]), int(r.finger_qpos[1]))
+            for r in self._robots
         }
         self._fixes: dict[str, Fix] = {}
         self._fixes_t = math.nan
@@ -335,8 +335,8 @@ class World:
             self._others_of[robot] = others
         q_idx, qd_idx, fa, fb = self._obs_index[robot]
         qpos = self._qpos
-        # copies: the observation must not change with the state
-        return RobotObservation(robot, t, qpos[q_idx].copy(), self._qvel[qd_idx].copy(),
+        # copies (indexing with an array copies): the observation must not change with the state
+        return RobotObservation(robot, t, qpos[q_idx], self._qvel[qd_idx],
                                 float(qpos[fa] + qpos[fb]), fixes.get(robot), others)
 
     def apply(self, robot: str, cmd: RobotCommand) -> None:
