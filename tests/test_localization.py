@@ -15,6 +15,8 @@ from youbotsim.physics.localization import (
     LocalizationConfig,
     MarkerTruth,
     extrapolate_planar,
+    quat_from_rotvec,
+    quat_multiply,
     rotation_angle_between,
 )
 
@@ -192,3 +194,73 @@ def test_next_arrival_is_the_earliest_pending_fix() -> None:
         seen = now
         t = round(t + DT, 9)
     assert seen  # fixes did arrive
+
+
+def _reference_fixes(cfg: LocalizationConfig, rng: np.random.Generator, t: float,
+                     truth: dict[str, MarkerTruth]) -> list[Fix]:
+    """One capture as the documented numpy forms compute it (the order of the draws: per
+    robot 12 normals, then the jitter's exponential, then the dropout's uniform)."""
+    def noisy(pose: Pose, z: np.ndarray) -> Pose:
+        position = np.asarray(pose.position) + z[0:3] * cfg.position_noise_m
+        q = quat_multiply(quat_from_rotvec(z[3:6] * cfg.orientation_noise_rad), pose.quaternion)
+        q = q / np.linalg.norm(q)
+        if q[0] < 0.0:
+            q = -q
+        return Pose(tuple(position.tolist()), tuple(q.tolist()))
+
+    out = []
+    for name, m in truth.items():
+        z = rng.normal(0.0, 1.0, 12)
+        base, arm = noisy(m.base, z[0:6]), noisy(m.arm, z[6:12])
+        delay = cfg.latency_s
+        if cfg.latency_jitter_s > 0.0:
+            delay += float(rng.exponential(cfg.latency_jitter_s))
+        if not (cfg.dropout_probability > 0.0 and rng.random() < cfg.dropout_probability):
+            out.append(Fix(name, t, t + delay, base, arm))
+    return out
+
+
+def _bits(fix: Fix) -> tuple:
+    """A fix with every float as its hex text: equal exactly when equal bit for bit."""
+    def h(v: tuple[float, ...]) -> tuple[str, ...]:
+        return tuple(float(x).hex() for x in v)
+    return (fix.robot, h((fix.stamp, fix.arrival)), h(fix.base.position), h(fix.base.quaternion),
+            h(fix.arm.position), h(fix.arm.quaternion))
+
+
+def test_captures_are_the_documented_numpy_forms_bit_for_bit() -> None:
+    """``sample`` (and the world's ``sample_markers``) compute the noise on floats: on random
+    configurations and poses they give the fixes of the numpy forms, bit for bit, from the
+    same stream (and leave the stream where the forms leave it)."""
+    gen = np.random.default_rng(123)
+    for case in range(40):
+        cfg = LocalizationConfig(
+            latency_s=float(gen.choice([0.0, 0.05])),
+            latency_jitter_s=float(gen.choice([0.0, 0.01, 0.3])),
+            position_noise_m=float(gen.choice([0.0, 0.001, 0.05])),
+            orientation_noise_rad=float(gen.choice([0.0, 1e-14, 0.001, 0.5])),
+            dropout_probability=float(gen.choice([0.0, 0.3])),
+        )
+        names = [f"r{k}" for k in range(int(gen.integers(1, 5)))]
+        loc = Localization(names, cfg, np.random.default_rng(case))
+        fast = Localization(names, cfg, np.random.default_rng(case))
+        ref = np.random.default_rng(case)
+        for n in range(5):
+            t = 0.1 * n
+            truth = {}
+            for name in names:
+                q = gen.normal(size=(2, 4))
+                q /= np.linalg.norm(q, axis=1, keepdims=True)
+                p = gen.uniform(-3.0, 3.0, size=(2, 3))
+                truth[name] = MarkerTruth(Pose(tuple(p[0].tolist()), tuple(q[0].tolist())),
+                                          Pose(tuple(p[1].tolist()), tuple(q[1].tolist())))
+            assert loc.sample(t, truth)
+            assert fast.sample_markers(t, [(m.base.position, m.base.quaternion, m.arm.position,
+                                            m.arm.quaternion) for m in truth.values()])
+            want = [_bits(f) for f in _reference_fixes(cfg, ref, t, truth)]
+            for lo in (loc, fast):
+                got = [_bits(f) for name in names for f in lo._channels[name].pending]  # noqa: SLF001
+                assert got == want, cfg
+                for c in lo._channels.values():  # noqa: SLF001
+                    c.pending.clear()
+        assert loc._rng.random() == fast._rng.random() == ref.random()  # noqa: SLF001

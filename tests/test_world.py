@@ -122,13 +122,13 @@ def test_captures_fall_on_the_substeps_a_per_substep_check_takes() -> None:
     cfg = WorldConfig(localization=LocalizationConfig(rate_hz=7.0))
     w = World(_scene(), cfg, seed=0)
     taken: list[float] = []
-    sample = w.localization.sample
+    sample = w.localization.sample_markers
 
-    def spy(t, truth):  # type: ignore[no-untyped-def]
+    def spy(t, markers):  # type: ignore[no-untyped-def]
         taken.append(float(t))
-        return sample(t, truth)
+        return sample(t, markers)
 
-    w.localization.sample = spy  # type: ignore[method-assign]
+    w.localization.sample_markers = spy  # type: ignore[method-assign]
     for _ in range(60):
         w.step()
     # reference: MuJoCo's clock (time += timestep), the due test after every substep
@@ -141,6 +141,40 @@ def test_captures_fall_on_the_substeps_a_per_substep_check_takes() -> None:
             k += 1
     assert taken == expected and len(expected) == 8
     assert w.t == t
+
+
+def test_captures_hand_over_the_marker_poses_that_sample_takes() -> None:
+    """The world hands the localization its marker poses as plain numbers
+    (``sample_markers``): the fixes are the ones ``sample`` makes from the sites' poses as
+    :class:`MarkerTruth`, bit for bit, while the robots drive and turn."""
+    import copy
+
+    from youbotsim.physics.localization import MarkerTruth
+    from youbotsim.physics.world import _site_pose
+
+    w = World(_scene(), WorldConfig(localization=LocalizationConfig(rate_hz=25.0)), seed=3)
+    ref = copy.deepcopy(w.localization)  # the same state and stream, fed the old way
+    sample = w.localization.sample_markers
+    captures = []
+
+    def spy(t, markers):  # type: ignore[no-untyped-def]
+        truth = {
+            name: MarkerTruth(_site_pose(w.data, w.robot_index(name).base_marker_site),
+                              _site_pose(w.data, w.robot_index(name).arm_marker_site))
+            for name in w.robot_names
+        }
+        assert ref.sample(t, truth) == sample(t, markers)
+        captures.append(t)
+
+    w.localization.sample_markers = spy  # type: ignore[method-assign]
+    for k in range(40):
+        w.step({"youbot0": RobotCommand(base_velocity=(0.2, 0.0, 0.8)),
+                "youbot1": RobotCommand(base_velocity=(0.0, -0.1, -1.5), arm_q=(0.3 * k / 40,) * 5)})
+        for name in w.robot_names:
+            got = list(w.localization._channels[name].pending)  # noqa: SLF001
+            assert got == list(ref._channels[name].pending)  # noqa: SLF001
+            assert [repr(f) for f in got] == [repr(f) for f in ref._channels[name].pending]  # noqa: SLF001
+    assert len(captures) == 20
 
 
 def test_robot_contacts_are_recorded_once_per_episode() -> None:

@@ -273,68 +273,102 @@ class Localization:
         """
         if not self.due(t):
             return False
+        self._advance(t)
+        for name in self._robots:
+            truth = true_poses.get(name)
+            if truth is None:
+                raise ConfigError("Localization.sample", name, "no true pose given for robot")
+            b, a = truth.base, truth.arm
+            self._capture(name, float(t), b.position, b.quaternion, a.position, a.quaternion)
+        return True
+
+    def sample_markers(self, t: float, markers: Sequence[Sequence[Sequence[float]]]) -> bool:
+        """:meth:`sample` with the true marker poses as plain numbers, without building a
+        :class:`MarkerTruth` per robot (the world's way; the same draws, the same fixes).
+
+        Args:
+            t: current simulated time [s].
+            markers: per tracked robot, in the order given at construction: base position
+                (x, y, z) [m], base quaternion (w, x, y, z), arm position, arm quaternion.
+
+        Returns:
+            Whether a frame was captured (see :meth:`sample`).
+        """
+        if not self.due(t):
+            return False
+        self._advance(t)
+        t = float(t)
+        capture = self._capture
+        for name, (bp, bq, ap, aq) in zip(self._robots, markers, strict=True):
+            capture(name, t, bp, bq, ap, aq)
+        return True
+
+    def _advance(self, t: float) -> None:
+        """Book a capture at ``t`` [s]: the next one is due one period after ``t``'s instant."""
         period = self.config.period_s
         # Skip instants that passed without a call, so a capture is never more than one call late.
         self._k_next = max(self._k_next, int(math.floor((t - self._t_first) / period + 1e-9)))
         self._k_next += 1
         self.n_captures += 1
+
+    def _capture(self, name: str, t: float, base_p: Sequence[float], base_q: Sequence[float],
+                 arm_p: Sequence[float], arm_q: Sequence[float]) -> None:
+        """Draw one robot's capture at ``t`` [s] from its true marker poses and queue its fix."""
         cfg = self.config
-        for name in self._robots:
-            truth = true_poses.get(name)
-            if truth is None:
-                raise ConfigError("Localization.sample", name, "no true pose given for robot")
-            # one call for the robot's 12 normal draws: the same stream, in the same order, as
-            # four calls of 3 (base position, base rotation, arm position, arm rotation)
-            z = self._rng.normal(0.0, 1.0, 12)
-            base = self._noisy(truth.base, z[0:6])
-            arm = self._noisy(truth.arm, z[6:12])
-            delay = cfg.latency_s
-            if cfg.latency_jitter_s > 0.0:
-                delay += float(self._rng.exponential(cfg.latency_jitter_s))
-            lost = cfg.dropout_probability > 0.0 and self._rng.random() < cfg.dropout_probability
-            if not lost:
-                fix = Fix(name, float(t), float(t) + delay, base, arm)
-                self._channels[name].pending.append(fix)
-                if fix.arrival < self._next_arrival:
-                    self._next_arrival = fix.arrival
-        return True
+        rng = self._rng
+        # one call for the robot's 12 normal draws: the same stream, in the same order, as
+        # four calls of 3 (base position, base rotation, arm position, arm rotation)
+        z = rng.normal(0.0, 1.0, 12)
+        r = z * cfg.orientation_noise_rad  # the rotation vectors are r[3:6] and r[9:12]
+        zl = z.tolist()
+        rl = r.tolist()
+        base = self._noisy(base_p, base_q, zl, r, rl, 0)
+        arm = self._noisy(arm_p, arm_q, zl, r, rl, 6)
+        delay = cfg.latency_s
+        if cfg.latency_jitter_s > 0.0:
+            delay += float(rng.exponential(cfg.latency_jitter_s))
+        lost = cfg.dropout_probability > 0.0 and rng.random() < cfg.dropout_probability
+        if not lost:
+            fix = Fix(name, t, t + delay, base, arm)
+            self._channels[name].pending.append(fix)
+            if fix.arrival < self._next_arrival:
+                self._next_arrival = fix.arrival
 
     def next_arrival(self) -> float:
         """Simulated time [s] at which the earliest pending fix is delivered (inf: none
         pending): before it, :meth:`latest` and :meth:`latest_all` return what they last did."""
         return self._next_arrival
 
-    def _noisy(self, pose: Pose, z: FloatArray) -> Pose:
-        """``pose`` with noise from six standard normal draws ``z`` (position, then rotation
-        vector)."""
-        cfg = self.config
-        # the arithmetic of ``p + z[0:3] * noise`` and of quat_from_rotvec and
-        # _quat_multiply_floats, on floats (the same operations in the same order, so the
-        # same bits); the norms stay numpy dots, as they were
-        pn = cfg.position_noise_m
-        zx, zy, zz = z[0:3].tolist()
-        px, py, pz = pose.position
-        position = (px + zx * pn, py + zy * pn, pz + zz * pn)
-        dr = z[3:6] * cfg.orientation_noise_rad
+    def _noisy(self, position: Sequence[float], quaternion: Sequence[float], zl: list[float],
+               r: FloatArray, rl: list[float], k: int) -> Pose:
+        """The pose (``position``, ``quaternion``) with noise from the six standard normal
+        draws ``zl[k:k + 6]`` (position, then rotation vector); ``r`` (and its floats ``rl``):
+        the draws times the orientation noise."""
+        # the arithmetic of ``p + z[k:k + 3] * noise``, of quat_from_rotvec(r[k + 3:k + 6])
+        # and of quat_multiply with it, then of ``qn / np.linalg.norm(qn)``, on floats: the
+        # same IEEE operations in the same order, so the same bits; the two norms stay numpy
+        # dots (OpenBLAS), so no summation order can differ
+        pn = self.config.position_noise_m
+        px, py, pz = position
+        noisy_position = (px + zl[k] * pn, py + zl[k + 1] * pn, pz + zl[k + 2] * pn)
+        dr = r[k + 3:k + 6]
         angle = math.sqrt(dr.dot(dr))
         if angle < 1e-12:
-            q1 = quat_from_rotvec(dr).tolist()
+            w1, x1, y1, z1 = quat_from_rotvec(dr).tolist()
         else:
             s = math.sin(0.5 * angle) / angle
-            rx, ry, rz = dr.tolist()
-            q1 = [math.cos(0.5 * angle), s * rx, s * ry, s * rz]
-        w1, x1, y1, z1 = q1
-        w2, x2, y2, z2 = pose.quaternion
-        qn = np.array([
-            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-        ])
-        qn /= math.sqrt(qn.dot(qn))  # np.linalg.norm(qn): the same sqrt of the same dot
-        if qn[0] < 0.0:
-            qn = -qn
-        return Pose(position, tuple(qn.tolist()))  # type: ignore[arg-type]
+            w1, x1, y1, z1 = math.cos(0.5 * angle), s * rl[k + 3], s * rl[k + 4], s * rl[k + 5]
+        w2, x2, y2, z2 = quaternion
+        w = w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2
+        x = w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2
+        y = w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2
+        z = w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2
+        qn = np.array((w, x, y, z))
+        norm = math.sqrt(qn.dot(qn))
+        w, x, y, z = w / norm, x / norm, y / norm, z / norm
+        if w < 0.0:
+            w, x, y, z = -w, -x, -y, -z
+        return Pose(noisy_position, (w, x, y, z))
 
     def latest(self, robot: str, t: float) -> Fix | None:
         """The newest fix of ``robot`` delivered by simulated time ``t`` [s], or ``None``.

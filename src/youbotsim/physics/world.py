@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from youbotsim import constants as C
 from youbotsim.blueprint import Pose
 from youbotsim.errors import ConfigError, PhysicsError
-from youbotsim.physics.localization import Fix, Localization, LocalizationConfig, MarkerTruth
+from youbotsim.physics.localization import Fix, Localization, LocalizationConfig
 from youbotsim.physics.network import BernoulliLoss, ConstantLatency, Envelope, Network, NoLoss, UniformLatency
 from youbotsim.physics.robot import GRIPPER_SATURATION_ERROR, RobotIndex
 from youbotsim.physics.scene import TeamScene
@@ -181,19 +181,13 @@ def _as_slice(addresses: Sequence[int]) -> slice | NDArray[np.intp]:
 
 
 def _site_pose(data: mujoco.MjData, site: int) -> Pose:
-    return _site_pose_of(data.site_xpos, data.site_xmat, site)
-
-
-def _site_pose_of(site_xpos: FloatArray, site_xmat: FloatArray, site: int,
-                  q: FloatArray | None = None) -> Pose:
-    """The world pose of a site (quaternion with w >= 0); ``q``: a scratch array of 4."""
-    if q is None:
-        q = np.empty(4)
-    mujoco.mju_mat2Quat(q, site_xmat[site])
+    """The world pose of a site (quaternion with w >= 0)."""
+    q = np.empty(4)
+    mujoco.mju_mat2Quat(q, data.site_xmat[site])
     w, x, y, z = q.tolist()
     if w < 0.0:
         w, x, y, z = -w, -x, -y, -z
-    return Pose(tuple(site_xpos[site].tolist()), (w, x, y, z))  # type: ignore[arg-type]
+    return Pose(tuple(data.site_xpos[site].tolist()), (w, x, y, z))  # type: ignore[arg-type]
 
 
 class World:
@@ -285,13 +279,17 @@ class World:
         self._ctrl: FloatArray = self.data.ctrl
         self._warning_number = self.data.warning.number
         self._fatal_counts = tuple((int(k), int(self._warnings0[k])) for k in _FATAL_WARNINGS)
-        self._quat = np.empty(4)  # scratch for the marker quaternions
+        #: per robot in order, its base and arm marker sites (as ints and as an index array),
+        #: and a scratch for their quaternions
+        self._marker_site_ids = [int(s) for r in self._robots for s in (r.base_marker_site, r.arm_marker_site)]
+        self._marker_sites = np.array(self._marker_site_ids, dtype=np.intp)
+        self._marker_quat = np.empty((len(self._marker_site_ids), 4))
         self._sleepers = self._robot_sleepers()
         self._robot_tree = {
             r.name: int(self.model.body_treeid[_id(self.model, mujoco.mjtObj.mjOBJ_BODY, r.prefix + C.ROBOT_ROOT_BODY)])
             for r in self._robots
         }
-        self.localization.sample(self.data.time, self._truth_markers())
+        self._capture()
 
     # -- time ------------------------------------------------------------------------------
     @property
@@ -390,7 +388,7 @@ class World:
             step(m, d, k)
             left -= k
             if d.time >= t_due:
-                loc.sample(d.time, self._truth_markers())
+                self._capture()
                 t_due = loc.next_capture_time() - 1e-9
         self.check_physics()
 
@@ -497,13 +495,20 @@ class World:
             raise PhysicsError("non-finite state", self.t)
 
     # -- ground truth: for the world, the metrics and the tests only ------------------------
-    def _truth_markers(self) -> dict[str, MarkerTruth]:
-        xpos, xmat, q = self.data.site_xpos, self.data.site_xmat, self._quat
-        return {
-            r.name: MarkerTruth(base=_site_pose_of(xpos, xmat, r.base_marker_site, q),
-                                arm=_site_pose_of(xpos, xmat, r.arm_marker_site, q))
-            for r in self._robots
-        }
+    def _capture(self) -> None:
+        """Hand the true marker poses to the localization (a capture is due now)."""
+        d = self.data
+        sites = self._marker_site_ids
+        xmat, quat, mat2quat = d.site_xmat, self._marker_quat, mujoco.mju_mat2Quat
+        for i, site in enumerate(sites):
+            mat2quat(quat[i], xmat[site])
+        xyz = d.site_xpos[self._marker_sites].tolist()
+        wxyz = quat.tolist()
+        for q in wxyz:  # the quaternion with w >= 0, as _site_pose gives it
+            if q[0] < 0.0:
+                q[0], q[1], q[2], q[3] = -q[0], -q[1], -q[2], -q[3]
+        self.localization.sample_markers(
+            d.time, [(xyz[i], wxyz[i], xyz[i + 1], wxyz[i + 1]) for i in range(0, len(sites), 2)])
 
     def truth_base_pose(self, robot: str) -> FloatArray:
         """True planar base pose (x [m], y [m], yaw [rad]) of ``robot``."""
