@@ -48,6 +48,9 @@ def test_observation_holds_own_and_other_fixes_only_after_the_latency() -> None:
     truth = w.truth_base_pose("youbot0")
     assert np.allclose(o.fix.base_planar[:2], truth[:2], atol=0.01)  # mm noise, not exact
     assert o.q_arm.shape == (5,) and 0.0 <= o.finger_opening <= 0.0231
+    q, qd = o.q_arm.copy(), o.qd_arm.copy()
+    w.step({"youbot0": RobotCommand(arm_q=(0.5,) * 5)})
+    assert np.array_equal(o.q_arm, q) and np.array_equal(o.qd_arm, qd)  # copies, not views
 
 
 def test_tick_delivers_messages_to_the_named_robot_after_the_latency() -> None:
@@ -119,13 +122,13 @@ def test_captures_fall_on_the_substeps_a_per_substep_check_takes() -> None:
     cfg = WorldConfig(localization=LocalizationConfig(rate_hz=7.0))
     w = World(_scene(), cfg, seed=0)
     taken: list[float] = []
-    sample = w.localization.sample
+    sample = w.localization.sample_markers
 
-    def spy(t, truth):  # type: ignore[no-untyped-def]
+    def spy(t, markers):  # type: ignore[no-untyped-def]
         taken.append(float(t))
-        return sample(t, truth)
+        return sample(t, markers)
 
-    w.localization.sample = spy  # type: ignore[method-assign]
+    w.localization.sample_markers = spy  # type: ignore[method-assign]
     for _ in range(60):
         w.step()
     # reference: MuJoCo's clock (time += timestep), the due test after every substep
@@ -138,6 +141,40 @@ def test_captures_fall_on_the_substeps_a_per_substep_check_takes() -> None:
             k += 1
     assert taken == expected and len(expected) == 8
     assert w.t == t
+
+
+def test_captures_hand_over_the_marker_poses_that_sample_takes() -> None:
+    """The world hands the localization its marker poses as plain numbers
+    (``sample_markers``): the fixes are the ones ``sample`` makes from the sites' poses as
+    :class:`MarkerTruth`, bit for bit, while the robots drive and turn."""
+    import copy
+
+    from youbotsim.physics.localization import MarkerTruth
+    from youbotsim.physics.world import _site_pose
+
+    w = World(_scene(), WorldConfig(localization=LocalizationConfig(rate_hz=25.0)), seed=3)
+    ref = copy.deepcopy(w.localization)  # the same state and stream, fed the old way
+    sample = w.localization.sample_markers
+    captures = []
+
+    def spy(t, markers):  # type: ignore[no-untyped-def]
+        truth = {
+            name: MarkerTruth(_site_pose(w.data, w.robot_index(name).base_marker_site),
+                              _site_pose(w.data, w.robot_index(name).arm_marker_site))
+            for name in w.robot_names
+        }
+        assert ref.sample(t, truth) == sample(t, markers)
+        captures.append(t)
+
+    w.localization.sample_markers = spy  # type: ignore[method-assign]
+    for k in range(40):
+        w.step({"youbot0": RobotCommand(base_velocity=(0.2, 0.0, 0.8)),
+                "youbot1": RobotCommand(base_velocity=(0.0, -0.1, -1.5), arm_q=(0.3 * k / 40,) * 5)})
+        for name in w.robot_names:
+            got = list(w.localization._channels[name].pending)  # noqa: SLF001
+            assert got == list(ref._channels[name].pending)  # noqa: SLF001
+            assert [repr(f) for f in got] == [repr(f) for f in ref._channels[name].pending]  # noqa: SLF001
+    assert len(captures) == 20
 
 
 def test_robot_contacts_are_recorded_once_per_episode() -> None:

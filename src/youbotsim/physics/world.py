@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from youbotsim import constants as C
 from youbotsim.blueprint import Pose
 from youbotsim.errors import ConfigError, PhysicsError
-from youbotsim.physics.localization import Fix, Localization, LocalizationConfig, MarkerTruth
+from youbotsim.physics.localization import Fix, Localization, LocalizationConfig
 from youbotsim.physics.network import BernoulliLoss, ConstantLatency, Envelope, Network, NoLoss, UniformLatency
 from youbotsim.physics.robot import GRIPPER_SATURATION_ERROR, RobotIndex
 from youbotsim.physics.scene import TeamScene
@@ -44,6 +44,8 @@ _FATAL_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADCTRL,
 )
 
+
+_sum = mujoco.mju_sum  #: the sum of a contiguous float vector
 
 #: applied generalized force [N] that holds a robot's tree awake (see ``World._hold_commanded_awake``)
 _NUDGE = 1e-300
@@ -179,19 +181,13 @@ def _as_slice(addresses: Sequence[int]) -> slice | NDArray[np.intp]:
 
 
 def _site_pose(data: mujoco.MjData, site: int) -> Pose:
-    return _site_pose_of(data.site_xpos, data.site_xmat, site)
-
-
-def _site_pose_of(site_xpos: FloatArray, site_xmat: FloatArray, site: int,
-                  q: FloatArray | None = None) -> Pose:
-    """The world pose of a site (quaternion with w >= 0); ``q``: a scratch array of 4."""
-    if q is None:
-        q = np.empty(4)
-    mujoco.mju_mat2Quat(q, site_xmat[site])
+    """The world pose of a site (quaternion with w >= 0)."""
+    q = np.empty(4)
+    mujoco.mju_mat2Quat(q, data.site_xmat[site])
     w, x, y, z = q.tolist()
     if w < 0.0:
         w, x, y, z = -w, -x, -y, -z
-    return Pose(tuple(site_xpos[site].tolist()), (w, x, y, z))  # type: ignore[arg-type]
+    return Pose(tuple(data.site_xpos[site].tolist()), (w, x, y, z))  # type: ignore[arg-type]
 
 
 class World:
@@ -242,19 +238,19 @@ class World:
             for name in self.robot_names:
                 self.network.register(name)
         self._inbox: dict[str, list[Envelope]] = {name: [] for name in self.robot_names}
-        self._arm_index = {
-            r.name: (_as_slice(r.arm_qpos.tolist()), _as_slice(r.arm_dof.tolist())) for r in self._robots
-        }
-        #: per robot: (arm qpos index, arm dof index, finger qpos a, finger qpos b) for observe
+        #: per robot: (arm qpos index, arm dof index, finger qpos a, finger qpos b) for observe;
+        #: index arrays, as indexing with one copies in one step (cheaper than a slice's copy)
         self._obs_index = {
-            r.name: (*self._arm_index[r.name], int(r.finger_qpos[0]), int(r.finger_qpos[1])) for r in self._robots
+            r.name: (np.array(r.arm_qpos, dtype=np.intp), np.array(r.arm_dof, dtype=np.intp),
+                     int(r.finger_qpos[0]), int(r.finger_qpos[1]))
+            for r in self._robots
         }
         self._fixes: dict[str, Fix] = {}
         self._fixes_t = math.nan
         #: per robot: the other robots' newest fixes (read-only; rebuilt when a fix arrives)
         self._others_of: dict[str, Mapping[str, Fix]] = {}
-        self._robot_of_geom = self._geom_owners()
-        self._is_robot_geom = self._robot_of_geom >= 0
+        #: per geom: index of its robot, or -1 (Python ints, for record_collisions)
+        self._owner_of_geom: list[int] = self._geom_owners().tolist()
         self._floor_geom = _id(self.model, mujoco.mjtObj.mjOBJ_GEOM, C.FLOOR_GEOM)
         #: robot-robot contacts seen at control steps, one entry per contact episode (when it
         #: began): (time [s], robot a, robot b); ground truth
@@ -283,13 +279,17 @@ class World:
         self._ctrl: FloatArray = self.data.ctrl
         self._warning_number = self.data.warning.number
         self._fatal_counts = tuple((int(k), int(self._warnings0[k])) for k in _FATAL_WARNINGS)
-        self._quat = np.empty(4)  # scratch for the marker quaternions
+        #: per robot in order, its base and arm marker sites (as ints and as an index array),
+        #: and a scratch for their quaternions
+        self._marker_site_ids = [int(s) for r in self._robots for s in (r.base_marker_site, r.arm_marker_site)]
+        self._marker_sites = np.array(self._marker_site_ids, dtype=np.intp)
+        self._marker_quat = np.empty((len(self._marker_site_ids), 4))
         self._sleepers = self._robot_sleepers()
         self._robot_tree = {
             r.name: int(self.model.body_treeid[_id(self.model, mujoco.mjtObj.mjOBJ_BODY, r.prefix + C.ROBOT_ROOT_BODY)])
             for r in self._robots
         }
-        self.localization.sample(self.data.time, self._truth_markers())
+        self._capture()
 
     # -- time ------------------------------------------------------------------------------
     @property
@@ -333,8 +333,8 @@ class World:
             self._others_of[robot] = others
         q_idx, qd_idx, fa, fb = self._obs_index[robot]
         qpos = self._qpos
-        # copies: the observation must not change with the state
-        return RobotObservation(robot, t, qpos[q_idx].copy(), self._qvel[qd_idx].copy(),
+        # copies (indexing with an array copies): the observation must not change with the state
+        return RobotObservation(robot, t, qpos[q_idx], self._qvel[qd_idx],
                                 float(qpos[fa] + qpos[fb]), fixes.get(robot), others)
 
     def apply(self, robot: str, cmd: RobotCommand) -> None:
@@ -388,7 +388,7 @@ class World:
             step(m, d, k)
             left -= k
             if d.time >= t_due:
-                loc.sample(d.time, self._truth_markers())
+                self._capture()
                 t_due = loc.next_capture_time() - 1e-9
         self.check_physics()
 
@@ -488,20 +488,27 @@ class World:
             if w[kind] > n0:
                 raise PhysicsError(f"MuJoCo warning {mujoco.mjtWarning(kind).name}", self.t)
         # One sum each is NaN/Inf exactly when an entry is (entries stay below mjMAXVAL = 1e10,
-        # or MuJoCo warns): cheaper than an elementwise isfinite on every control period
-        # (``np.add.reduce`` is what ``ndarray.sum`` runs, without its Python wrapper).
-        add = np.add.reduce
-        if not math.isfinite(float(add(self._qpos)) + float(add(self._qvel))):
+        # or MuJoCo warns, so no sum of finite entries overflows, in whatever order it adds):
+        # cheaper than an elementwise isfinite on every control period (``mju_sum`` costs
+        # half of ``np.add.reduce``, a numpy reduction's set-up).
+        if not math.isfinite(_sum(self._qpos) + _sum(self._qvel)):
             raise PhysicsError("non-finite state", self.t)
 
     # -- ground truth: for the world, the metrics and the tests only ------------------------
-    def _truth_markers(self) -> dict[str, MarkerTruth]:
-        xpos, xmat, q = self.data.site_xpos, self.data.site_xmat, self._quat
-        return {
-            r.name: MarkerTruth(base=_site_pose_of(xpos, xmat, r.base_marker_site, q),
-                                arm=_site_pose_of(xpos, xmat, r.arm_marker_site, q))
-            for r in self._robots
-        }
+    def _capture(self) -> None:
+        """Hand the true marker poses to the localization (a capture is due now)."""
+        d = self.data
+        sites = self._marker_site_ids
+        xmat, quat, mat2quat = d.site_xmat, self._marker_quat, mujoco.mju_mat2Quat
+        for i, site in enumerate(sites):
+            mat2quat(quat[i], xmat[site])
+        xyz = d.site_xpos[self._marker_sites].tolist()
+        wxyz = quat.tolist()
+        for q in wxyz:  # the quaternion with w >= 0, as _site_pose gives it
+            if q[0] < 0.0:
+                q[0], q[1], q[2], q[3] = -q[0], -q[1], -q[2], -q[3]
+        self.localization.sample_markers(
+            d.time, [(xyz[i], wxyz[i], xyz[i + 1], wxyz[i + 1]) for i in range(0, len(sites), 2)])
 
     def truth_base_pose(self, robot: str) -> FloatArray:
         """True planar base pose (x [m], y [m], yaw [rad]) of ``robot``."""
@@ -538,17 +545,17 @@ class World:
         :attr:`robot_collisions` (:meth:`tick` does it after every period)."""
         d = self.data
         now: set[tuple[str, str]] = set()
-        n = d.ncon
-        if n:
-            geom = d.contact.geom[:n]
-            is_robot = self._is_robot_geom[geom]  # (n, 2)
-            if (is_robot[:, 0] & is_robot[:, 1]).any():  # else no contact is robot-robot
-                own = self._robot_of_geom[geom]  # owning robot or -1
-                g1, g2 = own[:, 0], own[:, 1]
-                hit = (g1 >= 0) & (g2 >= 0) & (g1 != g2)
-                for a, b in zip(g1[hit], g2[hit]):
-                    na, nb = sorted((self._robots[a].name, self._robots[b].name))
-                    now.add((na, nb))
+        if d.ncon:
+            # a loop over the contacts' geom pairs as Python ints: cheaper than numpy's
+            # indexing and reductions for the tens of contacts a period has
+            owner = self._owner_of_geom
+            for g1, g2 in d.contact.geom.tolist():  # (ncon, 2)
+                a = owner[g1]
+                if a >= 0:
+                    b = owner[g2]
+                    if b >= 0 and a != b:
+                        na, nb = sorted((self._robots[a].name, self._robots[b].name))
+                        now.add((na, nb))
         if not now and not self._touching:
             return
         if self._sleepers:  # two robots asleep against each other still touch (no contacts listed)
