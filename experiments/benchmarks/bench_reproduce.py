@@ -1,4 +1,4 @@
-"""Benchmark: wall time of `youbotsim reproduce all` (target: 6 minutes or less on 2 cores).
+"""Benchmark: wall time of `youbotsim reproduce all` (issue #13's target: 2 minutes or less on 2 cores).
 
 Runs every trial of Tables I-III (fresh output folder, so nothing is reused) and prints the
 total wall time and, from the records, the wall time per trial of each experiment.
