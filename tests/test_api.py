@@ -219,3 +219,20 @@ def test_loading_a_file_that_is_not_a_record_is_a_config_error(tmp_path, content
     with pytest.raises(ConfigError, match=needle) as info:
         TrialRecord.load(path)
     assert str(path) in str(info.value)
+
+
+def test_make_refuses_what_run_refuses_physically(tmp_path):
+    # a part type whose size is not its model's: `youbotsim run` refuses it before any scene is
+    # built; a trial made from Python must refuse it too, not run and idle to the time limit
+    text = blueprint_file("square").read_text().replace("model: beam.xml", "model: cube_blue.xml")
+    path = tmp_path / "wrong_size.yaml"
+    path.write_text(text)
+    with pytest.raises(ys.BlueprintError, match="collision box of its model"):
+        ys.make(path, seed=0, max_time=SHORT)
+
+
+def test_make_refuses_yaml_text_and_unusable_paths_as_config_errors():
+    with pytest.raises(ConfigError, match="line breaks"):
+        ys.make(blueprint_file("square").read_text())
+    with pytest.raises(ConfigError, match="not a usable file path"):
+        ys.make("x" * 300)

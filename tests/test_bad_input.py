@@ -333,3 +333,14 @@ def test_ray_executor_without_ray_is_one_line(tmp_path: Path) -> None:
         pytest.skip("ray is installed")
     proc = youbotsim_cli("reproduce", "table1", "--trials", "1", "--executor", "ray", "--out", "r", cwd=tmp_path)
     assert_refused(proc, "ray")
+
+
+def test_a_fifo_nothing_writes_to_is_refused_after_the_wait(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from youbotsim.blueprint import load as blueprint_load
+    from youbotsim.errors import BlueprintError
+
+    fifo = tmp_path / "pipe.yaml"
+    os.mkfifo(fifo)
+    monkeypatch.setattr(blueprint_load, "FIFO_WRITER_WAIT", 0.2)
+    with pytest.raises(BlueprintError, match="nothing wrote to within 0.2 s"):
+        blueprint_load.read_bounded(str(fifo))

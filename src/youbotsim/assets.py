@@ -76,9 +76,16 @@ def find_blueprint(name_or_path: str | Path) -> Path:
     Raises:
         ConfigError: neither a file nor a shipped name.
     """
+    text = str(name_or_path)
+    if "\n" in text:  # YAML text, not a path (the OS would say "file name too long")
+        raise ConfigError("blueprint", None, "is text with line breaks, not a file path or a shipped name: write it to "
+                                             "a .yaml file and pass its path")
     path = Path(name_or_path)
-    if path.is_file():
-        return path
+    try:
+        if path.is_file():
+            return path
+    except OSError as exc:  # a name too long for the file system, and the like
+        raise ConfigError(text[:80], None, f"is not a usable file path ({exc.strerror or exc})") from None
     if path.suffix in ("", ".yaml") and len(path.parts) == 1:
         try:
             return blueprint_path(path.name)

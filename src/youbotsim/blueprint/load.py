@@ -104,7 +104,7 @@ def read_bounded(src: str, limit: int = MAX_FILE_BYTES) -> bytes:
     chunks: list[bytes] = []
     total = 0
     try:
-        with open(src, "rb") as fh:
+        with (_open_fifo(src) if stat.S_ISFIFO(st.st_mode) else open(src, "rb")) as fh:
             while True:
                 chunk = fh.read(min(1 << 16, limit + 1 - total))
                 if not chunk:
@@ -118,6 +118,37 @@ def read_bounded(src: str, limit: int = MAX_FILE_BYTES) -> bytes:
     except OSError as exc:
         raise BlueprintError(src, None, None, f"cannot read the file: {_reason(exc)}") from None
     return b"".join(chunks)
+
+
+#: how long a named pipe may stay without a writer before it is refused [s]
+FIFO_WRITER_WAIT = 30.0
+
+
+def _open_fifo(src: str, timeout: float | None = None) -> Any:
+    """The named pipe ``src`` open for reading once it has a writer (data, or a writer that has
+    come and gone). A plain open blocks until a writer comes, so a pipe nobody writes to would
+    hang the command; the pipe is opened without blocking, polled, then read blocking from the
+    same descriptor (closing it in between could drop what was written). Linux reports no
+    hang-up on a pipe before its first writer.
+
+    Raises:
+        BlueprintError: no writer within ``timeout`` seconds (default :data:`FIFO_WRITER_WAIT`).
+    """
+    import fcntl
+    import select
+
+    timeout = FIFO_WRITER_WAIT if timeout is None else timeout
+    fd = os.open(src, os.O_RDONLY | os.O_NONBLOCK)
+    try:
+        poller = select.poll()
+        poller.register(fd, select.POLLIN | select.POLLHUP)
+        if not poller.poll(int(timeout * 1000)):
+            raise BlueprintError(src, None, None, f"is a named pipe that nothing wrote to within {timeout:g} s")
+        fcntl.fcntl(fd, fcntl.F_SETFL, fcntl.fcntl(fd, fcntl.F_GETFL) & ~os.O_NONBLOCK)
+    except BaseException:
+        os.close(fd)
+        raise
+    return os.fdopen(fd, "rb")
 
 
 def _reason(exc: Exception) -> str:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Sequence
 
-from youbotsim.blueprint import Blueprint
+from youbotsim.blueprint import Blueprint, check_physical
 from youbotsim.errors import BlueprintError
 from youbotsim.physics.team_config import TeamConfig
 from youbotsim.site.fingers import finger_problems
@@ -48,7 +48,10 @@ def _refuse(source: str, part: str, field: str, reason: str, n_parts: int) -> No
 
 def deploy(blueprint: Blueprint, source: str, assembly: Sequence[str], delivery: Sequence[str],
            assembly_params: SkillParams) -> SitePlan:
-    """The checked site plan of a trial (see the module doc)."""
+    """The checked site plan of a trial (see the module doc): first the checks of the scene and
+    the gripper (:func:`~youbotsim.blueprint.check_physical`, which ``youbotsim run`` also makes
+    before it starts), so that a trial made from Python refuses what the command refuses."""
+    check_physical(blueprint, len(assembly) + len(delivery))
     robot = ReachRobot.default(assembly_params)
     check_deployable(blueprint, source, robot)
     return plan_site(blueprint, assembly, delivery, robot)
