@@ -352,10 +352,39 @@ def test_bad_values(fn: Callable[[dict[str, Any]], None], part_id: str | None, f
     assert needle in err.message
 
 
-def test_yaml_exponent_without_point_gets_a_hint() -> None:
-    text = yaml.safe_dump(base(), sort_keys=False).replace("tau: 20.0", "tau: 2e1")
+@pytest.mark.parametrize("text, value", [("2e1", 20.0), ("2.0e1", 20.0), ("2.0E+1", 20.0), ("200e-1", 20.0),
+                                         (".2e2", 20.0)])
+def test_numbers_with_an_exponent_are_numbers(text: str, value: float) -> None:
+    # YAML 1.2's floats: PyYAML alone reads 2e1 and 2.0e1 as text (its exponent needs a sign)
+    bp = parse_blueprint(yaml.safe_dump(base(), sort_keys=False).replace("tau: 20.0", f"tau: {text}"), "mini.yaml")
+    assert bp.part_types["cube"].tau == value
+
+
+def test_a_quoted_number_is_refused_with_a_hint() -> None:
+    text = yaml.safe_dump(base(), sort_keys=False).replace("tau: 20.0", "tau: '20'")
     err = error_of(text)
-    assert err.field == "tau" and "1.0e3" in err.message
+    assert err.field == "tau" and "without the quotes" in err.message
+    err = error_of(yaml.safe_dump(base(), sort_keys=False).replace("tau: 20.0", "tau: twenty"))
+    assert err.field == "tau" and "quotes" not in err.message
+
+
+def test_merge_keys_are_overridden_by_the_mapping_s_own_keys() -> None:
+    text = """name: m
+part_types:
+  blue: &cube {model: cube_blue.xml, size: [0.04, 0.04, 0.04], tau: 20.0, supply: 2, grip_width: 0.04}
+  more:
+    <<: *cube
+    supply: 3
+parts:
+  - &a {id: a, type: blue, position: [0.5, 0.0, 0.02]}
+  - {<<: *a, id: b, type: more, position: [0.5, 0.3, 0.02]}
+"""
+    bp = parse_blueprint(text, "m.yaml")
+    assert bp.part_types["more"].supply == 3 and bp.part_types["more"].tau == 20.0
+    assert bp.part("b").type == "more" and bp.part("b").pose.position[1] == 0.3
+    # the mapping's own key given twice is still a duplicate
+    err = error_of(text.replace("    supply: 3\n", "    supply: 3\n    supply: 4\n"))
+    assert err.field == "supply" and "duplicate key" in err.message and "line 7" in err.message
 
 
 def test_supply_accepts_whole_floats_and_quaternion_is_normalised() -> None:

@@ -380,17 +380,16 @@ def _text(value: Any, source: str, part: str | None, fld: str, where: str) -> st
     return value.strip()
 
 
+#: text that reads as a number once unquoted (the loader's floats and ints)
+_NUMBER_TEXT = re.compile(r"^[-+]?(?:\.[0-9]+|[0-9][0-9_]*(?:\.[0-9_]*)?)(?:[eE][-+]?[0-9]+)?$")
+
+
 def _number(value: Any, source: str, part: str | None, fld: str, where: str = "") -> float:
     """A finite real number from YAML (bools and strings refused)."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         hint = ""
-        if isinstance(value, str):
-            try:
-                float(value)
-                hint = (" (YAML 1.1 reads a number such as 1e3 without a decimal point as text;"
-                        " write 1.0e3)")
-            except ValueError:
-                pass
+        if isinstance(value, str) and _NUMBER_TEXT.match(value.strip()):
+            hint = " (a number in quotes is text: write it without the quotes)"
         raise BlueprintError(source, part, fld, f"must be a number, got {describe(value)}{hint}{where}")
     x = float(value)
     if not math.isfinite(x):

@@ -14,6 +14,8 @@ building its full ``repr``.
 
 from __future__ import annotations
 
+import re
+
 import reprlib
 from typing import Any, Iterator
 
@@ -84,6 +86,13 @@ class _DuplicateKey(Exception):
         self.key, self.line, self.first = key, line, first
 
 
+_MERGE_TAG = "tag:yaml.org,2002:merge"
+
+#: a float as YAML 1.2 writes it (an exponent with or without its sign, with or without a
+#: decimal point): ``1e3``, ``1.0e6``, ``-2.5E-3``
+YAML12_FLOAT = re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+$")
+
+
 def _make_loader(strict: bool = True) -> type:
     """A safe YAML loader whose mappings are :class:`LineDict`; ``strict`` refuses duplicate keys."""
     import yaml
@@ -118,22 +127,32 @@ def _make_loader(strict: bool = True) -> type:
         data.key_lines = {}
         data.duplicate_lines = set()
         yield data
-        loader.flatten_mapping(node)
-        for key_node, value_node in node.value:
+        explicit = sum(1 for k, _ in node.value if k.tag != _MERGE_TAG)
+        loader.flatten_mapping(node)  # merged pairs (``<<: *anchor``) first, then the mapping's own
+        merged = len(node.value) - explicit
+        from_merge: set[Any] = set()
+        for i, (key_node, value_node) in enumerate(node.value):
             key = loader.construct_object(key_node, deep=True)
             line = key_node.start_mark.line + 1
             try:
                 hash(key)
             except TypeError:
                 raise _DuplicateKey(None, line, 0) from None
-            if key in data:
+            if key in data and i >= merged and key not in from_merge:
                 if strict:
                     raise _DuplicateKey(key, line, data.key_lines[key])
                 data.duplicate_lines.add(line)
             data[key] = loader.construct_object(value_node, deep=False)
             data.key_lines[key] = line
+            # a merged key may be given again by the mapping itself: that is an override
+            if i < merged:
+                from_merge.add(key)
+            else:
+                from_merge.discard(key)
 
     Loader.add_constructor("tag:yaml.org,2002:map", construct_map)
+    # YAML 1.2's floats: PyYAML (YAML 1.1) reads 1e3 and 1.0e6 as text (its exponent needs a sign)
+    Loader.add_implicit_resolver("tag:yaml.org,2002:float", YAML12_FLOAT, list("-+0123456789."))
     return Loader
 
 

@@ -26,7 +26,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from youbotsim.blueprint import Blueprint, Part, PartType, Pose, part_boxes, support_relations, validate_blueprint
-from youbotsim.errors import ConfigError
+from youbotsim.errors import BlueprintError, ConfigError
 from youbotsim.generate.parts import PART_TYPES, Piece
 from youbotsim.generate.reach import ReachModel, default_reach_model, reach_first
 from youbotsim.generate.shapes import BUILDERS, KIND_TYPES, Shape
@@ -277,9 +277,11 @@ def _yaml_text(text: str) -> str:
     style, ``name: cabin-3``), else double-quoted (``name: "x: [1"``)."""
     import yaml
 
-    try:
-        plain = yaml.safe_load(f"k: {text}") == {"k": text}
-    except yaml.YAMLError:
+    from youbotsim.blueprint.yaml_source import load_yaml
+
+    try:  # read back as the blueprint loader reads it (YAML 1.2's floats: 1e3 is a number)
+        plain = dict(load_yaml(f"k: {text}", "<generated>")) == {"k": text}
+    except (yaml.YAMLError, BlueprintError):
         plain = False
     return text if plain else _quote(text)
 
