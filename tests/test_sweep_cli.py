@@ -105,3 +105,20 @@ def test_parse_range() -> None:
 def test_bad_sweep_flags_exit_2(argv: list[str], capsys: pytest.CaptureFixture) -> None:
     assert main(argv) == 2
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["sweep", "team", "--count", "5"], "--count"),
+    (["sweep", "handoff-tolerance", "--assembly", "1..2", "--values", "0.01"], "--assembly"),
+    (["sweep", "team", "--window", "1,2"], "--window"),
+    (["sweep", "blueprints", "--values", "0.1"], "--values"),
+    (["sweep", "blueprints", "--trials", "2"], "--trials"),
+    (["sweep", "failures", "--no-big"], "--no-big"),
+])
+def test_a_flag_of_another_sweep_is_refused_before_anything_runs(argv: list[str], flag: str, tmp_path: Path,
+                                                                 capsys: pytest.CaptureFixture) -> None:
+    out = tmp_path / "out"
+    assert main([*argv, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"{flag}: is not a flag of sweep {argv[1]}" in err
+    assert not out.exists()  # nothing ran, nothing was written

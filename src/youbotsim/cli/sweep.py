@@ -419,6 +419,33 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     sweep_blueprints.add_arguments(p)
 
 
+#: the flags each sweep takes, besides ``--out``, ``--set``, ``--report-only`` and the executor's
+SWEEP_FLAGS = {
+    "handoff-tolerance": ("trials", "seed", "values", "parameter"),
+    "team": ("trials", "seed", "blueprint", "assembly", "delivery"),
+    "failures": ("trials", "seed", "blueprint", "assembly", "delivery", "baseline", "window", "roles"),
+    "blueprints": ("seed", "count", "big", "max_time"),
+}
+
+
+def check_sweep_flags(args: argparse.Namespace) -> None:
+    """Refuse a flag that the named sweep does not take (it would be ignored without a word,
+    e.g. ``sweep team --count 5`` running the team sweep's default trials).
+
+    Raises:
+        ConfigError: the first such flag, naming the sweeps that take it.
+    """
+    takes = SWEEP_FLAGS[args.name]
+    for dest in dict.fromkeys(d for flags in SWEEP_FLAGS.values() for d in flags):
+        given = getattr(args, dest, None) is False if dest == "big" else getattr(args, dest, None) is not None
+        if given and dest not in takes:
+            flag = "--no-big" if dest == "big" else "--" + dest.replace("_", "-")
+            others = [n for n, flags in SWEEP_FLAGS.items() if dest in flags]
+            shown = ", ".join("--no-big" if d == "big" else "--" + d.replace("_", "-") for d in takes)
+            raise ConfigError(flag, None, f"is not a flag of sweep {args.name} (only sweep {' and '.join(others)} "
+                                          f"{'takes' if len(others) == 1 else 'take'} it); sweep {args.name} takes {shown}")
+
+
 def build_specs(args: argparse.Namespace) -> list[Any]:
     """The sweep's specs from the flags and ``experiments/sweeps.yaml``."""
     from youbotsim.skills.params import parse_set_pairs
@@ -476,6 +503,7 @@ def run(args: argparse.Namespace) -> int:
     from youbotsim.experiments.records import load_records
     from youbotsim.outputs import check_output_dir
 
+    check_sweep_flags(args)
     if args.name == "blueprints":
         return sweep_blueprints.run(args)
     specs = build_specs(args)
