@@ -159,3 +159,25 @@ def test_a_negative_offset_is_taken_with_or_without_equals(tmp_path, flag: str) 
     argv = [flag + "-2,1.5"] if flag.endswith("=") else [flag, "-2,1.5"]
     assert main(["generate", "stairs", "--seed", "0", *argv, "--out", str(out)]) == 0
     assert "(-2.000, 1.500) m" in load_blueprint(out).description
+
+
+@pytest.mark.parametrize("kind, options, flag", [
+    ("cabin", {"steps": 3}, "--steps"),
+    ("stairs", {"single_top": True}, "--single-top"),
+    ("row", {"height": 3}, "--height"),
+    ("wall", {"layers": 3}, "--layers"),
+    ("site", {"yaw": 1.0}, "--yaw"),
+])
+def test_an_option_the_kind_does_not_take_is_refused(kind: str, options: dict, flag: str) -> None:
+    with pytest.raises(ConfigError, match=f"{flag}: does not apply to {kind}"):
+        generate(kind, 3, options)
+
+
+def test_legs_ask_for_the_legs_variant_and_are_range_checked() -> None:
+    gen = generate("mixed", 3, {"legs": 2})
+    assert gen.structures[0].shape.params == {"variant": "legs", "layers": gen.structures[0].shape.params["layers"],
+                                              "legs": 2}
+    with pytest.raises(ConfigError, match="--legs"):
+        generate("mixed", 3, {"legs": -2})
+    with pytest.raises(ConfigError, match="not to finials"):
+        generate("mixed", 3, {"legs": 2, "variant": "finials"})

@@ -112,6 +112,37 @@ def _shape(kind: str, rng: np.random.Generator, options: Mapping[str, Any]) -> S
     return builder(rng, **{k: v for k, v in options.items() if k in names and v is not None})
 
 
+#: the options of every kind (a shape's own come from its builder's parameters); ``site``
+#: draws its structures' shapes and turns
+COMMON_OPTIONS = ("yaw", "offset", "spares")
+SITE_OPTIONS = ("offset", "spares", "structures", "kinds")
+
+
+def kind_options(kind: str) -> tuple[str, ...]:
+    """The options ``kind`` takes (the others would be ignored, so they are refused)."""
+    import inspect
+
+    if kind == "site":
+        return SITE_OPTIONS
+    return COMMON_OPTIONS + tuple(n for n in inspect.signature(BUILDERS[kind]).parameters if n != "rng")
+
+
+def _check_options(kind: str, options: dict[str, Any]) -> None:
+    """Refuse an option ``kind`` does not take; ``legs`` (cubes per leg of ``mixed``) asks for the
+    ``legs`` variant when none is given, and is refused with ``finials``."""
+    takes = kind_options(kind)
+    for key, value in options.items():
+        if value is not None and key not in takes:
+            flag = "--" + key.replace("_", "-")
+            shown = ", ".join("--" + k.replace("_", "-") for k in takes)
+            raise ConfigError(flag, None, f"does not apply to {kind} (it takes {shown})")
+    if kind == "mixed" and options.get("legs") is not None:
+        if options.get("variant") is None:
+            options["variant"] = "legs"
+        elif options["variant"] != "legs":
+            raise ConfigError("--legs", None, f"applies to the legs variant of mixed, not to {options['variant']}")
+
+
 def _check_name(name: Any) -> None:
     """``name`` can be a blueprint's name (as :func:`~youbotsim.blueprint.load_blueprint` reads
     it back): one line of printable text, not blank, at most ``NAME_MAX_CHARS`` characters."""
@@ -225,6 +256,7 @@ def generate(kind: str, seed: int, options: Mapping[str, Any] | None = None, *, 
     if name is not None:
         _check_name(name)
     options = dict(options or {})
+    _check_options(kind, options)
     _check_offset(options.get("offset"))
     model = model or default_reach_model()
     rng = np.random.default_rng(int(seed))
