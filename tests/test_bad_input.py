@@ -324,6 +324,14 @@ def test_view_with_an_unusable_display_is_one_line_and_leaves_no_log(tmp_path: P
     assert_refused(proc, "no display")
 
 
+def test_view_names_a_bad_blueprint_before_it_looks_for_a_display(tmp_path: Path) -> None:
+    env = {"DISPLAY": ":99", "WAYLAND_DISPLAY": ""}
+    assert_refused(youbotsim_cli("view", str(tmp_path / "nosuch.yaml"), cwd=tmp_path, env=env), "nosuch.yaml", "no such file")
+    bad = tmp_path / "floating.yaml"
+    bad.write_text(Path(SQUARE).read_text().replace("position: [0.0, -0.125, 0.02]", "position: [0.0, -0.125, 0.5]"))
+    assert_refused(youbotsim_cli("view", str(bad), cwd=tmp_path, env=env), "floating.yaml", "l0_south")
+
+
 def test_ray_executor_without_ray_is_one_line(tmp_path: Path) -> None:
     try:
         import ray  # noqa: F401

@@ -87,10 +87,14 @@ def test_protocol_flag_runs_that_protocols_calibration(tmp_path: Path, fake_phys
     assert "1 trials run, 0 reused" in capsys.readouterr().out
 
 
-def test_fig6_without_records_is_a_clear_error(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
-    assert main(["reproduce", "fig6", "--out", str(tmp_path), "--report-only"]) == 2
-    err = capsys.readouterr().err
-    assert "fig6" in err and "no usable record" in err and len(err.strip().splitlines()) == 1
+def test_fig6_without_records_is_not_measured_like_the_tables(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    (tmp_path / "fig6.png").write_bytes(b"an older chart")
+    assert main(["reproduce", "fig6", "--out", str(tmp_path), "--report-only"]) == 0
+    page = (tmp_path / "fig6.md").read_text()
+    assert "Not measured: no usable record of `table1/trial-" in page
+    assert not (tmp_path / "fig6.png").exists()  # no chart of another run beside the page
+    assert main(["reproduce", "all", "--out", str(tmp_path), "--report-only"]) == 0
+    assert "not measured" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("argv", [

@@ -33,7 +33,7 @@ def test_handoff_tolerance_sweep(tmp_path: Path, fake_physics: None) -> None:
     assert [int(r["successes"]) for r in rows] == [2, 4]  # the fake misses odd trials below 2 mm
     assert float(rows[1]["handoff_time_s"]) == pytest.approx(10 + 4 + 1.5)
     assert (tmp_path / "sweep-handoff-tolerance.png").read_bytes()[:4] == b"\x89PNG"
-    assert "handoff_position_tolerance" in (tmp_path / "sweep-handoff-tolerance.md").read_text()
+    assert "| handoff_position_tolerance [m] |" in (tmp_path / "sweep-handoff-tolerance.md").read_text()
     rec = E.load_records(tmp_path / "records", "sweep-handoff-tolerance")[0]
     assert ["handoff_position_tolerance", "0.001"] in rec["spec"]["overrides"]
 
@@ -122,3 +122,16 @@ def test_a_flag_of_another_sweep_is_refused_before_anything_runs(argv: list[str]
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and f"{flag}: is not a flag of sweep {argv[1]}" in err
     assert not out.exists()  # nothing ran, nothing was written
+
+
+def test_a_swept_parameter_s_table_is_in_its_own_unit(tmp_path: Path, fake_physics: None) -> None:
+    assert main(["sweep", "handoff-tolerance", "--parameter", "grip_force", "--values", "2", "8", "--trials", "1",
+                 "--out", str(tmp_path), "--quiet"]) == 0
+    assert "| grip_force [N] |" in (tmp_path / "sweep-handoff-tolerance.md").read_text()
+
+
+def test_param_units_come_from_the_parameters_docs() -> None:
+    from youbotsim.skills.params import param_unit
+
+    assert (param_unit("grip_force"), param_unit("base_speed"), param_unit("handoff_orientation_tolerance"),
+            param_unit("handoff_retries"), param_unit("arm_speed_scale")) == ("N", "m/s", "rad", "", "")

@@ -227,30 +227,34 @@ def derive_handoff_tolerance(records: Sequence[Mapping[str, Any]], out: Path, co
     fields = list(rows[0]) if rows else ["value"]
     csv_path = _write_csv(out / "sweep-handoff-tolerance.csv", fields, rows)
     png = out / "sweep-handoff-tolerance.png"
+    from youbotsim.skills.params import param_unit
+
+    unit = param_unit(param)  # the table in the parameter's unit, the plot in mm for lengths
+    scale, axis = (1000.0, f"{param} [mm]") if unit == "m" else (1.0, f"{param} [{unit}]" if unit else param)
     if rows:
         plt = _plt()
         fig, (a1, a2) = plt.subplots(1, 2, figsize=(9, 3.4), dpi=120)
-        x = [r["value"] * 1000 for r in rows]
+        x = [r["value"] * scale for r in rows]
         a1.errorbar(x, [r["rate_pct"] for r in rows],
                     yerr=[[r["rate_pct"] - r["rate_ci_low_pct"] for r in rows],
                           [r["rate_ci_high_pct"] - r["rate_pct"] for r in rows]], marker="o", capsize=3)
         a1.set_xscale("log")
-        a1.set_xlabel(f"{param} [mm]")
+        a1.set_xlabel(axis)
         a1.set_ylabel("handoff success [%] (95 % Wilson)")
         a1.set_ylim(0, 105)
         ok = [r for r in rows if math.isfinite(r["handoff_time_s"])]
-        a2.errorbar([r["value"] * 1000 for r in ok], [r["handoff_time_s"] for r in ok],
+        a2.errorbar([r["value"] * scale for r in ok], [r["handoff_time_s"] for r in ok],
                     yerr=[(r["handoff_time_ci_high_s"] - r["handoff_time_s"]) if math.isfinite(r["handoff_time_ci_high_s"]) else 0
                           for r in ok], marker="o", capsize=3, color="C1")
         a2.set_xscale("log")
-        a2.set_xlabel(f"{param} [mm]")
+        a2.set_xlabel(axis)
         a2.set_ylabel("mean handoff time [s] (successes)")
         fig.tight_layout()
         fig.savefig(png)
         plt.close(fig)
     md = [f"# Sweep: {param}", "", f"Made by `{command}`: one handoff scenario (pick from the cache, hand over, "
           "judged from ground truth) per trial.", "",
-          _md_table([f"{param} [m]", "trials", "successes", "rate %", "95 % Wilson CI %", "handoff time [s]", "sd [s]"],
+          _md_table([f"{param} [{unit}]" if unit else param, "trials", "successes", "rate %", "95 % Wilson CI %", "handoff time [s]", "sd [s]"],
                     [[f"{r['value']:g}", r["trials"], r["successes"], _f(r["rate_pct"]),
                       f"{_f(r['rate_ci_low_pct'])} … {_f(r['rate_ci_high_pct'])}", _f(r["handoff_time_s"]),
                       _f(r["handoff_time_std_s"])] for r in rows]), "",

@@ -75,11 +75,11 @@ def run(args: argparse.Namespace) -> int:
         return _play(args.blueprint)
     check_bound(args.robots, "robots", "--robots")
     scene_roles(args)  # bad role counts are refused before the display is tried
+    _blueprint, scene = planned_scene(args)  # and the blueprint, its checks and the scene: no display needed
     problem = display_problem()
     if problem is not None:
         sys.stderr.write(f"youbotsim view: error: {problem}\n")
         return 2
-    _blueprint, scene = planned_scene(args)
     data = scene.make_data()
     if args.placed:
         scene.place_blueprint(data)

@@ -496,6 +496,19 @@ def derive_fig6(exp: Experiment, record: Mapping[str, Any], paper: Mapping[str, 
     return Report(exp.name, "\n".join(lines) + "\n", rows, [str(png)])
 
 
+def _chart_not_measured(exp: Experiment, trial: str, records_dir: Path, out_dir: Path, command: str) -> Report:
+    """A chart's page when its trial has no usable record (not run yet, or crashed): "not
+    measured", as a table without records says; an older chart beside it is removed."""
+    (out_dir / f"{exp.name}.png").unlink(missing_ok=True)
+    nan = math.nan
+    rows = [{"metric": "runtime_s", "group": "", "paper_mean": nan, "paper_std": nan, "paper_n": 0, "ours_mean": nan,
+             "ours_std": nan, "ours_ci_low": nan, "ours_ci_high": nan, "ours_n": 0, "target": "", "met": ""}]
+    lines = [f"# {exp.title}", "", f"Made by `{command}`.", "",
+             f"Not measured: no usable record of `{trial}` under `{records_dir}` (the chart is drawn from it; "
+             f"run `youbotsim reproduce {exp.name} --out {out_dir}` to make it).", ""]
+    return Report(exp.name, "\n".join(lines) + "\n", rows, [])
+
+
 # ============================================================================ dispatch
 def build_report(name: str, out_dir: str | os.PathLike[str], *, trials: int | None = None, command: str = "",
                  folder: str | os.PathLike[str] | None = None, write: bool = True,
@@ -510,7 +523,7 @@ def build_report(name: str, out_dir: str | os.PathLike[str], *, trials: int | No
             default; see :func:`~youbotsim.experiments.config.load_experiment`).
 
     Raises:
-        ConfigError: an unknown experiment, or a chart whose trial has no record yet.
+        ConfigError: an unknown experiment.
     """
     from youbotsim.experiments.config import experiment_path, load_experiment, load_paper_results
     from youbotsim.experiments.records import load_records
@@ -543,8 +556,9 @@ def build_report(name: str, out_dir: str | os.PathLike[str], *, trials: int | No
         spec = trial_specs(sexp)[exp.trial]
         recs = load_records(records_dir, sexp.name, [spec])
         if not recs or recs[0].get("crashed"):
-            raise ConfigError(exp.file, "trial", f"no usable record of {sexp.name}/{spec.trial} under {records_dir}")
-        report = derive_fig6(exp, recs[0], paper, root, command)
+            report = _chart_not_measured(exp, f"{sexp.name}/{spec.trial}", records_dir, root, command)
+        else:
+            report = derive_fig6(exp, recs[0], paper, root, command)
     if write:
         write_report(report, root)
     return report

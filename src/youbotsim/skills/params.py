@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from dataclasses import dataclass, fields
 from typing import Any, Mapping, Sequence
 
@@ -127,6 +128,15 @@ class SkillParams:
             if bad_lo or v > hi:
                 left = "(" if open_lo else "["
                 raise ConfigError("SkillParams", f.name, f"must be in {left}{lo:g}, {hi:g}], got {v!r}")
+
+
+def param_unit(name: str) -> str:
+    """The unit of :class:`SkillParams` field ``name`` as its docstring states it (``"m"``,
+    ``"N"``, ``"m/s"``; ``""`` for a count or a fraction)."""
+    doc = SkillParams.__doc__ or ""
+    m = re.search(rf"^ {{8}}{re.escape(name)}: (.*?)(?=^ {{8}}\w+: |\Z)", doc, re.S | re.M)
+    units = re.findall(r"\[([^\[\]]+)\]", m.group(1)) if m else []
+    return units[-1] if units else ""
 
 
 #: (low, high, low bound open) per parameter
