@@ -236,3 +236,14 @@ def test_make_refuses_yaml_text_and_unusable_paths_as_config_errors():
         ys.make(blueprint_file("square").read_text())
     with pytest.raises(ConfigError, match="not a usable file path"):
         ys.make("x" * 300)
+
+
+def test_make_takes_numpy_integers_and_bounds_failure_times():
+    import numpy as np
+
+    trial = ys.make("square", seed=np.int64(3), assembly=np.int32(1), max_time=SHORT)
+    assert trial.config.seed == 3 and type(trial.config.seed) is int
+    with pytest.raises(ConfigError, match="from 0 to 86400"):
+        ys.make("square", failures=["youbot0@1e12"])
+    with pytest.raises(ConfigError, match="from 0 to 86400"):
+        ys.Failure("youbot0", 1e12)

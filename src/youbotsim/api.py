@@ -19,6 +19,7 @@ trial is built: a bad name or value raises :class:`~youbotsim.errors.ConfigError
 
 from __future__ import annotations
 
+import numbers
 import os
 import sys
 from pathlib import Path
@@ -95,6 +96,7 @@ def make(
     """
     if not isinstance(blueprint, (Blueprint, str, os.PathLike)):
         raise ConfigError("make", "blueprint", f"must be a shipped name, a file path or a Blueprint, got {_shown(blueprint)}")
+    assembly, delivery, seed = (_plain_int(v) for v in (assembly, delivery, seed))  # numpy's integers too
     _check_arguments(assembly, delivery, seed, params, on_step)
     supply = _sequence(supply, "supply", "SupplyEvent objects or --supply texts")
     failures = _sequence(failures, "failures", "Failure objects, (robot, time) pairs or --fail texts")
@@ -142,6 +144,11 @@ def _sequence(items: Any, key: str, what: str) -> tuple[Any, ...]:
         hint = " (one text: put it in a list)" if isinstance(items, str) else ""
         raise ConfigError("make", key, f"must be a list of {what}{hint}, got {_shown(items)}")
     return tuple(items)
+
+
+def _plain_int(value: Any) -> Any:
+    """An integer of any kind (``numpy.int64`` ...) as a Python ``int``; anything else as it is."""
+    return int(value) if isinstance(value, numbers.Integral) and not isinstance(value, bool) else value
 
 
 def _counts_ok(*counts: Any) -> bool:

@@ -17,6 +17,7 @@ from typing import Any, Iterable, Sequence
 
 from youbotsim.blueprint import Blueprint
 from youbotsim.errors import BlueprintError, ConfigError
+from youbotsim.limits import SIM_TIME_MAX
 from youbotsim.scheduling.supply import SupplyEvent, SupplyTrigger, parse_supply
 
 __all__ = ["Failure", "FailureSchedule", "SupplyEvent", "SupplySchedule", "check_schedule", "check_supply",
@@ -42,8 +43,9 @@ class Failure:
         if not isinstance(self.robot, str) or not self.robot:
             raise ConfigError("Failure", "robot", f"must be a robot name such as 'youbot2', got {self.robot!r}")
         t = self.time
-        if isinstance(t, bool) or not isinstance(t, (int, float)) or not (math.isfinite(t) and t >= 0.0):
-            raise ConfigError("Failure", "time", f"must be a number of seconds >= 0, got {t!r}")
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not (math.isfinite(t) and 0.0 <= t <= SIM_TIME_MAX):
+            raise ConfigError("Failure", "time", f"must be a number of seconds from 0 to {SIM_TIME_MAX:g} (a trial's "
+                                                 f"longest simulated time), got {t!r}")
 
     def describe(self) -> str:
         """The failure in the command-line form, ``youbot2@150``."""
@@ -62,8 +64,9 @@ def parse_failure(text: str, robot_names: Sequence[str] | None = None) -> Failur
         t = float(when)
     except ValueError:
         t = math.nan
-    if not sep or not name or not (math.isfinite(t) and t >= 0.0):
-        raise ConfigError("--fail", text, "expected ROBOT@SECONDS with SECONDS >= 0, e.g. youbot3@120")
+    if not sep or not name or not (math.isfinite(t) and 0.0 <= t <= SIM_TIME_MAX):
+        raise ConfigError("--fail", text, f"expected ROBOT@SECONDS with SECONDS from 0 to {SIM_TIME_MAX:g} (a trial's "
+                                          "longest simulated time), e.g. youbot3@120")
     if name.isdigit():
         name = f"youbot{int(name)}"
     if robot_names is not None and name not in robot_names:
