@@ -408,3 +408,15 @@ def test_sigterm_stops_the_workers_too(tmp_path: Path) -> None:
         os.kill(worker, signal.SIGKILL)
         pytest.fail("the worker outlived its experiment")
     assert not list(tmp_path.glob("exp/*.json"))  # no record of the interrupted trial
+
+
+def test_unreadable_record_files_are_left_out_with_a_warning(tmp_path, caplog):
+    folder = tmp_path / "records" / "sweep-team"
+    folder.mkdir(parents=True)
+    (folder / "a.json").write_text("{not json")
+    (folder / "b.json").write_text("[1, 2]")
+    (folder / "c.json").write_text(json.dumps({"spec": {"trial": "c"}, "success": True}))
+    with caplog.at_level("WARNING"):
+        recs = E.load_records(tmp_path / "records", "sweep-team")
+    assert [r["spec"]["trial"] for r in recs] == ["c"]
+    assert "2 record file(s) are not readable records" in caplog.text and "a.json, b.json" in caplog.text

@@ -4,11 +4,14 @@ for resuming and for the tables."""
 from __future__ import annotations
 
 import json
+import logging
 import os
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from youbotsim.experiments.specs import TrialSpec
+
+log = logging.getLogger(__name__)
 
 #: schema of a record of a trial that crashed (no trial record exists for it)
 CRASH_SCHEMA = "youbotsim.crash/1"
@@ -69,16 +72,25 @@ def load_records(records_dir: str | os.PathLike[str], experiment: str,
     """
     folder = Path(records_dir) / experiment
     out = []
+    skipped = []
     if specs is not None:
         for s in specs:
-            rec = read_record(record_path(records_dir, s))
+            path = record_path(records_dir, s)
+            rec = read_record(path)
             if rec is not None and rec.get("spec") == json_roundtrip(s.to_dict()):
                 out.append(rec)
+            elif rec is None and path.exists():
+                skipped.append(path.name)
     elif folder.is_dir():
         for f in sorted(folder.glob("*.json")):
             rec = read_record(f)
             if rec is not None and isinstance(rec.get("spec"), dict):
                 out.append(rec)
+            else:
+                skipped.append(f.name)
+    if skipped:  # a damaged file is left out of the tables, and said so (a run would redo it)
+        shown = ", ".join(skipped[:5]) + (f" and {len(skipped) - 5} more" if len(skipped) > 5 else "")
+        log.warning("%s: %d record file(s) are not readable records and are left out: %s", folder, len(skipped), shown)
     out.sort(key=lambda r: (r["spec"].get("group", ""), r["spec"].get("index", 0), r["spec"].get("trial", "")))
     return out
 
