@@ -11,11 +11,13 @@ Protocol (messages go over the simulated network, :class:`~youbotsim.physics.net
    offer, drives to the matching station, localizes, aims its open gripper at the offered grasp
    point (re-aiming while the newest offer moves beyond the tolerances), descends top-down,
    closes and judges the grasp from its finger encoders (a miss: retry on the newest offer).
-   Then it reports :class:`HandoffGrasped`.
+   Then it reports :class:`HandoffGrasped`, and again whenever an offer arrives that the
+   giver sent too long after the report to have heard it (the offers are the report's
+   implicit acknowledgement; :meth:`HandoffReceiver.report_unheard`).
 4. The giver opens on that report, lifts its empty gripper clear of the part, reports
    :class:`HandoffReleased`, backs away and takes its carry pose. The receiver backs away with
-   the part once the release report arrives (or after ``release_timeout``), lifts it and takes
-   the carry pose.
+   the part once the release report arrives (or ``release_timeout`` after its latest grasp
+   report: a lost release costs that wait), lifts it and takes the carry pose.
 
 A part whose grip area takes one gripper only (a 40 mm cube; :func:`handoff_on_floor`) is
 handed over **on the floor**, as in the authors' prior work: same cell, same stations, same

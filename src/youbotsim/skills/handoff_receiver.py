@@ -7,11 +7,15 @@ offered grasp point, re-targets if the newest offer has moved by more than
 ``handoff_position_tolerance`` / ``handoff_orientation_tolerance``, descends top-down, closes
 and judges the grasp from its finger encoders (a miss: re-open, rise, retry on the newest
 offer, up to ``handoff_retries`` times). Then it reports
-:class:`~youbotsim.skills.handoff_messages.HandoffGrasped`.
+:class:`~youbotsim.skills.handoff_messages.HandoffGrasped`, and reports again whenever an
+offer arrives that the giver sent too long after the report to have heard it
+(:meth:`HandoffReceiver.report_unheard`: the giver offers until it hears the report, so its
+offers are the report's implicit acknowledgement; with no message lost none is re-sent).
 
 In the air it backs away with the part along the beam's axis once the giver's release report
-arrives or, if none arrives within ``release_timeout``, after it (a real robot cannot see the
-other gripper: pulling against a closed gripper is a physical tug that the friction decides);
+arrives or, if none arrives within ``release_timeout`` of its latest report, after it (a
+real robot cannot see the other gripper: pulling against a closed gripper is a physical tug
+that the friction decides);
 then it lifts the part and takes the carry pose. On the floor it comes down on the offered
 grasp point from ``pregrasp_height`` (a pick's) and, after the release report, lifts the part
 straight up by ``lift_height`` before it backs away.
@@ -64,6 +68,14 @@ FloatArray = NDArray[np.float64]
 #: above a beam presented in the air
 WAIT_ARM = np.array([0.0, -0.8, 1.3, 1.6, 0.0])
 
+#: an offer sent later after the grasp report than this many times the longest delay seen on
+#: the giver's messages (plus one ``handoff_offer_period``) shows that the giver did not hear
+#: the report (:meth:`HandoffReceiver.report_unheard`). The report's own latency is unknown
+#: to the receiver; twice the longest seen leaves room for a latency longer than any seen so
+#: far, so a report still on its way is not repeated (a repeat costs a message, a late one
+#: only time: the giver offers on).
+REPORT_DELAY_FACTOR = 2.0
+
 
 class HandoffReceiver(ChainSkill):
     """The assembly robot's side of the handoff. Its gripper must be empty.
@@ -97,6 +109,13 @@ class HandoffReceiver(ChainSkill):
         self.retargets = 0
         self.t_grasped: float | None = None
         self.lift_without_release = False
+        #: when the grasp was last reported [s] (``None``: not yet)
+        self.t_reported: float | None = None
+        #: grasp reports sent (more than one: the giver's offers showed it had not heard)
+        self.reports = 0
+        #: the longest delay seen of a message from the giver, from its send time to this
+        #: robot's control period that read it [s]
+        self.delay_seen = 0.0
         self._T_tool: FloatArray | None = None
         self.chain = Chain(self._steps(first=True))
 
@@ -273,9 +292,25 @@ class HandoffReceiver(ChainSkill):
                        self.ctx.params.approach_speed_scale)
 
     def _report(self, obs: RobotObservation) -> Skill | None:
-        assert self.target is not None
-        self.ctx.radio.send(self.giver, HandoffGrasped(self.ctx.name, self.target.seq), obs.t)
+        self._send_report(obs.t)
         return None
+
+    def _send_report(self, now: float) -> None:
+        assert self.target is not None
+        self.ctx.radio.send(self.giver, HandoffGrasped(self.ctx.name, self.target.seq), now)
+        self.t_reported = now
+        self.reports += 1
+
+    def report_unheard(self, sent: float) -> bool:
+        """Whether an offer the giver sent at ``sent`` [s] shows that it had not heard the
+        latest grasp report: the giver stops offering as soon as it hears one, so an offer sent
+        more than :data:`REPORT_DELAY_FACTOR` times the longest delay seen on its messages
+        (:attr:`delay_seen`) plus one ``handoff_offer_period`` after the report was sent
+        after the report should have reached it (the report or its copies were lost)."""
+        if self.t_reported is None or self.released:
+            return False
+        grace = REPORT_DELAY_FACTOR * self.delay_seen + self.ctx.params.handoff_offer_period
+        return sent - self.t_reported > grace
 
     def _lift(self, obs: RobotObservation) -> Skill:
         # straight up from where the tool is now (the base has backed away): in the base frame
@@ -306,15 +341,20 @@ class HandoffReceiver(ChainSkill):
         return None if self.offer is None else bool(self.offer.on_floor)
 
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
+        unheard = False
         for env in inbox:
             m = env.msg
             if isinstance(m, HandoffOffer) and m.giver == self.giver:
+                self.delay_seen = max(self.delay_seen, obs.t - env.sent)
                 if self.offer is None or m.seq > self.offer.seq:
                     self.offer = m
                 if m.part and self.part_name == UNKNOWN_PART:  # its name was lost on the way
                     self.part_name = m.part
+                unheard = unheard or self.report_unheard(env.sent)
             elif isinstance(m, HandoffReleased) and m.giver == self.giver:
                 self.released = True
+        if unheard:  # the giver still offers: it did not hear the report (lost): say it again
+            self._send_report(obs.t)
         return super().step(obs, inbox)
 
 
@@ -336,8 +376,10 @@ class _WaitOffer(Skill):
 
 
 class _WaitRelease(Skill):
-    """Wait for the giver's release report; go on without it after ``release_timeout``
-    (setting ``lift_without_release``)."""
+    """Wait for the giver's release report; go on without it ``release_timeout`` after the
+    latest grasp report (setting ``lift_without_release``): a report repeated because the
+    giver's offers showed it unheard starts the wait again, since the giver still holds the
+    part."""
 
     def __init__(self, receiver: HandoffReceiver) -> None:
         super().__init__()
@@ -346,9 +388,10 @@ class _WaitRelease(Skill):
     def step(self, obs: RobotObservation, inbox: Sequence[Envelope] = ()) -> RobotCommand:
         t0 = self.begin(obs.t)
         r = self.receiver
+        since = t0 if r.t_reported is None else max(t0, r.t_reported)
         if r.released:
             self.succeed(obs.t)
-        elif obs.t - t0 > r.ctx.params.release_timeout:
+        elif obs.t - since > r.ctx.params.release_timeout:
             r.lift_without_release = True
             self.succeed(obs.t)
         return RobotCommand()

@@ -47,13 +47,17 @@ class SkillParams:
             would be closer than a palm length plus this (a 40 mm cube, held at its centre)
             is handed over on the floor instead (:func:`~youbotsim.skills.handoff.handoff_on_floor`).
         handoff_offer_period: period at which the giver broadcasts its computed grasp location
-            while it presents the part [s].
+            while it presents the part [s]; also the receiver's margin for judging its grasp
+            report unheard: an offer sent later after the report than twice the longest
+            delay seen on the giver's messages plus this period makes it report again.
         handoff_timeout: how long the giver waits for the receiver's "grasped" report after its
             first offer before it gives up (keeps the part and backs away) [s].
         offer_wait_timeout: how long the receiver waits for the first location before it
             gives up [s].
-        release_timeout: how long the receiver waits for the giver's "released" report once it
-            has grasped [s]; after it, the receiver opens and the attempt fails.
+        release_timeout: how long the receiver waits for the giver's "released" report after
+            its latest grasp report [s] (a report repeated because the giver's offers showed
+            it unheard starts the wait again); after it, the receiver backs away with the
+            part without the report.
         handoff_retries: attempts the receiver may make after a missed grasp (it re-opens,
             backs up and re-approaches on the newest location).
         grip_force: force each finger pad presses on a part with [N] (the gripper actuator's

@@ -216,11 +216,12 @@ class AssemblyAgent(Agent):
             act = self.activity
             if (msg.sender, msg.req) == self.partner and isinstance(act, Handoff):
                 return [Abort(act.id, Result.PARTNER_LOST)]
+            done = self._finished.get(msg.sender)
+            if msg.repeat and done is not None and done[0] == msg.req:  # our HandoffEnd was lost
+                return [Send(msg.sender, HandoffEnd(self.name, msg.req, done[1]))]
             return []
         if isinstance(msg, Arrived):
             key = (msg.sender, msg.req)
-            if msg.part:
-                self.labels[key] = msg.part
             if key == self.partner:  # our HandoffStart was lost: say it again
                 return [Send(msg.sender, HandoffStart(self.name, msg.req))]
             done = self._finished.get(msg.sender)
@@ -228,6 +229,8 @@ class AssemblyAgent(Agent):
                 return [Send(msg.sender, HandoffEnd(self.name, msg.req, done[1]))]
             if key not in self.slots:
                 return [Send(msg.sender, SlotReply(self.name, msg.req, False))]
+            if msg.part:  # (a repeated Arrived names it too: the first may have been lost)
+                self.labels[key] = msg.part
             if key not in self.queue:
                 self.queue.append(key)
             return self._serve()

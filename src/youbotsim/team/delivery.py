@@ -61,6 +61,10 @@ class DeliveryAgent(Agent):
         self._req_deadline = math.inf
         self._hold_since: float | None = None  # idle with a part no cell can take since
         self.peers_holding: dict[str, str | None] = {}  # delivery robot -> type it holds
+        #: (assembly robot, req) of a handoff given up whose HandoffEnd has not been heard
+        #: -> when to say the HandoffAbort again
+        self._aborts: dict[tuple[str, int], float] = {}
+        self._ended: dict[str, int] = {}  # assembly robot -> the latest req of its HandoffEnds heard
         self.deliveries = 0
         self.returned = 0
 
@@ -69,7 +73,8 @@ class DeliveryAgent(Agent):
         if self._hold_since is not None and self.phase == "idle" and self.activity is None:
             hold = self._hold_since + self.config.hold_timeout
         req = self._req_deadline if self.phase in ("requesting", "waiting") else math.inf
-        return min(self._next_beat, req, hold)
+        abort = min(self._aborts.values(), default=math.inf)
+        return min(self._next_beat, req, hold, abort)
 
     def _start(self, act: Activity) -> Start:
         self._hold_since = None  # busy again: the hold timer starts anew when idle
@@ -86,6 +91,10 @@ class DeliveryAgent(Agent):
 
     def on_tick(self, now: float) -> list[Command]:
         out = super().on_tick(now)
+        for key, t in self._aborts.items():
+            if now >= t:  # no HandoffEnd since the abort: it (or the HandoffEnd) was lost
+                self._aborts[key] = now + self.config.request_timeout
+                out.append(Send(key[0], HandoffAbort(self.name, key[1], repeat=True)))
         if (self.phase == "idle" and self.activity is None and self.holding is not None
                 and self._hold_since is not None and now >= self._hold_since + self.config.hold_timeout):
             self._hold_since = None
@@ -103,9 +112,10 @@ class DeliveryAgent(Agent):
             self._req_deadline = math.inf
             out.extend(self._decide(now))
         elif self.phase == "waiting" and now >= self._req_deadline and self.target is not None:
-            # No HandoffStart yet: repeat Arrived (harmless if it was not lost).
+            # No HandoffStart yet: repeat Arrived (harmless if it was not lost), with the
+            # part's label (the first one may have been lost)
             self._req_deadline = now + self.config.request_timeout
-            out.append(Send(self.target, Arrived(self.name, self.req)))
+            out.append(Send(self.target, Arrived(self.name, self.req, self.held_part)))
         return out
 
     def on_message(self, msg: Message, now: float) -> list[Command]:
@@ -140,6 +150,7 @@ class DeliveryAgent(Agent):
         for p in peers:
             self.demand.pop(p, None)
             self.ahead.pop(p, None)
+        self._aborts = {k: t for k, t in self._aborts.items() if k[0] not in peers}
         out = super()._on_peers_dead(peers, now)
         if self.target in peers and self.phase in ("requesting", "waiting"):
             self.phase = "idle"
@@ -260,6 +271,12 @@ class DeliveryAgent(Agent):
                     self._req_deadline = math.inf
                     return self._decide(now)
             return []
+        if isinstance(msg, (HandoffEnd, HandoffStart)):
+            # the assembly robot's side of every handoff up to this one has ended
+            self._ended[msg.sender] = max(msg.req if isinstance(msg, HandoffEnd) else msg.req - 1,
+                                          self._ended.get(msg.sender, 0))
+            self._aborts = {k: t for k, t in self._aborts.items()
+                            if k[0] != msg.sender or k[1] > self._ended[msg.sender]}
         if isinstance(msg, HandoffEnd) and msg.sender == self.target and msg.req == self.req:
             if self.phase == "waiting" and msg.ok:
                 # We never saw HandoffStart but the assembly robot has the part.
@@ -309,8 +326,11 @@ class DeliveryAgent(Agent):
                     self.deliveries += 1
                 self.holding, self.held_part = None, ""
             elif act.partner not in self.dead:
-                # the part never changed hands: tell the receiver to stop waiting for it
+                # the part never changed hands: tell the receiver to stop waiting for it,
+                # again until its HandoffEnd of the slot is heard (unless it already was)
                 out.append(Send(act.partner, HandoffAbort(self.name, act.req)))
+                if self._ended.get(act.partner, 0) < act.req:
+                    self._aborts[(act.partner, act.req)] = now + self.config.request_timeout
             self.phase = "idle"
             return out + self._decide(now)
         return []

@@ -26,7 +26,8 @@ Protocol (times in the world's unit, seconds in the physics world):
    location and reports :class:`Arrived` with the part's label. With ``delivery=fetch_first``
    (the paper's Section VI-E) it fetches first and asks for a slot with the part in hand. A
    part no cell can take goes back into the cache (:class:`Return`). A giver whose handoff
-   fails before the part changed hands says so (:class:`HandoffAbort`).
+   fails before the part changed hands says so (:class:`HandoffAbort`, repeated until the
+   assembly robot's :class:`HandoffEnd` of the slot is heard).
 4. The assembly robot serves arrivals first come, first served when it is idle: it sends
    :class:`HandoffStart`, both run their :class:`Handoff` activity, and the assembly robot then
    places the highest-score part of the delivered type in its cell (:class:`Place`) and
@@ -155,10 +156,16 @@ class HandoffStart:
 
 @dataclass(frozen=True)
 class HandoffAbort:
-    """The delivery robot gave up the handoff of slot ``req`` before its part changed hands."""
+    """The delivery robot gave up the handoff of slot ``req`` before its part changed hands.
+
+    Said again (``repeat``) every ``request_timeout`` until the assembly robot's
+    :class:`HandoffEnd` of ``req`` is heard, which it sends when its side ends (and repeats
+    for a repeated abort of a handoff it has ended: its first one was lost).
+    """
 
     sender: str
     req: int
+    repeat: bool = False
 
 
 @dataclass(frozen=True)
