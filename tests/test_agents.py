@@ -203,3 +203,103 @@ def test_a_delivery_robot_that_hears_no_assembly_robot_keeps_the_cells():
     d.on_message(Heartbeat("asm1", "assembly"), 6.0)
     assert d.dead == {"asm0"}
     assert set(d.partition.cells["asm1"]) == set(bp.ids)
+
+
+def _giver_in_handoff(d, now=0.0):
+    """Drive delivery robot ``d`` up to its give with asm1 (slot granted, part fetched,
+    arrived, HandoffStart heard); its give activity and the request number."""
+    d.start(now)
+    (req,) = _sends(d.on_message(Demand("asm1", (("y", 5.0),)), now + 0.1), SlotRequest)
+    (travel,) = _starts(d.on_message(SlotReply("asm1", req.msg.req, True), now + 0.2), Travel)
+    (fetch,) = _starts(d.on_done(travel.id, Outcome(Result.OK), now + 1.0), Fetch)
+    (travel2,) = _starts(d.on_done(fetch.id, Outcome(Result.OK, part="c/"), now + 1.5), Travel)
+    d.on_done(travel2.id, Outcome(Result.OK), now + 2.0)
+    (give,) = _starts(d.on_message(HandoffStart("asm1", req.msg.req), now + 2.1), Handoff)
+    return give, req.msg.req
+
+
+def test_a_given_up_handoff_is_aborted_again_until_the_end_is_heard():
+    """A give that fails with the part still in hand says HandoffAbort once, then again every
+    request_timeout (``repeat``) while the assembly robot is heard, until its HandoffEnd of
+    the slot comes."""
+    from youbotsim.team.agents import HandoffAbort, HandoffEnd
+
+    d = DeliveryAgent("del0", _bp(), TEAM, AgentConfig(request_timeout=2.0))
+    give, req = _giver_in_handoff(d)
+    out = d.on_done(give.id, Outcome(Result.TIMEOUT, True), 10.0)
+    (first,) = _sends(out, HandoffAbort)
+    assert first.to == "asm1" and first.msg.req == req and not first.msg.repeat
+    assert d.next_wakeup() <= 12.0
+    d.on_message(Heartbeat("asm1", "assembly"), 11.0)  # alive, and the abort not answered
+    assert not _sends(d.on_tick(11.9), HandoffAbort)  # not yet: request_timeout is 2
+    (again,) = _sends(d.on_tick(12.0), HandoffAbort)
+    assert again.to == "asm1" and again.msg == HandoffAbort("del0", req, repeat=True)
+    d.on_message(Heartbeat("asm1", "assembly"), 13.0)
+    (again,) = _sends(d.on_tick(14.0), HandoffAbort)
+    d.on_message(HandoffEnd("asm1", req, False), 14.5)  # heard: no more
+    d.on_message(Heartbeat("asm1", "assembly"), 15.0)
+    assert not _sends(d.on_tick(16.0), HandoffAbort) and not _sends(d.on_tick(18.0), HandoffAbort)
+
+
+def test_no_abort_is_repeated_into_silence():
+    """An assembly robot not heard since the abort (it may have died) gets no copy; it is
+    declared dead after failure_timeout and the abort is dropped."""
+    from youbotsim.team.agents import HandoffAbort
+
+    d = DeliveryAgent("del0", _bp(), TEAM, AgentConfig(request_timeout=2.0, failure_timeout=10.0))
+    give, _req = _giver_in_handoff(d)
+    d.on_done(give.id, Outcome(Result.TIMEOUT, True), 10.0)
+    assert not _sends(d.on_tick(12.0), HandoffAbort)  # asm1 last heard at 2.1
+    d.on_tick(13.0)  # dead from 12.1 on
+    assert "asm1" in d.dead
+    d.on_message(Heartbeat("asm1", "assembly"), 13.5)  # heard again: back, but the abort is gone
+    assert "asm1" not in d.dead and not _sends(d.on_tick(16.0), HandoffAbort)
+
+
+def test_an_abort_after_the_end_was_heard_is_said_once():
+    """No message lost: the receiver's HandoffEnd came before the give failed, so the abort
+    goes out once and is not repeated (no extra message)."""
+    from youbotsim.team.agents import HandoffAbort, HandoffEnd
+
+    d = DeliveryAgent("del0", _bp(), TEAM, AgentConfig(request_timeout=2.0))
+    give, req = _giver_in_handoff(d)
+    d.on_message(HandoffEnd("asm1", req, False), 5.0)  # the receiver's side failed first
+    assert len(_sends(d.on_done(give.id, Outcome(Result.TIMEOUT, True), 10.0), HandoffAbort)) == 1
+    assert all(not _sends(d.on_tick(t), HandoffAbort) for t in (12.0, 14.0, 20.0))
+
+
+def test_the_assembly_robot_answers_a_repeated_abort_with_its_end():
+    """A repeated HandoffAbort of a handoff the assembly robot has ended (its HandoffEnd was
+    lost) gets that HandoffEnd again; the first copy of an abort of an ended handoff gets
+    nothing (it crossed the HandoffEnd on the way); one of a running handoff aborts it."""
+    from youbotsim.team.agents import Abort, HandoffAbort, HandoffEnd
+
+    bp = _bp()
+    a = AssemblyAgent("asm0", bp, TEAM)
+    (travel,) = _starts(a.start(0.0), Travel)
+    a.on_done(travel.id, Outcome(Result.OK), 1.0)
+    t = bp.part(sorted(a.partition.cells["asm0"])[0]).type
+    a.on_message(SlotRequest("del0", 1, t, True), 1.0)
+    (take,) = _starts(a.on_message(Arrived("del0", 1, "b_07/"), 1.1), Handoff)
+    assert take.part == "b_07/"
+    out = a.on_message(HandoffAbort("del0", 1), 2.0)
+    assert [c.activity_id for c in out if isinstance(c, Abort)] == [take.id]
+    (end,) = _sends(a.on_done(take.id, Outcome(Result.PARTNER_LOST), 2.0), HandoffEnd)
+    assert end.msg == HandoffEnd("asm0", 1, False)
+    assert not _sends(a.on_message(HandoffAbort("del0", 1), 2.5), HandoffEnd)
+    (again,) = _sends(a.on_message(HandoffAbort("del0", 1, repeat=True), 4.0), HandoffEnd)
+    assert again.to == "del0" and again.msg == end.msg
+
+
+def test_a_repeated_arrival_names_the_part():
+    """The first Arrived lost: the repeat (after request_timeout without HandoffStart) carries
+    the part's label, and the assembly robot's take gets it."""
+    d = DeliveryAgent("del0", _bp(), TEAM, AgentConfig(request_timeout=2.0))
+    d.start(0.0)
+    (req,) = _sends(d.on_message(Demand("asm1", (("y", 5.0),)), 0.1), SlotRequest)
+    (travel,) = _starts(d.on_message(SlotReply("asm1", req.msg.req, True), 0.2), Travel)
+    (fetch,) = _starts(d.on_done(travel.id, Outcome(Result.OK), 1.0), Fetch)
+    (travel2,) = _starts(d.on_done(fetch.id, Outcome(Result.OK, part="c_03/"), 1.5), Travel)
+    (first,) = _sends(d.on_done(travel2.id, Outcome(Result.OK), 2.0), Arrived)
+    (again,) = _sends(d.on_tick(4.0), Arrived)
+    assert again.msg == first.msg == Arrived("del0", req.msg.req, "c_03/")

@@ -13,6 +13,7 @@ the cell centre, the receiver picks it up (about 1.3 s of wall time each).
 from __future__ import annotations
 
 import math
+from collections import Counter
 from functools import lru_cache
 
 import numpy as np
@@ -24,6 +25,7 @@ from youbotsim.skills.base import HeldPart
 from youbotsim.skills.handoff import (
     PALM_LENGTH,
     HandoffGiver,
+    HandoffGrasped,
     HandoffOffer,
     cell_facing,
     handoff_on_floor,
@@ -194,6 +196,82 @@ def test_offer_difference() -> None:
     b = HandoffOffer("g", 2, 0.1, T2, (0.035, 0.0, 0.008))
     dp, dyaw = offer_difference(a, b)
     assert dp == pytest.approx(0.005) and dyaw == pytest.approx(0.0)
+
+
+class _ScriptedMail:
+    """Counts the messages sent, per type, and loses the first ``n`` of type ``kind``: a
+    scripted loss instead of the network's random one (installed on the world's network
+    after the first control period, before any message of the scenario is sent)."""
+
+    def __init__(self, kind: type | None = None, n: int = 0) -> None:
+        self.kind, self.n = kind, n
+        self.sent: Counter[str] = Counter()
+        self.lost: list[tuple[float, object]] = []
+        self._installed = False
+
+    def __call__(self, world) -> None:
+        if self._installed:
+            return
+        self._installed = True
+        net = world.network
+        send = net.send
+
+        def scripted(sender, to, msg, now, topic=None):
+            self.sent[type(msg).__name__] += 1
+            if self.kind is not None and isinstance(msg, self.kind) and len(self.lost) < self.n:
+                self.lost.append((now, msg))
+                return
+            send(sender, to, msg, now, topic=topic)
+
+        net.send = scripted
+
+
+def _scripted_trial(mail: _ScriptedMail, part: tuple[str, str] = ("square", "beam")) -> HandoffResult:
+    return run_handoff(0, on_tick=mail, blueprint=part[0], part_type=part[1])
+
+
+@pytest.mark.parametrize("part", [("square", "beam"), CUBE], ids=["beam_in_the_air", "cube_on_the_floor"])
+def test_a_lost_grasp_report_is_said_again_and_the_handoff_completes(part: tuple[str, str]) -> None:
+    """The receiver's first HandoffGrasped is lost: the giver's offers keep coming, sent
+    after the report should have reached it, so the receiver reports again; the giver lets
+    go on that copy and its release report comes, so the receiver never pulls against a
+    closed gripper (in the air that tug made the part fall, issue of session 7)."""
+    mail = _ScriptedMail(HandoffGrasped, n=1)
+    r = _scripted_trial(mail, part)
+    assert len(mail.lost) == 1
+    assert mail.sent["HandoffGrasped"] == 2, mail.sent
+    assert mail.sent["HandoffReleased"] == 1
+    assert r.success, r.reason
+    assert not r.lifted_without_release
+    p = SkillParams()
+    assert r.handoff_duration < _trial(0, (), part).handoff_duration + p.release_timeout
+
+
+@pytest.mark.parametrize("part", [("square", "beam"), CUBE], ids=["beam_in_the_air", "cube_on_the_floor"])
+def test_no_lost_message_no_repeated_report(part: tuple[str, str]) -> None:
+    """Nothing lost: one grasp report, and the trial is the very one without the counting
+    (no extra message, so the same latency draws)."""
+    mail = _ScriptedMail()
+    r = _scripted_trial(mail, part)
+    nominal = _trial(0, (), part)
+    assert r.success and mail.sent["HandoffGrasped"] == 1 and mail.sent["HandoffReleased"] == 1
+    assert mail.sent["HandoffOffer"] == r.offers > 0
+    assert (r.sim_time, r.handoff_duration, r.pose_error, r.offers, r.attempts) == \
+        (nominal.sim_time, nominal.handoff_duration, nominal.pose_error, nominal.offers, nominal.attempts)
+
+
+def test_an_offer_sent_too_late_after_the_report_shows_it_unheard() -> None:
+    from youbotsim.skills.handoff import HandoffReceiver
+    from youbotsim.skills.handoff_receiver import REPORT_DELAY_FACTOR
+
+    r = HandoffReceiver(_ctx(), "youbot1", "beam_00/", "beam")
+    assert not r.report_unheard(100.0)  # nothing reported yet
+    r.t_reported, r.delay_seen = 10.0, 0.05
+    grace = REPORT_DELAY_FACTOR * 0.05 + SkillParams().handoff_offer_period
+    assert not r.report_unheard(10.0 + grace)  # the report may still have been on its way
+    assert r.report_unheard(10.0 + grace + 0.02)
+    r.released = True  # the giver's release came: whatever offers are late, it heard
+    assert not r.report_unheard(20.0)
 
 
 @pytest.mark.slow

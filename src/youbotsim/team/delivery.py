@@ -62,8 +62,8 @@ class DeliveryAgent(Agent):
         self._hold_since: float | None = None  # idle with a part no cell can take since
         self.peers_holding: dict[str, str | None] = {}  # delivery robot -> type it holds
         #: (assembly robot, req) of a handoff given up whose HandoffEnd has not been heard
-        #: -> when to say the HandoffAbort again
-        self._aborts: dict[tuple[str, int], float] = {}
+        #: -> (when to say the HandoffAbort again, when it was last said)
+        self._aborts: dict[tuple[str, int], tuple[float, float]] = {}
         self._ended: dict[str, int] = {}  # assembly robot -> the latest req of its HandoffEnds heard
         self.deliveries = 0
         self.returned = 0
@@ -73,7 +73,7 @@ class DeliveryAgent(Agent):
         if self._hold_since is not None and self.phase == "idle" and self.activity is None:
             hold = self._hold_since + self.config.hold_timeout
         req = self._req_deadline if self.phase in ("requesting", "waiting") else math.inf
-        abort = min(self._aborts.values(), default=math.inf)
+        abort = min((t for t, _sent in self._aborts.values()), default=math.inf)
         return min(self._next_beat, req, hold, abort)
 
     def _start(self, act: Activity) -> Start:
@@ -91,10 +91,16 @@ class DeliveryAgent(Agent):
 
     def on_tick(self, now: float) -> list[Command]:
         out = super().on_tick(now)
-        for key, t in self._aborts.items():
-            if now >= t:  # no HandoffEnd since the abort: it (or the HandoffEnd) was lost
-                self._aborts[key] = now + self.config.request_timeout
+        for key, (t, sent) in self._aborts.items():
+            if now < t:
+                continue
+            # no HandoffEnd since the abort: it (or the HandoffEnd) was lost; said again to a
+            # robot heard since (not into the silence of one that may have died)
+            if self._last_seen.get(key[0], -math.inf) > sent:
+                self._aborts[key] = (now + self.config.request_timeout, now)
                 out.append(Send(key[0], HandoffAbort(self.name, key[1], repeat=True)))
+            else:
+                self._aborts[key] = (now + self.config.heartbeat_period, sent)
         if (self.phase == "idle" and self.activity is None and self.holding is not None
                 and self._hold_since is not None and now >= self._hold_since + self.config.hold_timeout):
             self._hold_since = None
@@ -330,7 +336,7 @@ class DeliveryAgent(Agent):
                 # again until its HandoffEnd of the slot is heard (unless it already was)
                 out.append(Send(act.partner, HandoffAbort(self.name, act.req)))
                 if self._ended.get(act.partner, 0) < act.req:
-                    self._aborts[(act.partner, act.req)] = now + self.config.request_timeout
+                    self._aborts[(act.partner, act.req)] = (now + self.config.request_timeout, now)
             self.phase = "idle"
             return out + self._decide(now)
         return []
