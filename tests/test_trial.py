@@ -297,3 +297,15 @@ def test_a_lossy_network_ends_in_a_record_not_a_crash():
     _check_complete(rec, 4)
     assert rec["handoffs"]["successes"] == rec["handoffs"]["attempts"] == 4
     assert all(h["part"].startswith("beam_") for h in rec["handoffs"]["list"])
+
+
+@pytest.mark.slow
+def test_30_percent_loss_still_builds_the_square():
+    # the session-7 probe's stall: the receiver's one grasp report lost, it pulled on the
+    # beam after release_timeout while the giver still held it, the beam fell and the giver
+    # offered it on for good (0 of 4 placed). The receiver now reports again while the
+    # giver's offers keep coming, and waits for the release from its latest report.
+    rec = run_trial(TrialConfig(SQUARE, 1, 1, seed=0, overrides=(("network.loss", 0.3),)))
+    assert rec["messages"]["lost"] > 0.25 * rec["messages"]["sent"]
+    _check_complete(rec, 4)
+    assert rec["handoffs"]["successes"] == rec["handoffs"]["attempts"] == 4

@@ -1,7 +1,8 @@
 """The messages of the handoff (paper §VI-C), sent over the simulated network.
 
 The giver broadcasts :class:`HandoffOffer` (where the part is and where to grasp it, as it
-computes it) until the receiver reports :class:`HandoffGrasped`; it then opens and reports
+computes it) until the receiver reports :class:`HandoffGrasped` (reported again while offers
+sent after the report keep coming: it was lost); it then opens and reports
 :class:`HandoffReleased`.
 """
 
