@@ -181,3 +181,10 @@ def test_legs_ask_for_the_legs_variant_and_are_range_checked() -> None:
         generate("mixed", 3, {"legs": -2})
     with pytest.raises(ConfigError, match="not to finials"):
         generate("mixed", 3, {"legs": 2, "variant": "finials"})
+
+
+def test_offset_and_spares_are_refused_naming_their_flag() -> None:
+    with pytest.raises(ConfigError, match="--offset: must lie within"):
+        generate("cabin", 1, {"offset": (1e9, 0.0)})
+    with pytest.raises(ConfigError, match="--spares: must be from 0 to"):
+        generate("cabin", 1, {"spares": 10_000_000})

@@ -55,6 +55,8 @@ OFFSET_RADIUS = 1.0
 SITE_ATTEMPTS = 200
 #: extra parts of each type in the cache (a knocked or dropped part is out of play)
 DEFAULT_SPARES = 1
+#: most spares per type (a bound on the input; the physical checks judge whether the cache holds them)
+SPARES_MAX = 100
 
 
 @dataclass(frozen=True)
@@ -163,6 +165,11 @@ def _check_offset(offset: Any) -> None:
         ok = False
     if not ok:
         raise ConfigError("--offset", None, f"must be two finite numbers X,Y [m], got {offset!r:.60}")
+    from youbotsim.blueprint.validate import MAX_COORDINATE
+
+    if math.hypot(float(offset[0]), float(offset[1])) > MAX_COORDINATE - OFFSET_RADIUS:
+        raise ConfigError("--offset", None, f"must lie within {MAX_COORDINATE - OFFSET_RADIUS:g} m of the origin "
+                                            f"(a blueprint's parts lie within {MAX_COORDINATE:g} m), got {offset!r:.60}")
 
 
 def _yaw(rng: np.random.Generator, yaw: float | None) -> float:
@@ -263,8 +270,8 @@ def generate(kind: str, seed: int, options: Mapping[str, Any] | None = None, *, 
     structures = _structures(kind, rng, options, model)
     spares = options.get("spares")
     spares = DEFAULT_SPARES if spares is None else int(spares)
-    if spares < 0:
-        raise ConfigError("--spares", None, f"must be >= 0, got {spares}")
+    if not 0 <= spares <= SPARES_MAX:
+        raise ConfigError("--spares", None, f"must be from 0 to {SPARES_MAX} (extra parts per type in the cache), got {spares}")
     name = name or f"{kind}-{seed}"
     desc = "; ".join(f"{st.shape.kind} ({', '.join(f'{k} {v}' for k, v in st.shape.params.items())}) turned "
                      f"{math.degrees(st.yaw):.1f} deg at ({st.offset[0]:.3f}, {st.offset[1]:.3f}) m" for st in structures)
