@@ -352,3 +352,12 @@ def test_a_fifo_nothing_writes_to_is_refused_after_the_wait(tmp_path: Path, monk
     monkeypatch.setattr(blueprint_load, "FIFO_WRITER_WAIT", 0.2)
     with pytest.raises(BlueprintError, match="nothing wrote to within 0.2 s"):
         blueprint_load.read_bounded(str(fifo))
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["validate", "--assembly", "2", SQUARE], "--assembly: applies with --reach only"),
+    (["validate", "--robots", "3", SQUARE], "--robots: applies with --physical only"),
+    (["render", SQUARE, "--robots", "3", "--assembly", "2", "--delivery", "2", "--out", "x.png"], "make 4"),
+])
+def test_a_flag_that_would_be_ignored_is_refused(tmp_path: Path, argv: list[str], flag: str) -> None:
+    assert_refused(youbotsim_cli(*argv, cwd=tmp_path), flag)

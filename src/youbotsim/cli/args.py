@@ -137,6 +137,10 @@ def parse_int_range(text: str, flag: str, key: str) -> list[int]:
     return ends
 
 
+#: robots of ``render``'s and ``view``'s scene without ``--robots``
+SCENE_ROBOTS = 4
+
+
 def scene_roles(args: argparse.Namespace) -> tuple[int, int]:
     """(assembly, delivery) robots of ``render``/``view``: ``--assembly``/``--delivery`` if
     given, else ``--robots`` split (:func:`~youbotsim.trial.deploy.split_roles`); each within
@@ -147,7 +151,12 @@ def scene_roles(args: argparse.Namespace) -> tuple[int, int]:
         v = getattr(args, key, None)
         if v is not None:
             check_bound(v, "robots_per_role", flag)
-    a, d = split_roles(args.robots, getattr(args, "assembly", None), getattr(args, "delivery", None))
+    robots = getattr(args, "robots", None)
+    a_given, d_given = getattr(args, "assembly", None), getattr(args, "delivery", None)
+    if robots is not None and a_given is not None and d_given is not None and robots != a_given + d_given:
+        raise ConfigError("--robots", None, f"is {robots}, but --assembly {a_given} and --delivery {d_given} make "
+                                            f"{a_given + d_given}; give --robots or both roles, not both")
+    a, d = split_roles(SCENE_ROBOTS if robots is None else robots, a_given, d_given)
     check_bound(a + d, "robots", "--robots")
     return a, d
 
@@ -217,7 +226,7 @@ def check_trial_overrides(pairs: Mapping[str, str], flag: str = "--set") -> None
 
 def add_scene_team_arguments(p: argparse.ArgumentParser) -> None:
     """``--robots`` / ``--assembly`` / ``--delivery`` of the scene commands (``render``, ``view``)."""
-    p.add_argument("--robots", type=integer, default=4, metavar="N",
+    p.add_argument("--robots", type=integer, default=None, metavar="N",
                    help=help_with_bound("number of youBots (default: 4, half of them, rounded up, assembly "
                                         "robots)", "robots"))
     p.add_argument("--assembly", type=integer, default=None, metavar="A",

@@ -37,7 +37,8 @@ def run(args: argparse.Namespace) -> int:
     from youbotsim.outputs import check_output_file
 
     for key, flag in (("robots", "--robots"), ("width", "--width"), ("height", "--height")):
-        check_bound(getattr(args, key), key, flag)
+        if getattr(args, key) is not None:
+            check_bound(getattr(args, key), key, flag)
     check_output_file(args.out, "--out", ".png")
     _blueprint, scene = planned_scene(args)
     data = scene.make_data()

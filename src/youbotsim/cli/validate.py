@@ -28,14 +28,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="blueprint YAML file (format: blueprints/README.md) or shipped name (square, tower, ...)")
     p.add_argument("--physical", action="store_true",
                    help="also check what the physics can hold (part models, grip widths, cache, arena)")
-    p.add_argument("--robots", type=integer, default=2, metavar="N",
+    p.add_argument("--robots", type=integer, default=None, metavar="N",
                    help=help_with_bound("with --physical: robots in the scene (default: 2)", "robots"))
     p.add_argument("--reach", action="store_true",
                    help="also check that the robots can place every part (placement stations from "
                         "reachability) and that the site plan has room (cache, homes), as a trial does at its start")
-    p.add_argument("--assembly", type=integer, default=1, metavar="N",
+    p.add_argument("--assembly", type=integer, default=None, metavar="N",
                    help=help_with_bound("with --reach: assembly robots of the site plan (default 1)", "robots"))
-    p.add_argument("--delivery", type=integer, default=1, metavar="M",
+    p.add_argument("--delivery", type=integer, default=None, metavar="M",
                    help=help_with_bound("with --reach: delivery robots of the site plan (default 1)", "robots"))
 
 
@@ -55,10 +55,28 @@ def blueprint_file(name_or_path: str) -> str:
         return name_or_path
 
 
+def _flags_of_checks(args: argparse.Namespace) -> None:
+    """``--robots`` goes with ``--physical``, ``--assembly``/``--delivery`` with ``--reach`` (alone
+    they would be ignored); then the defaults (2 robots, 1 + 1).
+
+    Raises:
+        ConfigError: such a flag without its check.
+    """
+    from youbotsim.errors import ConfigError
+
+    for key, check in (("robots", "physical"), ("assembly", "reach"), ("delivery", "reach")):
+        if getattr(args, key, None) is not None and not getattr(args, check, False):
+            raise ConfigError(f"--{key}", None, f"applies with --{check} only (give --{check}, or leave --{key} out)")
+    for key, default in (("robots", 2), ("assembly", 1), ("delivery", 1)):
+        if getattr(args, key, None) is None:
+            setattr(args, key, default)
+
+
 def run(args: argparse.Namespace) -> int:
     from youbotsim.blueprint import check_physical, load_blueprint
     from youbotsim.errors import BlueprintError, YoubotsimError
 
+    _flags_of_checks(args)
     check_bound(getattr(args, "robots", 2), "robots", "--robots")
     try:
         bp = load_blueprint(blueprint_file(args.file))

@@ -73,7 +73,8 @@ def run(args: argparse.Namespace) -> int:
 
     if _is_log(args.blueprint):
         return _play(args.blueprint)
-    check_bound(args.robots, "robots", "--robots")
+    if args.robots is not None:
+        check_bound(args.robots, "robots", "--robots")
     scene_roles(args)  # bad role counts are refused before the display is tried
     _blueprint, scene = planned_scene(args)  # and the blueprint, its checks and the scene: no display needed
     problem = display_problem()
