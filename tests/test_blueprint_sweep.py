@@ -126,3 +126,12 @@ def test_the_time_limit_grows_with_the_parts_per_assembly_robot() -> None:
     assert B.time_limit(1800.0, 26, 3, 3) == 1800.0
     assert B.time_limit(1800.0, 42, 4, big=True) == 3600.0
     assert B.time_limit(None, 26, 1) is None
+
+
+def test_a_max_time_raised_to_the_floor_is_said(tmp_path, caplog) -> None:
+    from youbotsim.experiments.blueprint_sweep import blueprint_specs
+
+    with caplog.at_level("WARNING"):
+        specs = blueprint_specs(2, 8000, tmp_path, big=False, max_time=5.0)
+    assert all(s.max_time > 5.0 for s in specs)
+    assert "--max-time 5 s raised to 150 s per part" in caplog.text and "2 of 2 trials" in caplog.text

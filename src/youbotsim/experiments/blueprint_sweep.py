@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import csv
 import io
+import logging
 import math
 import os
 from pathlib import Path
@@ -34,6 +35,8 @@ from youbotsim.experiments.records import completed, load_records, write_text_at
 from youbotsim.experiments.reports import _f, _md_table
 from youbotsim.experiments.specs import TrialSpec
 from youbotsim.limits import BOUNDS, check_bound
+
+log = logging.getLogger(__name__)
 
 #: the experiment's name (records folder, table files)
 EXPERIMENT = "sweep-blueprints"
@@ -93,15 +96,21 @@ def blueprint_specs(count: int, seed: int, out: str | os.PathLike[str], calibrat
     if big:
         jobs.append((f"big-{BIG_KIND}", BIG_KIND, int(seed), dict(BIG_OPTIONS), *BIG_TEAM))
     specs = []
+    raised: list[float] = []
     for i, (tid, kind, gseed, options, n_a, n_d) in enumerate(jobs):
         command = f"youbotsim generate {kind} --seed {gseed}" + "".join(f" --{k} {v}" for k, v in options.items())
         path, n_parts, description = _blueprint_file(folder / f"{tid}.yaml", tid, kind, gseed, options, command)
         limit = time_limit(max_time, n_parts, n_a, n_d, big=tid.startswith("big-"))
+        if limit is not None and limit > time_limit(max_time, 0, 1, big=tid.startswith("big-")):
+            raised.append(limit)
         specs.append(TrialSpec(
             experiment=EXPERIMENT, trial=tid, blueprint=str(path.resolve()), n_assembly=n_a, n_delivery=n_d,
             seed=int(seed) + i, overrides=tuple(calibration), group=kind, index=i, max_time=limit,
             tags=(("kind", kind), ("generator_seed", gseed), ("parts", n_parts), ("description", description)),
         ))
+    if raised and max_time != MAX_TIME:  # the user's own limit, raised: say so
+        log.warning("--max-time %g s raised to %g s per part per robot of the scarcer role for %d of %d trials "
+                    "(up to %g s)", max_time, SECONDS_PER_PART, len(raised), len(specs), max(raised))
     return specs
 
 
