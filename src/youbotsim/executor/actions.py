@@ -144,8 +144,9 @@ def approach_then_place(ctx: RobotContext, place: PlaceAtPose, home: BasePose | 
 
 #: one placement candidate as the executor runs it: its plans (the part either way round),
 #: the pose where the robot turns before it drives in and the one it backs off to after the
-#: release (``None``: straight back from the station)
-PlacementGroup = tuple[Sequence[PlacementPlan], "BasePose | None", "BasePose | None"]
+#: release (``None``: straight back from the station), the carry pose's height (``None``: the
+#: default) and whether it drives in and out along straight lines (:mod:`youbotsim.site.sweep`)
+PlacementGroup = tuple[Sequence[PlacementPlan], "BasePose | None", "BasePose | None", "float | None", bool]
 
 
 class CandidatePlacement(Skill):
@@ -168,23 +169,31 @@ class CandidatePlacement(Skill):
         ctx: the robot's context; it holds the part.
         pose: the blueprint pose.
         groups: the candidates, best first (non-empty): each its plans, the pose where the
-            robot turns before driving in (``None``: :data:`PLACE_APPROACH` straight back) and
-            the one it backs off to after the release (``None``: ``retreat_distance`` back).
+            robot turns before driving in (``None``: :data:`PLACE_APPROACH` straight back),
+            the one it backs off to after the release (``None``: ``retreat_distance`` back),
+            its carry height (``None``: the default) and whether its drives are straight.
         home: where to go after a placement (``None``: stay).
         failed: the caller's list of (stations, reason) of failed groups (appended to).
         gate: the robot's claims for this placement (``None``: claim nothing).
         claim_wait: longest wait for a station another robot claims [s].
+        resolve: how a group clears the parts already placed in 3D, asked once per group
+            when it is next to be tried (:func:`~youbotsim.site.reach.group_clearance`): its
+            plans that clear them, the carry height and whether the drives are straight, or
+            why none clears (the group is then dropped, its reason kept); ``None``: the
+            groups as given.
     """
 
     def __init__(self, ctx: RobotContext, pose: Pose, groups: Sequence[PlacementGroup],
                  home: BasePose | None, failed: list[tuple[tuple[BasePose, ...], str]],
-                 gate: "StationGate | None" = None, claim_wait: float = CLAIM_WAIT) -> None:
+                 gate: "StationGate | None" = None, claim_wait: float = CLAIM_WAIT,
+                 resolve: "Callable[[PlacementGroup], tuple[list[PlacementPlan], float | None, bool] | str] | None" = None
+                 ) -> None:
         super().__init__()
         if not groups:
             raise PlanningError("no placement candidate to try")
         self.ctx = ctx
         self.pose = pose
-        self.groups = [(list(g[0]), g[1], g[2]) for g in groups]
+        self.groups = [(list(g[0]), g[1], g[2], g[3], bool(g[4])) for g in groups]
         self.home = home
         self.failed = failed
         self.gate = gate
@@ -192,6 +201,8 @@ class CandidatePlacement(Skill):
         self.reasons: list[str] = []
         self._log: list[PhaseEntry] = []
         self._left = list(range(len(self.groups)))  # groups not tried yet, best first
+        self._resolve = resolve
+        self._resolved: set[int] = set() if resolve is not None else set(self._left)
         self._k = -1
         self._points = [self._drive_points(g) for g in self.groups]
         self._between: Skill | None = None  # carry pose and home between two groups
@@ -202,8 +213,30 @@ class CandidatePlacement(Skill):
         self.place: PlaceAtPose | None = None
         self.current: Skill | None = None
         self.chain = None
-        if gate is None:
+        if gate is None and self._front():
             self._go(self._left[0])
+
+    def _usable(self, k: int) -> bool:
+        """Whether group ``k`` clears the placed parts (resolved on first asking; a group
+        that does not is dropped from the groups left, with its reason)."""
+        if k in self._resolved:
+            return True
+        assert self._resolve is not None
+        plans, approach, retreat = self.groups[k][0], self.groups[k][1], self.groups[k][2]
+        way = self._resolve(self.groups[k])
+        if isinstance(way, str):
+            self._left.remove(k)
+            self.reasons.append(f"candidate {k + 1} at {_fmt(plans[0].station)}: {way}")
+            return False
+        self.groups[k] = (list(way[0]), approach, retreat, way[1], bool(way[2]))
+        self._resolved.add(k)
+        return True
+
+    def _front(self) -> bool:
+        """Resolve the groups left from the best until one clears; False if none does."""
+        while self._left and not self._usable(self._left[0]):
+            pass
+        return bool(self._left)
 
     @property
     def phase(self) -> str:
@@ -217,7 +250,7 @@ class CandidatePlacement(Skill):
 
     def _drive_points(self, group: PlacementGroup) -> np.ndarray:
         """Where the robot stands for ``group``: its stations, approach and retreat (x, y)."""
-        plans, approach, retreat = group
+        plans, approach, retreat = group[0], group[1], group[2]
         st = plans[0].station
         pts = [p.station[:2] for p in plans]
         pts += [q[:2] for q in approach_and_retreat(st, approach, retreat, self.ctx.params.retreat_distance)]
@@ -229,8 +262,9 @@ class CandidatePlacement(Skill):
     def _go(self, k: int) -> None:
         self._left.remove(k)
         self._k = k
-        plans, approach, retreat = self.groups[k]
-        self.place = PlaceAtPose(self.ctx, self.pose, plans=plans, retreat_pose=retreat)
+        plans, approach, retreat, carry_height, straight = self.groups[k]
+        self.place = PlaceAtPose(self.ctx, self.pose, plans=plans, retreat_pose=retreat,
+                                 carry_height=carry_height, straight=straight)
         self.current = approach_then_place(self.ctx, self.place, self.home, approach)
 
     def _choose(self, now: float) -> bool:
@@ -240,7 +274,14 @@ class CandidatePlacement(Skill):
         assert gate is not None
         if math.isnan(self._t_wait):
             self._t_wait = self._t_wait_log = now
-        free = next((k for k in self._left if gate.book.blocker(self._points[k], gate.stamp, now) is None), None)
+        if not self._front():
+            self.fail(now, f"every placement candidate failed: {'; '.join(self.reasons)}", Result.BLOCKED)
+            return False
+        free = next((k for k in list(self._left)
+                     if gate.book.blocker(self._points[k], gate.stamp, now) is None and self._usable(k)), None)
+        if not self._left:
+            self.fail(now, f"every placement candidate failed: {'; '.join(self.reasons)}", Result.BLOCKED)
+            return False
         gate.want(self._points[self._left[0] if free is None else free], now)
         if free is None and self._yield(now):
             return False
@@ -314,8 +355,15 @@ class CandidatePlacement(Skill):
                 self._between = None
                 self._t_wait_log = now
                 if self.gate is None:
-                    self._go(self._left[0])
+                    if self._front():
+                        self._go(self._left[0])
+                    else:
+                        self.fail(now, f"every placement candidate failed: {'; '.join(self.reasons)}",
+                                  Result.BLOCKED)
             return cmd
+        if self.current is None and self.gate is None and not self._left:  # none cleared at the start
+            self.fail(now, f"every placement candidate failed: {'; '.join(self.reasons)}", Result.BLOCKED)
+            return RobotCommand()
         if self.current is None and not self._choose(now):
             return RobotCommand()
         assert self.current is not None and self.place is not None
@@ -337,11 +385,12 @@ class CandidatePlacement(Skill):
         if released or self.ctx.held is None:
             self.fail_as(self.current, now, reason)
             return cmd
-        if not self._left:
+        if not self._front():
             self.fail_as(self.current, now, f"every placement candidate failed: {'; '.join(self.reasons)}")
             return cmd
         self.current = None
-        carry = MoveArm(self.ctx, [carry_pose(self.ctx.ik, self.ctx.held.T_tool_part, q_ref=obs.q_arm)])
+        carry = MoveArm(self.ctx, [carry_pose(self.ctx.ik, self.ctx.held.T_tool_part, q_ref=obs.q_arm,
+                                              height=self.groups[self._k][3])])
         steps: list[Step] = [("retry_carry", lambda o: carry)]
         if self.home is not None:  # wait for the next station away from the structure
             home = self.home
@@ -427,7 +476,7 @@ def after_release_recovery(ctx: RobotContext, place: PlaceAtPose, home: BasePose
     steps: list[Step] = [
         ("recover_rise", rise),
         ("recover_retreat", retreat),
-        ("recover_carry", lambda o: MoveArm(ctx, [carry_pose(ctx.ik, q_ref=o.q_arm)])),
+        ("recover_carry", lambda o: MoveArm(ctx, [carry_pose(ctx.ik, q_ref=o.q_arm, height=place.carry_height)])),
     ]
     if home is not None:
         steps.append(("home", lambda o: Navigate(ctx, NavGoal(home))))

@@ -47,6 +47,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+
+import numpy as np
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
 
@@ -86,7 +88,7 @@ from youbotsim.skills.handoff_messages import UNKNOWN_PART
 from youbotsim.skills.params import SkillParams
 from youbotsim.skills.place import PlaceAtPose
 from youbotsim.site.plan import SitePlan, plan_site
-from youbotsim.site.reach import PART_CLEARANCE, ReachRobot, placement_candidates
+from youbotsim.site.reach import PART_CLEARANCE, ReachRobot, group_clearance, placement_candidates
 from youbotsim.team import agents as A
 
 #: free floor the navigation cost map adds around everything the scene and the site plan
@@ -585,7 +587,7 @@ class TeamExecutor:
         pose = self.blueprint.part(act.part).pose
         body = ctx.held.part_name
         failed = self.failed_candidates.setdefault((name, act.part), [])
-        groups = self._candidate_groups(name, act.part, failed)
+        groups, resolve = self._candidate_groups(name, act.part, failed)
         if not groups:
             why = (f"every placement candidate of {act.part} failed: {failed[-1][1]}" if failed else
                    f"no placement candidate of {act.part} for the held grasp is clear of the placed parts and "
@@ -597,7 +599,7 @@ class TeamExecutor:
         self.gave_up.pop(act.part, None)
         book = self.claim_books.get(name)
         gate = StationGate(ctx, book, now, act.part) if book is not None else None
-        skill = actions.CandidatePlacement(ctx, pose, groups, self.layout.homes.get(name), failed, gate)
+        skill = actions.CandidatePlacement(ctx, pose, groups, self.layout.homes.get(name), failed, gate, resolve=resolve)
         self._placing[name] = (act.part, body)
         return skill, None
 
@@ -622,22 +624,28 @@ class TeamExecutor:
         return self._ask(name, lambda s, r: CacheReserve(s, r, act.part_type, True, near, others), then)
 
     def _candidate_groups(self, name: str, part: str, failed: Sequence[tuple[tuple[BasePose, ...], str]]
-                          ) -> list[list[Any]]:
+                          ) -> tuple[list[list[Any]], Callable[[Any], Any]]:
         """``name``'s placement candidates for ``part`` with the grasp it holds, as groups of
         equal rank (the plans of one group differ only in the way round of the part), best
         first, without those that failed (:attr:`failed_candidates`); the stations keep clear
         of the other assembly robots' homes and of robots ``name`` believes dead. What is
         placed and who is dead are ``name``'s own beliefs (its agent's state, built from the
-        messages it received), not the executor's ground truth."""
+        messages it received), not the executor's ground truth.
+
+        Also the function that tells how a group clears the placed parts in 3D
+        (:func:`~youbotsim.site.reach.group_clearance`), which the placement calls on a group
+        only when it is about to try it (a sweep costs milliseconds; most placements take
+        their first group)."""
         ctx = self.contexts[name]
         assert ctx.held is not None
         agent = self.agents[name]
         keep = [h[:2] for a, h in self.layout.homes.items() if a != name and a not in agent.dead]
         keep += self._dead_xy(name)
         placed = {p for p in agent.state.ids if agent.state.is_placed(p)}
+        grasp = np.array(ctx.held.T_tool_part, dtype=float)
         cands = placement_candidates(self.blueprint, part, self.site.robot, placed,
-                                     T_tool_part=ctx.held.T_tool_part, keep_clear=keep,
-                                     geometry=self.site.geometry)
+                                     T_tool_part=grasp, keep_clear=keep,
+                                     geometry=self.site.geometry, sweep=False)
         bad = {st for stations, _ in failed for st in stations}
         groups: list[Any] = []
         last: tuple[Any, ...] | None = None
@@ -650,10 +658,16 @@ class TeamExecutor:
             key = (c.cost, c.plan.high) if c.approach is None else (c.cost, c.plan.high, c.approach)
             same_side = bool(groups) and angle_distance(groups[-1][0][0].approach_yaw, c.plan.approach_yaw) < GROUP_ANGLE
             if key != last or not same_side:
-                groups.append(([], c.approach, c.retreat))
+                groups.append(([], c.approach, c.retreat, None, False))
                 last = key
             groups[-1][0].append(c.plan)
-        return groups
+        frozen = frozenset(placed)
+
+        def resolve(group: Any) -> Any:
+            return group_clearance(self.blueprint, part, self.site.robot, group[0], grasp, group[1], group[2],
+                                   frozen, self.site.geometry)
+
+        return groups, resolve
 
     # ------------------------------------------------------------ where to go
     def _fix_xy(self, name: str, of: str | None = None) -> tuple[float, float] | None:

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import functools
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import AbstractSet, Iterable, Sequence
 
 import numpy as np
@@ -40,6 +40,7 @@ from youbotsim.skills.arm import grasp_tool_pose, inv, outward_yaw, pose_matrix
 from youbotsim.skills.params import SkillParams
 from youbotsim.skills.place_plan import HIGH_REACHES, PlacementPlan, plan_placement
 from youbotsim.site.footprint import Rect, clusters, enclosing_rect, part_rect, points_rects_distance, rects_overlap
+from youbotsim.site.sweep import Clearance, Held, arm_shape, clear_carry, part_box_of
 
 #: the robot centre keeps this far from every part's footprint [m] (the navigation map's
 #: lethal keep-out): more than the base's front half length (0.285 m), less than a
@@ -117,6 +118,11 @@ class Candidate:
             (``None``: ``PLACE_APPROACH`` straight back).
         retreat: where it backs off to after the release (``None``: ``retreat_distance``
             straight back).
+        carry_height: the carry pose's height [m] that clears the placed parts
+            (:mod:`youbotsim.site.sweep`; ``None``: the default
+            :data:`~youbotsim.skills.arm.CARRY_HEIGHT`).
+        straight: the drive in and the drive out go along straight lines (the arm passes
+            near placed parts).
     """
 
     part_id: str
@@ -125,6 +131,8 @@ class Candidate:
     T_tool_part: np.ndarray = field(repr=False)
     approach: tuple[float, float, float] | None = None
     retreat: tuple[float, float, float] | None = None
+    carry_height: float | None = None
+    straight: bool = False
 
     @property
     def station(self) -> tuple[float, float, float]:
@@ -163,8 +171,11 @@ class SiteGeometry:
     structures: tuple[Rect, ...]
     #: part id -> the height of its top [m]
     tops: dict[str, float] = field(default_factory=dict)
-    #: (part id, grasp key) -> plans of :func:`_plans` (filled as they are asked for)
+    #: (part id, grasp key) -> plans of :func:`_plans` (filled as they are asked for), and
+    #: the sweeps of :func:`~youbotsim.site.sweep.clear_carry`
     plans: dict = field(default_factory=dict, repr=False, compare=False)
+    #: part id -> its collision box (:func:`~youbotsim.site.sweep.part_box_of`)
+    part_boxes: dict = field(default_factory=dict, repr=False, compare=False)
 
     @staticmethod
     def of(blueprint: Blueprint) -> "SiteGeometry":
@@ -178,7 +189,8 @@ class SiteGeometry:
             part = blueprint.part(i)
             R = np.array(part.pose.rotation_matrix())
             tops[i] = float(part.pose.position[2] + np.abs(R[2, :]) @ (0.5 * np.asarray(blueprint.type_of(i).size)))
-        return SiteGeometry(dict(zip(ids, rects)), of, boxes, tops)
+        return SiteGeometry(dict(zip(ids, rects)), of, boxes, tops,
+                            part_boxes={i: part_box_of(blueprint, i) for i in ids})
 
     def center_of(self, part_id: str) -> tuple[float, float]:
         """Centre (x, y) of the structure holding ``part_id`` [m]."""
@@ -374,6 +386,8 @@ def placement_candidates(
     keep_clear: Sequence[Sequence[float]] = (),
     keep_clear_distance: float | None = None,
     geometry: SiteGeometry | None = None,
+    sweep: bool = True,
+    limit: int | None = None,
 ) -> list[Candidate]:
     """The ranked placement candidates of ``part_id`` (module doc), best first.
 
@@ -381,7 +395,8 @@ def placement_candidates(
         blueprint: the structure.
         part_id: the part.
         robot: the assembly robot (default: the youBot with default parameters).
-        placed: parts already in place (their footprints the base must clear).
+        placed: parts already in place (their footprints the base must clear, and the arm
+            and the carried part in 3D, :mod:`youbotsim.site.sweep`).
         T_tool_part: the grasp the robot holds the part with (default: every grasp a handoff
             may leave, :func:`held_grasps`).
         keep_clear: (x, y) of other robots' stations [m] ...
@@ -390,6 +405,10 @@ def placement_candidates(
             kept, ranked after every one whose drive points all keep clear (a robot waiting
             at such a station would block the drive in or out).
         geometry: the blueprint's :class:`SiteGeometry` (computed if not given).
+        sweep: drop the candidates whose motions strike a placed part in 3D and give the
+            others their carry height (:func:`sweep_clearance`); ``False`` leaves that to the
+            caller (the executor resolves it candidate by candidate as it tries them).
+        limit: at most this many candidates (the best; the sweep is done in rank order).
 
     Raises:
         ConfigError: the part's type has no part model.
@@ -419,7 +438,74 @@ def placement_candidates(
         return any(math.hypot(q[0] - k[0], q[1] - k[1]) < clear for q in pts for k in keep_clear)
 
     out.sort(key=lambda c: (crowded(c), c.cost, c.plan.high))
-    return out
+    if not sweep:
+        return out if limit is None else out[:limit]
+    others = sorted(q for q in placed if q != part_id and q in geo.rects)
+    kept: list[Candidate] = []
+    for c in out:
+        if limit is not None and len(kept) >= limit:
+            break
+        way = sweep_clearance(blueprint, part_id, robot, c.plan, c.T_tool_part, c.approach, c.retreat, others, geo)
+        if way.clear:
+            kept.append(replace(c, carry_height=way.carry_height, straight=way.straight))
+    return kept
+
+
+def sweep_clearance(blueprint: Blueprint, part_id: str, robot: ReachRobot, plan: PlacementPlan,
+                    T_tool_part: np.ndarray, approach: tuple[float, float, float] | None,
+                    retreat: tuple[float, float, float] | None, placed: Sequence[str],
+                    geo: SiteGeometry) -> Clearance:
+    """How a placement of ``part_id`` by ``plan`` (held by ``T_tool_part``, driving in from
+    ``approach`` and out to ``retreat``) clears the ``placed`` parts in 3D: its carry height
+    and drives, or the parts it would strike (:func:`~youbotsim.site.sweep.clear_carry`)."""
+    t = blueprint.type_of(part_id)
+    grasp_key = tuple(np.round(T_tool_part[:3, :], 9).ravel())
+    key = (part_id, grasp_key, tuple(np.round(plan.T_world_tool[:3, :], 9).ravel()),
+           tuple(np.round(plan.station, 9)), approach, retreat, id(robot))
+    parts = {q: b for q, b in geo.part_boxes.items() if q != part_id}
+    return clear_carry(arm_shape(float(t.grip_width)), robot.ik, robot.params, plan,
+                       Held(np.asarray(T_tool_part, dtype=float), tuple(t.size)), approach, retreat, parts,
+                       placed, geo.tops[part_id], cache=geo.plans, key=key)
+
+
+def group_clearance(blueprint: Blueprint, part_id: str, robot: ReachRobot, plans: Sequence[PlacementPlan],
+                    T_tool_part: np.ndarray, approach: tuple[float, float, float] | None,
+                    retreat: tuple[float, float, float] | None, placed: AbstractSet[str],
+                    geo: SiteGeometry) -> tuple[list[PlacementPlan], float | None, bool] | str:
+    """One carry for the ``plans`` of a placement (the part either way round, one station
+    side; the skill picks among them): the plans that clear the ``placed`` parts in 3D with
+    the highest carry height any of them needs and straight drives if any needs them, each
+    checked at that carry; or, when none clears, why (the parts struck)."""
+    from youbotsim.site.sweep import sweep_hits
+
+    others = sorted(q for q in placed if q != part_id and q in geo.rects)
+    ways = [(p, sweep_clearance(blueprint, part_id, robot, p, T_tool_part, approach, retreat, others, geo))
+            for p in plans]
+    ok = [(p, w) for p, w in ways if w.clear]
+    if not ok:
+        struck = sorted({f"{q} ({stage})" if q else stage for _, w in ways for q, stage in w.blockers})
+        return f"the arm or the part it carries would strike {', '.join(struck)}"
+    heights = [w.carry_height for _, w in ok if w.carry_height is not None]
+    height = max(heights) if heights else None
+    straight = any(w.straight for _, w in ok)
+    if len(ok) > 1 and (height is not None or straight):
+        t = blueprint.type_of(part_id)
+        parts = {q: geo.part_boxes[q] for q in others}
+        shape = arm_shape(float(t.grip_width))
+        kept = []
+        for p, w in ok:
+            if (w.carry_height, w.straight) == (height, straight):
+                kept.append((p, w))
+                continue
+            try:
+                hits = sweep_hits(shape, robot.ik, robot.params, p, Held(np.asarray(T_tool_part, dtype=float), tuple(t.size)),
+                                  approach, retreat, parts, geo.tops[part_id], height, straight, first=True)
+            except PlanningError:
+                continue
+            if not hits:
+                kept.append((p, w))
+        ok = kept or ok[:1]
+    return [p for p, _ in ok], height, straight
 
 
 def blocking_parts(blueprint: Blueprint, candidate: Candidate, robot: ReachRobot | None = None,
@@ -484,18 +570,67 @@ def check_reach(blueprint: Blueprint, robot: ReachRobot | None = None,
             continue
         placed = everything - after[pid] - {pid}
         for g in grasps:
-            if placement_candidates(blueprint, pid, robot, placed, T_tool_part=g, geometry=geo):
+            if placement_candidates(blueprint, pid, robot, placed, T_tool_part=g, geometry=geo, limit=1):
                 continue
             free = placement_candidates(blueprint, pid, robot, frozenset(), T_tool_part=g, geometry=geo)
             if free:
-                blockers = sorted(set().union(*(blocking_parts(blueprint, c, robot, geo) for c in free)))
-                why = (f"every placement station is blocked by parts that may be placed before it "
-                       f"({', '.join(blockers[:6])}{' ...' if len(blockers) > 6 else ''}); list them in reach_first")
+                why = _blocked_reason(blueprint, pid, robot, free, placed, geo)
             else:
                 why = _unreachable_reason(blueprint, pid, robot, g, geo)
             problems.append(Problem(pid, why))
             break
     return problems
+
+
+def _blocked_reason(blueprint: Blueprint, pid: str, robot: ReachRobot, free: Sequence[Candidate],
+                    placed: AbstractSet[str], geo: SiteGeometry) -> str:
+    """Why every one of the ``free`` candidates of ``pid`` fails once ``placed`` stand: the
+    base would stand on a part, or the arm or the carried part would strike one in 3D."""
+    others = sorted(q for q in placed if q != pid)
+    struck: dict[str, str] = {}
+    for c in free:
+        if blocking_parts(blueprint, c, robot, geo) & placed:
+            continue
+        way = sweep_clearance(blueprint, pid, robot, c.plan, c.T_tool_part, c.approach, c.retreat, others, geo)
+        for q, stage in way.blockers:
+            if q:
+                struck.setdefault(q, stage)
+    if not struck:
+        blockers = sorted(set().union(*(blocking_parts(blueprint, c, robot, geo) for c in free)))
+        return (f"every placement station is blocked by parts that may be placed before it "
+                f"({', '.join(blockers[:6])}{' ...' if len(blockers) > 6 else ''}); list them in reach_first")
+    names = sorted(struck)
+    stages = sorted(set(struck.values()))
+    return (f"from every placement station the arm or the part it carries would strike a part that may be "
+            f"placed before it ({', '.join(names[:6])}{' ...' if len(names) > 6 else ''}; while it "
+            f"{', '.join(_STAGE_WORDS.get(st, st) for st in stages)}), at every carry height the arm reaches "
+            f"(up to {_max_carry_height(robot):.3f} m); list it in their reach_first")
+
+
+#: how :func:`_blocked_reason` names the stages of a placement (:mod:`youbotsim.site.sweep`)
+_STAGE_WORDS = {
+    "raise": "raises the carry pose",
+    "drive_in": "drives in",
+    "above": "brings the part over its target",
+    "carry_empty": "folds the empty arm",
+    "retreat": "backs off",
+}
+
+
+def _max_carry_height(robot: ReachRobot) -> float:
+    """The highest carry pose the arm reaches, to the millimetre [m] (for messages)."""
+    from youbotsim.skills.arm import CARRY_HEIGHT, carry_pose
+    from youbotsim.site.sweep import CARRY_HEIGHT_LIMIT
+
+    lo, hi = CARRY_HEIGHT, CARRY_HEIGHT_LIMIT
+    while hi - lo > 1e-3:
+        mid = 0.5 * (lo + hi)
+        try:
+            carry_pose(robot.ik, height=mid)
+            lo = mid
+        except PlanningError:
+            hi = mid
+    return lo
 
 
 def _unreachable_reason(blueprint: Blueprint, pid: str, robot: ReachRobot, grasp: np.ndarray,

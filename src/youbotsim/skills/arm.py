@@ -123,14 +123,20 @@ def carry_pose(
     T_tool_part: ArrayLike | None = None,
     part_yaw_base: float = math.pi / 2,
     q_ref: ArrayLike | None = None,
+    height: float | None = None,
 ) -> FloatArray:
     """Arm joints of the carry pose [rad]: tool straight down, :data:`CARRY_REACH` ahead of
-    joint 1, :data:`CARRY_HEIGHT` above the floor; a held part's long axis across the base
-    (``part_yaw_base`` in the base frame, or that plus pi: the one whose joint 5 is nearest
-    ``q_ref``'s, default 0) so it stays over the robot's width."""
+    joint 1, :data:`CARRY_HEIGHT` above the floor (or ``height`` [m]: a placement that carries
+    the part over a taller placed part, :mod:`youbotsim.site.sweep`); a held part's long axis
+    across the base (``part_yaw_base`` in the base frame, or that plus pi: the one whose joint
+    5 is nearest ``q_ref``'s, default 0) so it stays over the robot's width.
+
+    Raises:
+        PlanningError: the arm does not reach the carry pose (a ``height`` too high).
+    """
     q5_ref = 0.0 if q_ref is None else float(np.asarray(q_ref, dtype=float)[4])
     g = ik.geometry
-    p = np.array([g.j1_xy[0] + CARRY_REACH, g.j1_xy[1], CARRY_HEIGHT])
+    p = np.array([g.j1_xy[0] + CARRY_REACH, g.j1_xy[1], CARRY_HEIGHT if height is None else float(height)])
     if T_tool_part is None:
         seed = HOME_ARM.copy()
         seed[4] = q5_ref

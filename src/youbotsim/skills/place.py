@@ -87,6 +87,12 @@ class PlaceAtPose(ChainSkill):
             ``structure_center``.
         retreat_pose: where to back off to after the release (x [m], y [m], yaw [rad]);
             default ``retreat_distance`` straight back.
+        carry_height: height of the carry pose it drives in with, turns the part at and
+            returns to after the release [m] (default
+            :data:`~youbotsim.skills.arm.CARRY_HEIGHT`): raised where the carried part would
+            pass over a taller placed part (:mod:`youbotsim.site.sweep`).
+        straight: drive in to the station and back off along straight lines, not the grid
+            path (:attr:`~youbotsim.motion.navigation.NavGoal.straight`).
     """
 
     name = "place"
@@ -101,6 +107,8 @@ class PlaceAtPose(ChainSkill):
         symmetric: bool = True,
         plans: Sequence[PlacementPlan] | None = None,
         retreat_pose: Sequence[float] | None = None,
+        carry_height: float | None = None,
+        straight: bool = False,
     ) -> None:
         super().__init__()
         if ctx.held is None:
@@ -115,6 +123,10 @@ class PlaceAtPose(ChainSkill):
         #: where the robot backs off to after the release (default: ``retreat_distance``
         #: straight back from the station)
         self.retreat_pose = None if retreat_pose is None else tuple(float(v) for v in retreat_pose)
+        #: the carry pose's height (``None``: CARRY_HEIGHT) and whether the drives are straight
+        self.carry_height = None if carry_height is None else float(carry_height)
+        self.straight = bool(straight)
+        carry_h = CARRY_HEIGHT if self.carry_height is None else self.carry_height
         # reachability, checked now so a bad target fails at once
         self._options: list[PlacementPlan] = list(plans) if plans is not None else self._plan_options()
         if not self._options:
@@ -136,9 +148,9 @@ class PlaceAtPose(ChainSkill):
             ("open", self._open),
             ("withdraw", self._withdraw),
         ]
-        carry_empty = ("carry_empty", lambda o: MoveArm(ctx, [carry_pose(ik, q_ref=o.q_arm)]))
+        carry_empty = ("carry_empty", lambda o: MoveArm(ctx, [carry_pose(ik, q_ref=o.q_arm, height=self.carry_height)]))
         backs = retreat and p.retreat_distance > 0.0
-        if (self.high or float(self.T_tool_target[2, 3]) + CARRY_CLEARANCE > CARRY_HEIGHT) and backs:
+        if (self.high or float(self.T_tool_target[2, 3]) + CARRY_CLEARANCE > carry_h) and backs:
             # the carry pose is over the structure from a high station: back away first
             steps += [("retreat", self._retreat), carry_empty]
         else:
@@ -149,7 +161,7 @@ class PlaceAtPose(ChainSkill):
 
     def _carry(self, q_arm: np.ndarray) -> np.ndarray:
         if not self.high:
-            return carry_pose(self.ctx.ik, self.held.T_tool_part, q_ref=q_arm)
+            return carry_pose(self.ctx.ik, self.held.T_tool_part, q_ref=q_arm, height=self.carry_height)
         # the pitched carry pose of a plan, in the station's frame (the base has the station's
         # heading wherever it is): the way whose carry pose needs the least wrist rotation
         # (turning a held beam by pi here swings it into the robot)
@@ -200,7 +212,8 @@ class PlaceAtPose(ChainSkill):
             self._select(min(self._options, key=lambda o: abs(o.q5 - q5)))
         q_carry = self._carry(obs.q_arm)
         marker = self.ctx.ik.arm_marker_position(q_carry, self.station)
-        self.goal = NavGoal(base_pose=self.station, arm_target_xy=(float(marker[0]), float(marker[1])))
+        self.goal = NavGoal(base_pose=self.station, arm_target_xy=(float(marker[0]), float(marker[1])),
+                            straight=self.straight)
         return Navigate(self.ctx, self.goal)
 
     def _above(self, obs: RobotObservation) -> Skill:
@@ -218,7 +231,7 @@ class PlaceAtPose(ChainSkill):
         # clearance height above the target
         T = translate(self.T_tool_target, (0, 0, self.clearance))
         T_high = T.copy()
-        T_high[2, 3] = max(T[2, 3], CARRY_HEIGHT)
+        T_high[2, 3] = max(T[2, 3], CARRY_HEIGHT if self.carry_height is None else self.carry_height)
         q_high = solve_tool(ik, T_high, base, obs.q_arm)
         return MoveArm(self.ctx, [q_high, solve_tool(ik, T, base, q_high)])
 
@@ -252,7 +265,7 @@ class PlaceAtPose(ChainSkill):
 
     def _retreat(self, obs: RobotObservation) -> Skill:
         goal = self.retreat_goal()
-        return Navigate(self.ctx, NavGoal(base_pose=goal))
+        return Navigate(self.ctx, NavGoal(base_pose=goal, straight=self.straight))
 
 
 def lower_to(ctx: RobotContext, q_arm: np.ndarray, T_tool_target: np.ndarray) -> MoveArm:

@@ -13,7 +13,7 @@ Known limit: two robots whose goals each lie where the other waits (a head-on sw
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 import numpy as np
@@ -51,10 +51,14 @@ class NavGoal:
         arm_target_xy: where the arm marker must end up (x, y) [m] with the arm in the pose it
             will hold at the goal; if given, the precision controller servoes on the arm fix,
             otherwise on the base fix (its ``base_pose``).
+        straight: drive the straight line from where the robot stands (a placement's short
+            drive in or out past parts its arm reaches over, :mod:`youbotsim.site.sweep`),
+            not the grid path through cell centres; the goal is still checked on the map.
     """
 
     base_pose: tuple[float, float, float]
     arm_target_xy: tuple[float, float] | None = None
+    straight: bool = False
 
 
 @dataclass(frozen=True)
@@ -192,6 +196,8 @@ class Navigator:
             return False
         self._static_failure = False
         self._failed_among = None
+        if self.goal.straight and len(path.waypoints) > 2:
+            path = replace(path, waypoints=(path.waypoints[0], path.waypoints[-1]))
         self.path = path
         yaw_goal = unwrap_yaw(pose[2], gyaw)
         wps: list[tuple[float, ...]] = [tuple(w) for w in path.waypoints[1:-1]]

@@ -1,0 +1,668 @@
+"""The arm's room in 3D: whether a placement's motions keep the arm, the gripper and the part
+it holds clear of the parts already placed, heights included.
+
+The reachability check (:mod:`youbotsim.site.reach`) keeps the robot *centre* out of every
+part's keep-out in plan view and the base footprint off every placed part. The arm reaches
+beyond that: in the carry pose the tool point is :data:`~youbotsim.skills.arm.CARRY_REACH`
+ahead of joint 1, about a third of a metre ahead of the base centre, and a station stands
+``place_reach`` behind the grasp point, so the carried part and the fingers pass over the
+parts between the station and the target. Over a low structure they pass high above; over a
+column taller than the carried part's bottom (a 5-high cube stair beside a 5-high target:
+``CARRY_HEIGHT`` 0.20 m holds a 40 mm cube at 0.18-0.22 m) they strike it.
+
+**The sweep** (:func:`placement_sweep`) lays out, as oriented boxes, what the place skill
+(:class:`~youbotsim.skills.place.PlaceAtPose`) moves, stage by stage, from the robot model's
+collision geoms (``models/youbot/youbot.xml``: the arm links, the palm, the fingers and
+their pads at the held part's finger opening, by forward kinematics of the very joint
+trajectories the skill plans) and the held part's box (its type's size, in the grasp it is
+held by):
+
+- ``raise``: at the approach pose, the carry pose the robot arrived in to the one it drives in
+  with (only when the carry height is raised);
+- ``drive_in``: the base from the approach pose to the station, the arm in the carry pose;
+- ``above``: the arm from the carry pose to over the target, down to the last stroke's start
+  (the usual way: turned at the carry height, then down; the high way: its pitched approach
+  and ramp);
+- ``carry_empty`` and ``retreat``: after the release, the empty gripper (fingers open) from
+  the withdraw pose to the empty carry pose and the base back to the retreat pose, in the
+  skill's order (a target near the carry height backs off first).
+
+The last vertical stroke onto the target and the lift straight up after the release are not
+swept: what stands in the palm's and the fingers' way there is what the palm rule
+(``youbotsim.generate.reach``, G_r) and the fingers' room (:mod:`youbotsim.site.fingers`)
+order or refuse.
+
+**Drives.** The navigator plans the drive in and out on its grid (A* through cell centres,
+cost-aware shortcuts), so a short drive is not always the straight line: measured on
+``generate stairs --seed 11 --steps 6`` (1 + 1), 5 of 21 drive-ins left the line by 12-75 mm
+(an L where the approach pose lies outside the build-area zone and the station inside). A
+drive stage is therefore swept over the region such a path keeps to (:func:`drive_region`:
+the axis-aligned box of its two ends, grown by one map cell); a placement that comes near a
+placed part there drives the straight line instead (``NavGoal.straight``), which is then what
+is swept.
+
+**A hit** is a moving box overlapping a placed part's box grown by :data:`SWEEP_CLEARANCE`
+(sideways and above) by more than :data:`SLACK`. At the station, parts no higher than the
+target are grown sideways only: the arm brings the held part down over its target to the
+clearance height chosen above it, and a neighbour level with the target (a wall's next cube,
+9 mm away) is what that last stretch passes beside by design.
+
+**The remedy** (:func:`clear_carry`): a carry height raised until the carried part and the
+fingers clear the tallest part they pass over by :data:`SWEEP_CLEARANCE`
+(:meth:`ArmShape.depth_below_tool` below the tool point), if the arm reaches it; a placement
+no height clears is dropped, and a part none of whose placements clears is refused up front
+(:func:`~youbotsim.site.reach.check_reach`).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from typing import Iterable, Mapping, Sequence
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from youbotsim import constants as C
+from youbotsim.errors import PlanningError
+from youbotsim.motion.ik import ArmIK
+from youbotsim.motion.planar import backed_off
+from youbotsim.motion.trajectory import ArmLimits, plan_joint_trajectory
+from youbotsim.skills.arm import CARRY_HEIGHT, carry_pose, translate
+from youbotsim.skills.params import SkillParams
+from youbotsim.skills.place_plan import PlacementPlan, reach
+
+FloatArray = NDArray[np.float64]
+
+#: the moving robot and the part it carries keep this far from a placed part, sideways and
+#: above [m]: the palm rule's clearance (``youbotsim.generate.reach.PALM_CLEARANCE``: the
+#: placement error of a few mm plus the localization noise), here also the arm's tracking
+#: (0.2-0.3 deg at the joints, ~2 mm at the tool) and a straight drive's (< 3 mm measured)
+SWEEP_CLEARANCE = 0.01
+#: overlap below which a touch is not counted [m] (as :data:`youbotsim.site.fingers.SLACK`)
+SLACK = 0.001
+#: a swept box moves at most this far between two samples [m]: a point it passes between two
+#: samples lies within this of where it was at one of them, so at least half the clearance
+#: is kept between the samples
+SAMPLE_STEP = 0.5 * SWEEP_CLEARANCE
+#: the drive-in and drive-out follow the navigator's grid path, which keeps to the box of its
+#: two ends grown by one cell of this size [m] (the navigation map's resolution,
+#: :data:`youbotsim.site.reach.MAP_RESOLUTION`)
+GRID_CELL = 0.05
+#: a placement is dropped when its carry pose would have to rise above this [m] (no part of a
+#: blueprint can stand higher than the arm reaches it anyway; a bound for the search)
+CARRY_HEIGHT_LIMIT = 0.6
+
+@dataclass(frozen=True)
+class PartBox:
+    """A placed part's collision box: centre [m], rotation (box axes as columns), half
+    extents [m], and its top [m]."""
+
+    centre: FloatArray
+    R: FloatArray
+    half: FloatArray
+    top: float
+
+
+def part_box_of(blueprint, part_id: str) -> PartBox:
+    """The blueprint box of ``part_id`` (its type's size at its pose)."""
+    from youbotsim.skills.arm import pose_matrix
+
+    part = blueprint.part(part_id)
+    T = pose_matrix(part.pose)
+    half = 0.5 * np.asarray(blueprint.type_of(part_id).size, dtype=float)
+    top = float(T[2, 3] + np.abs(T[2, :3]) @ half)
+    return PartBox(T[:3, 3].copy(), T[:3, :3].copy(), half, top)
+
+
+#: the eight corners of a unit box (signs)
+_SIGNS = np.array([[sx, sy, sz] for sx in (-1.0, 1.0) for sy in (-1.0, 1.0) for sz in (-1.0, 1.0)])
+
+
+def _corners(c: FloatArray, R: FloatArray, h: FloatArray) -> FloatArray:
+    """The corners (n x 8 x 3) of boxes (centres n x 3, rotations n x 3 x 3, halves n x 3)."""
+    return c[:, None, :] + np.einsum("nij,nkj->nki", R, _SIGNS[None] * h[:, None, :])
+
+
+class ArmShape:
+    """The moving collision geometry of one robot for a part of one grip width, from the robot
+    model: every collision geom of the arm (``arm_link_0`` down to the fingers' pads; the base
+    footprint is the plan-view check's), cylinders and capsules as their bounding boxes.
+
+    Args:
+        grip_width: the part's grip width [m] (the finger mounts, as the scene sets them).
+    """
+
+    def __init__(self, grip_width: float) -> None:
+        from youbotsim.physics.robot_geometry import default_robot
+
+        m = default_robot().make_spec(float(grip_width)).compile()
+        self.model = m
+        self.data = mujoco.MjData(m)
+        jid = lambda n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)  # noqa: E731
+        self._arm_q = np.array([m.jnt_qposadr[jid(n)] for n in C.ARM_JOINTS])
+        self._base_q = np.array([m.jnt_qposadr[jid(n)] for n in C.BASE_JOINTS])
+        self._finger_q = np.array([m.jnt_qposadr[jid(n)] for n in C.FINGER_JOINTS])
+        f = jid(C.FINGER_JOINTS[0])
+        #: finger joint when the pads rest on a part of the grip width (the mounts are
+        #: ``MOUNT_GAP_UNDERSIZE`` narrower), and fully open [m]
+        from youbotsim.physics.robot import MOUNT_GAP_UNDERSIZE
+
+        self.finger_hold = 0.5 * MOUNT_GAP_UNDERSIZE
+        self.finger_open = float(m.jnt_range[f][1])
+        arm_root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, C.ARM_BODIES[0])
+
+        def in_arm(b: int) -> bool:
+            while b > 0:
+                if b == arm_root:
+                    return True
+                b = int(m.body_parentid[b])
+            return False
+
+        geoms, half = [], []
+        for g in range(m.ngeom):
+            if not (m.geom_contype[g] or m.geom_conaffinity[g]) or not in_arm(int(m.geom_bodyid[g])):
+                continue
+            s = m.geom_size[g]
+            t = int(m.geom_type[g])
+            if t == int(mujoco.mjtGeom.mjGEOM_BOX):
+                h = s[:3]
+            elif t == int(mujoco.mjtGeom.mjGEOM_CYLINDER):
+                h = (s[0], s[0], s[1])
+            elif t == int(mujoco.mjtGeom.mjGEOM_CAPSULE):
+                h = (s[0], s[0], s[1] + s[0])
+            else:  # spheres, ellipsoids, meshes: the bounding sphere's cube
+                r = float(m.geom_rbound[g])
+                h = (r, r, r)
+            geoms.append(g)
+            half.append(np.asarray(h, dtype=float))
+        self.geoms = np.array(geoms, dtype=int)
+        self.half = np.array(half, dtype=float)
+        self._tool = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, C.PINCH_SITE)
+        self._arm_jnt = np.array([jid(n) for n in C.ARM_JOINTS])
+        # levers[k, i]: how far a point of geom k can be from arm joint i's axis, in any
+        # configuration [m] (0 if joint i does not move it): the rigid distances between the
+        # joint anchors from i to the last joint before the geom, plus the geom's own reach
+        # from that joint (a point moves at most sum_i |dq_i| levers[k, i] for joints that
+        # move monotonically, as a rest-to-rest trajectory's do)
+        d = self.data
+        d.qpos[:] = 0.0
+        mujoco.mj_kinematics(m, d)
+        anchors = d.xanchor[self._arm_jnt].copy()
+        joint_body = [int(m.jnt_bodyid[j]) for j in self._arm_jnt]
+
+        def last_joint(b: int) -> int:
+            chain = set()
+            while b > 0:
+                chain.add(b)
+                b = int(m.body_parentid[b])
+            return max((i for i, jb in enumerate(joint_body) if jb in chain), default=-1)
+
+        link = np.linalg.norm(np.diff(anchors, axis=0), axis=1)  # anchor i to anchor i + 1
+        self._anchors0, self._link = anchors, link
+        corners = _corners(d.geom_xpos[self.geoms], d.geom_xmat[self.geoms].reshape(-1, 3, 3), self.half)
+        self.levers = np.zeros((len(self.geoms), 5))
+        for k, g in enumerate(self.geoms):
+            p = last_joint(int(m.geom_bodyid[g]))
+            if p < 0:
+                continue
+            own = float(np.max(np.linalg.norm(corners[k] - anchors[p], axis=1)))
+            for i in range(p + 1):
+                self.levers[k, i] = float(link[i:p].sum()) + own
+        self.tool0 = d.site_xpos[self._tool].copy()
+
+    def joint_frames(self) -> tuple[FloatArray, FloatArray]:
+        """Anchors and unit axes (5 x 3 each) of the arm joints after the last :meth:`boxes`."""
+        d = self.data
+        return d.xanchor[self._arm_jnt].copy(), d.xaxis[self._arm_jnt].copy()
+
+    def held_levers(self, held: "Held") -> FloatArray:
+        """:attr:`levers` of the held part (rigid with the tool, beyond joint 5) [m]."""
+        T = np.eye(4)
+        T[:3, 3] = self.tool0 - self._anchors0[4]
+        c, R, h = held.box(T)  # the tool frame's orientation does not change a distance bound
+        own = float(np.linalg.norm(c)) + float(np.linalg.norm(h))
+        return np.array([float(self._link[i:4].sum()) + own for i in range(5)])
+
+    def boxes(self, q_arm: Sequence[float], base: Sequence[float], fingers: float
+              ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(centres, rotations, half extents) of the arm's boxes and ``T_world_tool``, for arm
+        joints ``q_arm`` [rad], base pose (x [m], y [m], yaw [rad]) and finger joint [m]."""
+        d = self.data
+        d.qpos[self._arm_q] = q_arm
+        d.qpos[self._base_q] = base
+        d.qpos[self._finger_q] = fingers
+        mujoco.mj_kinematics(self.model, d)
+        g = self.geoms
+        T = np.empty((4, 4))
+        T[:3, :3] = d.site_xmat[self._tool].reshape(3, 3)
+        T[:3, 3] = d.site_xpos[self._tool]
+        T[3] = (0.0, 0.0, 0.0, 1.0)
+        return d.geom_xpos[g], d.geom_xmat[g].reshape(-1, 3, 3), self.half, T
+
+    def depth_below_tool(self, q_carry: Sequence[float], held: "Held | None") -> float:
+        """How far the lowest point of the gripper (what joint 5 turns) and the held part lies
+        below the tool point in the carry pose ``q_carry`` [m] (>= 0)."""
+        c, R, h, T = self.boxes(q_carry, (0.0, 0.0, 0.0), self.finger_hold if held else self.finger_open)
+        wrist = self.levers[:, 4] > 0.0
+        c, R, h = c[wrist], R[wrist], h[wrist]
+        if held is not None:
+            hc, hR, hh = held.box(T)
+            c, R, h = np.vstack([c, hc[None]]), np.concatenate([R, hR[None]]), np.vstack([h, hh[None]])
+        low = c[:, 2] - np.einsum("nj,nj->n", np.abs(R[:, 2, :]), h)
+        return max(0.0, float(T[2, 3] - low.min()))
+
+
+@functools.lru_cache(maxsize=8)
+def arm_shape(grip_width: float) -> ArmShape:
+    """The :class:`ArmShape` for ``grip_width`` [m] (compiled once)."""
+    return ArmShape(grip_width)
+
+
+@dataclass(frozen=True)
+class Held:
+    """The held part: its grasp (``T_tool_part``) and its type's full size [m]."""
+
+    T_tool_part: FloatArray
+    size: tuple[float, float, float]
+
+    def box(self, T_world_tool: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+        T = T_world_tool @ self.T_tool_part
+        return T[:3, 3].copy(), T[:3, :3].copy(), 0.5 * np.asarray(self.size, dtype=float)
+
+
+def _overlaps(c1: FloatArray, R1: FloatArray, h1: FloatArray, c2: FloatArray, R2: FloatArray,
+              h2: FloatArray, slack: float) -> NDArray[np.bool_]:
+    """Pairwise (row i of the first set with row i of the second) whether two oriented boxes
+    (centres n x 3, rotations n x 3 x 3 with the box axes as columns, half extents n x 3)
+    overlap by more than ``slack`` along every separating axis (the 15 axes of the
+    separating-axis test, written in the first box's frame)."""
+    C = np.einsum("nki,nkj->nij", R1, R2)  # R1^T R2
+    A = np.abs(C) + 1e-12
+    t = np.einsum("nki,nk->ni", R1, c2 - c1)  # the centre offset in box 1's frame
+    # box 1's axes, then box 2's
+    sep = np.any(np.abs(t) > h1 + np.einsum("nij,nj->ni", A, h2) - slack, axis=1)
+    if sep.all():
+        return ~sep
+    tb = np.einsum("nij,ni->nj", C, t)
+    sep |= np.any(np.abs(tb) > np.einsum("nij,ni->nj", A, h1) + h2 - slack, axis=1)
+    # the nine cross axes a_i x b_j (rows i, columns j), unnormalized: length sqrt(1 - C_ij^2)
+    I1, I2 = _NEXT, _NEXT2
+    ra = h1[:, I1][:, :, None] * A[:, I2, :] + h1[:, I2][:, :, None] * A[:, I1, :]
+    rb = h2[:, I1][:, None, :] * A[:, :, I2] + h2[:, I2][:, None, :] * A[:, :, I1]
+    d = np.abs(t[:, I2][:, :, None] * C[:, I1, :] - t[:, I1][:, :, None] * C[:, I2, :])
+    length = np.sqrt(np.clip(1.0 - C * C, 0.0, 1.0))
+    sep |= np.any((length > 1e-6) & (d > ra + rb - slack * length), axis=(1, 2))
+    return ~sep
+
+
+#: the next and the one after of each axis index (cross products of the axes)
+_NEXT = np.array([1, 2, 0])
+_NEXT2 = np.array([2, 0, 1])
+
+
+class _Struck(Exception):
+    """A sweep asked for the first strike only has found it."""
+
+
+class _Sweep:
+    """Sweeps a placement's stages (see :func:`sweep_hits`) against parts, keeping the first
+    stage that strikes each.
+
+    Every test is of an *interval* of a motion: the boxes at its start, grown by how far any
+    of their points can move over it (a drive: the distance; an arm motion:
+    ``sum_i |dq_i| levers[k, i]``, :attr:`ArmShape.levers`). An interval whose grown boxes
+    strike no part (grown by the clearance) is clear; one that strikes is halved until its
+    boxes move at most :data:`SAMPLE_STEP`, and then counts as a strike. So a strike means a
+    box comes within the clearance of the part, give or take :data:`SAMPLE_STEP`, and a
+    clear sweep keeps the clearance.
+    """
+
+    def __init__(self, shape: ArmShape, ik: ArmIK, params: SkillParams, parts: Mapping[str, PartBox],
+                 target_top: float) -> None:
+        from youbotsim.blueprint.geometry import TOLERANCE
+
+        self.shape, self.ik = shape, ik
+        lim = ArmLimits()
+        sc = params.arm_speed_scale
+        self.limits = ArmLimits(lim.max_velocity * sc, lim.max_acceleration * sc, lim.max_jerk * sc)
+        self.ids = list(parts)
+        pb = [parts[q] for q in self.ids]
+        n = len(pb)
+        self.centre = np.array([b.centre for b in pb]).reshape(n, 3)
+        self.R = np.array([b.R for b in pb]).reshape(n, 3, 3)
+        # grown sideways and above by the clearance (along each box's own axes: the one
+        # nearest vertical takes the vertical growth); at the station, parts no higher than
+        # the target sideways only (module doc)
+        half = {}
+        for kind in ("drive", "arm"):
+            rows = []
+            for b in pb:
+                g = np.full(3, SWEEP_CLEARANCE)
+                if kind == "arm" and not b.top > target_top + TOLERANCE:
+                    g[int(np.argmax(np.abs(b.R[2, :])))] = 0.0
+                rows.append(b.half + g)
+            half[kind] = np.array(rows).reshape(n, 3)
+        self.half = half
+        self.ext = {k: np.einsum("nij,nj->ni", np.abs(self.R), v) for k, v in half.items()}
+        self.hits: dict[str, str] = {}
+        #: per part: not struck yet
+        self.open = np.ones(n, dtype=bool)
+        #: stop at the first strike (:class:`_Struck`)
+        self.first = False
+
+    def _strikes(self, kind: str, c: FloatArray, R: FloatArray, h: FloatArray, grow: FloatArray,
+                 flat: bool = False) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+        """(box index, part index) pairs of boxes (each grown by ``grow``: in every direction,
+        or ``flat`` in the horizontal plane only) striking parts not struck yet."""
+        open_ = self.open
+        if not open_.any():
+            return np.empty(0, np.intp), np.empty(0, np.intp)
+        if flat:  # a disc of radius grow about each box fits in the box grown by the
+            # horizontal length of each of its axes times grow
+            hg = h + grow[:, None] * np.sqrt(np.clip(1.0 - R[:, 2, :] ** 2, 0.0, 1.0))
+        else:
+            hg = h + grow[:, None]
+        bext = np.einsum("nij,nj->ni", np.abs(R), hg)
+        pc, pe = self.centre, self.ext[kind]
+        near = np.all(np.abs(c[:, None, :] - pc[None, :, :]) <= bext[:, None, :] + pe[None, :, :], axis=2)
+        near &= open_[None, :]
+        bi, pi = np.nonzero(near)
+        if not len(bi):
+            return bi, pi
+        hit = _overlaps(c[bi], R[bi], hg[bi], pc[pi], self.R[pi], self.half[kind][pi], SLACK)
+        return bi[hit], pi[hit]
+
+    def _strike(self, name: str, parts: NDArray[np.intp]) -> None:
+        for q in parts.tolist():
+            self.hits.setdefault(self.ids[q], name)
+            self.open[q] = False
+        if self.first and self.hits:
+            raise _Struck
+
+    @staticmethod
+    def _with_held(c, R, h, T, held: Held | None):
+        """The arm's boxes (copied) and the held part's."""
+        if held is None:
+            return c.copy(), R.copy(), h
+        hc, hR, hh = held.box(T)
+        return (np.concatenate([c, hc[None]]), np.concatenate([R, hR[None]]), np.concatenate([h, hh[None]]))
+
+    def drive(self, name: str, q_arm: FloatArray, start: Sequence[float], end: Sequence[float],
+              held: Held | None, straight: bool) -> None:
+        """The base from ``start`` to ``end`` at ``start``'s heading, the arm at ``q_arm``:
+        along the straight line, or anywhere in the box of both ends grown by
+        :data:`GRID_CELL` (the grid path's room, module doc)."""
+        fingers = self.shape.finger_hold if held else self.shape.finger_open
+        c0, R, h, T = self.shape.boxes(q_arm, (0.0, 0.0, float(start[2])), fingers)
+        c0, R, h = self._with_held(c0, R, h, T, held)
+        a = np.asarray(start[:2], dtype=float)
+        b = np.asarray(end[:2], dtype=float)
+        n = len(c0)
+        # the line, or the box of both ends grown by a grid cell (the grid path's room): cells
+        # halved along their longer side while they may strike a part, all of one level at once
+        cells = [(a, b)] if straight else [(np.minimum(a, b) - GRID_CELL, np.maximum(a, b) + GRID_CELL)]
+        while cells:
+            mids = np.array([0.5 * (p + q) for p, q in cells])
+            radii = np.array([0.5 * float(np.linalg.norm(q - p)) for p, q in cells])
+            off = np.column_stack([mids, np.zeros(len(cells))])
+            c = (c0[None, :, :] + off[:, None, :]).reshape(-1, 3)
+            bi, _ = self._strikes("drive", c, np.tile(R, (len(cells), 1, 1)), np.tile(h, (len(cells), 1)),
+                                  np.repeat(radii, n), flat=True)
+            nxt, leaves = [], []
+            for k in np.unique(bi // n).tolist():
+                p, q = cells[k]
+                if radii[k] > SAMPLE_STEP:
+                    if straight:
+                        nxt += [(p, mids[k]), (mids[k], q)]
+                    else:
+                        j = int(np.argmax(q - p))
+                        m1, m2 = q.copy(), p.copy()
+                        m1[j] = m2[j] = mids[k][j]
+                        nxt += [(p, m1), (m2, q)]
+                else:  # a sample at the middle (no point of the cell is farther than r from it)
+                    leaves.append(k)
+            if leaves:
+                c = (c0[None, :, :] + off[leaves][:, None, :]).reshape(-1, 3)
+                m = len(leaves)
+                self._strike(name, self._strikes("drive", c, np.tile(R, (m, 1, 1)), np.tile(h, (m, 1)),
+                                                 np.zeros(m * n))[1])
+            cells = nxt
+
+    def arm(self, name: str, q_from: FloatArray, waypoints: Sequence[FloatArray], base: Sequence[float],
+            held: Held | None) -> None:
+        """The arm along the jerk-limited joint trajectory the skill plans (``MoveArm``)."""
+        ik = self.ik
+        traj = plan_joint_trajectory(np.clip(q_from, ik.q_min, ik.q_max), list(waypoints), q_min=ik.q_min,
+                                     q_max=ik.q_max, limits=self.limits)
+        shape = self.shape
+        fingers = shape.finger_hold if held else shape.finger_open
+        levers = shape.levers if held is None else np.vstack([shape.levers, shape.held_levers(held)[None]])
+        samples: dict[float, tuple[FloatArray, ...]] = {}
+
+        def at(t: float) -> tuple[FloatArray, ...]:
+            if t not in samples:
+                q = traj.sample(t)[0]
+                c, R, h, T = shape.boxes(q, base, fingers)
+                c, R, h = self._with_held(c, R, h, T, held)
+                anchor, axis = shape.joint_frames()
+                # per box and joint: how far the box reaches from the joint's axis [m] (its
+                # centre's distance plus its half diagonal)
+                v = c[:, None, :] - anchor[None, :, :]
+                along = np.einsum("njd,jd->nj", v, axis)
+                lever = np.sqrt(np.maximum(np.einsum("njd,njd->nj", v, v) - along ** 2, 0.0)) \
+                    + np.sqrt(np.einsum("nd,nd->n", h, h))[:, None]
+                samples[t] = (q, c, R, h, lever)
+            return samples[t]
+
+        def reach_of(sa: Sequence[tuple[FloatArray, ...]], sb: Sequence[tuple[FloatArray, ...]]) -> FloatArray:
+            """Per interval and box (m x n): how far any point of the box moves between the two
+            samples [m]: a point's speed is sum_i |dq_i/dt| times its distance to joint i's
+            axis, and that distance grows by at most what the joints beyond i move it."""
+            dq = np.abs(np.array([y[0] for y in sb]) - np.array([x[0] for x in sa]))  # m x 5
+            lev = np.maximum(np.array([x[4] for x in sa]), np.array([y[4] for y in sb]))  # m x n x 5
+            beyond = np.cumsum((levers[None, :, :] * dq[:, None, :])[:, :, ::-1], axis=2)[:, :, ::-1]
+            beyond = np.concatenate([beyond[:, :, 1:], np.zeros(beyond.shape[:2] + (1,))], axis=2)
+            return np.einsum("mnj,mj->mn", lev + beyond, dq)
+
+        level = [(float(traj.t_start), float(traj.t_end))]
+        done: set[float] = set()  # samples tested as they are
+        while level:
+            sa = [at(ta) for ta, _ in level]
+            moves = reach_of(sa, [at(tb) for _, tb in level])
+            n = len(sa[0][1])
+            bi, _ = self._strikes("arm", np.concatenate([x[1] for x in sa]), np.concatenate([x[2] for x in sa]),
+                                  np.concatenate([x[3] for x in sa]), moves.ravel())
+            nxt: list[tuple[float, float]] = []
+            leaves: set[float] = set()
+            for k in np.unique(bi // n).tolist():
+                ta, tb = level[k]
+                mv = float(moves[k][bi[bi // n == k] % n].max())
+                if mv > SAMPLE_STEP and tb - ta > 1e-6:
+                    tm = 0.5 * (ta + tb)
+                    nxt += [(ta, tm), (tm, tb)]
+                else:  # samples at both ends (no point is farther than SAMPLE_STEP from one)
+                    leaves.update((ta, tb))
+            leaves -= done
+            if leaves:
+                done |= leaves
+                ls = [at(t) for t in sorted(leaves)]
+                self._strike(name, self._strikes("arm", np.concatenate([x[1] for x in ls]),
+                                                 np.concatenate([x[2] for x in ls]), np.concatenate([x[3] for x in ls]),
+                                                 np.zeros(n * len(ls)))[1])
+            level = nxt
+
+
+def sweep_hits(shape: ArmShape, ik: ArmIK, params: SkillParams, plan: PlacementPlan, held: Held,
+               approach: Sequence[float] | None, retreat: Sequence[float] | None,
+               parts: Mapping[str, PartBox], target_top: float, carry_height: float | None = None,
+               straight: bool = False, first: bool = False) -> dict[str, str]:
+    """The parts of ``parts`` that placing ``held`` by ``plan`` strikes, each with the first
+    stage (module doc) that strikes it: driving in from ``approach`` and backing off to
+    ``retreat`` (``None``: straight back by ``PLACE_APPROACH`` / ``retreat_distance``), the
+    carry pose at ``carry_height`` [m] (``None``: :data:`~youbotsim.skills.arm.CARRY_HEIGHT`),
+    the drives ``straight`` or on the grid; ``target_top``: the top of the part placed [m];
+    ``first``: stop at the first part struck.
+
+    Mirrors :class:`~youbotsim.skills.place.PlaceAtPose` step for step.
+
+    Raises:
+        PlanningError: a pose of it is out of the arm's reach.
+    """
+    from youbotsim.site.reach import PLACE_APPROACH
+
+    if not parts:
+        return {}
+    p = params
+    h = CARRY_HEIGHT if carry_height is None else float(carry_height)
+    station = plan.station
+    A = tuple(approach) if approach is not None else backed_off(station, PLACE_APPROACH)
+    Rt = tuple(retreat) if retreat is not None else backed_off(station, p.retreat_distance)
+    sw = _Sweep(shape, ik, p, parts, target_top)
+    sw.first = first
+    try:
+        _stages(sw, ik, p, plan, held, A, Rt, station, h, carry_height, straight)
+    except _Struck:
+        pass
+    return sw.hits
+
+
+def _stages(sw: _Sweep, ik: ArmIK, p: SkillParams, plan: PlacementPlan, held: Held, A: Sequence[float],
+            Rt: Sequence[float], station: Sequence[float], h: float, carry_height: float | None,
+            straight: bool) -> None:
+    """The stages of :func:`sweep_hits`, in the skill's order."""
+    from youbotsim.skills.place import CARRY_CLEARANCE
+
+    T = plan.T_world_tool
+    if not plan.high:
+        q_carry = carry_pose(ik, held.T_tool_part, height=h)
+        if carry_height is not None and h != CARRY_HEIGHT:
+            sw.arm("raise", carry_pose(ik, held.T_tool_part), [q_carry], A, held)
+        sw.drive("drive_in", q_carry, A, station, held, straight)
+        T_clear = translate(T, (0, 0, plan.clearance))
+        T_high = T_clear.copy()
+        T_high[2, 3] = max(T_clear[2, 3], h)
+        q_high = reach(ik, T_high, station)  # as solve_tool seeds them (nearest HOME_ARM)
+        q_clear = reach(ik, T_clear, station)
+        sw.arm("above", q_carry, [q_high, q_clear], station, held)
+        q_up = reach(ik, plan.withdraw[0], station, q_clear)
+        back_first = float(T[2, 3]) + CARRY_CLEARANCE > h
+    else:
+        q_carry = reach(ik, plan.approach[0], station)
+        sw.drive("drive_in", q_carry, A, station, held, straight)
+        path, q = [], q_carry
+        for Tw in plan.approach[1:]:
+            q = reach(ik, Tw, station, q)
+            path.append(q)
+        sw.arm("above", q_carry, path, station, held)
+        q = path[-1]
+        for Tw in plan.withdraw:
+            q = reach(ik, Tw, station, q)
+        q_up = q
+        back_first = True
+    q_empty = carry_pose(ik, height=h)
+    if p.retreat_distance <= 0.0:
+        sw.arm("carry_empty", q_up, [q_empty], station, None)
+    elif back_first:
+        sw.drive("retreat", q_up, station, Rt, None, straight)
+        sw.arm("carry_empty", q_up, [q_empty], Rt, None)
+    else:
+        sw.arm("carry_empty", q_up, [q_empty], station, None)
+        sw.drive("retreat", q_empty, station, Rt, None, straight)
+
+
+@dataclass(frozen=True)
+class Clearance:
+    """How a placement clears the placed parts in 3D.
+
+    Attributes:
+        carry_height: the carry pose's height [m] (``None``: the default
+            :data:`~youbotsim.skills.arm.CARRY_HEIGHT`).
+        straight: the drives in and out go along their straight lines (not the grid path).
+        blockers: when it does not clear: the placed parts struck at the highest carry pose
+            tried, each with the stage (empty when it clears).
+    """
+
+    carry_height: float | None
+    straight: bool
+    blockers: tuple[tuple[str, str], ...] = ()
+
+    @property
+    def clear(self) -> bool:
+        return not self.blockers
+
+
+def clear_carry(shape: ArmShape, ik: ArmIK, params: SkillParams, plan: PlacementPlan, held: Held,
+                approach: Sequence[float] | None, retreat: Sequence[float] | None,
+                parts: Mapping[str, PartBox], placed: Iterable[str], target_top: float,
+                cache: dict | None = None, key: tuple = ()) -> Clearance:
+    """The way ``plan`` clears the ``placed`` parts (module doc): unchanged when the default
+    carry pose and the grid drives clear them; else straight drives at the lowest carry height
+    that clears them (raised over the parts struck); blocked when none does.
+
+    ``parts``: every part's box; ``cache`` keeps each sweep's hits under ``key`` and the parts
+    placed.
+    """
+    placed = sorted(q for q in placed if q in parts)
+    if not placed:
+        return Clearance(None, False)
+    cache = {} if cache is None else cache
+    near = {q: parts[q] for q in placed}
+    among = tuple(placed)
+
+    def hits(height: float | None, straight: bool, first: bool = False) -> dict[str, str] | None:
+        k = ("sweep",) + key + (among, None if height is None else round(height, 6), straight, first)
+        if k not in cache:
+            try:
+                cache[k] = sweep_hits(shape, ik, params, plan, held, approach, retreat, near, target_top, height,
+                                      straight, first)
+            except PlanningError:
+                cache[k] = None
+        return cache[k]
+
+    depth_key = ("depth",) + key
+    if depth_key not in cache:
+        q_carry = reach(ik, plan.approach[0], plan.station) if plan.high else carry_pose(ik, held.T_tool_part)
+        cache[depth_key] = shape.depth_below_tool(q_carry, held)
+    depth = cache[depth_key]
+
+    def need(struck: Mapping[str, str]) -> float:
+        """The carry height that takes the carried part over every part struck [m]."""
+        return max(parts[q].top for q in struck) + SWEEP_CLEARANCE + depth
+
+    grid = hits(None, False, first=True)
+    if grid is None:
+        return Clearance(None, False, (("", "out of the arm's reach"),))
+    if not grid:
+        return Clearance(None, False)
+    stage0 = next(iter(grid.values()))
+    if plan.high or (stage0 not in ("drive_in", "retreat") and need(grid) <= CARRY_HEIGHT + 1e-9):
+        # struck at the station, lower than the carry pose (or the high way, whose carry pose
+        # is its own): neither a straight drive nor a higher carry helps
+        line = grid if stage0 not in ("drive_in", "retreat") else hits(None, True)
+        struck = {} if line is None else dict(line)
+        if not struck:
+            return Clearance(None, True)
+        return Clearance(None, True, tuple(sorted(struck.items())))
+    height: float | None = None
+    struck: dict[str, str] = {}
+    for _ in range(len(placed) + 1):
+        line = hits(height, True)
+        if line is None:
+            break
+        struck = dict(line)
+        if not struck:
+            return Clearance(height, True)
+        now = CARRY_HEIGHT if height is None else height
+        if need(struck) <= now + 1e-9 or need(struck) > CARRY_HEIGHT_LIMIT:
+            break  # raising does not help what is struck (or not that far)
+        height = math.ceil(need(struck) * 1e3) / 1e3  # whole millimetres: one sweep per height
+    return Clearance(height, True, tuple(sorted(struck.items())) or (("", "out of the arm's reach"),))
+
+
+__all__ = [
+    "SWEEP_CLEARANCE", "ArmShape", "Clearance", "Held", "PartBox", "arm_shape", "clear_carry",
+    "part_box_of", "sweep_hits",
+]
