@@ -12,8 +12,10 @@ Two rules, both from the robot model:
   a higher one, as every G_p edge does, so they close no cycle.
 - *Stations* (:func:`station_edges`): the placement candidates of :mod:`youbotsim.site` (the
   IK the place skill executes with, the navigation keep-outs, the base footprint against
-  placed parts); a part whose every station some other part would block gets ordered before
-  the blockers of its best candidate; a part with no station at all is refused.
+  placed parts, the arm and the carried part against placed parts in 3D,
+  :mod:`youbotsim.site.sweep`); a part whose every station some other part would block gets
+  ordered before the blockers of its best candidate; a part with no station at all is
+  refused.
 """
 
 from __future__ import annotations
@@ -120,22 +122,27 @@ def station_edges(bp: Blueprint, robot: "ReachRobot | None" = None) -> dict[str,
         ConfigError: a part the arm reaches from no free station at all (names the part and
             the reason), or one whose every station is blocked by parts that must come first.
     """
-    from youbotsim.site import ReachRobot, SiteGeometry, blocking_parts, check_reach, placement_candidates
+    from youbotsim.site import ReachRobot, SiteGeometry, blocking_parts, check_reach, placement_candidates, sweep_blockers
     from youbotsim.site.reach import descendants
 
     robot = robot or ReachRobot.default()
     geo = SiteGeometry.of(bp)
     added: dict[str, list[str]] = {}
     for _ in range(len(bp) + 1):
-        problems = check_reach(bp, robot)
+        problems = check_reach(bp, robot, geometry=geo)
         if not problems:
             break
         pr = problems[0]
         after = descendants(bp)
         before = {q for q in bp.ids if pr.part_id in after[q]}
+        worst = set(bp.ids) - after[pr.part_id] - {pr.part_id}
         best: set[str] | None = None
         for c in placement_candidates(bp, pr.part_id, robot, frozenset(), geometry=geo):
             blockers = blocking_parts(bp, c, robot, geo) - after[pr.part_id]
+            if not blockers & before:
+                # and what its arm or the part it carries would strike (site.sweep): with the
+                # base's blockers ordered after it, the worst case it may meet
+                blockers |= sweep_blockers(bp, c, worst - blockers, robot, geo)
             if not blockers & before and (best is None or len(blockers) < len(best)):
                 best = blockers
         if not best:

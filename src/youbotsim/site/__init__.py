@@ -3,6 +3,7 @@ blueprint and the robot model, and the placement base poses from reachability.
 
 - :mod:`~youbotsim.site.footprint`: the parts' footprints, the structures of a site.
 - :mod:`~youbotsim.site.reach`: placement candidates and the reachability check.
+- :mod:`~youbotsim.site.sweep`: a placement's motions against the placed parts in 3D.
 - :mod:`~youbotsim.site.plan`: :func:`~youbotsim.site.plan.plan_site`, the site plan.
 
 Layer: above ``skills`` (it plans with the skills' arm plans and handoff geometry), below
@@ -20,9 +21,10 @@ from youbotsim.site.reach import (
     check_reach,
     held_grasps,
     placement_candidates,
+    sweep_blockers,
 )
 
 __all__ = [
     "PART_CLEARANCE", "PLACE_APPROACH", "Candidate", "Problem", "ReachRobot", "SiteGeometry",
-    "blocking_parts", "check_reach", "held_grasps", "placement_candidates",
+    "blocking_parts", "check_reach", "held_grasps", "placement_candidates", "sweep_blockers",
 ]

@@ -457,7 +457,8 @@ def sweep_clearance(blueprint: Blueprint, part_id: str, robot: ReachRobot, plan:
                     geo: SiteGeometry) -> Clearance:
     """How a placement of ``part_id`` by ``plan`` (held by ``T_tool_part``, driving in from
     ``approach`` and out to ``retreat``) clears the ``placed`` parts in 3D: its carry height
-    and drives, or the parts it would strike (:func:`~youbotsim.site.sweep.clear_carry`)."""
+    and drives, or the parts it would strike (:func:`~youbotsim.site.sweep.clear_carry`, its
+    sweeps kept in ``geo``)."""
     t = blueprint.type_of(part_id)
     grasp_key = tuple(np.round(T_tool_part[:3, :], 9).ravel())
     key = (part_id, grasp_key, tuple(np.round(plan.T_world_tool[:3, :], 9).ravel()),
@@ -499,7 +500,7 @@ def group_clearance(blueprint: Blueprint, part_id: str, robot: ReachRobot, plans
                 continue
             try:
                 hits = sweep_hits(shape, robot.ik, robot.params, p, Held(np.asarray(T_tool_part, dtype=float), tuple(t.size)),
-                                  approach, retreat, parts, geo.tops[part_id], height, straight, first=True)
+                                  approach, retreat, parts, geo.tops[part_id], height, straight)
             except PlanningError:
                 continue
             if not hits:
@@ -516,6 +517,19 @@ def blocking_parts(blueprint: Blueprint, candidate: Candidate, robot: ReachRobot
     geo = geometry or SiteGeometry.of(blueprint)
     base = base_rect(candidate.station, robot)
     return {q for q, r in geo.rects.items() if q != candidate.part_id and rects_overlap(base, r.grown(BASE_MARGIN))}
+
+
+def sweep_blockers(blueprint: Blueprint, candidate: Candidate, placed: AbstractSet[str],
+                   robot: ReachRobot | None = None, geometry: SiteGeometry | None = None) -> set[str]:
+    """The parts of ``placed`` that the arm or the carried part of ``candidate`` would strike
+    in 3D at every carry height it may take (:func:`sweep_clearance`; empty when it clears
+    them), for deriving G_r edges."""
+    robot = robot or ReachRobot.default()
+    geo = geometry or SiteGeometry.of(blueprint)
+    others = sorted(q for q in placed if q != candidate.part_id and q in geo.rects)
+    way = sweep_clearance(blueprint, candidate.part_id, robot, candidate.plan, candidate.T_tool_part,
+                          candidate.approach, candidate.retreat, others, geo)
+    return {q for q, _ in way.blockers if q}
 
 
 def descendants(blueprint: Blueprint) -> dict[str, set[str]]:
@@ -550,13 +564,15 @@ def descendants(blueprint: Blueprint) -> dict[str, set[str]]:
 
 
 def check_reach(blueprint: Blueprint, robot: ReachRobot | None = None,
-                parts: Iterable[str] | None = None) -> list[Problem]:
+                parts: Iterable[str] | None = None, geometry: SiteGeometry | None = None) -> list[Problem]:
     """Every part (or those of ``parts``) that some grasp a handoff may leave cannot place:
     no candidate while every part not ordered after it is in place (the worst case the team
-    may meet). Empty when all can be placed.
+    may meet). Empty when all can be placed. ``geometry``: the blueprint's
+    :class:`SiteGeometry` (its plans and sweeps kept for the next call; it depends on the
+    parts' poses only, not on G_p or G_r).
     """
     robot = robot or ReachRobot.default()
-    geo = SiteGeometry.of(blueprint)
+    geo = geometry or SiteGeometry.of(blueprint)
     after = descendants(blueprint)
     everything = set(blueprint.ids)
     problems: list[Problem] = []

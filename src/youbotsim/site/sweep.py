@@ -182,49 +182,17 @@ class ArmShape:
         self.half = np.array(half, dtype=float)
         self._tool = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, C.PINCH_SITE)
         self._arm_jnt = np.array([jid(n) for n in C.ARM_JOINTS])
-        # levers[k, i]: how far a point of geom k can be from arm joint i's axis, in any
-        # configuration [m] (0 if joint i does not move it): the rigid distances between the
-        # joint anchors from i to the last joint before the geom, plus the geom's own reach
-        # from that joint (a point moves at most sum_i |dq_i| levers[k, i] for joints that
-        # move monotonically, as a rest-to-rest trajectory's do)
-        d = self.data
-        d.qpos[:] = 0.0
-        mujoco.mj_kinematics(m, d)
-        anchors = d.xanchor[self._arm_jnt].copy()
-        joint_body = [int(m.jnt_bodyid[j]) for j in self._arm_jnt]
+        # the gripper: what joint 5 turns (the palm, the fingers and their pads)
+        wrist_body = int(m.jnt_bodyid[self._arm_jnt[4]])
 
-        def last_joint(b: int) -> int:
-            chain = set()
+        def below_wrist(b: int) -> bool:
             while b > 0:
-                chain.add(b)
+                if b == wrist_body:
+                    return True
                 b = int(m.body_parentid[b])
-            return max((i for i, jb in enumerate(joint_body) if jb in chain), default=-1)
+            return False
 
-        link = np.linalg.norm(np.diff(anchors, axis=0), axis=1)  # anchor i to anchor i + 1
-        self._anchors0, self._link = anchors, link
-        corners = _corners(d.geom_xpos[self.geoms], d.geom_xmat[self.geoms].reshape(-1, 3, 3), self.half)
-        self.levers = np.zeros((len(self.geoms), 5))
-        for k, g in enumerate(self.geoms):
-            p = last_joint(int(m.geom_bodyid[g]))
-            if p < 0:
-                continue
-            own = float(np.max(np.linalg.norm(corners[k] - anchors[p], axis=1)))
-            for i in range(p + 1):
-                self.levers[k, i] = float(link[i:p].sum()) + own
-        self.tool0 = d.site_xpos[self._tool].copy()
-
-    def joint_frames(self) -> tuple[FloatArray, FloatArray]:
-        """Anchors and unit axes (5 x 3 each) of the arm joints after the last :meth:`boxes`."""
-        d = self.data
-        return d.xanchor[self._arm_jnt].copy(), d.xaxis[self._arm_jnt].copy()
-
-    def held_levers(self, held: "Held") -> FloatArray:
-        """:attr:`levers` of the held part (rigid with the tool, beyond joint 5) [m]."""
-        T = np.eye(4)
-        T[:3, 3] = self.tool0 - self._anchors0[4]
-        c, R, h = held.box(T)  # the tool frame's orientation does not change a distance bound
-        own = float(np.linalg.norm(c)) + float(np.linalg.norm(h))
-        return np.array([float(self._link[i:4].sum()) + own for i in range(5)])
+        self.gripper = np.array([below_wrist(int(m.geom_bodyid[g])) for g in self.geoms], dtype=bool)
 
     def boxes(self, q_arm: Sequence[float], base: Sequence[float], fingers: float
               ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
@@ -246,8 +214,7 @@ class ArmShape:
         """How far the lowest point of the gripper (what joint 5 turns) and the held part lies
         below the tool point in the carry pose ``q_carry`` [m] (>= 0)."""
         c, R, h, T = self.boxes(q_carry, (0.0, 0.0, 0.0), self.finger_hold if held else self.finger_open)
-        wrist = self.levers[:, 4] > 0.0
-        c, R, h = c[wrist], R[wrist], h[wrist]
+        c, R, h = c[self.gripper], R[self.gripper], h[self.gripper]
         if held is not None:
             hc, hR, hh = held.box(T)
             c, R, h = np.vstack([c, hc[None]]), np.concatenate([R, hR[None]]), np.vstack([h, hh[None]])
@@ -303,10 +270,6 @@ _NEXT = np.array([1, 2, 0])
 _NEXT2 = np.array([2, 0, 1])
 
 
-class _Struck(Exception):
-    """A sweep asked for the first strike only has found it."""
-
-
 class _Sweep:
     """Sweeps a placement's stages (see :func:`sweep_hits`) against parts, keeping the first
     stage that strikes each.
@@ -350,8 +313,12 @@ class _Sweep:
         self.hits: dict[str, str] = {}
         #: per part: not struck yet
         self.open = np.ones(n, dtype=bool)
-        #: stop at the first strike (:class:`_Struck`)
-        self.first = False
+
+    def _meets(self, lo: FloatArray, hi: FloatArray) -> NDArray[np.bool_]:
+        """Per box of bounds ``lo``, ``hi`` (n x 3): whether they meet the bounds of a part not
+        struck yet, grown by the clearance."""
+        pc, pe = self.centre[self.open], self.ext["drive"][self.open]
+        return np.any(np.all((pc - pe <= hi[:, None, :]) & (pc + pe >= lo[:, None, :]), axis=2), axis=1)
 
     def _strikes(self, kind: str, c: FloatArray, R: FloatArray, h: FloatArray, grow: FloatArray,
                  flat: bool = False) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
@@ -379,8 +346,6 @@ class _Sweep:
         for q in parts.tolist():
             self.hits.setdefault(self.ids[q], name)
             self.open[q] = False
-        if self.first and self.hits:
-            raise _Struck
 
     @staticmethod
     def _with_held(c, R, h, T, held: Held | None):
@@ -433,78 +398,66 @@ class _Sweep:
 
     def arm(self, name: str, q_from: FloatArray, waypoints: Sequence[FloatArray], base: Sequence[float],
             held: Held | None) -> None:
-        """The arm along the jerk-limited joint trajectory the skill plans (``MoveArm``)."""
+        """The arm along the jerk-limited joint trajectory the skill plans (``MoveArm``),
+        sampled even in time and intervals halved until no corner of a box moves more than
+        :data:`SAMPLE_STEP` from one sample to the next (over such a step a point of the arm
+        stays within a hundredth of a millimetre of the chord: the curvature of the paths is
+        that of the links, centimetres and more), then every sample against the parts."""
         ik = self.ik
         traj = plan_joint_trajectory(np.clip(q_from, ik.q_min, ik.q_max), list(waypoints), q_min=ik.q_min,
                                      q_max=ik.q_max, limits=self.limits)
         shape = self.shape
         fingers = shape.finger_hold if held else shape.finger_open
-        levers = shape.levers if held is None else np.vstack([shape.levers, shape.held_levers(held)[None]])
         samples: dict[float, tuple[FloatArray, ...]] = {}
 
         def at(t: float) -> tuple[FloatArray, ...]:
             if t not in samples:
-                q = traj.sample(t)[0]
-                c, R, h, T = shape.boxes(q, base, fingers)
+                c, R, h, T = shape.boxes(traj.sample(t)[0], base, fingers)
                 c, R, h = self._with_held(c, R, h, T, held)
-                anchor, axis = shape.joint_frames()
-                # per box and joint: how far the box reaches from the joint's axis [m] (its
-                # centre's distance plus its half diagonal)
-                v = c[:, None, :] - anchor[None, :, :]
-                along = np.einsum("njd,jd->nj", v, axis)
-                lever = np.sqrt(np.maximum(np.einsum("njd,njd->nj", v, v) - along ** 2, 0.0)) \
-                    + np.sqrt(np.einsum("nd,nd->n", h, h))[:, None]
-                samples[t] = (q, c, R, h, lever)
+                samples[t] = (c, R, h, _corners(c, R, h))
             return samples[t]
 
-        def reach_of(sa: Sequence[tuple[FloatArray, ...]], sb: Sequence[tuple[FloatArray, ...]]) -> FloatArray:
-            """Per interval and box (m x n): how far any point of the box moves between the two
-            samples [m]: a point's speed is sum_i |dq_i/dt| times its distance to joint i's
-            axis, and that distance grows by at most what the joints beyond i move it."""
-            dq = np.abs(np.array([y[0] for y in sb]) - np.array([x[0] for x in sa]))  # m x 5
-            lev = np.maximum(np.array([x[4] for x in sa]), np.array([y[4] for y in sb]))  # m x n x 5
-            beyond = np.cumsum((levers[None, :, :] * dq[:, None, :])[:, :, ::-1], axis=2)[:, :, ::-1]
-            beyond = np.concatenate([beyond[:, :, 1:], np.zeros(beyond.shape[:2] + (1,))], axis=2)
-            return np.einsum("mnj,mj->mn", lev + beyond, dq)
-
-        level = [(float(traj.t_start), float(traj.t_end))]
-        done: set[float] = set()  # samples tested as they are
-        while level:
-            sa = [at(ta) for ta, _ in level]
-            moves = reach_of(sa, [at(tb) for _, tb in level])
-            n = len(sa[0][1])
-            bi, _ = self._strikes("arm", np.concatenate([x[1] for x in sa]), np.concatenate([x[2] for x in sa]),
-                                  np.concatenate([x[3] for x in sa]), moves.ravel())
-            nxt: list[tuple[float, float]] = []
-            leaves: set[float] = set()
-            for k in np.unique(bi // n).tolist():
-                ta, tb = level[k]
-                mv = float(moves[k][bi[bi // n == k] % n].max())
-                if mv > SAMPLE_STEP and tb - ta > 1e-6:
-                    tm = 0.5 * (ta + tb)
-                    nxt += [(ta, tm), (tm, tb)]
-                else:  # samples at both ends (no point is farther than SAMPLE_STEP from one)
-                    leaves.update((ta, tb))
-            leaves -= done
-            if leaves:
-                done |= leaves
-                ls = [at(t) for t in sorted(leaves)]
-                self._strike(name, self._strikes("arm", np.concatenate([x[1] for x in ls]),
-                                                 np.concatenate([x[2] for x in ls]), np.concatenate([x[3] for x in ls]),
-                                                 np.zeros(n * len(ls)))[1])
-            level = nxt
+        times = np.linspace(traj.t_start, traj.t_end, 9).tolist()
+        for _ in range(16):
+            corners = np.array([at(t)[3] for t in times])  # samples x boxes x 8 x 3
+            step = np.linalg.norm(np.diff(corners, axis=0), axis=3).max(axis=2)  # intervals x boxes
+            # only a box that may come near a part across an interval needs fine steps there:
+            # its corners at both ends, grown by its step, meet the parts' bounds
+            both = np.concatenate([corners[:-1], corners[1:]], axis=2)  # intervals x boxes x 16 x 3
+            m, n = step.shape
+            near = self._meets((both.min(axis=2) - step[:, :, None]).reshape(-1, 3),
+                               (both.max(axis=2) + step[:, :, None]).reshape(-1, 3)).reshape(m, n)
+            if not near.any():
+                return
+            wide = np.nonzero(np.where(near, step, 0.0).max(axis=1) > SAMPLE_STEP)[0]
+            if not len(wide):
+                break
+            times = sorted(times + [0.5 * (times[k] + times[k + 1]) for k in wide.tolist()])
+        # every sample at an end of an interval near a part, its boxes near on either side
+        use = np.zeros((len(times), near.shape[1]), dtype=bool)
+        use[:-1] |= near
+        use[1:] |= near
+        cs, Rs, hs = [], [], []
+        for k, t in enumerate(times):
+            if use[k].any():
+                c, R, h, _ = at(t)
+                cs.append(c[use[k]]), Rs.append(R[use[k]]), hs.append(h[use[k]])
+        c, R, h = np.concatenate(cs), np.concatenate(Rs), np.concatenate(hs)
+        _, pi = self._strikes("arm", c, R, h, np.zeros(len(c)))
+        self._strike(name, pi)
 
 
 def sweep_hits(shape: ArmShape, ik: ArmIK, params: SkillParams, plan: PlacementPlan, held: Held,
                approach: Sequence[float] | None, retreat: Sequence[float] | None,
                parts: Mapping[str, PartBox], target_top: float, carry_height: float | None = None,
-               straight: bool = False, first: bool = False) -> dict[str, str]:
+               straight: bool = False) -> dict[str, str]:
     """The parts of ``parts`` that placing ``held`` by ``plan`` strikes, each with the first
     stage (module doc) that strikes it: driving in from ``approach`` and backing off to
     ``retreat`` (``None``: straight back by ``PLACE_APPROACH`` / ``retreat_distance``), the
     carry pose at ``carry_height`` [m] (``None``: :data:`~youbotsim.skills.arm.CARRY_HEIGHT`),
-    the drives ``straight`` or on the grid; ``target_top``: the top of the part placed [m];
-    ``first``: stop at the first part struck.
+    the drives ``straight`` or on the grid; ``target_top``: the top of the part placed [m].
+    What a part is struck by does not depend on the other parts (so the hits against every
+    part can be kept and narrowed to those placed).
 
     Mirrors :class:`~youbotsim.skills.place.PlaceAtPose` step for step.
 
@@ -521,11 +474,7 @@ def sweep_hits(shape: ArmShape, ik: ArmIK, params: SkillParams, plan: PlacementP
     A = tuple(approach) if approach is not None else backed_off(station, PLACE_APPROACH)
     Rt = tuple(retreat) if retreat is not None else backed_off(station, p.retreat_distance)
     sw = _Sweep(shape, ik, p, parts, target_top)
-    sw.first = first
-    try:
-        _stages(sw, ik, p, plan, held, A, Rt, station, h, carry_height, straight)
-    except _Struck:
-        pass
+    _stages(sw, ik, p, plan, held, A, Rt, station, h, carry_height, straight)
     return sw.hits
 
 
@@ -602,25 +551,30 @@ def clear_carry(shape: ArmShape, ik: ArmIK, params: SkillParams, plan: Placement
     carry pose and the grid drives clear them; else straight drives at the lowest carry height
     that clears them (raised over the parts struck); blocked when none does.
 
-    ``parts``: every part's box; ``cache`` keeps each sweep's hits under ``key`` and the parts
-    placed.
+    ``parts``: every other part's box. Each sweep is kept in ``cache`` under ``key`` with the
+    parts it was swept against, and serves any set of placed parts among them (what strikes
+    a part does not depend on the others): the reachability check asks about ever smaller
+    sets.
     """
     placed = sorted(q for q in placed if q in parts)
     if not placed:
         return Clearance(None, False)
     cache = {} if cache is None else cache
-    near = {q: parts[q] for q in placed}
-    among = tuple(placed)
+    chosen = frozenset(placed)
 
-    def hits(height: float | None, straight: bool, first: bool = False) -> dict[str, str] | None:
-        k = ("sweep",) + key + (among, None if height is None else round(height, 6), straight, first)
-        if k not in cache:
+    def hits(height: float | None, straight: bool) -> dict[str, str] | None:
+        k = ("sweep",) + key + (None if height is None else round(height, 6), straight)
+        entry = cache.get(k)
+        if entry is None or not chosen <= entry[0]:
+            against = chosen | (entry[0] if entry is not None else frozenset())
             try:
-                cache[k] = sweep_hits(shape, ik, params, plan, held, approach, retreat, near, target_top, height,
-                                      straight, first)
+                found: dict[str, str] | None = sweep_hits(shape, ik, params, plan, held, approach, retreat,
+                                                          {q: parts[q] for q in sorted(against)}, target_top,
+                                                          height, straight)
             except PlanningError:
-                cache[k] = None
-        return cache[k]
+                found = None
+            cache[k] = entry = (against, found)
+        return None if entry[1] is None else {q: st for q, st in entry[1].items() if q in chosen}
 
     depth_key = ("depth",) + key
     if depth_key not in cache:
@@ -632,17 +586,17 @@ def clear_carry(shape: ArmShape, ik: ArmIK, params: SkillParams, plan: Placement
         """The carry height that takes the carried part over every part struck [m]."""
         return max(parts[q].top for q in struck) + SWEEP_CLEARANCE + depth
 
-    grid = hits(None, False, first=True)
+    grid = hits(None, False)
     if grid is None:
         return Clearance(None, False, (("", "out of the arm's reach"),))
     if not grid:
         return Clearance(None, False)
-    stage0 = next(iter(grid.values()))
-    if plan.high or (stage0 not in ("drive_in", "retreat") and need(grid) <= CARRY_HEIGHT + 1e-9):
+    at_station = {q: st for q, st in grid.items() if st not in ("drive_in", "retreat")}
+    if plan.high or (at_station and need(at_station) <= CARRY_HEIGHT + 1e-9):
         # struck at the station, lower than the carry pose (or the high way, whose carry pose
-        # is its own): neither a straight drive nor a higher carry helps
-        line = grid if stage0 not in ("drive_in", "retreat") else hits(None, True)
-        struck = {} if line is None else dict(line)
+        # is its own): neither a straight drive nor a higher carry helps that
+        line = hits(None, True) if not at_station else grid
+        struck = {} if line is None else dict(at_station or line)
         if not struck:
             return Clearance(None, True)
         return Clearance(None, True, tuple(sorted(struck.items())))
@@ -652,7 +606,7 @@ def clear_carry(shape: ArmShape, ik: ArmIK, params: SkillParams, plan: Placement
         line = hits(height, True)
         if line is None:
             break
-        struck = dict(line)
+        struck = line
         if not struck:
             return Clearance(height, True)
         now = CARRY_HEIGHT if height is None else height
