@@ -4,54 +4,65 @@ it holds clear of the parts already placed, heights included.
 The reachability check (:mod:`youbotsim.site.reach`) keeps the robot *centre* out of every
 part's keep-out in plan view and the base footprint off every placed part. The arm reaches
 beyond that: in the carry pose the tool point is :data:`~youbotsim.skills.arm.CARRY_REACH`
-ahead of joint 1, about a third of a metre ahead of the base centre, and a station stands
+ahead of joint 1 (a third of a metre ahead of the base centre) and a station stands
 ``place_reach`` behind the grasp point, so the carried part and the fingers pass over the
-parts between the station and the target. Over a low structure they pass high above; over a
-column taller than the carried part's bottom (a 5-high cube stair beside a 5-high target:
-``CARRY_HEIGHT`` 0.20 m holds a 40 mm cube at 0.18-0.22 m) they strike it.
+parts in front of the target. Over a low structure they pass high above; beside a column as
+tall as the target they strike it: ``CARRY_HEIGHT`` 0.20 m holds a 40 mm cube at 0.18-0.22 m,
+and a 5-high stair's top is at 0.20 m (``generate stairs --seed 11 --steps 6``, 1 + 1: the
+right finger struck the top of the 5-high column while the robot drove in to place the top of
+its 5-high neighbour, t = 1378 s, and the column fell).
 
-**The sweep** (:func:`placement_sweep`) lays out, as oriented boxes, what the place skill
-(:class:`~youbotsim.skills.place.PlaceAtPose`) moves, stage by stage, from the robot model's
-collision geoms (``models/youbot/youbot.xml``: the arm links, the palm, the fingers and
-their pads at the held part's finger opening, by forward kinematics of the very joint
-trajectories the skill plans) and the held part's box (its type's size, in the grasp it is
-held by):
+**The sweep** (:func:`sweep_hits`) follows what the place skill
+(:class:`~youbotsim.skills.place.PlaceAtPose`) moves, step for step, as oriented boxes: the
+robot model's collision geoms (``models/youbot/youbot.xml``: the arm links, the palm, the
+fingers and their pads at the held part's finger opening; cylinders as their bounding boxes),
+placed by forward kinematics of the very joint trajectories the skill plans (ruckig, the same
+limits), and the held part's box (its type's size, in the grasp it is held by). Stages:
 
-- ``raise``: at the approach pose, the carry pose the robot arrived in to the one it drives in
-  with (only when the carry height is raised);
+- ``raise``: at the approach pose, from the carry pose the robot arrived in to a raised one;
 - ``drive_in``: the base from the approach pose to the station, the arm in the carry pose;
-- ``above``: the arm from the carry pose to over the target, down to the last stroke's start
-  (the usual way: turned at the carry height, then down; the high way: its pitched approach
-  and ramp);
+- ``above``: the arm from the carry pose to over the target and down to the last stroke's
+  start (the usual way: turned at the carry height, then down; the high way: its pitched
+  approach and ramp);
 - ``carry_empty`` and ``retreat``: after the release, the empty gripper (fingers open) from
   the withdraw pose to the empty carry pose and the base back to the retreat pose, in the
   skill's order (a target near the carry height backs off first).
 
-The last vertical stroke onto the target and the lift straight up after the release are not
-swept: what stands in the palm's and the fingers' way there is what the palm rule
-(``youbotsim.generate.reach``, G_r) and the fingers' room (:mod:`youbotsim.site.fingers`)
-order or refuse.
+Not swept: the last vertical stroke onto the target and the lift straight up after the
+release (what stands in the palm's and the fingers' way there, the palm rule of
+``youbotsim.generate.reach`` orders and the fingers' room, :mod:`youbotsim.site.fingers`,
+refuses); the drives on the navigation map to the approach pose and from the retreat pose
+(both are turning points whose covering circle keeps ``TURN_MARGIN`` from every part's
+footprint, wider than the carry pose reaches: ``tests/test_sweep.py``); picks, handoffs and
+recoveries.
+
+**Sampling.** An arm motion is sampled evenly in time and its intervals halved until, for
+every box that may come near a part there (its corners at both ends, grown by its step, meet
+the part's bounds), no corner moves more than :data:`SAMPLE_STEP` from one sample to the
+next; a drive is a translation, tested over halved segments (or cells) with its boxes grown
+by the half length in the plane, down to :data:`SAMPLE_STEP`. So a clear sweep keeps the
+clearance less :data:`SAMPLE_STEP` between samples.
 
 **Drives.** The navigator plans the drive in and out on its grid (A* through cell centres,
-cost-aware shortcuts), so a short drive is not always the straight line: measured on
-``generate stairs --seed 11 --steps 6`` (1 + 1), 5 of 21 drive-ins left the line by 12-75 mm
-(an L where the approach pose lies outside the build-area zone and the station inside). A
-drive stage is therefore swept over the region such a path keeps to (:func:`drive_region`:
-the axis-aligned box of its two ends, grown by one map cell); a placement that comes near a
-placed part there drives the straight line instead (``NavGoal.straight``), which is then what
-is swept.
+cost-aware shortcuts), so a short drive is not always the straight line: on that stairs trial
+5 of 21 drive-ins left the line by 12-75 mm (an L where the approach pose lies outside the
+build-area zone and the station inside), within half a cell of the box of their ends. A
+default drive is swept over that box grown by :data:`GRID_MARGIN`; a placement that comes near
+a placed part there drives the straight lines instead (``NavGoal.straight``, tracked within
+1 mm), and those are swept.
 
 **A hit** is a moving box overlapping a placed part's box grown by :data:`SWEEP_CLEARANCE`
 (sideways and above) by more than :data:`SLACK`. At the station, parts no higher than the
 target are grown sideways only: the arm brings the held part down over its target to the
-clearance height chosen above it, and a neighbour level with the target (a wall's next cube,
-9 mm away) is what that last stretch passes beside by design.
+clearance height the plan chose above it, and a neighbour level with the target (a wall's
+next cube, 9 mm away) is what that last stretch passes beside by design.
 
 **The remedy** (:func:`clear_carry`): a carry height raised until the carried part and the
-fingers clear the tallest part they pass over by :data:`SWEEP_CLEARANCE`
-(:meth:`ArmShape.depth_below_tool` below the tool point), if the arm reaches it; a placement
-no height clears is dropped, and a part none of whose placements clears is refused up front
-(:func:`~youbotsim.site.reach.check_reach`).
+gripper (:meth:`ArmShape.depth_below_tool` below the tool point) clear the tallest part
+struck by :data:`SWEEP_CLEARANCE`, as far as the arm reaches (top-down, at ``CARRY_REACH``:
+0.241 m), with straight drives; a placement no height clears is dropped, and a part none of
+whose placements clears once every part not ordered after it stands is refused up front
+(:func:`~youbotsim.site.reach.check_reach`, naming the parts struck and the stage).
 """
 
 from __future__ import annotations
@@ -87,10 +98,10 @@ SLACK = 0.001
 #: samples lies within this of where it was at one of them, so at least half the clearance
 #: is kept between the samples
 SAMPLE_STEP = 0.5 * SWEEP_CLEARANCE
-#: the drive-in and drive-out follow the navigator's grid path, which keeps to the box of its
-#: two ends grown by one cell of this size [m] (the navigation map's resolution,
-#: :data:`youbotsim.site.reach.MAP_RESOLUTION`)
-GRID_CELL = 0.05
+#: the drive-in and drive-out follow the navigator's grid path: the exact ends and the centres
+#: of the cells between, which keep to the box of the two ends grown by half a cell of the
+#: navigation map (its resolution, :data:`youbotsim.site.reach.MAP_RESOLUTION`, 0.05 m) [m]
+GRID_MARGIN = 0.025
 #: a placement is dropped when its carry pose would have to rise above this [m] (no part of a
 #: blueprint can stand higher than the arm reaches it anyway; a bound for the search)
 CARRY_HEIGHT_LIMIT = 0.6
@@ -359,16 +370,16 @@ class _Sweep:
               held: Held | None, straight: bool) -> None:
         """The base from ``start`` to ``end`` at ``start``'s heading, the arm at ``q_arm``:
         along the straight line, or anywhere in the box of both ends grown by
-        :data:`GRID_CELL` (the grid path's room, module doc)."""
+        :data:`GRID_MARGIN` (the grid path's room, module doc)."""
         fingers = self.shape.finger_hold if held else self.shape.finger_open
         c0, R, h, T = self.shape.boxes(q_arm, (0.0, 0.0, float(start[2])), fingers)
         c0, R, h = self._with_held(c0, R, h, T, held)
         a = np.asarray(start[:2], dtype=float)
         b = np.asarray(end[:2], dtype=float)
         n = len(c0)
-        # the line, or the box of both ends grown by a grid cell (the grid path's room): cells
+        # the line, or the box of both ends grown by half a grid cell (the grid path's room): cells
         # halved along their longer side while they may strike a part, all of one level at once
-        cells = [(a, b)] if straight else [(np.minimum(a, b) - GRID_CELL, np.maximum(a, b) + GRID_CELL)]
+        cells = [(a, b)] if straight else [(np.minimum(a, b) - GRID_MARGIN, np.maximum(a, b) + GRID_MARGIN)]
         while cells:
             mids = np.array([0.5 * (p + q) for p, q in cells])
             radii = np.array([0.5 * float(np.linalg.norm(q - p)) for p, q in cells])
