@@ -687,3 +687,37 @@ def test_float_controller_arithmetic_matches_the_array_forms_bit_for_bit() -> No
             ref = old.copy()
         got = slew3(*v.tolist(), tuple(old.tolist()), dt, lim, factor)
         assert np.array_equal(np.array(got), ref)
+
+
+def test_a_straight_goal_drives_the_line_the_grid_path_leaves() -> None:
+    """A short drive from outside the build area into it: on the grid the path keeps out of
+    the zone as long as it can and enters late (here 0.17 m off the line); with
+    ``NavGoal(straight=True)`` it is the straight line (free of lethal cells), and the base
+    keeps to it."""
+    cm = _map()
+    start, goal = (-0.82, -0.667, 0.1), (-0.621, -0.647, 0.1)
+    line = np.array(goal[:2]) - np.array(start[:2])
+
+    def off(p) -> float:
+        d = np.asarray(p, dtype=float)[:2] - np.array(start[:2])
+        return abs(float(d[0] * line[1] - d[1] * line[0])) / float(np.linalg.norm(line))
+
+    assert max(off(p) for p in plan_path(cm, start[:2], goal[:2]).waypoints) > 0.1
+    loc = Localization(["r0"], LocalizationConfig(), np.random.default_rng(17))
+    robot = _KinematicBase(start)
+    nav = Navigator(cm, NavGoal(goal, _arm_target(goal), straight=True))
+    worst = 0.0
+    cmd = np.zeros(3)
+    for k in range(int(20.0 / DT)):
+        t = k * DT
+        if loc.due(t):
+            loc.sample(t, {"r0": robot.truth()})
+        if k % CONTROL_EVERY == 0:
+            cmd = nav.step(NavObservation(t, loc.latest("r0", t)))
+        robot.step(cmd)
+        worst = max(worst, off(robot.x))
+        if nav.status in (ControlStatus.ARRIVED, ControlStatus.FAILED):
+            break
+    assert nav.status == ControlStatus.ARRIVED, nav.failure
+    assert nav.path is not None and len(nav.path.waypoints) == 2
+    assert worst < 0.003

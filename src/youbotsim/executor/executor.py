@@ -635,7 +635,8 @@ class TeamExecutor:
         Also the function that tells how a group clears the placed parts in 3D
         (:func:`~youbotsim.site.reach.group_clearance`), which the placement calls on a group
         only when it is about to try it (a sweep costs milliseconds; most placements take
-        their first group)."""
+        their first group): against the parts placed and, with other assembly robots at work,
+        those ready to be placed, which one of them may set down while this one drives in."""
         ctx = self.contexts[name]
         assert ctx.held is not None
         agent = self.agents[name]
@@ -661,7 +662,11 @@ class TeamExecutor:
                 groups.append(([], c.approach, c.retreat, None, False))
                 last = key
             groups[-1][0].append(c.plan)
-        frozen = frozenset(placed)
+        # another assembly robot may place a part while this one places: what is ready (every
+        # predecessor placed) may stand by the time this arm passes
+        others = [a for a in self.team.assembly if a != name and a not in agent.dead]
+        ready = {p for p in agent.state.ids if p != part and agent.state.is_ready(p)} if others else set()
+        frozen = frozenset(placed | ready)
 
         def resolve(group: Any) -> Any:
             return group_clearance(self.blueprint, part, self.site.robot, group[0], grasp, group[1], group[2],

@@ -44,12 +44,14 @@ by the half length in the plane, down to :data:`SAMPLE_STEP`. So a clear sweep k
 clearance less :data:`SAMPLE_STEP` between samples.
 
 **Drives.** The navigator plans the drive in and out on its grid (A* through cell centres,
-cost-aware shortcuts), so a short drive is not always the straight line: on that stairs trial
-5 of 21 drive-ins left the line by 12-75 mm (an L where the approach pose lies outside the
-build-area zone and the station inside), within half a cell of the box of their ends. A
-default drive is swept over that box grown by :data:`GRID_MARGIN`; a placement that comes near
-a placed part there drives the straight lines instead (``NavGoal.straight``, tracked within
-1 mm), and those are swept.
+cost-aware shortcuts), and a short drive is not always the straight line: the build area's
+zone ends about 0.4 m outside the structure, near the stations, so a path from an approach
+pose outside it keeps out as long as it can and enters late, an L (on that stairs trial 5 of
+21 drive-ins left the line by 12-75 mm; ``tests/test_navigation.py`` has one 0.17 m off).
+Such a path stays between the line and the zone's edge near the station, so a default drive
+is swept over the rectangle along its line, as wide to either side as the drive is long (plus
+:data:`GRID_MARGIN`); a placement that comes near a placed part there drives the straight
+lines instead (``NavGoal.straight``, tracked within a few mm), and those are swept.
 
 **A hit** is a moving box overlapping a placed part's box grown by :data:`SWEEP_CLEARANCE`
 (sideways and above) by more than :data:`SLACK`. At the station, parts no higher than the
@@ -98,9 +100,9 @@ SLACK = 0.001
 #: samples lies within this of where it was at one of them, so at least half the clearance
 #: is kept between the samples
 SAMPLE_STEP = 0.5 * SWEEP_CLEARANCE
-#: the drive-in and drive-out follow the navigator's grid path: the exact ends and the centres
-#: of the cells between, which keep to the box of the two ends grown by half a cell of the
-#: navigation map (its resolution, :data:`youbotsim.site.reach.MAP_RESOLUTION`, 0.05 m) [m]
+#: half a cell of the navigation map (its resolution,
+#: :data:`youbotsim.site.reach.MAP_RESOLUTION`, 0.05 m): how far the centres of the cells a
+#: grid path passes lie from the points of the region it keeps to [m]
 GRID_MARGIN = 0.025
 #: a placement is dropped when its carry pose would have to rise above this [m] (no part of a
 #: blueprint can stand higher than the arm reaches it anyway; a bound for the search)
@@ -369,21 +371,29 @@ class _Sweep:
     def drive(self, name: str, q_arm: FloatArray, start: Sequence[float], end: Sequence[float],
               held: Held | None, straight: bool) -> None:
         """The base from ``start`` to ``end`` at ``start``'s heading, the arm at ``q_arm``:
-        along the straight line, or anywhere in the box of both ends grown by
-        :data:`GRID_MARGIN` (the grid path's room, module doc)."""
+        along the straight line, or (the grid path, module doc) anywhere in the rectangle along
+        it from :data:`GRID_MARGIN` before ``start`` to as far beyond ``end``, and as far to
+        either side as the drive is long plus :data:`GRID_MARGIN`."""
         fingers = self.shape.finger_hold if held else self.shape.finger_open
         c0, R, h, T = self.shape.boxes(q_arm, (0.0, 0.0, float(start[2])), fingers)
         c0, R, h = self._with_held(c0, R, h, T, held)
         a = np.asarray(start[:2], dtype=float)
         b = np.asarray(end[:2], dtype=float)
         n = len(c0)
-        # the line, or the box of both ends grown by half a grid cell (the grid path's room): cells
-        # halved along their longer side while they may strike a part, all of one level at once
-        cells = [(a, b)] if straight else [(np.minimum(a, b) - GRID_MARGIN, np.maximum(a, b) + GRID_MARGIN)]
+        length = float(np.linalg.norm(b - a))
+        along = (b - a) / length if length > 0.0 else np.array([math.cos(float(start[2])), math.sin(float(start[2]))])
+        frame = np.array([along, [-along[1], along[0]]])  # rows: along, across
+        # cells in the drive's frame (u along from start, v across), halved along their longer
+        # side while they may strike a part, all of one level at once
+        if straight:
+            cells = [(np.array([0.0, 0.0]), np.array([length, 0.0]))]
+        else:
+            side = length + GRID_MARGIN
+            cells = [(np.array([-GRID_MARGIN, -side]), np.array([length + GRID_MARGIN, side]))]
         while cells:
             mids = np.array([0.5 * (p + q) for p, q in cells])
             radii = np.array([0.5 * float(np.linalg.norm(q - p)) for p, q in cells])
-            off = np.column_stack([mids, np.zeros(len(cells))])
+            off = np.column_stack([a[None, :] + mids @ frame, np.zeros(len(cells))])
             c = (c0[None, :, :] + off[:, None, :]).reshape(-1, 3)
             bi, _ = self._strikes("drive", c, np.tile(R, (len(cells), 1, 1)), np.tile(h, (len(cells), 1)),
                                   np.repeat(radii, n), flat=True)
@@ -391,13 +401,10 @@ class _Sweep:
             for k in np.unique(bi // n).tolist():
                 p, q = cells[k]
                 if radii[k] > SAMPLE_STEP:
-                    if straight:
-                        nxt += [(p, mids[k]), (mids[k], q)]
-                    else:
-                        j = int(np.argmax(q - p))
-                        m1, m2 = q.copy(), p.copy()
-                        m1[j] = m2[j] = mids[k][j]
-                        nxt += [(p, m1), (m2, q)]
+                    j = int(np.argmax(q - p))
+                    m1, m2 = q.copy(), p.copy()
+                    m1[j] = m2[j] = mids[k][j]
+                    nxt += [(p, m1), (m2, q)]
                 else:  # a sample at the middle (no point of the cell is farther than r from it)
                     leaves.append(k)
             if leaves:

@@ -53,7 +53,9 @@ class NavGoal:
             otherwise on the base fix (its ``base_pose``).
         straight: drive the straight line from where the robot stands (a placement's short
             drive in or out past parts its arm reaches over, :mod:`youbotsim.site.sweep`),
-            not the grid path through cell centres; the goal is still checked on the map.
+            not the grid path through cell centres, when the line crosses no lethal cell of
+            the static map; the goal is still checked on the map, and the other robots as
+            on any path.
     """
 
     base_pose: tuple[float, float, float]
@@ -196,7 +198,7 @@ class Navigator:
             return False
         self._static_failure = False
         self._failed_among = None
-        if self.goal.straight and len(path.waypoints) > 2:
+        if self.goal.straight and len(path.waypoints) > 2 and self._line_free(path.waypoints[0], path.waypoints[-1]):
             path = replace(path, waypoints=(path.waypoints[0], path.waypoints[-1]))
         self.path = path
         yaw_goal = unwrap_yaw(pose[2], gyaw)
@@ -205,6 +207,17 @@ class Navigator:
         self.trajectory = plan_base_trajectory(pose, wps, limits=self.limits, t_start=t)
         self._tracker = TrajectoryTracker(self.trajectory, self.limits, self.params.tracker)
         self.failure = None
+        return True
+
+    def _line_free(self, a: Sequence[float], b: Sequence[float]) -> bool:
+        """Whether the straight segment from ``a`` to ``b`` crosses no lethal cell of the static
+        map (sampled every half cell)."""
+        cm = self.cost_map
+        n = max(2, int(math.ceil(math.hypot(b[0] - a[0], b[1] - a[1]) / (0.5 * cm.resolution))) + 1)
+        for k in range(n):
+            f = k / (n - 1)
+            if cm.lethal[cm.cell_of((a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])))]:
+                return False
         return True
 
     def _plans_alone(self, pose: FloatArray) -> bool:
