@@ -345,7 +345,7 @@ def test_failed_candidates_are_not_retried_and_the_part_is_given_up() -> None:
     assert isinstance(skill2, CandidatePlacement) and len(skill2.groups) == len(groups) - 1
     assert skill2.groups[0][0][0].station == groups[1][0][0].station
     # every one failed: given up with the reason, no new placement attempt
-    for plans, _a, _r in groups:
+    for plans, *_rest in groups:
         ex.failed_candidates[("youbot0", "beam")].append(
             (tuple(tuple(round(float(v), 6) for v in o.station) for o in plans), "navigation: goal in an obstacle"))
     skill3, _ = ex._start_place("youbot0", A.Place(3, "beam"), 0.0)

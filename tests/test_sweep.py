@@ -254,3 +254,76 @@ def test_clear_carry_without_placed_parts_changes_nothing(robot: ReachRobot, sta
     way = clear_carry(arm_shape(0.04), robot.ik, robot.params, plan, _held(bp, part, g), approach, retreat,
                       {q: b for q, b in geo.part_boxes.items() if q != part}, (), geo.tops[part])
     assert (way.carry_height, way.straight, way.clear) == (None, False, True)
+
+
+def test_the_executor_resolves_a_group_when_it_tries_it(robot: ReachRobot, stairs6: Blueprint,
+                                                        tmp_path: Path) -> None:
+    """The executor's placement of s4_k4 with s5 standing 5 high: the groups come in the
+    plan-view ranking as before and each gets its carry only when it is next to be tried (one
+    assembly robot: the best one at once); a resolved group's plans strike nothing placed at
+    that carry, and those that go over s5_k4 carry the cube raised. With s5 lower, the best
+    group keeps the default carry and the grid drives."""
+    from youbotsim.executor.actions import CandidatePlacement
+    from youbotsim.executor.executor import TeamExecutor
+    from youbotsim.physics.scene import build_team_scene
+    from youbotsim.physics.world import World
+    from youbotsim.skills.base import HeldPart
+    from youbotsim.skills.params import SkillParams
+    from youbotsim.team import agents as A
+    from youbotsim.trial.deploy import deploy, scene_config
+
+    bp = stairs6
+    names = ["youbot0", "youbot1"]
+    site = deploy(bp, "stairs6", names[:1], names[1:], SkillParams())
+    scene = build_team_scene(bp, scene_config(site, names, None))
+    g = held_grasps(bp, "red_cube", SkillParams())[0]
+
+    def placement(placed: set[str]) -> CandidatePlacement:
+        ex = TeamExecutor(World(scene, seed=0), bp, A.Team(("youbot0",), ("youbot1",), tuple(scene.cache.center)), site=site)
+        state = ex.agents["youbot0"].state
+        for part in [p for p in bp.ids if p in placed]:  # file order: supports first
+            state.place(part)
+        ex.contexts["youbot0"].held = HeldPart("red_cube_00/", "red_cube", g)
+        skill, outcome = ex._start_place("youbot0", A.Place(1, "s4_k4"), 0.0)
+        assert isinstance(skill, CandidatePlacement) and outcome is None
+        return skill
+
+    worst = _worst(bp, "s4_k4")
+    skill = placement(worst)
+    # one assembly robot: it goes with the best group at once, resolved; the rest wait
+    assert skill._resolved == {skill._k} and len(skill.groups) > 1
+    assert skill.place is not None and skill.place.carry_height == skill.groups[skill._k][3]
+    assert all(skill.groups[k][3:] == (None, False) for k in skill._left)
+    for k in list(skill._left):
+        skill._usable(k)
+    skill._left.append(skill._k)
+    geo = site.geometry
+    boxes = {q: geo.part_boxes[q] for q in worst}
+    raised = 0
+    for k in skill._left:
+        plans, approach, retreat, height, straight = skill.groups[k]
+        raised += height is not None
+        for plan in plans:
+            hits = sweep_hits(arm_shape(0.04), robot.ik, robot.params, plan, _held(bp, "s4_k4", g), approach, retreat,
+                              boxes, geo.tops["s4_k4"], height, straight)
+            assert hits == {}
+    assert raised and skill._left
+    low = placement(worst - {"s5_k3", "s5_k4"})
+    assert low.place is not None and low.groups[low._k][3:] == (None, False)
+
+
+# ----------------------------------------------------------------------- on the physics
+@pytest.mark.slow
+def test_the_tall_stairs_of_the_probe_stand(stairs6: Blueprint) -> None:
+    """``generate stairs --seed 11 --steps 6`` at 1 + 1, seed 0: before the sweep the fingers
+    knocked the 5-high column over while the robot drove in to place the top of its neighbour
+    (t = 1378 s; s5_k4 and s5_k5 out of tolerance). Now every cube is placed and stands where
+    it was set (ground truth at the end)."""
+    import youbotsim as ys
+
+    record = ys.make(stairs6, assembly=1, delivery=1, seed=0, max_time=2400.0).run()
+    assert record.success, record.failure
+    assert all(p.standing for p in record.parts)
+    # none of them pushed after its placement: the error at the end is the error at the release
+    for p in record.parts:
+        assert p.position_error_m < p.error_at_place_m + 1e-3, p.id

@@ -18,9 +18,11 @@ the very test :class:`~youbotsim.skills.place.PlaceAtPose` executes with) reache
 station and the straight lines back to its approach pose (``PLACE_APPROACH`` behind it) and
 its retreat pose (``retreat_distance``) lie in map cells more than :data:`PART_CLEARANCE` from
 every part of the blueprint (the navigation map's keep-outs), whose base footprint (plus :data:`BASE_MARGIN`)
-overlaps no placed part, and whose station keeps ``keep_clear_distance`` from the other robots'
-stations. Cost: the heading's angle from the straight-in heading [rad], plus
-:data:`HIGH_COST` for the high way.
+overlaps no placed part, whose station keeps ``keep_clear_distance`` from the other robots'
+stations, and whose motions keep the arm, the gripper and the carried part clear of the placed
+parts in 3D (:mod:`youbotsim.site.sweep`: a candidate may get a raised carry pose and straight
+drives for that, ``Candidate.carry_height`` / ``straight``). Cost: the heading's angle from the
+straight-in heading [rad], plus :data:`HIGH_COST` for the high way.
 """
 
 from __future__ import annotations
