@@ -13,7 +13,7 @@ Known limit: two robots whose goals each lie where the other waits (a head-on sw
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 import numpy as np
@@ -51,10 +51,16 @@ class NavGoal:
         arm_target_xy: where the arm marker must end up (x, y) [m] with the arm in the pose it
             will hold at the goal; if given, the precision controller servoes on the arm fix,
             otherwise on the base fix (its ``base_pose``).
+        straight: drive the straight line from where the robot stands (a placement's short
+            drive in or out past parts its arm reaches over, :mod:`youbotsim.site.sweep`),
+            not the grid path through cell centres, when the line crosses no lethal cell of
+            the static map; the goal is still checked on the map, and the other robots as
+            on any path.
     """
 
     base_pose: tuple[float, float, float]
     arm_target_xy: tuple[float, float] | None = None
+    straight: bool = False
 
 
 @dataclass(frozen=True)
@@ -192,6 +198,8 @@ class Navigator:
             return False
         self._static_failure = False
         self._failed_among = None
+        if self.goal.straight and len(path.waypoints) > 2 and self._line_free(path.waypoints[0], path.waypoints[-1]):
+            path = replace(path, waypoints=(path.waypoints[0], path.waypoints[-1]))
         self.path = path
         yaw_goal = unwrap_yaw(pose[2], gyaw)
         wps: list[tuple[float, ...]] = [tuple(w) for w in path.waypoints[1:-1]]
@@ -199,6 +207,17 @@ class Navigator:
         self.trajectory = plan_base_trajectory(pose, wps, limits=self.limits, t_start=t)
         self._tracker = TrajectoryTracker(self.trajectory, self.limits, self.params.tracker)
         self.failure = None
+        return True
+
+    def _line_free(self, a: Sequence[float], b: Sequence[float]) -> bool:
+        """Whether the straight segment from ``a`` to ``b`` crosses no lethal cell of the static
+        map (sampled every half cell)."""
+        cm = self.cost_map
+        n = max(2, int(math.ceil(math.hypot(b[0] - a[0], b[1] - a[1]) / (0.5 * cm.resolution))) + 1)
+        for k in range(n):
+            f = k / (n - 1)
+            if cm.lethal[cm.cell_of((a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])))]:
+                return False
         return True
 
     def _plans_alone(self, pose: FloatArray) -> bool:
