@@ -139,6 +139,15 @@ def _corners(c: FloatArray, R: FloatArray, h: FloatArray) -> FloatArray:
     return c[:, None, :] + np.einsum("nij,nkj->nki", R, _SIGNS[None] * h[:, None, :])
 
 
+
+def _below(m: mujoco.MjModel, body: int, root: int) -> bool:
+    """Whether ``body`` is ``root`` or hangs below it in ``m``'s kinematic tree."""
+    while body > 0:
+        if body == root:
+            return True
+        body = int(m.body_parentid[body])
+    return False
+
 class ArmShape:
     """The moving collision geometry of one robot for a part of one grip width, from the robot
     model: every collision geom of the arm (``arm_link_0`` down to the fingers' pads; the base
@@ -167,16 +176,9 @@ class ArmShape:
         self.finger_open = float(m.jnt_range[f][1])
         arm_root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, C.ARM_BODIES[0])
 
-        def in_arm(b: int) -> bool:
-            while b > 0:
-                if b == arm_root:
-                    return True
-                b = int(m.body_parentid[b])
-            return False
-
         geoms, half = [], []
         for g in range(m.ngeom):
-            if not (m.geom_contype[g] or m.geom_conaffinity[g]) or not in_arm(int(m.geom_bodyid[g])):
+            if not (m.geom_contype[g] or m.geom_conaffinity[g]) or not _below(m, int(m.geom_bodyid[g]), arm_root):
                 continue
             s = m.geom_size[g]
             t = int(m.geom_type[g])
@@ -197,15 +199,7 @@ class ArmShape:
         self._arm_jnt = np.array([jid(n) for n in C.ARM_JOINTS])
         # the gripper: what joint 5 turns (the palm, the fingers and their pads)
         wrist_body = int(m.jnt_bodyid[self._arm_jnt[4]])
-
-        def below_wrist(b: int) -> bool:
-            while b > 0:
-                if b == wrist_body:
-                    return True
-                b = int(m.body_parentid[b])
-            return False
-
-        self.gripper = np.array([below_wrist(int(m.geom_bodyid[g])) for g in self.geoms], dtype=bool)
+        self.gripper = np.array([_below(m, int(m.geom_bodyid[g]), wrist_body) for g in self.geoms], dtype=bool)
 
     def boxes(self, q_arm: Sequence[float], base: Sequence[float], fingers: float
               ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
