@@ -279,9 +279,12 @@ def test_an_endless_pipe_is_read_only_up_to_the_bound(tmp_path: Path) -> None:
 def test_ctrl_c_stops_a_read_from_a_fifo_without_writer(tmp_path: Path) -> None:
     fifo = tmp_path / "pipe.yaml"
     os.mkfifo(fifo)
+    # SIGINT at its default in the child: a shell's background job (a CI runner's, `make test &`)
+    # starts with it ignored, and Python then installs no KeyboardInterrupt for it
     proc = subprocess.Popen([sys.executable, "-m", "youbotsim", "validate", str(fifo)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": SRC})
-    time.sleep(2.0)  # python started and blocks opening the FIFO
+                            stderr=subprocess.PIPE, text=True, env={**os.environ, "PYTHONPATH": SRC},
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(2.0)  # python started and waits for a writer of the FIFO
     proc.send_signal(signal.SIGINT)
     try:
         _, err = proc.communicate(timeout=TIMEOUT)
