@@ -47,10 +47,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-
-import numpy as np
 from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
 
 from youbotsim.blueprint import Blueprint
 from youbotsim.errors import PlanningError
