@@ -37,10 +37,11 @@ import json
 import os
 import pickle
 import statistics
-import subprocess
 import sys
 import time
 from typing import Any
+
+from _side_by_side import print_table, run_json
 
 
 #: the trials whose plans are captured: name -> (blueprint, assembly, delivery, supply)
@@ -212,11 +213,7 @@ def compare(args: argparse.Namespace) -> int:
         runs[label] = []
     for _ in range(args.rounds):
         for label, src in args.compare:
-            env = dict(os.environ)
-            rest = [d for d in env.get("PYTHONPATH", "").split(os.pathsep) if d]
-            env["PYTHONPATH"] = os.pathsep.join([os.path.abspath(src)] + rest)
-            p = subprocess.run(base, stdout=subprocess.PIPE, text=True, check=True, env=env)
-            f = json.loads(p.stdout.strip().splitlines()[-1])
+            f = run_json(base, src)
             runs[label].append(f)
             sys.stderr.write(f"{label}: {min(f['totals']) * 1e3:.0f} ms\n")
     rows = [
@@ -229,10 +226,7 @@ def compare(args: argparse.Namespace) -> int:
     n = next(iter(runs.values()))[0]["n_calls"]
     print(f"{n} plan_path calls of {', '.join(args.trials)} seed {args.seed}, {args.rounds} rounds "
           f"(one cell per round)\n")
-    print("| | " + " | ".join(runs) + " |")
-    print("|---" * (len(runs) + 1) + "|")
-    for name, cell in rows:
-        print(f"| {name} | " + " | ".join("; ".join(cell(f) for f in fs) for fs in runs.values()) + " |")
+    print_table(runs, rows)
     return 0 if all(not f["mismatches"] for fs in runs.values() for f in fs) else 1
 
 

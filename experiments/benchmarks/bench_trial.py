@@ -44,13 +44,14 @@ import cProfile
 import hashlib
 import io
 import json
-import os
 import pstats
 import sys
 import time
 from typing import Any, Callable
 
 import mujoco
+
+from _side_by_side import print_table, run_json
 
 
 def bare_steps_home(blueprint: str, n_robots: int, n_steps: int) -> float:
@@ -232,8 +233,6 @@ def report(args: argparse.Namespace, f: dict[str, Any], out: Any = sys.stdout) -
 
 def compare(args: argparse.Namespace) -> None:
     """Run each ``--variant`` in its own process, ``--rounds`` times in turn; print a table."""
-    import subprocess
-
     base = [sys.executable, __file__, "--blueprint", args.blueprint, "--assembly", str(args.assembly),
             "--delivery", str(args.delivery), "--seed", str(args.seed), "--json-out"]
     runs: dict[str, list[dict[str, Any]]] = {label: [] for label, _ in args.variant}
@@ -242,13 +241,8 @@ def compare(args: argparse.Namespace) -> None:
             kvs = [kv for kv in sets.split(",") if kv]
             # ``src=DIR``: the variant imports youbotsim from DIR (another checkout's src/)
             src = [kv.split("=", 1)[1] for kv in kvs if kv.startswith("src=")]
-            env = dict(os.environ)
-            if src:
-                rest = [d for d in env.get("PYTHONPATH", "").split(os.pathsep) if d]
-                env["PYTHONPATH"] = os.pathsep.join([os.path.abspath(src[-1])] + rest)
             cmd = base + [s for kv in kvs if not kv.startswith("src=") for s in ("--physics", kv)]
-            p = subprocess.run(cmd, stdout=subprocess.PIPE, text=True, check=True, env=env)
-            f = json.loads(p.stdout.strip().splitlines()[-1])
+            f = run_json(cmd, src[-1] if src else None)
             runs[label].append(f)
             sys.stderr.write(f"{label}: RTF {f['sim_total'] / f['cpu']:.1f}x\n")
     rows = [
@@ -265,10 +259,7 @@ def compare(args: argparse.Namespace) -> None:
                                                f"({f['robots_awake_mean']:.2f})"),
         ("record digest (without wall, blueprint path)", lambda f: f.get("record_digest", "-")),
     ]
-    print("| | " + " | ".join(runs) + " |")
-    print("|---" * (len(runs) + 1) + "|")
-    for name, cell in rows:
-        print(f"| {name} | " + " | ".join("; ".join(cell(f) for f in fs) for fs in runs.values()) + " |")
+    print_table(runs, rows)
 
 
 def main() -> int:
