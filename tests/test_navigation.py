@@ -475,6 +475,17 @@ def _astar_reference(step_cost, passable, start, goal, h):
     return chain[::-1], g_cost[goal], expansions
 
 
+def _random_map(rng: np.random.Generator, zone: bool, blocked: float) -> tuple[CostMap, np.ndarray, np.ndarray]:
+    """A 3 m x 3 m map (with a costly zone if ``zone``), random extra costs on a fifth of its
+    cells and ``blocked`` of them made lethal: (map, step costs, passable cells)."""
+    cm = CostMap((-1.5, 1.5), (-1.5, 1.5), resolution=0.05)
+    if zone:
+        cm.add_zone(Zone("z", (0.3, -0.2), (0.4, 0.3), cost=30.0))
+    cost = cm.cost + (rng.random(cm.shape) < 0.2) * rng.integers(0, 20, cm.shape)
+    passable = ~(cm.lethal | (rng.random(cm.shape) < blocked))
+    return cm, cost, passable
+
+
 def test_astar_is_the_plain_search_expansion_for_expansion() -> None:
     """The flat-list A* of the planner finds the same cells, cost and number of expansions as
     the plain search on random maps (obstacles, costly cells, a zone; weighted heuristic)."""
@@ -482,12 +493,7 @@ def test_astar_is_the_plain_search_expansion_for_expansion() -> None:
 
     rng = np.random.default_rng(3)
     for case in range(40):
-        cm = CostMap((-1.5, 1.5), (-1.5, 1.5), resolution=0.05)
-        if case % 2:
-            cm.add_zone(Zone("z", (0.3, -0.2), (0.4, 0.3), cost=30.0))
-        cost = cm.cost + (rng.random(cm.shape) < 0.2) * rng.integers(0, 20, cm.shape)
-        lethal = cm.lethal | (rng.random(cm.shape) < 0.25)
-        passable = ~lethal
+        cm, cost, passable = _random_map(rng, zone=bool(case % 2), blocked=0.25)
         free = np.argwhere(passable)
         start, goal = (tuple(int(v) for v in free[rng.integers(len(free))]) for _ in range(2))
         window = (slice(0, cm.nx), slice(0, cm.ny))
@@ -506,11 +512,7 @@ def test_astar_in_a_window_and_from_a_blocked_start_is_the_plain_search() -> Non
 
     rng = np.random.default_rng(4)
     for case in range(80):
-        cm = CostMap((-1.5, 1.5), (-1.5, 1.5), resolution=0.05)
-        if case % 2:
-            cm.add_zone(Zone("z", (0.3, -0.2), (0.4, 0.3), cost=30.0))
-        cost = cm.cost + (rng.random(cm.shape) < 0.2) * rng.integers(0, 20, cm.shape)
-        passable = ~(cm.lethal | (rng.random(cm.shape) < 0.2))
+        cm, cost, passable = _random_map(rng, zone=bool(case % 2), blocked=0.2)
         i0, j0 = (int(v) for v in rng.integers(0, 20, 2))
         i1, j1 = (int(v) for v in rng.integers(35, cm.nx + 1, 2))
         window = (slice(i0, i1), slice(j0, j1))
