@@ -105,13 +105,17 @@ def _radius(shape: Shape) -> float:
     return r
 
 
-def _shape(kind: str, rng: np.random.Generator, options: Mapping[str, Any]) -> Shape:
-    """The shape of ``kind`` with the options its builder takes (others ignored)."""
+def _shape_params(kind: str) -> tuple[str, ...]:
+    """The parameters of ``kind``'s shape builder (:data:`~youbotsim.generate.shapes.BUILDERS`)."""
     import inspect
 
-    builder = BUILDERS[kind]
-    names = set(inspect.signature(builder).parameters) - {"rng"}
-    return builder(rng, **{k: v for k, v in options.items() if k in names and v is not None})
+    return tuple(n for n in inspect.signature(BUILDERS[kind]).parameters if n != "rng")
+
+
+def _shape(kind: str, rng: np.random.Generator, options: Mapping[str, Any]) -> Shape:
+    """The shape of ``kind`` with the options its builder takes (others ignored)."""
+    names = _shape_params(kind)
+    return BUILDERS[kind](rng, **{k: v for k, v in options.items() if k in names and v is not None})
 
 
 #: the options of every kind (a shape's own come from its builder's parameters); ``site``
@@ -122,11 +126,7 @@ SITE_OPTIONS = ("offset", "spares", "structures", "kinds")
 
 def kind_options(kind: str) -> tuple[str, ...]:
     """The options ``kind`` takes (the others would be ignored, so they are refused)."""
-    import inspect
-
-    if kind == "site":
-        return SITE_OPTIONS
-    return COMMON_OPTIONS + tuple(n for n in inspect.signature(BUILDERS[kind]).parameters if n != "rng")
+    return SITE_OPTIONS if kind == "site" else COMMON_OPTIONS + _shape_params(kind)
 
 
 def _check_options(kind: str, options: dict[str, Any]) -> None:
