@@ -302,6 +302,25 @@ def test_pool_runs_trials_at_once(tmp_path: Path) -> None:
     assert [r["saw_other"] for r in recs] == [True, True]
 
 
+def test_the_pool_checks_each_blueprint_once_before_it_forks(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The pool's parent makes the blueprint checks of the physics trials once per blueprint,
+    robots and parameters (``pool._precheck``); a trial made after it checks nothing again."""
+    from youbotsim.experiments import pool
+    from youbotsim.experiments.config import specs_for
+    from youbotsim.trial import deploy as D
+    from youbotsim.trial.loop import Trial
+
+    monkeypatch.setattr(D, "_CHECKED", {})
+    calls = []
+    real = D.check_deployable
+    monkeypatch.setattr(D, "check_deployable", lambda *a: calls.append(a[1]) or real(*a))
+    specs = specs_for(["table1"], 3)
+    pool._precheck(specs)
+    assert len(calls) == 1 and len(D._CHECKED) == 1
+    Trial(specs[2].trial_config()).close()
+    assert len(calls) == 1
+
+
 def test_runner_argument_checks(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="jobs"):
         E.run_trials(_specs(1), tmp_path, jobs=0, trial_fn=fake_trial)

@@ -3,10 +3,12 @@ issue #10's fixture blueprints."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -363,3 +365,38 @@ def test_failed_candidates_are_not_retried_and_the_part_is_given_up() -> None:
     ex._end_place("youbot0", A.Place(5, "beam"),
                   A.Outcome(A.Result.BLOCKED, True, "every placement candidate failed: candidate 1: no path"), 2.0)
     assert "no path" in ex.gave_up["beam"] and "gave up: part beam" in doing(ex)
+
+
+def test_deploy_makes_its_checks_once_per_blueprint_robots_and_parameters(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``deploy.checked`` keeps each outcome: the same blueprint (read again from its file),
+    robots and assembly parameters are checked once; other parameters or robots are checked
+    anew; a refusal is raised again with the same message."""
+    from youbotsim.skills.params import SkillParams
+    from youbotsim.trial import deploy as D
+
+    calls: list[str] = []
+    real = D.check_deployable
+
+    def counted(bp: Any, source: str, robot: Any) -> None:
+        calls.append(source)
+        real(bp, source, robot)
+
+    monkeypatch.setattr(D, "_CHECKED", {})
+    monkeypatch.setattr(D, "check_deployable", counted)
+    path = FIXTURES / "one_beam_45.yaml"
+    D.checked(load_blueprint(path), "a.yaml", 2, SkillParams())
+    D.checked(load_blueprint(path), "a.yaml", 2, SkillParams())
+    assert calls == ["a.yaml"]
+    D.checked(load_blueprint(path), "a.yaml", 3, SkillParams())
+    D.checked(load_blueprint(path), "a.yaml", 2, dataclasses.replace(SkillParams(), place_reach=0.3))
+    assert len(calls) == 3
+
+    def refuse(bp: Any, source: str, robot: Any) -> None:
+        calls.append(source)
+        raise BlueprintError(source, "beam", "position", "cannot be placed: a test's refusal")
+
+    monkeypatch.setattr(D, "check_deployable", refuse)
+    for _ in range(2):
+        with pytest.raises(BlueprintError, match="b.yaml: part 'beam': field 'position': cannot be placed: a test's refusal"):
+            D.checked(load_blueprint(path), "b.yaml", 2, SkillParams())
+    assert calls[3:] == ["b.yaml"]

@@ -224,9 +224,27 @@ def run_trials(
     return summary
 
 
+def _precheck(todo: Sequence[TrialSpec]) -> None:
+    """The blueprint checks of the physics trials (:func:`~youbotsim.trial.loop.precheck`), made
+    here once per blueprint, robots and assembly parameters: the workers forked after inherit
+    the outcomes instead of each making them (0.3-0.7 s of a trial's start for the shipped
+    blueprints). A failed check is left for the trial to report, as without this."""
+    from youbotsim.trial.loop import precheck
+
+    for spec in todo:
+        if spec.kind == "handoff":
+            continue
+        try:
+            precheck(spec.trial_config())
+        except Exception:  # noqa: BLE001 - the trial itself meets it again and records it
+            continue
+
+
 def _run_local(todo: Sequence[TrialSpec], fn: TrialFn, done: Callable[[TrialSpec, dict[str, Any]], None],
                jobs: int) -> None:
     """One forked process per trial, at most ``jobs`` at once."""
+    if getattr(fn, "func", fn) is _RUN_SPEC:
+        _precheck(todo)
     from multiprocessing.connection import wait
 
     ctx = mp.get_context("fork")

@@ -73,8 +73,9 @@ class DeliveryAgent(Agent):
         if self._hold_since is not None and self.phase == "idle" and self.activity is None:
             hold = self._hold_since + self.config.hold_timeout
         req = self._req_deadline if self.phase in ("requesting", "waiting") else math.inf
-        abort = min((t for t, _sent in self._aborts.values()), default=math.inf)
-        return min(self._next_beat, req, hold, abort)
+        if self._aborts:  # (asked several times a period: no generator while none is pending)
+            return min(self._next_beat, req, hold, min(t for t, _sent in self._aborts.values()))
+        return min(self._next_beat, req, hold)
 
     def _start(self, act: Activity) -> Start:
         self._hold_since = None  # busy again: the hold timer starts anew when idle

@@ -9,10 +9,10 @@ start poses (:func:`scene_config`) and the executor its homes, cells and waiting
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Sequence
 
 from youbotsim.blueprint import Blueprint, check_physical
-from youbotsim.errors import BlueprintError
+from youbotsim.errors import BlueprintError, YoubotsimError
 from youbotsim.physics.team_config import TeamConfig
 from youbotsim.site.fingers import finger_problems
 from youbotsim.site.plan import SitePlan, plan_site
@@ -46,15 +46,58 @@ def _refuse(source: str, part: str, field: str, reason: str, n_parts: int) -> No
     raise BlueprintError(source, part, field, f"cannot be placed: {reason}{more}")
 
 
+#: the outcome of :func:`checked` (None: deployable) by its arguments, at most
+#: :data:`_CHECKED_MAX` of them: the trial pool checks each blueprint of an experiment once
+#: before it forks the trials, which then find the outcome here instead of checking again
+_CHECKED: dict[tuple[Any, ...], YoubotsimError | None] = {}
+_CHECKED_MAX = 64
+
+
+def checked(blueprint: Blueprint, source: str, n_robots: int, assembly_params: SkillParams) -> None:
+    """The checks :func:`deploy` makes before the site plan: the scene's and the gripper's
+    (:func:`~youbotsim.blueprint.check_physical`) for ``n_robots`` robots, then
+    :func:`check_deployable` for the youBot with ``assembly_params``. Both are pure functions
+    of these arguments, so each outcome is computed once per process (and kept by the
+    processes forked after it).
+
+    Raises:
+        BlueprintError, ConfigError: as those checks.
+    """
+    key = (_blueprint_key(blueprint), source, int(n_robots), assembly_params)
+    if key in _CHECKED:
+        err = _CHECKED[key]
+        if err is not None:
+            raise err.with_traceback(None)
+        return
+    try:
+        check_physical(blueprint, n_robots)
+        check_deployable(blueprint, source, ReachRobot.default(assembly_params))
+    except YoubotsimError as exc:
+        _remember(key, exc)
+        raise
+    _remember(key, None)
+
+
+def _blueprint_key(blueprint: Blueprint) -> str:
+    """The blueprint's content as text (its frozen dataclasses' repr: floats round-trip)."""
+    return repr((blueprint.name, blueprint.source, sorted(blueprint.part_types.items()),
+                 blueprint.parts, blueprint.site))
+
+
+def _remember(key: tuple[Any, ...], outcome: YoubotsimError | None) -> None:
+    if len(_CHECKED) >= _CHECKED_MAX:
+        _CHECKED.pop(next(iter(_CHECKED)))
+    _CHECKED[key] = outcome
+
+
 def deploy(blueprint: Blueprint, source: str, assembly: Sequence[str], delivery: Sequence[str],
            assembly_params: SkillParams) -> SitePlan:
     """The checked site plan of a trial (see the module doc): first the checks of the scene and
     the gripper (:func:`~youbotsim.blueprint.check_physical`, which ``youbotsim run`` also makes
-    before it starts), so that a trial made from Python refuses what the command refuses."""
-    check_physical(blueprint, len(assembly) + len(delivery))
-    robot = ReachRobot.default(assembly_params)
-    check_deployable(blueprint, source, robot)
-    return plan_site(blueprint, assembly, delivery, robot)
+    before it starts), so that a trial made from Python refuses what the command refuses
+    (:func:`checked`)."""
+    checked(blueprint, source, len(assembly) + len(delivery), assembly_params)
+    return plan_site(blueprint, assembly, delivery, ReachRobot.default(assembly_params))
 
 
 def split_roles(n_robots: int, assembly: int | None = None, delivery: int | None = None) -> tuple[int, int]:

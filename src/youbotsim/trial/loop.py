@@ -30,7 +30,7 @@ from youbotsim.blueprint import Blueprint, load_blueprint
 from youbotsim.errors import ConfigError, PhysicsError
 from youbotsim.team import agents as A
 from youbotsim.trial.config import TrialConfig, resolve_parameters, role_params
-from youbotsim.trial.deploy import deploy, scene_config
+from youbotsim.trial.deploy import checked, deploy, scene_config
 from youbotsim.trial.record import TrialRecord
 from youbotsim.trial.record_builder import TrialParameters, build_record, doing, judge_parts
 from youbotsim.trial.schedule import FailureSchedule, SupplySchedule, check_schedule, check_supply
@@ -80,6 +80,20 @@ def blueprint_of(spec: str | Blueprint) -> tuple[Blueprint, str]:
         return spec, spec.source
     path = assets.find_blueprint(spec)
     return load_blueprint(path), str(path)
+
+
+def precheck(config: TrialConfig) -> None:
+    """Make the blueprint's checks a :class:`Trial` of ``config`` makes before its site plan
+    (:func:`~youbotsim.trial.deploy.checked`), so that trials of the same blueprint, robots and
+    assembly parameters made later in this process, or in processes forked from it, do not
+    make them again.
+
+    Raises:
+        ConfigError, BlueprintError: as :class:`Trial` would.
+    """
+    blueprint, source = blueprint_of(config.blueprint)
+    skills, _world, _agent, config = resolve_parameters(config)
+    checked(blueprint, source, config.n_robots, role_params(config, skills).get("assembly", skills))
 
 
 class Trial:
