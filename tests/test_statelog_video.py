@@ -295,3 +295,28 @@ def test_a_damaged_model_in_the_log_is_one_line(logged, tmp_path: Path, capsys: 
     assert len(err) == 1 and str(path) in err[0] and "damaged" in err[0], err
     with pytest.raises(ConfigError, match="damaged"):
         StateLog.load(path)
+
+
+@pytest.mark.parametrize("what", ["qpos", "t"])
+def test_a_log_with_non_finite_samples_is_one_line(logged, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                   what: str) -> None:
+    """A log whose positions or times are not finite (a trial never logs such a state) is
+    refused when read, naming the file and the field, instead of rendering garbage."""
+    import dataclasses
+
+    _, _, out = logged
+    log = StateLog.load(out)
+    if what == "qpos":
+        q = log.qpos.copy()
+        q[7, 3] = np.nan
+        bad = dataclasses.replace(log, qpos=q)
+    else:
+        t = np.array(log.t, dtype=float)
+        t[5] = t[4]
+        bad = dataclasses.replace(log, t=t)
+    path = tmp_path / "states.npz"
+    bad.save(path)
+    assert main(["video", str(path), "--out", str(tmp_path / "x.mp4")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(path) in err[0] and what in err[0] and "damaged" in err[0], err
+    assert not (tmp_path / "x.mp4").exists()

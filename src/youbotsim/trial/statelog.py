@@ -187,6 +187,14 @@ class StateLog:
             raise ConfigError(str(p), None, f"not a youbotsim state log ({type(exc).__name__}: {exc})") from None
         if not len(log.t):
             raise ConfigError(str(p), "t", "the state log holds no samples")
+        t = np.asarray(log.t, dtype=float)
+        if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0.0)):
+            raise ConfigError(str(p), "t", "the sample times are not finite and increasing: the log is damaged")
+        finite = np.isfinite(log.qpos).all(axis=1) if log.qpos.ndim == 2 else np.zeros(len(t), bool)
+        if not finite.all():
+            k = int(np.argmin(finite))
+            raise ConfigError(str(p), "qpos", f"sample {k} (t = {t[k]:.2f} s) holds non-finite positions: "
+                                              "the log is damaged (a trial logs no state it found non-finite)")
         log.model()  # a few ms: a model MuJoCo cannot load is refused here, not in the renderer
         return log
 
