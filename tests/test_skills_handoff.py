@@ -155,6 +155,32 @@ def test_floor_giver_needs_the_parts_resting_height() -> None:
     assert giver.phase == "carry_pose"
 
 
+@pytest.mark.parametrize("opening, still_held", [(0.0131, True), (0.0004, False)])
+def test_a_giver_that_gave_up_reads_its_fingers_after_backing_away(opening: float, still_held: bool) -> None:
+    """A giver that gave up (no grasp report) and backed away still holds the part only if
+    its finger encoders say something is between the fingers; otherwise its failure says the
+    part is gone and its context holds nothing (the delivery agent then knows)."""
+    from youbotsim.physics.world import RobotObservation
+    from youbotsim.executor.actions import SucceedAtOnce
+    from youbotsim.team.protocol import Result
+
+    ctx = _ctx()
+    p = ctx.params
+    cell = cell_facing((0.0, 0.0), math.pi / 2, ctx)
+    T_tool_part = inv(grasp_tool_pose(np.eye(4), (-p.handoff_grasp_offset, 0.0, 0.008), False))
+    ctx.held = PickedPart("beam_00/", "beam", T_tool_part, rest_height=0.02)
+    giver = HandoffGiver(ctx, "youbot0", cell)
+    assert not giver.on_floor
+    giver._gave_up, giver._gave_up_result = "offer: no grasp report from youbot0 within 4 s", Result.TIMEOUT
+    giver._fallback = SucceedAtOnce()  # the retreat, done
+    obs = RobotObservation("youbot1", 30.0, np.zeros(5), np.zeros(5), opening, None)
+    giver.step(obs, [])
+    assert giver.done and giver.result is Result.TIMEOUT
+    assert (ctx.held is not None) is still_held
+    assert ("is no longer held" in (giver.reason or "")) is not still_held
+    assert "no grasp report" in (giver.reason or "")
+
+
 def test_weak_grip_fails_more_often() -> None:
     nominal, _ = _rate(range(3))
     weak, results = _rate(range(3), WEAK_GRIP)

@@ -301,6 +301,7 @@ class HandoffGiver(ChainSkill):
             cmd = self._fallback.step(obs, inbox)
             if self._fallback.done and not self.done:
                 self.fail(obs.t, self._gave_up or "gave up", self._gave_up_result)
+                self._check_still_held(obs)
             return cmd
         cmd = self.chain.step(obs, inbox)
         if not self.done and self.chain.done:
@@ -312,6 +313,19 @@ class HandoffGiver(ChainSkill):
             else:
                 self.end_as(self.chain, obs.t)
         return cmd
+
+
+    def _check_still_held(self, obs: RobotObservation) -> None:
+        """After backing away from a handoff given up: the finger encoders say whether the
+        part is still between the fingers (a receiver that grasped without its report heard
+        may have kept it); if they closed past :attr:`SkillParams.grasp_min_opening`, the
+        giver no longer holds it, and its failure says so."""
+        if self.held is None or self.ctx.held is None:
+            return
+        if obs.finger_opening < self.ctx.params.grasp_min_opening:
+            self.ctx.held = None
+            self.reason = (f"{self.reason}; the fingers closed to {obs.finger_opening * 1e3:.1f} mm "
+                           f"after backing away: {self.held.part_name} is no longer held")
 
 
 class _GiverOffer(Skill):
