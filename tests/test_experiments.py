@@ -304,7 +304,8 @@ def test_pool_runs_trials_at_once(tmp_path: Path) -> None:
 
 def test_the_pool_checks_each_blueprint_once_before_it_forks(monkeypatch: pytest.MonkeyPatch) -> None:
     """The pool's parent makes the blueprint checks of the physics trials once per blueprint,
-    robots and parameters (``pool._precheck``); a trial made after it checks nothing again."""
+    robots and parameters that several trials share (``pool._precheck``); a trial made after
+    it checks nothing again; a blueprint of one trial is left to that trial."""
     from youbotsim.experiments import pool
     from youbotsim.experiments.config import specs_for
     from youbotsim.trial import deploy as D
@@ -319,6 +320,8 @@ def test_the_pool_checks_each_blueprint_once_before_it_forks(monkeypatch: pytest
     assert len(calls) == 1 and len(D._CHECKED) == 1
     Trial(specs[2].trial_config()).close()
     assert len(calls) == 1
+    pool._precheck(specs_for(["table3"], 1)[:1])
+    assert len(calls) == 1 and len(D._CHECKED) == 1
 
 
 def test_runner_argument_checks(tmp_path: Path) -> None:

@@ -225,19 +225,30 @@ def run_trials(
 
 
 def _precheck(todo: Sequence[TrialSpec]) -> None:
-    """The blueprint checks of the physics trials (:func:`~youbotsim.trial.loop.precheck`), made
-    here once per blueprint, robots and assembly parameters: the workers forked after inherit
-    the outcomes instead of each making them (0.3-0.7 s of a trial's start for the shipped
-    blueprints). A failed check is left for the trial to report, as without this."""
-    from youbotsim.trial.loop import precheck
+    """The blueprint checks of the physics trials (:func:`~youbotsim.trial.deploy.checked`),
+    made here once for each blueprint, robots and assembly parameters that more than one
+    trial shares: the workers forked after inherit the outcomes instead of each making them
+    (0.3-0.7 s of a trial's start for the shipped blueprints). One trial's own checks are left
+    to it (they run in parallel there). A failed check is left for the trial to report, as
+    without this."""
+    from youbotsim.trial.deploy import check_key, checked
+    from youbotsim.trial.loop import deploy_arguments
 
+    shared: dict[tuple[Any, ...], list[Any]] = {}
     for spec in todo:
         if spec.kind == "handoff":
             continue
         try:
-            precheck(spec.trial_config())
+            args = deploy_arguments(spec.trial_config())
         except Exception:  # noqa: BLE001 - the trial itself meets it again and records it
             continue
+        shared.setdefault(check_key(*args), [args, 0])[1] += 1
+    for args, n in shared.values():
+        if n > 1:
+            try:
+                checked(*args)
+            except Exception:  # noqa: BLE001 - as above
+                continue
 
 
 def _run_local(todo: Sequence[TrialSpec], fn: TrialFn, done: Callable[[TrialSpec, dict[str, Any]], None],

@@ -63,7 +63,7 @@ def checked(blueprint: Blueprint, source: str, n_robots: int, assembly_params: S
     Raises:
         BlueprintError, ConfigError: as those checks.
     """
-    key = (_blueprint_key(blueprint), source, int(n_robots), assembly_params)
+    key = check_key(blueprint, source, n_robots, assembly_params)
     if key in _CHECKED:
         err = _CHECKED[key]
         if err is not None:
@@ -78,10 +78,11 @@ def checked(blueprint: Blueprint, source: str, n_robots: int, assembly_params: S
     _remember(key, None)
 
 
-def _blueprint_key(blueprint: Blueprint) -> str:
-    """The blueprint's content as text (its frozen dataclasses' repr: floats round-trip)."""
-    return repr((blueprint.name, blueprint.source, sorted(blueprint.part_types.items()),
-                 blueprint.parts, blueprint.site))
+def check_key(blueprint: Blueprint, source: str, n_robots: int, assembly_params: SkillParams) -> tuple[Any, ...]:
+    """What the outcome of :func:`checked` depends on; the blueprint by its content as text
+    (its frozen dataclasses' repr: floats round-trip)."""
+    bp = repr((blueprint.name, blueprint.source, sorted(blueprint.part_types.items()), blueprint.parts, blueprint.site))
+    return bp, source, int(n_robots), assembly_params
 
 
 def _remember(key: tuple[Any, ...], outcome: YoubotsimError | None) -> None:

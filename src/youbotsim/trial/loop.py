@@ -82,18 +82,28 @@ def blueprint_of(spec: str | Blueprint) -> tuple[Blueprint, str]:
     return load_blueprint(path), str(path)
 
 
-def precheck(config: TrialConfig) -> None:
-    """Make the blueprint's checks a :class:`Trial` of ``config`` makes before its site plan
-    (:func:`~youbotsim.trial.deploy.checked`), so that trials of the same blueprint, robots and
-    assembly parameters made later in this process, or in processes forked from it, do not
-    make them again.
+def deploy_arguments(config: TrialConfig) -> tuple[Blueprint, str, int, Any]:
+    """The arguments of the checks a :class:`Trial` of ``config`` makes before its site plan
+    (:func:`~youbotsim.trial.deploy.checked`): the blueprint, its file, the robots, the
+    assembly robots' skill parameters.
 
     Raises:
         ConfigError, BlueprintError: as :class:`Trial` would.
     """
     blueprint, source = blueprint_of(config.blueprint)
     skills, _world, _agent, config = resolve_parameters(config)
-    checked(blueprint, source, config.n_robots, role_params(config, skills).get("assembly", skills))
+    return blueprint, source, config.n_robots, role_params(config, skills).get("assembly", skills)
+
+
+def precheck(config: TrialConfig) -> None:
+    """Make those checks now, so that trials of the same blueprint, robots and assembly
+    parameters made later in this process, or in processes forked from it, do not make them
+    again.
+
+    Raises:
+        ConfigError, BlueprintError: as :class:`Trial` would.
+    """
+    checked(*deploy_arguments(config))
 
 
 class Trial:
