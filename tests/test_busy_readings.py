@@ -75,3 +75,12 @@ def test_side_run_table_puts_the_paper_beside_ours():
     # the mean of the paper's ten trials (its Avg row says 86.1)
     assert rows[0].endswith("| assembly | 86.0 | 70.0 | 70.0 |")
     assert rows[1].endswith("| delivery | 64.7 | 35.0 | 45.0 |")
+
+
+def test_a_part_held_after_driving_out_of_the_caches_way_waits_at_the_cell():
+    # fetch 0-10, out of the cache's way 10-18 (to the waiting poses at the cell), idle there
+    # with the part 18-30: at the cell, as after a travel to the assembly robot
+    rec = _record()
+    rec["activity_log"]["d"] = [_act(0, 10, "fetch"), _act(10, 18, "travel:aside"), _act(30, 40, "handoff:give")]
+    d = {t.robot: t for t in robot_times(rec)}["d"]
+    assert (d.at_cell, d.holding) == pytest.approx((12.0, 0.0))

@@ -215,6 +215,82 @@ def test_a_pick_kept_off_its_station_steps_aside_and_one_that_got_there_backs_of
         assert inner.chain.log[-1][0] == label
 
 
+def test_a_robot_left_idle_after_its_fetch_drives_out_of_the_caches_way(monkeypatch):
+    """After a fetch its agent follows with no activity, a delivery robot that keeps a cache
+    station blocked while another delivery robot may need the cache drives to the waiting
+    poses (``travel:aside``): it is stepped, not skipped as idle, and the first activity its
+    agent starts ends the drive (logged as ended, not failed). Alone (the other one dead, or a
+    team of one delivery robot), or off the stations, it stays."""
+    bp = load_blueprint(blueprint_file("stairs"))
+    scene = build_team_scene(bp, TeamConfig(n_robots=3))
+    world = World(scene, seed=1)
+    ex = TeamExecutor(world, bp, A.Team(("youbot0",), ("youbot1", "youbot2"), tuple(scene.cache.center)))
+    among = {"youbot1": True}
+    monkeypatch.setattr(ex, "_among_cache_stations", lambda name: among.get(name, False))
+    ex._clear_cache("youbot1", 10.0)  # noqa: SLF001
+    skill, rec = ex._aside["youbot1"]  # noqa: SLF001
+    assert rec.kind == "travel:aside" and ex.activity_log["youbot1"][-1] is rec
+    assert skill.goals == ex._aside_poses("youbot1")  # noqa: SLF001
+    assert not ex._idle("youbot1", 10.0)  # noqa: SLF001
+    ex._end_aside("youbot1", 10.5)  # noqa: SLF001  (what starting an activity does)
+    assert "youbot1" not in ex._aside and rec.t1 == 10.5 and rec.ok and rec.reason is None  # noqa: SLF001
+    among["youbot1"] = False
+    ex._clear_cache("youbot1", 11.0)  # noqa: SLF001
+    assert "youbot1" not in ex._aside  # noqa: SLF001
+    among["youbot1"] = True
+    ex.agents["youbot1"].dead.add("youbot2")
+    ex._clear_cache("youbot1", 12.0)  # noqa: SLF001
+    assert "youbot1" not in ex._aside  # noqa: SLF001
+
+
+def test_a_giver_parks_at_a_free_waiting_pose_first(monkeypatch):
+    """After its handoff a giver asks for its parking poses when it parks, and those another
+    robot stands at then come last (waiting to drive into one would block until the
+    navigation gives up)."""
+    from types import SimpleNamespace
+
+    from youbotsim.executor import actions
+    from youbotsim.physics.world import RobotCommand
+    from youbotsim.skills.base import Skill, SkillStatus
+
+    goals = []
+
+    class FakeNavigate(Skill):
+        def __init__(self, ctx, goal):
+            super().__init__()
+            goals.append(tuple(goal.base_pose))
+
+        def step(self, obs, inbox=()):
+            self.begin(obs.t)
+            self.succeed(obs.t)
+            return RobotCommand()
+
+    class Given(Skill):
+        def step(self, obs, inbox=()):
+            self.begin(obs.t)
+            self.succeed(obs.t)
+            return RobotCommand()
+
+    monkeypatch.setattr(actions, "Navigate", FakeNavigate)
+    asked = []
+    poses = [(3.0, 1.0, 0.0), (3.0, -1.0, 0.0)]
+    skill = actions.give_skill(None, Given(), lambda: asked.append(1) or poses)  # type: ignore[arg-type]
+    assert not asked
+    for t in (0.0, 0.02, 0.04):
+        skill.step(SimpleNamespace(t=t))
+    assert asked == [1] and goals == [poses[0]] and skill.status is SkillStatus.SUCCEEDED
+
+    bp = load_blueprint(blueprint_file("stairs"))
+    scene = build_team_scene(bp, TeamConfig(n_robots=4))
+    ex = TeamExecutor(World(scene, seed=1), bp, A.Team(("youbot0",), ("youbot1", "youbot2", "youbot3"),
+                                                       tuple(scene.cache.center)))
+    own = ex.layout.waits[("youbot1", "youbot0")]
+    assert ex._wait_poses("youbot1", "youbot0")[0] == own  # noqa: SLF001
+    monkeypatch.setattr(ex, "_others_xy", lambda name: [own[:2]])
+    order = ex._wait_poses("youbot1", "youbot0")  # noqa: SLF001
+    assert order[-1] == own and len(order) == 3
+
+
 def test_agent_messages_are_told_apart_from_skill_messages():
     from youbotsim.skills.handoff import HandoffGrasped, HandoffOffer, HandoffReleased
 

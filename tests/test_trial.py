@@ -309,3 +309,27 @@ def test_30_percent_loss_still_builds_the_square():
     assert rec["messages"]["lost"] > 0.25 * rec["messages"]["sent"]
     _check_complete(rec, 4)
     assert rec["handoffs"]["successes"] == rec["handoffs"]["attempts"] == 4
+
+
+@pytest.mark.slow
+def test_three_delivery_robots_keep_out_of_each_others_way():
+    # stairs 1 + 3 with the sweeps' protocol and speeds (fetch_first, sweep team seed 977's
+    # trial): a delivery robot that fetched a cube no cell was ready for stood idle at the
+    # cache for minutes, blocking the slots beside it (the others asked the cache every 3 s),
+    # and a giver parked into a waiting pose another robot waited at (blocked 60 s, twice),
+    # which kept the next giver from its station: 915.5 s, against 606.3 s with one
+    # delivery robot. Now the idle one drives to the waiting poses and the giver parks at a
+    # free one first: the assembly robot never waits 20 s for a part after its first one.
+    speeds = (("agent.delivery", "fetch_first"), ("arm_speed_scale", "0.5"), ("assembly.arm_speed_scale", "0.11"),
+              ("assembly.approach_speed_scale", "0.1"), ("delivery.arm_speed_scale", "1.0"),
+              ("delivery.approach_speed_scale", "0.6"), ("delivery.base_speed", "0.8"))
+    rec = run_trial(TrialConfig(STAIRS, 1, 3, seed=2977, overrides=speeds))
+    _check_complete(rec, 6)
+    acts = rec["activity_log"]["youbot0"]
+    first = next(i for i, a in enumerate(acts) if a["kind"] == "handoff:take")
+    gaps = [b["t0"] - a["t1"] for a, b in zip(acts[first:], acts[first + 1:])]
+    assert max(gaps) < 20.0, gaps
+    parks = [t1 - t0 for r in ("youbot1", "youbot2", "youbot3") for a in rec["activity_log"][r]
+             for (lab, t0, t1, _st) in a["phases"] if lab == "park"]
+    assert parks and max(parks) < 30.0, parks
+    assert rec["runtime_s"] < 700.0

@@ -107,9 +107,11 @@ def cache_busy(ctx: RobotContext | None = None, aside: Sequence[BasePose] = ()) 
     return parked
 
 
-def give_skill(ctx: RobotContext, giver: HandoffGiver, park: BasePose, alternates: Sequence[BasePose]) -> Skill:
-    """Run ``giver``, then park at ``park`` (or the first reachable of ``alternates``)."""
-    return Parked(ctx, giver, park, alternates=alternates)
+def give_skill(ctx: RobotContext, giver: HandoffGiver, parks: Callable[[], Sequence[BasePose]]) -> Skill:
+    """Run ``giver``, then park at the first reachable of ``parks()``, asked when the handoff
+    ends (the waiting poses free then first: one another robot waits at would block the
+    drive until the navigation gives up)."""
+    return Parked(ctx, giver, None, choose=lambda inner: (parks(), "park"))
 
 
 def receive_skill(ctx: RobotContext, giver: str, label: str, part_type: str) -> Skill:
@@ -654,12 +656,14 @@ class Parked(Skill):
     ``alternates`` in turn (a robot stuck next to a giver station blocks the others queueing
     there). ``failed_park``, given the inner skill when it failed, may name other poses to
     park at instead (the first, then the rest in turn; none: ``park`` as usual), with the
-    step labelled ``step_aside``. ``chain`` is the inner skill's chain, with the park step
-    appended to its log."""
+    step labelled ``step_aside``. ``choose``, if given, decides instead when ``inner`` ends:
+    given it, it returns the poses to try in turn (none: no park, the outcome at once) and the
+    step's label. ``chain`` is the inner skill's chain, with the park step appended to its log."""
 
-    def __init__(self, ctx: RobotContext, inner: Skill, park: BasePose, label: str = "park",
+    def __init__(self, ctx: RobotContext, inner: Skill, park: BasePose | None, label: str = "park",
                  alternates: Sequence[BasePose] = (),
-                 failed_park: Callable[[Skill], Sequence[BasePose]] | None = None) -> None:
+                 failed_park: Callable[[Skill], Sequence[BasePose]] | None = None,
+                 choose: Callable[[Skill], tuple[Sequence[BasePose], str]] | None = None) -> None:
         super().__init__()
         self.ctx = ctx
         self.inner = inner
@@ -667,6 +671,7 @@ class Parked(Skill):
         self.label = label
         self.alternates = list(alternates)
         self.failed_park = failed_park
+        self.choose = choose
         self.chain = inner.chain
         self._park: Navigate | None = None
         self._t_park = 0.0
@@ -681,10 +686,17 @@ class Parked(Skill):
             cmd = self.inner.step(obs, inbox)
             if not self.inner.done:
                 return cmd
-            if self.failed_park is not None and self.inner.status != SkillStatus.SUCCEEDED:
+            if self.choose is not None:
+                poses, label = self.choose(self.inner)
+                if not poses:
+                    self._end_as_inner(obs.t)
+                    return cmd
+                self.park_pose, self.alternates, self.label = poses[0], list(poses[1:]), label
+            elif self.failed_park is not None and self.inner.status != SkillStatus.SUCCEEDED:
                 instead = list(self.failed_park(self.inner))
                 if instead:
                     self.park_pose, self.alternates, self.label = instead[0], instead[1:], "step_aside"
+            assert self.park_pose is not None
             self._park = Navigate(self.ctx, NavGoal(self.park_pose))
             self._t_park = obs.t
             return cmd
@@ -696,11 +708,14 @@ class Parked(Skill):
                 self._park = Navigate(self.ctx, NavGoal(self.alternates.pop(0)))
                 self._t_park = obs.t
                 return cmd
-            if self.inner.status == SkillStatus.SUCCEEDED:
-                self.succeed(obs.t)
-            else:
-                self.fail_as(self.inner, obs.t)
+            self._end_as_inner(obs.t)
         return cmd
+
+    def _end_as_inner(self, t: float) -> None:
+        if self.inner.status == SkillStatus.SUCCEEDED:
+            self.succeed(t)
+        else:
+            self.fail_as(self.inner, t)
 
 
 class RecoverFailedPick(Skill):

@@ -207,6 +207,9 @@ class TeamExecutor:
         self.failed_candidates: dict[tuple[str, str], list[tuple[tuple[BasePose, ...], str]]] = {}
         #: part -> why the last attempt to place it was given up
         self.gave_up: dict[str, str] = {}
+        #: delivery robot -> its drive out of the cache's way while it has no activity
+        #: (:meth:`_clear_cache`), with its record
+        self._aside: dict[str, tuple[Skill, ActivityRecord]] = {}
         if available is None:
             available = {t: min(pt.supply, scene.cache.capacity(t)) for t, pt in blueprint.part_types.items()}
         #: the cache's slots (what the cache knows of them; no robot reads it)
@@ -324,7 +327,9 @@ class TeamExecutor:
         if now >= self.clients[name].next_wakeup() or now >= self.agents[name].next_wakeup():
             return False
         run = self.running.get(name)
-        return run is None or (run.ask is not None and not self.clients[name].has_answer(run.ask[0]))
+        if run is None:
+            return name not in self._aside
+        return run.ask is not None and not self.clients[name].has_answer(run.ask[0])
 
     # ------------------------------------------------------------ per robot, per period
     def _controller(self, name: str) -> Callable[[RobotObservation, Sequence[Envelope]], RobotCommand]:
@@ -357,6 +362,8 @@ class TeamExecutor:
         if now >= agent.next_wakeup():
             self._apply(name, agent.on_tick(now), now)
         run = self.running.get(name)
+        if run is None and name in self._aside:
+            return self._step_aside(name, obs, skill_mail)
         if run is None or not self._resume(name, run):
             return RobotCommand()
         if run.result is not None:  # decided at start (e.g. out of stock, unreachable target)
@@ -446,6 +453,7 @@ class TeamExecutor:
         except PlanningError as exc:
             result = A.Outcome(A.Result.NO_PATH, self.contexts[name].held is not None, f"planning: {exc}")
         self.activity_log[name].append(rec)
+        self._end_aside(name, now)
         self.running[name] = _Running(act, skill, rec, result, ask=ask)
 
     def _start(self, name: str, act: A.Activity, rec: ActivityRecord,
@@ -558,9 +566,7 @@ class TeamExecutor:
         """Hand the held part to ``act.partner`` at a free cell, then park at a waiting pose."""
         ctx = self.contexts[name]
         giver = self._giver_at_free_cell(name, act.partner)
-        park = self._wait_pose(name, act.partner)
-        others = [w for d in self.team.delivery if (w := self.layout.waits[(d, act.partner)]) != park]
-        skill = actions.give_skill(ctx, giver, park, others)
+        skill = actions.give_skill(ctx, giver, lambda: self._wait_poses(name, act.partner))
         rec = self._open_handoff.get((act.partner, name))
         if rec is None:  # the receiver's record is missing (its start was not seen here)
             rec = HandoffRecord(name, act.partner, ctx.held.part_name if ctx.held else "", now)
@@ -819,6 +825,52 @@ class TeamExecutor:
         if self.on_activity_end is not None:
             self.on_activity_end(name, rec)
         self._apply(name, self.agents[name].on_done(act.id, outcome, now), now)
+        if isinstance(act, A.Fetch) and outcome.ok and name not in self.running:
+            self._clear_cache(name, now)
+
+    # ------------------------------------------------------------ out of the cache's way
+    def _clear_cache(self, name: str, now: float) -> None:
+        """After a fetch its agent follows with no activity (no cell is ready for the part
+        yet, or it waits for a slot's answer): while other delivery robots (alive, as far as
+        ``name`` knows) may need the cache, a robot standing where it keeps a cache station
+        blocked (:meth:`_among_cache_stations`, at its latest fix) drives with its part to the
+        waiting poses (:meth:`_aside_poses`) instead of keeping the others from the parts
+        beside it until its agent sends it on. Any activity its agent starts ends the drive
+        (:meth:`_end_aside`); it is logged as ``travel:aside``."""
+        dead = self.agents[name].dead
+        others = [d for d in self.team.delivery if d != name and d not in dead]
+        if not others or not self._among_cache_stations(name):
+            return
+        poses = self._aside_poses(name)
+        if not poses:
+            return
+        rec = ActivityRecord(name, now, None, "travel:aside", "out of the cache's way")
+        self.activity_log[name].append(rec)
+        self._aside[name] = (actions.NavigateFirst(self.contexts[name], poses), rec)
+
+    def aside_of(self, name: str) -> ActivityRecord | None:
+        """The record of ``name``'s drive out of the cache's way, while it drives (read only)."""
+        aside = self._aside.get(name)
+        return aside[1] if aside is not None else None
+
+    def _step_aside(self, name: str, obs: RobotObservation, inbox: Sequence[Envelope]) -> RobotCommand:
+        skill, _rec = self._aside[name]
+        cmd = skill.step(obs, inbox)
+        if skill.done:
+            self._end_aside(name, obs.t)
+        return cmd
+
+    def _end_aside(self, name: str, now: float) -> None:
+        """End ``name``'s drive out of the cache's way (done, or an activity starts)."""
+        aside = self._aside.pop(name, None)
+        if aside is None:
+            return
+        skill, rec = aside
+        rec.t1 = now
+        failed = skill.status == SkillStatus.FAILED  # (still running: ended by the activity)
+        rec.ok = not failed
+        rec.reason = (skill.reason or "failed") if failed else None
+        rec.phases = phase_log_of(skill)
 
     def _end_place(self, name: str, act: A.Place, outcome: A.Outcome, now: float) -> None:
         """Record the placement attempt with its ground-truth error."""

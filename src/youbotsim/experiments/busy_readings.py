@@ -71,7 +71,7 @@ def _idle_kind(delivery: bool, holding: bool, prev_kind: str) -> str:
     an assembly robot waits ``at_cell``, one holding it elsewhere is ``holding``, the rest
     ``empty``."""
     if delivery and holding:
-        return "at_cell" if prev_kind == "travel:assembly" else "holding"
+        return "at_cell" if prev_kind in ("travel:assembly", "travel:aside") else "holding"
     return "empty"
 
 
