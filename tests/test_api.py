@@ -11,7 +11,7 @@ import pytest
 from conftest import REPO, blueprint_file
 
 import youbotsim as ys
-from youbotsim.errors import ConfigError
+from youbotsim.errors import BlueprintError, ConfigError
 from youbotsim.trial.config import TrialConfig
 from youbotsim.trial.loop import Phase, Trial
 from youbotsim.trial.record import PartRecord, RobotRecord, TrialRecord
@@ -40,6 +40,37 @@ def test_make_takes_a_name_a_path_or_a_blueprint(how):
     assert not trial.done and trial.phase is Phase.RUNNING
     with pytest.raises(ConfigError, match="not ended"):
         trial.record  # noqa: B018
+
+
+@pytest.mark.parametrize("change, field", [
+    ("gp_cycle", "depends_on"), ("unknown_type", "type"), ("missing_ref", "depends_on"),
+    ("nan", "position"), ("duplicate", "id"),
+])
+def test_a_blueprint_changed_in_python_is_checked_as_a_file_is(change, field):
+    """A blueprint object given to ``make`` (built or changed in Python, without a file's
+    checks) is validated like a file's: one BlueprintError naming the part and the field, not
+    a trial that runs to its time limit or a KeyError."""
+    import dataclasses
+
+    bp = ys.load_blueprint("square")
+    parts = list(bp.parts)
+    first, second = parts[0], parts[1]
+    if change == "gp_cycle":
+        parts[0] = dataclasses.replace(first, depends_on=(*first.depends_on, second.id))
+        parts[1] = dataclasses.replace(second, depends_on=(*second.depends_on, first.id))
+    elif change == "unknown_type":
+        parts[0] = dataclasses.replace(first, type="bem")
+    elif change == "missing_ref":
+        parts[0] = dataclasses.replace(first, depends_on=("nope",))
+    elif change == "nan":
+        pose = dataclasses.replace(first.pose, position=(float("nan"), 0.0, 0.0))
+        parts[0] = dataclasses.replace(first, pose=pose)
+    else:
+        parts[1] = dataclasses.replace(second, id=first.id)
+    bad = dataclasses.replace(bp, parts=tuple(parts))
+    with pytest.raises(BlueprintError) as info:
+        ys.make(bad, seed=0, max_time=SHORT)
+    assert info.value.field == field, str(info.value)
 
 
 def test_load_blueprint_by_name_or_path():

@@ -26,7 +26,7 @@ import time
 from typing import Any, Callable, Protocol
 
 from youbotsim import assets
-from youbotsim.blueprint import Blueprint, load_blueprint
+from youbotsim.blueprint import Blueprint, load_blueprint, validate_blueprint
 from youbotsim.errors import ConfigError, PhysicsError
 from youbotsim.team import agents as A
 from youbotsim.trial.config import TrialConfig, resolve_parameters, role_params
@@ -77,6 +77,9 @@ def blueprint_of(spec: str | Blueprint) -> tuple[Blueprint, str]:
         ConfigError, BlueprintError: no such blueprint, or an invalid one.
     """
     if isinstance(spec, Blueprint):
+        # one built or changed in Python (e.g. dataclasses.replace) got no file's checks:
+        # what a file's blueprint must pass, this one must too
+        validate_blueprint(spec)
         return spec, spec.source
     path = assets.find_blueprint(spec)
     return load_blueprint(path), str(path)
