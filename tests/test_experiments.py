@@ -270,6 +270,46 @@ def test_runner_writes_records_and_resumes(tmp_path: Path) -> None:
     assert [r["spec"]["trial"] for r in E.load_records(tmp_path, "exp")] == [s.trial for s in specs]
 
 
+def test_a_record_of_an_edited_blueprint_file_is_not_reused(tmp_path: Path) -> None:
+    """A record that names the digest of the blueprint file it read is reused only while the
+    file is unchanged; a record without one (a fake, or older) is kept as before."""
+    from youbotsim.blueprint import load_blueprint
+
+    bp = tmp_path / "mine.yaml"
+    bp.write_text(Path(blueprint_file("square")).read_text())
+    specs = _specs(2, blueprint=str(bp))
+    E.run_trials(specs, tmp_path / "r", trial_fn=fake_trial, progress=False)
+    for spec in specs[:1]:  # as a physics trial's record says it
+        path = tmp_path / "r" / "exp" / f"{spec.trial}.json"
+        rec = json.loads(path.read_text())
+        rec["blueprint"] = {"name": "square", "file": str(bp), "parts": 4, "sha256": load_blueprint(bp).digest()}
+        path.write_text(json.dumps(rec))
+    assert E.run_trials(specs, tmp_path / "r", trial_fn=fake_trial, progress=False).ran == []
+    bp.write_text(bp.read_text() + "# a comment changes nothing\n")
+    assert E.run_trials(specs, tmp_path / "r", trial_fn=fake_trial, progress=False).ran == []
+    bp.write_text(bp.read_text().replace("tau: ", "tau: 1", 1))  # (a longer assembly time)
+    assert load_blueprint(bp).digest() != json.loads((tmp_path / "r" / "exp" / "trial-00.json").read_text())["blueprint"]["sha256"]
+    assert E.run_trials(specs, tmp_path / "r", trial_fn=fake_trial, progress=False).ran == ["exp/trial-00"]
+
+
+def test_records_reused_from_other_code_are_said(tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
+    specs = _specs(3)
+    E.run_trials(specs, tmp_path, trial_fn=fake_trial, progress=False)
+    caplog.clear()
+    E.run_trials(specs, tmp_path, trial_fn=fake_trial, progress=False)
+    assert "other code" not in caplog.text
+    for spec in specs[:2]:
+        path = tmp_path / "exp" / f"{spec.trial}.json"
+        rec = json.loads(path.read_text())
+        rec["provenance"] = {"commit": "0123abc", "modified": False, "mujoco": "4.1.0"}
+        path.write_text(json.dumps(rec))
+    caplog.clear()
+    s = E.run_trials(specs, tmp_path, trial_fn=fake_trial, progress=False)
+    assert s.ran == [] and len(s.skipped) == 3
+    assert "2 of the 3 records reused were made by other code (2 by 0123abc;" in caplog.text
+    assert "--force" in caplog.text
+
+
 def test_crashes_are_recorded_and_the_rest_runs(tmp_path: Path) -> None:
     specs = _specs(4)
     s = E.run_trials(specs, tmp_path, jobs=2, trial_fn=crashing_trial, progress=False)

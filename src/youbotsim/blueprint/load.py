@@ -422,3 +422,4 @@ def _name(value: Any, source: str, part: str | None, fld: str, what: str, where:
             f"(and must not start with a symbol){where}",
         )
     return text
+

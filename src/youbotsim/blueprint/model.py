@@ -13,6 +13,7 @@ edge ``(u, v)`` means *u must be placed before v*.
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
 from dataclasses import dataclass, field
 from typing import Iterator, Mapping, Sequence
@@ -158,6 +159,14 @@ class Blueprint:
     def gr_edges(self) -> list[tuple[str, str]]:
         """E_r as (u, v) pairs: u before v."""
         return [(u, p.id) for p in self.parts for u in p.reach_first]
+
+    def digest(self) -> str:
+        """SHA-256 (hex) of what the structure is: its name, part types, parts and site
+        section (their frozen dataclasses' repr, floats round-trip), not the file it came
+        from, its description or its comments. A record keeps it, so an experiment can tell a
+        record of an edited blueprint."""
+        text = repr((self.name, sorted(self.part_types.items()), self.parts, self.site))
+        return hashlib.sha256(text.encode()).hexdigest()
 
     def type_counts(self) -> dict[str, int]:
         """Number of parts of each type, in the order the types are declared."""

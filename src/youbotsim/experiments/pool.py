@@ -29,7 +29,14 @@ from typing import Any, Callable, Mapping, Sequence
 from youbotsim.errors import ConfigError
 from youbotsim.experiments.handoff import run_handoff_spec
 from youbotsim.experiments.provenance import code_version
-from youbotsim.experiments.records import crash_record, is_done, json_roundtrip, record_path, write_json_atomic
+from youbotsim.experiments.records import (
+    crash_record,
+    is_done,
+    json_roundtrip,
+    read_record,
+    record_path,
+    write_json_atomic,
+)
 from youbotsim.experiments.specs import TrialSpec
 
 log = logging.getLogger(__name__)
@@ -191,6 +198,8 @@ def run_trials(
             summary.skipped.append(f"{s.experiment}/{s.trial}")
         else:
             todo.append(s)
+    if summary.skipped:
+        _warn_other_code(records_dir, [s for s in specs if f"{s.experiment}/{s.trial}" in set(summary.skipped)])
     if todo:
         from tqdm import tqdm
 
@@ -249,6 +258,27 @@ def _precheck(todo: Sequence[TrialSpec]) -> None:
                 checked(*args)
             except Exception:  # noqa: BLE001 - as above
                 continue
+
+
+def _warn_other_code(records_dir: str | os.PathLike[str], reused: Sequence[TrialSpec]) -> None:
+    """Say (one warning) how many of the ``reused`` records another commit of the code made,
+    or the same commit with(out) local changes: records are keyed by spec, not by code."""
+    now = code_version()
+    other: dict[tuple[Any, Any], int] = {}
+    for spec in reused:
+        rec = read_record(record_path(records_dir, spec)) or {}
+        made = rec.get("provenance") or {}
+        key = (made.get("commit"), made.get("modified"))
+        if now.get("commit") is not None and key != (now.get("commit"), now.get("modified")):
+            other[key] = other.get(key, 0) + 1
+    if other:
+        def name(key: tuple[Any, Any]) -> str:
+            return f"{key[0] or 'unknown code'}{' + changes' if key[1] else ''}"
+
+        made_by = ", ".join(f"{n} by {name(k)}" for k, n in sorted(other.items(), key=lambda kv: str(kv[0])))
+        log.warning("%d of the %d records reused were made by other code (%s; this is %s): "
+                    "--force runs them again", sum(other.values()), len(reused), made_by,
+                    name((now.get("commit"), now.get("modified"))))
 
 
 def _run_local(todo: Sequence[TrialSpec], fn: TrialFn, done: Callable[[TrialSpec, dict[str, Any]], None],

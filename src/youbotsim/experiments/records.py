@@ -9,6 +9,7 @@ import os
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+from youbotsim.experiments.paths import resolve_path
 from youbotsim.experiments.specs import TrialSpec
 
 log = logging.getLogger(__name__)
@@ -103,9 +104,27 @@ def json_roundtrip(data: Any) -> Any:
 
 
 def is_done(records_dir: str | os.PathLike[str], spec: TrialSpec) -> bool:
-    """A record exists for ``spec`` and was made from the same spec."""
+    """A record exists for ``spec``, was made from the same spec and, if it names the digest
+    of the structure it built, from the blueprint file as it is now (an edited blueprint is
+    run again; one that no longer loads too, so that its trial reports why)."""
     rec = read_record(record_path(records_dir, spec))
-    return rec is not None and rec.get("spec") == json_roundtrip(spec.to_dict())
+    if rec is None or rec.get("spec") != json_roundtrip(spec.to_dict()):
+        return False
+    made_from = (rec.get("blueprint") or {}).get("sha256") if isinstance(rec.get("blueprint"), dict) else None
+    if made_from is None or spec.kind != "team":
+        return True
+    return _digest_now(str(resolve_path(spec.blueprint))) == made_from
+
+
+def _digest_now(path: str) -> str | None:
+    """The digest of the blueprint at ``path`` as the file is now (None: it does not load)."""
+    from youbotsim.blueprint import load_blueprint
+    from youbotsim.errors import YoubotsimError
+
+    try:
+        return load_blueprint(path).digest()
+    except YoubotsimError:
+        return None
 
 
 def robots_by_role(record: Mapping[str, Any], role: str) -> list[dict[str, Any]]:

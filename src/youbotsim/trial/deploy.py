@@ -79,10 +79,9 @@ def checked(blueprint: Blueprint, source: str, n_robots: int, assembly_params: S
 
 
 def check_key(blueprint: Blueprint, source: str, n_robots: int, assembly_params: SkillParams) -> tuple[Any, ...]:
-    """What the outcome of :func:`checked` depends on; the blueprint by its content as text
-    (its frozen dataclasses' repr: floats round-trip)."""
-    bp = repr((blueprint.name, blueprint.source, sorted(blueprint.part_types.items()), blueprint.parts, blueprint.site))
-    return bp, source, int(n_robots), assembly_params
+    """What the outcome of :func:`checked` depends on; the blueprint by its
+    :meth:`~youbotsim.blueprint.Blueprint.digest` and the file named in its errors."""
+    return blueprint.digest(), blueprint.source, source, int(n_robots), assembly_params
 
 
 def _remember(key: tuple[Any, ...], outcome: YoubotsimError | None) -> None:

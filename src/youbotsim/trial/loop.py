@@ -303,7 +303,8 @@ class Trial:
         cpu = time.process_time() - self._cpu0
         wall_keys = {"wall_time_s": wall, "cpu_time_s": cpu,
                      "real_time_factor": (world.t / cpu) if cpu > 0 else None, "video_frames": frames}
-        record = build_record(self.parameters, self.blueprint, self.blueprint_file, ex, runtime=runtime,
+        record = build_record(self.parameters, self.blueprint, self.blueprint_file, ex, blueprint_sha256=self.blueprint.digest(),
+                              runtime=runtime,
                               success=success, failure=failure, parts=parts, standing=standing,
                               supply_log=self._supply.log, failed_at=self._failures.failed_at, wall=wall_keys)
         self._failure = failure

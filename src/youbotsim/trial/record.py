@@ -4,7 +4,8 @@ typed :class:`TrialRecord`.
 A record is plain JSON (a dict). Top-level keys (:data:`REQUIRED_KEYS`):
 
 - ``schema``: :data:`SCHEMA` (bumped when a key changes meaning).
-- ``blueprint``: name, file and number of parts; ``seed``; ``team``: the numbers of assembly
+- ``blueprint``: name, file, number of parts and ``sha256``, the structure's digest
+  (:meth:`~youbotsim.blueprint.Blueprint.digest`); ``seed``; ``team``: the numbers of assembly
   and delivery robots; ``parameters``: every setting of the trial (skill, world, agent and
   trial parameters, per-role skill parameters under ``role_skills``, the ``--set`` overrides,
   the supply schedule, the failures).

@@ -123,14 +123,15 @@ def _parameters(p: TrialParameters, ex: Any, world: Any) -> dict[str, Any]:
 
 
 def build_record(p: TrialParameters, blueprint: Blueprint, blueprint_file: str, ex: Any, *,
-                 runtime: float, success: bool, failure: str | None, parts: list[dict[str, Any]],
+                 blueprint_sha256: str | None = None, runtime: float, success: bool, failure: str | None, parts: list[dict[str, Any]],
                  standing: bool, supply_log: list[dict[str, Any]], failed_at: dict[str, float],
                  wall: dict[str, Any]) -> dict[str, Any]:
     """The record dict of a finished trial.
 
     Args:
         p: the trial's resolved settings.
-        blueprint: the structure; ``blueprint_file``: where it was read from.
+        blueprint: the structure; ``blueprint_file``: where it was read from;
+            ``blueprint_sha256``: its :meth:`~youbotsim.blueprint.Blueprint.digest`.
         ex: the :class:`~youbotsim.executor.team.TeamExecutor` after the trial.
         runtime: simulated time of the trial [s] (the last placement when it completed).
         success, failure, parts, standing: the outcome (:func:`judge_parts`).
@@ -142,7 +143,8 @@ def build_record(p: TrialParameters, blueprint: Blueprint, blueprint_file: str, 
     st = world.network.stats
     return {
         "schema": SCHEMA,
-        "blueprint": {"name": blueprint.name, "file": blueprint_file, "parts": len(blueprint)},
+        "blueprint": {"name": blueprint.name, "file": blueprint_file, "parts": len(blueprint),
+                      "sha256": blueprint_sha256},
         "seed": config.seed,
         "team": {"assembly": config.n_assembly, "delivery": config.n_delivery,
                  "assembly_robots": list(ex.team.assembly), "delivery_robots": list(ex.team.delivery)},
