@@ -178,14 +178,19 @@ def test_calibration_per_protocol(tmp_path: Path) -> None:
     (PER_PROTOCOL.replace("{set: {base_speed: 0.4}}", "[0.4]"), "protocols.fetch_first"),
     ("fitted_on: table1\ndefault: on_demand\nprotocols: {}\n", "protocols"),
     ("default: on_demand\nset: {base_speed: 0.4}\n", "default"),
-    (PER_PROTOCOL.replace("{base_speed: 0.4}", "{base_speed: 7}"), "base_speed"),  # out of range: checked per trial
+    (PER_PROTOCOL.replace("{base_speed: 0.4}", "{base_speed: 7}"), "protocols.fetch_first.set.base_speed"),
+    (PER_PROTOCOL.replace("{base_speed: 0.4}", "{assembly.arm_sped_scale: 0.1}"),
+     "protocols.fetch_first.set.assembly.arm_sped_scale"),
+    ("set: {delivery.base_speed: 8}\n", "'set.delivery.base_speed'"),
 ])
 def test_bad_calibration_names_file_and_field(tmp_path: Path, text: str, field: str) -> None:
+    # the calibration file is named, not the experiment that applies it
     (tmp_path / "cal.yaml").write_text(text)
     p = _write(tmp_path, GOOD.format(bp=blueprint_file("square")) + "calibration: cal.yaml\n")
     with pytest.raises(ConfigError) as exc:
         E.load_experiment(p)
     assert field in str(exc.value) and len(str(exc.value).splitlines()) == 1
+    assert str(exc.value).startswith(str(tmp_path / "cal.yaml")), str(exc.value)
 
 
 def test_protocol_of_a_group_is_refused_with_a_per_protocol_calibration(tmp_path: Path) -> None:

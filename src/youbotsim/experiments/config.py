@@ -357,6 +357,7 @@ def _calibration_pairs(src: str, data: dict[str, Any], protocol: str | None) -> 
         if "default" in data:
             raise ConfigError(src, "default", "names a protocol of 'protocols:', which this file has not")
         pairs = _set_pairs(src, "set", data.get("set"))
+        _check_pairs(src, "set", pairs)
         if protocol is None:
             return pairs
         _check_protocol("protocol", protocol)
@@ -377,6 +378,7 @@ def _calibration_pairs(src: str, data: dict[str, Any], protocol: str | None) -> 
         pairs = _set_pairs(src, f"protocols.{name}.set", sec.get("set"))
         if PROTOCOL_KEY in dict(pairs):
             raise ConfigError(src, f"protocols.{name}.set.{PROTOCOL_KEY}", "is given by the section's name")
+        _check_pairs(src, f"protocols.{name}.set", ((PROTOCOL_KEY, name),) + pairs)
         fitted[name] = pairs
     default = data.get("default")
     if default not in fitted:
@@ -386,6 +388,18 @@ def _calibration_pairs(src: str, data: dict[str, Any], protocol: str | None) -> 
         _check_protocol("protocol", chosen)
         raise ConfigError(src, f"protocols.{chosen}", f"no calibration fitted for this protocol; fitted: {', '.join(fitted)}")
     return ((PROTOCOL_KEY, chosen),) + fitted[chosen]
+
+
+def _check_pairs(src: str, key: str, pairs: tuple[tuple[str, str], ...]) -> None:
+    """The ``--set`` pairs of the calibration file ``src``'s ``key`` are parameters with good
+    values: an error names this file and the field, not the experiment that applies them."""
+    from youbotsim.trial.config import TrialConfig, resolve_parameters
+
+    try:
+        resolve_parameters(TrialConfig("", overrides=pairs), source=src)
+    except ConfigError as exc:
+        field = f"{key}.{exc.key}" if exc.key else key
+        raise ConfigError(src, field, exc.message) from None
 
 
 def calibration_protocols(path: str | os.PathLike[str]) -> tuple[str | None, tuple[str, ...]]:
