@@ -10,7 +10,7 @@ from _blueprints import make_blueprint
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import blueprint_file
+from conftest import REPO, blueprint_file
 from youbotsim.sim.abstract import AbstractSim, SupplyEvent, Timing
 from youbotsim.team.agents import AgentConfig
 from youbotsim.blueprint import load_blueprint
@@ -157,6 +157,59 @@ def test_unknown_priority_and_type_are_config_errors():
         OrderingState(bp, priority="bogus")
     with pytest.raises(ConfigError):
         OrderingState(bp).set_available("nope", False)
+
+
+def test_an_ordering_policy_of_ones_own_ranks_the_placeable_parts():
+    """register_priority: f of one's own replaces eq. (2)'s f among the placeable parts only
+    (G_p still decides what is placeable), is asked again when Algorithm 2 changes the graph,
+    and what it returns is checked (one ConfigError naming the policy and the part)."""
+    from youbotsim.scheduling.ordering import GraphView, register_priority, resolve_priority
+
+    bp = _iii_b_blueprint()  # A frees 4 parts in 3 tau; B frees 2 in tau: eq. (2) puts B first
+    views: list[GraphView] = []
+
+    def a_first(view: GraphView):
+        views.append(view)
+        return {p.id: (5.0 if p.id == "A" else 0.0) for p in view.blueprint.parts}
+
+    register_priority("test_a_first", a_first)
+    cells = {p: "r" for p in bp.ids}
+    default = OrderingState(bp, cell_of=cells)
+    assert default.exponent("B") > default.exponent("A")
+    s = OrderingState(bp, priority="test_a_first", cell_of=cells)
+    assert s.exponent("A") > s.exponent("B") and s.f("A") == 5.0
+    assert not s.is_placeable("a0")  # a policy cannot make a part placeable
+    assert len(views) == 1 and set(views[0].gp_edges) == set(bp.gp_edges()) and not views[0].extinguished
+    s.set_available("leaf", False)  # Algorithm 2: the edges into the leaves leave E_p
+    assert len(views) == 2 and views[1].extinguished == {"leaf"} and not views[1].gp_edges
+    with pytest.raises(ConfigError, match="built-in"):
+        register_priority("direct", a_first)
+    # a policy from a file, as --set agent.priority=FILE.py:FUNCTION names it
+    path = str(REPO / "tests" / "data" / "policy_reverse.py")
+    assert resolve_priority(f"{path}:reverse") == f"{path}:reverse"
+    r = OrderingState(bp, priority=f"{path}:reverse", cell_of=cells)
+    assert r.f("b1") > r.f("A")
+    for fn, match in (("too_few", "'B': no f for this part"), ("raises", "my policy has a bug"),
+                      ("nothing", "does not load")):
+        with pytest.raises(ConfigError, match=match):
+            OrderingState(bp, priority=f"{path}:{fn}")
+    with pytest.raises(ConfigError, match="no such file"):
+        resolve_priority("/no/such/policy.py:f")
+
+
+def test_the_team_builds_in_the_order_of_ones_own_policy():
+    """The agents rank by the policy named in agent.priority: on the square (abstract
+    simulator) the reverse policy places each layer's later-listed beam first; both orders
+    keep G_p (a layer before the one on it)."""
+    bp = load_blueprint(blueprint_file("square"))
+    policy = f"{REPO / 'tests' / 'data' / 'policy_reverse.py'}:reverse"
+    orders = {}
+    for priority in ("direct", policy):
+        r = AbstractSim(bp, 1, 1, seed=0, config=AgentConfig(priority=priority)).run()
+        assert r.completed and not r.violations
+        orders[priority] = [p for _, p, _ in r.placements]
+    assert orders["direct"] == ["l0_south", "l0_north", "l1_west", "l1_east"]
+    assert orders[policy] == ["l0_north", "l0_south", "l1_east", "l1_west"]
 
 
 def test_section_ix_stairs_all_blues_before_the_remaining_reds():

@@ -34,6 +34,8 @@ _LAZY = {
     "TrialRecord": "youbotsim.trial.record",
     "SupplyEvent": "youbotsim.scheduling.supply",
     "Failure": "youbotsim.trial.schedule",
+    "register_priority": "youbotsim.scheduling.ordering",
+    "GraphView": "youbotsim.scheduling.ordering",
 }
 
 __all__ = ["BlueprintError", "ConfigError", "PhysicsError", "YoubotsimError", "__version__", *_LAZY]

@@ -22,15 +22,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="out/figure2", help="output folder (default: out/figure2)")
     p.add_argument("--seed", type=integer, default=0, metavar="S",
                    help=help_with_bound("seed of the first run (default: 0)", "seed"))
-    p.add_argument("--priority", default="direct", help="f of eq. (2): direct or descendants (default: direct)")
-    p.add_argument("--blueprint", type=path_text, default=None, help="blueprint file (default: the shipped airplane)")
+    p.add_argument("--priority", default="direct", help="f of eq. (2): direct, descendants or a policy of your own, FILE.py:FUNCTION (default: direct)")
+    p.add_argument("--blueprint", type=path_text, default=None, help="blueprint file or shipped name (default: the shipped airplane)")
 
 
 def _blueprint_path(arg: str | None) -> Path:
     from youbotsim.experiments.figure2 import BLUEPRINT
 
     if arg:
-        return Path(arg)
+        return assets.find_blueprint(arg)  # a file, or a shipped name as everywhere else
     return assets.blueprint_path(BLUEPRINT)
 
 
@@ -39,15 +39,17 @@ def run(args: argparse.Namespace) -> int:
     from youbotsim.blueprint import load_blueprint
     from youbotsim.experiments.figure2 import run_figure2, write_figure2
     from youbotsim.outputs import check_output_dir
-    from youbotsim.scheduling.ordering import PRIORITIES
+    from youbotsim.scheduling.ordering import resolve_priority
 
     runs = int(args.runs)
     check_bound(runs, "runs", "--runs")
     seed = int(getattr(args, "seed", 0) or 0)
     check_bound(seed, "seed", "--seed")
     priority = getattr(args, "priority", "direct") or "direct"
-    if priority not in PRIORITIES:
-        raise ConfigError("--priority", None, f"must be one of {', '.join(PRIORITIES)}, got {priority!r}")
+    try:
+        resolve_priority(priority)
+    except ConfigError as exc:
+        raise ConfigError("--priority", None, f"{priority!r}: {exc.message}") from None
     bp = load_blueprint(_blueprint_path(getattr(args, "blueprint", None)))
     check_output_dir(args.out, "--out")  # before the runs: never run them only to lose them
     fig = run_figure2(bp, runs, seed, priority)

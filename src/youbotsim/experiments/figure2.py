@@ -33,7 +33,7 @@ from typing import Any
 
 from youbotsim.blueprint import Blueprint
 from youbotsim.errors import ConfigError
-from youbotsim.scheduling.ordering import PRIORITIES
+from youbotsim.scheduling.ordering import resolve_priority
 from youbotsim.sim.abstract import AbstractSim, SimResult, SupplyEvent, Timing
 from youbotsim.team.agent import AgentConfig
 
@@ -125,7 +125,8 @@ def run_figure2(bp: Blueprint, runs: int, seed: int = 0, priority: str = "direct
     Args:
         bp: a blueprint with a part type :data:`PANEL` (the shipped airplane).
         runs: runs per algorithm (>= 1); run k uses seed ``seed + k``.
-        priority: f of eq. (2), one of :data:`~youbotsim.scheduling.ordering.PRIORITIES`.
+        priority: f of eq. (2): a built-in (:data:`~youbotsim.scheduling.ordering.PRIORITIES`) or a
+            policy of one's own (:func:`~youbotsim.scheduling.ordering.register_priority`).
         progress: show a tqdm progress bar (on stderr).
 
     Raises:
@@ -135,8 +136,10 @@ def run_figure2(bp: Blueprint, runs: int, seed: int = 0, priority: str = "direct
 
     if runs < 1:
         raise ConfigError("figure2", "runs", f"must be >= 1, got {runs}")
-    if priority not in PRIORITIES:
-        raise ConfigError("figure2", "priority", f"must be one of {', '.join(PRIORITIES)}, got {priority!r}")
+    try:
+        resolve_priority(priority)
+    except ConfigError as exc:
+        raise ConfigError("figure2", "priority", f"{priority!r}: {exc.message}") from None
     if PANEL not in bp.part_types:
         raise ConfigError(str(bp.source), PANEL, "the Fig. 2 blueprint needs a part type named fuselage_panel")
     records: list[dict[str, Any]] = []

@@ -55,14 +55,104 @@ from __future__ import annotations
 import heapq
 import math
 from collections import defaultdict
-from typing import Iterable, Literal, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Callable, Iterable, Literal, Mapping, Sequence
 
 from youbotsim.blueprint import Blueprint
 from youbotsim.errors import ConfigError
 
 Priority = Literal["direct", "descendants"]
+#: the built-in definitions of f in eq. (2); others come from :func:`register_priority`
 PRIORITIES: tuple[str, ...] = ("direct", "descendants")
 MAX_EXPONENT = 1000.0  #: cap of f·τ_ref/τ in eq. (2); 2**1000 * 10**4 parts < float max
+
+
+@dataclass(frozen=True)
+class GraphView:
+    """What an ordering policy of your own sees (:func:`register_priority`): the structure and
+    its constraint graphs as the robot's scheduler has them now.
+
+    Attributes:
+        blueprint: the structure (parts, types with their τ, poses).
+        gp_edges: the current E_p as (u, v) part ids, u before v (Algorithm 2 takes the edges
+            into the parts of an extinguished type out while it is out).
+        gr_edges: E_r, (u, v) likewise; never changed.
+        extinguished: the types whose E_p in-edges are out now.
+    """
+
+    blueprint: Blueprint
+    gp_edges: tuple[tuple[str, str], ...]
+    gr_edges: tuple[tuple[str, str], ...]
+    extinguished: frozenset[str]
+
+
+#: a definition of f: every part id of the view's blueprint -> a finite number >= 0
+PriorityFn = Callable[[GraphView], Mapping[str, float]]
+_CUSTOM: dict[str, PriorityFn] = {}
+
+
+def register_priority(name: str, fn: PriorityFn) -> None:
+    """Make ``fn`` the definition of f in eq. (2) called ``name`` (``agent.priority=name``).
+
+    ``fn(view)`` gets a :class:`GraphView` and returns f(x) for every part x: a finite number
+    >= 0, larger = placed sooner among the parts placeable at the same time (the score is
+    2^(f·τ_ref/τ_x)). It is called when the scheduler is made and again whenever the graphs
+    change (a supply change under the supply-aware algorithm), not per placement. An ordering
+    policy only ranks the parts that are placeable: it cannot break G_p, G_r or the supply.
+    The command line names one as ``FILE.py:FUNCTION`` or ``MODULE:FUNCTION`` instead (loaded
+    by :func:`resolve_priority`).
+
+    Raises:
+        ConfigError: a built-in name, a name that is not a word, or ``fn`` not callable.
+    """
+    if name in PRIORITIES:
+        raise ConfigError("priority", name, "is a built-in definition of f; give yours another name")
+    if not isinstance(name, str) or not name.strip() or any(c.isspace() for c in name):
+        raise ConfigError("priority", str(name), "must be a name without spaces")
+    if not callable(fn):
+        raise ConfigError("priority", name, f"must be given a function, got {type(fn).__name__}")
+    _CUSTOM[name] = fn
+
+
+def resolve_priority(name: str) -> str:
+    """``name`` if it is a built-in or registered definition of f; a ``FILE.py:FUNCTION`` or
+    ``MODULE:FUNCTION`` is loaded and registered under that text first.
+
+    Raises:
+        ConfigError: an unknown name, or one that does not load (naming why).
+    """
+    if name in PRIORITIES or name in _CUSTOM:
+        return name
+    if not isinstance(name, str) or ":" not in name:
+        known = ", ".join((*PRIORITIES, *sorted(_CUSTOM)))
+        raise ConfigError("priority", str(name), f"must be one of {known}, or FILE.py:FUNCTION / MODULE:FUNCTION "
+                                                 "(a policy of your own)")
+    where, _, attr = name.rpartition(":")
+    try:
+        if where.endswith(".py"):
+            import importlib.util
+            from pathlib import Path
+
+            path = Path(where)
+            if not path.is_file():
+                raise ConfigError("priority", name, f"{where}: no such file")
+            spec = importlib.util.spec_from_file_location(f"youbotsim_priority_{path.stem}", path)
+            assert spec is not None and spec.loader is not None
+            module = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(module)
+        else:
+            import importlib
+
+            module = importlib.import_module(where)
+        fn = getattr(module, attr)
+    except ConfigError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - the user's code: any failure is one line
+        raise ConfigError("priority", name, f"does not load ({type(exc).__name__}: {exc})") from None
+    if not callable(fn):
+        raise ConfigError("priority", name, f"{attr} is not a function")
+    _CUSTOM[name] = fn
+    return name
 
 
 class OrderingState:
@@ -88,8 +178,7 @@ class OrderingState:
         available: Mapping[str, bool] | None = None,
         cell_of: Mapping[str, str] | None = None,
     ) -> None:
-        if priority not in PRIORITIES:
-            raise ConfigError("priority", priority, f"must be one of {', '.join(PRIORITIES)}")
+        resolve_priority(priority)
         self.blueprint = blueprint
         self.supply_aware = supply_aware
         self.priority = priority
@@ -173,11 +262,41 @@ class OrderingState:
         """f, hence the score, of every part from the current graphs."""
         n = len(self.ids)
         if self.priority == "direct":
-            f = [len(self._current_succ(u)) for u in range(n)]
-        else:
+            f: Sequence[float] = [len(self._current_succ(u)) for u in range(n)]
+        elif self.priority == "descendants":
             f = self._descendant_counts()
+        else:
+            f = self._custom_f()
         for v in range(n):
             self._set_exponent(v, f[v] * self.tau_ref / self._tau[v])
+
+    def _custom_f(self) -> list[float]:
+        """f of every part from the registered policy :attr:`priority` (checked)."""
+        view = GraphView(self.blueprint, tuple(self.current_gp_edges()), tuple(self.gr_edges()),
+                         frozenset(self._removed))
+        where = f"agent.priority {self.priority!r}"
+        try:
+            out = _CUSTOM[self.priority](view)
+            values = dict(out)
+        except ConfigError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - the user's code: any failure is one line
+            raise ConfigError(where, None, f"failed ({type(exc).__name__}: {exc})") from None
+        extra = sorted(set(values) - set(self._index), key=str)
+        if extra:
+            raise ConfigError(where, str(extra[0]), "is not a part of the blueprint")
+        f = []
+        for pid in self.ids:
+            if pid not in values:
+                raise ConfigError(where, pid, "no f for this part (return one for every part)")
+            try:
+                x = float(values[pid])
+            except (TypeError, ValueError):
+                x = math.nan
+            if not (math.isfinite(x) and x >= 0.0):
+                raise ConfigError(where, pid, f"f must be a finite number >= 0, got {values[pid]!r}")
+            f.append(x)
+        return f
 
     def _descendant_counts(self) -> list[int]:
         """Number of descendants of each part in the current E_p ∪ E_r (bitset DP)."""
@@ -265,10 +384,12 @@ class OrderingState:
         """f(v)·τ_ref/τ_v, the base-2 logarithm of :meth:`score`."""
         return self._exp[self._index[part_id]]
 
-    def f(self, part_id: str) -> int:
-        """f(v): affected parts under the chosen priority, in the current graph."""
+    def f(self, part_id: str) -> float:
+        """f(v): affected parts under the chosen priority, in the current graph (a whole
+        number for the built-in ones)."""
         v = self._index[part_id]
-        return round(self._exp[v] * self._tau[v] / self.tau_ref)
+        x = self._exp[v] * self._tau[v] / self.tau_ref
+        return round(x) if self.priority in PRIORITIES else x
 
     # ------------------------------------------------------------------ cells
     def set_cells(self, cell_of: Mapping[str, str]) -> None:
@@ -438,7 +559,7 @@ class OrderingState:
 
     def _on_edges_changed(self, targets: Sequence[int]) -> None:
         """Update f after the E_p edges into ``targets`` left or re-entered E_p."""
-        if self.priority == "descendants":
+        if self.priority != "direct":
             self._recompute_all_f()
             return
         sources = sorted({u for v in targets for u in self._pred_p0[v]})

@@ -111,6 +111,12 @@ class AgentConfig:
     cache_one_at_a_time: bool = False
 
     def __post_init__(self) -> None:
+        from youbotsim.scheduling.ordering import resolve_priority
+
+        try:
+            resolve_priority(self.priority)
+        except ConfigError as exc:
+            raise ConfigError("AgentConfig", "priority", f"{self.priority!r}: {exc.message}") from None
         if self.delivery not in DELIVERY_MODES:
             raise ConfigError("AgentConfig", "delivery", f"must be one of {', '.join(DELIVERY_MODES)}, got {self.delivery!r}")
         for k in ("heartbeat_period", "failure_timeout", "request_timeout", "hold_timeout"):
