@@ -187,9 +187,23 @@ def test_stall_watchdog_ends_a_trial_without_supply(monkeypatch):
     import youbotsim.trial.loop as loop
 
     monkeypatch.setattr(loop, "check_supply", lambda *a, **k: None)
-    rec = run_trial(cfg)
+    rec = run_trial(cfg)  # the beams out for good while the cache holds them: ends at once
+    assert not rec["success"] and "beam out of stock for good since 0 s" in rec["failure"], rec["failure"]
+    assert "cannot be completed" in rec["failure"] and rec["runtime_s"] < 1.0
+    monkeypatch.setattr(loop.Trial, "_locked_in_cache", lambda self, now: None)
+    rec = run_trial(cfg)  # the stall watchdog itself
     assert not rec["success"] and rec["failure"].startswith("stalled")
     assert rec["runtime_s"] < 25.0
+
+
+def test_a_type_out_for_good_while_the_structure_needs_it_ends_the_trial_at_once():
+    # beams out for good at 10 s, no return: three of the square's beams are locked in the
+    # cache (the fourth was on its way out), so the trial ends then with why, instead of
+    # stalling 300 s (an outage with a return to come waits: the supply outage test above)
+    rec = run_trial(TrialConfig(SQUARE, 1, 1, seed=0, supply=tuple(parse_supply("beam:out@10"))))
+    assert not rec["success"] and rec["runtime_s"] == pytest.approx(10.0, abs=0.05)
+    assert rec["failure"].startswith("beam out of stock for good since 10 s (no return to come), with 3 of its parts "
+                                     "left in the cache and 0 spare: the structure cannot be completed"), rec["failure"]
 
 
 

@@ -270,10 +270,33 @@ class Trial:
                 return "every assembly robot failed"
             if all(d in ex.dead for d in ex.team.delivery):
                 return "every delivery robot failed"
+        locked = self._locked_in_cache(now) if self._supply.out_since else None
+        if locked is not None:
+            return locked
         if now - self._last_progress > cfg.stall_timeout and not self._supply.restock_pending():
             return f"stalled: no part placed for {cfg.stall_timeout:g} s ({self._progress()})"
         if now >= cfg.max_time:
             return f"time limit of {cfg.max_time:g} s reached ({self._progress()})"
+        return None
+
+    def _locked_in_cache(self, now: float) -> str | None:
+        """Why the structure cannot be completed any more, if a supply change ran a type out
+        for good (no return to come) while the cache still holds more parts of it than its
+        spares: at least one part the structure needs is locked in (ground truth, the
+        watchdog's; it stops the trial now instead of after the stall timeout)."""
+        ex = self.executor
+        counts = self.blueprint.type_counts()
+        for t, since in sorted(self._supply.out_since.items()):
+            if ex.cache.available.get(t, 0) > 0 or any(ev.part_type == t and ev.restocks for ev in self._supply.pending):
+                continue
+            spares = len(ex.slots.slots.get(t, ())) - counts.get(t, 0)
+            # (a slot held for a robot may be on its way out: its pick is under way)
+            held_for = sum(1 for slot in ex.slots.reserved.values() if slot.type_name == t and ex.slots.full[slot.part_name])
+            inside = ex.slots.remaining(t) - held_for
+            if inside > spares:
+                return (f"{t} out of stock for good since {since:g} s (no return to come), with {inside} of its "
+                        f"parts left in the cache and {max(0, spares)} spare: the structure cannot be completed "
+                        f"({self._progress()})")
         return None
 
     def _progress(self) -> str:
