@@ -320,3 +320,27 @@ def test_a_log_with_non_finite_samples_is_one_line(logged, tmp_path: Path, capsy
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and str(path) in err[0] and what in err[0] and "damaged" in err[0], err
     assert not (tmp_path / "x.mp4").exists()
+
+
+def test_robot_labels_keep_off_the_header_and_the_event_list(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A robot label whose anchor lies under the header (or over the event list) is drawn
+    clear of it, not over it (a new user saw 'parts placed 5 / 6' covered)."""
+    from youbotsim.viz import overlay
+
+    drawn: list[tuple[float, float, float, float]] = []
+    real = overlay._draw_box
+
+    def spy(draw, x, y, lines, font, dims):
+        drawn.append((x, y, x + dims[0], y + dims[1]))
+        real(draw, x, y, lines, font, dims)
+
+    monkeypatch.setattr(overlay, "_draw_box", spy)
+    image = np.zeros((360, 640, 3), np.uint8)
+    labels = [(60.0, 20.0, "youbot0 assembly", "place / lower", "assembly"),
+              (80.0, 350.0, "youbot1 delivery", "fetch", "delivery")]
+    overlay.draw_overlay(image, header="square  seed 0  t = 30.0 s  parts placed 5 / 6", labels=labels,
+                         events=[(29.0, "placed", "youbot0 placed l1_west: error 1.2 mm")], now=30.0)
+    header, events, *robots = drawn
+    assert len(robots) == 2
+    for box in robots:
+        assert not overlay._overlaps(box, header) and not overlay._overlaps(box, events), (box, header, events)

@@ -44,13 +44,15 @@ def _draw_box(draw: Any, x: float, y: float, lines: Sequence[tuple[str, tuple[in
 
 
 def _text_box(draw: Any, xy: tuple[float, float], lines: Sequence[tuple[str, tuple[int, int, int]]], font: Any,
-              size: tuple[int, int], anchor_bottom: bool = False) -> None:
+              size: tuple[int, int], anchor_bottom: bool = False) -> tuple[float, float, float, float]:
     """Lines of coloured text on a translucent box at ``xy`` (its top-left, or its bottom-left
-    with ``anchor_bottom``), kept inside the image ``size``."""
+    with ``anchor_bottom``), kept inside the image ``size``; the box drawn (x0, y0, x1, y1)."""
     dims = _measure(draw, lines, font)
     w, h = dims[:2]
     x, y = xy[0], xy[1] - (h if anchor_bottom else 0)
-    _draw_box(draw, min(max(0, x), size[0] - w), min(max(0, y), size[1] - h), lines, font, dims)
+    x, y = min(max(0, x), size[0] - w), min(max(0, y), size[1] - h)
+    _draw_box(draw, x, y, lines, font, dims)
+    return (x, y, x + w, y + h)
 
 
 def _overlaps(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> bool:
@@ -58,10 +60,12 @@ def _overlaps(a: tuple[float, float, float, float], b: tuple[float, float, float
 
 
 def _draw_labels(draw: Any, labels: Sequence[tuple[float, float, str, str, str]], font: Any,
-                 size: tuple[int, int]) -> None:
-    """Each label centred above its anchor; a label that would cover one already drawn moves
-    up above it (robots side by side at a handoff keep both labels readable)."""
-    placed: list[tuple[float, float, float, float]] = []
+                 size: tuple[int, int], keep_clear: Sequence[tuple[float, float, float, float]] = ()) -> None:
+    """Each label centred above its anchor; a label that would cover one already drawn, or
+    one of the boxes ``keep_clear`` (the header, the event list), moves up above it, or below
+    it where there is no room above (robots side by side at a handoff keep both labels
+    readable, and the header stays uncovered)."""
+    placed: list[tuple[float, float, float, float]] = list(keep_clear)
     for u, v, who, what, role in sorted(labels, key=lambda lab: -lab[1]):  # nearest (lowest) first
         lines = [(who, ROLE_COLOURS.get(role, (230, 230, 230))), (what, (240, 240, 240))]
         dims = _measure(draw, lines, font)
@@ -96,11 +100,11 @@ def draw_overlay(image: np.ndarray, *, header: str, labels: Sequence[tuple[float
     layer = Image.new("RGBA", base.size, (0, 0, 0, 0))
     draw = ImageDraw.Draw(layer)
     big, small = _font(max(12, h // 28)), _font(max(10, h // 48))
-    _text_box(draw, (8, 8), [(header, (255, 255, 255))], big, (w, h))
-    _draw_labels(draw, labels, small, (w, h))
+    boxes = [_text_box(draw, (8, 8), [(header, (255, 255, 255))], big, (w, h))]
     if events:
         lines = [(f"{t:7.1f} s  {text}", EVENT_COLOURS.get(kind, (255, 255, 255))) for t, kind, text in events]
-        _text_box(draw, (8, h - 8), lines, small, (w, h), anchor_bottom=True)
+        boxes.append(_text_box(draw, (8, h - 8), lines, small, (w, h), anchor_bottom=True))
+    _draw_labels(draw, labels, small, (w, h), keep_clear=boxes)
     return np.asarray(Image.alpha_composite(base, layer).convert("RGB"))
 
 
