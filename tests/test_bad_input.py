@@ -54,6 +54,7 @@ FILES: dict[str, str] = {
     "supply2000.yaml": CUBES.format(s=0.04, supply=2000, z=0.02),
     "supply100000.yaml": CUBES.format(s=0.04, supply=100000, z=0.02),
     "afile": "an existing file\n",
+    "afile.json": '{"schema": "something else"}\n',
 }
 
 
@@ -119,6 +120,12 @@ CASES = [
     Case("run-out-file", ("run", SQUARE, "--out", "afile"), ("--out", "afile")),
     Case("run-out-proc", ("run", SQUARE, "--out", "/proc/x"), ("--out", "/proc/x")),
     Case("run-max-time-huge", ("run", SQUARE, "--max-time", "1e12", "--out", "r"), ("--max-time",)),
+    Case("run-max-time-twice", ("run", SQUARE, "--max-time", "20", "--set", "trial.max_time=10", "--out", "r"),
+         ("'trial.max_time'", "--max-time", "one of the two")),
+    Case("run-robot-stopped-twice", ("run", SQUARE, "--fail", "youbot1@10", "--fail", "youbot1@20", "--out", "r"),
+         ("'youbot1'", "stopped twice")),
+    Case("video-of-a-record", ("video", "afile.json", "--out", "v.mp4"), ("afile.json", "is not a state log")),
+    Case("video-of-a-missing-record", ("video", "missing.json", "--out", "v.mp4"), ("missing.json", "no state log")),
     Case("run-slab", ("run", "slab.yaml", "--out", "r"), ("'size'", "154 mm")),
     Case("run-tiny", ("run", "tiny.yaml", "--out", "r"), ("'grip_width'", "14 mm")),
     Case("run-wrong-model", ("run", "wrongmodel.yaml", "--out", "r"), ("'size'", "collision box")),

@@ -91,3 +91,14 @@ def test_an_atomic_write_onto_a_folder_names_the_folder_not_the_temporary(tmp_pa
         write_text_atomic(target, "x")
     assert info.value.filename == str(target)
     assert list(target.iterdir()) == [] and sorted(p.name for p in tmp_path.iterdir()) == ["adir.yaml"]
+
+
+def test_loading_a_file_that_is_not_a_trial_record_names_the_file(tmp_path):
+    from youbotsim.errors import ConfigError
+    from youbotsim.trial.record import TrialRecord
+
+    path = tmp_path / "handoff-00.json"
+    path.write_text('{"schema": "youbotsim.handoff/1", "success": true}')
+    with pytest.raises(ConfigError) as exc:
+        TrialRecord.load(path)
+    assert str(exc.value).startswith(str(path)) and "missing keys" in str(exc.value)

@@ -110,6 +110,9 @@ def make(
     events = tuple(e for s in supply for e in (parse_supply(s, bp) if isinstance(s, str) else (s,)))
     stops = tuple(_failure(f, names) for f in failures)
     kwargs = {} if max_time is None else {"max_time": _seconds(max_time)}
+    if max_time is not None and "trial.max_time" in dict(params or {}):
+        # (the command line's --max-time and --set trial.max_time): one would silently win
+        raise ConfigError("params", "trial.max_time", "is given as well as max_time (--max-time): give one of the two")
     config = TrialConfig(bp, assembly, delivery, seed, events, stops, tuple(dict(params or {}).items()), **kwargs)
     resolve_parameters(config, source="params")
     on_end = None if video_path is None else _video(video_path)

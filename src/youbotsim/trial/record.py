@@ -136,7 +136,10 @@ def load_record(path: str | os.PathLike[str]) -> dict[str, Any]:
         raise ConfigError(str(p), None, f"cannot read the record: {' '.join(str(exc).split())}") from None
     if not isinstance(rec, dict):
         raise ConfigError(str(p), None, f"is not a record: a JSON {type(rec).__name__}, not an object")
-    check_record(rec)
+    try:
+        check_record(rec)
+    except ConfigError as exc:  # the file named, not "record"
+        raise ConfigError(str(p), exc.key, f"is not a trial record ({exc.message})") from None
     return rec
 
 

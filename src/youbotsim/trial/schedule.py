@@ -86,9 +86,14 @@ def check_schedule(blueprint: Blueprint, robot_names: Sequence[str], supply: Ite
         if ev.part_type not in blueprint.part_types:
             raise ConfigError("supply", ev.part_type,
                               f"is not a part type of the blueprint ({', '.join(blueprint.part_types)})")
+    seen: dict[str, float] = {}
     for f in failures:
         if f.robot not in robot_names:
             raise ConfigError("failures", f.robot, f"is not a robot of the team ({', '.join(robot_names)})")
+        if f.robot in seen:
+            raise ConfigError("failures", f.robot, f"is stopped twice (at {seen[f.robot]:g} s and {f.time:g} s): "
+                                                   "a stopped robot stays stopped; give one time")
+        seen[f.robot] = f.time
 
 
 def check_supply(blueprint: Blueprint, source: str, supply: Iterable[SupplyEvent], max_time: float,

@@ -161,7 +161,8 @@ class StateLog:
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> "StateLog":
-        """Read a log: a ``.npz`` file or a folder holding ``states.npz``.
+        """Read a log: a ``.npz`` file, a folder holding ``states.npz``, or an experiment's
+        trial by its record (``TRIAL.json``) or stem, with ``TRIAL.states.npz`` beside it.
 
         Raises:
             ConfigError: no log there, or not a state log (one line naming the file).
@@ -169,6 +170,14 @@ class StateLog:
         p = Path(path)
         if p.is_dir():
             p = p / LOG_NAME
+        elif not p.name.endswith(".npz"):
+            # an experiment's trial named by its record or its stem: the log beside it
+            beside = p.with_name((p.name[:-5] if p.name.endswith(".json") else p.name) + ".states.npz")
+            if beside.is_file():
+                p = beside
+            elif p.is_file():
+                raise ConfigError(str(p), None, "is not a state log (a trial's log is DIR/states.npz, or "
+                                                "TRIAL.states.npz beside an experiment's TRIAL.json)")
         if not p.is_file():
             raise ConfigError(str(p), None, "no state log (youbotsim run writes DIR/states.npz unless --no-states)")
         try:
