@@ -101,7 +101,7 @@ def test_params_are_typed():
     ({"agent.heartbeat_period": 0.0}, "agent.heartbeat_period"),
     ({"trial.max_time": True}, "trial.max_time"),
     ({"assembly.nope": 1}, "assembly.nope"),
-    ({"receiver.nope": 1}, "assembly.nope"),
+    ({"receiver.nope": 1}, "receiver.nope"),  # named as given (it is assembly.nope)
 ])
 def test_bad_params_are_refused_naming_the_key(params, key):
     with pytest.raises(ConfigError) as err:

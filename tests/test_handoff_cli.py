@@ -61,3 +61,16 @@ def test_list_params(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["handoff", "--seed", "0", "--list-params"]) == 0
     out = capsys.readouterr().out
     assert "grip_force = 10.0" in out and "network.latency_s" in out
+
+
+@pytest.mark.parametrize("pair", ["giver.grip_force=5", "delivery.grip_force=5"])
+def test_the_givers_own_parameters_are_taken_as_a_trial_takes_them(pair: str, capsys: pytest.CaptureFixture[str]) -> None:
+    """giver.X (delivery.X) and receiver.X (assembly.X) apply to one robot, as in a trial;
+    a world parameter under a robot's prefix is refused, not dropped, and named as given."""
+    from youbotsim.experiments.handoff import handoff_parameters
+
+    giver, _world, receiver = handoff_parameters((tuple(pair.split("=")),))
+    assert giver.grip_force == 5.0 and receiver.grip_force != 5.0
+    assert main(["handoff", "--seed", "0", "--set", "receiver.network.loss=0.1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "'receiver.network.loss'" in err

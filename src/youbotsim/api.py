@@ -32,7 +32,7 @@ from youbotsim.errors import ConfigError
 from youbotsim.limits import SIM_TIME_MAX, check_bound
 from youbotsim.outputs import check_output_file
 from youbotsim.scheduling.supply import SupplyEvent, SupplyTrigger, parse_supply
-from youbotsim.trial.config import ParamValue, TrialConfig, resolve_parameters
+from youbotsim.trial.config import ParamValue, TrialConfig, as_given, resolve_parameters
 from youbotsim.trial.loop import Trial
 from youbotsim.trial.record import TrialRecord
 from youbotsim.trial.schedule import Failure, parse_failure
@@ -114,7 +114,10 @@ def make(
         # (the command line's --max-time and --set trial.max_time): one would silently win
         raise ConfigError("params", "trial.max_time", "is given as well as max_time (--max-time): give one of the two")
     config = TrialConfig(bp, assembly, delivery, seed, events, stops, tuple(dict(params or {}).items()), **kwargs)
-    resolve_parameters(config, source="params")
+    try:
+        resolve_parameters(config, source="params")
+    except ConfigError as exc:  # receiver.X / giver.X named as given, not as the role's X
+        raise as_given(exc, [str(k) for k in dict(params or {})]) from None
     on_end = None if video_path is None else _video(video_path)
     return Trial(config, on_step=on_step, log_states=log_states or video is not None, on_end=on_end)
 

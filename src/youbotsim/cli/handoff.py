@@ -10,8 +10,9 @@ final pose error in the receiver's grip (ground truth against the receiver's bel
 handoff's duration. Exit code 0 on success, 1 on failure, 2 on bad input.
 
 ``--set`` takes any :class:`~youbotsim.skills.params.SkillParams` field for both robots
-(``grip_force=0.5``), ``receiver.FIELD`` for the receiver alone (``receiver.grip_force=0.05``:
-the paper's loose grip of the assembly robot), and the world's ``localization.*`` and
+(``grip_force=0.5``), ``receiver.FIELD`` (or ``assembly.FIELD``) for the receiver alone
+(``receiver.grip_force=0.05``: the paper's loose grip of the assembly robot), ``giver.FIELD``
+(or ``delivery.FIELD``) for the giver alone, as a trial takes them, and the world's ``localization.*`` and
 ``network.*`` fields (``network.latency_s=2``); ``--list-params`` prints them with their defaults.
 """
 
@@ -88,7 +89,8 @@ def _check_scene(args: argparse.Namespace) -> str:
 def run(args: argparse.Namespace) -> int:
     from youbotsim.cli.progress import SimProgress, world_ticker
     from youbotsim.errors import ConfigError
-    from youbotsim.skills.params import apply_overrides, parse_set_pairs
+    from youbotsim.experiments.handoff import handoff_parameters
+    from youbotsim.skills.params import parse_set_pairs
     from youbotsim.skills.scenario import run_handoff
 
     if args.list_params:
@@ -98,13 +100,9 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--seed", None, "is required (only --list-params runs without it)")
     check_bound(args.seed, "seed", "--seed")
     pairs = parse_set_pairs(args.sets)
-    both = {k: v for k, v in pairs.items() if not k.startswith("receiver.")}
-    own = {k[len("receiver."):]: v for k, v in pairs.items() if k.startswith("receiver.")}
-    params, world_config = apply_overrides(both)
-    try:
-        receiver_params, _ = apply_overrides(own, skills=params)
-    except ConfigError as exc:
-        raise ConfigError("--set", f"receiver.{exc.key}", exc.message) from None
+    # as a trial reads them: giver.X / delivery.X for the giver, receiver.X / assembly.X for
+    # the receiver (skill parameters only), the rest for both and the world
+    params, world_config, receiver_params = handoff_parameters(tuple(pairs.items()))
     blueprint = _check_scene(args)
     recorder = None
     on_tick = None

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Sequence
 
+from youbotsim.errors import ConfigError
+
 if TYPE_CHECKING:
     from youbotsim.experiments.specs import TrialSpec
 
@@ -22,12 +24,18 @@ def handoff_parameters(overrides: Sequence[tuple[str, str]]) -> tuple[Any, Any, 
         ConfigError: an unknown name or a bad value (the message names the key).
     """
     from youbotsim.skills.params import apply_overrides
+    from youbotsim.trial.config import as_given, role_name
     from youbotsim.trial.runner import ROLE_PREFIXES, TrialConfig, role_params
 
-    overrides = tuple((k, v) for k, v in overrides if not k.startswith("agent."))
+    # giver.X / receiver.X are the handoff's names of delivery.X / assembly.X
+    given = [k for k, _v in overrides]
+    overrides = tuple((role_name(k), v) for k, v in overrides if not k.startswith("agent."))
     plain = {k: v for k, v in overrides if not k.startswith(ROLE_PREFIXES)}
-    params, world_config = apply_overrides(plain)
-    roles = role_params(TrialConfig("handoff", overrides=overrides), params)
+    try:
+        params, world_config = apply_overrides(plain)
+        roles = role_params(TrialConfig("handoff", overrides=overrides), params)
+    except ConfigError as exc:
+        raise as_given(exc, given) from None
     return roles.get("delivery", params), world_config, roles.get("assembly", params)
 
 

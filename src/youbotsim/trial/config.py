@@ -22,7 +22,7 @@ import math
 import numbers
 import os
 from dataclasses import dataclass
-from typing import Any, Sequence, Union
+from typing import Any, Iterable, Sequence, Union
 
 import numpy as np
 
@@ -48,7 +48,18 @@ ROLE_PREFIXES = ("assembly.", "delivery.")
 _HANDOFF_PREFIXES = {"receiver.": "assembly.", "giver.": "delivery."}
 
 
-def _role_name(key: str) -> str:
+def as_given(exc: ConfigError, given: Iterable[str]) -> ConfigError:
+    """``exc`` naming its key as the user gave it among ``given`` (``receiver.X`` for the
+    ``assembly.X`` it became, :func:`role_name`); ``exc`` itself when nothing was renamed."""
+    if exc.key is None:
+        return exc
+    for k in given:
+        if k != exc.key and role_name(k) == exc.key:
+            return ConfigError(exc.source, k, exc.message)
+    return exc
+
+
+def role_name(key: str) -> str:
     """``receiver.X`` -> ``assembly.X`` and ``giver.X`` -> ``delivery.X``; other keys unchanged."""
     for handoff, role in _HANDOFF_PREFIXES.items():
         if key.startswith(handoff):
@@ -123,7 +134,7 @@ class TrialConfig:
         object.__setattr__(self, "supply", tuple(self.supply))
         object.__setattr__(self, "failures", tuple(f if isinstance(f, Failure) else Failure(*f)
                                                    for f in self.failures))
-        object.__setattr__(self, "overrides", tuple((_role_name(str(k)), v) for k, v in self.overrides))
+        object.__setattr__(self, "overrides", tuple((role_name(str(k)), v) for k, v in self.overrides))
 
     @property
     def n_robots(self) -> int:
