@@ -187,9 +187,57 @@ def test_stall_watchdog_ends_a_trial_without_supply(monkeypatch):
     import youbotsim.trial.loop as loop
 
     monkeypatch.setattr(loop, "check_supply", lambda *a, **k: None)
-    rec = run_trial(cfg)
+    trial = loop.Trial(cfg)
+    rec = trial.run().to_dict()
     assert not rec["success"] and rec["failure"].startswith("stalled")
-    assert rec["runtime_s"] < 25.0
+    # 20 s plus the drives the square's site allows for, and no longer
+    assert trial.stall_window == pytest.approx(20.0 + trial.drive_allowance)
+    assert trial.stall_window < rec["runtime_s"] < trial.stall_window + 1.0
+
+
+def _cubes_blueprint(tmp_path: Path, positions: list[tuple[float, float]]) -> str:
+    """A blueprint file of single blue cubes on the floor at ``positions`` (x, y) [m]."""
+    lines = ["name: far-cubes", "part_types:", "  blue_cube:", "    model: cube_blue.xml",
+             "    size: [0.04, 0.04, 0.04]", "    tau: 20.0", f"    supply: {len(positions)}",
+             "    grip_width: 0.04", "parts:"]
+    lines += [f"  - {{id: c{i}, type: blue_cube, position: [{x}, {y}, 0.02]}}" for i, (x, y) in enumerate(positions)]
+    path = tmp_path / "far.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    return str(path)
+
+
+def test_the_stall_watchdog_allows_for_the_drives_across_the_site(tmp_path: Path):
+    # Two cubes 269 m apart: the one cache lies between them, ~190 m from each. Before the
+    # watchdog allowed for the drives, this 1 + 1 trial was called stalled at t = 300 s while
+    # its delivery robot was still on its way to the assembly robot with the first cube.
+    import youbotsim.trial.loop as loop
+
+    far = loop.Trial(TrialConfig(_cubes_blueprint(tmp_path, [(-95.0, -95.0), (95.0, 95.0)]), 1, 1, seed=0))
+    (x0, y0), (x1, y1) = far.executor.site.extent()
+    diagonal = ((x1 - x0) ** 2 + (y1 - y0) ** 2) ** 0.5
+    assert diagonal > 269.0
+    speed = far.parameters.skills.base_speed
+    # a delivery robot's round trip to the cache and the assembly robot's drive to the other
+    # structure and back home come one after the other: four drives across the site, and more
+    # for detours
+    assert far.drive_allowance > 4.0 * diagonal / speed
+    assert far.stall_window == pytest.approx(300.0 + far.drive_allowance)
+    # slower robots take longer: the allowance follows the slowest role's speed cap
+    slow = loop.Trial(TrialConfig(far.blueprint_file, 1, 1, seed=0, overrides=(("delivery.base_speed", 0.25),)))
+    assert slow.drive_allowance == pytest.approx(2.0 * far.drive_allowance)
+    # a compact site keeps the watchdog near its stall_timeout
+    square = loop.Trial(TrialConfig(SQUARE, 1, 1, seed=0))
+    assert 0.0 < square.drive_allowance < 0.05 * far.drive_allowance
+
+
+@pytest.mark.slow
+def test_two_cubes_far_apart_are_built_not_called_stalled(tmp_path: Path):
+    # ~30 s CPU: 1631 s simulated, most of it driving; the first cube counts as placed at 1572 s
+    rec = run_trial(TrialConfig(_cubes_blueprint(tmp_path, [(-95.0, -95.0), (95.0, 95.0)]), 1, 1, seed=0,
+                                max_time=4000.0))
+    assert rec["success"], rec["failure"]
+    gaps = sorted(p["placed_at"] for p in rec["parts"])
+    assert gaps[0] > 300.0 or gaps[1] - gaps[0] > 300.0  # longer than the old fixed watchdog
 
 
 

@@ -71,8 +71,9 @@ class TrialConfig:
             ``(robot, time)`` pairs are converted).
         overrides: ``(name, value)`` parameter overrides (see the module doc).
         max_time: simulated time limit [s].
-        stall_timeout: the watchdog ends the trial when no part was placed for this long and
-            no restock is pending [s].
+        stall_timeout: the watchdog ends the trial when no part was placed for this long, plus
+            the time the robots may spend driving across the site
+            (:func:`~youbotsim.trial.deploy.drive_allowance`), and no restock is pending [s].
         settle_time: simulated time after the last placement before the structure is judged [s].
         position_tolerance: a part stands if its centre is within this of its blueprint
             position at the end [m] ...

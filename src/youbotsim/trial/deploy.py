@@ -9,6 +9,7 @@ start poses (:func:`scene_config`) and the executor its homes, cells and waiting
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 from youbotsim.blueprint import Blueprint, check_physical
@@ -55,6 +56,30 @@ def deploy(blueprint: Blueprint, source: str, assembly: Sequence[str], delivery:
     robot = ReachRobot.default(assembly_params)
     check_deployable(blueprint, source, robot)
     return plan_site(blueprint, assembly, delivery, robot)
+
+
+#: drives across the site that may lie between two placements, one after the other, each at
+#: most the site's diagonal: a delivery robot's trip to the cache and on to an assembly robot's
+#: home (from the start row, or from that home), then the assembly robot's drive to the part's
+#: station and back home (a placement counts once the robot is back); plus one diagonal more
+#: for the detours of the paths around the structures and the cache
+STALL_DRIVES = 5
+
+
+def drive_allowance(site: SitePlan, speed: float) -> float:
+    """How long the robots may drive between two placements on this site [s]: the watchdog
+    waits this much beyond ``stall_timeout`` before it calls a trial stalled.
+
+    A compact site (the tower's, about 10 m across its start rows) adds 100 s; a site whose structures
+    stand 100 m apart, with the cache between them, adds what its drives really take instead of
+    calling the robots on their way stalled.
+
+    Args:
+        site: the site plan (its :meth:`~youbotsim.site.plan.SitePlan.extent`).
+        speed: the slowest robot's speed cap on the global path [m/s] (> 0).
+    """
+    (x0, y0), (x1, y1) = site.extent()
+    return STALL_DRIVES * math.hypot(x1 - x0, y1 - y0) / speed
 
 
 def split_roles(n_robots: int, assembly: int | None = None, delivery: int | None = None) -> tuple[int, int]:

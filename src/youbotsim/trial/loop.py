@@ -10,8 +10,10 @@ from ground truth) or as a recorded failure:
 
 - a physics blow-up (:class:`~youbotsim.errors.PhysicsError`), with its reason;
 - ``max_time`` simulated seconds;
-- the watchdog: no part placed for ``stall_timeout`` seconds while no restock is pending
-  (stuck robots, a deadlocked handoff, parts lost with no supply left);
+- the watchdog: no part placed for ``stall_timeout`` seconds plus the time the robots may
+  spend driving across the site between two placements
+  (:func:`~youbotsim.trial.deploy.drive_allowance`) while no restock is pending (stuck robots,
+  a deadlocked handoff, parts lost with no supply left);
 - no assembly or no delivery robot left alive.
 
 Randomness only through the world's generators from the seed: one seed, one bit-identical
@@ -30,7 +32,7 @@ from youbotsim.blueprint import Blueprint, load_blueprint
 from youbotsim.errors import ConfigError, PhysicsError
 from youbotsim.team import agents as A
 from youbotsim.trial.config import TrialConfig, resolve_parameters, role_params
-from youbotsim.trial.deploy import deploy, scene_config
+from youbotsim.trial.deploy import deploy, drive_allowance, scene_config
 from youbotsim.trial.record import TrialRecord
 from youbotsim.trial.record_builder import TrialParameters, build_record, doing, judge_parts
 from youbotsim.trial.schedule import FailureSchedule, SupplySchedule, check_schedule, check_supply
@@ -122,6 +124,11 @@ class Trial:
         assembly, delivery = names[: config.n_assembly], names[config.n_assembly:]
         # refuses a part no assembly robot can place (exit 2), then plans the site
         site = deploy(self.blueprint, self.blueprint_file, assembly, delivery, roles.get("assembly", skills))
+        speed = min(roles.get(role, skills).base_speed for role in ("assembly", "delivery"))
+        #: drive time across the site the watchdog allows beyond ``stall_timeout`` [s]
+        self.drive_allowance = drive_allowance(site, speed)
+        #: the watchdog ends the trial after this long without a placement [s]
+        self.stall_window = config.stall_timeout + self.drive_allowance
         scene = build_team_scene(self.blueprint, scene_config(site, names, skills.grip_force))
         self.scene = scene
         self.world = World(scene, world_cfg, seed=config.seed)
@@ -243,8 +250,9 @@ class Trial:
                 return "every assembly robot failed"
             if all(d in ex.dead for d in ex.team.delivery):
                 return "every delivery robot failed"
-        if now - self._last_progress > cfg.stall_timeout and not self._supply.restock_pending():
-            return f"stalled: no part placed for {cfg.stall_timeout:g} s ({self._progress()})"
+        if now - self._last_progress > self.stall_window and not self._supply.restock_pending():
+            return (f"stalled: no part placed for {self.stall_window:.0f} s ({cfg.stall_timeout:g} s + "
+                    f"{self.drive_allowance:.0f} s to drive across the site; {self._progress()})")
         if now >= cfg.max_time:
             return f"time limit of {cfg.max_time:g} s reached ({self._progress()})"
         return None
