@@ -145,6 +145,75 @@ parts:
     assert main(["validate", "--physical", str(path)]) == 2
 
 
+LEANING = """\
+name: leaning
+part_types:
+  cube: {{model: cube_blue.xml, size: [0.04, 0.04, 0.04], tau: 20.0, supply: 3, grip_width: 0.04}}
+parts:
+  - {{id: c0, type: cube, position: [0.0, 0.0, 0.02]}}
+  - {{id: c1, type: cube, position: [{x1}, 0.0, 0.06], depends_on: [c0]}}
+  - {{id: c2, type: cube, position: [{x2}, 0.0, 0.10], depends_on: [c1]}}
+"""
+
+
+def test_a_leaning_stack_that_topples_together_is_refused_naming_the_part_placed() -> None:
+    """Each cube 16 mm beyond the one below rests 4 mm inside its support, but c1 and c2
+    together have their centre of mass 4 mm beyond c0's edge. On the physics (session gen2,
+    ``run`` 1 + 1 seed 0 before this check) both fell when c2 was released: c1 47 mm and c2
+    104 mm off, the structure not standing. The same stack at 12 and 20 mm passes and stood."""
+    from youbotsim.blueprint.stability import unstable_loads, unstable_parts
+
+    bp = parse_blueprint(LEANING.format(x1=0.016, x2=0.032), source="leaning.yaml")
+    assert unstable_parts(bp) == []  # one by one, every cube is stable
+    assert unstable_loads(bp) == [("c2", "c1", pytest.approx(0.004))]
+    err = refusal(bp)
+    assert (err.part, err.field) == ("c2", "position")
+    assert "together with part 'c1'" in str(err) and "4 mm outside" in str(err)
+    P.check_physical(parse_blueprint(LEANING.format(x1=0.012, x2=0.020), source="leaning-ok.yaml"))
+
+
+PLANK = """\
+name: plank
+part_types:
+  cube: {{model: cube.xml, size: [0.04, 0.04, 0.04], tau: 20.0, supply: 3, grip_width: 0.04}}
+  plank: {{model: plank.xml, size: [0.32, 0.07, 0.04], tau: 30.0, supply: 1, grip_width: 0.024}}
+parts:
+  - {{id: post, type: cube, position: [0.0, 0.0, 0.02]}}
+  - {{id: plank, type: plank, position: [0.015, 0.0, 0.06], depends_on: [post]}}
+  - {{id: weight, type: cube, position: [0.155, 0.0, 0.1], depends_on: [plank]{extra}}}
+  - {{id: counter, type: cube, position: [-0.125, 0.0, 0.1], depends_on: [plank]}}
+"""
+
+
+def test_a_load_is_judged_at_the_stages_a_build_can_reach() -> None:
+    """A plank on a post, 5 mm inside it, with a cube at each end: finished, the two cubes
+    balance, but placed first the far one tips plank and cube off the post; ordered after the
+    counterweight it cannot be placed first."""
+    from youbotsim.blueprint.stability import unstable_loads
+
+    free = parse_blueprint(PLANK.format(extra=""), source="plank.yaml")
+    loads = unstable_loads(free)
+    # the plank with the cube tips off the post, and the post with both off its footprint
+    assert [(placed, base) for placed, base, _ in loads] == [("weight", "plank"), ("weight", "post")]
+    assert all(depth > 0.0 for *_, depth in loads)
+    assert unstable_loads(parse_blueprint(PLANK.format(extra=", reach_first: [counter]"), source="plank.yaml")) == []
+    # masses move the centre: a heavy plank keeps its load over the post
+    assert unstable_loads(free, {"cube": 0.001, "plank": 1.0}) == []
+
+
+@pytest.mark.slow
+def test_the_leaning_stack_topples_on_the_physics(monkeypatch) -> None:
+    """What the refusal spares a trial: the stack run past the check falls (~5 s)."""
+    import youbotsim.trial.deploy as deploy
+    from youbotsim.trial.runner import TrialConfig, run_trial
+
+    bp = parse_blueprint(LEANING.format(x1=0.016, x2=0.032), source="leaning.yaml")
+    monkeypatch.setattr(deploy, "check_physical", lambda *a, **k: None)
+    rec = run_trial(TrialConfig(bp, 1, 1, seed=0, max_time=900.0))
+    assert not rec["success"] and not rec["structure_standing"]
+    assert {p["id"] for p in rec["parts"] if not p["standing"]} == {"c1", "c2"}
+
+
 def test_a_part_heavier_than_the_arms_payload_is_refused(tmp_path, monkeypatch) -> None:
     from youbotsim import assets
     from youbotsim.blueprint import check_physical, load_blueprint

@@ -52,10 +52,12 @@ class ModelInfo:
     Attributes:
         path: the file.
         materials: number of ``<material>`` elements it adds to a scene, per part.
+        mass: the part's mass [kg].
     """
 
     path: Path
     materials: int
+    mass: float
 
 
 def check_physical(bp: Blueprint, robots: int = 2) -> None:
@@ -74,22 +76,38 @@ def check_physical(bp: Blueprint, robots: int = 2) -> None:
     # no bound on where the structure is: the site plan (youbotsim.site) puts the cache, the
     # robots' homes, start rows and map around the structure wherever it is
     _check_materials(bp, models, robots)
-    _check_stable(bp)
+    _check_stable(bp, {name: info.mass for name, info in models.items()})
 
 
-def _check_stable(bp: Blueprint) -> None:
+def _check_stable(bp: Blueprint, masses: dict[str, float]) -> None:
     """Refuse the first part whose centre of mass lies outside what it rests on
-    (:func:`~youbotsim.blueprint.stability.unstable_parts`): released, it would topple."""
-    from youbotsim.blueprint.stability import STABILITY_MARGIN, unstable_parts
+    (:func:`~youbotsim.blueprint.stability.unstable_parts`), then the first part whose
+    placement leaves a part and what stands on it with their centre of mass outside what they
+    rest on (:func:`~youbotsim.blueprint.stability.unstable_loads`): released, it would topple."""
+    from youbotsim.blueprint.stability import STABILITY_MARGIN, unstable_loads, unstable_parts
 
+    def where(out: float) -> str:
+        return f"{_mm(out)} outside" if out > 0 else f"only {_mm(-out)} inside"
+
+    keep = f"keep {_mm(STABILITY_MARGIN)} inside"
     bad = unstable_parts(bp)
     if bad:
         pid, out = bad[0]
-        where = f"{_mm(out)} outside" if out > 0 else f"only {_mm(-out)} inside"
         more = f" ({len(bad) - 1} more part(s) too)" if len(bad) > 1 else ""
         raise BlueprintError(bp.source, pid, "position",
-                             f"would topple: its centre of mass lies {where} the area it rests on "
-                             f"(keep {_mm(STABILITY_MARGIN)} inside){more}")
+                             f"would topple: its centre of mass lies {where(out)} the area it rests on "
+                             f"({keep}){more}")
+    loads = unstable_loads(bp, masses)
+    if loads:
+        placed, base, out = loads[0]
+        more = f" ({len(loads) - 1} more such load(s))" if len(loads) > 1 else ""
+        if placed == base:
+            what = "with what stands on it in the finished structure: their centre of mass lies"
+        else:
+            what = (f"together with part {base!r} and what else stands on {base!r}, when it is placed "
+                    "with only the parts that must come before it: their centre of mass lies")
+        raise BlueprintError(bp.source, placed, "position",
+                             f"would topple: {what} {where(out)} the area they rest on ({keep}){more}")
 
 
 def _err(bp_source: str, tname: str, field: str, message: str) -> BlueprintError:
@@ -180,7 +198,7 @@ def part_model(source: str, pt: PartType) -> ModelInfo:
             + ("" if np.all(np.abs(lo + hi) / 2 <= SIZE_TOLERANCE) else " and not centred on the part frame")
             + f" (within {SIZE_TOLERANCE * 1e3:g} mm): the blueprint's geometry must be the model's",
         )
-    return ModelInfo(path, int(m.nmat))
+    return ModelInfo(path, int(m.nmat), mass)
 
 
 def _collision_bounds(m: object) -> tuple[object, object]:

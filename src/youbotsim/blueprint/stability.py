@@ -1,21 +1,31 @@
-"""Static stability of each part on its supports: a part whose centre of mass lies outside the
-region it rests on topples as soon as the gripper lets go.
+"""Static stability of the parts: a part, or a part with what stands on it, whose centre of mass
+lies outside the region it rests on topples as soon as the gripper lets go.
 
 The *support region* of a part is the convex hull of the areas where its bottom meets its
 supports' tops (the overlaps of the footprints, :func:`support_region`), or its own footprint
 on the ground. A part is stable when its centre (the centre of mass of a uniform part) lies
-inside that region by at least :data:`STABILITY_MARGIN` (:func:`unstable_parts`). Each part is
-judged on its supports alone, as it stands the moment it is placed (parts above it come later).
+inside that region by at least :data:`STABILITY_MARGIN` (:func:`unstable_parts`), judged on its
+supports alone, as it stands the moment it is placed.
 
 Example: in a cube wall laid in running bond with a gap between the cubes, an end cube of a full
 course above a shorter, shifted course rests on half of one cube: its centre lies over the
 gap, outside its support, and it falls.
+
+Parts that are stable one by one can still topple together (:func:`unstable_loads`): three
+cubes stacked with each 16 mm beyond the one below rest 4 mm inside their supports each, but
+the top two together have their centre of mass 4 mm beyond the edge of the bottom cube, and
+they fall when the third is released. So every *upper set* is judged too: a part with
+everything that rests on it, directly or higher up (a rigid body at best), must have its
+centre of mass inside the hull of the areas where that set rests on parts outside it or on
+the ground. The sets are judged at the stages a build can reach: right after each part is
+placed with only what must come before it (its ``depends_on`` and ``reach_first``
+predecessors, transitively), and the finished structure.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import Mapping, Sequence
 
 from youbotsim.blueprint.geometry import Box, part_boxes, support_relations
 from youbotsim.blueprint.model import Blueprint
@@ -125,4 +135,96 @@ def unstable_parts(bp: Blueprint) -> list[tuple[str, float]]:
     return out
 
 
-__all__ = ["STABILITY_MARGIN", "footprint_polygon", "inside_depth", "support_region", "unstable_parts"]
+def _predecessors(bp: Blueprint) -> dict[str, set[str]]:
+    """Every part -> the parts that must be placed before it (G_p and G_r, transitively)."""
+    by_id = {p.id: p for p in bp.parts}
+    out: dict[str, set[str]] = {}
+
+    def visit(pid: str) -> set[str]:
+        if pid not in out:
+            out[pid] = set()  # (the graphs are acyclic: validation refused cycles)
+            acc: set[str] = set()
+            for q in (*by_id[pid].depends_on, *by_id[pid].reach_first):
+                acc.add(q)
+                acc |= visit(q)
+            out[pid] = acc
+        return out[pid]
+
+    for pid in bp.ids:
+        visit(pid)
+    return out
+
+
+def unstable_loads(bp: Blueprint, masses: Mapping[str, float] | None = None) -> list[tuple[str, str, float]]:
+    """Upper sets that would topple (module doc), in the order a build meets them.
+
+    Args:
+        bp: a blueprint whose geometry passed validation.
+        masses: part type -> mass [kg]; ``None``: a part's mass is its box's volume (one density).
+
+    Returns:
+        ``(placed, base, depth)``: placing part ``placed`` (after only what must come before it;
+        ``placed`` is ``base`` itself for the finished structure) leaves ``base`` and what stands
+        on it with their centre of mass ``depth`` [m] outside the area they rest on (negative:
+        inside by less than :data:`STABILITY_MARGIN`). At most one entry per ``base``; parts
+        that topple alone are :func:`unstable_parts`' and left out.
+    """
+    rests_on, on_ground = support_relations(bp)
+    boxes = dict(zip(bp.ids, part_boxes(bp)))
+    kind = {p.id: p.type for p in bp.parts}
+    above: dict[str, list[str]] = {pid: [] for pid in bp.ids}
+    for pid, sup in rests_on.items():
+        for q in sup:
+            above[q].append(pid)
+    mass = {pid: (masses[kind[pid]] if masses is not None
+                  else 8.0 * b.half[0] * b.half[1] * b.half[2]) for pid, b in boxes.items()}
+    alone = {pid for pid, _ in unstable_parts(bp)}
+    seen: set[str] = set()
+    out: list[tuple[str, str, float]] = []
+
+    def judge(placed: str, stage: set[str] | None, bases: list[str]) -> None:
+        for v in bases:
+            if v in seen or v in alone:
+                continue
+            upper, todo = {v}, [v]
+            while todo:  # v and everything that rests on it in this stage
+                for w in above[todo.pop()]:
+                    if w not in upper and (stage is None or w in stage):
+                        upper.add(w)
+                        todo.append(w)
+            if len(upper) == 1:
+                continue  # v alone: unstable_parts' check
+            pts: list[Point] = []
+            for u in upper:
+                mine = footprint_polygon(boxes[u])
+                if u in on_ground:
+                    pts.extend(mine)
+                for q in rests_on.get(u, []):
+                    if q not in upper:
+                        pts.extend(_clip(mine, footprint_polygon(boxes[q])))
+            m = sum(mass[u] for u in upper)
+            com = (sum(mass[u] * boxes[u].centre[0] for u in upper) / m,
+                   sum(mass[u] * boxes[u].centre[1] for u in upper) / m)
+            depth = inside_depth(com, _hull(pts))
+            if depth < STABILITY_MARGIN:
+                seen.add(v)
+                out.append((placed, v, -depth))
+
+    before = _predecessors(bp)
+    for pid in bp.ids:
+        stage = before[pid] | {pid}
+        below, todo = [], list(rests_on.get(pid, []))
+        while todo:  # the parts pid's weight bears on, lowest last
+            q = todo.pop()
+            if q not in below:
+                below.append(q)
+                todo.extend(rests_on.get(q, []))
+        judge(pid, stage, below)
+    judge_all = [pid for pid in bp.ids]
+    for v in judge_all:
+        judge(v, None, [v])
+    return out
+
+
+__all__ = ["STABILITY_MARGIN", "footprint_polygon", "inside_depth", "support_region", "unstable_loads",
+           "unstable_parts"]
