@@ -16,6 +16,16 @@ blueprint is refused up front (list ``p`` in ``q``'s ``reach_first``); if ``p`` 
 each other, no order helps (a finger gap is needed).
 
 Parts not upright (turned about x or y) are held otherwise and are left out.
+
+**The held part's own room** (:func:`side_problems`). The last stroke lowers the held part
+straight down onto its pose, within the placement's error of a few millimetres sideways. Two
+parts that stand side by side, their heights overlapping, closer than :data:`SIDE_GAP_MIN`
+(the blueprint's own tolerance for "touching", ``blueprint.TOLERANCE``) leave the second of
+them no room: it comes down against the first one's face (the cubes' sandpaper, friction 1.2),
+wedges and knocks it over. In ``generate pyramid --seed 12304 --gap 0 --base 4`` (cubes
+touching) at 1 + 3, seed 2, r0_k1_c2 came down against r0_k1_c1 at t = 726 s and five cubes
+fell; at 1 mm the same pyramid, and stairs with 1 mm gaps, were built. Whichever of the two
+comes second strikes the first, so no order helps: such a pair is refused up front.
 """
 
 from __future__ import annotations
@@ -26,7 +36,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from youbotsim.blueprint import Blueprint
+from youbotsim.blueprint import TOLERANCE, Blueprint, part_boxes
+from youbotsim.blueprint.geometry import Box, candidate_pairs
 from youbotsim.errors import ConfigError
 from youbotsim.site.reach import descendants, held_grasps
 from youbotsim.skills.arm import pose_matrix
@@ -150,4 +161,58 @@ def finger_problems(blueprint: Blueprint, params: SkillParams | None = None) -> 
     return problems
 
 
-__all__ = ["FINGER_DEPTH", "FingerProblem", "finger_problems"]
+#: parts lowered side by side need at least this between them [m] (see the module doc); a
+#: micrometre of slack for positions written to six decimals
+SIDE_GAP_MIN = TOLERANCE
+_SIDE_SLACK = 1e-6
+
+
+@dataclass(frozen=True)
+class SideProblem:
+    """``part`` and ``neighbour`` stand side by side ``gap`` [m] apart: whichever is placed
+    second is lowered against the other."""
+
+    part: str
+    neighbour: str
+    gap: float
+
+    @property
+    def reason(self) -> str:
+        return (f"it and {self.neighbour} stand side by side {max(self.gap, 0.0) * 1e3:.2g} mm apart, their "
+                f"heights overlapping: whichever is placed second is lowered against the other's face and "
+                f"knocks it over; leave a gap of {SIDE_GAP_MIN * 1e3:g} mm or more between them")
+
+
+def _footprint_gap(a: Box, b: Box) -> float:
+    """Distance between two upright boxes' footprints along the separating axis that keeps
+    them farthest apart [m] (negative: they overlap in plan view)."""
+    (au, aa, av, ab), (bu, ba, bv, bb) = a.footprint, b.footprint
+    d = (b.centre[0] - a.centre[0], b.centre[1] - a.centre[1])
+    best = -math.inf
+    for n in (au, av, bu, bv):
+        ra = aa * abs(au[0] * n[0] + au[1] * n[1]) + ab * abs(av[0] * n[0] + av[1] * n[1])
+        rb = ba * abs(bu[0] * n[0] + bu[1] * n[1]) + bb * abs(bv[0] * n[0] + bv[1] * n[1])
+        best = max(best, abs(d[0] * n[0] + d[1] * n[1]) - ra - rb)
+    return best
+
+
+def side_problems(blueprint: Blueprint) -> list[SideProblem]:
+    """Pairs of upright parts side by side closer than :data:`SIDE_GAP_MIN`, their heights
+    overlapping by more than the blueprint's tolerance (see the module doc), in file order of
+    the first of each pair."""
+    boxes = part_boxes(blueprint)
+    ids = blueprint.ids
+    out = []
+    for i, j in candidate_pairs(boxes, SIDE_GAP_MIN):
+        a, b = boxes[i], boxes[j]
+        if not (a.upright and b.upright):
+            continue
+        if min(a.top, b.top) - max(a.bottom, b.bottom) <= TOLERANCE:
+            continue  # one stands on the other, or above it
+        gap = _footprint_gap(a, b)
+        if gap < SIDE_GAP_MIN - _SIDE_SLACK:
+            out.append(SideProblem(ids[i], ids[j], gap))
+    return out
+
+
+__all__ = ["FINGER_DEPTH", "SIDE_GAP_MIN", "FingerProblem", "SideProblem", "finger_problems", "side_problems"]

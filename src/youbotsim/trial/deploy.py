@@ -15,7 +15,7 @@ from typing import Sequence
 from youbotsim.blueprint import Blueprint, check_physical
 from youbotsim.errors import BlueprintError
 from youbotsim.physics.team_config import TeamConfig
-from youbotsim.site.fingers import finger_problems
+from youbotsim.site.fingers import finger_problems, side_problems
 from youbotsim.site.plan import SitePlan, plan_site
 from youbotsim.site.reach import ReachRobot, check_reach
 from youbotsim.skills.params import SkillParams
@@ -27,8 +27,9 @@ def check_deployable(blueprint: Blueprint, source: str, robot: ReachRobot) -> No
     Raises:
         BlueprintError: field ``reach_first`` when the part's stations are all blocked by parts
             that may come first, or its fingers would strike a part that may come first
-            (:mod:`youbotsim.site.fingers`); ``position`` when no station reaches it, or it and
-            a neighbour block each other's fingers in either order.
+            (:mod:`youbotsim.site.fingers`); ``position`` when no station reaches it, it and
+            a neighbour block each other's fingers in either order, or it stands beside a
+            neighbour with no room to be lowered (:func:`~youbotsim.site.fingers.side_problems`).
     """
     problems = check_reach(blueprint, robot)
     if problems:
@@ -39,6 +40,9 @@ def check_deployable(blueprint: Blueprint, source: str, robot: ReachRobot) -> No
     if fingers:
         f = fingers[0]
         _refuse(source, f.part, "position" if f.mutual else "reach_first", f.reason, len({g.part for g in fingers}))
+    sides = side_problems(blueprint)
+    if sides:
+        _refuse(source, sides[0].part, "position", sides[0].reason, len({s.part for s in sides}))
 
 
 def _refuse(source: str, part: str, field: str, reason: str, n_parts: int) -> None:
