@@ -215,6 +215,63 @@ def test_a_pick_kept_off_its_station_steps_aside_and_one_that_got_there_backs_of
         assert inner.chain.log[-1][0] == label
 
 
+def test_a_giver_parks_at_the_waiting_poses_free_when_its_handoff_ends(monkeypatch):
+    """The waiting poses are chosen when the park begins, taken ones last. Cabin-12001 with
+    cache_side east at 1 + 4, seed 8, stalled before: a giver sent to its own waiting pose,
+    where another delivery robot stood, then to two more taken ones (60 s blocked each),
+    stood 180 s beside the giver station, the next giver could not reach it and the handoff
+    was given up (300 s, partner_lost); with the choice made at park time it was built."""
+    from types import SimpleNamespace
+
+    from youbotsim.executor import actions
+    from youbotsim.physics.world import RobotCommand
+    from youbotsim.skills.base import Chain, Skill, SkillStatus
+
+    goals, blocked = [], {(1.0, 0.0, 0.0), (2.0, 0.0, 0.0)}
+
+    class FakeNavigate(Skill):  # a taken pose is blocked, a free one reached at once
+        def __init__(self, ctx, goal):
+            super().__init__()
+            self.goal = tuple(goal.base_pose)
+            goals.append(self.goal)
+
+        def step(self, obs, inbox=()):
+            self.begin(obs.t)
+            if self.goal in blocked:
+                self.fail(obs.t, "navigation goal lies in an obstacle (blocked by d2)")
+            else:
+                self.succeed(obs.t)
+            return RobotCommand()
+
+    class Given(Skill):
+        chain = Chain([])
+
+        def step(self, obs, inbox=()):
+            self.begin(obs.t)
+            self.succeed(obs.t)
+            return RobotCommand()
+
+    monkeypatch.setattr(actions, "Navigate", FakeNavigate)
+    own, others = (1.0, 0.0, 0.0), [(2.0, 0.0, 0.0), (3.0, 0.0, 0.0)]
+    chosen = []
+
+    def choose():
+        chosen.append(True)  # (judged when the handoff is over, not when it began)
+        return [(3.0, 0.0, 0.0), own, (2.0, 0.0, 0.0)]
+
+    p = actions.give_skill(None, Given(), own, others, choose=choose)  # type: ignore[arg-type]
+    assert chosen == []
+    for k in range(4):
+        p.step(SimpleNamespace(t=0.02 * k))
+    assert chosen == [True] and goals == [(3.0, 0.0, 0.0)] and p.status is SkillStatus.SUCCEEDED
+    # without the choice: the taken poses in turn first, as before
+    goals.clear()
+    p = actions.give_skill(None, Given(), own, others)  # type: ignore[arg-type]
+    for k in range(6):
+        p.step(SimpleNamespace(t=0.02 * k))
+    assert goals == [own, (2.0, 0.0, 0.0), (3.0, 0.0, 0.0)] and p.status is SkillStatus.SUCCEEDED
+
+
 def test_agent_messages_are_told_apart_from_skill_messages():
     from youbotsim.skills.handoff import HandoffGrasped, HandoffOffer, HandoffReleased
 
@@ -394,3 +451,16 @@ def test_a_one_at_a_time_cache_serves_one_robot_until_its_pick_ends(tower_scene)
     replies = [next(s.msg for s in free.receive(r, CacheReserve(r, 1, "beam"), 0.0) if isinstance(s.msg, CacheReply))
                for r in ("d0", "d1")]
     assert all(r.result is A.Result.OK for r in replies)
+
+
+@pytest.mark.slow
+def test_a_cabin_for_one_assembly_and_four_delivery_robots_is_built(tmp_path):
+    """The 1 + 4 cabin of the park test above end to end (~25 s; stalled at 3 of 12 before)."""
+    from youbotsim.generate import generate, to_yaml
+    from youbotsim.trial.runner import TrialConfig, run_trial
+
+    gen = generate("cabin", 12001, {"yaw": 1.3, "offset": (25.0, -30.0)})
+    path = tmp_path / "cabin.yaml"
+    path.write_text(to_yaml(gen) + "site:\n  cache_side: east\n")
+    rec = run_trial(TrialConfig(str(path), 1, 4, seed=8, max_time=2500.0))
+    assert rec["success"], rec["failure"]

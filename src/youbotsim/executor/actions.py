@@ -107,9 +107,11 @@ def cache_busy(ctx: RobotContext | None = None, aside: Sequence[BasePose] = ()) 
     return parked
 
 
-def give_skill(ctx: RobotContext, giver: HandoffGiver, park: BasePose, alternates: Sequence[BasePose]) -> Skill:
-    """Run ``giver``, then park at ``park`` (or the first reachable of ``alternates``)."""
-    return Parked(ctx, giver, park, alternates=alternates)
+def give_skill(ctx: RobotContext, giver: HandoffGiver, park: BasePose, alternates: Sequence[BasePose],
+               choose: Callable[[], Sequence[BasePose]] | None = None) -> Skill:
+    """Run ``giver``, then park at ``park`` (or the first reachable of ``alternates``; with
+    ``choose``, at the poses it gives when the park begins, in its order)."""
+    return Parked(ctx, giver, park, alternates=alternates, choose=choose)
 
 
 def receive_skill(ctx: RobotContext, giver: str, label: str, part_type: str) -> Skill:
@@ -652,14 +654,16 @@ class Parked(Skill):
     outcome. An idle delivery robot left at a giver station would block the next one; one
     leaving a pick station must back out before it turns. If ``park`` stays blocked, it tries
     ``alternates`` in turn (a robot stuck next to a giver station blocks the others queueing
-    there). ``failed_park``, given the inner skill when it failed, may name other poses to
-    park at instead (the first, then the rest in turn; none: ``park`` as usual), with the
-    step labelled ``step_aside``. ``chain`` is the inner skill's chain, with the park step
+    there). ``choose``, called when the park begins, may give the poses in the order to try
+    instead (e.g. those another robot stands at last). ``failed_park``, given the inner skill
+    when it failed, may name other poses to park at instead (the first, then the rest in turn;
+    none: ``park`` as usual), with the step labelled ``step_aside``. ``chain`` is the inner skill's chain, with the park step
     appended to its log."""
 
     def __init__(self, ctx: RobotContext, inner: Skill, park: BasePose, label: str = "park",
                  alternates: Sequence[BasePose] = (),
-                 failed_park: Callable[[Skill], Sequence[BasePose]] | None = None) -> None:
+                 failed_park: Callable[[Skill], Sequence[BasePose]] | None = None,
+                 choose: Callable[[], Sequence[BasePose]] | None = None) -> None:
         super().__init__()
         self.ctx = ctx
         self.inner = inner
@@ -667,6 +671,7 @@ class Parked(Skill):
         self.label = label
         self.alternates = list(alternates)
         self.failed_park = failed_park
+        self.choose = choose
         self.chain = inner.chain
         self._park: Navigate | None = None
         self._t_park = 0.0
@@ -685,6 +690,12 @@ class Parked(Skill):
                 instead = list(self.failed_park(self.inner))
                 if instead:
                     self.park_pose, self.alternates, self.label = instead[0], instead[1:], "step_aside"
+            elif self.choose is not None:
+                # the poses in the order to try, judged now: who stands where has changed
+                # since the inner skill began
+                order = list(self.choose())
+                if order:
+                    self.park_pose, self.alternates = order[0], order[1:]
             self._park = Navigate(self.ctx, NavGoal(self.park_pose))
             self._t_park = obs.t
             return cmd

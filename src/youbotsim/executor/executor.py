@@ -560,7 +560,10 @@ class TeamExecutor:
         giver = self._giver_at_free_cell(name, act.partner)
         park = self._wait_pose(name, act.partner)
         others = [w for d in self.team.delivery if (w := self.layout.waits[(d, act.partner)]) != park]
-        skill = actions.give_skill(ctx, giver, park, others)
+        # the waiting poses another robot stands at when the handoff is over go last: a giver
+        # sent to a taken one waits there for nothing, next to the giver station it keeps
+        # blocked for the next delivery (cabin 1 + 4: 180 s on three taken poses)
+        skill = actions.give_skill(ctx, giver, park, others, choose=lambda: self._wait_poses(name, act.partner))
         rec = self._open_handoff.get((act.partner, name))
         if rec is None:  # the receiver's record is missing (its start was not seen here)
             rec = HandoffRecord(name, act.partner, ctx.held.part_name if ctx.held else "", now)
