@@ -470,3 +470,18 @@ def test_a_one_at_a_time_cache_serves_one_robot_until_its_pick_ends(tower_scene)
     replies = [next(s.msg for s in free.receive(r, CacheReserve(r, 1, "beam"), 0.0) if isinstance(s.msg, CacheReply))
                for r in ("d0", "d1")]
     assert all(r.result is A.Result.OK for r in replies)
+
+
+@pytest.mark.slow
+def test_a_cabin_for_one_assembly_and_four_delivery_robots_is_built(tmp_path):
+    """Cabin-12001 turned 1.3 rad at (25, -30) with cache_side east, 1 + 4, seed 8, end to end
+    (~25 s): stalled at 3 of 12 before the giver chose its waiting pose at park time (sent to
+    three taken ones, 60 s blocked each, it kept the next giver from its station)."""
+    from youbotsim.generate import generate, to_yaml
+    from youbotsim.trial.runner import TrialConfig, run_trial
+
+    gen = generate("cabin", 12001, {"yaw": 1.3, "offset": (25.0, -30.0)})
+    path = tmp_path / "cabin.yaml"
+    path.write_text(to_yaml(gen) + "site:\n  cache_side: east\n")
+    rec = run_trial(TrialConfig(str(path), 1, 4, seed=8, max_time=2500.0))
+    assert rec["success"], rec["failure"]

@@ -9,12 +9,13 @@ start poses (:func:`scene_config`) and the executor its homes, cells and waiting
 
 from __future__ import annotations
 
+import math
 from typing import Any, Sequence
 
 from youbotsim.blueprint import Blueprint, check_physical
 from youbotsim.errors import BlueprintError, YoubotsimError
 from youbotsim.physics.team_config import TeamConfig
-from youbotsim.site.fingers import finger_problems
+from youbotsim.site.fingers import finger_problems, side_problems
 from youbotsim.site.plan import SitePlan, plan_site
 from youbotsim.site.reach import ReachRobot, check_reach
 from youbotsim.skills.params import SkillParams
@@ -26,8 +27,9 @@ def check_deployable(blueprint: Blueprint, source: str, robot: ReachRobot) -> No
     Raises:
         BlueprintError: field ``reach_first`` when the part's stations are all blocked by parts
             that may come first, or its fingers would strike a part that may come first
-            (:mod:`youbotsim.site.fingers`); ``position`` when no station reaches it, or it and
-            a neighbour block each other's fingers in either order.
+            (:mod:`youbotsim.site.fingers`); ``position`` when no station reaches it, it and
+            a neighbour block each other's fingers in either order, or it stands beside a
+            neighbour with no room to be lowered (:func:`~youbotsim.site.fingers.side_problems`).
     """
     problems = check_reach(blueprint, robot)
     if problems:
@@ -38,6 +40,9 @@ def check_deployable(blueprint: Blueprint, source: str, robot: ReachRobot) -> No
     if fingers:
         f = fingers[0]
         _refuse(source, f.part, "position" if f.mutual else "reach_first", f.reason, len({g.part for g in fingers}))
+    sides = side_problems(blueprint)
+    if sides:
+        _refuse(source, sides[0].part, "position", sides[0].reason, len({s.part for s in sides}))
 
 
 def _refuse(source: str, part: str, field: str, reason: str, n_parts: int) -> None:
@@ -98,6 +103,30 @@ def deploy(blueprint: Blueprint, source: str, assembly: Sequence[str], delivery:
     (:func:`checked`)."""
     checked(blueprint, source, len(assembly) + len(delivery), assembly_params)
     return plan_site(blueprint, assembly, delivery, ReachRobot.default(assembly_params))
+
+
+#: drives across the site that may lie between two placements, one after the other, each at
+#: most the site's diagonal: a delivery robot's trip to the cache and on to an assembly robot's
+#: home (from the start row, or from that home), then the assembly robot's drive to the part's
+#: station and back home (a placement counts once the robot is back); plus one diagonal more
+#: for the detours of the paths around the structures and the cache
+STALL_DRIVES = 5
+
+
+def drive_allowance(site: SitePlan, speed: float) -> float:
+    """How long the robots may drive between two placements on this site [s]: the watchdog
+    waits this much beyond ``stall_timeout`` before it calls a trial stalled.
+
+    A compact site (the tower's, about 10 m across its start rows) adds 100 s; a site whose structures
+    stand 100 m apart, with the cache between them, adds what its drives really take instead of
+    calling the robots on their way stalled.
+
+    Args:
+        site: the site plan (its :meth:`~youbotsim.site.plan.SitePlan.extent`).
+        speed: the slowest robot's speed cap on the global path [m/s] (> 0).
+    """
+    (x0, y0), (x1, y1) = site.extent()
+    return STALL_DRIVES * math.hypot(x1 - x0, y1 - y0) / speed
 
 
 def split_roles(n_robots: int, assembly: int | None = None, delivery: int | None = None) -> tuple[int, int]:
