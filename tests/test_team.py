@@ -168,6 +168,25 @@ def test_the_cache_never_names_a_slot_whose_station_a_robot_stands_at(tower_scen
     assert ask("d0", CacheReserve("d0", 4, "beam", others=tuple(stations))).result is A.Result.CACHE_BUSY
 
 
+def _arriving_navigate(goals: list) -> type:
+    """A stand-in for ``Navigate`` that records where the robot is sent (in ``goals``) and
+    arrives at once."""
+    from youbotsim.physics.world import RobotCommand
+    from youbotsim.skills.base import Skill
+
+    class FakeNavigate(Skill):
+        def __init__(self, ctx, goal):
+            super().__init__()
+            goals.append(tuple(goal.base_pose))
+
+        def step(self, obs, inbox=()):
+            self.begin(obs.t)
+            self.succeed(obs.t)
+            return RobotCommand()
+
+    return FakeNavigate
+
+
 def test_a_pick_kept_off_its_station_steps_aside_and_one_that_got_there_backs_off(monkeypatch):
     """After a pick whose drive to the station failed, the robot drives to the aside pose
     (out of the cache's stations), not 0.3 m behind the station it never reached; a pick
@@ -178,17 +197,8 @@ def test_a_pick_kept_off_its_station_steps_aside_and_one_that_got_there_backs_of
     from youbotsim.physics.world import RobotCommand
     from youbotsim.skills.base import Chain, Skill, SkillStatus
 
-    goals = []
-
-    class FakeNavigate(Skill):  # records where the robot is sent, arrives at once
-        def __init__(self, ctx, goal):
-            super().__init__()
-            goals.append(tuple(goal.base_pose))
-
-        def step(self, obs, inbox=()):
-            self.begin(obs.t)
-            self.succeed(obs.t)
-            return RobotCommand()
+    goals: list = []
+    FakeNavigate = _arriving_navigate(goals)
 
     class FailedPick(Skill):
         def __init__(self, log):
@@ -253,17 +263,8 @@ def test_a_giver_parks_at_a_free_waiting_pose_first(monkeypatch):
     from youbotsim.physics.world import RobotCommand
     from youbotsim.skills.base import Skill, SkillStatus
 
-    goals = []
-
-    class FakeNavigate(Skill):
-        def __init__(self, ctx, goal):
-            super().__init__()
-            goals.append(tuple(goal.base_pose))
-
-        def step(self, obs, inbox=()):
-            self.begin(obs.t)
-            self.succeed(obs.t)
-            return RobotCommand()
+    goals: list = []
+    FakeNavigate = _arriving_navigate(goals)
 
     class Given(Skill):
         def step(self, obs, inbox=()):
