@@ -252,7 +252,7 @@ def test_a_rerun_without_state_logs_removes_the_earlier_ones(tmp_path: Path) -> 
     assert (tmp_path / "exp" / "trial-00.json").exists() and not old.exists()
 
 
-def test_runner_writes_records_and_resumes(tmp_path: Path) -> None:
+def test_runner_writes_records_and_resumes(tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
     specs = _specs(4)
     s1 = E.run_trials(specs[:2], tmp_path, jobs=2, trial_fn=fake_trial, progress=False)
     assert sorted(s1.ran) == ["exp/trial-00", "exp/trial-01"] and not s1.skipped
@@ -265,9 +265,11 @@ def test_runner_writes_records_and_resumes(tmp_path: Path) -> None:
     s2 = E.run_trials(specs, tmp_path, jobs=2, trial_fn=fake_trial, progress=False)
     assert sorted(s2.ran) == ["exp/trial-02", "exp/trial-03"] and len(s2.skipped) == 2
     assert not list(tmp_path.rglob("*.tmp"))
-    # a changed spec (other parameters) is not taken for done
+    # a changed spec (other parameters) is not taken for done, and its replacing is said
     changed = [E.TrialSpec(**{**s.__dict__, "overrides": (("grip_force", "3"),)}) for s in specs[:1]]
-    assert E.run_trials(changed, tmp_path, trial_fn=fake_trial, progress=False).ran == ["exp/trial-00"]
+    with caplog.at_level("WARNING"):
+        assert E.run_trials(changed, tmp_path, trial_fn=fake_trial, progress=False).ran == ["exp/trial-00"]
+    assert "1 record(s) in" in caplog.text and "replacing them (e.g. exp/trial-00)" in caplog.text
     # an unreadable (half-written by something else) record is redone
     (tmp_path / "exp" / "trial-03.json").write_text("{not json")
     assert sorted(E.run_trials(specs, tmp_path, trial_fn=fake_trial, progress=False).ran) == ["exp/trial-00", "exp/trial-03"]

@@ -200,6 +200,11 @@ def run_trials(
             todo.append(s)
     if summary.skipped:
         _warn_other_code(records_dir, [s for s in specs if f"{s.experiment}/{s.trial}" in set(summary.skipped)])
+    replaced = [s for s in todo if not force and read_record(record_path(records_dir, s)) is not None]
+    if replaced:
+        log.warning("%d record(s) in %s were made from other settings (or another blueprint) and are run "
+                    "again, replacing them (e.g. %s/%s): use another folder to keep both",
+                    len(replaced), records_dir, replaced[0].experiment, replaced[0].trial)
     if todo:
         from tqdm import tqdm
 
