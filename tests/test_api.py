@@ -40,6 +40,7 @@ def test_make_takes_a_name_a_path_or_a_blueprint(how):
     assert not trial.done and trial.phase is Phase.RUNNING
     with pytest.raises(ConfigError, match="not ended"):
         trial.record  # noqa: B018
+    assert not hasattr(trial, "record")  # (not an exception)
 
 
 @pytest.mark.parametrize("change, field", [

@@ -111,6 +111,12 @@ def precheck(config: TrialConfig) -> None:
     checked(*deploy_arguments(config))
 
 
+class NotEndedError(ConfigError, AttributeError):
+    """:attr:`Trial.record` asked for before the trial ended: a :class:`ConfigError` (one line on
+    the command line), and an ``AttributeError`` so that ``hasattr(trial, "record")`` is False
+    until then instead of raising."""
+
+
 class Trial:
     """One trial, built and ready to step.
 
@@ -204,7 +210,7 @@ class Trial:
             ConfigError: the trial has not ended yet.
         """
         if self._record is None:
-            raise ConfigError("Trial", "record", "the trial has not ended: step() until done, or run()")
+            raise NotEndedError("Trial", "record", "the trial has not ended: step() until done, or run()")
         return self._record
 
     # ------------------------------------------------------------------ stepping
