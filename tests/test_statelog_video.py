@@ -344,3 +344,19 @@ def test_robot_labels_keep_off_the_header_and_the_event_list(monkeypatch: pytest
     assert len(robots) == 2
     for box in robots:
         assert not overlay._overlaps(box, header) and not overlay._overlaps(box, events), (box, header, events)
+
+
+def test_the_close_up_frames_one_group_of_robots(logged, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Two handoffs or placements at opposite ends of the site: the ``auto`` close-up frames the
+    first robot and those near it, not all of them (a new user saw an inset as wide as the
+    overview)."""
+    from youbotsim.viz import replay as R
+
+    _, _, out = logged
+    rp = R.Replay(StateLog.load(out))
+    where = {0: (0.0, 0.0), 1: (0.9, 0.0)}
+    monkeypatch.setattr(rp, "smoothed_xy", lambda t, robots: np.array([where[r] for r in robots]))
+    assert rp.one_group(10.0, [0, 1]) == [0, 1]  # a giver and its receiver
+    where[1] = (R.GROUP_M + 6.0, 0.0)
+    assert rp.one_group(10.0, [0, 1]) == [0] and rp.one_group(10.0, [1, 0]) == [1]
+    assert rp.one_group(10.0, []) == [] and rp.one_group(10.0, [1]) == [1]

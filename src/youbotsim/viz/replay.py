@@ -33,6 +33,9 @@ from youbotsim.trial.statelog import StateLog  # noqa: E402
 OVERVIEW_ELEVATION = 60.0
 #: the follow camera: distance [m], elevation [deg]
 FOLLOW_DISTANCE, FOLLOW_ELEVATION = 2.4, 35.0
+#: robots closer than this to the first one the ``auto`` close-up follows share its frame [m]
+#: (a giver and its receiver stand about 1 m apart, base centre to base centre)
+GROUP_M = 2.0
 #: the smoothing window of moving cameras: +- this much simulated time [s]
 SMOOTH_S = 1.0
 #: activity kinds the ``auto`` camera closes in on (``handoff:give``, ``handoff:take``, ``place``) ...
@@ -191,6 +194,16 @@ class Replay:
                 if step not in FOCUS_SKIP_STEPS:
                     out.append(r)
         return out
+
+    def one_group(self, t: float, robots: Sequence[int]) -> list[int]:
+        """Of ``robots``, the first and those near it at ``t`` (within :data:`GROUP_M` of its
+        smoothed position): a close-up of two handoffs or placements at opposite ends of the
+        site would frame the whole site, not either of them."""
+        if len(robots) < 2:
+            return list(robots)
+        xy = self.smoothed_xy(t, robots)
+        near = np.linalg.norm(xy - xy[0], axis=1) <= GROUP_M
+        return [r for r, ok in zip(robots, near) if ok]
 
     def follow_camera(self, t: float, robots: Sequence[int], distance: float = FOLLOW_DISTANCE,
                       extra: Sequence[Sequence[float]] = ()) -> mujoco.MjvCamera:

@@ -190,7 +190,7 @@ class FrameMaker:
                     labels: list[tuple[float, float, str, str, str]]) -> None:
         """The close-up in the corner of the frame that hides the fewest robots and parts
         (the robots it hides lose their labels)."""
-        focus = self.replay.focus(i)
+        focus = self.replay.one_group(t, self.replay.focus(i))
         if not focus or self.inset is None:
             return
         self.inset.camera = self.replay.follow_camera(t, focus, distance=1.7,
