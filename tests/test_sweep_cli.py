@@ -107,6 +107,20 @@ def test_bad_sweep_flags_exit_2(argv: list[str], capsys: pytest.CaptureFixture) 
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
 
 
+@pytest.mark.parametrize("argv, needles", [
+    (["--values", "0.004", "0"], ("--values", "'handoff_position_tolerance=0'", "(0, 0.05]")),
+    (["--parameter", "bogus", "--values", "1"], ("--parameter", "'bogus'", "unknown parameter")),
+])
+def test_a_bad_swept_value_or_parameter_names_its_flag(argv: list[str], needles: tuple[str, ...],
+                                                       capsys: pytest.CaptureFixture, tmp_path: Path) -> None:
+    # every value is checked before anything runs (the second here, not only the first), and
+    # the error names --values or --parameter, not a --set never given
+    assert main(["sweep", "handoff-tolerance", *argv, "--trials", "1", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and all(n in err[0] for n in needles), err
+    assert not (tmp_path / "records").exists()
+
+
 @pytest.mark.parametrize("argv, flag", [
     (["sweep", "team", "--count", "5"], "--count"),
     (["sweep", "handoff-tolerance", "--assembly", "1..2", "--values", "0.01"], "--assembly"),

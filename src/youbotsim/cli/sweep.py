@@ -465,6 +465,7 @@ def build_specs(args: argparse.Namespace) -> list[Any]:
         param = args.parameter or d.get("parameter", "handoff_position_tolerance")
         values = _floats(args.values if args.values is not None else [str(v) for v in d.get("values", [])], "--values")
         specs = handoff_specs(param, values, trials, seed, cal)
+        _check_values(param, values, cal)
     elif args.name == "team":
         bp = _blueprint(args.blueprint or d.get("blueprint", "tower"))
         a = parse_range(args.assembly if args.assembly is not None else ",".join(map(str, d.get("assembly", [1]))), "--assembly")
@@ -487,6 +488,21 @@ def build_specs(args: argparse.Namespace) -> list[Any]:
     for s in specs[:1]:
         s.trial_config()  # validates the calibration and the team before anything runs
     return specs
+
+
+def _check_values(parameter: str, values: Sequence[float], calibration: Sequence[tuple[str, str]]) -> None:
+    """Every value of a handoff-tolerance sweep is one ``parameter`` takes: an error names
+    ``--values`` and the value (not a ``--set`` the user never gave), before anything runs."""
+    from youbotsim.experiments.handoff import handoff_parameters
+
+    handoff_parameters(tuple(calibration))  # the calibration and --set alone: their own errors
+    for v in values:
+        try:
+            handoff_parameters(tuple(calibration) + ((parameter, repr(float(v))),))
+        except ConfigError as exc:
+            if exc.message.startswith("unknown parameter"):
+                raise ConfigError("--parameter", parameter, exc.message) from None
+            raise ConfigError("--values", f"{parameter}={v:g}", exc.message) from None
 
 
 def _check_physical(blueprint: str, robots: int) -> None:
