@@ -31,9 +31,9 @@ from youbotsim.experiments.handoff import run_handoff_spec
 from youbotsim.experiments.provenance import code_version
 from youbotsim.experiments.records import (
     crash_record,
-    is_done,
     json_roundtrip,
     read_record,
+    record_matches,
     record_path,
     write_json_atomic,
 )
@@ -192,15 +192,21 @@ def run_trials(
         dup = next(i for i in ids if ids.count(i) > 1)
         raise ConfigError("experiment", dup[0], f"trial id {dup[1]!r} appears twice")
     summary = RunSummary()
-    todo = []
+    todo: list[TrialSpec] = []
+    reused: list[dict[str, Any]] = []  # the records kept
+    replaced: list[TrialSpec] = []  # specs whose record, made from other settings, is run again
+    digests: dict[str, str | None] = {}
     for s in specs:
-        if not force and is_done(records_dir, s):
+        rec = None if force else read_record(record_path(records_dir, s))
+        if record_matches(rec, s, digests):
             summary.skipped.append(f"{s.experiment}/{s.trial}")
+            reused.append(rec)  # type: ignore[arg-type]
         else:
             todo.append(s)
-    if summary.skipped:
-        _warn_other_code(records_dir, [s for s in specs if f"{s.experiment}/{s.trial}" in set(summary.skipped)])
-    replaced = [s for s in todo if not force and read_record(record_path(records_dir, s)) is not None]
+            if rec is not None:
+                replaced.append(s)
+    if reused:
+        _warn_other_code(reused)
     if replaced:
         log.warning("%d record(s) in %s were made from other settings (or another blueprint) and are run "
                     "again, replacing them (e.g. %s/%s): use another folder to keep both",
@@ -265,13 +271,12 @@ def _precheck(todo: Sequence[TrialSpec]) -> None:
                 continue
 
 
-def _warn_other_code(records_dir: str | os.PathLike[str], reused: Sequence[TrialSpec]) -> None:
+def _warn_other_code(reused: Sequence[Mapping[str, Any]]) -> None:
     """Say (one warning) how many of the ``reused`` records another commit of the code made,
     or the same commit with(out) local changes: records are keyed by spec, not by code."""
     now = code_version()
     other: dict[tuple[Any, Any], int] = {}
-    for spec in reused:
-        rec = read_record(record_path(records_dir, spec)) or {}
+    for rec in reused:
         made = rec.get("provenance") or {}
         key = (made.get("commit"), made.get("modified"))
         if now.get("commit") is not None and key != (now.get("commit"), now.get("modified")):

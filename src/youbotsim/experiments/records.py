@@ -104,16 +104,26 @@ def json_roundtrip(data: Any) -> Any:
 
 
 def is_done(records_dir: str | os.PathLike[str], spec: TrialSpec) -> bool:
-    """A record exists for ``spec``, was made from the same spec and, if it names the digest
-    of the structure it built, from the blueprint file as it is now (an edited blueprint is
-    run again; one that no longer loads too, so that its trial reports why)."""
-    rec = read_record(record_path(records_dir, spec))
+    """A record exists for ``spec`` and :func:`record_matches` it."""
+    return record_matches(read_record(record_path(records_dir, spec)), spec)
+
+
+def record_matches(rec: Mapping[str, Any] | None, spec: TrialSpec, digests: dict[str, str | None] | None = None) -> bool:
+    """``rec`` (a record read, or None) was made from ``spec`` and, if it names the digest of
+    the structure it built, from the blueprint file as it is now (an edited blueprint is run
+    again; one that no longer loads too, so that its trial reports why). ``digests``: the
+    blueprints' digests by path already computed (filled in), so that many specs of one
+    blueprint load it once."""
     if rec is None or rec.get("spec") != json_roundtrip(spec.to_dict()):
         return False
     made_from = (rec.get("blueprint") or {}).get("sha256") if isinstance(rec.get("blueprint"), dict) else None
     if made_from is None or spec.kind != "team":
         return True
-    return _digest_now(str(resolve_path(spec.blueprint))) == made_from
+    path = str(resolve_path(spec.blueprint))
+    known = {} if digests is None else digests
+    if path not in known:
+        known[path] = _digest_now(path)
+    return known[path] == made_from
 
 
 def _digest_now(path: str) -> str | None:
@@ -147,6 +157,7 @@ __all__ = [
     "json_roundtrip",
     "load_records",
     "read_record",
+    "record_matches",
     "record_path",
     "robots_by_role",
     "write_json_atomic",
