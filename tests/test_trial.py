@@ -190,7 +190,7 @@ def test_stall_watchdog_ends_a_trial_without_supply(monkeypatch):
     rec = run_trial(cfg)  # the beams out for good while the cache holds them: ends at once
     assert not rec["success"] and "beam out of stock for good since 0 s" in rec["failure"], rec["failure"]
     assert "cannot be completed" in rec["failure"] and rec["runtime_s"] < 1.0
-    monkeypatch.setattr(loop.Trial, "_locked_in_cache", lambda self, now: None)
+    monkeypatch.setattr(loop.Trial, "_locked_in_cache", lambda self: None)
     trial = loop.Trial(cfg)  # the stall watchdog itself
     rec = trial.run().to_dict()
     assert not rec["success"] and rec["failure"].startswith("stalled")

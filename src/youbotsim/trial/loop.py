@@ -177,6 +177,7 @@ class Trial:
         #: the state log, once the trial has ended with ``log_states``
         self.state_log: StateLog | None = None
         self._supply = SupplySchedule(config.supply, self.blueprint)
+        self._type_counts = self.blueprint.type_counts()  # (the watchdog's, once)
         self._failures = FailureSchedule(config.failures)
         self._phase = Phase.RUNNING
         self._started = False
@@ -283,7 +284,7 @@ class Trial:
                 return "every assembly robot failed"
             if all(d in ex.dead for d in ex.team.delivery):
                 return "every delivery robot failed"
-        locked = self._locked_in_cache(now) if self._supply.out_since else None
+        locked = self._locked_in_cache() if self._supply.out_since else None
         if locked is not None:
             return locked
         if now - self._last_progress > self.stall_window and not self._supply.restock_pending():
@@ -293,17 +294,16 @@ class Trial:
             return f"time limit of {cfg.max_time:g} s reached ({self._progress()})"
         return None
 
-    def _locked_in_cache(self, now: float) -> str | None:
+    def _locked_in_cache(self) -> str | None:
         """Why the structure cannot be completed any more, if a supply change ran a type out
         for good (no return to come) while the cache still holds more parts of it than its
         spares: at least one part the structure needs is locked in (ground truth, the
         watchdog's; it stops the trial now instead of after the stall timeout)."""
         ex = self.executor
-        counts = self.blueprint.type_counts()
         for t, since in sorted(self._supply.out_since.items()):
             if ex.cache.available.get(t, 0) > 0 or any(ev.part_type == t and ev.restocks for ev in self._supply.pending):
                 continue
-            spares = len(ex.slots.slots.get(t, ())) - counts.get(t, 0)
+            spares = len(ex.slots.slots.get(t, ())) - self._type_counts.get(t, 0)
             # (a slot held for a robot may be on its way out: its pick is under way)
             held_for = sum(1 for slot in ex.slots.reserved.values() if slot.type_name == t and ex.slots.full[slot.part_name])
             inside = ex.slots.remaining(t) - held_for
