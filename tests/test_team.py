@@ -486,3 +486,18 @@ def test_a_cabin_for_one_assembly_and_four_delivery_robots_is_built(tmp_path):
     path.write_text(to_yaml(gen) + "site:\n  cache_side: east\n")
     rec = run_trial(TrialConfig(str(path), 1, 4, seed=8, max_time=2500.0))
     assert rec["success"], rec["failure"]
+
+
+def test_a_drive_out_of_the_caches_way_still_running_at_the_end_is_closed_as_activities_are(monkeypatch):
+    """The trial's end closes a drive out of the cache's way still under way as it closes a
+    running activity: t1 the end, reason 'trial ended' (the record had t1 null)."""
+    bp = load_blueprint(blueprint_file("stairs"))
+    scene = build_team_scene(bp, TeamConfig(n_robots=3))
+    ex = TeamExecutor(World(scene, seed=1), bp, A.Team(("youbot0",), ("youbot1", "youbot2"), tuple(scene.cache.center)))
+    monkeypatch.setattr(ex, "_among_cache_stations", lambda name: name == "youbot1")
+    ex._clear_cache("youbot1", 10.0)  # noqa: SLF001
+    rec = ex.aside_of("youbot1")
+    assert rec is not None and rec.t1 is None
+    ex.close_open(42.0)
+    assert ex.aside_of("youbot1") is None
+    assert (rec.t1, rec.ok, rec.reason) == (42.0, None, "trial ended")

@@ -926,7 +926,13 @@ class TeamExecutor:
         return max(0.0, total)
 
     def close_open(self, t_end: float) -> None:
-        """End the running activities' log intervals at ``t_end`` (the trial ended)."""
+        """End the running activities' log intervals at ``t_end`` (the trial ended), drives out
+        of the cache's way included."""
+        for name in list(self._aside):
+            rec = self._aside[name][1]
+            self._end_aside(name, t_end)
+            if rec.reason is None:  # still driving: as an activity still running
+                rec.ok, rec.reason = None, "trial ended"
         for run in self.running.values():
             rec = run.record
             if rec.t1 is not None:
