@@ -314,7 +314,6 @@ class HandoffGiver(ChainSkill):
                 self.end_as(self.chain, obs.t)
         return cmd
 
-
     def _check_still_held(self, obs: RobotObservation) -> None:
         """After backing away from a handoff given up: the finger encoders say whether the
         part is still between the fingers (a receiver that grasped without its report heard

@@ -222,7 +222,7 @@ def activity_of(ex: Any, name: str) -> tuple[str, str]:
         return "dead", "stopped (failure)"
     run = ex.running.get(name)
     if run is None:
-        aside = ex.aside_of(name) if hasattr(ex, "aside_of") else None
+        aside = ex.aside_of(name)
         return (aside.kind, f"{aside.kind} {aside.detail}") if aside is not None else ("idle", "idle")
     rec = run.record
     phase = run.skill.phase if run.skill is not None else ""
