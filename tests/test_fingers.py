@@ -125,8 +125,10 @@ def test_a_touching_pyramid_run_past_the_check_topples(monkeypatch) -> None:
     """What the refusal spares a trial (~18 s): the cubes touching, 1 + 3, seed 2 (module doc)."""
     import youbotsim.trial.deploy as deploy
     from youbotsim.generate.generate import generate
+    import youbotsim.generate.shapes as shapes
     from youbotsim.trial.runner import TrialConfig, run_trial
 
+    monkeypatch.setattr(shapes, "SIDE_GAP_MIN", 0.0)  # the generator refuses such a gap too
     bp = generate("pyramid", 12304, {"gap": 0.0, "base": 4}).blueprint
     assert side_problems(bp)
     monkeypatch.setattr(deploy, "side_problems", lambda *a, **k: [])

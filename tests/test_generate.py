@@ -93,6 +93,18 @@ def test_bad_options_are_refused() -> None:
         generate("tower", 0)
 
 
+@pytest.mark.parametrize("kind", ["wall", "row", "pyramid", "stairs"])
+@pytest.mark.parametrize("gap", [0.0, 0.0005, -0.001])
+def test_a_gap_that_the_run_would_refuse_is_refused_by_the_generator(kind: str, gap: float) -> None:
+    """Parts side by side closer than SIDE_GAP_MIN are refused at run time (fingers.side_problems),
+    so the generator does not write such a file; at SIDE_GAP_MIN it writes one that passes."""
+    from youbotsim.site.fingers import SIDE_GAP_MIN, side_problems
+
+    with pytest.raises(ConfigError, match="--gap"):
+        generate(kind, 0, {"gap": gap})
+    assert not side_problems(generate(kind, 0, {"gap": SIDE_GAP_MIN}).blueprint)
+
+
 def test_cli_writes_a_valid_file(tmp_path, capsys) -> None:
     out = tmp_path / "p.yaml"
     assert main(["generate", "pyramid", "--seed", "3", "--base", "4", "--depth", "2", "--yaw", "0.3",

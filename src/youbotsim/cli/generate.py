@@ -75,7 +75,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--depth", type=int, default=None, help="wall, pyramid: rows deep (1 or 2)")
     g.add_argument("--base", type=int, default=None, help="pyramid: cubes at the bottom")
     g.add_argument("--steps", type=int, default=None, help="stairs: the tallest column")
-    g.add_argument("--gap", type=float, default=None, metavar="M", help="wall, row, pyramid, stairs: gap in a row [m]")
+    g.add_argument("--gap", type=float, default=None, metavar="M", help="wall, row, pyramid, stairs: gap in a row [m], 0.001 to 0.5")
     g.add_argument("--variant", choices=("legs", "finials"), default=None, help="mixed: cabin on cube legs or with cube tops")
     g.add_argument("--legs", type=int, default=None, help="mixed legs: cubes per leg")
     g.add_argument("--structures", type=int, default=None, help="site: how many structures (default 2-3)")

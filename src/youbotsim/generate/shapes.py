@@ -33,6 +33,7 @@ import numpy as np
 
 from youbotsim.errors import ConfigError
 from youbotsim.generate.parts import BEAM, Piece, beam_support_offset, cube_size
+from youbotsim.site.fingers import SIDE_GAP_MIN
 
 #: gap between the two rows of a two-deep cube shape [m]: a finger (14 mm thick) goes down
 #: between the rows on each side of a cube, with its opening clearance and placement error
@@ -73,8 +74,11 @@ def _check(name: str, value: int, lo: int, hi: int) -> int:
 def _row_gap(rng: np.random.Generator, gap: float | None) -> float:
     if gap is None:
         return round(float(rng.uniform(*ROW_GAP_RANGE)), 4)
-    if not 0.0 <= gap <= 0.5:
-        raise ConfigError("--gap", None, f"must be in 0..0.5 m, got {gap!r}")
+    # parts side by side closer than SIDE_GAP_MIN are refused at run time (the second is
+    # lowered against the first's face): such a file is refused here, not written
+    if not SIDE_GAP_MIN <= gap <= 0.5:
+        raise ConfigError("--gap", None, f"must be in {SIDE_GAP_MIN:g}..0.5 m (parts side by side closer "
+                          f"than {SIDE_GAP_MIN * 1e3:g} mm are knocked over as the second is lowered), got {gap!r}")
     return float(gap)
 
 
