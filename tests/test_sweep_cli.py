@@ -141,7 +141,17 @@ def test_a_flag_of_another_sweep_is_refused_before_anything_runs(argv: list[str]
 def test_a_swept_parameter_s_table_is_in_its_own_unit(tmp_path: Path, fake_physics: None) -> None:
     assert main(["sweep", "handoff-tolerance", "--parameter", "grip_force", "--values", "2", "8", "--trials", "1",
                  "--out", str(tmp_path), "--quiet"]) == 0
-    assert "| grip_force [N] |" in (tmp_path / "sweep-handoff-tolerance.md").read_text()
+    assert "| grip_force [N] |" in (tmp_path / "sweep-handoff-tolerance-grip_force.md").read_text()
+
+
+def test_sweeps_of_two_parameters_into_one_folder_keep_both_tables(tmp_path: Path, fake_physics: None) -> None:
+    args = ["--trials", "1", "--out", str(tmp_path), "--quiet"]
+    assert main(["sweep", "handoff-tolerance", "--values", "0.001", "0.004", *args]) == 0
+    assert main(["sweep", "handoff-tolerance", "--parameter", "grip_force", "--values", "2", "8", *args]) == 0
+    assert "| handoff_position_tolerance [m] |" in (tmp_path / "sweep-handoff-tolerance.md").read_text()
+    assert "| grip_force [N] |" in (tmp_path / "sweep-handoff-tolerance-grip_force.md").read_text()
+    assert [float(r["value"]) for r in _csv(tmp_path / "sweep-handoff-tolerance.csv")] == [0.001, 0.004]
+    assert [float(r["value"]) for r in _csv(tmp_path / "sweep-handoff-tolerance-grip_force.csv")] == [2, 8]
 
 
 def test_param_units_come_from_the_parameters_docs() -> None:

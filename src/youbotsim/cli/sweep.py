@@ -11,7 +11,9 @@
 
 Defaults come from ``experiments/sweeps.yaml``; the calibration fitted on Table I applies.
 Records go to ``DIR/records/sweep-<NAME>/<trial>.json`` (resumable, as for ``reproduce``); the
-table ``DIR/sweep-<NAME>.md``, ``.csv`` and the plot ``.png`` are derived from them.
+table ``DIR/sweep-<NAME>.md``, ``.csv`` and the plot ``.png`` are derived from them (a
+handoff-tolerance sweep of another ``--parameter`` P: ``DIR/sweep-handoff-tolerance-P.*``, so two
+sweeps into one folder keep both tables).
 
 Examples::
 
@@ -203,8 +205,19 @@ def _plt() -> Any:
     return plt
 
 
+#: the parameter a handoff-tolerance sweep varies unless ``--parameter`` says otherwise
+DEFAULT_HANDOFF_PARAMETER = "handoff_position_tolerance"
+
+
+def handoff_table_stem(parameter: str) -> str:
+    """File stem of a handoff-tolerance sweep's table, CSV and plot: the parameter's own for a
+    parameter other than the default, so sweeps of two parameters into one folder keep both."""
+    return "sweep-handoff-tolerance" if parameter == DEFAULT_HANDOFF_PARAMETER else f"sweep-handoff-tolerance-{parameter}"
+
+
 def derive_handoff_tolerance(records: Sequence[Mapping[str, Any]], out: Path, command: str) -> list[Path]:
-    """Success rate and mean handoff time per value; table, CSV and plot."""
+    """Success rate and mean handoff time per value; table, CSV and plot
+    (:func:`handoff_table_stem`)."""
     from youbotsim.experiments import stats
     from youbotsim.experiments.records import write_text_atomic
     from youbotsim.experiments.reports import _f, _md_table
@@ -212,7 +225,8 @@ def derive_handoff_tolerance(records: Sequence[Mapping[str, Any]], out: Path, co
     by: dict[float, list[Mapping[str, Any]]] = {}
     for r in records:
         by.setdefault(float(r["spec"]["tags"]["value"]), []).append(r)
-    param = records[0]["spec"]["tags"]["parameter"] if records else "handoff_position_tolerance"
+    param = records[0]["spec"]["tags"]["parameter"] if records else DEFAULT_HANDOFF_PARAMETER
+    stem = handoff_table_stem(param)
     rows = []
     for v in sorted(by):
         rs = by[v]
@@ -225,8 +239,8 @@ def derive_handoff_tolerance(records: Sequence[Mapping[str, Any]], out: Path, co
                      "handoff_time_ci_low_s": dur.ci_low, "handoff_time_ci_high_s": dur.ci_high,
                      "crashed": sum(1 for r in rs if r.get("crashed"))})
     fields = list(rows[0]) if rows else ["value"]
-    csv_path = _write_csv(out / "sweep-handoff-tolerance.csv", fields, rows)
-    png = out / "sweep-handoff-tolerance.png"
+    csv_path = _write_csv(out / f"{stem}.csv", fields, rows)
+    png = out / f"{stem}.png"
     from youbotsim.skills.params import param_unit
 
     unit = param_unit(param)  # the table in the parameter's unit, the plot in mm for lengths
@@ -260,7 +274,7 @@ def derive_handoff_tolerance(records: Sequence[Mapping[str, Any]], out: Path, co
                       _f(r["handoff_time_std_s"])] for r in rows]), "",
           "Handoff time: from the giver's first offer to the receiver lifting away with the part.", "",
           f"![plot]({png.name})", ""]
-    return [write_text_atomic(out / "sweep-handoff-tolerance.md", "\n".join(md)), csv_path, png]
+    return [write_text_atomic(out / f"{stem}.md", "\n".join(md)), csv_path, png]
 
 
 def derive_team(records: Sequence[Mapping[str, Any]], out: Path, command: str) -> list[Path]:
@@ -462,7 +476,7 @@ def build_specs(args: argparse.Namespace) -> list[Any]:
     trials = _count(args.trials or d.get("trials", 1), "trials", "--trials")
     seed = _count(args.seed if args.seed is not None else d.get("seed", 0), "seed", "--seed")
     if args.name == "handoff-tolerance":
-        param = args.parameter or d.get("parameter", "handoff_position_tolerance")
+        param = args.parameter or d.get("parameter", DEFAULT_HANDOFF_PARAMETER)
         values = _floats(args.values if args.values is not None else [str(v) for v in d.get("values", [])], "--values")
         specs = handoff_specs(param, values, trials, seed, cal)
         _check_values(param, values, cal)
