@@ -10,7 +10,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import blueprint_file
+from conftest import REPO, blueprint_file
 
 from youbotsim.experiments import runner as E
 from youbotsim.experiments.pool import states_path
@@ -489,3 +489,37 @@ def test_unreadable_record_files_are_left_out_with_a_warning(tmp_path, caplog):
         recs = E.load_records(tmp_path / "records", "sweep-team")
     assert [r["spec"]["trial"] for r in recs] == ["c"]
     assert "2 record file(s) are not readable records" in caplog.text and "a.json, b.json" in caplog.text
+
+
+def test_a_record_made_with_an_edited_policy_file_is_not_reused(tmp_path: Path) -> None:
+    """A record made with an ordering policy from a file (its sha256 in parameters) is reused
+    only while the file is unchanged; a record without one (a built-in policy) as before."""
+    import hashlib
+
+    policy = tmp_path / "mine.py"
+    policy.write_text((REPO / "tests" / "data" / "policy_reverse.py").read_text())
+    specs = _specs(2)
+    E.run_trials(specs, tmp_path / "r", trial_fn=fake_trial, progress=False)
+    path = tmp_path / "r" / "exp" / "trial-00.json"
+    rec = json.loads(path.read_text())  # as a physics trial's record says it
+    rec["parameters"] = {"agent": {"priority": f"{policy}:reverse"},
+                         "priority_sha256": hashlib.sha256(policy.read_bytes()).hexdigest()}
+    path.write_text(json.dumps(rec))
+    assert E.run_trials(specs, tmp_path / "r", trial_fn=fake_trial, progress=False).ran == []
+    policy.write_text(policy.read_text() + "\n\ndef another(view):\n    return {}\n")
+    assert E.run_trials(specs, tmp_path / "r", trial_fn=fake_trial, progress=False).ran == ["exp/trial-00"]
+
+
+def test_a_trial_s_record_keeps_the_digest_of_its_policy_file(tmp_path: Path) -> None:
+    import hashlib
+
+    from youbotsim.trial.runner import TrialConfig, run_trial
+
+    policy = tmp_path / "mine.py"
+    policy.write_text((REPO / "tests" / "data" / "policy_reverse.py").read_text())
+    rec = run_trial(TrialConfig(blueprint_file("square"), 1, 1, seed=0, max_time=0.2,
+                                overrides=(("agent.priority", f"{policy}:reverse"),)))
+    assert rec["parameters"]["agent"]["priority"] == f"{policy}:reverse"
+    assert rec["parameters"]["priority_sha256"] == hashlib.sha256(policy.read_bytes()).hexdigest()
+    assert "priority_sha256" not in run_trial(TrialConfig(blueprint_file("square"), 1, 1, seed=0,
+                                                         max_time=0.2))["parameters"]

@@ -111,11 +111,19 @@ def is_done(records_dir: str | os.PathLike[str], spec: TrialSpec) -> bool:
 def record_matches(rec: Mapping[str, Any] | None, spec: TrialSpec, digests: dict[str, str | None] | None = None) -> bool:
     """``rec`` (a record read, or None) was made from ``spec`` and, if it names the digest of
     the structure it built, from the blueprint file as it is now (an edited blueprint is run
-    again; one that no longer loads too, so that its trial reports why). ``digests``: the
+    again; one that no longer loads too, so that its trial reports why), and, if it was made
+    with an ordering policy from a file, from that file as it is now. ``digests``: the
     blueprints' digests by path already computed (filled in), so that many specs of one
     blueprint load it once."""
     if rec is None or rec.get("spec") != json_roundtrip(spec.to_dict()):
         return False
+    params = rec.get("parameters") if isinstance(rec.get("parameters"), dict) else {}
+    if params.get("priority_sha256") is not None:  # made with an ordering policy from a file
+        from youbotsim.scheduling.ordering import priority_source_now
+
+        agent = params.get("agent") if isinstance(params.get("agent"), dict) else {}
+        if priority_source_now(str(agent.get("priority"))) != params["priority_sha256"]:
+            return False  # the policy's file was edited (or is gone) since
     made_from = (rec.get("blueprint") or {}).get("sha256") if isinstance(rec.get("blueprint"), dict) else None
     if made_from is None or spec.kind != "team":
         return True

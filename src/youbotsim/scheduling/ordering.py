@@ -56,6 +56,7 @@ import heapq
 import math
 from collections import defaultdict
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Callable, Iterable, Literal, Mapping, Sequence
 
 from youbotsim.blueprint import Blueprint
@@ -89,6 +90,45 @@ class GraphView:
 #: a definition of f: every part id of the view's blueprint -> a finite number >= 0
 PriorityFn = Callable[[GraphView], Mapping[str, float]]
 _CUSTOM: dict[str, PriorityFn] = {}
+#: the source each ``FILE.py:FUNCTION`` / ``MODULE:FUNCTION`` policy was loaded from: its sha256
+_SOURCE_SHA256: dict[str, str] = {}
+
+
+def _source_path(name: str) -> Path | None:
+    """The file a ``FILE.py:FUNCTION`` or ``MODULE:FUNCTION`` policy comes from, as it is found
+    now (None: a built-in or registered name, or a module without a file)."""
+    if not isinstance(name, str) or ":" not in name:
+        return None
+    where = name.rpartition(":")[0]
+    if where.endswith(".py"):
+        return Path(where)
+    import importlib.util
+
+    try:
+        spec = importlib.util.find_spec(where)
+    except (ImportError, ValueError):
+        return None
+    origin = getattr(spec, "origin", None)
+    return Path(origin) if origin and origin.endswith(".py") else None
+
+
+def priority_source_now(name: str) -> str | None:
+    """sha256 of the source file of the policy ``name`` as the file is now (None: no such file,
+    or a built-in or registered policy): what resume compares with the record's."""
+    import hashlib
+
+    path = _source_path(name)
+    try:
+        return hashlib.sha256(path.read_bytes()).hexdigest() if path is not None else None
+    except OSError:
+        return None
+
+
+def priority_source(name: str) -> str | None:
+    """sha256 of the source file the policy ``name`` was loaded from in this process (None: a
+    built-in or registered policy): records keep it, so that resume runs a trial again after
+    the file is edited."""
+    return _SOURCE_SHA256.get(name)
 
 
 def register_priority(name: str, fn: PriorityFn) -> None:
@@ -131,7 +171,6 @@ def resolve_priority(name: str) -> str:
     try:
         if where.endswith(".py"):
             import importlib.util
-            from pathlib import Path
 
             path = Path(where)
             if not path.is_file():
@@ -139,11 +178,13 @@ def resolve_priority(name: str) -> str:
             spec = importlib.util.spec_from_file_location(f"youbotsim_priority_{path.stem}", path)
             assert spec is not None and spec.loader is not None
             module = importlib.util.module_from_spec(spec)
+            source = path.read_bytes()
             spec.loader.exec_module(module)
         else:
             import importlib
 
             module = importlib.import_module(where)
+            source = None
         fn = getattr(module, attr)
     except ConfigError:
         raise
@@ -152,6 +193,16 @@ def resolve_priority(name: str) -> str:
     if not callable(fn):
         raise ConfigError("priority", name, f"{attr} is not a function")
     _CUSTOM[name] = fn
+    import hashlib
+
+    if source is None:  # a module: the file it was imported from, if any
+        file = getattr(module, "__file__", None)
+        try:
+            source = open(file, "rb").read() if file and file.endswith(".py") else None
+        except OSError:
+            source = None
+    if source is not None:
+        _SOURCE_SHA256[name] = hashlib.sha256(source).hexdigest()
     return name
 
 

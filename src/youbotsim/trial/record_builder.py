@@ -105,8 +105,11 @@ def _activity_log(ex: Any) -> dict[str, list[dict[str, Any]]]:
 
 
 def _parameters(p: TrialParameters, ex: Any, world: Any) -> dict[str, Any]:
+    from youbotsim.scheduling.ordering import priority_source
+
     config = p.config
-    return {
+    source = priority_source(p.agent.priority)  # a policy of one's own from a file: its digest
+    return {**({"priority_sha256": source} if source is not None else {}),
         "skills": dataclasses.asdict(p.skills),
         # per role, where ``assembly.X`` / ``delivery.X`` overrides give it its own
         "role_skills": {r: dataclasses.asdict(rp) for r, rp in sorted(ex.role_params.items())},
