@@ -346,6 +346,53 @@ def test_robot_labels_keep_off_the_header_and_the_event_list(monkeypatch: pytest
         assert not overlay._overlaps(box, header) and not overlay._overlaps(box, events), (box, header, events)
 
 
+def test_labels_of_robots_side_by_side_under_the_header_cover_neither(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Two robots at one handoff just below the header: each label finds a height where it
+    covers neither the other nor the header (they were drawn over each other: the second one
+    moved above the first, into the header, and then back below it onto the first)."""
+    from youbotsim.viz import overlay
+
+    drawn: list[tuple[float, float, float, float]] = []
+    real = overlay._draw_box
+
+    def spy(draw, x, y, lines, font, dims):
+        drawn.append((x, y, x + dims[0], y + dims[1]))
+        real(draw, x, y, lines, font, dims)
+
+    monkeypatch.setattr(overlay, "_draw_box", spy)
+    labels = [(230.0, 95.0, "youbot0 (assembly)", "handoff:take youbot1 / pregrasp", "assembly"),
+              (240.0, 96.0, "youbot1 (delivery)", "handoff:give youbot0 / offer", "delivery")]
+    overlay.draw_overlay(np.zeros((360, 640, 3), np.uint8), header="square  seed 0  t = 104.0 s  parts placed 1 / 4",
+                         labels=labels, events=[], now=104.0)
+    header, a, b = drawn
+    assert not overlay._overlaps(a, b) and not overlay._overlaps(a, header) and not overlay._overlaps(b, header)
+
+
+def test_the_grid_titles_each_robot_s_tile_and_gives_the_events_a_tile(logged) -> None:
+    """--camera grid: the overview, then one tile per robot titled with its name, role and
+    activity in the tile's top-left corner (a new user could not tell the tiles apart), the
+    events in the tile left over."""
+    _, _, out = logged
+    log, maker = _frame(out, camera="grid")
+    bare_log, bare = _frame(out, camera="grid", overlay=False)
+    try:
+        t = 8.0
+        i = maker.replay.set_time(t)
+        _, _, grid = maker._grid_frame(t, i)
+        cols, rows, tw, th = maker.grid
+        assert cols * rows > 1 + len(log.robots)  # 2 robots: a 2 x 2 grid, one tile to spare
+        assert [title[1] for title in grid["titles"]] == [f"{r} ({role})" for r, role in zip(log.robots, log.meta["roles"])]
+        tiles = [title[0] for title in grid["titles"]] + [grid["events_tile"]]
+        assert len(set(tiles)) == len(tiles) and (0, 0, tw, th) not in tiles
+        img, plain = maker.frame(t), bare.frame(t)
+        differ = np.any(img != plain, axis=2)
+        for x0, y0, x1, y1 in tiles:  # a title (or the events' heading) in each tile's corner
+            assert differ[y0 + 8:y0 + 20, x0 + 8:x0 + 80].mean() > 0.1, (x0, y0)
+    finally:
+        maker.close()
+        bare.close()
+
+
 def test_the_close_up_frames_one_group_of_robots(logged, monkeypatch: pytest.MonkeyPatch) -> None:
     """Two handoffs or placements at opposite ends of the site: the ``auto`` close-up frames the
     first robot and those near it, not all of them (a new user saw an inset as wide as the

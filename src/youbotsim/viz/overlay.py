@@ -5,7 +5,10 @@ parts placed, the events as they happen.
 - a label at each robot (projected above its base): name, role, current activity;
 - the events of the last :data:`EVENT_WINDOW_S` simulated seconds (bottom left): handoffs
   (ok, or FAILED and why), placements with their error in mm, failed activities, robots that
-  stopped, and at the end the trial's outcome.
+  stopped, and at the end the trial's outcome;
+- in a grid of views (``--camera grid``): a title on each robot's tile (name, role, activity)
+  instead of a label in the scene, a line between the tiles, and the events in a tile of
+  their own when the grid has one to spare.
 """
 
 from __future__ import annotations
@@ -62,29 +65,33 @@ def _overlaps(a: tuple[float, float, float, float], b: tuple[float, float, float
 def _draw_labels(draw: Any, labels: Sequence[tuple[float, float, str, str, str]], font: Any,
                  size: tuple[int, int], keep_clear: Sequence[tuple[float, float, float, float]] = ()) -> None:
     """Each label centred above its anchor; a label that would cover one already drawn, or
-    one of the boxes ``keep_clear`` (the header, the event list), moves up above it, or below
-    it where there is no room above (robots side by side at a handoff keep both labels
-    readable, and the header stays uncovered)."""
+    one of the boxes ``keep_clear`` (the header, the event list), moves to the nearest height
+    where it covers none: just above or just below one of them (robots side by side at a
+    handoff keep both labels readable, and the header stays uncovered). Where no height is
+    free it stays above its anchor."""
     placed: list[tuple[float, float, float, float]] = list(keep_clear)
     for u, v, who, what, role in sorted(labels, key=lambda lab: -lab[1]):  # nearest (lowest) first
         lines = [(who, ROLE_COLOURS.get(role, (230, 230, 230))), (what, (240, 240, 240))]
         dims = _measure(draw, lines, font)
         w, h = dims[:2]
         x = min(max(0.0, u - w / 2), size[0] - w)
-        y = min(max(0.0, v - h), size[1] - h)
-        for _ in range(len(placed) + 1):
-            hit = [p for p in placed if _overlaps((x, y, x + w, y + h), p)]
-            if not hit:
-                break
-            y = min(p[1] for p in hit) - h - 2
-            if y < 0:  # no room above: below the lowest one hit
-                y = min(max(p[3] for p in hit) + 2, size[1] - h)
+        y0 = min(max(0.0, v - h), size[1] - h)
+        heights = [y0] + [p[1] - h - 2 for p in placed] + [p[3] + 2 for p in placed]
+        free = [y for y in heights if 0 <= y <= size[1] - h
+                and not any(_overlaps((x, y, x + w, y + h), p) for p in placed)]
+        y = min(free, key=lambda c: (abs(c - y0), c)) if free else y0
         placed.append((x, y, x + w, y + h))
         _draw_box(draw, x, y, lines, font, dims)
 
 
+#: a grid's tile: (x0, y0, x1, y1) [px]
+Tile = tuple[int, int, int, int]
+
+
 def draw_overlay(image: np.ndarray, *, header: str, labels: Sequence[tuple[float, float, str, str, str]],
-                 events: Sequence[tuple[float, str, str]], now: float) -> np.ndarray:
+                 events: Sequence[tuple[float, str, str]], now: float,
+                 titles: Sequence[tuple[Tile, str, str, str]] = (), events_tile: Tile | None = None,
+                 events_area: Tile | None = None) -> np.ndarray:
     """Draw the overlay onto an RGB ``image`` (returns a new array).
 
     Args:
@@ -92,6 +99,11 @@ def draw_overlay(image: np.ndarray, *, header: str, labels: Sequence[tuple[float
         labels: (u, v, name + role, activity, role) per robot in view, at pixel (u, v).
         events: (t, kind, text) of the events to list, oldest first.
         now: the frame's simulated time [s].
+        titles: a grid's robot tiles: (tile, name + role, activity, role), the title drawn in
+            the tile's top-left corner, a line around the tile.
+        events_tile: a tile of its own for the events (titled, from its top-left corner).
+        events_area: otherwise the events go to this area's bottom-left corner (default the
+            whole image).
     """
     from PIL import Image, ImageDraw
 
@@ -101,9 +113,19 @@ def draw_overlay(image: np.ndarray, *, header: str, labels: Sequence[tuple[float
     draw = ImageDraw.Draw(layer)
     big, small = _font(max(12, h // 28)), _font(max(10, h // 48))
     boxes = [_text_box(draw, (8, 8), [(header, (255, 255, 255))], big, (w, h))]
-    if events:
-        lines = [(f"{t:7.1f} s  {text}", EVENT_COLOURS.get(kind, (255, 255, 255))) for t, kind, text in events]
-        boxes.append(_text_box(draw, (8, h - 8), lines, small, (w, h), anchor_bottom=True))
+    for (x0, y0, x1, y1), who, what, role in titles:
+        draw.rectangle([x0, y0, x1 - 1, y1 - 1], outline=(255, 255, 255, 200), width=2)
+        _text_box(draw, (x0 + 6, y0 + 6), [(who, ROLE_COLOURS.get(role, (230, 230, 230))), (what, (240, 240, 240))],
+                  small, (x1, y1))
+    lines = [(f"{t:7.1f} s  {text}", EVENT_COLOURS.get(kind, (255, 255, 255))) for t, kind, text in events]
+    if events_tile is not None:
+        x0, y0, x1, y1 = events_tile
+        draw.rectangle([x0, y0, x1 - 1, y1 - 1], outline=(255, 255, 255, 200), width=2)
+        _text_box(draw, (x0 + 6, y0 + 6), [(f"events (the last {EVENT_WINDOW_S:g} s)", (255, 255, 255))] + lines,
+                  small, (x1, y1))
+    elif lines:
+        x0, _, x1, y1 = events_area or (0, 0, w, h)
+        boxes.append(_text_box(draw, (x0 + 8, y1 - 8), lines, small, (x1, y1), anchor_bottom=True))
     _draw_labels(draw, labels, small, (w, h), keep_clear=boxes)
     return np.asarray(Image.alpha_composite(base, layer).convert("RGB"))
 

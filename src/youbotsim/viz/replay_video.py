@@ -171,8 +171,9 @@ class FrameMaker:
         rp, log = self.replay, self.log
         i = rp.set_time(t)
         everyone = list(range(len(log.robots)))
+        grid: dict[str, Any] = {}
         if self.mode == "grid":
-            img, labels = self._grid_frame(t, i)
+            img, labels, grid = self._grid_frame(t, i)
         else:
             self.main.camera = rp.follow_camera(t, [self.robot]) if self.mode == "follow" else self.overview
             img = self.main.render(rp.data)
@@ -184,7 +185,7 @@ class FrameMaker:
         header = (f"{self._header0}   t = {t:6.1f} s   parts placed {int(log.placed[i])} / "
                   f"{log.meta.get('n_parts', '?')}")
         events = [(et, k, _cut(text)) for et, k, text in recent_events(log.events, t)]
-        return draw_overlay(img, header=header, labels=labels, events=events, now=t)
+        return draw_overlay(img, header=header, labels=labels, events=events, now=t, **grid)
 
     def _draw_inset(self, img: np.ndarray, t: float, i: int,
                     labels: list[tuple[float, float, str, str, str]]) -> None:
@@ -219,22 +220,34 @@ class FrameMaker:
         img[y0:y0 + h, x0:x0 + w] = sub
         labels[:] = [lab for lab in labels if not (x0 - 3 < lab[0] < x0 + w + 3 and y0 - 3 < lab[1] < y0 + h + 3)]
 
-    def _grid_frame(self, t: float, i: int) -> tuple[np.ndarray, list[tuple[float, float, str, str, str]]]:
+    def _grid_frame(self, t: float, i: int
+                    ) -> tuple[np.ndarray, list[tuple[float, float, str, str, str]], dict[str, Any]]:
+        """The overview in the first tile (labelled as the overview is), then one tile per
+        robot titled with its name, role and activity; the events go to the first tile left
+        over, or else to the overview's bottom-left corner. Returns the image, the labels and
+        :func:`~youbotsim.viz.overlay.draw_overlay`'s grid arguments."""
         assert self.grid is not None
-        cols, _, tw, th = self.grid
+        cols, rows, tw, th = self.grid
         rp, log = self.replay, self.log
-        img = np.zeros((self.spec.height, self.spec.width, 3), np.uint8)
+        img = np.full((self.spec.height, self.spec.width, 3), 32, np.uint8)
         self.main.camera = self.overview
         img[:th, :tw] = self.main.render(rp.data)
         labels = self._labels(self.main, list(range(len(log.robots))), i)
+        titles = []
         for r in range(len(log.robots)):
             k = r + 1
             y0, x0 = (k // cols) * th, (k % cols) * tw
             self.main.camera = rp.follow_camera(t, [r])
             img[y0:y0 + th, x0:x0 + tw] = self.main.render(rp.data)
             role = log.meta["roles"][r]
-            labels.append((x0 + tw / 2, y0 + th, f"{log.robots[r]} ({role})", _cut(log.activity_at(i, r), 48), role))
-        return img, labels
+            titles.append(((x0, y0, x0 + tw, y0 + th), f"{log.robots[r]} ({role})",
+                           _cut(log.activity_at(i, r), 48), role))
+        spare = 1 + len(log.robots)
+        events_tile = None
+        if spare < cols * rows:
+            y0, x0 = (spare // cols) * th, (spare % cols) * tw
+            events_tile = (x0, y0, x0 + tw, y0 + th)
+        return img, labels, {"titles": titles, "events_tile": events_tile, "events_area": (0, 0, tw, th)}
 
 
 def _writer(path: Path, spec: VideoSpec) -> Any:
