@@ -723,3 +723,52 @@ def test_a_straight_goal_drives_the_line_the_grid_path_leaves() -> None:
     assert nav.status == ControlStatus.ARRIVED, nav.failure
     assert nav.path is not None and len(nav.path.waypoints) == 2
     assert worst < 0.003
+
+
+def test_the_cost_map_s_shapes_computed_on_their_cells_are_the_whole_map_computation():
+    """CostMap computes each zone, band and obstacle on the cells around it only (a site
+    190 m across has 15 million cells): the grids are those of the whole-map computation
+    (the formulas as they were), cell for cell, for random shapes, turned, at the border and
+    partly outside."""
+    from youbotsim.motion.navigation.costmap import CostMap, Zone
+
+    rng = np.random.default_rng(7)
+    cm = CostMap((-3.0, 4.2), (-2.5, 3.1), resolution=0.05, robot_radius=0.35)
+    cx, cy = np.meshgrid(cm.xs, cm.ys, indexing="ij")
+    assert np.array_equal(cm.cx, cx) and np.array_equal(cm.cy, cy)
+    cost = np.ones(cm.shape)
+    r = cm.robot_radius
+    lethal = (cx < cm.x_min + r) | (cx > cm.x_min + cm.nx * 0.05 - r) | (cy < cm.y_min + r) | \
+        (cy > cm.y_min + cm.ny * 0.05 - r)
+    assert np.array_equal(cm.lethal, lethal)
+
+    def local(center, yaw):
+        c, s = math.cos(yaw), math.sin(yaw)
+        dx, dy = cx - center[0], cy - center[1]
+        return c * dx + s * dy, -s * dx + c * dy
+
+    for k in range(60):
+        center = tuple(rng.uniform((-4.0, -3.5), (5.0, 4.0)))
+        half = tuple(rng.uniform(0.01, 1.2, 2))
+        yaw = float(rng.uniform(-math.pi, math.pi))
+        what = k % 4
+        if what == 0:
+            cm.add_zone(Zone("z", center, half, yaw, cost=float(rng.uniform(1, 60))))
+            u, v = local(center, yaw)
+            cost[(np.abs(u) <= half[0]) & (np.abs(v) <= half[1])] += cm.zones[-1].cost
+        elif what == 1:
+            width, c = float(rng.uniform(0, 0.5)), float(rng.uniform(1, 100))
+            cm.add_clearance_band(center, half, width, c, yaw)
+            u, v = local(center, yaw)
+            cost[(np.abs(u) <= half[0] + width) & (np.abs(v) <= half[1] + width)] += c
+        elif what == 2:
+            grow = float(rng.uniform(0, 0.4))
+            cm.add_box_obstacle(center, half, yaw, inflate=grow)
+            u, v = local(center, yaw)
+            lethal |= np.hypot(np.maximum(np.abs(u) - half[0], 0.0), np.maximum(np.abs(v) - half[1], 0.0)) <= grow
+        else:
+            radius = float(rng.uniform(0.01, 0.8))
+            cm.add_disk_obstacle(center, radius)
+            lethal |= np.hypot(cx - center[0], cy - center[1]) <= radius + r
+        assert np.array_equal(cm.cost, cost) and np.array_equal(cm.lethal, lethal), k
+    assert lethal.any() and (cost > 1).any() and not lethal.all()

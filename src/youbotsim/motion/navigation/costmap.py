@@ -110,10 +110,13 @@ class CostMap:
         self.x_min, self.y_min = float(x_range[0]), float(y_range[0])
         self.nx = int(math.ceil((x_range[1] - x_range[0]) / resolution))
         self.ny = int(math.ceil((y_range[1] - y_range[0]) / resolution))
-        xs = self.x_min + (np.arange(self.nx) + 0.5) * resolution
-        ys = self.y_min + (np.arange(self.ny) + 0.5) * resolution
-        #: centre coordinates of every cell, shape (nx, ny)
-        self.cx, self.cy = np.meshgrid(xs, ys, indexing="ij")
+        #: centre coordinates of the cells' rows (x, length nx) and columns (y, length ny)
+        self.xs = self.x_min + (np.arange(self.nx) + 0.5) * resolution
+        self.ys = self.y_min + (np.arange(self.ny) + 0.5) * resolution
+        #: centre coordinates of every cell, shape (nx, ny): read-only broadcast views of
+        #: ``xs`` and ``ys`` (no memory of their own: a site 190 m across has 15 million cells)
+        self.cx = np.broadcast_to(self.xs[:, None], (self.nx, self.ny))
+        self.cy = np.broadcast_to(self.ys[None, :], (self.nx, self.ny))
         #: traversal cost per metre of each cell (1 = free floor)
         self.cost = np.ones((self.nx, self.ny))
         #: cells the robot centre may never occupy
@@ -122,27 +125,53 @@ class CostMap:
         r = self.robot_radius
         x_max = self.x_min + self.nx * resolution
         y_max = self.y_min + self.ny * resolution
-        self.lethal |= (self.cx < self.x_min + r) | (self.cx > x_max - r)
-        self.lethal |= (self.cy < self.y_min + r) | (self.cy > y_max - r)
+        self.lethal |= ((self.xs < self.x_min + r) | (self.xs > x_max - r))[:, None]
+        self.lethal |= ((self.ys < self.y_min + r) | (self.ys > y_max - r))[None, :]
 
     @property
     def shape(self) -> tuple[int, int]:
         """Grid shape (nx, ny)."""
         return (self.nx, self.ny)
 
-    def _local(self, center: Sequence[float], yaw: float) -> tuple[FloatArray, FloatArray]:
+    def box_cells(self, center: Sequence[float], radius: float) -> tuple[slice, slice] | None:
+        """The cells (i, j slices) whose centres may lie within ``radius`` [m] of ``center``,
+        one cell more on each side; ``None``: none of the map's; the whole map if a bound is not
+        finite. A shape within ``radius`` of ``center`` is computed on these cells only: the
+        cells outside are those the whole-map computation leaves unchanged."""
+        r = self.resolution
+        lo_x, hi_x = (center[0] - radius - self.x_min) / r, (center[0] + radius - self.x_min) / r
+        lo_y, hi_y = (center[1] - radius - self.y_min) / r, (center[1] + radius - self.y_min) / r
+        if not all(math.isfinite(v) for v in (lo_x, hi_x, lo_y, hi_y)):
+            return slice(0, self.nx), slice(0, self.ny)
+        i0, i1 = max(math.floor(lo_x) - 1, 0), min(math.ceil(hi_x) + 2, self.nx)
+        j0, j1 = max(math.floor(lo_y) - 1, 0), min(math.ceil(hi_y) + 2, self.ny)
+        if i0 >= i1 or j0 >= j1:
+            return None
+        return slice(i0, i1), slice(j0, j1)
+
+    def _local(self, center: Sequence[float], yaw: float, cells: tuple[slice, slice]
+               ) -> tuple[FloatArray, FloatArray]:
+        """The centres of ``cells`` in the frame at ``center`` turned by ``yaw``."""
         c, s = math.cos(yaw), math.sin(yaw)
-        dx = self.cx - center[0]
-        dy = self.cy - center[1]
+        bi, bj = cells
+        dx = self.cx[bi, bj] - center[0]
+        dy = self.cy[bi, bj] - center[1]
         return c * dx + s * dy, -s * dx + c * dy
+
+    def _rect_cells(self, center: Sequence[float], half_extents: Sequence[float], grow: float
+                    ) -> tuple[slice, slice] | None:
+        """:meth:`box_cells` of a rectangle (any yaw) grown by ``grow`` [m]."""
+        return self.box_cells(center, math.hypot(half_extents[0], half_extents[1]) + grow)
 
     def add_zone(self, zone: Zone) -> None:
         """Add a high-cost zone (costs add where zones overlap)."""
         if not (zone.cost >= 0.0 and math.isfinite(zone.cost)):
             raise ConfigError("CostMap.add_zone", zone.name, f"cost must be >= 0, got {zone.cost}")
-        u, v = self._local(zone.center, zone.yaw)
-        inside = (np.abs(u) <= zone.half_extents[0]) & (np.abs(v) <= zone.half_extents[1])
-        self.cost[inside] += zone.cost
+        cells = self._rect_cells(zone.center, zone.half_extents, 0.0)
+        if cells is not None:
+            u, v = self._local(zone.center, zone.yaw, cells)
+            inside = (np.abs(u) <= zone.half_extents[0]) & (np.abs(v) <= zone.half_extents[1])
+            self.cost[cells][inside] += zone.cost
         self.zones.append(zone)
 
     def add_box_obstacle(
@@ -151,10 +180,13 @@ class CostMap:
     ) -> None:
         """Mark a rectangle, grown by ``inflate`` [m] (default: the robot radius), as lethal."""
         grow = self.robot_radius if inflate is None else float(inflate)
-        u, v = self._local(center, yaw)
+        cells = self._rect_cells(center, half_extents, grow)
+        if cells is None:
+            return
+        u, v = self._local(center, yaw, cells)
         du = np.maximum(np.abs(u) - half_extents[0], 0.0)
         dv = np.maximum(np.abs(v) - half_extents[1], 0.0)
-        self.lethal |= np.hypot(du, dv) <= grow
+        self.lethal[cells] |= np.hypot(du, dv) <= grow
 
     def add_clearance_band(
         self, center: Sequence[float], half_extents: Sequence[float], width: float,
@@ -174,16 +206,23 @@ class CostMap:
             raise ConfigError("CostMap.add_clearance_band", "cost", f"must be >= 0, got {cost}")
         if not (width >= 0.0 and math.isfinite(width)):
             raise ConfigError("CostMap.add_clearance_band", "width", f"must be >= 0, got {width}")
-        u, v = self._local(center, yaw)
+        cells = self._rect_cells(center, (half_extents[0] + width, half_extents[1] + width), 0.0)
+        if cells is None:
+            return
+        u, v = self._local(center, yaw, cells)
         inside = (np.abs(u) <= half_extents[0] + width) & (np.abs(v) <= half_extents[1] + width)
-        self.cost[inside] += cost
+        self.cost[cells][inside] += cost
 
     def add_disk_obstacle(
         self, center: Sequence[float], radius: float, inflate: float | None = None
     ) -> None:
         """Mark a disk, grown by ``inflate`` [m] (default: the robot radius), as lethal."""
         grow = self.robot_radius if inflate is None else float(inflate)
-        self.lethal |= np.hypot(self.cx - center[0], self.cy - center[1]) <= radius + grow
+        cells = self.box_cells(center, radius + grow)
+        if cells is None:
+            return
+        bi, bj = cells
+        self.lethal[bi, bj] |= np.hypot(self.cx[bi, bj] - center[0], self.cy[bi, bj] - center[1]) <= radius + grow
 
     def cell_of(self, xy: Sequence[float]) -> tuple[int, int]:
         """The cell containing point ``xy`` [m].

@@ -9,6 +9,7 @@ escape it; a goal inside one is an error.
 from __future__ import annotations
 
 import heapq
+from array import array
 import math
 from dataclasses import dataclass
 from typing import Sequence
@@ -102,18 +103,8 @@ def _disk_box(
     cost_map: CostMap, center: Sequence[float], radius: float
 ) -> tuple[slice, slice] | None:
     """The cells (i, j slices) whose centres may lie within ``radius`` [m] of ``center``, one
-    cell more on each side; ``None``: none of the map's; the whole map if a bound is not
-    finite."""
-    r = cost_map.resolution
-    lo_x, hi_x = (center[0] - radius - cost_map.x_min) / r, (center[0] + radius - cost_map.x_min) / r
-    lo_y, hi_y = (center[1] - radius - cost_map.y_min) / r, (center[1] + radius - cost_map.y_min) / r
-    if not all(math.isfinite(v) for v in (lo_x, hi_x, lo_y, hi_y)):
-        return slice(0, cost_map.nx), slice(0, cost_map.ny)
-    i0, i1 = max(math.floor(lo_x) - 1, 0), min(math.ceil(hi_x) + 2, cost_map.nx)
-    j0, j1 = max(math.floor(lo_y) - 1, 0), min(math.ceil(hi_y) + 2, cost_map.ny)
-    if i0 >= i1 or j0 >= j1:
-        return None
-    return slice(i0, i1), slice(j0, j1)
+    cell more on each side (:meth:`CostMap.box_cells`)."""
+    return cost_map.box_cells(center, radius)
 
 
 def simplify_path(
@@ -288,21 +279,26 @@ def _astar(
     # below 2: passable. Cell (i, j) of the window is index (i + 1) * w + j + 1, in the same
     # order as (i, j), and the heap holds (f, g, cell) tuples, so the order of expansion (and
     # so the path) depends only on the costs, not on the order of the pushes.
+    # Typed arrays (8 bytes a cost, 1 a state) rather than lists of floats (32 bytes a cell):
+    # a window over a site 190 m across has 15 million cells.
     w = ny + 2
     pad = np.zeros((nx + 2, w))
     pad[1:-1, 1:-1] = step_cost[wi, wj]
-    sc = pad.ravel().tolist()
+    sc = array("d", pad.tobytes())
     pad[1:-1, 1:-1] = h
-    hl = pad.ravel().tolist()
+    del h
+    hl = array("d", pad.tobytes())
+    del pad
     blocked = np.full((nx + 2, w), 2, dtype=np.int8)
     blocked[1:-1, 1:-1] = np.where(passable[wi, wj], 0, 2)
-    st = blocked.ravel().tolist()
+    st = bytearray(blocked.tobytes())
+    del blocked
     s_idx = (start[0] - i0 + 1) * w + (start[1] - j0 + 1)
     g_idx = (goal[0] - i0 + 1) * w + (goal[1] - j0 + 1)
     n = (nx + 2) * w
-    g_cost = [math.inf] * n
+    g_cost = array("d", [math.inf]) * n
     g_cost[s_idx] = 0.0
-    parent = [-1] * n
+    parent = array("i", [-1]) * n
     k_o = 1.0 * res * 0.5  # step * res * 0.5 of an orthogonal move (the edge model below)
     k_d = _SQRT2 * res * 0.5  # and of a diagonal one
     pop, push = heapq.heappop, heapq.heappush
