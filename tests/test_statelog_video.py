@@ -297,7 +297,7 @@ def test_a_damaged_model_in_the_log_is_one_line(logged, tmp_path: Path, capsys: 
         StateLog.load(path)
 
 
-@pytest.mark.parametrize("what", ["qpos", "t"])
+@pytest.mark.parametrize("what", ["qpos", "t", "shape"])
 def test_a_log_with_non_finite_samples_is_one_line(logged, tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                                    what: str) -> None:
     """A log whose positions or times are not finite (a trial never logs such a state) is
@@ -310,6 +310,8 @@ def test_a_log_with_non_finite_samples_is_one_line(logged, tmp_path: Path, capsy
         q = log.qpos.copy()
         q[7, 3] = np.nan
         bad = dataclasses.replace(log, qpos=q)
+    elif what == "shape":  # positions not one row per sample: named as such, not as non-finite
+        bad = dataclasses.replace(log, qpos=log.qpos[:-3])
     else:
         t = np.array(log.t, dtype=float)
         t[5] = t[4]
@@ -318,7 +320,9 @@ def test_a_log_with_non_finite_samples_is_one_line(logged, tmp_path: Path, capsy
     bad.save(path)
     assert main(["video", str(path), "--out", str(tmp_path / "x.mp4")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and str(path) in err[0] and what in err[0] and "damaged" in err[0], err
+    field = "qpos" if what == "shape" else what
+    assert len(err) == 1 and str(path) in err[0] and field in err[0] and "damaged" in err[0], err
+    assert ("shape" in err[0]) == (what == "shape"), err
     assert not (tmp_path / "x.mp4").exists()
 
 

@@ -199,7 +199,10 @@ class StateLog:
         t = np.asarray(log.t, dtype=float)
         if not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0.0)):
             raise ConfigError(str(p), "t", "the sample times are not finite and increasing: the log is damaged")
-        finite = np.isfinite(log.qpos).all(axis=1) if log.qpos.ndim == 2 else np.zeros(len(t), bool)
+        if log.qpos.ndim != 2 or len(log.qpos) != len(t):
+            raise ConfigError(str(p), "qpos", f"positions of shape {log.qpos.shape} for {len(t)} samples: the log "
+                                              "is damaged (one row of positions per sample)")
+        finite = np.isfinite(log.qpos).all(axis=1)
         if not finite.all():
             k = int(np.argmin(finite))
             raise ConfigError(str(p), "qpos", f"sample {k} (t = {t[k]:.2f} s) holds non-finite positions: "
