@@ -279,3 +279,33 @@ def test_make_takes_numpy_integers_and_bounds_failure_times():
         ys.make("square", failures=["youbot0@1e12"])
     with pytest.raises(ConfigError, match="from 0 to 86400"):
         ys.Failure("youbot0", 1e12)
+
+
+def test_a_video_from_a_script_without_a_main_guard(tmp_path):
+    """``ys.make(video=...)`` in a plain script (no ``if __name__ == "__main__"``): the render
+    workers are forked, so they do not run the script, and its trial, again (spawned workers
+    did, and the pool broke: "An attempt has been made to start a new process before the
+    current process has finished its bootstrapping phase")."""
+    script = tmp_path / "v.py"
+    script.write_text("import youbotsim as ys\nprint('top-level ran')\n"
+                      "ys.make('square', assembly=1, delivery=1, seed=0, max_time=3.0, video='v.mp4').run()\n")
+    p = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert p.stdout.count("top-level ran") == 1
+    assert (tmp_path / "v.mp4").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("gl, needle", [("bogus", "is not a value MuJoCo takes"), ("glfw", "needs a display"),
+                                        ("off", "switches rendering off")])
+def test_a_gl_backend_that_cannot_render_is_refused_before_the_trial(monkeypatch, tmp_path, capsys, gl, needle):
+    from youbotsim.cli.main import main
+
+    monkeypatch.setenv("MUJOCO_GL", gl)
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert main(["run", "square", "--out", str(tmp_path / "o"), "--video", "--max-time", "2"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "MUJOCO_GL" in err[0] and needle in err[0], err
+    assert not (tmp_path / "o" / "record.json").exists()  # no trial ran
+    with pytest.raises(ConfigError, match="MUJOCO_GL"):
+        ys.make("square", video=str(tmp_path / "v.mp4"))

@@ -105,6 +105,9 @@ def make(
         if not isinstance(video, (str, os.PathLike)) or not str(video).lower().endswith(".mp4"):
             raise ConfigError("video", None, f"must name a .mp4 file, got {_shown(video)}")
         video_path = check_output_file(video, "video", ".mp4")  # where it goes exists before the trial runs
+        from youbotsim.viz.gl import check_gl_backend
+
+        check_gl_backend()  # and a GL backend that can render it
     bp = blueprint if isinstance(blueprint, Blueprint) else load_blueprint(blueprint)
     names = tuple(f"youbot{i}" for i in range(assembly + delivery)) if _counts_ok(assembly, delivery) else None
     events = tuple(e for s in supply for e in (parse_supply(s, bp) if isinstance(s, str) else (s,)))

@@ -82,7 +82,10 @@ def _check_scene(args: argparse.Namespace) -> str:
     if max(bp.part_types[part_type].supply, bp.type_counts().get(part_type, 0)) < 1:
         raise ConfigError("--part-type", part_type, "has no part in the cache (supply 0 and no part in the blueprint)")
     if args.video:
+        from youbotsim.viz.gl import check_gl_backend
+
         check_output_file(args.video, "--video", ".mp4")
+        check_gl_backend()
     return blueprint
 
 

@@ -86,6 +86,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)  # a bad flag: one line and SystemExit(2)
     prefix = f"youbotsim {args.command}: error: "
     try:
+        from youbotsim.viz.gl import check_mujoco_gl
+
+        check_mujoco_gl()  # a value `import mujoco` refuses would fail every command that imports it
         return int(args._module.run(args) or 0)
     except YoubotsimError as exc:
         sys.stderr.write(prefix + one_line(exc) + "\n")

@@ -79,6 +79,10 @@ def run(args: argparse.Namespace) -> int:
     check_output_dir(args.out, "--out")  # the text given: an empty --out is refused, not read as "."
     check_output_file(out / "record.json", "--out")
     check_output_file(out / "trial.mp4", "--out", ".mp4")  # written, or (no --video) an earlier one removed
+    if args.video:  # a GL backend that cannot render: said now, not after the trial
+        from youbotsim.viz.gl import check_gl_backend
+
+        check_gl_backend()
     check_output_file(out / LOG_NAME, "--out", ".npz")  # written, or (--no-states) an earlier one removed
     try:
         trial = ys.make(args.blueprint, assembly=args.assembly, delivery=args.delivery, seed=args.seed,

@@ -29,9 +29,12 @@ import numpy as np  # noqa: E402
 
 from youbotsim import constants as C  # noqa: E402
 from youbotsim.errors import ConfigError  # noqa: E402
+from youbotsim.viz.gl import check_gl_backend  # noqa: E402
 
 #: geom groups drawn: 0 floor, 1 scene markings, 2 visual geoms (3 collision geoms hidden)
 VISIBLE_GEOM_GROUPS = (0, 1, 2)
+#: whether this process has opened a GL context (a process that has must not fork renderers)
+gl_opened = False
 
 
 class SceneRenderer:
@@ -81,7 +84,15 @@ class SceneRenderer:
             model.vis.quality.offsamples = multisamples
         self.model = model
         self.camera = camera
-        self._renderer = mujoco.Renderer(model, height=height, width=width)
+        check_gl_backend()
+        try:
+            self._renderer = mujoco.Renderer(model, height=height, width=width)
+        except Exception as exc:  # noqa: BLE001 - whatever the GL library raises: one line
+            raise ConfigError("MUJOCO_GL", os.environ.get("MUJOCO_GL", "egl"),
+                              f"no OpenGL context could be made ({type(exc).__name__}: {str(exc)[:200]}); "
+                              "headless rendering uses MUJOCO_GL=egl with Mesa") from None
+        global gl_opened
+        gl_opened = True
         self._option = mujoco.MjvOption()
         mujoco.mjv_defaultOption(self._option)
         for g in range(len(self._option.geomgroup)):

@@ -356,9 +356,22 @@ def _bar(total: int, progress: bool) -> Any:
     return tqdm(total=total, desc="video", unit="frame", file=sys.stderr, dynamic_ncols=True)
 
 
+def _worker_context() -> Any:
+    """How render workers start: forked while this process has opened no GL context (a fork
+    does not run the calling script again: ``ys.make(video=...)`` in a script without an
+    ``if __name__ == "__main__"`` guard would otherwise run its trial again in every worker
+    and fail), spawned after one was opened (a GL context does not survive a fork)."""
+    import multiprocessing as mp
+
+    from youbotsim.viz import render
+
+    if not render.gl_opened and "fork" in mp.get_all_start_methods():
+        return mp.get_context("fork")
+    return mp.get_context("spawn")
+
+
 def _render_parallel(log: Any, log_obj: StateLog, spec: VideoSpec, times: np.ndarray, out: Path, jobs: int,
                      bar: Any) -> None:
-    import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
     n_chunks = min(len(times) // 10 or 1, 4 * jobs)  # a few chunks a worker: progress and balance
@@ -367,7 +380,7 @@ def _render_parallel(log: Any, log_obj: StateLog, spec: VideoSpec, times: np.nda
         log_path = str(log) if not isinstance(log, StateLog) else str(log_obj.save(Path(tmp) / "states.npz"))
         parts = [Path(tmp) / f"part{k:04d}.mp4" for k in range(n_chunks)]
         threads = max(1, (os.cpu_count() or 1) // jobs)
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn"), initializer=_worker_init,
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=_worker_context(), initializer=_worker_init,
                                  initargs=(threads,)) as pool:
             futures = [pool.submit(_chunk_worker, log_path, spec, times[a:b].tolist(), str(p))
                        for (a, b), p in zip(zip(bounds[:-1], bounds[1:]), parts)]
