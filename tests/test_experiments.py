@@ -317,7 +317,7 @@ def test_records_reused_from_other_code_are_said(tmp_path: Path, caplog: pytest.
     assert "--force" in caplog.text
 
 
-def test_crashes_are_recorded_and_the_rest_runs(tmp_path: Path) -> None:
+def test_crashes_are_recorded_and_the_rest_runs(tmp_path: Path, caplog: pytest.LogCaptureFixture) -> None:
     specs = _specs(4)
     s = E.run_trials(specs, tmp_path, jobs=2, trial_fn=crashing_trial, progress=False)
     assert sorted(s.ran) == [f"exp/trial-{i:02d}" for i in range(4)]
@@ -328,9 +328,14 @@ def test_crashes_are_recorded_and_the_rest_runs(tmp_path: Path) -> None:
     died = json.loads((tmp_path / "exp" / "trial-02.json").read_text())
     assert died["crashed"] and "signal 9" in died["failure"]
     assert json.loads((tmp_path / "exp" / "trial-03.json").read_text())["success"] is True
-    # crash records count as done: a rerun does nothing (deterministic trials crash again)
-    again = E.run_trials(specs, tmp_path, jobs=2, trial_fn=crashing_trial, progress=False)
-    assert not again.ran and len(again.skipped) == 4
+    # a trial that raised counts as done (it would raise again), said in a warning; one whose
+    # worker died (killed, out of memory) was interrupted, and runs again
+    with caplog.at_level("WARNING"):
+        again = E.run_trials(specs, tmp_path, jobs=1, trial_fn=fake_trial, progress=False)
+    assert again.ran == ["exp/trial-02"] and len(again.skipped) == 3
+    assert "1 of the records reused are of trials that crashed (e.g. exp/trial-01" in caplog.text
+    assert "1 trial(s) in" in caplog.text and "whose worker died when last run are run again" in caplog.text
+    assert not json.loads((tmp_path / "exp" / "trial-02.json").read_text()).get("crashed")
     forced = E.run_trials(specs[:1], tmp_path, trial_fn=fake_trial, progress=False, force=True)
     assert forced.ran == ["exp/trial-00"]
 

@@ -110,6 +110,7 @@ def test_bad_sweep_flags_exit_2(argv: list[str], capsys: pytest.CaptureFixture) 
 @pytest.mark.parametrize("argv, needles", [
     (["--values", "0.004", "0"], ("--values", "'handoff_position_tolerance=0'", "(0, 0.05]")),
     (["--parameter", "bogus", "--values", "1"], ("--parameter", "'bogus'", "unknown parameter")),
+    (["--values", "0.001", "0.002", "0.001"], ("--values", "'0.001'", "given twice")),
 ])
 def test_a_bad_swept_value_or_parameter_names_its_flag(argv: list[str], needles: tuple[str, ...],
                                                        capsys: pytest.CaptureFixture, tmp_path: Path) -> None:

@@ -478,6 +478,10 @@ def build_specs(args: argparse.Namespace) -> list[Any]:
     if args.name == "handoff-tolerance":
         param = args.parameter or d.get("parameter", DEFAULT_HANDOFF_PARAMETER)
         values = _floats(args.values if args.values is not None else [str(v) for v in d.get("values", [])], "--values")
+        seen = [f"{v:g}" for v in values]  # the trial ids name the value as %g
+        dup = next((v for k, v in enumerate(seen) if v in seen[:k]), None)
+        if dup is not None:
+            raise ConfigError("--values", dup, "is given twice (each value is one point of the sweep)")
         specs = handoff_specs(param, values, trials, seed, cal)
         _check_values(param, values, cal)
     elif args.name == "team":

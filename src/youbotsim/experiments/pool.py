@@ -31,6 +31,7 @@ from youbotsim.experiments.handoff import run_handoff_spec
 from youbotsim.experiments.provenance import code_version
 from youbotsim.experiments.records import (
     crash_record,
+    died,
     json_roundtrip,
     read_record,
     record_matches,
@@ -195,6 +196,7 @@ def run_trials(
     todo: list[TrialSpec] = []
     reused: list[dict[str, Any]] = []  # the records kept
     replaced: list[TrialSpec] = []  # specs whose record, made from other settings, is run again
+    interrupted: list[TrialSpec] = []  # specs whose worker died last time (never reused)
     digests: dict[str, str | None] = {}
     for s in specs:
         rec = None if force else read_record(record_path(records_dir, s))
@@ -203,10 +205,20 @@ def run_trials(
             reused.append(rec)  # type: ignore[arg-type]
         else:
             todo.append(s)
-            if rec is not None:
+            if rec is not None and died(rec) and rec.get("spec") == json_roundtrip(s.to_dict()):
+                interrupted.append(s)
+            elif rec is not None:
                 replaced.append(s)
     if reused:
         _warn_other_code(reused)
+        raised = [r for r in reused if r.get("crashed")]
+        if raised:
+            log.warning("%d of the records reused are of trials that crashed (e.g. %s/%s: %s): "
+                        "--force runs them again", len(raised), raised[0]["spec"]["experiment"],
+                        raised[0]["spec"]["trial"], str(raised[0].get("failure"))[:120])
+    if interrupted:
+        log.warning("%d trial(s) in %s whose worker died when last run are run again (e.g. %s/%s)",
+                    len(interrupted), records_dir, interrupted[0].experiment, interrupted[0].trial)
     if replaced:
         log.warning("%d record(s) in %s were made from other settings (or another blueprint) and are run "
                     "again, replacing them (e.g. %s/%s): use another folder to keep both",

@@ -64,6 +64,12 @@ def crash_record(spec: TrialSpec, reason: str, tb: str | None = None, wall_time:
     }
 
 
+def died(rec: Mapping[str, Any]) -> bool:
+    """The record is of a trial whose worker process died or whose Ray task failed (a crash
+    without a traceback: killed, out of memory), not one that raised an exception."""
+    return bool(rec.get("crashed")) and rec.get("traceback") is None
+
+
 def load_records(records_dir: str | os.PathLike[str], experiment: str,
                  specs: Sequence[TrialSpec] | None = None) -> list[dict[str, Any]]:
     """The records of ``experiment`` (each with its ``spec``), sorted by group and index.
@@ -112,10 +118,14 @@ def record_matches(rec: Mapping[str, Any] | None, spec: TrialSpec, digests: dict
     """``rec`` (a record read, or None) was made from ``spec`` and, if it names the digest of
     the structure it built, from the blueprint file as it is now (an edited blueprint is run
     again; one that no longer loads too, so that its trial reports why), and, if it was made
-    with an ordering policy from a file, from that file as it is now. ``digests``: the
+    with an ordering policy from a file, from that file as it is now. The record of a trial
+    whose worker died (:func:`died`) is never reused: its trial runs again. A trial that raised
+    an exception is reused as a crash (it would raise again; ``--force`` reruns it). ``digests``: the
     blueprints' digests by path already computed (filled in), so that many specs of one
     blueprint load it once."""
     if rec is None or rec.get("spec") != json_roundtrip(spec.to_dict()):
+        return False
+    if died(rec):  # its worker was killed (or the Ray task lost): an interruption, not a result
         return False
     params = rec.get("parameters") if isinstance(rec.get("parameters"), dict) else {}
     if params.get("priority_sha256") is not None:  # made with an ordering policy from a file
