@@ -371,3 +371,27 @@ def test_a_fifo_nothing_writes_to_is_refused_after_the_wait(tmp_path: Path, monk
 ])
 def test_a_flag_that_would_be_ignored_is_refused(tmp_path: Path, argv: list[str], flag: str) -> None:
     assert_refused(youbotsim_cli(*argv, cwd=tmp_path), flag)
+
+
+def test_progress_bars_draw_on_a_terminal_that_reports_no_size(monkeypatch) -> None:
+    """A pseudo-terminal opened without a size (``script``, CI runners) reports 0 columns and
+    0 lines, and tqdm then draws nothing (a new user saw no progress from ``run``): the bars
+    get a size of their own there, and follow the terminal's otherwise."""
+    import os
+
+    from tqdm import tqdm
+
+    from youbotsim import outputs
+
+    monkeypatch.setattr(os, "get_terminal_size", lambda fd=None: os.terminal_size((0, 0)))
+    kw = outputs.bar_width()
+    assert kw == {"ncols": outputs.BAR_FALLBACK_SIZE[0], "nrows": outputs.BAR_FALLBACK_SIZE[1]}
+    import io
+
+    buf = io.StringIO()
+    bar = tqdm(total=10, file=buf, **kw)
+    bar.update(3)
+    bar.close()
+    assert "3/10" in buf.getvalue()
+    monkeypatch.setattr(os, "get_terminal_size", lambda fd=None: os.terminal_size((120, 40)))
+    assert outputs.bar_width() == {"dynamic_ncols": True}

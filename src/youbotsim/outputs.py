@@ -124,3 +124,22 @@ def _probe(folder: Path, flag: str, text: str, message: str) -> None:
         os.rmdir(probe)
     except OSError:
         pass
+
+
+#: the size of a progress bar's terminal where the terminal reports none [columns, lines]
+BAR_FALLBACK_SIZE = (80, 20)
+
+
+def bar_width() -> dict[str, object]:
+    """tqdm's size arguments for a bar on stderr: the terminal's width as it changes, or
+    :data:`BAR_FALLBACK_SIZE` where the terminal reports 0 columns or lines (a pseudo-terminal
+    that ``script`` or a CI runner opens without a size), on which tqdm draws nothing at all."""
+    import sys
+
+    try:
+        size = os.get_terminal_size(sys.stderr.fileno())
+    except (OSError, ValueError, AttributeError):
+        return {"dynamic_ncols": True}
+    if size.columns > 0 and size.lines > 0:
+        return {"dynamic_ncols": True}
+    return {"ncols": size.columns or BAR_FALLBACK_SIZE[0], "nrows": size.lines or BAR_FALLBACK_SIZE[1]}

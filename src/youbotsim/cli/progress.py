@@ -7,8 +7,9 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-#: the bar is redrawn every this many control periods
+#: the bar is redrawn every this many control periods, at most once every REDRAW_S [s] of wall time
 REFRESH_STEPS = 25
+REDRAW_S = 0.2
 
 
 class SimProgress:
@@ -23,17 +24,26 @@ class SimProgress:
     def __init__(self, desc: str, limit: float, parts: int | None = None) -> None:
         from tqdm import tqdm
 
-        self._bar = tqdm(total=round(float(limit)), desc=desc, unit="s", leave=False, disable=None,
+        from youbotsim.outputs import bar_width
+
+        self._bar = tqdm(total=round(float(limit)), desc=desc, unit="s", leave=False, disable=None, **bar_width(),
                          bar_format="{desc}: {percentage:3.0f}%|{bar}| "
                          "{n:.0f}/{total:.0f} s simulated [{elapsed}<{remaining}]{postfix}")
         self._parts = parts
         self._steps = 0
+        self._drawn = 0.0  # wall time of the last redraw [s]
 
     def update(self, t: float, placed: int | None = None) -> None:
         """Record simulated time ``t`` [s] and ``placed`` parts (redrawn every few calls)."""
         self._steps += 1
         if self._steps % REFRESH_STEPS:
             return
+        import time
+
+        now = time.monotonic()
+        if now - self._drawn < REDRAW_S:
+            return
+        self._drawn = now
         self._bar.n = min(float(t), float(self._bar.total))
         if self._parts is not None and placed is not None:
             self._bar.set_postfix_str(f"{placed}/{self._parts} parts placed", refresh=False)

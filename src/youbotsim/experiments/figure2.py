@@ -134,6 +134,8 @@ def run_figure2(bp: Blueprint, runs: int, seed: int = 0, priority: str = "direct
     """
     from tqdm import tqdm
 
+    from youbotsim.outputs import bar_width
+
     if runs < 1:
         raise ConfigError("figure2", "runs", f"must be >= 1, got {runs}")
     try:
@@ -143,7 +145,7 @@ def run_figure2(bp: Blueprint, runs: int, seed: int = 0, priority: str = "direct
     if PANEL not in bp.part_types:
         raise ConfigError(str(bp.source), PANEL, "the Fig. 2 blueprint needs a part type named fuselage_panel")
     records: list[dict[str, Any]] = []
-    with tqdm(total=2 * runs, desc="figure2", unit="run", leave=False, disable=not progress) as bar:
+    with tqdm(total=2 * runs, desc="figure2", unit="run", leave=False, disable=not progress, **bar_width()) as bar:
         for name, aware in ALGORITHMS:
             for k in range(runs):
                 records.append(run_record(bp, name, aware, seed + k, priority))

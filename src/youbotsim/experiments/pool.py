@@ -226,8 +226,10 @@ def run_trials(
     if todo:
         from tqdm import tqdm
 
+        from youbotsim.outputs import bar_width
+
         tqdm.monitor_interval = 0  # no monitor thread: the workers are forked
-        bar = tqdm(total=len(todo), desc=desc, unit="trial", disable=not progress, dynamic_ncols=True)
+        bar = tqdm(total=len(todo), desc=desc, unit="trial", disable=not progress, **bar_width())
         try:
             provenance = code_version()
 

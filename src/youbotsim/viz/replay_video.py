@@ -353,7 +353,9 @@ def _bar(total: int, progress: bool) -> Any:
         return None
     from tqdm import tqdm
 
-    return tqdm(total=total, desc="video", unit="frame", file=sys.stderr, dynamic_ncols=True)
+    from youbotsim.outputs import bar_width
+
+    return tqdm(total=total, desc="video", unit="frame", file=sys.stderr, **bar_width())
 
 
 def _worker_context() -> Any:
