@@ -235,3 +235,28 @@ def test_a_part_heavier_than_the_arms_payload_is_refused(tmp_path, monkeypatch) 
     assert e.value.field == "model" and "payload" in str(e.value) and "12.8 kg" in str(e.value)
     bp_file.write_text(bp_file.read_text().replace("heavy.xml", "cube_blue.xml"))
     check_physical(load_blueprint(bp_file))  # the foam cube (1.9 g) is fine
+
+
+TILTED = """name: tilted
+part_types:
+  beam: {{model: beam.xml, size: [0.32, 0.07, 0.04], tau: 30, supply: 2, grip_width: 0.024}}
+parts:
+  - {{id: lean, type: beam, position: [0, 0, {z}], quaternion: {q}}}
+"""
+
+
+@pytest.mark.parametrize("angle", [0.05, 0.26, 0.7])
+def test_a_part_standing_on_the_ground_on_an_edge_is_refused(angle: float) -> None:
+    """A beam turned about its y axis, its lowest edge on the floor, passed every check and
+    the trial stalled (a new user's probe): a box meets the floor with a face only when one of
+    its axes is vertical, so it falls over when released."""
+    hx, hz = 0.16, 0.02
+    z = hx * math.sin(angle) + hz * math.cos(angle)  # the lowest edge on the floor
+    q = [round(math.cos(angle / 2), 9), 0, round(math.sin(angle / 2), 9), 0]
+    bp = parse_blueprint(TILTED.format(z=round(z, 6), q=q), source="tilted.yaml")
+    with pytest.raises(BlueprintError, match=rf"'lean'.*quaternion.*on an edge or a corner, turned {math.degrees(angle):.1f} deg"):
+        P.check_physical(bp)
+    upright = parse_blueprint(TILTED.format(z=0.035, q=[0.70710678, 0.70710678, 0, 0]), source="side.yaml")
+    from youbotsim.blueprint.stability import tilted_on_ground
+
+    assert tilted_on_ground(upright) == []  # on its side: a face on the floor

@@ -187,3 +187,29 @@ def test_linear_tool_move_goes_straight_down(ik: ArmIK, fk: FK) -> None:
     np.testing.assert_allclose(pos, grasp, atol=1e-3)
     with pytest.raises(PlanningError, match="leaves the reach"):
         LinearToolMove(ik, grasp, grasp + np.array([0.0, -0.3, 0.0]), 0.0, base, 0.0, q_pre)
+
+
+def test_a_tool_tilted_out_of_the_arm_s_plane_is_not_reached(ik: ArmIK) -> None:
+    """The five joints tilt the tool only in joint 1's plane: the analytic solution of a
+    target tilted sideways comes out turned by the tilt, and ``place_plan.reach`` (what the
+    start-up reach check and the placement plans use) refuses it instead of passing it on (a
+    beam turned 15 deg about its y axis was 'reachable' up front and then never placed)."""
+    from youbotsim.errors import PlanningError
+    from youbotsim.skills.arm import station_facing
+    from youbotsim.skills.place_plan import reach
+
+    j1 = float(ik.geometry.j1_xy[0])
+    p = np.array([0.6, 0.2, 0.08])
+    station = station_facing(p, 0.3, 0.27, j1)
+    T = tool_target(p, 1.0, station, 0.2, ik.geometry.j1_xy)
+    reach(ik, T, station)  # in the plane: reached
+    heading = np.array([math.cos(0.3), math.sin(0.3), 0.0])  # the arm's plane holds this and z
+    for tilt in (0.05, 0.26):
+        c, s = math.cos(tilt), math.sin(tilt)
+        k = heading  # a turn about the heading tilts the tool sideways, out of the plane
+        K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+        R = np.eye(3) + s * K + (1 - c) * K @ K
+        T_side = T.copy()
+        T_side[:3, :3] = R @ T[:3, :3]
+        with pytest.raises(PlanningError, match="tilted out of the arm's plane"):
+            reach(ik, T_side, station)

@@ -84,12 +84,20 @@ def _check_stable(bp: Blueprint, masses: dict[str, float]) -> None:
     (:func:`~youbotsim.blueprint.stability.unstable_parts`), then the first part whose
     placement leaves a part and what stands on it with their centre of mass outside what they
     rest on (:func:`~youbotsim.blueprint.stability.unstable_loads`): released, it would topple."""
-    from youbotsim.blueprint.stability import STABILITY_MARGIN, unstable_loads, unstable_parts
+    from youbotsim.blueprint.stability import STABILITY_MARGIN, tilted_on_ground, unstable_loads, unstable_parts
 
     def where(out: float) -> str:
         return f"{_mm(out)} outside" if out > 0 else f"only {_mm(-out)} inside"
 
     keep = f"keep {_mm(STABILITY_MARGIN)} inside"
+    tilted = tilted_on_ground(bp)
+    if tilted:
+        pid, tilt = tilted[0]
+        more = f" ({len(tilted) - 1} more part(s) too)" if len(tilted) > 1 else ""
+        raise BlueprintError(bp.source, pid, "quaternion",
+                             f"would topple: it stands on the ground on an edge or a corner, turned "
+                             f"{math.degrees(tilt):.1f} deg from upright (a part stands on one of its faces, "
+                             f"one axis vertical){more}")
     bad = unstable_parts(bp)
     if bad:
         pid, out = bad[0]

@@ -135,6 +135,20 @@ def unstable_parts(bp: Blueprint) -> list[tuple[str, float]]:
     return out
 
 
+def tilted_on_ground(bp: Blueprint) -> list[tuple[str, float]]:
+    """(part id, its tilt from upright [rad]) of every part that stands on the ground on an
+    edge or a corner: not upright (no box axis vertical, ``geometry.UPRIGHT_ANGLE``) and resting
+    on no part. A box meets the floor with a face only when one of its axes is vertical, so such
+    a part falls over when released."""
+    rests_on, on_ground = support_relations(bp)
+    out = []
+    for pid, b in zip(bp.ids, part_boxes(bp)):
+        if pid in on_ground and not b.upright and not rests_on.get(pid):
+            tilt = min(math.acos(min(1.0, abs(float(a[2])))) for a in b.axes)
+            out.append((pid, tilt))
+    return out
+
+
 def _predecessors(bp: Blueprint) -> dict[str, set[str]]:
     """Every part -> the parts that must be placed before it (G_p and G_r, transitively)."""
     by_id = {p.id: p for p in bp.parts}

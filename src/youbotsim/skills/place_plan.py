@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from youbotsim.errors import PlanningError
-from youbotsim.motion.ik import ArmIK, tool_target
+from youbotsim.motion.ik import ArmIK, rotation_error, tool_target
 from youbotsim.skills.arm import CARRY_REACH, station_facing, translate
 from youbotsim.skills.params import SkillParams
 
@@ -92,7 +92,19 @@ def reach(ik: ArmIK, T_world_tool: np.ndarray, base: Sequence[float], seed: np.n
     Raises:
         PlanningError: none.
     """
-    return ik.analytic_tool(T_world_tool, np.asarray(base, dtype=float), prefer=seed)
+    base_pose = np.asarray(base, dtype=float)
+    q = ik.analytic_tool(T_world_tool, base_pose, prefer=seed)
+    # The analytic solution takes the tool's tilt as a pitch in joint 1's plane: a target
+    # tilted out of that plane (a part turned about a horizontal axis) comes out turned by
+    # the difference. The five joints cannot do better, so such a target is not reached.
+    T = np.asarray(T_world_tool, dtype=float)
+    T_got = ik.tool_pose(q, base_pose)
+    off = rotation_error(T_got[:3, :3], T[:3, :3])
+    miss = float(np.linalg.norm(T_got[:3, 3] - T[:3, 3]))
+    if off > ik.params.orientation_tolerance or miss > ik.params.position_tolerance:
+        raise PlanningError(f"the arm's five joints reach the tool pose only {miss * 1e3:.1f} mm and "
+                            f"{math.degrees(off):.1f} deg off (a tool tilted out of the arm's plane)")
+    return q
 
 
 def plan_placement(
