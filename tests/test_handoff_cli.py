@@ -74,3 +74,26 @@ def test_the_givers_own_parameters_are_taken_as_a_trial_takes_them(pair: str, ca
     assert main(["handoff", "--seed", "0", "--set", "receiver.network.loss=0.1"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "'receiver.network.loss'" in err
+
+
+def test_agent_settings_are_refused_for_a_handoff(tmp_path, capsys) -> None:
+    """The handoff scenario has no agents: a user's agent.X was accepted and dropped without a
+    word (handoff --set agent.priority=bogus ran). The sweep still takes agent.delivery, which
+    picks the calibration that applies."""
+    from youbotsim.cli import sweep as S
+    from youbotsim.cli.main import main
+
+    assert main(["handoff", "--seed", "0", "--set", "agent.priority=bogus"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "'agent.priority': does not apply to a handoff" in err[0], err
+    assert main(["sweep", "handoff-tolerance", "--values", "0.004", "--trials", "1", "--out", str(tmp_path / "s"),
+                 "--set", "agent.lookahead=perhaps"]) == 2
+    assert "'agent.lookahead': does not apply to a handoff" in capsys.readouterr().err
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    S.add_arguments(parser)
+    args = parser.parse_args(["handoff-tolerance", "--values", "0.004", "--out", str(tmp_path / "s"),
+                              "--trials", "1", "--set", "agent.delivery=on_demand"])
+    specs = S.build_specs(args)
+    assert len(specs) == 1 and ("agent.delivery", "on_demand") in specs[0].overrides

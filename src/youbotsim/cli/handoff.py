@@ -92,7 +92,7 @@ def _check_scene(args: argparse.Namespace) -> str:
 def run(args: argparse.Namespace) -> int:
     from youbotsim.cli.progress import SimProgress, world_ticker
     from youbotsim.errors import ConfigError
-    from youbotsim.experiments.handoff import handoff_parameters
+    from youbotsim.experiments.handoff import handoff_parameters, refuse_agent_keys
     from youbotsim.skills.params import parse_set_pairs
     from youbotsim.skills.scenario import run_handoff
 
@@ -103,6 +103,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--seed", None, "is required (only --list-params runs without it)")
     check_bound(args.seed, "seed", "--seed")
     pairs = parse_set_pairs(args.sets)
+    refuse_agent_keys(list(pairs))
     # as a trial reads them: giver.X / delivery.X for the giver, receiver.X / assembly.X for
     # the receiver (skill parameters only), the rest for both and the world
     params, world_config, receiver_params = handoff_parameters(tuple(pairs.items()))

@@ -476,6 +476,9 @@ def build_specs(args: argparse.Namespace) -> list[Any]:
     trials = _count(args.trials or d.get("trials", 1), "trials", "--trials")
     seed = _count(args.seed if args.seed is not None else d.get("seed", 0), "seed", "--seed")
     if args.name == "handoff-tolerance":
+        from youbotsim.experiments.handoff import refuse_agent_keys
+
+        refuse_agent_keys([k for k in pairs if k != "agent.delivery"])  # that one picks the calibration
         param = args.parameter or d.get("parameter", DEFAULT_HANDOFF_PARAMETER)
         values = _floats(args.values if args.values is not None else [str(v) for v in d.get("values", [])], "--values")
         seen = [f"{v:g}" for v in values]  # the trial ids name the value as %g

@@ -39,6 +39,20 @@ def handoff_parameters(overrides: Sequence[tuple[str, str]]) -> tuple[Any, Any, 
     return roles.get("delivery", params), world_config, roles.get("assembly", params)
 
 
+def refuse_agent_keys(keys: Sequence[str], flag: str = "--set") -> None:
+    """A user's ``agent.X`` for a handoff: refused, since the scenario has no agents (the
+    calibration's ``agent.X`` pairs are left out of it silently, as :func:`handoff_parameters`
+    does; a user's would be dropped without a word).
+
+    Raises:
+        ConfigError: the first ``agent.X`` among ``keys``, naming ``flag``.
+    """
+    for k in keys:
+        if k.startswith("agent."):
+            raise ConfigError(flag, k, "does not apply to a handoff: the scenario has no agents (agent.X "
+                                       "sets a team trial's scheduler); set skill and world parameters")
+
+
 def run_handoff_spec(spec: TrialSpec) -> dict[str, Any]:
     """One handoff scenario trial (:func:`~youbotsim.skills.scenario.run_handoff`) as a record."""
     from youbotsim.skills.scenario import run_handoff
