@@ -66,18 +66,23 @@ def test_sweep_runs_the_calibration_of_its_protocol(tmp_path: Path, fake_physics
 def test_team_sweep(tmp_path: Path, fake_physics: None) -> None:
     assert main(["sweep", "team", "--assembly", "1..2", "--delivery", "1,3", "--blueprint", "square",
                  "--trials", "2", "--out", str(tmp_path), "--quiet"]) == 0
-    rows = _csv(tmp_path / "sweep-team.csv")
+    rows = _csv(tmp_path / "sweep-team-square.csv")
     assert [(r["assembly"], r["delivery"]) for r in rows] == [("1", "1"), ("1", "3"), ("2", "1"), ("2", "3")]
     assert float(rows[0]["runtime_s"]) == pytest.approx(365.0)
     assert float(rows[3]["runtime_s"]) == pytest.approx(365.0 - 15.0)
-    assert (tmp_path / "sweep-team.png").is_file()
+    assert (tmp_path / "sweep-team-square.png").is_file()
+    assert (tmp_path / "sweep-team-square.md").read_text().startswith("# Sweep: team ratio, square")
+    # another blueprint's sweep into the same folder keeps the first one's table
+    assert main(["sweep", "team", "--assembly", "1", "--delivery", "1", "--blueprint", "tower",
+                 "--out", str(tmp_path), "--quiet"]) == 0
+    assert (tmp_path / "sweep-team-tower.md").is_file() and len(_csv(tmp_path / "sweep-team-square.csv")) == 4
 
 
 def test_failure_sweep_is_seeded(tmp_path: Path, fake_physics: None) -> None:
     args = ["sweep", "failures", "--blueprint", "square", "--assembly", "1", "--delivery", "2", "--trials", "3",
             "--baseline", "2", "--roles", "delivery", "--window", "10,50", "--out", str(tmp_path), "--quiet"]
     assert main(args) == 0
-    rows = _csv(tmp_path / "sweep-failures.csv")
+    rows = _csv(tmp_path / "sweep-failures-square.csv")
     assert len(rows) == 3 and all(r["role"] == "delivery" and r["robot"] in ("youbot1", "youbot2") for r in rows)
     assert all(10 <= float(r["t_kill_s"]) <= 50 for r in rows)
     # the fake adds 20 s to a trial with a failure; the baseline's mean is 365 s

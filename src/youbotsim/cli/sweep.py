@@ -12,8 +12,9 @@
 Defaults come from ``experiments/sweeps.yaml``; the calibration fitted on Table I applies.
 Records go to ``DIR/records/sweep-<NAME>/<trial>.json`` (resumable, as for ``reproduce``); the
 table ``DIR/sweep-<NAME>.md``, ``.csv`` and the plot ``.png`` are derived from them (a
-handoff-tolerance sweep of another ``--parameter`` P: ``DIR/sweep-handoff-tolerance-P.*``, so two
-sweeps into one folder keep both tables).
+handoff-tolerance sweep of another ``--parameter`` P: ``DIR/sweep-handoff-tolerance-P.*``; a team
+or failures sweep of blueprint B: ``DIR/sweep-team-B.*``, ``DIR/sweep-failures-B.*``), so sweeps
+into one folder keep each table.
 
 Examples::
 
@@ -277,6 +278,12 @@ def derive_handoff_tolerance(records: Sequence[Mapping[str, Any]], out: Path, co
     return [write_text_atomic(out / f"{stem}.md", "\n".join(md)), csv_path, png]
 
 
+def _blueprint_stem(records: Sequence[Mapping[str, Any]]) -> str:
+    """The swept blueprint's file stem (``tower``), which names a team or failures sweep's
+    table, CSV and plot, so sweeps of two blueprints into one folder keep both."""
+    return Path(str(records[0]["spec"]["blueprint"])).stem if records else "none"
+
+
 def derive_team(records: Sequence[Mapping[str, Any]], out: Path, command: str) -> list[Path]:
     """Runtime, success and utilization per assembly:delivery ratio."""
     from youbotsim.experiments import stats
@@ -301,8 +308,9 @@ def derive_team(records: Sequence[Mapping[str, Any]], out: Path, command: str) -
                      "robot_seconds": rt.mean * (a + d),
                      "failures": "; ".join(sorted({str(r.get("failure")).split(" (")[0] for r in rs if not r.get("success")}))})
     fields = list(rows[0]) if rows else ["assembly"]
-    csv_path = _write_csv(out / "sweep-team.csv", fields, rows)
-    png = out / "sweep-team.png"
+    name = _blueprint_stem(records)
+    csv_path = _write_csv(out / f"sweep-team-{name}.csv", fields, rows)
+    png = out / f"sweep-team-{name}.png"
     if rows:
         import numpy as np
 
@@ -339,7 +347,7 @@ def derive_team(records: Sequence[Mapping[str, Any]], out: Path, command: str) -
         fig.tight_layout()
         fig.savefig(png)
         plt.close(fig)
-    md = [f"# Sweep: team ratio", "", f"Made by `{command}`.", "",
+    md = [f"# Sweep: team ratio, {name}", "", f"Made by `{command}`.", "",
           _md_table(["assembly", "delivery", "trials", "successes", "runtime [s]", "sd [s]", "assembly util. %",
                      "delivery util. %", "overall util. %", "robot-seconds", "failures"],
                     [[r["assembly"], r["delivery"], r["trials"], r["successes"], _f(r["runtime_s"]), _f(r["runtime_std_s"]),
@@ -347,7 +355,7 @@ def derive_team(records: Sequence[Mapping[str, Any]], out: Path, command: str) -
                       _f(r["robot_seconds"], 0), r["failures"] or "-"] for r in rows]), "",
           "Runtime and utilizations over the trials that placed every part; robot-seconds = runtime x team size "
           "(the cost of the team).", "", f"![plot]({png.name})", ""]
-    return [write_text_atomic(out / "sweep-team.md", "\n".join(md)), csv_path, png]
+    return [write_text_atomic(out / f"sweep-team-{name}.md", "\n".join(md)), csv_path, png]
 
 
 def derive_failures(records: Sequence[Mapping[str, Any]], out: Path, command: str) -> list[Path]:
@@ -369,8 +377,9 @@ def derive_failures(records: Sequence[Mapping[str, Any]], out: Path, command: st
                      "cost_s": (r["runtime_s"] - b.mean) if done and math.isfinite(b.mean) else math.nan,
                      "failure": r.get("failure") or ""})
     fields = ["trial", "seed", "robot", "role", "t_kill_s", "success", "runtime_s", "cost_s", "failure"]
-    csv_path = _write_csv(out / "sweep-failures.csv", fields, rows)
-    png = out / "sweep-failures.png"
+    name = _blueprint_stem(records)
+    csv_path = _write_csv(out / f"sweep-failures-{name}.csv", fields, rows)
+    png = out / f"sweep-failures-{name}.png"
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6, 3.6), dpi=120)
     for role, mk in (("delivery", "o"), ("assembly", "s")):
@@ -394,14 +403,14 @@ def derive_failures(records: Sequence[Mapping[str, Any]], out: Path, command: st
             k = sum(1 for r in sel if r["success"])
             summary.append([role, len(sel), k, _f(c.mean), _f(c.std),
                             "-" if not math.isfinite(c.ci_low) else f"{_f(c.ci_low)} … {_f(c.ci_high)}"])
-    md = [f"# Sweep: a robot killed at a random time", "", f"Made by `{command}`.", "",
+    md = [f"# Sweep: a robot killed at a random time, {name}", "", f"Made by `{command}`.", "",
           f"Baseline (no failure): {b.n} completed of {len(base)}, runtime {_f(b.mean)} s (sd {_f(b.std)}).", "",
           _md_table(["role killed", "trials", "completed", "extra runtime [s]", "sd [s]", "95 % CI [s]"], summary), "",
           _md_table(["trial", "seed", "robot", "role", "stopped at [s]", "success", "runtime [s]", "extra [s]", "failure"],
                     [[r["trial"], r["seed"], r["robot"], r["role"], _f(r["t_kill_s"]), "Y" if r["success"] else "N",
                       _f(r["runtime_s"]), _f(r["cost_s"]), r["failure"].replace("|", "/")] for r in rows]), "",
           f"![plot]({png.name})", ""]
-    return [write_text_atomic(out / "sweep-failures.md", "\n".join(md)), csv_path, png]
+    return [write_text_atomic(out / f"sweep-failures-{name}.md", "\n".join(md)), csv_path, png]
 
 
 # ============================================================================ CLI
