@@ -137,3 +137,11 @@ def test_outage_return_sweep_report(tmp_path: Path) -> None:
     assert p["return60"]["ours_mean"] == pytest.approx(0.0167, abs=0.002) and p["return60"]["met"] == "no"
     assert "BBBRRR ×4" in rep.markdown and "return+120" in rep.markdown and "Welch" in rep.markdown
     assert (tmp_path / "outage_return.md").is_file() and (tmp_path / "outage_return.csv").is_file()
+
+
+def test_a_one_trial_outage_table_prints_no_nan(tmp_path: Path) -> None:
+    """One trial per group has no spread: the runtime reads '10:07 s', not '10:07 ± nan s'
+    (found by a new user's probe of ``reproduce outage_return --trials 1``)."""
+    _records(tmp_path, "outage_return", trials=1)
+    rep = R.build_report("outage_return", tmp_path, trials=1, write=True)
+    assert "nan" not in rep.markdown.lower() and " s |" in rep.markdown

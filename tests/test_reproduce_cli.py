@@ -94,7 +94,10 @@ def test_fig6_without_records_is_not_measured_like_the_tables(tmp_path: Path, ca
     assert "Not measured: no usable record of `table1/trial-" in page
     assert not (tmp_path / "fig6.png").exists()  # no chart of another run beside the page
     assert main(["reproduce", "all", "--out", str(tmp_path), "--report-only"]) == 0
-    assert "not measured" in capsys.readouterr().out
+    captured = capsys.readouterr()
+    assert "not measured" in captured.out
+    # a folder with no records at all (a mistyped --out) is said, not only implied by the tables
+    assert "holds none of the" in captured.err and "records these tables are made from" in captured.err
 
 
 @pytest.mark.parametrize("argv", [

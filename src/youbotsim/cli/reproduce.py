@@ -104,6 +104,18 @@ def run(args: argparse.Namespace) -> int:
                              force=args.force, states=not args.no_states)
         sys.stdout.write(f"{len(summary.ran)} trials run, {len(summary.skipped)} reused, "
                          f"{len(summary.failed)} failed ({len(summary.crashed)} crashed) in {summary.wall_time:.1f} s\n")
+    if args.report_only:  # a mistyped --out would otherwise give empty tables without a word
+        from youbotsim.experiments.records import record_path
+
+        missing = [s for s in specs if not record_path(out / "records", s).is_file()]
+        if len(missing) == len(specs):
+            sys.stderr.write(f"youbotsim reproduce: warning: {out / 'records'} holds none of the {len(specs)} "
+                             "records these tables are made from: every figure reads 'not measured' (run without "
+                             "--report-only to make them)\n")
+        elif missing:
+            sys.stderr.write(f"youbotsim reproduce: warning: {len(missing)} of the {len(specs)} records are missing "
+                             f"from {out / 'records'} (e.g. {missing[0].experiment}/{missing[0].trial}): the tables "
+                             "leave them out\n")
     for name in names:
         report = build_report(name, out, trials=args.trials, command=command, protocol=args.protocol)
         met = [r["metric"] + (f" ({r['group']})" if r.get("group") else "") for r in report.rows

@@ -25,6 +25,8 @@ or the tables' figures.
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
@@ -176,7 +178,7 @@ def side_run_table(table: str, groups: Mapping[str, Sequence[Mapping[str, Any]]]
         rt = summarize([r["runtime_s"] for r in done])
         for role in ("assembly", "delivery"):
             cells = [f"{summarize(utilization(done, role, READINGS.get(k, k))).mean:.1f}" for k in readings]
-            head = (f"| {g} | {len(done)}/{len(recs)} | {rt.mean:.1f} ± {rt.half_width:.1f} | "
+            head = (f"| {g} | {len(done)}/{len(recs)} | {rt.mean:.1f}{f' ± {rt.half_width:.1f}' if math.isfinite(rt.half_width) else ''} | "
                     f"{figs['runtime']:.1f} | {100 * (rt.mean / figs['runtime'] - 1):+.1f} % |"
                     if role == "assembly" else "| | | | | |")
             lines.append(f"{head} {role} | {figs[role]:.1f} | " + " | ".join(cells) + " |")

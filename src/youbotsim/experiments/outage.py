@@ -86,7 +86,8 @@ def _group_row(g: str, rule: str, recs: Sequence[Mapping[str, Any]], ctrl_rt: li
         except ConfigError:
             p = "too few trials"
     row = [g, rule or "full supply", f"{len(done)}/{len(recs)}",
-           f"{stats.format_mss(s.mean)} ± {s.std:.1f} s" if s else "-", diff, ci, p,
+           (f"{stats.format_mss(s.mean)} ± {s.std:.1f} s" if math.isfinite(s.std) else f"{stats.format_mss(s.mean)} s")
+           if s else "-", diff, ci, p,
            f"{mean_a:.1f} / {mean_d:.1f}" if ua and ud else "-",
            f"{stats.summarize(out_s).mean:.0f}" if out_s else "-",
            ", ".join(f"{k or '-'} ×{n}" for k, n in sorted(during.items())) or "-", _orders(recs)]
