@@ -200,3 +200,12 @@ def test_offset_and_spares_are_refused_naming_their_flag() -> None:
         generate("cabin", 1, {"offset": (1e9, 0.0)})
     with pytest.raises(ConfigError, match="--spares: must be from 0 to"):
         generate("cabin", 1, {"spares": 10_000_000})
+
+
+def test_a_shape_too_tall_for_the_arm_is_refused_naming_the_flags_that_shaped_it(capsys, tmp_path) -> None:
+    """A cabin of 7 layers always failed with 'generate: generate: 'l6_a': cannot be placed',
+    naming no flag (a new user's probe): the refusal names --layers 7, the part and its height."""
+    assert main(["generate", "cabin", "--seed", "1", "--layers", "7", "--out", str(tmp_path / "c.yaml")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "generate: error: --layers 7: part 'l6_a' (top at z = 0.280 m) cannot be placed" in err[0], err
+    assert "generate: generate" not in err[0] and not (tmp_path / "c.yaml").exists()

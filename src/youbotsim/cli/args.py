@@ -101,9 +101,14 @@ def check_bound(value: int | float, key: str, flag: str) -> None:
     limits.check_bound(value, key, flag)
 
 
-def help_with_bound(text: str, key: str) -> str:
-    """A flag's help text with its accepted range appended: ``"... (1 to 16)"``."""
-    return f"{text} ({BOUNDS[key].text()})"
+def help_with_bound(text: str, key: str, low_open: bool = False) -> str:
+    """A flag's help text with its accepted range appended: ``"... (1 to 16)"``, or with
+    ``low_open`` (the low end refused, as :func:`bounded_float` does by default)
+    ``"... (> 0, at most 120)"``."""
+    b = BOUNDS[key]
+    if low_open:
+        return f"{text} (> {b.text().split(' to ')[0]}, at most {b.text().split(' to ')[1]})"
+    return f"{text} ({b.text()})"
 
 
 def parse_int_range(text: str, flag: str, key: str) -> list[int]:

@@ -34,9 +34,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="also check that the robots can place every part (placement stations from "
                         "reachability) and that the site plan has room (cache, homes), as a trial does at its start")
     p.add_argument("--assembly", type=integer, default=None, metavar="N",
-                   help=help_with_bound("with --reach: assembly robots of the site plan (default 1)", "robots"))
+                   help=help_with_bound("with --reach: assembly robots of the site plan (default 1)", "robots_per_role"))
     p.add_argument("--delivery", type=integer, default=None, metavar="M",
-                   help=help_with_bound("with --reach: delivery robots of the site plan (default 1)", "robots"))
+                   help=help_with_bound("with --reach: delivery robots of the site plan (default 1)", "robots_per_role"))
 
 
 def _one_line(text: str) -> str:
@@ -111,8 +111,8 @@ def _reach(bp: object, args: argparse.Namespace) -> str:
     from youbotsim.trial.deploy import check_deployable
 
     na, nd = getattr(args, "assembly", 1), getattr(args, "delivery", 1)
-    check_bound(na, "robots", "--assembly")
-    check_bound(nd, "robots", "--delivery")
+    check_bound(na, "robots_per_role", "--assembly")
+    check_bound(nd, "robots_per_role", "--delivery")
     robot = ReachRobot.default()
     check_deployable(bp, str(args.file), robot)  # type: ignore[arg-type]
     names = [f"youbot{i}" for i in range(na + nd)]

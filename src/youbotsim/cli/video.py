@@ -36,10 +36,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--size", type=_size, default=(1280, 720), metavar="WxH",
                    help="frame size [px] (default 1280x720; even, at most 1920x1080)")
     p.add_argument("--fps", type=bounded_float("fps"), default=5.0, metavar="F",
-                   help=help_with_bound("frames per simulated second (default 5; the log has 20)", "fps"))
+                   help=help_with_bound("frames per simulated second (default 5; the log has 20)", "fps", low_open=True))
     p.add_argument("--speed", type=bounded_float("speed"), default=6.0, metavar="X",
                    help=help_with_bound("playback speed relative to simulated time (default 6: the file plays "
-                                        "fps x speed frames a second)", "speed"))
+                                        "fps x speed frames a second)", "speed", low_open=True))
     p.add_argument("--jobs", type=bounded_int("jobs"), default=1, metavar="J",
                    help=help_with_bound("processes rendering chunks in parallel (default 1)", "jobs"))
     p.add_argument("--msaa", type=int, choices=(0, 2, 4, 8), default=0,

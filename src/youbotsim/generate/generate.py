@@ -276,11 +276,34 @@ def generate(kind: str, seed: int, options: Mapping[str, Any] | None = None, *, 
     desc = "; ".join(f"{st.shape.kind} ({', '.join(f'{k} {v}' for k, v in st.shape.params.items())}) turned "
                      f"{math.degrees(st.yaw):.1f} deg at ({st.offset[0]:.3f}, {st.offset[1]:.3f}) m" for st in structures)
     bp = _blueprint(name, desc, structures, spares)
-    gr = reach_first(bp, model)
+    try:
+        gr = reach_first(bp, model)
+    except ConfigError as exc:
+        if exc.source != "generate" or exc.key not in bp.ids:
+            raise
+        raise _unplaceable(kind, int(seed), options, bp, exc) from None
     bp = Blueprint(bp.name, bp.source, bp.part_types,
                    tuple(dataclasses.replace(p, reach_first=tuple(gr.get(p.id, ()))) for p in bp.parts), bp.description)
     validate_blueprint(bp)
     return Generated(bp, kind, int(seed), tuple(structures), options)
+
+
+#: the options that shape a structure (the others place, turn or name it)
+SHAPE_OPTIONS = ("layers", "single_top", "length", "height", "bond", "depth", "base", "steps", "gap", "variant",
+                 "legs", "structures", "kinds")
+
+
+def _unplaceable(kind: str, seed: int, options: Mapping[str, Any], bp: Blueprint, exc: ConfigError) -> ConfigError:
+    """The refusal of a structure with a part no robot could place, named by the flags that
+    shaped it (or the seed that drew them): ``--layers 7: part 'l6_a' (top at z = 0.28 m)
+    cannot be placed: ...``."""
+    given = [f"--{k.replace('_', '-')} {options[k]}" for k in SHAPE_OPTIONS if options.get(k) is not None
+             and options.get(k) is not False]
+    where = " ".join(given) if given else f"{kind} --seed {seed} (its shape drawn from the seed)"
+    part = bp.part(str(exc.key))
+    top = part.pose.position[2] + 0.5 * bp.part_types[part.type].size[2]
+    return ConfigError(where, None, f"part {exc.key!r} (top at z = {top:.3f} m) {exc.message}; "
+                                    "a smaller shape, or another seed, may be built")
 
 
 def _num(v: float) -> str:
