@@ -26,6 +26,8 @@ SQUARE = str(blueprint_file("square"))
         ["run", SQUARE, "--out", "X", "--fail", "youbot1"],
         ["run", SQUARE, "--out", "X", "--supply", "red_cube:out@3"],
         ["run", SQUARE, "--out", "X", "--supply", "beam:whenever"],
+        ["run", SQUARE, "--out", "X", "--supply", "beam:99999999999@10"],  # above the supply bound
+        ["run", SQUARE, "--out", "X", "--supply", "beam:" + "9" * 5000 + "@10"],  # too long for int()
         ["run", SQUARE, "--out", "X", "--set", "grip_force"],
         ["run", SQUARE, "--out", "X", "--set", "no_such_param=1"],
         ["run", SQUARE, "--out", "X", "--max-time", "0"],

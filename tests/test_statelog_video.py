@@ -411,3 +411,14 @@ def test_the_close_up_frames_one_group_of_robots(logged, monkeypatch: pytest.Mon
     where[1] = (R.GROUP_M + 6.0, 0.0)
     assert rp.one_group(10.0, [0, 1]) == [0] and rp.one_group(10.0, [1, 0]) == [1]
     assert rp.one_group(10.0, []) == [] and rp.one_group(10.0, [1]) == [1]
+
+
+@pytest.mark.parametrize("content", [b"hi\n", b"PK\x03\x04 truncated", b""])
+def test_a_file_that_is_not_a_state_log_is_one_line_without_numpy_s_advice(tmp_path: Path, capsys, content) -> None:
+    """A text file, a truncated archive or an empty file named states.npz: one line saying it
+    is damaged or not a state log, not numpy's advice to load pickles (a new user saw it)."""
+    (tmp_path / "states.npz").write_bytes(content)
+    assert main(["video", str(tmp_path), "--out", str(tmp_path / "a.mp4"), "--to", "1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "is damaged or not a youbotsim state log" in err[0], err
+    assert "pickle" not in err[0] and "allow_pickle" not in err[0]

@@ -418,7 +418,7 @@ def _name(value: Any, source: str, part: str | None, fld: str, what: str, where:
     if not NAME_PATTERN.match(text):
         raise BlueprintError(
             source, part, fld,
-            f"{what} {describe(text)} may only contain letters, digits and _ . : / + - "
+            f"{what} {describe(text)} may only contain ASCII letters and digits (a-z, A-Z, 0-9) and _ . : / + - "
             f"(and must not start with a symbol){where}",
         )
     return text

@@ -67,6 +67,10 @@ class SupplyEvent:
         c = self.count
         if c is not None and (isinstance(c, bool) or not isinstance(c, int) or c < 0):
             raise ConfigError(src, "count", f"must be an integer >= 0 or None, got {c!r}")
+        from youbotsim.limits import SUPPLY_MAX
+
+        if c is not None and c > SUPPLY_MAX:
+            raise ConfigError(src, "count", f"must be at most {SUPPLY_MAX} (a part type's supply), got {c!r:.20}")
 
     @classmethod
     def at(cls, time: float, part_type: str, count: int | None) -> "SupplyEvent":
@@ -119,22 +123,36 @@ def parse_supply(text: str, blueprint: Blueprint | Collection[str] | None = None
     known = blueprint.part_types if isinstance(blueprint, Blueprint) else blueprint
     if known is not None and ptype not in known:
         raise ConfigError(src, ptype, f"is not a part type of the blueprint ({', '.join(known)})")
-    events = []
+    events: list[SupplyEvent] = []
     for ev in tail.split(","):
         ev = ev.strip()
-        if ev == "out_after_first_placed":
-            events.append(SupplyEvent.after_first_placed(ptype))
-            continue
-        m = re.fullmatch(rf"(out|return|\d+)@{_TIME}", ev)
-        if m:
-            what = m.group(1)
-            count = 0 if what == "out" else (None if what == "return" else int(what))
-            events.append(SupplyEvent.at(float(m.group(2)), ptype, count))
-            continue
-        m = re.fullmatch(rf"(return|\d+)\+{_TIME}", ev)
-        if m:
-            what = m.group(1)
-            events.append(SupplyEvent.after_out(float(m.group(2)), ptype, None if what == "return" else int(what)))
-            continue
-        raise ConfigError(src, ev, "unknown event; use out@T, out_after_first_placed, return@T, return+S or N@T")
+        try:
+            _parse_event(ev, ptype, events)
+        except ValueError:  # a number too long for int()
+            raise ConfigError(src, ev[:40], "holds a number too large") from None
+        except ConfigError as exc:
+            if exc.source == src:
+                raise
+            raise ConfigError(src, ev, exc.message) from None
     return events
+
+
+def _parse_event(ev: str, ptype: str, events: list[SupplyEvent]) -> None:
+    """One event of a ``--supply`` value, appended to ``events``."""
+    src = "--supply"
+    if ev == "out_after_first_placed":
+        events.append(SupplyEvent.after_first_placed(ptype))
+        return
+    m = re.fullmatch(rf"(out|return|\d+)@{_TIME}", ev)
+    if m:
+        what = m.group(1)
+        count = 0 if what == "out" else (None if what == "return" else int(what))
+        events.append(SupplyEvent.at(float(m.group(2)), ptype, count))
+        return
+    m = re.fullmatch(rf"(return|\d+)\+{_TIME}", ev)
+    if m:
+        what = m.group(1)
+        events.append(SupplyEvent.after_out(float(m.group(2)), ptype, None if what == "return" else int(what)))
+        return
+    raise ConfigError(src, ev, "unknown event; use out@T, out_after_first_placed, return@T, return+S or N@T "
+                               "(N@T: from T s on, the cache may give out N parts)")

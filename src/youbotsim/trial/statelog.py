@@ -193,7 +193,10 @@ class StateLog:
         except ConfigError:
             raise
         except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile) as exc:
-            raise ConfigError(str(p), None, f"not a youbotsim state log ({type(exc).__name__}: {exc})") from None
+            # numpy's own words suggest loading pickles, which a state log never holds
+            why = ("not a .npz archive of arrays" if isinstance(exc, (ValueError, EOFError, zipfile.BadZipFile))
+                   else f"{type(exc).__name__}: {exc}")
+            raise ConfigError(str(p), None, f"is damaged or not a youbotsim state log ({why})") from None
         if not len(log.t):
             raise ConfigError(str(p), "t", "the state log holds no samples")
         t = np.asarray(log.t, dtype=float)
