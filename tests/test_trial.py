@@ -395,3 +395,13 @@ def test_three_delivery_robots_keep_out_of_each_others_way():
              for (lab, t0, t1, _st) in a["phases"] if lab == "park"]
     assert parks and max(parks) < 30.0, parks
     assert rec["runtime_s"] < 700.0
+
+
+def test_a_structure_out_of_a_tight_tolerance_says_by_how_much():
+    """The square built with trial.position_tolerance 0.5 mm: its parts stand 1-3 mm off, and the
+    failure says how far and what the tolerances are (it said only 'out of tolerance', which a
+    new user read as parts fallen over)."""
+    rec = run_trial(TrialConfig(SQUARE, 1, 1, seed=0, overrides=(("trial.position_tolerance", "0.0005"),)))
+    assert rec["failure"].startswith("structure not standing: ") and "out of tolerance (largest " in rec["failure"]
+    assert "from their blueprint poses; trial.position_tolerance 0.5 mm, trial.angle_tolerance 10 deg)" in rec["failure"]
+    assert all(p["placed_at"] is not None for p in rec["parts"])  # built, just not within 0.5 mm

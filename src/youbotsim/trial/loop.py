@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import enum
 import logging
+import math
 import time
 from typing import Any, Callable, Protocol
 
@@ -333,8 +334,14 @@ class Trial:
         parts, standing = judge_parts(ex, self.blueprint, self.config,
                                       physics_ok=not (failure or "").startswith("physics"))
         if failure is None and not standing:
-            bad = [p["id"] for p in parts if not p["standing"]]
-            failure = f"structure not standing: {', '.join(bad)} out of tolerance"
+            off = [p for p in parts if not p["standing"]]
+            bad = [p["id"] for p in off]
+            dp = [p["position_error_m"] for p in off if p.get("position_error_m") is not None]
+            da = [p["angle_error_rad"] for p in off if p.get("angle_error_rad") is not None]
+            how = (f" (largest {max(dp) * 1e3:.1f} mm and {math.degrees(max(da)):.1f} deg from their blueprint poses; "
+                   f"trial.position_tolerance {self.config.position_tolerance * 1e3:g} mm, trial.angle_tolerance "
+                   f"{math.degrees(self.config.angle_tolerance):.3g} deg)" if dp and da else "")
+            failure = f"structure not standing: {', '.join(bad)} out of tolerance{how}"
         success = failure is None and self._t_complete is not None and standing
         wall = time.perf_counter() - self._wall0
         cpu = time.process_time() - self._cpu0
