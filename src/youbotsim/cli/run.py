@@ -56,7 +56,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="robot (name like youbot3, or index) stops dead at that simulated time; repeatable")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", dest="overrides",
                    help="skill parameter (for every robot, or assembly.X / delivery.X for one role), "
-                        "localization.X, network.X, agent.X or trial.X; repeatable")
+                        "localization.X, network.X, agent.X or trial.X; repeatable. A run uses the "
+                        "defaults (agent.delivery=on_demand, no calibration); the reproductions use "
+                        "experiments/calibration.yaml (fetch_first and its fit)")
     p.add_argument("--max-time", type=bounded_float("sim_time"), default=None, metavar="S",
                    help=f"simulated time limit [s] (default 1800; > 0, at most {SIM_TIME_MAX:g})")
 
