@@ -326,9 +326,8 @@ def test_a_log_with_non_finite_samples_is_one_line(logged, tmp_path: Path, capsy
     assert not (tmp_path / "x.mp4").exists()
 
 
-def test_robot_labels_keep_off_the_header_and_the_event_list(monkeypatch: pytest.MonkeyPatch) -> None:
-    """A robot label whose anchor lies under the header (or over the event list) is drawn
-    clear of it, not over it (a new user saw 'parts placed 5 / 6' covered)."""
+def _boxes_drawn(monkeypatch: pytest.MonkeyPatch) -> list[tuple[float, float, float, float]]:
+    """The overlay's text boxes (x0, y0, x1, y1), in the order drawn, from here on."""
     from youbotsim.viz import overlay
 
     drawn: list[tuple[float, float, float, float]] = []
@@ -339,6 +338,15 @@ def test_robot_labels_keep_off_the_header_and_the_event_list(monkeypatch: pytest
         real(draw, x, y, lines, font, dims)
 
     monkeypatch.setattr(overlay, "_draw_box", spy)
+    return drawn
+
+
+def test_robot_labels_keep_off_the_header_and_the_event_list(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A robot label whose anchor lies under the header (or over the event list) is drawn
+    clear of it, not over it (a new user saw 'parts placed 5 / 6' covered)."""
+    from youbotsim.viz import overlay
+
+    drawn = _boxes_drawn(monkeypatch)
     image = np.zeros((360, 640, 3), np.uint8)
     labels = [(60.0, 20.0, "youbot0 assembly", "place / lower", "assembly"),
               (80.0, 350.0, "youbot1 delivery", "fetch", "delivery")]
@@ -356,14 +364,7 @@ def test_labels_of_robots_side_by_side_under_the_header_cover_neither(monkeypatc
     moved above the first, into the header, and then back below it onto the first)."""
     from youbotsim.viz import overlay
 
-    drawn: list[tuple[float, float, float, float]] = []
-    real = overlay._draw_box
-
-    def spy(draw, x, y, lines, font, dims):
-        drawn.append((x, y, x + dims[0], y + dims[1]))
-        real(draw, x, y, lines, font, dims)
-
-    monkeypatch.setattr(overlay, "_draw_box", spy)
+    drawn = _boxes_drawn(monkeypatch)
     labels = [(230.0, 95.0, "youbot0 (assembly)", "handoff:take youbot1 / pregrasp", "assembly"),
               (240.0, 96.0, "youbot1 (delivery)", "handoff:give youbot0 / offer", "delivery")]
     overlay.draw_overlay(np.zeros((360, 640, 3), np.uint8), header="square  seed 0  t = 104.0 s  parts placed 1 / 4",

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 from youbotsim import assets
 from youbotsim.blueprint.model import Blueprint, PartType
@@ -90,21 +91,17 @@ def _check_stable(bp: Blueprint, masses: dict[str, float]) -> None:
         return f"{_mm(out)} outside" if out > 0 else f"only {_mm(-out)} inside"
 
     keep = f"keep {_mm(STABILITY_MARGIN)} inside"
-    tilted = tilted_on_ground(bp)
-    if tilted:
-        pid, tilt = tilted[0]
-        more = f" ({len(tilted) - 1} more part(s) too)" if len(tilted) > 1 else ""
-        raise BlueprintError(bp.source, pid, "quaternion",
-                             f"would topple: it stands on the ground on an edge or a corner, turned "
-                             f"{math.degrees(tilt):.1f} deg from upright (a part stands on one of its faces, "
-                             f"one axis vertical){more}")
-    bad = unstable_parts(bp)
-    if bad:
-        pid, out = bad[0]
-        more = f" ({len(bad) - 1} more part(s) too)" if len(bad) > 1 else ""
-        raise BlueprintError(bp.source, pid, "position",
-                             f"would topple: its centre of mass lies {where(out)} the area it rests on "
-                             f"({keep}){more}")
+    def refuse(found: list[tuple[str, float]], field: str, why: Callable[[float], str]) -> None:
+        if found:
+            pid, x = found[0]
+            more = f" ({len(found) - 1} more part(s) too)" if len(found) > 1 else ""
+            raise BlueprintError(bp.source, pid, field, f"would topple: {why(x)}{more}")
+
+    refuse(tilted_on_ground(bp), "quaternion",
+           lambda tilt: f"it stands on the ground on an edge or a corner, turned {math.degrees(tilt):.1f} deg from "
+                        "upright (a part stands on one of its faces, one axis vertical)")
+    refuse(unstable_parts(bp), "position",
+           lambda out: f"its centre of mass lies {where(out)} the area it rests on ({keep})")
     loads = unstable_loads(bp, masses)
     if loads:
         placed, base, out = loads[0]
