@@ -303,3 +303,41 @@ def test_a_repeated_arrival_names_the_part():
     (first,) = _sends(d.on_done(travel2.id, Outcome(Result.OK), 2.0), Arrived)
     (again,) = _sends(d.on_tick(4.0), Arrived)
     assert again.msg == first.msg == Arrived("del0", req.msg.req, "c_03/")
+
+
+def test_a_part_receivers_keep_missing_goes_back_to_the_cache():
+    """A give failed with the part still in hand, HANDOFF_MISSES times in a row to a live
+    receiver, sends the giver to put the part back into the cache (its grasp is spoiled: found
+    on the physics, a beam pulled 34 deg askew from a receiver that died closing on it was
+    offered ten times); a failure to a dead partner does not count, and a success resets."""
+    from youbotsim.team.agents import Return
+    from youbotsim.team.delivery import HANDOFF_MISSES
+
+    d = DeliveryAgent("del0", _bp(), TEAM, AgentConfig(request_timeout=2.0))
+    give, req = _giver_in_handoff(d)
+    now = 10.0
+    for k in range(1, HANDOFF_MISSES):
+        out = d.on_done(give.id, Outcome(Result.TIMEOUT, True), now)
+        assert not _starts(out, Travel) and d.misses == k and d.holding == "y"
+        (req_msg,) = _sends(out, SlotRequest)  # it offers the part again
+        req = req_msg.msg.req
+        (travel,) = _starts(d.on_message(SlotReply("asm1", req, True), now + 0.3), Travel)
+        d.on_done(travel.id, Outcome(Result.OK), now + 1.0)
+        (give,) = _starts(d.on_message(HandoffStart("asm1", req), now + 1.1), Handoff)
+        now += 10.0
+    (back,) = _starts(d.on_done(give.id, Outcome(Result.TIMEOUT, True), now), Travel)
+    assert back.purpose == "return" and back.goal == TEAM.cache_xy and d.phase == "returning"
+    (ret,) = _starts(d.on_done(back.id, Outcome(Result.OK), now + 5.0), Return)
+    d.on_done(ret.id, Outcome(Result.OK, False), now + 6.0)
+    assert d.holding is None and d.returned == 1 and d.misses == 0
+
+
+def test_a_give_failed_because_the_receiver_died_is_no_miss():
+    """The partner declared dead: its give's failure says nothing of the grasp."""
+    d = DeliveryAgent("del0", _bp(), TEAM, AgentConfig(failure_timeout=3.0))
+    give, _req = _giver_in_handoff(d)
+    for t in (3.0, 4.0, 5.0, 6.0):
+        d.on_tick(t)
+    assert "asm1" in d.dead
+    d.on_done(give.id, Outcome(Result.PARTNER_LOST, True), 6.5)
+    assert d.misses == 0 and d.holding == "y"

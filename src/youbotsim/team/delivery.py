@@ -6,7 +6,11 @@ it; ``fetch_first`` (the paper's, Section VI-E) fetches a part of a type some ce
 then listens and asks the assembly robot with the highest demanding mass for that type. A
 delivery robot whose part no cell can take puts it back into the cache (:class:`Return`) after
 ``hold_timeout`` if nothing of its type is left to place or another type is in demand: so a
-surplus part never blocks a robot for good.
+surplus part never blocks a robot for good. A part that :data:`HANDOFF_MISSES` handoffs in a
+row to live receivers left in its gripper goes back into the cache too: the receivers found it
+nowhere near where the giver believes it is (it slid or tilted in the fingers, e.g. pulled from
+the gripper of a receiver that died closing on it), and the pick from the cache grasps it
+afresh.
 """
 
 from __future__ import annotations
@@ -39,6 +43,11 @@ from youbotsim.team.protocol import (
 )
 
 
+#: handoffs in a row that a live receiver failed to take from this robot before it puts the
+#: part back into the cache (its grasp of the part is then taken as spoiled)
+HANDOFF_MISSES = 2
+
+
 class DeliveryAgent(Agent):
     """A delivery robot: fetches parts from the cache for the neediest assembly robot."""
 
@@ -67,6 +76,8 @@ class DeliveryAgent(Agent):
         self._ended: dict[str, int] = {}  # assembly robot -> the latest req of its HandoffEnds heard
         self.deliveries = 0
         self.returned = 0
+        #: failed handoffs in a row of the part in the gripper to a live receiver
+        self.misses = 0
 
     def next_wakeup(self) -> float:
         hold = math.inf
@@ -311,6 +322,7 @@ class DeliveryAgent(Agent):
             if outcome.ok or outcome.holding is False:
                 self.holding, self.held_part = None, ""
                 self.returned += 1
+                self.misses = 0
             else:
                 self._hold_since = now  # still holding it: try again after hold_timeout
             return self._decide(now)
@@ -332,12 +344,19 @@ class DeliveryAgent(Agent):
                 if outcome.ok:
                     self.deliveries += 1
                 self.holding, self.held_part = None, ""
+                self.misses = 0
             elif act.partner not in self.dead:
+                self.misses += 1
                 # the part never changed hands: tell the receiver to stop waiting for it,
                 # again until its HandoffEnd of the slot is heard (unless it already was)
                 out.append(Send(act.partner, HandoffAbort(self.name, act.req)))
                 if self._ended.get(act.partner, 0) < act.req:
                     self._aborts[(act.partner, act.req)] = (now + self.config.request_timeout, now)
+            if holding and self.misses >= HANDOFF_MISSES:
+                # receivers keep missing it: the grasp is spoiled, the cache's pick renews it
+                self.misses = 0
+                self.phase = "returning"
+                return out + [self._start(Travel(self._new_id(), self.team.cache_xy, "return", part_type=self.holding))]
             self.phase = "idle"
             return out + self._decide(now)
         return []
@@ -358,6 +377,7 @@ class DeliveryAgent(Agent):
     def _fetched(self, act: Fetch, outcome: Outcome, now: float) -> list[Command]:
         if outcome.ok:
             self.holding, self.held_part = act.part_type, outcome.part
+            self.misses = 0
             if self.target is None or self.target in self.dead:
                 self.phase = "idle"
                 self.target = None
