@@ -501,3 +501,25 @@ def test_a_drive_out_of_the_caches_way_still_running_at_the_end_is_closed_as_act
     ex.close_open(42.0)
     assert ex.aside_of("youbot1") is None
     assert (rec.t1, rec.ok, rec.reason) == (42.0, None, "trial ended")
+
+
+def test_a_giver_that_reaches_no_waiting_pose_at_the_cell_parks_at_another_cell(monkeypatch):
+    """After its handoff a giver tries the receiver's cell's waiting poses first, then its
+    own waiting poses at the other cells, nearest first, none beside a robot it believes
+    dead (cabin turned by 2.0 rad, 2 + 2, youbot1 dead at 200 s: a giver that stood where it
+    stopped after both waits failed kept the other giver from the cell for good)."""
+    bp = load_blueprint(blueprint_file("square"))
+    scene = build_team_scene(bp, TeamConfig(n_robots=5))
+    team = A.Team(("youbot0", "youbot1", "youbot2"), ("youbot3", "youbot4"), tuple(scene.cache.center))
+    ex = TeamExecutor(World(scene, seed=1), bp, team)
+    here = ex.layout.homes["youbot0"][:2]
+    monkeypatch.setattr(ex, "_fix_xy", lambda name, of=None: here)
+    monkeypatch.setattr(ex, "_dead_xy", lambda name: [])
+    at_cell = ex._wait_poses("youbot3", "youbot0")  # noqa: SLF001
+    poses = ex._park_poses("youbot3", "youbot0")  # noqa: SLF001
+    others = [ex.layout.waits[("youbot3", a)] for a in ("youbot1", "youbot2")]
+    assert poses[:len(at_cell)] == at_cell and sorted(poses[len(at_cell):]) == sorted(others)
+    far = poses[len(at_cell):]
+    assert math.dist(far[0][:2], here) <= math.dist(far[1][:2], here)
+    monkeypatch.setattr(ex, "_dead_xy", lambda name: [far[0][:2]])
+    assert ex._park_poses("youbot3", "youbot0") == at_cell + [far[1]]  # noqa: SLF001

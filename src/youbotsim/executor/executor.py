@@ -566,7 +566,7 @@ class TeamExecutor:
         """Hand the held part to ``act.partner`` at a free cell, then park at a waiting pose."""
         ctx = self.contexts[name]
         giver = self._giver_at_free_cell(name, act.partner)
-        skill = actions.give_skill(ctx, giver, lambda: self._wait_poses(name, act.partner))
+        skill = actions.give_skill(ctx, giver, lambda: self._park_poses(name, act.partner))
         rec = self._open_handoff.get((act.partner, name))
         if rec is None:  # the receiver's record is missing (its start was not seen here)
             rec = HandoffRecord(name, act.partner, ctx.held.part_name if ctx.held else "", now)
@@ -720,6 +720,23 @@ class TeamExecutor:
         poses = [own] + [w for d in self.team.delivery if (w := self.layout.waits[(d, target)]) != own]
         taken = self._others_xy(name)
         return sorted(poses, key=lambda p: not self._clear_of(taken, p))
+
+    def _park_poses(self, name: str, target: str) -> list[BasePose]:
+        """Where giver ``name`` parks when its handoff with ``target`` ends, in the order to
+        try: :meth:`_wait_poses` at ``target``'s cell, then its own waiting poses at the
+        other cells (nearest first, none beside a robot it believes dead). A giver that
+        reached none of the first would stand where it stopped, in the way of the next giver
+        at the cell: two robots each waiting where the other's goals lie (the navigator's
+        known limit) stayed so for good (found with a dead assembly robot, whose cell's
+        givers then all queue at the other cell)."""
+        poses = self._wait_poses(name, target)
+        here = self._fix_xy(name)
+        dead = self._dead_xy(name)
+        others = [w for a in sorted(self.layout.cells) if a != target
+                  and (w := self.layout.waits[(name, a)]) not in poses and self._clear_of(dead, w)]
+        if here is not None:
+            others.sort(key=lambda w: math.hypot(w[0] - here[0], w[1] - here[1]))
+        return poses + others
 
     def _nearest_home(self, name: str, xy: Sequence[float]) -> str:
         """The assembly robot whose cells' centroid (in ``name``'s own partition) is nearest to
