@@ -28,6 +28,7 @@ from youbotsim.team.agents import (
     Travel,
 )
 from youbotsim.errors import ConfigError
+from youbotsim.team.delivery import HANDOFF_MISSES
 
 
 def _bp():
@@ -311,7 +312,6 @@ def test_a_part_receivers_keep_missing_goes_back_to_the_cache():
     on the physics, a beam pulled 34 deg askew from a receiver that died closing on it was
     offered ten times); a failure to a dead partner does not count, and a success resets."""
     from youbotsim.team.agents import Return
-    from youbotsim.team.delivery import HANDOFF_MISSES
 
     d = DeliveryAgent("del0", _bp(), TEAM, AgentConfig(request_timeout=2.0))
     give, req = _giver_in_handoff(d)
@@ -332,8 +332,18 @@ def test_a_part_receivers_keep_missing_goes_back_to_the_cache():
     assert d.holding is None and d.returned == 1 and d.misses == 0
 
 
-def test_a_give_failed_because_the_receiver_died_is_no_miss():
-    """The partner declared dead: its give's failure says nothing of the grasp."""
+def test_a_give_failed_on_the_way_or_because_the_receiver_died_is_no_miss():
+    """A drive to the giver station that failed, or the partner declared dead: the give's
+    failure says nothing of the grasp."""
+    d = DeliveryAgent("del0", _bp(), TEAM, AgentConfig(request_timeout=2.0))
+    give, _req = _giver_in_handoff(d)
+    for k in range(HANDOFF_MISSES + 1):
+        out = d.on_done(give.id, Outcome(Result.BLOCKED, True), 10.0 * k + 5.0)
+        assert not _starts(out, Travel) and d.misses == 0
+        (req_msg,) = _sends(out, SlotRequest)
+        (travel,) = _starts(d.on_message(SlotReply("asm1", req_msg.msg.req, True), 10.0 * k + 5.1), Travel)
+        d.on_done(travel.id, Outcome(Result.OK), 10.0 * k + 6.0)
+        (give,) = _starts(d.on_message(HandoffStart("asm1", req_msg.msg.req), 10.0 * k + 6.1), Handoff)
     d = DeliveryAgent("del0", _bp(), TEAM, AgentConfig(failure_timeout=3.0))
     give, _req = _giver_in_handoff(d)
     for t in (3.0, 4.0, 5.0, 6.0):

@@ -33,6 +33,7 @@ from youbotsim.team.protocol import (
     Heartbeat,
     Message,
     Outcome,
+    Result,
     Return,
     Send,
     SlotCancel,
@@ -43,8 +44,9 @@ from youbotsim.team.protocol import (
 )
 
 
-#: handoffs in a row that a live receiver failed to take from this robot before it puts the
-#: part back into the cache (its grasp of the part is then taken as spoiled)
+#: handoffs in a row that a live receiver failed to take from this robot (offered for
+#: ``handoff_timeout`` without a grasp report) before it puts the part back into the cache
+#: (its grasp of the part is then taken as spoiled)
 HANDOFF_MISSES = 2
 
 
@@ -346,7 +348,10 @@ class DeliveryAgent(Agent):
                 self.holding, self.held_part = None, ""
                 self.misses = 0
             elif act.partner not in self.dead:
-                self.misses += 1
+                if outcome.result is Result.TIMEOUT:
+                    # offered for handoff_timeout without a grasp report (not a drive that
+                    # failed on the way: that says nothing of the grasp)
+                    self.misses += 1
                 # the part never changed hands: tell the receiver to stop waiting for it,
                 # again until its HandoffEnd of the slot is heard (unless it already was)
                 out.append(Send(act.partner, HandoffAbort(self.name, act.req)))
