@@ -248,6 +248,35 @@ def test_precision_controller_converges_with_noisy_delayed_fixes() -> None:
     assert abs(robot.x[2]) < 0.015
 
 
+def test_precision_controller_arrives_on_fixes_as_noisy_as_its_tolerance() -> None:
+    """5 mm fix noise per axis against the 3 mm tolerance: three fixes in a row within it are
+    rare (every drive of a trial timed out after 20 s); the mean of the latest MEAN_FIXES,
+    from MEAN_AFTER_S on, arrives, with the robot truly within the tolerance. With 1 mm
+    noise the single-fix test arrives first (before MEAN_AFTER_S), as before."""
+    from youbotsim.motion.navigation.precision import MEAN_AFTER_S
+
+    for noise, seed in ((0.005, 3), (0.005, 4), (0.001, 5)):
+        loc = Localization(["r0"], LocalizationConfig(position_noise_m=noise), np.random.default_rng(seed))
+        robot = _KinematicBase((0.05, -0.08, 0.1))
+        goal = (0.0, 0.0, 0.0)
+        ctl = PrecisionController(_arm_target(goal), goal[2], t_start=0.0)
+        t_arrived = math.inf
+        for n in range(int(25.0 / DT)):
+            t = n * DT
+            if loc.due(t):
+                loc.sample(t, {"r0": robot.truth()})
+            if n % CONTROL_EVERY == 0:
+                cmd = ctl.step(t, loc.latest("r0", t))
+            robot.step(cmd)
+            if ctl.status == ControlStatus.ARRIVED and t_arrived == math.inf:
+                t_arrived = t
+            if ctl.status == ControlStatus.ARRIVED and np.linalg.norm(robot.v) < 1e-4:
+                break
+        assert ctl.status == ControlStatus.ARRIVED, noise
+        assert np.linalg.norm(robot.arm_xy() - np.array(_arm_target(goal))) < 0.004
+        assert (t_arrived >= MEAN_AFTER_S) == (noise > 0.002)
+
+
 def _drive(navs, robots, loc, names, t_end: float, radius: float = 0.35, body: bool = False):
     min_gap = math.inf
     cmds = {n: np.zeros(3) for n in names}

@@ -8,6 +8,7 @@ within tolerance.
 
 from __future__ import annotations
 
+import collections
 import enum
 import math
 from dataclasses import dataclass
@@ -57,6 +58,15 @@ class PrecisionParams:
     timeout_s: float = 20.0
 
 
+#: fresh fixes averaged by the fallback arrival test [-] (1 s at the paper's 10 Hz)
+MEAN_FIXES = 10
+#: the fallback arrival test starts this long after the controller took over [s]: the mean
+#: of the latest :data:`MEAN_FIXES` fixes' errors within the tolerances also counts as arrived
+#: (fix noise comparable to the tolerance, e.g. 5 mm against 3 mm, leaves the single-fix
+#: test, ``settle_fixes`` in a row, almost never met: every drive then timed out)
+MEAN_AFTER_S = 10.0
+
+
 class ControlStatus(enum.Enum):
     """State of a non-blocking base controller."""
 
@@ -73,7 +83,9 @@ class PrecisionController:
 
     Drives the arm marker's horizontal position to ``arm_target_xy`` and the base yaw to
     ``yaw_target``. Between fixes it may dead-reckon with its own commands
-    (``params.extrapolate``). Output: world-frame velocity (vx, vy, wz), saturated to
+    (``params.extrapolate``). Arrived: ``settle_fixes`` fresh fixes in a row within the
+    tolerances, or, from :data:`MEAN_AFTER_S` on, the mean error of the latest
+    :data:`MEAN_FIXES` fresh fixes within them. Output: world-frame velocity (vx, vy, wz), saturated to
     ``min(params.max_speed, limits.max_linear_velocity)`` and the yaw-rate limit, and
     slew-limited to the base accelerations.
 
@@ -108,6 +120,8 @@ class PrecisionController:
         self._log = CommandLog()
         self._good = 0
         self._last_stamp: float | None = None
+        #: the latest fresh fixes' raw errors (x [m], y [m], yaw [rad]), for the mean test
+        self._recent: collections.deque[tuple[float, float, float]] = collections.deque(maxlen=MEAN_FIXES)
         self._creep = BaseLimits(
             max_linear_velocity=min(params.max_speed, limits.max_linear_velocity),
             max_angular_velocity=limits.max_angular_velocity,
@@ -157,7 +171,9 @@ class PrecisionController:
                     self._good += 1
                 else:
                     self._good = 0
-                if self._good >= self.params.settle_fixes:
+                self._recent.append((tx - float(marker.position[0]), ty - float(marker.position[1]),
+                                     wrap_angle(self.yaw_target - fix.base.yaw)))
+                if self._good >= self.params.settle_fixes or self._mean_arrived(t):
                     self.status = ControlStatus.ARRIVED
                     return self._stop(t, dt)
             v_des = saturate3(self.params.position_gain * e[0], self.params.position_gain * e[1],
@@ -165,6 +181,17 @@ class PrecisionController:
         self._v = slew3(*v_des, self._v, dt, self.limits)
         self._log.add(t, self._v)
         return self._v
+
+    def _mean_arrived(self, t: float) -> bool:
+        """The fallback arrival test: from :data:`MEAN_AFTER_S` on, the mean error of the
+        latest :data:`MEAN_FIXES` fresh fixes within the tolerances."""
+        if t - self.t_start < MEAN_AFTER_S or len(self._recent) < MEAN_FIXES:
+            return False
+        n = float(len(self._recent))
+        mx = sum(e[0] for e in self._recent) / n
+        my = sum(e[1] for e in self._recent) / n
+        myaw = sum(e[2] for e in self._recent) / n
+        return math.hypot(mx, my) <= self.params.position_tolerance and abs(myaw) <= self.params.yaw_tolerance
 
     def _stop(self, t: float, dt: float) -> Velocity3:
         """Brake towards standstill (slew-limited); the command."""
