@@ -395,3 +395,38 @@ def test_three_delivery_robots_keep_out_of_each_others_way():
              for (lab, t0, t1, _st) in a["phases"] if lab == "park"]
     assert parks and max(parks) < 30.0, parks
     assert rec["runtime_s"] < 700.0
+
+
+def test_the_watchdog_ends_a_trial_whose_parts_are_left_in_dead_grippers(monkeypatch):
+    """A dead robot's fingers holding a part (and no live robot's) leave too few parts of its
+    type: the trial ends LOST_FOR after it was first seen, naming the type and the part (a
+    4-layer cabin without spares, 2 + 2, a delivery robot dead with a beam: the others stood
+    idle 400 s until the stall watchdog); a part a live robot also touches is not lost, and
+    spares enough keep it going."""
+    from types import SimpleNamespace
+
+    from _blueprints import make_blueprint
+
+    from youbotsim.trial import loop
+
+    bp = make_blueprint([("a", "beam", (), ()), ("b", "beam", (), ())], {"beam": 1.0})
+    fingers = {"r0": set(), "r1": {"beam_01/"}, "r2": set()}
+    slots = [SimpleNamespace(part_name=f"beam_0{k}/", type_name="beam") for k in range(2)]
+    trial = object.__new__(loop.Trial)
+    trial.blueprint, trial._type_counts = bp, bp.type_counts()
+    trial.executor = SimpleNamespace(team=SimpleNamespace(names=("r0", "r1", "r2")), dead={"r1"},
+                                     placements={}, slots=SimpleNamespace(slots={"beam": slots}))
+    trial.world = SimpleNamespace(parts_touching_fingers=lambda r: set(fingers[r]))
+    trial.scene = SimpleNamespace(cache=SimpleNamespace(slot_of=lambda n: next(s for s in slots if s.part_name == n)))
+    trial._t_lost_check, trial._lost_since = -float("inf"), None
+    monkeypatch.setattr(loop.Trial, "_progress", lambda self: "0 of 2 placed")
+    assert trial._lost_with_the_dead(100.0) is None  # first seen  # noqa: SLF001
+    assert trial._lost_with_the_dead(100.5) is None  # not looked at again yet  # noqa: SLF001
+    why = trial._lost_with_the_dead(100.0 + loop.LOST_FOR)  # noqa: SLF001
+    assert why is not None and why.startswith("beam: 2 part(s) left to place, 1 not placed") and "beam_01/ held by r1" in why
+    fingers["r0"] = {"beam_01/"}  # a live receiver closed on it too: not lost
+    trial._t_lost_check, trial._lost_since = -float("inf"), None
+    assert trial._lost_with_the_dead(200.0) is None and trial._lost_with_the_dead(300.0) is None  # noqa: SLF001
+    fingers["r0"] = set()
+    slots.append(SimpleNamespace(part_name="beam_02/", type_name="beam"))  # a spare
+    assert trial._lost_with_the_dead(400.0) is None and trial._lost_with_the_dead(500.0) is None  # noqa: SLF001

@@ -14,7 +14,8 @@ from ground truth) or as a recorded failure:
   spend driving across the site between two placements
   (:func:`~youbotsim.trial.deploy.drive_allowance`) while no restock is pending (stuck robots,
   a deadlocked handoff, parts lost with no supply left);
-- no assembly or no delivery robot left alive.
+- no assembly or no delivery robot left alive;
+- fewer parts of a type left outside dead robots' grippers than are left to place.
 
 Randomness only through the world's generators from the seed: one seed, one bit-identical
 record (apart from its ``wall`` key).
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import enum
 import logging
+import math
 import time
 from typing import Any, Callable, Protocol
 
@@ -40,6 +42,11 @@ from youbotsim.trial.statelog import StateLog, StateLogger
 
 log = logging.getLogger(__name__)
 
+#: the watchdog looks at the parts in dead robots' grippers this often [s] (simulated)
+LOST_CHECK_PERIOD = 1.0
+#: ... and ends the trial once too few parts were left outside them this long [s]: a live
+#: receiver may still be closing on a part the dead giver holds, and a tug may pull it free
+LOST_FOR = 30.0
 #: slack of the clock comparisons [s]
 _EPS = 1e-9
 
@@ -178,6 +185,8 @@ class Trial:
         self.state_log: StateLog | None = None
         self._supply = SupplySchedule(config.supply, self.blueprint)
         self._type_counts = self.blueprint.type_counts()  # (the watchdog's, once)
+        self._t_lost_check = -math.inf  # when the parts in dead grippers were last looked at
+        self._lost_since: float | None = None  # too few parts outside them since
         self._failures = FailureSchedule(config.failures)
         self._phase = Phase.RUNNING
         self._started = False
@@ -287,6 +296,9 @@ class Trial:
         locked = self._locked_in_cache() if self._supply.out_since else None
         if locked is not None:
             return locked
+        lost = self._lost_with_the_dead(now) if ex.dead else None
+        if lost is not None:
+            return lost
         if now - self._last_progress > self.stall_window and not self._supply.restock_pending():
             return (f"stalled: no part placed for {self.stall_window:.0f} s ({cfg.stall_timeout:g} s + "
                     f"{self.drive_allowance:.0f} s to drive across the site; {self._progress()})")
@@ -310,6 +322,46 @@ class Trial:
             if inside > spares:
                 return (f"{t} out of stock for good since {since:g} s (no return to come), with {inside} of its "
                         f"parts left in the cache and {max(0, spares)} spare: the structure cannot be completed "
+                        f"({self._progress()})")
+        return None
+
+    def _lost_with_the_dead(self, now: float) -> str | None:
+        """Why the structure cannot be completed any more, if the parts that dead robots'
+        fingers hold (and no live robot's) have left fewer parts of a type than are left to
+        place for :data:`LOST_FOR` (ground truth, the watchdog's, looked at every
+        :data:`LOST_CHECK_PERIOD`; it stops the trial then instead of after the stall timeout:
+        a delivery robot that died with a beam of a blueprint without spares left the others
+        idle for 400 s)."""
+        if now < self._t_lost_check + LOST_CHECK_PERIOD:
+            return None
+        self._t_lost_check = now
+        why = self._short_of_parts()
+        if why is None:
+            self._lost_since = None
+            return None
+        if self._lost_since is None:
+            self._lost_since = now
+        return why if now - self._lost_since >= LOST_FOR else None
+
+    def _short_of_parts(self) -> str | None:
+        """The type, if any, of which fewer parts are outside dead robots' grippers (and not
+        placed) than are left to place, said with the parts they hold."""
+        ex, world = self.executor, self.world
+        live: set[str] = set()
+        for r in ex.team.names:
+            if r not in ex.dead:
+                live |= world.parts_touching_fingers(r)
+        lost: dict[str, list[str]] = {}
+        for r in sorted(ex.dead):
+            for body in sorted(world.parts_touching_fingers(r) - live):
+                lost.setdefault(self.scene.cache.slot_of(body).type_name, []).append(f"{body} held by {r}")
+        for t, held in sorted(lost.items()):
+            placed = sum(1 for pid in ex.placements if self.blueprint.part(pid).type == t)
+            left = self._type_counts.get(t, 0) - placed
+            free = len(ex.slots.slots.get(t, ())) - placed - len(held)
+            if left > free:
+                return (f"{t}: {left} part(s) left to place, {free} not placed and not in a dead robot's "
+                        f"gripper ({', '.join(held)}) for {LOST_FOR:g} s: the structure cannot be completed "
                         f"({self._progress()})")
         return None
 
