@@ -279,3 +279,16 @@ def test_make_takes_numpy_integers_and_bounds_failure_times():
         ys.make("square", failures=["youbot0@1e12"])
     with pytest.raises(ConfigError, match="from 0 to 86400"):
         ys.Failure("youbot0", 1e12)
+
+
+def test_the_default_time_limit_grows_with_the_work():
+    """Without max_time: 1800 s, or 150 s per part per robot of the scarcer role if more
+    (a generated 29-beam site at 1 + 1 was cut at 1800 s with 24 placed, one every ~75 s;
+    it took 2203 s); the shipped blueprints keep 1800 s, and a given limit wins."""
+    from youbotsim.trial.config import default_max_time
+
+    assert default_max_time(29, 1, 1) == 4350.0 and default_max_time(29, 3, 2) == 2175.0
+    assert default_max_time(12, 2, 2) == 1800.0 and default_max_time(10**6, 1, 1) == 86400.0
+    assert ys.make("tower", assembly=2, delivery=2).config.max_time == 1800.0
+    assert ys.make("tower", max_time=50.0).config.max_time == 50.0
+    assert ys.make("tower", params={"trial.max_time": 60.0}).config.max_time == 60.0

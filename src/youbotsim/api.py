@@ -32,7 +32,7 @@ from youbotsim.errors import ConfigError
 from youbotsim.limits import SIM_TIME_MAX, check_bound
 from youbotsim.outputs import check_output_file
 from youbotsim.scheduling.supply import SupplyEvent, SupplyTrigger, parse_supply
-from youbotsim.trial.config import ParamValue, TrialConfig, as_given, resolve_parameters
+from youbotsim.trial.config import ParamValue, TrialConfig, as_given, default_max_time, resolve_parameters
 from youbotsim.trial.loop import Trial
 from youbotsim.trial.record import TrialRecord
 from youbotsim.trial.schedule import Failure, parse_failure
@@ -81,7 +81,9 @@ def make(
             (``"youbot3@150"``).
         params: a mapping, parameter name -> value (``"grip_force": 8.0``, ``"network.latency_s": 0.5``,
             ``"assembly.arm_speed_scale": 0.3``, ``"trial.stall_timeout": 120.0``, ...).
-        max_time: simulated time limit [s] (default 1800; at most 86 400).
+        max_time: simulated time limit [s] (default: 1800, or 150 per part per robot of the
+            scarcer role if more, :func:`~youbotsim.trial.config.default_max_time`; at most
+            86 400).
         video: write an MP4 of the trial to this file when it ends, rendered from its state log
             (the overview camera, labels and events; :mod:`youbotsim.viz.replay_video`); its
             folder must exist or be creatable, checked here.
@@ -110,6 +112,9 @@ def make(
     events = tuple(e for s in supply for e in (parse_supply(s, bp) if isinstance(s, str) else (s,)))
     stops = tuple(_failure(f, names) for f in failures)
     kwargs = {} if max_time is None else {"max_time": _seconds(max_time)}
+    if max_time is None and "trial.max_time" not in dict(params or {}) and names is not None:
+        # the default limit grows with the work (the watchdog ends a stuck trial anyway)
+        kwargs = {"max_time": default_max_time(len(bp), assembly, delivery)}
     if max_time is not None and "trial.max_time" in dict(params or {}):
         # (the command line's --max-time and --set trial.max_time): one would silently win
         raise ConfigError("params", "trial.max_time", "is given as well as max_time (--max-time): give one of the two")

@@ -58,7 +58,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="skill parameter (for every robot, or assembly.X / delivery.X for one role), "
                         "localization.X, network.X, agent.X or trial.X; repeatable")
     p.add_argument("--max-time", type=bounded_float("sim_time"), default=None, metavar="S",
-                   help=f"simulated time limit [s] (default 1800; > 0, at most {SIM_TIME_MAX:g})")
+                   help=f"simulated time limit [s] (default 1800, or 150 per part per robot of the "
+                        f"scarcer role if more; > 0, at most {SIM_TIME_MAX:g})")
 
 
 def run(args: argparse.Namespace) -> int:

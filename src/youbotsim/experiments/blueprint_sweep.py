@@ -31,6 +31,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from youbotsim.errors import ConfigError
+from youbotsim.trial.config import SECONDS_PER_PART
 from youbotsim.experiments.records import completed, load_records, write_text_atomic
 from youbotsim.experiments.reports import _f, _md_table
 from youbotsim.experiments.specs import TrialSpec
@@ -49,13 +50,8 @@ BIG_TEAM = (4, 4)
 MAX_TIME = 1800.0
 #: ... and of the large structure, times this (its robots share few stations) ...
 BIG_TIME_FACTOR = 2.0
-#: ... or, if more, this much per part for each robot of the scarcer role [s]: the limit only
-#: bounds a slow trial (a stuck one is ended by the watchdog), so it grows with the work. Every
-#: part passes one delivery robot (fetch, handoff) and one assembly robot (placement); at the
-#: calibrated speeds either takes 80-100 s a part (session 6: a 26-part site for 1 + 3, one
-#: every 83 s, the assembly robot 97 % busy; a 25-part site for 3 + 1, one every 86 s, the
-#: delivery robot 97 % busy; both cut at 1800 s)
-SECONDS_PER_PART = 150.0
+#: ... or, if more, SECONDS_PER_PART per part for each robot of the scarcer role (the default
+#: time limit's rule, :func:`~youbotsim.trial.config.default_max_time`)
 
 
 def time_limit(max_time: float | None, n_parts: int, n_assembly: int, n_delivery: int | None = None,

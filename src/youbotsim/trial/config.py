@@ -28,12 +28,32 @@ import numpy as np
 
 from youbotsim.blueprint import Blueprint
 from youbotsim.errors import ConfigError
+from youbotsim.limits import SIM_TIME_MAX
 from youbotsim.scheduling.supply import SupplyEvent
 from youbotsim.team import agents as A
 from youbotsim.trial.schedule import Failure
 
 #: a parameter value: text as on the command line, or a typed value
 ParamValue = Union[str, float, int, bool]
+
+#: a trial's time limit when none is given [s] ...
+DEFAULT_MAX_TIME = 1800.0
+#: ... or, if more, this much per part for each robot of the scarcer role [s]: the limit only
+#: bounds a slow trial (a stuck one is ended by the watchdog), so it grows with the work. Every
+#: part passes one delivery robot (fetch, handoff) and one assembly robot (placement); at the
+#: calibrated speeds either takes 80-100 s a part (session 6: a 26-part site for 1 + 3, one
+#: every 83 s, the assembly robot 97 % busy; a 25-part site for 3 + 1, one every 86 s, the
+#: delivery robot 97 % busy; both cut at 1800 s)
+SECONDS_PER_PART = 150.0
+
+
+def default_max_time(n_parts: int, n_assembly: int, n_delivery: int) -> float:
+    """The time limit of a trial given none [s]: :data:`DEFAULT_MAX_TIME`, or
+    :data:`SECONDS_PER_PART` per part per robot of the scarcer role if more (at most
+    :data:`~youbotsim.limits.SIM_TIME_MAX`)."""
+    work = SECONDS_PER_PART * n_parts / max(1, min(n_assembly, n_delivery))
+    return float(min(SIM_TIME_MAX, max(DEFAULT_MAX_TIME, work)))
+
 
 #: ``trial.X`` fields that an override may change
 TRIAL_SET_KEYS = ("max_time", "stall_timeout", "settle_time", "position_tolerance", "angle_tolerance",
