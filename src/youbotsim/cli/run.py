@@ -60,7 +60,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                         "defaults (agent.delivery=on_demand, no calibration); the reproductions use "
                         "experiments/calibration.yaml (fetch_first and its fit)")
     p.add_argument("--max-time", type=bounded_float("sim_time"), default=None, metavar="S",
-                   help=f"simulated time limit [s] (default 1800; > 0, at most {SIM_TIME_MAX:g})")
+                   help=f"simulated time limit [s] (default 1800, or 150 per part per robot of the "
+                        f"scarcer role if more; > 0, at most {SIM_TIME_MAX:g})")
 
 
 def run(args: argparse.Namespace) -> int:
