@@ -227,21 +227,35 @@ def _arm_target(base_pose) -> tuple[float, float]:
             base_pose[1] + s * ARM_OFFSET[0] + c * ARM_OFFSET[1])
 
 
-def test_precision_controller_converges_with_noisy_delayed_fixes() -> None:
-    loc = Localization(["r0"], LocalizationConfig(latency_s=0.08), np.random.default_rng(5))
+def _fine_drive(loc: Localization, seconds: float) -> tuple[PrecisionController, "_KinematicBase", float, list]:
+    """The precision controller driving a kinematic base from (0.05, -0.08, 0.1) to the origin
+    on ``loc``'s fixes until it has arrived and stopped (or ``seconds`` pass); returns the
+    controller, the base, the time it first reported arrival (inf: never) and its commands."""
     robot = _KinematicBase((0.05, -0.08, 0.1))
     goal = (0.0, 0.0, 0.0)
     ctl = PrecisionController(_arm_target(goal), goal[2], t_start=0.0)
-    for n in range(int(15.0 / DT)):
+    t_arrived = math.inf
+    cmds = []
+    for n in range(int(seconds / DT)):
         t = n * DT
         if loc.due(t):
             loc.sample(t, {"r0": robot.truth()})
         if n % CONTROL_EVERY == 0:
             cmd = ctl.step(t, loc.latest("r0", t))
-            assert math.hypot(cmd[0], cmd[1]) <= PrecisionParams().max_speed + 1e-9
+            cmds.append(cmd)
         robot.step(cmd)
+        if ctl.status == ControlStatus.ARRIVED and t_arrived == math.inf:
+            t_arrived = t
         if ctl.status == ControlStatus.ARRIVED and np.linalg.norm(robot.v) < 1e-4:
             break
+    return ctl, robot, t_arrived, cmds
+
+
+def test_precision_controller_converges_with_noisy_delayed_fixes() -> None:
+    loc = Localization(["r0"], LocalizationConfig(latency_s=0.08), np.random.default_rng(5))
+    goal = (0.0, 0.0, 0.0)
+    ctl, robot, _, cmds = _fine_drive(loc, 15.0)
+    assert all(math.hypot(cmd[0], cmd[1]) <= PrecisionParams().max_speed + 1e-9 for cmd in cmds)
     assert ctl.status == ControlStatus.ARRIVED
     err = np.linalg.norm(robot.arm_xy() - np.array(_arm_target(goal)))
     assert err < 0.004  # tolerance 3 mm on 1 mm-noise fixes
@@ -257,23 +271,9 @@ def test_precision_controller_arrives_on_fixes_as_noisy_as_its_tolerance() -> No
 
     for noise, seed in ((0.005, 3), (0.005, 4), (0.001, 5)):
         loc = Localization(["r0"], LocalizationConfig(position_noise_m=noise), np.random.default_rng(seed))
-        robot = _KinematicBase((0.05, -0.08, 0.1))
-        goal = (0.0, 0.0, 0.0)
-        ctl = PrecisionController(_arm_target(goal), goal[2], t_start=0.0)
-        t_arrived = math.inf
-        for n in range(int(25.0 / DT)):
-            t = n * DT
-            if loc.due(t):
-                loc.sample(t, {"r0": robot.truth()})
-            if n % CONTROL_EVERY == 0:
-                cmd = ctl.step(t, loc.latest("r0", t))
-            robot.step(cmd)
-            if ctl.status == ControlStatus.ARRIVED and t_arrived == math.inf:
-                t_arrived = t
-            if ctl.status == ControlStatus.ARRIVED and np.linalg.norm(robot.v) < 1e-4:
-                break
+        ctl, robot, t_arrived, _ = _fine_drive(loc, 25.0)
         assert ctl.status == ControlStatus.ARRIVED, noise
-        assert np.linalg.norm(robot.arm_xy() - np.array(_arm_target(goal))) < 0.004
+        assert np.linalg.norm(robot.arm_xy() - np.array(_arm_target((0.0, 0.0, 0.0)))) < 0.004
         assert (t_arrived >= MEAN_AFTER_S) == (noise > 0.002)
 
 
