@@ -178,13 +178,11 @@ def resolve_priority(name: str) -> str:
             spec = importlib.util.spec_from_file_location(f"youbotsim_priority_{path.stem}", path)
             assert spec is not None and spec.loader is not None
             module = importlib.util.module_from_spec(spec)
-            source = path.read_bytes()
             spec.loader.exec_module(module)
         else:
             import importlib
 
             module = importlib.import_module(where)
-            source = None
         fn = getattr(module, attr)
     except ConfigError:
         raise
@@ -193,16 +191,9 @@ def resolve_priority(name: str) -> str:
     if not callable(fn):
         raise ConfigError("priority", name, f"{attr} is not a function")
     _CUSTOM[name] = fn
-    import hashlib
-
-    if source is None:  # a module: the file it was imported from, if any
-        file = getattr(module, "__file__", None)
-        try:
-            source = open(file, "rb").read() if file and file.endswith(".py") else None
-        except OSError:
-            source = None
-    if source is not None:
-        _SOURCE_SHA256[name] = hashlib.sha256(source).hexdigest()
+    digest = priority_source_now(name)  # the file just loaded (a module's: the one it was found in)
+    if digest is not None:
+        _SOURCE_SHA256[name] = digest
     return name
 
 
