@@ -31,7 +31,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from youbotsim.errors import ConfigError
-from youbotsim.trial.config import SECONDS_PER_PART
+from youbotsim.trial.config import DEFAULT_MAX_TIME, SECONDS_PER_PART, work_time
 from youbotsim.experiments.records import completed, load_records, write_text_atomic
 from youbotsim.experiments.reports import _f, _md_table
 from youbotsim.experiments.specs import TrialSpec
@@ -46,8 +46,9 @@ EXPERIMENT = "sweep-blueprints"
 BIG_OPTIONS: dict[str, Any] = {"length": 8, "height": 3, "bond": "running", "depth": 2}
 BIG_KIND = "wall"
 BIG_TEAM = (4, 4)
-#: simulated time limit of a sweep trial [s] (the stall watchdog ends a stuck one sooner) ...
-MAX_TIME = 1800.0
+#: simulated time limit of a sweep trial [s] (the stall watchdog ends a stuck one sooner): a
+#: trial's default ...
+MAX_TIME = DEFAULT_MAX_TIME
 #: ... and of the large structure, times this (its robots share few stations) ...
 BIG_TIME_FACTOR = 2.0
 #: ... or, if more, SECONDS_PER_PART per part for each robot of the scarcer role (the default
@@ -64,7 +65,7 @@ def time_limit(max_time: float | None, n_parts: int, n_assembly: int, n_delivery
         return None
     floor = max_time * BIG_TIME_FACTOR if big else max_time
     robots = n_assembly if n_delivery is None else min(n_assembly, n_delivery)
-    return max(floor, SECONDS_PER_PART * n_parts / max(1, robots))
+    return max(floor, work_time(n_parts, robots))
 #: words of a failure reason that mark a planning failure (the rest are physical or time)
 PLANNING_MARKERS = ("obstacle", "no path", "unreachable", "no candidate", "no free", "no station", "cannot be placed")
 

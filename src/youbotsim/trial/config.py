@@ -47,12 +47,15 @@ DEFAULT_MAX_TIME = 1800.0
 SECONDS_PER_PART = 150.0
 
 
+def work_time(n_parts: int, robots: int) -> float:
+    """:data:`SECONDS_PER_PART` per part for each of ``robots`` (the scarcer role's) [s]."""
+    return SECONDS_PER_PART * n_parts / max(1, robots)
+
+
 def default_max_time(n_parts: int, n_assembly: int, n_delivery: int) -> float:
     """The time limit of a trial given none [s]: :data:`DEFAULT_MAX_TIME`, or
-    :data:`SECONDS_PER_PART` per part per robot of the scarcer role if more (at most
-    :data:`~youbotsim.limits.SIM_TIME_MAX`)."""
-    work = SECONDS_PER_PART * n_parts / max(1, min(n_assembly, n_delivery))
-    return float(min(SIM_TIME_MAX, max(DEFAULT_MAX_TIME, work)))
+    :func:`work_time` for the scarcer role if more (at most :data:`~youbotsim.limits.SIM_TIME_MAX`)."""
+    return float(min(SIM_TIME_MAX, max(DEFAULT_MAX_TIME, work_time(n_parts, min(n_assembly, n_delivery)))))
 
 
 #: ``trial.X`` fields that an override may change
