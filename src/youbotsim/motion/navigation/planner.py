@@ -88,7 +88,7 @@ def dynamic_costs(
     for obs in obstacles:
         r_lethal = obs.radius + cost_map.robot_radius + params.robot_margin
         r_ring = r_lethal + params.clearance_ring
-        box = _disk_box(cost_map, obs.center, r_ring)
+        box = cost_map.box_cells(obs.center, r_ring)
         if box is None:
             continue
         bi, bj = box
@@ -97,14 +97,6 @@ def dynamic_costs(
         ring = (d > r_lethal) & (d <= r_ring)
         cost[bi, bj][ring] += params.clearance_cost
     return cost, lethal
-
-
-def _disk_box(
-    cost_map: CostMap, center: Sequence[float], radius: float
-) -> tuple[slice, slice] | None:
-    """The cells (i, j slices) whose centres may lie within ``radius`` [m] of ``center``, one
-    cell more on each side (:meth:`CostMap.box_cells`)."""
-    return cost_map.box_cells(center, radius)
 
 
 def simplify_path(
